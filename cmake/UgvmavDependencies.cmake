@@ -1,0 +1,26 @@
+# Third-party libraries, all from Debian 12 packages (tools/install-deps installs them).
+
+find_package(PkgConfig REQUIRED)
+# Bullet's pkg-config file carries its compile definitions (precision), so use it.
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 2 REQUIRED)
+
+# OpenCV: only the core, imgproc and imgcodecs modules are needed (Debian splits them into
+# small -dev packages; the CMake config file comes only with the full libopencv-dev).
+find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+foreach(module core imgproc imgcodecs)
+  find_library(OPENCV_${module}_LIBRARY opencv_${module} REQUIRED)
+  list(APPEND OPENCV_IMAGE_LIBRARIES ${OPENCV_${module}_LIBRARY})
+endforeach()
+add_library(ugvmav_opencv_images INTERFACE)
+target_include_directories(ugvmav_opencv_images SYSTEM INTERFACE ${OPENCV_INCLUDE_DIR})
+target_link_libraries(ugvmav_opencv_images INTERFACE ${OPENCV_IMAGE_LIBRARIES})
+
+if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
+  find_package(Catch2 2 REQUIRED)
+  include(Catch)
+endif()

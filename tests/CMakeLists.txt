@@ -1,0 +1,12 @@
+# Integration tests (the CLI end to end) and the shared Catch2 main of all unit tests.
+add_library(ugvmav_test_main STATIC test_main.cpp)
+target_link_libraries(ugvmav_test_main PUBLIC Catch2::Catch2)
+ugvmav_target_defaults(ugvmav_test_main)
+
+add_executable(cli_test cli_test.cpp)
+target_link_libraries(cli_test PRIVATE ugvmav_test_main ugvmav_world nlohmann_json::nlohmann_json)
+target_compile_definitions(cli_test PRIVATE UGVMAV_BINARY="$<TARGET_FILE:ugvmav>"
+                                           UGVMAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(cli_test ugvmav)
+ugvmav_target_defaults(cli_test)
+catch_discover_tests(cli_test TEST_PREFIX "cli_test." WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

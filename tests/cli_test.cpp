@@ -1,0 +1,187 @@
+// End-to-end tests of the `ugvmav` command: exit codes, messages, outputs.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kSource = UGVMAV_SOURCE_DIR;
+
+struct Result {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string readFile(const fs::path& file) {
+  std::ifstream stream(file, std::ios::binary);
+  std::stringstream buffer;
+  buffer << stream.rdbuf();
+  return buffer.str();
+}
+
+struct TemporaryDirectory {
+  fs::path path;
+  TemporaryDirectory() {
+    char name[] = "/tmp/ugvmav_cli_test_XXXXXX";
+    path = mkdtemp(name);
+  }
+  ~TemporaryDirectory() { fs::remove_all(path); }
+};
+
+// Runs `ugvmav ARGS` (ARGS is shell text) from the source directory.
+Result ugvmav(const std::string& arguments) {
+  TemporaryDirectory directory;
+  const std::string command = "cd '" + kSource.string() + "' && '" UGVMAV_BINARY "' " + arguments + " >'" +
+                              (directory.path / "out").string() + "' 2>'" + (directory.path / "err").string() +
+                              "' </dev/null";
+  const int status = std::system(command.c_str());
+  Result result;
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  result.out = readFile(directory.path / "out");
+  result.err = readFile(directory.path / "err");
+  return result;
+}
+
+std::string firstLine(const std::string& text) { return text.substr(0, text.find('\n')); }
+
+std::vector<fs::path> filesIn(const fs::path& directory) {
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::directory_iterator(directory)) {
+    if (entry.path().extension() == ".yaml") files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+}  // namespace
+
+TEST_CASE("every shipped scene checks clean and reports its areas as JSON") {
+  for (const fs::path& scene : filesIn(kSource / "assets/scenes")) {
+    DYNAMIC_SECTION(scene.filename().string()) {
+      const Result result = ugvmav("check --json " + fs::relative(scene, kSource).string());
+      INFO(result.err);
+      REQUIRE(result.exit_code == 0);
+      const nlohmann::json summary = nlohmann::json::parse(result.out);
+      CHECK(summary["area_F_m2"].get<double>() > 50.0);
+      CHECK(summary["area_A_m2"].get<double>() > 1.0);
+      CHECK(summary["robots"].size() >= 4);
+      CHECK(summary["objects"].is_array());
+      const nlohmann::json size = summary["size_m"];
+      CHECK(std::max(size[0].get<double>(), size[1].get<double>()) >= 15.0);
+      CHECK(std::max(size[0].get<double>(), size[1].get<double>()) <= 40.0);
+    }
+  }
+}
+
+TEST_CASE("check prints a one-paragraph summary") {
+  const Result result = ugvmav("check assets/scenes/office_1.yaml");
+  REQUIRE(result.exit_code == 0);
+  CHECK(std::count(result.out.begin(), result.out.end(), '\n') == 1);
+  CHECK_THAT(result.out, Catch::StartsWith("office_1: a 20 m x 14 m world"));
+  CHECK_THAT(result.out, Catch::Contains("free floor F"));
+  CHECK_THAT(result.out, Catch::Contains("elevated area A"));
+}
+
+// Each fixture in tests/scenes/bad/ says what it must produce in a comment:
+//   # expect: LINE: text the first error line contains
+//   # expect-errors: N      (optional: how many error lines)
+TEST_CASE("each bad scene gives its FILE:LINE: error and exit code 2") {
+  const std::vector<fs::path> fixtures = filesIn(kSource / "tests/scenes/bad");
+  REQUIRE(fixtures.size() >= 18);
+  for (const fs::path& fixture : fixtures) {
+    DYNAMIC_SECTION(fixture.filename().string()) {
+      const std::string text = readFile(fixture);
+      std::smatch match;
+      REQUIRE(std::regex_search(text, match, std::regex("# expect: ([0-9]+): ([^\n]*)")));
+      const std::string line = match[1], fragment = match[2];
+      const std::string relative = fs::relative(fixture, kSource).string();
+      const Result result = ugvmav("check " + relative);
+      INFO(result.err);
+      CHECK(result.exit_code == 2);
+      CHECK(result.out.empty());
+      CHECK_THAT(firstLine(result.err), Catch::StartsWith(relative + ":" + line + ": "));
+      CHECK_THAT(firstLine(result.err), Catch::Contains(fragment));
+      if (std::regex_search(text, match, std::regex("# expect-errors: ([0-9]+)"))) {
+        CHECK(std::count(result.err.begin(), result.err.end(), '\n') == std::stoi(match[1]));
+      }
+      // Every line is FILE:LINE: message.
+      std::istringstream lines(result.err);
+      for (std::string error_line; std::getline(lines, error_line);) {
+        CHECK(std::regex_match(error_line, std::regex(std::regex_replace(relative, std::regex("[.]"), "\\.") +
+                                                      ":[0-9]+: .+")));
+      }
+    }
+  }
+}
+
+TEST_CASE("topdown writes a PNG and nothing on bad input") {
+  TemporaryDirectory directory;
+  const fs::path picture = directory.path / "office_1.png";
+  Result result = ugvmav("topdown assets/scenes/office_1.yaml --out '" + picture.string() + "'");
+  INFO(result.err);
+  REQUIRE(result.exit_code == 0);
+  const std::string png = readFile(picture);
+  REQUIRE(png.size() > 1000);
+  CHECK(png.substr(0, 8) == "\x89PNG\r\n\x1a\n");
+  // A bad scene leaves the existing picture as it was and writes nothing else.
+  result = ugvmav("topdown tests/scenes/bad/unknown_key.yaml --out '" + picture.string() + "'");
+  CHECK(result.exit_code == 2);
+  CHECK(readFile(picture) == png);
+  CHECK(std::distance(fs::directory_iterator(directory.path), fs::directory_iterator()) == 1);
+  result = ugvmav("topdown assets/scenes/office_1.yaml --out '" + (directory.path / "none/x.png").string() + "'");
+  CHECK(result.exit_code == 2);
+  CHECK_THAT(result.err, Catch::Contains("--out: directory"));
+  result = ugvmav("topdown assets/scenes/office_1.yaml --out '" + (directory.path / "x.jpg").string() + "'");
+  CHECK(result.exit_code == 2);
+  CHECK_THAT(result.err, Catch::Contains("--out"));
+  for (const char* bad_resolution : {"0", "-1", "nan", "inf", "abc", "2"}) {
+    result = ugvmav("topdown assets/scenes/office_1.yaml --res " + std::string(bad_resolution) + " --out '" +
+                    (directory.path / "y.png").string() + "'");
+    INFO(bad_resolution);
+    CHECK(result.exit_code == 2);
+    CHECK_THAT(result.err, Catch::Contains("--res"));
+  }
+  CHECK(std::distance(fs::directory_iterator(directory.path), fs::directory_iterator()) == 1);
+}
+
+TEST_CASE("command-line mistakes exit 2 naming the option, help exits 0") {
+  Result result = ugvmav("check assets/scenes/office_1.yaml --jsn");
+  CHECK(result.exit_code == 2);
+  CHECK_THAT(result.err, Catch::Contains("--jsn"));
+  result = ugvmav("");
+  CHECK(result.exit_code == 2);
+  result = ugvmav("fly");
+  CHECK(result.exit_code == 2);
+  CHECK_THAT(result.err, Catch::Contains("fly"));
+  result = ugvmav("check");
+  CHECK(result.exit_code == 2);
+  CHECK_THAT(result.err, Catch::Contains("scene"));
+  result = ugvmav("check missing.yaml");
+  CHECK(result.exit_code == 2);
+  CHECK_THAT(result.err, Catch::StartsWith("missing.yaml:1: cannot read the scene file"));
+  for (const char* command : {"--help", "check --help", "topdown --help", "run --help"}) {
+    result = ugvmav(command);
+    INFO(command);
+    CHECK(result.exit_code == 0);
+    CHECK_THAT(result.out, Catch::Contains("Usage"));
+  }
+  result = ugvmav("topdown --help");
+  CHECK_THAT(result.out, Catch::Contains("--out"));
+}
+
+TEST_CASE("run says plainly that it only loads the scene for now") {
+  const Result result = ugvmav("run assets/scenes/office_1.yaml");
+  INFO(result.err);
+  CHECK(result.exit_code == 0);
+  CHECK_THAT(result.out, Catch::Contains("the exploration loop does not exist yet"));
+  CHECK_THAT(result.out, Catch::Contains("static collision objects"));
+  CHECK(ugvmav("run tests/scenes/bad/no_ugv.yaml").exit_code == 2);
+}

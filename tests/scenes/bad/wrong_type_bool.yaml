@@ -1,0 +1,11 @@
+# Bad scene: legs that is not a boolean.
+# expect: 8: legs: must be true or false (4)
+# expect-errors: 1
+name: bad
+world:
+  size: [10.0, 8.0]
+  objects:
+    - {type: desk, center: [3, 3], size: [1.6, 0.8], height: 0.7, legs: 4}  # <-
+robots:
+  - {name: ugv1, type: ugv, pose: [1.0, 1.0, 0]}
+  - {name: mav1, type: mav, pose: [1.0, 1.7, 0], partner: ugv1}

@@ -1,0 +1,135 @@
+// The scene model: an immutable, validated description of one indoor world (walls, objects,
+// robots) parsed from a YAML scene file. See docs/scenes.md for the file format.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace ugvmav::world {
+
+/// An inner wall: a straight segment in the floor plane, world frame, metres.
+struct WallSegment {
+  Eigen::Vector2d start = Eigen::Vector2d::Zero();
+  Eigen::Vector2d end = Eigen::Vector2d::Zero();
+  bool operator==(const WallSegment& other) const;
+};
+
+/// Kinds of objects standing on the floor.
+enum class ObjectType { Desk, Box, Cylinder };
+
+/// An object standing on the floor. Lengths in metres, yaw in radians (about +z).
+struct SceneObject {
+  ObjectType type = ObjectType::Box;
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();
+  Eigen::Vector2d size = Eigen::Vector2d::Zero();  ///< footprint (x, y) in the object frame; desk, box
+  double radius = 0.0;                             ///< cylinder only
+  double height = 0.0;                             ///< top above the floor
+  double yaw = 0.0;                                ///< rad; desk, box
+  bool legs = false;                               ///< desk only: a table on four legs
+  double leg_width = 0.05;                         ///< desk with legs: square leg side, m
+  bool operator==(const SceneObject& other) const;
+};
+
+/// Table top thickness of a desk on legs, m (the legs carry it).
+inline constexpr double kTableTopThickness = 0.03;
+
+/// Kinds of robots.
+enum class RobotType { Ugv, Mav };
+
+/// A robot's start: planar pose on the floor (x, y in m, yaw in rad) and, for a MAV, its UGV partner.
+struct RobotSpec {
+  std::string name;
+  RobotType type = RobotType::Ugv;
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();
+  double yaw = 0.0;
+  std::string partner;  ///< MAV: the UGV it starts paired with; empty for a UGV
+  bool operator==(const RobotSpec& other) const;
+};
+
+/// Footprint radius used to check start poses (m): TurtleBot / P3-DX class UGV, AR.Drone class
+/// MAV with its indoor hull. The robots layer uses the same values for its bodies.
+double defaultFootprintRadius(RobotType type);
+
+/// Occupancy of one map_server image cell.
+enum class MapCell : std::uint8_t { Free, Occupied, Unknown };
+
+/// A ROS map_server map imported as the world's walls. Cells are stored row by row from the
+/// bottom (y = origin.y) upwards, each row from x = origin.x eastwards.
+struct MapImage {
+  std::string yaml_path;             ///< as written in the scene file (relative to it)
+  std::filesystem::path resolved_yaml_path;
+  std::filesystem::path image_path;  ///< resolved image file
+  double resolution = 0.0;           ///< m per cell
+  Eigen::Vector2d origin = Eigen::Vector2d::Zero();  ///< world position of the lower-left corner, m
+  int width = 0;                     ///< cells along x
+  int height = 0;                    ///< cells along y
+  std::vector<MapCell> cells;
+  MapCell at(int column, int row) const { return cells[static_cast<std::size_t>(row) * width + column]; }
+  bool operator==(const MapImage& other) const;
+};
+
+/// A validated scene. Immutable once built by parseScene/loadScene.
+struct Scene {
+  std::string name;
+  std::uint64_t seed = 1;
+  std::filesystem::path source_file;  ///< file it was read from (empty for text)
+  Eigen::Vector2d bounds_min = Eigen::Vector2d::Zero();  ///< floor rectangle, world frame, m
+  Eigen::Vector2d bounds_max = Eigen::Vector2d::Zero();
+  double wall_height = 2.5;     ///< m, inner, outer and map walls
+  double wall_thickness = 0.1;  ///< m, inner and outer walls
+  std::vector<WallSegment> walls;
+  std::optional<MapImage> map_image;
+  std::vector<SceneObject> objects;
+  std::vector<RobotSpec> robots;
+
+  Eigen::Vector2d size() const { return bounds_max - bounds_min; }
+  /// The robot with this name, or nullptr.
+  const RobotSpec* findRobot(const std::string& robot_name) const;
+  bool operator==(const Scene& other) const;
+};
+
+/// One problem found in a scene file, at a 1-based line of that file.
+struct SceneDiagnostic {
+  std::string file;
+  int line = 1;
+  std::string message;
+  std::string str() const;  ///< "FILE:LINE: message"
+};
+
+/// Bad scene input: every problem found, unknown keys first, each as FILE:LINE: message.
+class SceneError : public std::runtime_error {
+ public:
+  explicit SceneError(std::vector<SceneDiagnostic> diagnostics);
+  const std::vector<SceneDiagnostic>& diagnostics() const { return diagnostics_; }
+
+ private:
+  std::vector<SceneDiagnostic> diagnostics_;
+};
+
+/// Cells of the planning grid at 0.05 m above which a world is refused: 64 Mi cells, i.e. 1 GiB at
+/// the 16 bytes per cell the maps and distance fields take (about 400 m x 400 m).
+inline constexpr std::uint64_t kMaxPlanningCells = 64ull * 1024 * 1024;
+/// Resolution at which kMaxPlanningCells is checked, m.
+inline constexpr double kPlanningCellSize = 0.05;
+
+/// Reads and validates a scene file; throws SceneError naming the file and line of each problem.
+Scene loadScene(const std::filesystem::path& file);
+
+/// Parses and validates scene text. `display_name` names it in errors; relative paths in it
+/// resolve against `base_directory`.
+Scene parseScene(const std::string& text, const std::string& display_name,
+                 const std::filesystem::path& base_directory);
+
+/// Writes a scene back as YAML text that parseScene reads into an equal scene.
+std::string writeScene(const Scene& scene);
+
+/// Scene-file names of the enums.
+std::string toString(ObjectType type);
+std::string toString(RobotType type);
+
+}  // namespace ugvmav::world
