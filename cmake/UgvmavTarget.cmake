@@ -6,8 +6,10 @@ option(UGVMAV_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 function(ugvmav_target_defaults target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Werror)
   if(UGVMAV_SANITIZE)
+    # GCC 12's -Wmaybe-uninitialized gives false positives inside libstdc++ (std::regex, std::function)
+    # when sanitizers instrument the code; the release build keeps it as an error.
     target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-sanitize-recover=undefined
-                                             -fno-omit-frame-pointer)
+                                             -fno-omit-frame-pointer -Wno-maybe-uninitialized)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
   endif()
 endfunction()

@@ -7,7 +7,6 @@
 #include <cmath>
 #include <fstream>
 #include <map>
-#include <regex>
 #include <sstream>
 
 #include "world/geometry.hpp"
@@ -50,6 +49,15 @@ std::string describe(const YAML::Node& node) {
   std::string text = emitter.c_str();
   if (text.size() > 40) text = text.substr(0, 37) + "...";
   return text;
+}
+
+// True when `word` is not empty and every character is a lower-case letter, a digit, an
+// underscore or (with `upper_case`) an upper-case letter.
+bool isIdentifier(const std::string& word, bool upper_case) {
+  if (word.empty()) return false;
+  return std::all_of(word.begin(), word.end(), [&](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || (upper_case && c >= 'A' && c <= 'Z');
+  });
 }
 
 std::string join(const std::vector<std::string>& words) {
@@ -235,7 +243,7 @@ Scene Parser::parse(const std::string& text_in) {
   if (require(top, "name", 1, "")) {
     const Field& field = top.at("name");
     if (const auto name = text(field)) {
-      if (!std::regex_match(*name, std::regex("[a-z0-9_]+"))) {
+      if (!isIdentifier(*name, false)) {
         error(field.line, fmt::format("name: must match [a-z0-9_]+ ({})", *name));
       } else {
         scene.name = *name;
@@ -245,7 +253,8 @@ Scene Parser::parse(const std::string& text_in) {
   if (top.count("seed")) {
     const Field& field = top.at("seed");
     const std::string value = field.value.IsScalar() ? field.value.Scalar() : "";
-    bool ok = std::regex_match(value, std::regex("[0-9]{1,20}"));
+    bool ok = !value.empty() && value.size() <= 20 &&
+              std::all_of(value.begin(), value.end(), [](char c) { return c >= '0' && c <= '9'; });
     if (ok) {
       try {
         std::size_t used = 0;
@@ -501,7 +510,7 @@ void Parser::parseRobots(const Field& field, Scene& scene) {
       const Field& name_field = robot_fields.at("name");
       if (const auto name = text(name_field)) {
         robot.name = *name;
-        if (!std::regex_match(*name, std::regex("[A-Za-z0-9_]+"))) {
+        if (!isIdentifier(*name, true)) {
           error(name_field.line, fmt::format("{}.name: must match [A-Za-z0-9_]+ ({})", path, *name));
           ok = false;
         } else if (first_line_of_name.count(*name)) {

@@ -106,6 +106,17 @@ int main(int argc, char** argv) {
   CLI::App* run = app.add_subcommand("run", "Run a scene (for now: load, check and build its physics world)");
   run->add_option("scene", scene_file, "Scene file (YAML)")->required();
 
+  if (argc == 1) {
+    std::cerr << app.help();
+    return kExitBadInput;
+  }
+  if (argc >= 2 && argv[1][0] != '-' && app.get_subcommands([&](const CLI::App* sub) {
+                                             return sub->get_name() == argv[1];
+                                           }).empty()) {
+    std::cerr << "ugvmav: unknown command '" << argv[1] << "' (commands: check, topdown, run)\n"
+              << "Run 'ugvmav --help' for usage.\n";
+    return kExitBadInput;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& help) {
