@@ -39,9 +39,9 @@ struct TemporaryDirectory {
 // Runs `ugvmav ARGS` (ARGS is shell text) from the source directory.
 Result ugvmav(const std::string& arguments) {
   TemporaryDirectory directory;
-  const std::string command = "cd '" + kSource.string() + "' && '" UGVMAV_BINARY "' " + arguments + " >'" +
-                              (directory.path / "out").string() + "' 2>'" + (directory.path / "err").string() +
-                              "' </dev/null";
+  const std::string command = "cd '" + kSource.string() + "' && '" UGVMAV_BINARY "' " + arguments +
+                              " >'" + (directory.path / "out").string() + "' 2>'" +
+                              (directory.path / "err").string() + "' </dev/null";
   const int status = std::system(command.c_str());
   Result result;
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -115,8 +115,9 @@ TEST_CASE("each bad scene gives its FILE:LINE: error and exit code 2") {
       // Every line is FILE:LINE: message.
       std::istringstream lines(result.err);
       for (std::string error_line; std::getline(lines, error_line);) {
-        CHECK(std::regex_match(error_line, std::regex(std::regex_replace(relative, std::regex("[.]"), "\\.") +
-                                                      ":[0-9]+: .+")));
+        CHECK(std::regex_match(
+            error_line,
+            std::regex(std::regex_replace(relative, std::regex("[.]"), "\\.") + ":[0-9]+: .+")));
       }
     }
   }
@@ -136,15 +137,17 @@ TEST_CASE("topdown writes a PNG and nothing on bad input") {
   CHECK(result.exit_code == 2);
   CHECK(readFile(picture) == png);
   CHECK(std::distance(fs::directory_iterator(directory.path), fs::directory_iterator()) == 1);
-  result = ugvmav("topdown assets/scenes/office_1.yaml --out '" + (directory.path / "none/x.png").string() + "'");
+  result = ugvmav("topdown assets/scenes/office_1.yaml --out '" +
+                  (directory.path / "none/x.png").string() + "'");
   CHECK(result.exit_code == 2);
   CHECK_THAT(result.err, Catch::Contains("--out: directory"));
-  result = ugvmav("topdown assets/scenes/office_1.yaml --out '" + (directory.path / "x.jpg").string() + "'");
+  result = ugvmav("topdown assets/scenes/office_1.yaml --out '" +
+                  (directory.path / "x.jpg").string() + "'");
   CHECK(result.exit_code == 2);
   CHECK_THAT(result.err, Catch::Contains("--out"));
   for (const char* bad_resolution : {"0", "-1", "nan", "inf", "abc", "2"}) {
-    result = ugvmav("topdown assets/scenes/office_1.yaml --res " + std::string(bad_resolution) + " --out '" +
-                    (directory.path / "y.png").string() + "'");
+    result = ugvmav("topdown assets/scenes/office_1.yaml --res " + std::string(bad_resolution) +
+                    " --out '" + (directory.path / "y.png").string() + "'");
     INFO(bad_resolution);
     CHECK(result.exit_code == 2);
     CHECK_THAT(result.err, Catch::Contains("--res"));

@@ -9,11 +9,10 @@ add_library(ugvmav_world
   atomic_file.cpp
 )
 target_include_directories(ugvmav_world PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(ugvmav_world
-  PUBLIC Eigen3::Eigen
-  PRIVATE PkgConfig::BULLET yaml-cpp fmt::fmt ugvmav_opencv_images)
 # Bullet is part of the world's interface for the layers above (robots add bodies to it).
-target_link_libraries(ugvmav_world INTERFACE PkgConfig::BULLET)
+target_link_libraries(ugvmav_world
+  PUBLIC Eigen3::Eigen PkgConfig::BULLET
+  PRIVATE yaml-cpp fmt::fmt ugvmav_opencv_images)
 ugvmav_target_defaults(ugvmav_world)
 
 if(BUILD_TESTING)
@@ -21,5 +20,4 @@ if(BUILD_TESTING)
   ugvmav_add_unit_test(map_image_test ugvmav_world)
   ugvmav_add_unit_test(ground_truth_test ugvmav_world)
   ugvmav_add_unit_test(world_test ugvmav_world)
-  target_link_libraries(world_test PRIVATE PkgConfig::BULLET)
 endif()

@@ -51,7 +51,8 @@ void appendMapCellBoxes(const MapImage& map, double wall_height, std::vector<Sol
         for (int c = column; c <= run_end; ++c) used[static_cast<std::size_t>(r) * width + c] = 1;
       }
       const Eigen::Vector2d lower = map.origin + map.resolution * Eigen::Vector2d(column, row);
-      const Eigen::Vector2d upper = map.origin + map.resolution * Eigen::Vector2d(run_end + 1, top + 1);
+      const Eigen::Vector2d upper =
+          map.origin + map.resolution * Eigen::Vector2d(run_end + 1, top + 1);
       solids.push_back(makeBox(SolidSource::MapCells, -1, 0.5 * (lower + upper), 0.0,
                                0.5 * (upper - lower), 0.0, wall_height));
       column = run_end;
@@ -84,7 +85,8 @@ void Solid::footprintBounds(Eigen::Vector2d& lower, Eigen::Vector2d& upper) cons
     extent = Eigen::Vector2d(radius, radius);
   } else {
     const double c = std::abs(std::cos(yaw)), s = std::abs(std::sin(yaw));
-    extent = Eigen::Vector2d(c * half_size.x() + s * half_size.y(), s * half_size.x() + c * half_size.y());
+    extent = Eigen::Vector2d(c * half_size.x() + s * half_size.y(),
+                             s * half_size.x() + c * half_size.y());
   }
   lower = center - extent;
   upper = center + extent;
@@ -115,17 +117,19 @@ std::vector<Solid> objectSolids(const SceneObject& object, int object_index) {
         const Eigen::Rotation2Dd rotation(object.yaw);
         for (const double sx : {-1.0, 1.0}) {
           for (const double sy : {-1.0, 1.0}) {
-            const Eigen::Vector2d offset(sx * (half.x() - leg_half.x()), sy * (half.y() - leg_half.y()));
-            solids.push_back(makeBox(SolidSource::Object, object_index, object.center + rotation * offset,
-                                     object.yaw, leg_half, 0.0, leg_top));
+            const Eigen::Vector2d offset(sx * (half.x() - leg_half.x()),
+                                         sy * (half.y() - leg_half.y()));
+            solids.push_back(makeBox(SolidSource::Object, object_index,
+                                     object.center + rotation * offset, object.yaw, leg_half, 0.0,
+                                     leg_top));
           }
         }
         break;
       }
       [[fallthrough]];
     case ObjectType::Box:
-      solids.push_back(makeBox(SolidSource::Object, object_index, object.center, object.yaw, half, 0.0,
-                               object.height));
+      solids.push_back(makeBox(SolidSource::Object, object_index, object.center, object.yaw, half,
+                               0.0, object.height));
       break;
   }
   return solids;
@@ -150,7 +154,8 @@ std::vector<Solid> sceneSolids(const Scene& scene) {
   for (std::size_t index = 0; index < scene.walls.size(); ++index) {
     const WallSegment& wall = scene.walls[index];
     const Eigen::Vector2d direction = wall.end - wall.start;
-    solids.push_back(makeBox(SolidSource::Wall, static_cast<int>(index), 0.5 * (wall.start + wall.end),
+    solids.push_back(makeBox(SolidSource::Wall, static_cast<int>(index),
+                             0.5 * (wall.start + wall.end),
                              std::atan2(direction.y(), direction.x()),
                              {0.5 * direction.norm() + 0.5 * t, 0.5 * t}, 0.0, scene.wall_height));
   }

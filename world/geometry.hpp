@@ -21,9 +21,9 @@ struct Solid {
   SolidSource source = SolidSource::Object;
   int source_index = -1;  ///< index into Scene::walls / Scene::objects; -1 otherwise
   Eigen::Vector2d center = Eigen::Vector2d::Zero();
-  double yaw = 0.0;                                       ///< rad, box only
-  Eigen::Vector2d half_size = Eigen::Vector2d::Zero();    ///< box half extents in its own frame, m
-  double radius = 0.0;                                    ///< cylinder, m
+  double yaw = 0.0;                                     ///< rad, box only
+  Eigen::Vector2d half_size = Eigen::Vector2d::Zero();  ///< box half extents in its own frame, m
+  double radius = 0.0;                                  ///< cylinder, m
   double z_min = 0.0;
   double z_max = 0.0;
 

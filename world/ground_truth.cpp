@@ -18,10 +18,12 @@ void GroundTruthParams::validate() const {
                                     {"laser_height", laser_height},
                                     {"flight_altitude", flight_altitude},
                                     {"depth_min_range", depth_min_range}}) {
-    check(std::isfinite(value) && value > 0.0, fmt::format("ground truth: {} must be a positive length in m ({})", name, value));
+    check(std::isfinite(value) && value > 0.0,
+          fmt::format("ground truth: {} must be a positive length in m ({})", name, value));
   }
   check(elevatedMaxHeight() > laser_height,
-        fmt::format("ground truth: flight_altitude - depth_min_range ({:g} m) must lie above the laser plane ({:g} m)",
+        fmt::format("ground truth: flight_altitude - depth_min_range ({:g} m) must lie above the "
+                    "laser plane ({:g} m)",
                     elevatedMaxHeight(), laser_height));
 }
 
@@ -35,8 +37,8 @@ Surface classifyTop(double top_height, const GroundTruthParams& params) {
 GroundTruth::GroundTruth(const Scene& scene, const GroundTruthParams& params)
     : GroundTruth(scene, params, scene.bounds_min, scene.bounds_max) {}
 
-GroundTruth::GroundTruth(const Scene& scene, const GroundTruthParams& params, const Eigen::Vector2d& lower,
-                         const Eigen::Vector2d& upper)
+GroundTruth::GroundTruth(const Scene& scene, const GroundTruthParams& params,
+                         const Eigen::Vector2d& lower, const Eigen::Vector2d& upper)
     : params_(params), origin_(lower) {
   params_.validate();
   const Eigen::Vector2d extent = upper - lower;
@@ -54,16 +56,21 @@ void GroundTruth::rasterise(const Scene& scene) {
   std::vector<std::uint8_t> on_floor(count, 0);  // a solid standing on the floor covers the cell
   const double resolution = params_.resolution;
   auto centre = [&](int column, int row) {
-    return Eigen::Vector2d(origin_.x() + (column + 0.5) * resolution, origin_.y() + (row + 0.5) * resolution);
+    return Eigen::Vector2d(origin_.x() + (column + 0.5) * resolution,
+                           origin_.y() + (row + 0.5) * resolution);
   };
   constexpr double kEpsilon = 1e-9;
   for (const Solid& solid : sceneSolids(scene)) {
     Eigen::Vector2d lower, upper;
     solid.footprintBounds(lower, upper);
-    const int column_begin = std::max(0, static_cast<int>(std::floor((lower.x() - origin_.x()) / resolution)));
-    const int row_begin = std::max(0, static_cast<int>(std::floor((lower.y() - origin_.y()) / resolution)));
-    const int column_end = std::min(width_ - 1, static_cast<int>(std::floor((upper.x() - origin_.x()) / resolution)));
-    const int row_end = std::min(height_ - 1, static_cast<int>(std::floor((upper.y() - origin_.y()) / resolution)));
+    const int column_begin =
+        std::max(0, static_cast<int>(std::floor((lower.x() - origin_.x()) / resolution)));
+    const int row_begin =
+        std::max(0, static_cast<int>(std::floor((lower.y() - origin_.y()) / resolution)));
+    const int column_end =
+        std::min(width_ - 1, static_cast<int>(std::floor((upper.x() - origin_.x()) / resolution)));
+    const int row_end =
+        std::min(height_ - 1, static_cast<int>(std::floor((upper.y() - origin_.y()) / resolution)));
     for (int row = row_begin; row <= row_end; ++row) {
       for (int column = column_begin; column <= column_end; ++column) {
         if (!solid.footprintContains(centre(column, row))) continue;
@@ -95,7 +102,8 @@ void GroundTruth::rasterise(const Scene& scene) {
         const Eigen::Vector2d cell = (centre(column, row) - map.origin) / map.resolution;
         const int map_column = static_cast<int>(std::floor(cell.x()));
         const int map_row = static_cast<int>(std::floor(cell.y()));
-        if (map_column < 0 || map_row < 0 || map_column >= map.width || map_row >= map.height) continue;
+        if (map_column < 0 || map_row < 0 || map_column >= map.width || map_row >= map.height)
+          continue;
         if (map.at(map_column, map_row) == MapCell::Unknown) {
           surface_[index(column, row)] = Surface::Outside;
           free_floor_[index(column, row)] = 0;
@@ -106,15 +114,15 @@ void GroundTruth::rasterise(const Scene& scene) {
 }
 
 double GroundTruth::areaFreeFloor() const {
-  return static_cast<double>(std::count(free_floor_.begin(), free_floor_.end(), 1)) * params_.resolution *
-         params_.resolution;
+  return static_cast<double>(std::count(free_floor_.begin(), free_floor_.end(), 1)) *
+         params_.resolution * params_.resolution;
 }
 
 double GroundTruth::areaElevated() const { return areaOf(Surface::Elevated); }
 
 double GroundTruth::areaOf(Surface surface) const {
-  return static_cast<double>(std::count(surface_.begin(), surface_.end(), surface)) * params_.resolution *
-         params_.resolution;
+  return static_cast<double>(std::count(surface_.begin(), surface_.end(), surface)) *
+         params_.resolution * params_.resolution;
 }
 
 }  // namespace ugvmav::world

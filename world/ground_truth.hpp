@@ -12,10 +12,10 @@ namespace ugvmav::world {
 
 /// The sensor set-up the ground truth depends on. All in metres.
 struct GroundTruthParams {
-  double resolution = 0.05;         ///< cell side
-  double laser_height = 0.30;       ///< LRF scan plane above the floor
-  double flight_altitude = 1.5;     ///< MAV flight altitude above the floor
-  double depth_min_range = 0.5;     ///< downward depth sensor minimum range
+  double resolution = 0.05;      ///< cell side
+  double laser_height = 0.30;    ///< LRF scan plane above the floor
+  double flight_altitude = 1.5;  ///< MAV flight altitude above the floor
+  double depth_min_range = 0.5;  ///< downward depth sensor minimum range
   /// Highest top that a MAV at flight altitude maps from above.
   double elevatedMaxHeight() const { return flight_altitude - depth_min_range; }
   /// Throws std::invalid_argument naming the offending value.
@@ -59,12 +59,14 @@ class GroundTruth {
   /// Elevated area A.
   bool elevated(int column, int row) const { return surface(column, row) == Surface::Elevated; }
 
-  double areaFreeFloor() const;     ///< m²
-  double areaElevated() const;      ///< m²
+  double areaFreeFloor() const;          ///< m²
+  double areaElevated() const;           ///< m²
   double areaOf(Surface surface) const;  ///< m² of cells whose surface is this class
 
  private:
-  std::size_t index(int column, int row) const { return static_cast<std::size_t>(row) * width_ + column; }
+  std::size_t index(int column, int row) const {
+    return static_cast<std::size_t>(row) * width_ + column;
+  }
   void rasterise(const Scene& scene);
 
   GroundTruthParams params_;

@@ -34,7 +34,8 @@ TEST_CASE("F and A of a hand-made scene equal the analytic values") {
   const double wall = 4.1 * 0.1;
   const double desk = 1.6 * 0.8, table = 1.2 * 0.6, legs = 4 * 0.05 * 0.05;
   const double tall = 0.25, low = 0.16, below = 0.25;
-  CHECK(truth.areaFreeFloor() == Approx(80.0 - wall - desk - legs - tall - low - below).margin(1e-9));
+  CHECK(truth.areaFreeFloor() ==
+        Approx(80.0 - wall - desk - legs - tall - low - below).margin(1e-9));
   CHECK(truth.areaElevated() == Approx(desk + table).margin(1e-9));
   CHECK(truth.areaOf(world::Surface::LowObstacle) == Approx(low).margin(1e-9));
   CHECK(truth.areaOf(world::Surface::BelowLaser) == Approx(below).margin(1e-9));

@@ -6,11 +6,11 @@
 #include <fstream>
 #include <iostream>
 #include <iterator>
-#include <sstream>
 #include <opencv2/core.hpp>
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <set>
+#include <sstream>
 
 namespace ugvmav::world {
 namespace {
@@ -43,8 +43,8 @@ bool readFile(const std::filesystem::path& path, std::vector<unsigned char>& byt
 
 }  // namespace
 
-MapImage loadMapImage(const std::filesystem::path& yaml_file, const std::string& yaml_path_as_written,
-                      std::uint64_t max_cells) {
+MapImage loadMapImage(const std::filesystem::path& yaml_file,
+                      const std::string& yaml_path_as_written, std::uint64_t max_cells) {
   const std::string file = yaml_path_as_written;
   std::error_code error;
   if (!std::filesystem::is_regular_file(yaml_file, error)) {
@@ -61,7 +61,7 @@ MapImage loadMapImage(const std::filesystem::path& yaml_file, const std::string&
   }
   if (!root.IsMap()) throw MapImageError(file + ":1", "a map_server YAML must be a mapping");
 
-  static const std::set<std::string> known = {"image", "resolution", "origin", "negate",
+  static const std::set<std::string> known = {"image",           "resolution",  "origin", "negate",
                                               "occupied_thresh", "free_thresh", "mode"};
   std::string image_name;
   double resolution = 0.0;
@@ -73,7 +73,8 @@ MapImage loadMapImage(const std::filesystem::path& yaml_file, const std::string&
   for (const auto& entry : root) {
     const std::string key = entry.first.Scalar();
     const YAML::Node& value = entry.second;
-    if (!known.count(key)) throw MapImageError(lineWhere(file, entry.first), "unknown key '" + key + "'");
+    if (!known.count(key))
+      throw MapImageError(lineWhere(file, entry.first), "unknown key '" + key + "'");
     if (key == "image") {
       if (!value.IsScalar() || value.Scalar().empty()) {
         throw MapImageError(lineWhere(file, entry.first), "image must be a file name");
@@ -82,7 +83,8 @@ MapImage loadMapImage(const std::filesystem::path& yaml_file, const std::string&
       have_image = true;
     } else if (key == "resolution") {
       resolution = mapNumber(file, entry.first, value, "resolution");
-      if (resolution <= 0.0) throw MapImageError(lineWhere(file, entry.first), "resolution must be positive");
+      if (resolution <= 0.0)
+        throw MapImageError(lineWhere(file, entry.first), "resolution must be positive");
       have_resolution = true;
     } else if (key == "origin") {
       if (!value.IsSequence() || value.size() != 3) {
@@ -92,20 +94,24 @@ MapImage loadMapImage(const std::filesystem::path& yaml_file, const std::string&
       origin_y = mapNumber(file, entry.first, value[1], "origin y");
       const double yaw = mapNumber(file, entry.first, value[2], "origin yaw");
       if (yaw != 0.0) {
-        throw MapImageError(lineWhere(file, entry.first), "a rotated map origin (yaw != 0) is not supported");
+        throw MapImageError(lineWhere(file, entry.first),
+                            "a rotated map origin (yaw != 0) is not supported");
       }
       have_origin = true;
     } else if (key == "negate") {
       const double number = mapNumber(file, entry.first, value, "negate");
-      if (number != 0.0 && number != 1.0) throw MapImageError(lineWhere(file, entry.first), "negate must be 0 or 1");
+      if (number != 0.0 && number != 1.0)
+        throw MapImageError(lineWhere(file, entry.first), "negate must be 0 or 1");
       negate = number == 1.0;
     } else if (key == "occupied_thresh" || key == "free_thresh") {
       const double number = mapNumber(file, entry.first, value, key);
-      if (number < 0.0 || number > 1.0) throw MapImageError(lineWhere(file, entry.first), key + " must lie in [0, 1]");
+      if (number < 0.0 || number > 1.0)
+        throw MapImageError(lineWhere(file, entry.first), key + " must lie in [0, 1]");
       (key == "occupied_thresh" ? occupied_threshold : free_threshold) = number;
     } else if (key == "mode") {
       if (!value.IsScalar() || (value.Scalar() != "trinary" && value.Scalar() != "scale")) {
-        throw MapImageError(lineWhere(file, entry.first), "mode must be trinary or scale (raw maps are not supported)");
+        throw MapImageError(lineWhere(file, entry.first),
+                            "mode must be trinary or scale (raw maps are not supported)");
       }
     }
   }
@@ -126,8 +132,10 @@ MapImage loadMapImage(const std::filesystem::path& yaml_file, const std::string&
   map.origin = Eigen::Vector2d(origin_x, origin_y);
 
   std::vector<unsigned char> bytes;
-  if (!std::filesystem::is_regular_file(map.image_path, error) || !readFile(map.image_path, bytes)) {
-    throw MapImageError(file, "map image '" + image_name + "' not found (" + map.image_path.string() + ")");
+  if (!std::filesystem::is_regular_file(map.image_path, error) ||
+      !readFile(map.image_path, bytes)) {
+    throw MapImageError(
+        file, "map image '" + image_name + "' not found (" + map.image_path.string() + ")");
   }
   // OpenCV's decoders print what is wrong with corrupt data to std::cerr; keep it out of the
   // user's terminal, the one error below says it.

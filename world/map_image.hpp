@@ -27,7 +27,7 @@ class MapImageError : public std::runtime_error {
 /// p = (255 - v) / 255 (or v / 255 when negate), occupied if p > occupied_thresh, free if
 /// p < free_thresh, unknown otherwise. Colour images use the mean of their colour channels.
 /// `max_cells` bounds width x height. Throws MapImageError.
-MapImage loadMapImage(const std::filesystem::path& yaml_file, const std::string& yaml_path_as_written,
-                      std::uint64_t max_cells);
+MapImage loadMapImage(const std::filesystem::path& yaml_file,
+                      const std::string& yaml_path_as_written, std::uint64_t max_cells);
 
 }  // namespace ugvmav::world

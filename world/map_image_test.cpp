@@ -47,7 +47,9 @@ struct TemporaryDirectory {
     path = mkdtemp(name);
   }
   ~TemporaryDirectory() { std::filesystem::remove_all(path); }
-  void write(const std::string& file, const std::string& text) const { std::ofstream(path / file) << text; }
+  void write(const std::string& file, const std::string& text) const {
+    std::ofstream(path / file) << text;
+  }
 };
 
 }  // namespace
@@ -55,7 +57,8 @@ struct TemporaryDirectory {
 TEST_CASE("the map_server import matches the image's free, occupied and unknown cell counts") {
   const world::MapImage map = world::loadMapImage(kMapYaml, "room_with_corner.yaml", 1u << 30);
   int width = 0, height = 0;
-  const std::vector<unsigned char> pixels = readPgm(kSource / "assets/maps/room_with_corner.pgm", width, height);
+  const std::vector<unsigned char> pixels =
+      readPgm(kSource / "assets/maps/room_with_corner.pgm", width, height);
   REQUIRE(map.width == width);
   REQUIRE(map.height == height);
   CHECK(map.resolution == 0.1);
@@ -83,7 +86,8 @@ TEST_CASE("free floor of a map-only scene is the free cells' area") {
   const world::Scene scene = world::parseScene(R"(name: map_only
 world: {map_image: assets/maps/room_with_corner.yaml}
 robots: [{name: u, type: ugv, pose: [-5, 2, 0]}]
-)", "map_only.yaml", kSource);
+)",
+                                               "map_only.yaml", kSource);
   world::GroundTruthParams params;
   params.resolution = 0.1;
   const world::GroundTruth truth(scene, params);
@@ -95,8 +99,9 @@ robots: [{name: u, type: ugv, pose: [-5, 2, 0]}]
 
 TEST_CASE("a map YAML whose image is missing is rejected") {
   TemporaryDirectory directory;
-  directory.write("floor.yaml", "image: missing.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\n"
-                                "occupied_thresh: 0.65\nfree_thresh: 0.196\n");
+  directory.write("floor.yaml",
+                  "image: missing.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\n"
+                  "occupied_thresh: 0.65\nfree_thresh: 0.196\n");
   try {
     world::loadMapImage(directory.path / "floor.yaml", "maps/floor.yaml", 1u << 30);
     FAIL("accepted");
@@ -112,7 +117,8 @@ TEST_CASE("a corrupt image, a bad key and a missing YAML are rejected with their
   directory.write("broken.yaml", "image: broken.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n");
   CHECK_THROWS_WITH(world::loadMapImage(directory.path / "broken.yaml", "broken.yaml", 1u << 30),
                     Catch::Contains("is not a readable PGM/PNG image"));
-  directory.write("key.yaml", "image: broken.pgm\nresolution: 0.05\norigin: [0, 0, 0]\ncolour: 3\n");
+  directory.write("key.yaml",
+                  "image: broken.pgm\nresolution: 0.05\norigin: [0, 0, 0]\ncolour: 3\n");
   CHECK_THROWS_WITH(world::loadMapImage(directory.path / "key.yaml", "key.yaml", 1u << 30),
                     Catch::Equals("key.yaml:4: unknown key 'colour'"));
   CHECK_THROWS_WITH(world::loadMapImage(directory.path / "none.yaml", "none.yaml", 1u << 30),
@@ -130,5 +136,6 @@ TEST_CASE("negate swaps free and occupied") {
   CHECK(map.at(0, 1) == world::MapCell::Free);
   CHECK(map.at(1, 1) == world::MapCell::Occupied);
   CHECK(map.at(1, 0) == world::MapCell::Occupied);
-  CHECK_THROWS_WITH(world::loadMapImage(directory.path / "tiny.yaml", "tiny.yaml", 3), Catch::Contains("too many cells"));
+  CHECK_THROWS_WITH(world::loadMapImage(directory.path / "tiny.yaml", "tiny.yaml", 3),
+                    Catch::Contains("too many cells"));
 }

@@ -56,7 +56,8 @@ std::string describe(const YAML::Node& node) {
 bool isIdentifier(const std::string& word, bool upper_case) {
   if (word.empty()) return false;
   return std::all_of(word.begin(), word.end(), [&](char c) {
-    return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || (upper_case && c >= 'A' && c <= 'Z');
+    return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' ||
+           (upper_case && c >= 'A' && c <= 'Z');
   });
 }
 
@@ -87,7 +88,8 @@ class Parser {
   void unknown(int line, const std::string& message) { unknown_.push_back({file_, line, message}); }
   void error(int line, const std::string& message) { errors_.push_back({file_, line, message}); }
 
-  Fields fields(const YAML::Node& map, const std::string& path, const std::vector<std::string>& known);
+  Fields fields(const YAML::Node& map, const std::string& path,
+                const std::vector<std::string>& known);
   bool require(const Fields& fields, const std::string& key, int line, const std::string& path);
   std::optional<double> number(const Field& field);
   std::optional<double> positive(const Field& field);
@@ -105,9 +107,9 @@ class Parser {
   std::filesystem::path base_directory_;
   std::vector<SceneDiagnostic> unknown_;
   std::vector<SceneDiagnostic> errors_;
-  bool bounds_known_ = false;           // the world extent could be determined
-  std::vector<int> object_lines_;       // line of each parsed object
-  std::vector<int> wall_lines_;         // line of each parsed wall
+  bool bounds_known_ = false;      // the world extent could be determined
+  std::vector<int> object_lines_;  // line of each parsed object
+  std::vector<int> wall_lines_;    // line of each parsed wall
   struct RobotLines {
     int pose = 1;     // line of the pose key
     int partner = 1;  // line of the partner key, or of the robot entry without one
@@ -118,7 +120,8 @@ class Parser {
   std::map<std::string, std::string> declared_robots_;
 };
 
-Fields Parser::fields(const YAML::Node& map, const std::string& path, const std::vector<std::string>& known) {
+Fields Parser::fields(const YAML::Node& map, const std::string& path,
+                      const std::vector<std::string>& known) {
   Fields result;
   for (const auto& entry : map) {
     const int line = lineOf(entry.first);
@@ -156,7 +159,8 @@ Fields Parser::fields(const YAML::Node& map, const std::string& path, const std:
   return result;
 }
 
-bool Parser::require(const Fields& fields, const std::string& key, int line, const std::string& path) {
+bool Parser::require(const Fields& fields, const std::string& key, int line,
+                     const std::string& path) {
   if (fields.count(key)) return true;
   error(line, fmt::format("missing required key '{}'", path.empty() ? key : path + "." + key));
   return false;
@@ -194,7 +198,8 @@ std::optional<double> Parser::positive(const Field& field) {
 
 std::optional<Eigen::Vector2d> Parser::vector2(const Field& field, bool positive_components) {
   if (!field.value.IsSequence() || field.value.size() != 2) {
-    error(field.line, fmt::format("{}: must be a pair [a, b] of numbers ({})", field.path, describe(field.value)));
+    error(field.line, fmt::format("{}: must be a pair [a, b] of numbers ({})", field.path,
+                                  describe(field.value)));
     return std::nullopt;
   }
   Eigen::Vector2d result;
@@ -222,7 +227,8 @@ std::optional<bool> Parser::boolean(const Field& field) {
     } catch (const YAML::Exception&) {
     }
   }
-  error(field.line, fmt::format("{}: must be true or false ({})", field.path, describe(field.value)));
+  error(field.line,
+        fmt::format("{}: must be true or false ({})", field.path, describe(field.value)));
   return std::nullopt;
 }
 
@@ -236,7 +242,8 @@ Scene Parser::parse(const std::string& text_in) {
     throw SceneError(errors_);
   }
   if (!root.IsMap()) {
-    error(root.IsDefined() && !root.IsNull() ? lineOf(root) : 1, "a scene file must be a mapping of keys (name, world, robots, ...)");
+    error(root.IsDefined() && !root.IsNull() ? lineOf(root) : 1,
+          "a scene file must be a mapping of keys (name, world, robots, ...)");
     throw SceneError(errors_);
   }
   const Fields top = fields(root, "", {"name", "seed", "world", "robots", "sensors", "planner"});
@@ -263,7 +270,9 @@ Scene Parser::parse(const std::string& text_in) {
         ok = false;
       }
     }
-    if (!ok) error(field.line, fmt::format("seed: must be a whole number from 0 to 2^64-1 ({})", describe(field.value)));
+    if (!ok)
+      error(field.line, fmt::format("seed: must be a whole number from 0 to 2^64-1 ({})",
+                                    describe(field.value)));
   }
   for (const char* section : {"sensors", "planner"}) {
     if (!top.count(section)) continue;
@@ -286,7 +295,9 @@ Scene Parser::parse(const std::string& text_in) {
   if (bounds_known_) checkPlacement(scene);
 
   if (!unknown_.empty() || !errors_.empty()) {
-    auto by_line = [](const SceneDiagnostic& a, const SceneDiagnostic& b) { return a.line < b.line; };
+    auto by_line = [](const SceneDiagnostic& a, const SceneDiagnostic& b) {
+      return a.line < b.line;
+    };
     std::stable_sort(unknown_.begin(), unknown_.end(), by_line);
     std::stable_sort(errors_.begin(), errors_.end(), by_line);
     std::vector<SceneDiagnostic> all = unknown_;
@@ -298,11 +309,13 @@ Scene Parser::parse(const std::string& text_in) {
 
 void Parser::parseWorld(const Field& world_field, Scene& scene) {
   if (!world_field.value.IsMap()) {
-    error(world_field.line, fmt::format("world: must be a mapping ({})", describe(world_field.value)));
+    error(world_field.line,
+          fmt::format("world: must be a mapping ({})", describe(world_field.value)));
     return;
   }
   const Fields world =
-      fields(world_field.value, "world", {"size", "wall_height", "wall_thickness", "walls", "map_image", "objects"});
+      fields(world_field.value, "world",
+             {"size", "wall_height", "wall_thickness", "walls", "map_image", "objects"});
   if (world.count("wall_height")) {
     if (const auto value = positive(world.at("wall_height"))) scene.wall_height = *value;
   }
@@ -317,12 +330,15 @@ void Parser::parseWorld(const Field& world_field, Scene& scene) {
     for (const char* conflicting : {"size", "walls"}) {
       if (world.count(conflicting)) {
         error(world.at(conflicting).line,
-              fmt::format("world.{}: cannot be used with world.map_image (the map gives the walls and extent)", conflicting));
+              fmt::format("world.{}: cannot be used with world.map_image (the map gives the walls "
+                          "and extent)",
+                          conflicting));
       }
     }
     if (const auto path = text(field)) {
-      const std::filesystem::path resolved =
-          std::filesystem::path(*path).is_absolute() ? std::filesystem::path(*path) : base_directory_ / *path;
+      const std::filesystem::path resolved = std::filesystem::path(*path).is_absolute()
+                                                 ? std::filesystem::path(*path)
+                                                 : base_directory_ / *path;
       try {
         MapImage map = loadMapImage(resolved, *path, kMaxPlanningCells);
         scene.bounds_min = map.origin;
@@ -330,7 +346,8 @@ void Parser::parseWorld(const Field& world_field, Scene& scene) {
         scene.map_image = std::move(map);
         bounds_known_ = true;
       } catch (const MapImageError& map_error) {
-        error(field.line, fmt::format("world.map_image: {}: {}", map_error.where(), map_error.message()));
+        error(field.line,
+              fmt::format("world.map_image: {}: {}", map_error.where(), map_error.message()));
       }
     }
   } else if (require(world, "size", world_field.line, "world")) {
@@ -344,10 +361,12 @@ void Parser::parseWorld(const Field& world_field, Scene& scene) {
   }
   if (bounds_known_) {
     const Eigen::Vector2d size = scene.size();
-    const double cells = std::ceil(size.x() / kPlanningCellSize) * std::ceil(size.y() / kPlanningCellSize);
+    const double cells =
+        std::ceil(size.x() / kPlanningCellSize) * std::ceil(size.y() / kPlanningCellSize);
     if (cells > static_cast<double>(kMaxPlanningCells)) {
       error(extent_line,
-            fmt::format("world: {:g} m x {:g} m needs {:.0f} planning cells at {} m, above the cap of {} cells "
+            fmt::format("world: {:g} m x {:g} m needs {:.0f} planning cells at {} m, above the cap "
+                        "of {} cells "
                         "(1 GiB at 16 bytes per cell)",
                         size.x(), size.y(), cells, kPlanningCellSize, kMaxPlanningCells));
       bounds_known_ = false;
@@ -356,22 +375,24 @@ void Parser::parseWorld(const Field& world_field, Scene& scene) {
   if (world.count("walls") && !has_map) {
     const Field& field = world.at("walls");
     if (!field.value.IsSequence()) {
-      error(field.line, fmt::format("world.walls: must be a list of segments [[x1, y1], [x2, y2]] ({})",
-                                    describe(field.value)));
+      error(field.line,
+            fmt::format("world.walls: must be a list of segments [[x1, y1], [x2, y2]] ({})",
+                        describe(field.value)));
     } else {
       for (std::size_t i = 0; i < field.value.size(); ++i) {
         const YAML::Node node = field.value[i];
         const Field wall_field{node, lineOf(node), fmt::format("world.walls[{}]", i)};
         if (!node.IsSequence() || node.size() != 2) {
-          error(wall_field.line, fmt::format("{}: must be a segment [[x1, y1], [x2, y2]] ({})", wall_field.path,
-                                             describe(node)));
+          error(wall_field.line, fmt::format("{}: must be a segment [[x1, y1], [x2, y2]] ({})",
+                                             wall_field.path, describe(node)));
           continue;
         }
         const auto start = vector2(Field{node[0], wall_field.line, wall_field.path + "[0]"}, false);
         const auto end = vector2(Field{node[1], wall_field.line, wall_field.path + "[1]"}, false);
         if (!start || !end) continue;
         if ((*end - *start).norm() <= 0.0) {
-          error(wall_field.line, fmt::format("{}: has zero length ({})", wall_field.path, describe(node)));
+          error(wall_field.line,
+                fmt::format("{}: has zero length ({})", wall_field.path, describe(node)));
           continue;
         }
         scene.walls.push_back({*start, *end});
@@ -397,7 +418,8 @@ void Parser::parseObjects(const Field& field, Scene& scene) {
     const std::string path = fmt::format("world.objects[{}]", i);
     const int line = lineOf(node);
     if (!node.IsMap()) {
-      error(line, fmt::format("{}: must be a mapping {{type: ..., ...}} ({})", path, describe(node)));
+      error(line,
+            fmt::format("{}: must be a mapping {{type: ..., ...}} ({})", path, describe(node)));
       continue;
     }
     // Learn the type first so the keys can be checked against it.
@@ -406,18 +428,23 @@ void Parser::parseObjects(const Field& field, Scene& scene) {
     if (type_node.IsDefined() && type_node.IsScalar()) type_name = type_node.Scalar();
     const auto type_keys = keys_by_type.find(type_name);
     if (!type_node.IsDefined()) {
-      fields(node, path, {"type", "center", "size", "radius", "height", "yaw_deg", "legs", "leg_width"});
+      fields(node, path,
+             {"type", "center", "size", "radius", "height", "yaw_deg", "legs", "leg_width"});
       error(line, fmt::format("missing required key '{}.type' (desk, box or cylinder)", path));
       continue;
     }
     if (type_keys == keys_by_type.end()) {
-      fields(node, path, {"type", "center", "size", "radius", "height", "yaw_deg", "legs", "leg_width"});
-      error(lineOf(type_node), fmt::format("{}.type: must be desk, box or cylinder ({})", path, describe(type_node)));
+      fields(node, path,
+             {"type", "center", "size", "radius", "height", "yaw_deg", "legs", "leg_width"});
+      error(lineOf(type_node),
+            fmt::format("{}.type: must be desk, box or cylinder ({})", path, describe(type_node)));
       continue;
     }
     const Fields object_fields = fields(node, path + " (" + type_name + ")", type_keys->second);
     SceneObject object;
-    object.type = type_name == "desk" ? ObjectType::Desk : type_name == "box" ? ObjectType::Box : ObjectType::Cylinder;
+    object.type = type_name == "desk"  ? ObjectType::Desk
+                  : type_name == "box" ? ObjectType::Box
+                                       : ObjectType::Cylinder;
     bool ok = true;
     auto fieldOf = [&](const std::string& key) {
       Field f = object_fields.at(key);
@@ -425,39 +452,58 @@ void Parser::parseObjects(const Field& field, Scene& scene) {
       return f;
     };
     if (require(object_fields, "center", line, path)) {
-      if (const auto center = vector2(fieldOf("center"), false)) object.center = *center; else ok = false;
+      if (const auto center = vector2(fieldOf("center"), false))
+        object.center = *center;
+      else
+        ok = false;
     } else {
       ok = false;
     }
     if (require(object_fields, "height", line, path)) {
-      if (const auto height = positive(fieldOf("height"))) object.height = *height; else ok = false;
+      if (const auto height = positive(fieldOf("height")))
+        object.height = *height;
+      else
+        ok = false;
     } else {
       ok = false;
     }
     if (object.type == ObjectType::Cylinder) {
       if (require(object_fields, "radius", line, path)) {
-        if (const auto radius = positive(fieldOf("radius"))) object.radius = *radius; else ok = false;
+        if (const auto radius = positive(fieldOf("radius")))
+          object.radius = *radius;
+        else
+          ok = false;
       } else {
         ok = false;
       }
     } else {
       if (require(object_fields, "size", line, path)) {
-        if (const auto size = vector2(fieldOf("size"), true)) object.size = *size; else ok = false;
+        if (const auto size = vector2(fieldOf("size"), true))
+          object.size = *size;
+        else
+          ok = false;
       } else {
         ok = false;
       }
       if (object_fields.count("yaw_deg")) {
-        if (const auto yaw = number(fieldOf("yaw_deg"))) object.yaw = degreesToRadians(*yaw); else ok = false;
+        if (const auto yaw = number(fieldOf("yaw_deg")))
+          object.yaw = degreesToRadians(*yaw);
+        else
+          ok = false;
       }
     }
     if (object.type == ObjectType::Desk) {
       if (object_fields.count("legs")) {
-        if (const auto legs = boolean(fieldOf("legs"))) object.legs = *legs; else ok = false;
+        if (const auto legs = boolean(fieldOf("legs")))
+          object.legs = *legs;
+        else
+          ok = false;
       }
       if (object_fields.count("leg_width")) {
         const Field leg_field = fieldOf("leg_width");
         if (!object.legs) {
-          error(leg_field.line, fmt::format("{}: only a desk with legs: true has legs", leg_field.path));
+          error(leg_field.line,
+                fmt::format("{}: only a desk with legs: true has legs", leg_field.path));
           ok = false;
         } else if (const auto width = positive(leg_field)) {
           object.leg_width = *width;
@@ -467,13 +513,14 @@ void Parser::parseObjects(const Field& field, Scene& scene) {
       }
       if (ok && object.legs) {
         if (2.0 * object.leg_width > std::min(object.size.x(), object.size.y())) {
-          error(line, fmt::format("{}: legs of {:g} m do not fit under a {:g} x {:g} m top", path, object.leg_width,
-                                  object.size.x(), object.size.y()));
+          error(line, fmt::format("{}: legs of {:g} m do not fit under a {:g} x {:g} m top", path,
+                                  object.leg_width, object.size.x(), object.size.y()));
           ok = false;
         }
         if (object.height <= kTableTopThickness) {
-          error(line, fmt::format("{}.height: a table on legs must be taller than its {:g} m top ({:g})", path,
-                                  kTableTopThickness, object.height));
+          error(line,
+                fmt::format("{}.height: a table on legs must be taller than its {:g} m top ({:g})",
+                            path, kTableTopThickness, object.height));
           ok = false;
         }
       }
@@ -496,13 +543,15 @@ void Parser::parseRobots(const Field& field, Scene& scene) {
     const std::string path = fmt::format("robots[{}]", i);
     const int line = lineOf(node);
     if (!node.IsMap()) {
-      error(line, fmt::format("{}: must be a mapping {{name: ..., type: ..., pose: ...}} ({})", path, describe(node)));
+      error(line, fmt::format("{}: must be a mapping {{name: ..., type: ..., pose: ...}} ({})",
+                              path, describe(node)));
       continue;
     }
     const Fields robot_fields = fields(node, path, {"name", "type", "pose", "partner"});
-    if (robot_fields.count("name") && robot_fields.count("type") && robot_fields.at("name").value.IsScalar() &&
-        robot_fields.at("type").value.IsScalar()) {
-      declared_robots_.emplace(robot_fields.at("name").value.Scalar(), robot_fields.at("type").value.Scalar());
+    if (robot_fields.count("name") && robot_fields.count("type") &&
+        robot_fields.at("name").value.IsScalar() && robot_fields.at("type").value.IsScalar()) {
+      declared_robots_.emplace(robot_fields.at("name").value.Scalar(),
+                               robot_fields.at("type").value.Scalar());
     }
     RobotSpec robot;
     bool ok = true;
@@ -511,11 +560,13 @@ void Parser::parseRobots(const Field& field, Scene& scene) {
       if (const auto name = text(name_field)) {
         robot.name = *name;
         if (!isIdentifier(*name, true)) {
-          error(name_field.line, fmt::format("{}.name: must match [A-Za-z0-9_]+ ({})", path, *name));
+          error(name_field.line,
+                fmt::format("{}.name: must match [A-Za-z0-9_]+ ({})", path, *name));
           ok = false;
         } else if (first_line_of_name.count(*name)) {
-          error(name_field.line, fmt::format("{}.name: duplicate robot name '{}' (first at line {})", path, *name,
-                                             first_line_of_name[*name]));
+          error(name_field.line,
+                fmt::format("{}.name: duplicate robot name '{}' (first at line {})", path, *name,
+                            first_line_of_name[*name]));
           ok = false;
         } else {
           first_line_of_name[*name] = name_field.line;
@@ -534,7 +585,8 @@ void Parser::parseRobots(const Field& field, Scene& scene) {
       } else if (type == "mav") {
         robot.type = RobotType::Mav;
       } else {
-        error(type_field.line, fmt::format("{}.type: must be ugv or mav ({})", path, describe(type_field.value)));
+        error(type_field.line,
+              fmt::format("{}.type: must be ugv or mav ({})", path, describe(type_field.value)));
         ok = false;
       }
     } else {
@@ -543,14 +595,18 @@ void Parser::parseRobots(const Field& field, Scene& scene) {
     if (require(robot_fields, "pose", line, path)) {
       const Field& pose_field = robot_fields.at("pose");
       if (!pose_field.value.IsSequence() || pose_field.value.size() != 3) {
-        error(pose_field.line,
-              fmt::format("{}.pose: must be [x, y, yaw_deg] ({})", path, describe(pose_field.value)));
+        error(pose_field.line, fmt::format("{}.pose: must be [x, y, yaw_deg] ({})", path,
+                                           describe(pose_field.value)));
         ok = false;
       } else {
         double values[3] = {0, 0, 0};
         for (int k = 0; k < 3; ++k) {
-          const auto value = number(Field{pose_field.value[k], pose_field.line, fmt::format("{}.pose[{}]", path, k)});
-          if (value) values[k] = *value; else ok = false;
+          const auto value = number(
+              Field{pose_field.value[k], pose_field.line, fmt::format("{}.pose[{}]", path, k)});
+          if (value)
+            values[k] = *value;
+          else
+            ok = false;
         }
         robot.position = Eigen::Vector2d(values[0], values[1]);
         robot.yaw = degreesToRadians(values[2]);
@@ -560,12 +616,16 @@ void Parser::parseRobots(const Field& field, Scene& scene) {
     }
     if (robot_fields.count("partner")) {
       const Field& partner_field = robot_fields.at("partner");
-      if (const auto partner = text(partner_field)) robot.partner = *partner; else ok = false;
+      if (const auto partner = text(partner_field))
+        robot.partner = *partner;
+      else
+        ok = false;
     }
     if (ok) {
       scene.robots.push_back(robot);
-      robot_lines_.push_back({robot_fields.at("pose").line,
-                              robot_fields.count("partner") ? robot_fields.at("partner").line : line});
+      robot_lines_.push_back({robot_fields.at("pose").line, robot_fields.count("partner")
+                                                                ? robot_fields.at("partner").line
+                                                                : line});
     }
   }
 }
@@ -579,12 +639,15 @@ void Parser::checkPartners(const Scene& scene, int robots_line) {
     if (robot.type == RobotType::Ugv) {
       has_ugv = true;
       if (!robot.partner.empty()) {
-        error(line, fmt::format("robot '{}': partner is for MAVs; a UGV's partner is the MAV that names it", robot.name));
+        error(line, fmt::format(
+                        "robot '{}': partner is for MAVs; a UGV's partner is the MAV that names it",
+                        robot.name));
       }
       continue;
     }
     if (robot.partner.empty()) {
-      error(line, fmt::format("robot '{}': a MAV needs a UGV partner (missing key 'partner')", robot.name));
+      error(line, fmt::format("robot '{}': a MAV needs a UGV partner (missing key 'partner')",
+                              robot.name));
       continue;
     }
     const RobotSpec* partner = scene.findRobot(robot.partner);
@@ -592,12 +655,15 @@ void Parser::checkPartners(const Scene& scene, int robots_line) {
       continue;  // the partner's own entry has an error, reported there
     }
     if (partner == nullptr) {
-      error(line, fmt::format("robot '{}': partner '{}' is not a robot of this scene", robot.name, robot.partner));
+      error(line, fmt::format("robot '{}': partner '{}' is not a robot of this scene", robot.name,
+                              robot.partner));
     } else if (partner->type != RobotType::Ugv) {
-      error(line, fmt::format("robot '{}': partner '{}' is a MAV, not a UGV", robot.name, robot.partner));
+      error(line,
+            fmt::format("robot '{}': partner '{}' is a MAV, not a UGV", robot.name, robot.partner));
     } else if (mav_of_ugv.count(robot.partner)) {
-      error(line, fmt::format("robot '{}': UGV '{}' is already the partner of MAV '{}' (one MAV per UGV)", robot.name,
-                              robot.partner, mav_of_ugv[robot.partner]));
+      error(line,
+            fmt::format("robot '{}': UGV '{}' is already the partner of MAV '{}' (one MAV per UGV)",
+                        robot.name, robot.partner, mav_of_ugv[robot.partner]));
     } else {
       mav_of_ugv[robot.partner] = robot.name;
     }
@@ -625,7 +691,8 @@ void Parser::checkPlacement(const Scene& scene) {
   for (std::size_t i = 0; i < scene.walls.size(); ++i) {
     for (const Eigen::Vector2d& end : {scene.walls[i].start, scene.walls[i].end}) {
       if (!inside(end)) {
-        error(wall_lines_[i], fmt::format("world.walls[{}]: end ({}) is outside the world", i, fmt_point(end)));
+        error(wall_lines_[i],
+              fmt::format("world.walls[{}]: end ({}) is outside the world", i, fmt_point(end)));
         break;
       }
     }
@@ -638,20 +705,25 @@ void Parser::checkPlacement(const Scene& scene) {
       if (!inside(lower) || !inside(upper)) outside = true;
     }
     if (outside || on_unknown_map_cell(scene.objects[i].center)) {
-      error(object_lines_[i], fmt::format("world.objects[{}]: {} at ({}) is outside the world", i,
-                                          toString(scene.objects[i].type), fmt_point(scene.objects[i].center)));
+      error(object_lines_[i],
+            fmt::format("world.objects[{}]: {} at ({}) is outside the world", i,
+                        toString(scene.objects[i].type), fmt_point(scene.objects[i].center)));
     }
   }
   const std::vector<Solid> solids = sceneSolids(scene);
   auto describe_solid = [&](const Solid& solid) {
     switch (solid.source) {
-      case SolidSource::OuterWall: return std::string("an outer wall");
+      case SolidSource::OuterWall:
+        return std::string("an outer wall");
       case SolidSource::Wall:
-        return fmt::format("world.walls[{}] (line {})", solid.source_index, wall_lines_[solid.source_index]);
-      case SolidSource::MapCells: return std::string("an occupied cell of the map image");
+        return fmt::format("world.walls[{}] (line {})", solid.source_index,
+                           wall_lines_[solid.source_index]);
+      case SolidSource::MapCells:
+        return std::string("an occupied cell of the map image");
       case SolidSource::Object:
         return fmt::format("world.objects[{}], a {} (line {})", solid.source_index,
-                           toString(scene.objects[solid.source_index].type), object_lines_[solid.source_index]);
+                           toString(scene.objects[solid.source_index].type),
+                           object_lines_[solid.source_index]);
     }
     return std::string("an obstacle");
   };
@@ -659,7 +731,8 @@ void Parser::checkPlacement(const Scene& scene) {
     const RobotSpec& robot = scene.robots[i];
     const int line = robot_lines_[i].pose;
     if (!inside(robot.position) || on_unknown_map_cell(robot.position)) {
-      error(line, fmt::format("robot '{}': start ({}) is outside the world", robot.name, fmt_point(robot.position)));
+      error(line, fmt::format("robot '{}': start ({}) is outside the world", robot.name,
+                              fmt_point(robot.position)));
       continue;
     }
     const double radius = defaultFootprintRadius(robot.type);
@@ -667,8 +740,10 @@ void Parser::checkPlacement(const Scene& scene) {
     const double body_top = robot.type == RobotType::Ugv ? 0.40 : 0.15;
     for (const Solid& solid : solids) {
       if (solid.z_min < body_top && solid.footprintOverlapsDisc(robot.position, radius)) {
-        error(line, fmt::format("robot '{}': start ({}) with footprint radius {:g} m is inside an obstacle: {}",
-                                robot.name, fmt_point(robot.position), radius, describe_solid(solid)));
+        error(line,
+              fmt::format(
+                  "robot '{}': start ({}) with footprint radius {:g} m is inside an obstacle: {}",
+                  robot.name, fmt_point(robot.position), radius, describe_solid(solid)));
         break;
       }
     }
@@ -677,7 +752,8 @@ void Parser::checkPlacement(const Scene& scene) {
       const double distance = (robot.position - other.position).norm();
       const double needed = radius + defaultFootprintRadius(other.type);
       if (distance < needed - kEpsilon) {
-        error(line, fmt::format("robot '{}': start overlaps robot '{}' (line {}): {:.3g} m apart, footprints need {:.3g} m",
+        error(line, fmt::format("robot '{}': start overlaps robot '{}' (line {}): {:.3g} m apart, "
+                                "footprints need {:.3g} m",
                                 robot.name, other.name, robot_lines_[j].pose, distance, needed));
       }
     }
@@ -693,16 +769,19 @@ bool yawEqual(double a, double b) { return std::abs(a - b) <= kYawTolerance; }
 
 }  // namespace
 
-bool WallSegment::operator==(const WallSegment& other) const { return start == other.start && end == other.end; }
+bool WallSegment::operator==(const WallSegment& other) const {
+  return start == other.start && end == other.end;
+}
 
 bool SceneObject::operator==(const SceneObject& other) const {
-  return type == other.type && center == other.center && size == other.size && radius == other.radius &&
-         height == other.height && yawEqual(yaw, other.yaw) && legs == other.legs && leg_width == other.leg_width;
+  return type == other.type && center == other.center && size == other.size &&
+         radius == other.radius && height == other.height && yawEqual(yaw, other.yaw) &&
+         legs == other.legs && leg_width == other.leg_width;
 }
 
 bool RobotSpec::operator==(const RobotSpec& other) const {
-  return name == other.name && type == other.type && position == other.position && yawEqual(yaw, other.yaw) &&
-         partner == other.partner;
+  return name == other.name && type == other.type && position == other.position &&
+         yawEqual(yaw, other.yaw) && partner == other.partner;
 }
 
 bool MapImage::operator==(const MapImage& other) const {
@@ -713,8 +792,8 @@ bool MapImage::operator==(const MapImage& other) const {
 bool Scene::operator==(const Scene& other) const {
   return name == other.name && seed == other.seed && bounds_min == other.bounds_min &&
          bounds_max == other.bounds_max && wall_height == other.wall_height &&
-         wall_thickness == other.wall_thickness && walls == other.walls && map_image == other.map_image &&
-         objects == other.objects && robots == other.robots;
+         wall_thickness == other.wall_thickness && walls == other.walls &&
+         map_image == other.map_image && objects == other.objects && robots == other.robots;
 }
 
 const RobotSpec* Scene::findRobot(const std::string& robot_name) const {
@@ -726,7 +805,9 @@ const RobotSpec* Scene::findRobot(const std::string& robot_name) const {
 
 double defaultFootprintRadius(RobotType type) { return type == RobotType::Ugv ? 0.25 : 0.26; }
 
-std::string SceneDiagnostic::str() const { return file + ":" + std::to_string(line) + ": " + message; }
+std::string SceneDiagnostic::str() const {
+  return file + ":" + std::to_string(line) + ": " + message;
+}
 
 namespace {
 std::string joinDiagnostics(const std::vector<SceneDiagnostic>& diagnostics) {
@@ -741,9 +822,12 @@ SceneError::SceneError(std::vector<SceneDiagnostic> diagnostics)
 
 std::string toString(ObjectType type) {
   switch (type) {
-    case ObjectType::Desk: return "desk";
-    case ObjectType::Box: return "box";
-    case ObjectType::Cylinder: return "cylinder";
+    case ObjectType::Desk:
+      return "desk";
+    case ObjectType::Box:
+      return "box";
+    case ObjectType::Cylinder:
+      return "cylinder";
   }
   return "unknown";
 }
@@ -758,7 +842,8 @@ Scene parseScene(const std::string& text, const std::string& display_name,
 Scene loadScene(const std::filesystem::path& file) {
   std::error_code error;
   if (!std::filesystem::is_regular_file(file, error)) {
-    throw SceneError({{file.string(), 1, "cannot read the scene file (not found or not a regular file)"}});
+    throw SceneError(
+        {{file.string(), 1, "cannot read the scene file (not found or not a regular file)"}});
   }
   std::ifstream stream(file, std::ios::binary);
   std::stringstream buffer;
@@ -783,7 +868,8 @@ std::string writeScene(const Scene& scene) {
   out += "  wall_thickness: " + formatNumber(scene.wall_thickness) + "\n";
   if (!scene.walls.empty()) {
     out += "  walls:\n";
-    for (const WallSegment& wall : scene.walls) out += "    - [" + formatPair(wall.start) + ", " + formatPair(wall.end) + "]\n";
+    for (const WallSegment& wall : scene.walls)
+      out += "    - [" + formatPair(wall.start) + ", " + formatPair(wall.end) + "]\n";
   }
   if (!scene.objects.empty()) {
     out += "  objects:\n";
@@ -792,7 +878,8 @@ std::string writeScene(const Scene& scene) {
       if (object.type == ObjectType::Cylinder) {
         out += ", radius: " + formatNumber(object.radius);
       } else {
-        out += ", size: " + formatPair(object.size) + ", yaw_deg: " + formatNumber(radiansToDegrees(object.yaw));
+        out += ", size: " + formatPair(object.size) +
+               ", yaw_deg: " + formatNumber(radiansToDegrees(object.yaw));
       }
       out += ", height: " + formatNumber(object.height);
       if (object.type == ObjectType::Desk && object.legs) {
@@ -803,8 +890,9 @@ std::string writeScene(const Scene& scene) {
   }
   out += "robots:\n";
   for (const RobotSpec& robot : scene.robots) {
-    out += "  - {name: " + robot.name + ", type: " + toString(robot.type) + ", pose: [" + formatNumber(robot.position.x()) +
-           ", " + formatNumber(robot.position.y()) + ", " + formatNumber(radiansToDegrees(robot.yaw)) + "]";
+    out += "  - {name: " + robot.name + ", type: " + toString(robot.type) + ", pose: [" +
+           formatNumber(robot.position.x()) + ", " + formatNumber(robot.position.y()) + ", " +
+           formatNumber(radiansToDegrees(robot.yaw)) + "]";
     if (!robot.partner.empty()) out += ", partner: " + robot.partner;
     out += "}\n";
   }

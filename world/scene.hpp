@@ -26,12 +26,13 @@ enum class ObjectType { Desk, Box, Cylinder };
 struct SceneObject {
   ObjectType type = ObjectType::Box;
   Eigen::Vector2d center = Eigen::Vector2d::Zero();
-  Eigen::Vector2d size = Eigen::Vector2d::Zero();  ///< footprint (x, y) in the object frame; desk, box
-  double radius = 0.0;                             ///< cylinder only
-  double height = 0.0;                             ///< top above the floor
-  double yaw = 0.0;                                ///< rad; desk, box
-  bool legs = false;                               ///< desk only: a table on four legs
-  double leg_width = 0.05;                         ///< desk with legs: square leg side, m
+  Eigen::Vector2d size =
+      Eigen::Vector2d::Zero();  ///< footprint (x, y) in the object frame; desk, box
+  double radius = 0.0;          ///< cylinder only
+  double height = 0.0;          ///< top above the floor
+  double yaw = 0.0;             ///< rad; desk, box
+  bool legs = false;            ///< desk only: a table on four legs
+  double leg_width = 0.05;      ///< desk with legs: square leg side, m
   bool operator==(const SceneObject& other) const;
 };
 
@@ -41,7 +42,8 @@ inline constexpr double kTableTopThickness = 0.03;
 /// Kinds of robots.
 enum class RobotType { Ugv, Mav };
 
-/// A robot's start: planar pose on the floor (x, y in m, yaw in rad) and, for a MAV, its UGV partner.
+/// A robot's start: planar pose on the floor (x, y in m, yaw in rad) and, for a MAV, its UGV
+/// partner.
 struct RobotSpec {
   std::string name;
   RobotType type = RobotType::Ugv;
@@ -61,15 +63,17 @@ enum class MapCell : std::uint8_t { Free, Occupied, Unknown };
 /// A ROS map_server map imported as the world's walls. Cells are stored row by row from the
 /// bottom (y = origin.y) upwards, each row from x = origin.x eastwards.
 struct MapImage {
-  std::string yaml_path;             ///< as written in the scene file (relative to it)
+  std::string yaml_path;  ///< as written in the scene file (relative to it)
   std::filesystem::path resolved_yaml_path;
-  std::filesystem::path image_path;  ///< resolved image file
-  double resolution = 0.0;           ///< m per cell
+  std::filesystem::path image_path;                  ///< resolved image file
+  double resolution = 0.0;                           ///< m per cell
   Eigen::Vector2d origin = Eigen::Vector2d::Zero();  ///< world position of the lower-left corner, m
-  int width = 0;                     ///< cells along x
-  int height = 0;                    ///< cells along y
+  int width = 0;                                     ///< cells along x
+  int height = 0;                                    ///< cells along y
   std::vector<MapCell> cells;
-  MapCell at(int column, int row) const { return cells[static_cast<std::size_t>(row) * width + column]; }
+  MapCell at(int column, int row) const {
+    return cells[static_cast<std::size_t>(row) * width + column];
+  }
   bool operator==(const MapImage& other) const;
 };
 
@@ -77,7 +81,7 @@ struct MapImage {
 struct Scene {
   std::string name;
   std::uint64_t seed = 1;
-  std::filesystem::path source_file;  ///< file it was read from (empty for text)
+  std::filesystem::path source_file;                     ///< file it was read from (empty for text)
   Eigen::Vector2d bounds_min = Eigen::Vector2d::Zero();  ///< floor rectangle, world frame, m
   Eigen::Vector2d bounds_max = Eigen::Vector2d::Zero();
   double wall_height = 2.5;     ///< m, inner, outer and map walls

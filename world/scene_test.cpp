@@ -27,7 +27,9 @@ sensors: {}
 planner: {}
 )";
 
-world::Scene parse(const std::string& text) { return world::parseScene(text, "test.yaml", UGVMAV_SOURCE_DIR); }
+world::Scene parse(const std::string& text) {
+  return world::parseScene(text, "test.yaml", UGVMAV_SOURCE_DIR);
+}
 
 // The diagnostics of a scene that must fail.
 std::vector<world::SceneDiagnostic> errorsOf(const std::string& text) {
@@ -74,10 +76,12 @@ robots: [{name: u, type: ugv, pose: [1, 1, 0]}]
 }
 
 TEST_CASE("scenes round trip through writeScene") {
-  const std::vector<std::string> scenes = {"office_1", "office_2", "office_3", "eb_room_with_corner"};
+  const std::vector<std::string> scenes = {"office_1", "office_2", "office_3",
+                                           "eb_room_with_corner"};
   for (const std::string& name : scenes) {
     DYNAMIC_SECTION(name) {
-      const std::filesystem::path file = std::filesystem::path(UGVMAV_SOURCE_DIR) / "assets/scenes" / (name + ".yaml");
+      const std::filesystem::path file =
+          std::filesystem::path(UGVMAV_SOURCE_DIR) / "assets/scenes" / (name + ".yaml");
       const world::Scene original = world::loadScene(file);
       const std::string text = world::writeScene(original);
       const world::Scene again = world::parseScene(text, "written.yaml", file.parent_path());
@@ -98,7 +102,8 @@ robots: [{name: u, type: ugv, pose: [1, 1, 0]}]
 )");
   REQUIRE(errors.size() == 1);
   CHECK(errors[0].line == 4);
-  CHECK(errors[0].str() == "test.yaml:4: unknown key 'world.wall_heigth' (did you mean 'world.wall_height'?)");
+  CHECK(errors[0].str() ==
+        "test.yaml:4: unknown key 'world.wall_heigth' (did you mean 'world.wall_height'?)");
 }
 
 TEST_CASE("all errors are reported, unknown keys first, each group in line order") {
@@ -147,7 +152,8 @@ robots: [{name: u, type: ugv, pose: [)";
   CHECK_NOTHROW(parse(base + "3, 3, 0]}]\n"));
   const auto errors = errorsOf(base + "2.1, 2.1, 0]}]\n");
   REQUIRE(errors.size() == 1);
-  CHECK_THAT(errors[0].message, Catch::Contains("inside an obstacle: world.objects[0], a desk (line 5)"));
+  CHECK_THAT(errors[0].message,
+             Catch::Contains("inside an obstacle: world.objects[0], a desk (line 5)"));
 }
 
 TEST_CASE("a robot touching a wall is not inside it, one overlapping it is") {

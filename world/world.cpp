@@ -10,10 +10,12 @@ namespace ugvmav::world {
 
 void WorldParams::validate() const {
   if (!std::isfinite(physics_rate) || physics_rate < 10.0 || physics_rate > 10000.0) {
-    throw std::invalid_argument(fmt::format("world: physics_rate must lie in [10, 10000] Hz ({})", physics_rate));
+    throw std::invalid_argument(
+        fmt::format("world: physics_rate must lie in [10, 10000] Hz ({})", physics_rate));
   }
   if (!std::isfinite(gravity) || gravity < 0.0) {
-    throw std::invalid_argument(fmt::format("world: gravity must be a non-negative acceleration in m/s² ({})", gravity));
+    throw std::invalid_argument(
+        fmt::format("world: gravity must be a non-negative acceleration in m/s² ({})", gravity));
   }
 }
 
@@ -31,7 +33,8 @@ struct World::Bullet {
     for (auto& body : bodies) dynamics.removeRigidBody(body.get());
   }
 
-  void addStatic(std::unique_ptr<btCollisionShape> shape, const btTransform& transform, BodyKind kind, int index) {
+  void addStatic(std::unique_ptr<btCollisionShape> shape, const btTransform& transform,
+                 BodyKind kind, int index) {
     auto motion_state = std::make_unique<btDefaultMotionState>(transform);
     btRigidBody::btRigidBodyConstructionInfo info(0.0, motion_state.get(), shape.get());
     info.m_friction = 0.8;
@@ -46,18 +49,23 @@ struct World::Bullet {
 };
 
 World::World(const Scene& scene, const WorldParams& params)
-    : scene_(scene), params_(params), solids_(sceneSolids(scene)), bullet_(std::make_unique<Bullet>()) {
+    : scene_(scene),
+      params_(params),
+      solids_(sceneSolids(scene)),
+      bullet_(std::make_unique<Bullet>()) {
   params_.validate();
   bullet_->dynamics.setGravity(btVector3(0, 0, static_cast<btScalar>(-params_.gravity)));
   // Floor: a slab whose top is z = 0, one wall thickness wider than the world on every side.
   const Eigen::Vector2d middle = 0.5 * (scene.bounds_min + scene.bounds_max);
-  const Eigen::Vector2d half = 0.5 * scene.size() + Eigen::Vector2d::Constant(scene.wall_thickness + 1.0);
+  const Eigen::Vector2d half =
+      0.5 * scene.size() + Eigen::Vector2d::Constant(scene.wall_thickness + 1.0);
   constexpr double kFloorHalfThickness = 0.5;
   btTransform floor_transform;
   floor_transform.setIdentity();
   floor_transform.setOrigin(btVector3(middle.x(), middle.y(), -kFloorHalfThickness));
-  bullet_->addStatic(std::make_unique<btBoxShape>(btVector3(half.x(), half.y(), kFloorHalfThickness)),
-                     floor_transform, BodyKind::Floor, -1);
+  bullet_->addStatic(
+      std::make_unique<btBoxShape>(btVector3(half.x(), half.y(), kFloorHalfThickness)),
+      floor_transform, BodyKind::Floor, -1);
   for (std::size_t i = 0; i < solids_.size(); ++i) {
     const Solid& solid = solids_[i];
     const double half_height = 0.5 * (solid.z_max - solid.z_min);
@@ -66,10 +74,12 @@ World::World(const Scene& scene, const WorldParams& params)
     transform.setOrigin(btVector3(solid.center.x(), solid.center.y(), solid.z_min + half_height));
     std::unique_ptr<btCollisionShape> shape;
     if (solid.shape == SolidShape::Cylinder) {
-      shape = std::make_unique<btCylinderShapeZ>(btVector3(solid.radius, solid.radius, half_height));
+      shape =
+          std::make_unique<btCylinderShapeZ>(btVector3(solid.radius, solid.radius, half_height));
     } else {
       transform.setRotation(btQuaternion(btVector3(0, 0, 1), static_cast<btScalar>(solid.yaw)));
-      shape = std::make_unique<btBoxShape>(btVector3(solid.half_size.x(), solid.half_size.y(), half_height));
+      shape = std::make_unique<btBoxShape>(
+          btVector3(solid.half_size.x(), solid.half_size.y(), half_height));
     }
     bullet_->addStatic(std::move(shape), transform, BodyKind::StaticSolid, static_cast<int>(i));
   }

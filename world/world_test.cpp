@@ -69,15 +69,20 @@ TEST_CASE("bodies fall onto the floor and onto desk tops") {
 TEST_CASE("rays hit walls at their faces and pass under a table between its legs") {
   world::World world(world::parseScene(kScene, "physics.yaml", "."));
   // From (1, 1, 0.3) east: the inner wall's west face is at x = 2.95.
-  CHECK(rayDistance(world, btVector3(1, 1, 0.3f), btVector3(10, 1, 0.3f)) == Approx(1.95).margin(0.005));
+  CHECK(rayDistance(world, btVector3(1, 1, 0.3f), btVector3(10, 1, 0.3f)) ==
+        Approx(1.95).margin(0.005));
   // From (1, 1, 0.3) west: the outer wall's inner face is at x = 0.
-  CHECK(rayDistance(world, btVector3(1, 1, 0.3f), btVector3(-10, 1, 0.3f)) == Approx(1.0).margin(0.005));
+  CHECK(rayDistance(world, btVector3(1, 1, 0.3f), btVector3(-10, 1, 0.3f)) ==
+        Approx(1.0).margin(0.005));
   // At laser height under the table, between its legs, to the north outer wall at y = 4.
-  CHECK(rayDistance(world, btVector3(4.5f, 2.0f, 0.3f), btVector3(4.5f, 10.0f, 0.3f)) == Approx(2.0).margin(0.005));
+  CHECK(rayDistance(world, btVector3(4.5f, 2.0f, 0.3f), btVector3(4.5f, 10.0f, 0.3f)) ==
+        Approx(2.0).margin(0.005));
   // The solid desk blocks the same ray at x = 1.5: its south face is at y = 2.7.
-  CHECK(rayDistance(world, btVector3(1.5f, 2.0f, 0.3f), btVector3(1.5f, 10.0f, 0.3f)) == Approx(0.7).margin(0.005));
+  CHECK(rayDistance(world, btVector3(1.5f, 2.0f, 0.3f), btVector3(1.5f, 10.0f, 0.3f)) ==
+        Approx(0.7).margin(0.005));
   // Looking down onto the table top from 1.5 m.
-  CHECK(rayDistance(world, btVector3(4.5f, 3.0f, 1.5f), btVector3(4.5f, 3.0f, -1.0f)) == Approx(1.5 - 0.72).margin(0.005));
+  CHECK(rayDistance(world, btVector3(4.5f, 3.0f, 1.5f), btVector3(4.5f, 3.0f, -1.0f)) ==
+        Approx(1.5 - 0.72).margin(0.005));
 }
 
 TEST_CASE("physics parameters are validated") {

@@ -29,7 +29,8 @@ struct InputError : std::runtime_error {
 // Ground-truth resolution from --res: finite, 0.005..1 m.
 world::GroundTruthParams groundTruthParams(double resolution) {
   if (!std::isfinite(resolution) || resolution < 0.005 || resolution > 1.0) {
-    throw InputError("--res: must be a cell size from 0.005 to 1 m (" + CLI::detail::to_string(resolution) + ")");
+    throw InputError("--res: must be a cell size from 0.005 to 1 m (" +
+                     CLI::detail::to_string(resolution) + ")");
   }
   world::GroundTruthParams params;
   params.resolution = resolution;
@@ -51,14 +52,17 @@ int runCheck(const std::string& scene_file, bool json, double resolution) {
 int runTopDown(const std::string& scene_file, const std::string& out_file, double resolution) {
   const world::GroundTruthParams params = groundTruthParams(resolution);
   const std::filesystem::path out(out_file);
-  if (out.extension() != ".png") throw InputError("--out: the picture is a PNG file; name it *.png (" + out_file + ")");
+  if (out.extension() != ".png")
+    throw InputError("--out: the picture is a PNG file; name it *.png (" + out_file + ")");
   const std::filesystem::path directory = out.has_parent_path() ? out.parent_path() : ".";
   std::error_code error;
   if (!std::filesystem::is_directory(directory, error)) {
     throw InputError("--out: directory " + directory.string() + " does not exist");
   }
-  if (::access(directory.c_str(), W_OK) != 0) throw InputError("--out: directory " + directory.string() + " is not writable");
-  if (std::filesystem::is_directory(out, error)) throw InputError("--out: " + out_file + " is a directory");
+  if (::access(directory.c_str(), W_OK) != 0)
+    throw InputError("--out: directory " + directory.string() + " is not writable");
+  if (std::filesystem::is_directory(out, error))
+    throw InputError("--out: " + out_file + " is a directory");
   const world::Scene scene = world::loadScene(scene_file);
   std::string png;
   try {
@@ -75,8 +79,10 @@ int runRun(const std::string& scene_file) {
   const world::GroundTruth truth(scene, world::GroundTruthParams{});
   const world::World world(scene);
   std::cout << tools::sceneSummaryText(scene, truth) << "\n";
-  std::cout << "Physics world built: " << world.staticObjectCount() << " static collision objects.\n";
-  std::cout << "ugvmav run: the exploration loop does not exist yet, so this run only loaded and checked the "
+  std::cout << "Physics world built: " << world.staticObjectCount()
+            << " static collision objects.\n";
+  std::cout << "ugvmav run: the exploration loop does not exist yet, so this run only loaded and "
+               "checked the "
                "scene and built its physics world; no robot moved and no output was written.\n";
   return kExitOk;
 }
@@ -84,7 +90,8 @@ int runRun(const std::string& scene_file) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"ugvmav: heterogeneous UGV-MAV exploration testbed (Bullet physics, IP frontier allocation)"};
+  CLI::App app{
+      "ugvmav: heterogeneous UGV-MAV exploration testbed (Bullet physics, IP frontier allocation)"};
   app.require_subcommand(1);
   app.fallthrough(false);
 
@@ -93,26 +100,29 @@ int main(int argc, char** argv) {
   double resolution = 0.05;
   std::string out_file;
 
-  CLI::App* check = app.add_subcommand("check", "Validate a scene file and summarise it (size, objects, robots, F and A areas)");
+  CLI::App* check = app.add_subcommand(
+      "check", "Validate a scene file and summarise it (size, objects, robots, F and A areas)");
   check->add_option("scene", scene_file, "Scene file (YAML)")->required();
   check->add_flag("--json", json, "Print the summary as a JSON object");
   check->add_option("--res", resolution, "Ground-truth cell size in m")->capture_default_str();
 
-  CLI::App* topdown = app.add_subcommand("topdown", "Draw the scene's ground truth from above as a PNG");
+  CLI::App* topdown =
+      app.add_subcommand("topdown", "Draw the scene's ground truth from above as a PNG");
   topdown->add_option("scene", scene_file, "Scene file (YAML)")->required();
   topdown->add_option("--out", out_file, "Output PNG file")->required();
   topdown->add_option("--res", resolution, "Metres per pixel")->capture_default_str();
 
-  CLI::App* run = app.add_subcommand("run", "Run a scene (for now: load, check and build its physics world)");
+  CLI::App* run =
+      app.add_subcommand("run", "Run a scene (for now: load, check and build its physics world)");
   run->add_option("scene", scene_file, "Scene file (YAML)")->required();
 
   if (argc == 1) {
     std::cerr << app.help();
     return kExitBadInput;
   }
-  if (argc >= 2 && argv[1][0] != '-' && app.get_subcommands([&](const CLI::App* sub) {
-                                             return sub->get_name() == argv[1];
-                                           }).empty()) {
+  if (argc >= 2 && argv[1][0] != '-' &&
+      app.get_subcommands([&](const CLI::App* sub) { return sub->get_name() == argv[1]; })
+          .empty()) {
     std::cerr << "ugvmav: unknown command '" << argv[1] << "' (commands: check, topdown, run)\n"
               << "Run 'ugvmav --help' for usage.\n";
     return kExitBadInput;

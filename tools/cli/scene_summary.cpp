@@ -23,12 +23,18 @@ std::string plural(std::size_t count, const std::string& one, const std::string&
 
 std::string surfaceName(world::Surface surface) {
   switch (surface) {
-    case world::Surface::Outside: return "outside";
-    case world::Surface::Floor: return "floor";
-    case world::Surface::BelowLaser: return "below_laser";
-    case world::Surface::Elevated: return "elevated";
-    case world::Surface::LowObstacle: return "low_obstacle";
-    case world::Surface::TallObstacle: return "tall_obstacle";
+    case world::Surface::Outside:
+      return "outside";
+    case world::Surface::Floor:
+      return "floor";
+    case world::Surface::BelowLaser:
+      return "below_laser";
+    case world::Surface::Elevated:
+      return "elevated";
+    case world::Surface::LowObstacle:
+      return "low_obstacle";
+    case world::Surface::TallObstacle:
+      return "tall_obstacle";
   }
   return "unknown";
 }
@@ -91,15 +97,17 @@ nlohmann::json sceneSummaryJson(const world::Scene& scene, const world::GroundTr
 
 std::string sceneSummaryText(const world::Scene& scene, const world::GroundTruth& ground_truth) {
   const world::GroundTruthParams& params = ground_truth.params();
-  std::string text = fmt::format("{}: a {:g} m x {:g} m world", scene.name, scene.size().x(), scene.size().y());
+  std::string text =
+      fmt::format("{}: a {:g} m x {:g} m world", scene.name, scene.size().x(), scene.size().y());
   if (scene.map_image) {
     const world::MapImage& map = *scene.map_image;
-    text += fmt::format(" from the map image {} ({} x {} cells of {:g} m)", map.yaml_path, map.width, map.height,
-                        map.resolution);
+    text += fmt::format(" from the map image {} ({} x {} cells of {:g} m, walls {:g} m high)",
+                        map.yaml_path, map.width, map.height, map.resolution, scene.wall_height);
+  } else {
+    text +=
+        fmt::format(" (walls {:g} m high, {:g} m thick, {})", scene.wall_height,
+                    scene.wall_thickness, plural(scene.walls.size(), "inner wall", "inner walls"));
   }
-  text += fmt::format(" (walls {:g} m high", scene.wall_height);
-  if (!scene.map_image) text += fmt::format(", {:g} m thick, {}", scene.wall_thickness, plural(scene.walls.size(), "inner wall", "inner walls"));
-  text += ")";
 
   std::map<world::ObjectType, std::size_t> count;
   std::size_t tables = 0;
@@ -116,7 +124,8 @@ std::string sceneSummaryText(const world::Scene& scene, const world::GroundTruth
       parts.push_back(plural(count[world::ObjectType::Desk], "desk", "desks") +
                       (tables ? fmt::format(" ({} on legs)", tables) : ""));
     }
-    if (count[world::ObjectType::Box]) parts.push_back(plural(count[world::ObjectType::Box], "box", "boxes"));
+    if (count[world::ObjectType::Box])
+      parts.push_back(plural(count[world::ObjectType::Box], "box", "boxes"));
     if (count[world::ObjectType::Cylinder]) {
       parts.push_back(plural(count[world::ObjectType::Cylinder], "cylinder", "cylinders"));
     }
@@ -134,18 +143,21 @@ std::string sceneSummaryText(const world::Scene& scene, const world::GroundTruth
       pairs += (pairs.empty() ? "" : ", ") + robot.partner + "+" + robot.name;
     }
   }
-  text += fmt::format(" and {}: {}, {}", plural(scene.robots.size(), "robot", "robots"), plural(ugvs, "UGV", "UGVs"),
-                      plural(mavs, "MAV", "MAVs"));
+  text += fmt::format(" and {}: {}, {}", plural(scene.robots.size(), "robot", "robots"),
+                      plural(ugvs, "UGV", "UGVs"), plural(mavs, "MAV", "MAVs"));
   if (!pairs.empty()) text += " (pairs " + pairs + ")";
   text += fmt::format("; seed {}. ", scene.seed);
   text += fmt::format(
-      "Ground truth at {:g} m: free floor F {:.2f} m², elevated area A {:.2f} m² (tops above the {:g} m laser plane "
+      "Ground truth at {:g} m: free floor F {:.2f} m², elevated area A {:.2f} m² (tops above the "
+      "{:g} m laser plane "
       "and at most {:g} m, mappable from the {:g} m flight altitude)",
-      ground_truth.resolution(), ground_truth.areaFreeFloor(), ground_truth.areaElevated(), params.laser_height,
-      params.elevatedMaxHeight(), params.flight_altitude);
+      ground_truth.resolution(), ground_truth.areaFreeFloor(), ground_truth.areaElevated(),
+      params.laser_height, params.elevatedMaxHeight(), params.flight_altitude);
   if (by_class[world::Surface::LowObstacle]) {
-    text += fmt::format("; {} unmappable low obstacles ({:.2f} m², tops between {:g} m and {:g} m)",
-                        by_class[world::Surface::LowObstacle], ground_truth.areaOf(world::Surface::LowObstacle),
+    text += fmt::format("; {} ({:.2f} m², tops between {:g} m and {:g} m)",
+                        plural(by_class[world::Surface::LowObstacle], "unmappable low obstacle",
+                               "unmappable low obstacles"),
+                        ground_truth.areaOf(world::Surface::LowObstacle),
                         params.elevatedMaxHeight(), params.flight_altitude);
   }
   if (by_class[world::Surface::TallObstacle]) {

@@ -23,12 +23,18 @@ const cv::Scalar kText(20, 20, 20);
 
 cv::Scalar colourOf(world::Surface surface) {
   switch (surface) {
-    case world::Surface::Outside: return kOutside;
-    case world::Surface::Floor: return kFloor;
-    case world::Surface::BelowLaser: return kBelowLaser;
-    case world::Surface::Elevated: return kElevated;
-    case world::Surface::LowObstacle: return kLowObstacle;
-    case world::Surface::TallObstacle: return kTallObstacle;
+    case world::Surface::Outside:
+      return kOutside;
+    case world::Surface::Floor:
+      return kFloor;
+    case world::Surface::BelowLaser:
+      return kBelowLaser;
+    case world::Surface::Elevated:
+      return kElevated;
+    case world::Surface::LowObstacle:
+      return kLowObstacle;
+    case world::Surface::TallObstacle:
+      return kTallObstacle;
   }
   return kOutside;
 }
@@ -37,9 +43,10 @@ cv::Scalar colourOf(world::Surface surface) {
 
 std::string topDownPng(const world::Scene& scene, const world::GroundTruthParams& params) {
   const Eigen::Vector2d margin = Eigen::Vector2d::Constant(scene.wall_thickness);
-  const world::GroundTruth truth(scene, params, scene.bounds_min - margin, scene.bounds_max + margin);
-  if (truth.width() > kMaxTopDownPixels || truth.height() > kMaxTopDownPixels || truth.width() < 1 ||
-      truth.height() < 1) {
+  const world::GroundTruth truth(scene, params, scene.bounds_min - margin,
+                                 scene.bounds_max + margin);
+  if (truth.width() > kMaxTopDownPixels || truth.height() > kMaxTopDownPixels ||
+      truth.width() < 1 || truth.height() < 1) {
     throw std::invalid_argument("picture of " + std::to_string(truth.width()) + " x " +
                                 std::to_string(truth.height()) + " pixels is outside 1.." +
                                 std::to_string(kMaxTopDownPixels));
@@ -52,10 +59,14 @@ std::string topDownPng(const world::Scene& scene, const world::GroundTruthParams
     cv::Scalar colour;
     std::string label;
   };
-  const std::vector<Entry> legend = {{kFloor, "free floor F"},     {kElevated, "elevated A"},
-                                     {kLowObstacle, "low, unmappable"}, {kBelowLaser, "below laser"},
-                                     {kTallObstacle, "wall / tall"},    {kOutside, "outside"},
-                                     {kUgv, "UGV"},                     {kMav, "MAV"}};
+  const std::vector<Entry> legend = {{kFloor, "free floor F"},
+                                     {kElevated, "elevated A"},
+                                     {kLowObstacle, "low, unmappable"},
+                                     {kBelowLaser, "below laser"},
+                                     {kTallObstacle, "wall / tall"},
+                                     {kOutside, "outside"},
+                                     {kUgv, "UGV"},
+                                     {kMav, "MAV"}};
   const int font = cv::FONT_HERSHEY_SIMPLEX;
   const double font_scale = 0.4;
   const int row_height = 16, swatch = 10, padding = 6;
@@ -63,7 +74,8 @@ std::string topDownPng(const world::Scene& scene, const world::GroundTruthParams
   int x = padding, rows = 1;
   for (const Entry& entry : legend) {
     int baseline = 0;
-    const int entry_width = swatch + 4 + cv::getTextSize(entry.label, font, font_scale, 1, &baseline).width + 12;
+    const int entry_width =
+        swatch + 4 + cv::getTextSize(entry.label, font, font_scale, 1, &baseline).width + 12;
     if (x + entry_width > width - padding && x > padding) {
       x = padding;
       ++rows;
@@ -78,7 +90,8 @@ std::string topDownPng(const world::Scene& scene, const world::GroundTruthParams
     for (int column = 0; column < truth.width(); ++column) {
       const cv::Scalar colour = colourOf(truth.surface(column, row));
       image.at<cv::Vec3b>(map_height - 1 - row, column) =
-          cv::Vec3b(static_cast<uchar>(colour[0]), static_cast<uchar>(colour[1]), static_cast<uchar>(colour[2]));
+          cv::Vec3b(static_cast<uchar>(colour[0]), static_cast<uchar>(colour[1]),
+                    static_cast<uchar>(colour[2]));
     }
   }
   const double pixels_per_metre = 1.0 / params.resolution;
@@ -101,15 +114,19 @@ std::string topDownPng(const world::Scene& scene, const world::GroundTruthParams
     const Eigen::Vector2d tip =
         robot.position + 1.8 * radius * Eigen::Vector2d(std::cos(robot.yaw), std::sin(robot.yaw));
     cv::line(image, centre, toPixel(tip), colour, 2, cv::LINE_AA);
-    cv::putText(image, robot.name, centre + cv::Point2d(radius_pixels + 2, -radius_pixels - 2), font, font_scale,
-                kText, 1, cv::LINE_AA);
+    // UGV names below-right of the body, MAV names above-right, so a pair's names do not collide.
+    const cv::Point2d label_offset = robot.type == world::RobotType::Ugv
+                                         ? cv::Point2d(radius_pixels + 2, radius_pixels + 10)
+                                         : cv::Point2d(radius_pixels + 2, -radius_pixels - 2);
+    cv::putText(image, robot.name, centre + label_offset, font, 0.35, kText, 1, cv::LINE_AA);
   }
   for (std::size_t i = 0; i < legend.size(); ++i) {
     const cv::Point origin = positions[i];
-    cv::rectangle(image, cv::Rect(origin.x, origin.y + 2, swatch, swatch), legend[i].colour, cv::FILLED);
+    cv::rectangle(image, cv::Rect(origin.x, origin.y + 2, swatch, swatch), legend[i].colour,
+                  cv::FILLED);
     cv::rectangle(image, cv::Rect(origin.x, origin.y + 2, swatch, swatch), kText, 1);
-    cv::putText(image, legend[i].label, cv::Point(origin.x + swatch + 4, origin.y + swatch + 1), font, font_scale,
-                kText, 1, cv::LINE_AA);
+    cv::putText(image, legend[i].label, cv::Point(origin.x + swatch + 4, origin.y + swatch + 1),
+                font, font_scale, kText, 1, cv::LINE_AA);
   }
   std::vector<uchar> png;
   if (!cv::imencode(".png", image, png)) throw std::runtime_error("PNG encoding failed");
