@@ -451,54 +451,35 @@ void Parser::parseObjects(const Field& field, Scene& scene) {
       f.path = path + "." + key;
       return f;
     };
-    if (require(object_fields, "center", line, path)) {
-      if (const auto center = vector2(fieldOf("center"), false))
-        object.center = *center;
-      else
+    // Reads `key` with `reader` into `target`; a missing required key or a bad value clears ok.
+    auto read = [&](const std::string& key, bool required, auto reader, auto& target) {
+      if (!object_fields.count(key)) {
+        if (required) ok = require(object_fields, key, line, path) && ok;
+        return;
+      }
+      if (const auto value = reader(fieldOf(key))) {
+        target = *value;
+      } else {
         ok = false;
-    } else {
-      ok = false;
-    }
-    if (require(object_fields, "height", line, path)) {
-      if (const auto height = positive(fieldOf("height")))
-        object.height = *height;
-      else
-        ok = false;
-    } else {
-      ok = false;
-    }
+      }
+    };
+    auto pair = [&](const Field& f) { return vector2(f, false); };
+    auto positive_pair = [&](const Field& f) { return vector2(f, true); };
+    auto positive_number = [&](const Field& f) { return positive(f); };
+    auto any_number = [&](const Field& f) { return number(f); };
+    auto flag = [&](const Field& f) { return boolean(f); };
+    read("center", true, pair, object.center);
+    read("height", true, positive_number, object.height);
     if (object.type == ObjectType::Cylinder) {
-      if (require(object_fields, "radius", line, path)) {
-        if (const auto radius = positive(fieldOf("radius")))
-          object.radius = *radius;
-        else
-          ok = false;
-      } else {
-        ok = false;
-      }
+      read("radius", true, positive_number, object.radius);
     } else {
-      if (require(object_fields, "size", line, path)) {
-        if (const auto size = vector2(fieldOf("size"), true))
-          object.size = *size;
-        else
-          ok = false;
-      } else {
-        ok = false;
-      }
-      if (object_fields.count("yaw_deg")) {
-        if (const auto yaw = number(fieldOf("yaw_deg")))
-          object.yaw = degreesToRadians(*yaw);
-        else
-          ok = false;
-      }
+      read("size", true, positive_pair, object.size);
+      double yaw_degrees = 0.0;
+      read("yaw_deg", false, any_number, yaw_degrees);
+      object.yaw = degreesToRadians(yaw_degrees);
     }
     if (object.type == ObjectType::Desk) {
-      if (object_fields.count("legs")) {
-        if (const auto legs = boolean(fieldOf("legs")))
-          object.legs = *legs;
-        else
-          ok = false;
-      }
+      read("legs", false, flag, object.legs);
       if (object_fields.count("leg_width")) {
         const Field leg_field = fieldOf("leg_width");
         if (!object.legs) {
