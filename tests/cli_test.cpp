@@ -155,6 +155,21 @@ TEST_CASE("topdown writes a PNG and nothing on bad input") {
   CHECK(std::distance(fs::directory_iterator(directory.path), fs::directory_iterator()) == 1);
 }
 
+TEST_CASE("a --res too fine for the world is refused before allocating the grid") {
+  TemporaryDirectory directory;
+  const fs::path scene = directory.path / "wide.yaml";
+  std::ofstream(scene) << "name: wide\nworld: {size: [390, 390]}\n"
+                          "robots: [{name: u, type: ugv, pose: [1, 1, 0]}]\n";
+  Result result = ugvmav("check '" + scene.string() + "' --res 0.005");
+  CHECK(result.exit_code == 2);
+  CHECK_THAT(result.err, Catch::StartsWith("ugvmav: --res: a 390 m x 390 m grid at 0.005 m"));
+  result = ugvmav("topdown '" + scene.string() + "' --res 0.005 --out '" +
+                  (directory.path / "w.png").string() + "'");
+  CHECK(result.exit_code == 2);
+  CHECK_THAT(result.err, Catch::Contains("--res: a picture of 78040 x 78040 pixels"));
+  CHECK_FALSE(fs::exists(directory.path / "w.png"));
+}
+
 TEST_CASE("command-line mistakes exit 2 naming the option, help exits 0") {
   Result result = ugvmav("check assets/scenes/office_1.yaml --jsn");
   CHECK(result.exit_code == 2);

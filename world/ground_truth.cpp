@@ -41,11 +41,24 @@ GroundTruth::GroundTruth(const Scene& scene, const GroundTruthParams& params,
                          const Eigen::Vector2d& lower, const Eigen::Vector2d& upper)
     : params_(params), origin_(lower) {
   params_.validate();
+  const double cells = cellCount(lower, upper, params_.resolution);
+  if (cells > static_cast<double>(kMaxPlanningCells)) {
+    throw std::invalid_argument(
+        fmt::format("a {:g} m x {:g} m grid at {:g} m has {:.0f} cells, above the cap of {} cells",
+                    upper.x() - lower.x(), upper.y() - lower.y(), params_.resolution, cells,
+                    kMaxPlanningCells));
+  }
   const Eigen::Vector2d extent = upper - lower;
   // A cell whose centre lies inside the rectangle belongs to the grid.
   width_ = std::max(0, static_cast<int>(std::floor(extent.x() / params_.resolution + 0.5)));
   height_ = std::max(0, static_cast<int>(std::floor(extent.y() / params_.resolution + 0.5)));
   rasterise(scene);
+}
+
+double GroundTruth::cellCount(const Eigen::Vector2d& lower, const Eigen::Vector2d& upper,
+                              double resolution) {
+  const Eigen::Vector2d extent = (upper - lower) / resolution;
+  return std::max(0.0, std::floor(extent.x() + 0.5)) * std::max(0.0, std::floor(extent.y() + 0.5));
 }
 
 void GroundTruth::rasterise(const Scene& scene) {

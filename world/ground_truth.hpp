@@ -43,8 +43,13 @@ class GroundTruth {
   /// Rasterises the scene over its bounds.
   GroundTruth(const Scene& scene, const GroundTruthParams& params);
   /// Rasterises over [lower, upper] (e.g. bounds plus outer walls, for pictures).
+  /// Throws std::invalid_argument when the grid would have more than kMaxPlanningCells cells.
   GroundTruth(const Scene& scene, const GroundTruthParams& params, const Eigen::Vector2d& lower,
               const Eigen::Vector2d& upper);
+
+  /// Cells of a grid over [lower, upper] at `resolution` (a double: it may be huge).
+  static double cellCount(const Eigen::Vector2d& lower, const Eigen::Vector2d& upper,
+                          double resolution);
 
   int width() const { return width_; }
   int height() const { return height_; }

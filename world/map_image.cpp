@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <iterator>
@@ -140,6 +141,9 @@ MapImage loadMapImage(const std::filesystem::path& yaml_file,
   // OpenCV's decoders print what is wrong with corrupt data to std::cerr; keep it out of the
   // user's terminal, the one error below says it.
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
+  // OpenCV refuses images above this many pixels before allocating them (read at first decode).
+  const std::string pixel_limit = std::to_string(max_cells);
+  ::setenv("OPENCV_IO_MAX_IMAGE_PIXELS", pixel_limit.c_str(), 0);
   cv::Mat image;
   std::ostringstream decoder_messages;
   std::streambuf* const saved_cerr = std::cerr.rdbuf(decoder_messages.rdbuf());

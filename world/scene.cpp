@@ -316,12 +316,20 @@ void Parser::parseWorld(const Field& world_field, Scene& scene) {
   const Fields world =
       fields(world_field.value, "world",
              {"size", "wall_height", "wall_thickness", "walls", "map_image", "objects"});
-  if (world.count("wall_height")) {
-    if (const auto value = positive(world.at("wall_height"))) scene.wall_height = *value;
-  }
-  if (world.count("wall_thickness")) {
-    if (const auto value = positive(world.at("wall_thickness"))) scene.wall_thickness = *value;
-  }
+  // Indoor walls: at most kMaxWallHeight high and kMaxWallThickness thick.
+  auto bounded = [&](const char* key, double maximum, double& target) {
+    if (!world.count(key)) return;
+    const Field& field = world.at(key);
+    const auto value = positive(field);
+    if (value && *value > maximum) {
+      error(field.line, fmt::format("{}: must be at most {:g} m ({})", field.path, maximum,
+                                    describe(field.value)));
+    } else if (value) {
+      target = *value;
+    }
+  };
+  bounded("wall_height", kMaxWallHeight, scene.wall_height);
+  bounded("wall_thickness", kMaxWallThickness, scene.wall_thickness);
   const bool has_map = world.count("map_image") > 0;
   int extent_line = world_field.line;
   if (has_map) {

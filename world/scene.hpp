@@ -121,6 +121,10 @@ inline constexpr std::uint64_t kMaxPlanningCells = 64ull * 1024 * 1024;
 /// Resolution at which kMaxPlanningCells is checked, m.
 inline constexpr double kPlanningCellSize = 0.05;
 
+/// Largest wall height and thickness a scene may set, m (indoor worlds).
+inline constexpr double kMaxWallHeight = 20.0;
+inline constexpr double kMaxWallThickness = 1.0;
+
 /// Reads and validates a scene file; throws SceneError naming the file and line of each problem.
 Scene loadScene(const std::filesystem::path& file);
 

@@ -37,10 +37,19 @@ world::GroundTruthParams groundTruthParams(double resolution) {
   return params;
 }
 
+// The ground truth at the --res cell size; too many cells is an --res error.
+world::GroundTruth groundTruth(const world::Scene& scene, const world::GroundTruthParams& params) {
+  try {
+    return world::GroundTruth(scene, params);
+  } catch (const std::invalid_argument& too_many) {
+    throw InputError(std::string("--res: ") + too_many.what());
+  }
+}
+
 int runCheck(const std::string& scene_file, bool json, double resolution) {
   const world::GroundTruthParams params = groundTruthParams(resolution);
   const world::Scene scene = world::loadScene(scene_file);
-  const world::GroundTruth truth(scene, params);
+  const world::GroundTruth truth = groundTruth(scene, params);
   if (json) {
     std::cout << tools::sceneSummaryJson(scene, truth).dump(2) << "\n";
   } else {

@@ -1,5 +1,7 @@
 #include "tools/cli/topdown.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -43,14 +45,14 @@ cv::Scalar colourOf(world::Surface surface) {
 
 std::string topDownPng(const world::Scene& scene, const world::GroundTruthParams& params) {
   const Eigen::Vector2d margin = Eigen::Vector2d::Constant(scene.wall_thickness);
-  const world::GroundTruth truth(scene, params, scene.bounds_min - margin,
-                                 scene.bounds_max + margin);
-  if (truth.width() > kMaxTopDownPixels || truth.height() > kMaxTopDownPixels ||
-      truth.width() < 1 || truth.height() < 1) {
-    throw std::invalid_argument("picture of " + std::to_string(truth.width()) + " x " +
-                                std::to_string(truth.height()) + " pixels is outside 1.." +
-                                std::to_string(kMaxTopDownPixels));
+  const Eigen::Vector2d lower = scene.bounds_min - margin, upper = scene.bounds_max + margin;
+  const Eigen::Vector2d pixels = (((upper - lower) / params.resolution).array() + 0.5).floor();
+  if (!(pixels.maxCoeff() <= kMaxTopDownPixels) || pixels.minCoeff() < 1.0) {
+    throw std::invalid_argument(
+        fmt::format("a picture of {:.0f} x {:.0f} pixels is outside 1 to {} pixels a side",
+                    pixels.x(), pixels.y(), kMaxTopDownPixels));
   }
+  const world::GroundTruth truth(scene, params, lower, upper);
   const int map_height = truth.height();
   const int width = std::max(truth.width(), 240);
 
