@@ -7,7 +7,20 @@ add_library(ugvmav_world
   ground_truth.cpp
   world.cpp
   atomic_file.cpp
+  triangle_mesh.cpp
+  ray_caster.cpp
+  bullet_ray_caster.cpp
 )
+# Embree 3 is the fast ray-casting backend where it is installed (x86-64 Debian: libembree-dev).
+find_package(embree 3 QUIET)
+if(embree_FOUND)
+  target_sources(ugvmav_world PRIVATE embree_ray_caster.cpp)
+  target_compile_definitions(ugvmav_world PRIVATE UGVMAV_HAVE_EMBREE)
+  target_link_libraries(ugvmav_world PRIVATE embree)
+  message(STATUS "ugvmav: Embree ${embree_VERSION} ray casting enabled")
+else()
+  message(STATUS "ugvmav: Embree 3 not found: ray casting uses the Bullet backend only")
+endif()
 target_include_directories(ugvmav_world PUBLIC ${PROJECT_SOURCE_DIR})
 # Bullet is part of the world's interface for the layers above (robots add bodies to it).
 target_link_libraries(ugvmav_world
@@ -20,4 +33,5 @@ if(BUILD_TESTING)
   ugvmav_add_unit_test(map_image_test ugvmav_world)
   ugvmav_add_unit_test(ground_truth_test ugvmav_world)
   ugvmav_add_unit_test(world_test ugvmav_world)
+  ugvmav_add_unit_test(ray_caster_test ugvmav_world)
 endif()

@@ -1,0 +1,158 @@
+// Fast ray casting with Embree 3 over the shared triangle mesh. Embree types stay in this file.
+#include <embree3/rtcore.h>
+
+#include <Eigen/Core>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+#include "world/ray_caster_backends.hpp"
+
+namespace ugvmav::world::detail {
+namespace {
+
+// An intersect context that also names the robot geometry to skip.
+struct SkipContext {
+  RTCIntersectContext context;  // first member: Embree passes a pointer to it to the filter
+  unsigned skip_geometry;
+};
+
+// Intersect filter on robot geometries: rejects hits on the geometry the context skips.
+void skipOwnBody(const RTCFilterFunctionNArguments* arguments) {
+  const auto* context = reinterpret_cast<const SkipContext*>(arguments->context);
+  for (unsigned i = 0; i < arguments->N; ++i) {
+    if (arguments->valid[i] != -1) continue;
+    if (RTCHitN_geomID(arguments->hit, arguments->N, i) == context->skip_geometry) {
+      arguments->valid[i] = 0;
+    }
+  }
+}
+
+void throwOnError(void*, RTCError code, const char* message) {
+  throw std::runtime_error("Embree error " + std::to_string(static_cast<int>(code)) + ": " +
+                           (message ? message : ""));
+}
+
+// Fills a new triangle geometry's buffers from a mesh (vertices moved by `place`).
+template <typename Place>
+void fillGeometry(RTCGeometry geometry, const TriangleMesh& mesh, Place place) {
+  auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                               RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+                                                               mesh.vertices.size()));
+  for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
+    const Eigen::Vector3f point = place(mesh.vertices[v]);
+    vertices[3 * v] = point.x(), vertices[3 * v + 1] = point.y(), vertices[3 * v + 2] = point.z();
+  }
+  auto* indices = static_cast<unsigned*>(
+      rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                              3 * sizeof(unsigned), mesh.triangles.size()));
+  std::memcpy(indices, mesh.triangles.data(), mesh.triangles.size() * 3 * sizeof(unsigned));
+}
+
+class EmbreeRayCaster final : public RayCaster {
+ public:
+  explicit EmbreeRayCaster(const TriangleMesh& mesh) : static_source_(mesh.source) {
+    device_ = rtcNewDevice(nullptr);
+    if (device_ == nullptr) {
+      throw std::runtime_error("Embree: cannot create a device (error " +
+                               std::to_string(static_cast<int>(rtcGetDeviceError(nullptr))) + ")");
+    }
+    rtcSetDeviceErrorFunction(device_, throwOnError, nullptr);
+    scene_ = rtcNewScene(device_);
+    rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_DYNAMIC | RTC_SCENE_FLAG_ROBUST);
+    RTCGeometry geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
+    fillGeometry(geometry, mesh, [](const Eigen::Vector3f& v) { return v; });
+    rtcCommitGeometry(geometry);
+    static_geometry_ = rtcAttachGeometry(scene_, geometry);
+    rtcReleaseGeometry(geometry);
+    rtcCommitScene(scene_);
+  }
+
+  ~EmbreeRayCaster() override {
+    rtcReleaseScene(scene_);
+    rtcReleaseDevice(device_);
+  }
+
+  RayCasterBackend backend() const override { return RayCasterBackend::Embree; }
+
+  void setRobotBodies(const std::vector<RobotBody>& bodies) override {
+    for (const unsigned id : robot_geometries_) rtcDetachGeometry(scene_, id);
+    robot_geometries_.clear();
+    for (std::size_t i = 0; i < bodies.size(); ++i) {
+      const RobotBody& body = bodies[i];
+      const float c = static_cast<float>(std::cos(body.yaw)),
+                  s = static_cast<float>(std::sin(body.yaw));
+      const float x = static_cast<float>(body.position.x()),
+                  y = static_cast<float>(body.position.y());
+      const float z = static_cast<float>(body.z_min);
+      RTCGeometry geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
+      rtcSetGeometryBuildQuality(geometry, RTC_BUILD_QUALITY_LOW);
+      fillGeometry(geometry, robotBodyMesh(body), [&](const Eigen::Vector3f& v) {
+        return Eigen::Vector3f(x + c * v.x() - s * v.y(), y + s * v.x() + c * v.y(), z + v.z());
+      });
+      rtcSetGeometryIntersectFilterFunction(geometry, skipOwnBody);
+      rtcCommitGeometry(geometry);
+      robot_geometries_.push_back(rtcAttachGeometry(scene_, geometry));
+      rtcReleaseGeometry(geometry);
+    }
+    rtcCommitScene(scene_);
+  }
+
+  void cast(const Ray* rays, std::size_t count, RayHit* hits, int ignore_robot) const override {
+    SkipContext context;
+    rtcInitIntersectContext(&context.context);
+    context.skip_geometry =
+        ignore_robot >= 0 && ignore_robot < static_cast<int>(robot_geometries_.size())
+            ? robot_geometries_[static_cast<std::size_t>(ignore_robot)]
+            : RTC_INVALID_GEOMETRY_ID;
+    for (std::size_t i = 0; i < count; ++i) {
+      const Ray& ray = rays[i];
+      RTCRayHit query;
+      query.ray.org_x = ray.origin.x(), query.ray.org_y = ray.origin.y(),
+      query.ray.org_z = ray.origin.z();
+      query.ray.dir_x = ray.direction.x(), query.ray.dir_y = ray.direction.y();
+      query.ray.dir_z = ray.direction.z();
+      query.ray.tnear = ray.range_min;
+      query.ray.tfar = ray.range_max;
+      query.ray.time = 0.0f;
+      query.ray.mask = 0xFFFFFFFFu;
+      query.ray.id = 0;
+      query.ray.flags = 0;
+      query.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+      query.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+      rtcIntersect1(scene_, &context.context, &query);
+      RayHit& hit = hits[i];
+      hit = RayHit{};
+      if (query.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
+      hit.range = query.ray.tfar;
+      hit.point = ray.origin + hit.range * ray.direction;
+      hit.normal = facingNormal(Eigen::Vector3f(query.hit.Ng_x, query.hit.Ng_y, query.hit.Ng_z),
+                                ray.direction);
+      if (query.hit.geomID == static_geometry_) {
+        hit.kind = HitKind::Static;
+        hit.index = static_source_[query.hit.primID];
+      } else {
+        hit.kind = HitKind::Robot;
+        for (std::size_t r = 0; r < robot_geometries_.size(); ++r) {
+          if (robot_geometries_[r] == query.hit.geomID) hit.index = static_cast<int>(r);
+        }
+      }
+    }
+  }
+
+ private:
+  RTCDevice device_ = nullptr;
+  RTCScene scene_ = nullptr;
+  unsigned static_geometry_ = RTC_INVALID_GEOMETRY_ID;
+  std::vector<unsigned> robot_geometries_;
+  std::vector<int> static_source_;
+};
+
+}  // namespace
+
+std::unique_ptr<RayCaster> makeEmbreeRayCaster(const TriangleMesh& static_mesh) {
+  return std::make_unique<EmbreeRayCaster>(static_mesh);
+}
+
+}  // namespace ugvmav::world::detail
