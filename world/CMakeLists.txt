@@ -10,6 +10,7 @@ add_library(ugvmav_world
   triangle_mesh.cpp
   ray_caster.cpp
   bullet_ray_caster.cpp
+  random.cpp
 )
 # Embree 3 is the fast ray-casting backend where it is installed (x86-64 Debian: libembree-dev).
 find_package(embree 3 QUIET)
@@ -34,4 +35,5 @@ if(BUILD_TESTING)
   ugvmav_add_unit_test(ground_truth_test ugvmav_world)
   ugvmav_add_unit_test(world_test ugvmav_world)
   ugvmav_add_unit_test(ray_caster_test ugvmav_world)
+  ugvmav_add_unit_test(random_test ugvmav_world)
 endif()

@@ -726,7 +726,7 @@ void Parser::checkPlacement(const Scene& scene) {
     }
     const double radius = defaultFootprintRadius(robot.type);
     // Robots start on the floor; a table top above a robot's body does not block it.
-    const double body_top = robot.type == RobotType::Ugv ? 0.40 : 0.15;
+    const double body_top = defaultBodyHeight(robot.type);
     for (const Solid& solid : solids) {
       if (solid.z_min < body_top && solid.footprintOverlapsDisc(robot.position, radius)) {
         error(line,
@@ -793,6 +793,8 @@ const RobotSpec* Scene::findRobot(const std::string& robot_name) const {
 }
 
 double defaultFootprintRadius(RobotType type) { return type == RobotType::Ugv ? 0.25 : 0.26; }
+
+double defaultBodyHeight(RobotType type) { return type == RobotType::Ugv ? 0.40 : 0.10; }
 
 std::string SceneDiagnostic::str() const {
   return file + ":" + std::to_string(line) + ": " + message;

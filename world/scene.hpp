@@ -56,6 +56,11 @@ struct RobotSpec {
 /// Footprint radius used to check start poses (m): TurtleBot / P3-DX class UGV, AR.Drone class
 /// MAV with its indoor hull. The robots layer uses the same values for its bodies.
 double defaultFootprintRadius(RobotType type);
+/// Height of the robot body, m: a UGV's from the floor up (0.40); a MAV's, centred on its flight
+/// altitude in the air or standing on the floor when landed (0.10).
+double defaultBodyHeight(RobotType type);
+/// Default MAV flight altitude of the body centre above the floor, m.
+inline constexpr double kDefaultFlightAltitude = 1.5;
 
 /// Occupancy of one map_server image cell.
 enum class MapCell : std::uint8_t { Free, Occupied, Unknown };

@@ -1,0 +1,135 @@
+#include "sensors/marker_tracker.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace ugvmav::sensors {
+
+void MarkerParams::validate(const std::string& where) const {
+  auto fail = [&](const char* key, double value) {
+    throw std::invalid_argument(where + "." + key + ": out of range (" + std::to_string(value) +
+                                ")");
+  };
+  constexpr double kDegrees = 180.0 / M_PI;
+  if (!(marker_size > 0.0 && marker_size < 2.0)) fail("marker_size", marker_size);
+  if (!(fov_horizontal > 0.0 && fov_horizontal < M_PI))
+    fail("fov_horizontal_deg", fov_horizontal * kDegrees);
+  if (!(fov_vertical > 0.0 && fov_vertical < M_PI))
+    fail("fov_vertical_deg", fov_vertical * kDegrees);
+  if (!(camera_height > 0.0 && std::isfinite(camera_height))) fail("camera_height", camera_height);
+  if (!(std::abs(tilt) <= 0.5 * M_PI)) fail("tilt_deg", tilt * kDegrees);
+  if (!(range_min >= 0.0)) fail("range_min", range_min);
+  if (!(range_max > range_min && std::isfinite(range_max))) fail("range_max", range_max);
+  if (!(normal_limit > 0.0 && normal_limit <= 0.5 * M_PI))
+    fail("normal_limit_deg", normal_limit * kDegrees);
+  if (!(rate > 0.0 && rate <= 1000.0)) fail("rate", rate);
+  for (const auto& [name, value] :
+       {std::pair<const char*, double>{"noise.position_stddev", position_stddev},
+        {"noise.position_stddev_per_m", position_stddev_per_m},
+        {"noise.angle_stddev_deg", angle_stddev * kDegrees},
+        {"noise.angle_stddev_per_m_deg", angle_stddev_per_m * kDegrees},
+        {"noise.probability_loss_per_m", probability_loss_per_m},
+        {"noise.probability_loss_angle", probability_loss_angle}}) {
+    if (!(value >= 0.0 && std::isfinite(value))) fail(name, value);
+  }
+}
+
+MarkerTracker::MarkerTracker(const MarkerParams& params) : params_(params) { params_.validate(); }
+
+Eigen::Isometry3d MarkerTracker::cameraPose(const Eigen::Vector2d& ugv,
+                                            const Eigen::Vector3d& target) const {
+  const double pan = std::atan2(target.y() - ugv.y(), target.x() - ugv.x());
+  const Eigen::Vector3d z(std::cos(params_.tilt) * std::cos(pan),
+                          std::cos(params_.tilt) * std::sin(pan), std::sin(params_.tilt));
+  const Eigen::Vector3d x(std::sin(pan), -std::cos(pan), 0.0);  // right of the viewing direction
+  const Eigen::Vector3d y = z.cross(x);                         // down in the image
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear().col(0) = x;
+  pose.linear().col(1) = y;
+  pose.linear().col(2) = z;
+  pose.translation() = Eigen::Vector3d(ugv.x(), ugv.y(), params_.camera_height);
+  return pose;
+}
+
+MarkerDetection MarkerTracker::observe(const world::RayCaster& caster, const Eigen::Vector2d& ugv,
+                                       int ugv_body, const Eigen::Vector3d& marker_center,
+                                       double mav_yaw, int marker_id) const {
+  MarkerDetection detection;
+  detection.id = marker_id;
+  const Eigen::Isometry3d X_WC = cameraPose(ugv, marker_center);
+  detection.camera_pose = X_WC;
+  // Marker frame: z along its normal (down), x along the MAV's forward axis.
+  Eigen::Matrix3d R_WM;
+  R_WM.col(0) = Eigen::Vector3d(std::cos(mav_yaw), std::sin(mav_yaw), 0.0);
+  R_WM.col(2) = Eigen::Vector3d(0, 0, -1);
+  R_WM.col(1) = R_WM.col(2).cross(R_WM.col(0));
+  const Eigen::Vector3d camera = X_WC.translation();
+  const Eigen::Vector3d to_camera = camera - marker_center;
+  detection.distance = to_camera.norm();
+  detection.normal_angle =
+      std::acos(std::clamp(R_WM.col(2).dot(to_camera) / detection.distance, -1.0, 1.0));
+  detection.position = X_WC.inverse() * marker_center;
+  detection.orientation = Eigen::Quaterniond(X_WC.rotation().transpose() * R_WM);
+  if (detection.distance < params_.range_min || detection.distance > params_.range_max)
+    return detection;
+  if (detection.normal_angle >= params_.normal_limit) return detection;
+  // All four corners in the field of view, each with a clear line of sight.
+  std::vector<world::Ray> rays;
+  const double half = 0.5 * params_.marker_size;
+  for (const double sx : {-half, half}) {
+    for (const double sy : {-half, half}) {
+      const Eigen::Vector3d corner = marker_center + R_WM.col(0) * sx + R_WM.col(1) * sy;
+      const Eigen::Vector3d in_camera = X_WC.inverse() * corner;
+      if (in_camera.z() <= 0.0) return detection;
+      if (std::abs(std::atan2(in_camera.x(), in_camera.z())) > 0.5 * params_.fov_horizontal)
+        return detection;
+      if (std::abs(std::atan2(in_camera.y(), in_camera.z())) > 0.5 * params_.fov_vertical)
+        return detection;
+      world::Ray ray;
+      ray.origin = camera.cast<float>();
+      const Eigen::Vector3d offset = corner - camera;
+      ray.direction = offset.normalized().cast<float>();
+      ray.range_max = static_cast<float>(offset.norm() - 1e-3);  // stop just short of the marker
+      rays.push_back(ray);
+    }
+  }
+  std::vector<world::RayHit> hits;
+  caster.cast(rays, hits, ugv_body);
+  for (const world::RayHit& hit : hits) {
+    if (hit.kind != world::HitKind::Miss) return detection;
+  }
+  detection.visible = true;
+  detection.detected = true;
+  detection.probability = 1.0;
+  return detection;
+}
+
+MarkerDetection MarkerTracker::measure(const world::RayCaster& caster, const Eigen::Vector2d& ugv,
+                                       int ugv_body, const Eigen::Vector3d& marker_center,
+                                       double mav_yaw, int marker_id, world::Rng& rng) const {
+  MarkerDetection detection = observe(caster, ugv, ugv_body, marker_center, mav_yaw, marker_id);
+  if (!detection.visible || !params_.noise_enabled) return detection;
+  const double ratio = detection.normal_angle / params_.normal_limit;
+  detection.probability = std::clamp(
+      1.0 - params_.probability_loss_per_m * std::max(0.0, detection.distance - params_.range_min) -
+          params_.probability_loss_angle * ratio * ratio,
+      0.0, 1.0);
+  detection.detected = rng.bernoulli(detection.probability);
+  const double position_sigma =
+      params_.position_stddev + params_.position_stddev_per_m * detection.distance;
+  const double angle_sigma = params_.angle_stddev + params_.angle_stddev_per_m * detection.distance;
+  for (int axis = 0; axis < 3; ++axis)
+    detection.position[axis] += rng.gaussian(0.0, position_sigma);
+  const Eigen::Vector3d rotation_vector(rng.gaussian(0.0, angle_sigma),
+                                        rng.gaussian(0.0, angle_sigma),
+                                        rng.gaussian(0.0, angle_sigma));
+  if (rotation_vector.norm() > 0.0) {
+    detection.orientation =
+        (detection.orientation *
+         Eigen::AngleAxisd(rotation_vector.norm(), rotation_vector.normalized()))
+            .normalized();
+  }
+  return detection;
+}
+
+}  // namespace ugvmav::sensors
