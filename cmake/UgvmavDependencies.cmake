@@ -8,6 +8,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 2 REQUIRED)
+find_package(Threads REQUIRED)
 
 # OpenCV: only the core, imgproc and imgcodecs modules are needed (Debian splits them into
 # small -dev packages; the CMake config file comes only with the full libopencv-dev).

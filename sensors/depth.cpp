@@ -1,5 +1,7 @@
 #include "sensors/depth.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <stdexcept>
 
@@ -7,8 +9,8 @@ namespace ugvmav::sensors {
 
 void DepthParams::validate(const std::string& where) const {
   auto fail = [&](const char* key, double value) {
-    throw std::invalid_argument(where + "." + key + ": out of range (" + std::to_string(value) +
-                                ")");
+    throw std::invalid_argument(where + "." + key + ": out of range (" +
+                                fmt::format("{:g}", value) + ")");
   };
   if (!(fov_horizontal > 0.0 && fov_horizontal < M_PI))
     fail("fov_horizontal_deg", fov_horizontal * 180.0 / M_PI);

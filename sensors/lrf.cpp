@@ -1,5 +1,7 @@
 #include "sensors/lrf.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <stdexcept>
 
@@ -7,8 +9,8 @@ namespace ugvmav::sensors {
 
 void LrfParams::validate(const std::string& where) const {
   auto fail = [&](const char* key, double value) {
-    throw std::invalid_argument(where + "." + key + ": out of range (" + std::to_string(value) +
-                                ")");
+    throw std::invalid_argument(where + "." + key + ": out of range (" +
+                                fmt::format("{:g}", value) + ")");
   };
   if (!(fov > 0.0 && fov <= 2.0 * M_PI)) fail("fov_deg", fov * 180.0 / M_PI);
   if (beams < 2 || beams > 100000) fail("beams", beams);

@@ -1,5 +1,7 @@
 #include "sensors/marker_tracker.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <stdexcept>
 
@@ -7,8 +9,8 @@ namespace ugvmav::sensors {
 
 void MarkerParams::validate(const std::string& where) const {
   auto fail = [&](const char* key, double value) {
-    throw std::invalid_argument(where + "." + key + ": out of range (" + std::to_string(value) +
-                                ")");
+    throw std::invalid_argument(where + "." + key + ": out of range (" +
+                                fmt::format("{:g}", value) + ")");
   };
   constexpr double kDegrees = 180.0 / M_PI;
   if (!(marker_size > 0.0 && marker_size < 2.0)) fail("marker_size", marker_size);

@@ -1,5 +1,7 @@
 #include "sensors/noise.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <stdexcept>
 
@@ -9,7 +11,7 @@ void RangeNoise::validate(const std::string& where) const {
   auto check = [&](bool ok, const char* name, double value) {
     if (!ok)
       throw std::invalid_argument(where + ".noise." + name + ": out of range (" +
-                                  std::to_string(value) + ")");
+                                  fmt::format("{:g}", value) + ")");
   };
   check(std::isfinite(mean), "mean", mean);
   check(std::isfinite(stddev) && stddev >= 0.0, "stddev", stddev);

@@ -1,5 +1,7 @@
 #include "sensors/sonar.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <stdexcept>
 
@@ -17,8 +19,8 @@ double fanOffset(int index, int count, double opening) {
 
 void SonarParams::validate(const std::string& where) const {
   auto fail = [&](const char* key, double value) {
-    throw std::invalid_argument(where + "." + key + ": out of range (" + std::to_string(value) +
-                                ")");
+    throw std::invalid_argument(where + "." + key + ": out of range (" +
+                                fmt::format("{:g}", value) + ")");
   };
   if (transducers < 1 || transducers > 64) fail("transducers", transducers);
   if (!(beam_width > 0.0 && beam_width < M_PI)) fail("beam_width_deg", beam_width * 180.0 / M_PI);

@@ -166,7 +166,7 @@ TEST_CASE("a --res too fine for the world is refused before allocating the grid"
   result = ugvmav("topdown '" + scene.string() + "' --res 0.005 --out '" +
                   (directory.path / "w.png").string() + "'");
   CHECK(result.exit_code == 2);
-  CHECK_THAT(result.err, Catch::Contains("--res: a picture of 78040 x 78040 pixels"));
+  CHECK_THAT(result.err, Catch::Contains("--res: a 390 m x 390 m grid at 0.005 m"));
   CHECK_FALSE(fs::exists(directory.path / "w.png"));
 }
 

@@ -1,9 +1,14 @@
 # tools/: the `ugvmav` command line (bootstrap scripts live beside it).
 add_executable(ugvmav
   cli/main.cpp
+  cli/cli_common.cpp
   cli/scene_summary.cpp
   cli/topdown.cpp
+  cli/sense_command.cpp
+  cli/bench_command.cpp
 )
-target_link_libraries(ugvmav PRIVATE ugvmav_planner ugvmav_world CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json
-                                     ugvmav_opencv_images)
+target_link_libraries(ugvmav PRIVATE ugvmav_planner ugvmav_sensors ugvmav_world CLI11::CLI11 fmt::fmt
+                                     nlohmann_json::nlohmann_json ugvmav_opencv_images Threads::Threads)
+target_compile_definitions(ugvmav PRIVATE
+  UGVMAV_DEFAULT_BENCH_SCENE="${PROJECT_SOURCE_DIR}/assets/scenes/office_3.yaml")
 ugvmav_target_defaults(ugvmav)

@@ -2,6 +2,7 @@
 #include <embree3/rtcore.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -60,7 +61,8 @@ class EmbreeRayCaster final : public RayCaster {
     }
     rtcSetDeviceErrorFunction(device_, throwOnError, nullptr);
     scene_ = rtcNewScene(device_);
-    rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_DYNAMIC | RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_NONE);
+    rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
     RTCGeometry geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
     fillGeometry(geometry, mesh, [](const Eigen::Vector3f& v) { return v; });
     rtcCommitGeometry(geometry);
@@ -87,7 +89,7 @@ class EmbreeRayCaster final : public RayCaster {
                   y = static_cast<float>(body.position.y());
       const float z = static_cast<float>(body.z_min);
       RTCGeometry geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
-      rtcSetGeometryBuildQuality(geometry, RTC_BUILD_QUALITY_LOW);
+      rtcSetGeometryBuildQuality(geometry, RTC_BUILD_QUALITY_HIGH);
       fillGeometry(geometry, robotBodyMesh(body), [&](const Eigen::Vector3f& v) {
         return Eigen::Vector3f(x + c * v.x() - s * v.y(), y + s * v.x() + c * v.y(), z + v.z());
       });
@@ -106,36 +108,50 @@ class EmbreeRayCaster final : public RayCaster {
         ignore_robot >= 0 && ignore_robot < static_cast<int>(robot_geometries_.size())
             ? robot_geometries_[static_cast<std::size_t>(ignore_robot)]
             : RTC_INVALID_GEOMETRY_ID;
-    for (std::size_t i = 0; i < count; ++i) {
-      const Ray& ray = rays[i];
-      RTCRayHit query;
-      query.ray.org_x = ray.origin.x(), query.ray.org_y = ray.origin.y(),
-      query.ray.org_z = ray.origin.z();
-      query.ray.dir_x = ray.direction.x(), query.ray.dir_y = ray.direction.y();
-      query.ray.dir_z = ray.direction.z();
-      query.ray.tnear = ray.range_min;
-      query.ray.tfar = ray.range_max;
-      query.ray.time = 0.0f;
-      query.ray.mask = 0xFFFFFFFFu;
-      query.ray.id = 0;
-      query.ray.flags = 0;
-      query.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-      query.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-      rtcIntersect1(scene_, &context.context, &query);
-      RayHit& hit = hits[i];
-      hit = RayHit{};
-      if (query.hit.geomID == RTC_INVALID_GEOMETRY_ID) continue;
-      hit.range = query.ray.tfar;
-      hit.point = ray.origin + hit.range * ray.direction;
-      hit.normal = facingNormal(Eigen::Vector3f(query.hit.Ng_x, query.hit.Ng_y, query.hit.Ng_z),
-                                ray.direction);
-      if (query.hit.geomID == static_geometry_) {
-        hit.kind = HitKind::Static;
-        hit.index = static_source_[query.hit.primID];
-      } else {
-        hit.kind = HitKind::Robot;
-        for (std::size_t r = 0; r < robot_geometries_.size(); ++r) {
-          if (robot_geometries_[r] == query.hit.geomID) hit.index = static_cast<int>(r);
+    // Packets of 8 rays (coherent sensor beams share an origin), the last one padded.
+    constexpr std::size_t kPacket = 8;
+    for (std::size_t first = 0; first < count; first += kPacket) {
+      const std::size_t lanes = std::min(kPacket, count - first);
+      alignas(32) int valid[kPacket];
+      alignas(32) RTCRayHit8 packet;
+      for (std::size_t lane = 0; lane < kPacket; ++lane) {
+        valid[lane] = lane < lanes ? -1 : 0;
+        const Ray& ray = rays[first + std::min(lane, lanes - 1)];
+        packet.ray.org_x[lane] = ray.origin.x();
+        packet.ray.org_y[lane] = ray.origin.y();
+        packet.ray.org_z[lane] = ray.origin.z();
+        packet.ray.dir_x[lane] = ray.direction.x();
+        packet.ray.dir_y[lane] = ray.direction.y();
+        packet.ray.dir_z[lane] = ray.direction.z();
+        packet.ray.tnear[lane] = ray.range_min;
+        packet.ray.tfar[lane] = ray.range_max;
+        packet.ray.time[lane] = 0.0f;
+        packet.ray.mask[lane] = 0xFFFFFFFFu;
+        packet.ray.id[lane] = static_cast<unsigned>(lane);
+        packet.ray.flags[lane] = 0;
+        packet.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
+        packet.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
+      }
+      rtcIntersect8(valid, scene_, &context.context, &packet);
+      for (std::size_t lane = 0; lane < lanes; ++lane) {
+        const Ray& ray = rays[first + lane];
+        RayHit& hit = hits[first + lane];
+        hit = RayHit{};
+        const unsigned geometry = packet.hit.geomID[lane];
+        if (geometry == RTC_INVALID_GEOMETRY_ID) continue;
+        hit.range = packet.ray.tfar[lane];
+        hit.point = ray.origin + hit.range * ray.direction;
+        hit.normal = facingNormal(
+            Eigen::Vector3f(packet.hit.Ng_x[lane], packet.hit.Ng_y[lane], packet.hit.Ng_z[lane]),
+            ray.direction);
+        if (geometry == static_geometry_) {
+          hit.kind = HitKind::Static;
+          hit.index = static_source_[packet.hit.primID[lane]];
+        } else {
+          hit.kind = HitKind::Robot;
+          for (std::size_t r = 0; r < robot_geometries_.size(); ++r) {
+            if (robot_geometries_[r] == geometry) hit.index = static_cast<int>(r);
+          }
         }
       }
     }

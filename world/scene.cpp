@@ -98,6 +98,7 @@ class Parser {
   std::optional<bool> boolean(const Field& field);
 
   void parseWorld(const Field& world_field, Scene& scene);
+  Settings settings(const YAML::Node& node, int line, const std::string& path);
   void parseObjects(const Field& field, Scene& scene);
   void parseRobots(const Field& field, Scene& scene);
   void checkPlacement(const Scene& scene);
@@ -274,16 +275,21 @@ Scene Parser::parse(const std::string& text_in) {
       error(field.line, fmt::format("seed: must be a whole number from 0 to 2^64-1 ({})",
                                     describe(field.value)));
   }
-  for (const char* section : {"sensors", "planner"}) {
-    if (!top.count(section)) continue;
-    const Field& field = top.at(section);
-    if (field.value.IsNull()) continue;
-    if (!field.value.IsMap()) {
-      error(field.line, fmt::format("{}: must be a mapping ({})", section, describe(field.value)));
-      continue;
+  if (top.count("sensors")) {
+    const Field& field = top.at("sensors");
+    if (!field.value.IsNull() && !field.value.IsMap()) {
+      error(field.line, fmt::format("sensors: must be a mapping ({})", describe(field.value)));
+    } else if (field.value.IsMap()) {
+      scene.sensors = settings(field.value, field.line, "sensors");
     }
-    // No sensor or planner keys exist yet: every key in these sections is unknown.
-    fields(field.value, section, {});
+  }
+  if (top.count("planner")) {
+    const Field& field = top.at("planner");
+    if (!field.value.IsNull() && !field.value.IsMap()) {
+      error(field.line, fmt::format("planner: must be a mapping ({})", describe(field.value)));
+    } else if (field.value.IsMap()) {
+      fields(field.value, "planner", {});  // no planner keys exist yet: every key is unknown
+    }
   }
   if (require(top, "world", 1, "")) parseWorld(top.at("world"), scene);
   int robots_line = 1;
@@ -305,6 +311,32 @@ Scene Parser::parse(const std::string& text_in) {
     throw SceneError(all);
   }
   return scene;
+}
+
+// A section kept as a tree for a higher layer; duplicate keys are reported here.
+Settings Parser::settings(const YAML::Node& node, int line, const std::string& path) {
+  Settings result;
+  result.line = line;
+  if (node.IsScalar()) {
+    result.kind = Settings::Kind::Scalar;
+    result.value = node.Scalar();
+  } else if (node.IsMap()) {
+    result.kind = Settings::Kind::Map;
+    for (const auto& entry : node) {
+      const int key_line = lineOf(entry.first);
+      const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : describe(entry.first);
+      if (result.find(key) != nullptr) {
+        error(key_line, fmt::format("duplicate key '{}.{}' (first at line {})", path, key,
+                                    result.find(key)->line));
+        continue;
+      }
+      result.entries.emplace_back(key, settings(entry.second, key_line, path + "." + key));
+    }
+  } else {
+    result.kind = Settings::Kind::Other;
+    result.value = describe(node);
+  }
+  return result;
 }
 
 void Parser::parseWorld(const Field& world_field, Scene& scene) {
@@ -782,7 +814,19 @@ bool Scene::operator==(const Scene& other) const {
   return name == other.name && seed == other.seed && bounds_min == other.bounds_min &&
          bounds_max == other.bounds_max && wall_height == other.wall_height &&
          wall_thickness == other.wall_thickness && walls == other.walls &&
-         map_image == other.map_image && objects == other.objects && robots == other.robots;
+         map_image == other.map_image && objects == other.objects && robots == other.robots &&
+         sensors == other.sensors;
+}
+
+const Settings* Settings::find(const std::string& key) const {
+  for (const auto& [name, node] : entries) {
+    if (name == key) return &node;
+  }
+  return nullptr;
+}
+
+bool Settings::operator==(const Settings& other) const {
+  return kind == other.kind && value == other.value && entries == other.entries;
 }
 
 const RobotSpec* Scene::findRobot(const std::string& robot_name) const {
@@ -845,6 +889,21 @@ Scene loadScene(const std::filesystem::path& file) {
   return scene;
 }
 
+namespace {
+// A settings tree as block YAML, `indent` spaces deep.
+void writeSettings(const Settings& node, int indent, std::string& out) {
+  for (const auto& [key, child] : node.entries) {
+    out += std::string(static_cast<std::size_t>(indent), ' ') + key + ":";
+    if (child.kind == Settings::Kind::Map) {
+      out += child.entries.empty() ? " {}\n" : "\n";
+      writeSettings(child, indent + 2, out);
+    } else {
+      out += " " + child.value + "\n";
+    }
+  }
+}
+}  // namespace
+
 std::string writeScene(const Scene& scene) {
   std::string out;
   out += "name: " + scene.name + "\n";
@@ -886,6 +945,10 @@ std::string writeScene(const Scene& scene) {
            formatNumber(radiansToDegrees(robot.yaw)) + "]";
     if (!robot.partner.empty()) out += ", partner: " + robot.partner;
     out += "}\n";
+  }
+  if (!scene.sensors.entries.empty()) {
+    out += "sensors:\n";
+    writeSettings(scene.sensors, 2, out);
   }
   return out;
 }

@@ -82,6 +82,20 @@ struct MapImage {
   bool operator==(const MapImage& other) const;
 };
 
+/// A section of the scene file that a higher layer reads and validates (`sensors:`): its keys
+/// in file order, each with its line, values as written.
+struct Settings {
+  enum class Kind { Scalar, Map, Other };
+  Kind kind = Kind::Map;
+  int line = 1;       ///< line of the key that holds this node
+  std::string value;  ///< a scalar as written; for Other, how it looks (for messages)
+  std::vector<std::pair<std::string, Settings>> entries;  ///< a map's keys in file order
+  /// The entry of a map with this key, or nullptr.
+  const Settings* find(const std::string& key) const;
+  /// Same structure and values (lines are not compared).
+  bool operator==(const Settings& other) const;
+};
+
 /// A validated scene. Immutable once built by parseScene/loadScene.
 struct Scene {
   std::string name;
@@ -95,6 +109,7 @@ struct Scene {
   std::optional<MapImage> map_image;
   std::vector<SceneObject> objects;
   std::vector<RobotSpec> robots;
+  Settings sensors;  ///< the `sensors:` section, validated by the sensors layer (sensors/sensor_config.hpp)
 
   Eigen::Vector2d size() const { return bounds_max - bounds_min; }
   /// The robot with this name, or nullptr.

@@ -6,94 +6,72 @@
 #include <filesystem>
 #include <iostream>
 
+#include "tools/cli/bench_command.hpp"
+#include "tools/cli/cli_common.hpp"
 #include "tools/cli/scene_summary.hpp"
+#include "tools/cli/sense_command.hpp"
 #include "tools/cli/topdown.hpp"
 #include "world/atomic_file.hpp"
-#include "world/ground_truth.hpp"
-#include "world/scene.hpp"
 #include "world/world.hpp"
 
 namespace {
 
 using namespace ugvmav;
-
-constexpr int kExitOk = 0;
-constexpr int kExitFailure = 1;
-constexpr int kExitBadInput = 2;
-
-// Bad input found after option parsing: the message names the option.
-struct InputError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
-// Ground-truth resolution from --res: finite, 0.005..1 m.
-world::GroundTruthParams groundTruthParams(double resolution) {
-  if (!std::isfinite(resolution) || resolution < 0.005 || resolution > 1.0) {
-    throw InputError("--res: must be a cell size from 0.005 to 1 m (" +
-                     CLI::detail::to_string(resolution) + ")");
-  }
-  world::GroundTruthParams params;
-  params.resolution = resolution;
-  return params;
-}
-
-// The ground truth at the --res cell size; too many cells is an --res error.
-world::GroundTruth groundTruth(const world::Scene& scene, const world::GroundTruthParams& params) {
-  try {
-    return world::GroundTruth(scene, params);
-  } catch (const std::invalid_argument& too_many) {
-    throw InputError(std::string("--res: ") + too_many.what());
-  }
-}
+using tools::InputError;
 
 int runCheck(const std::string& scene_file, bool json, double resolution) {
-  const world::GroundTruthParams params = groundTruthParams(resolution);
-  const world::Scene scene = world::loadScene(scene_file);
-  const world::GroundTruth truth = groundTruth(scene, params);
+  const tools::LoadedScene loaded = tools::loadScene(scene_file);
+  const world::GroundTruth truth = tools::groundTruth(loaded, resolution);
   if (json) {
-    std::cout << tools::sceneSummaryJson(scene, truth).dump(2) << "\n";
+    std::cout << tools::sceneSummaryJson(loaded.scene, truth).dump(2) << "\n";
   } else {
-    std::cout << tools::sceneSummaryText(scene, truth) << "\n";
+    std::cout << tools::sceneSummaryText(loaded.scene, truth) << "\n";
   }
-  return kExitOk;
+  return tools::kExitOk;
 }
 
 int runTopDown(const std::string& scene_file, const std::string& out_file, double resolution) {
-  const world::GroundTruthParams params = groundTruthParams(resolution);
   const std::filesystem::path out(out_file);
-  if (out.extension() != ".png")
+  if (out.extension() != ".png") {
     throw InputError("--out: the picture is a PNG file; name it *.png (" + out_file + ")");
+  }
   const std::filesystem::path directory = out.has_parent_path() ? out.parent_path() : ".";
   std::error_code error;
   if (!std::filesystem::is_directory(directory, error)) {
     throw InputError("--out: directory " + directory.string() + " does not exist");
   }
-  if (::access(directory.c_str(), W_OK) != 0)
+  if (::access(directory.c_str(), W_OK) != 0) {
     throw InputError("--out: directory " + directory.string() + " is not writable");
+  }
   if (std::filesystem::is_directory(out, error))
     throw InputError("--out: " + out_file + " is a directory");
-  const world::Scene scene = world::loadScene(scene_file);
+  const tools::LoadedScene loaded = tools::loadScene(scene_file);
+  // Validates --res (and its cell cap) the same way as check.
+  const world::GroundTruthParams params = tools::groundTruth(loaded, resolution).params();
   std::string png;
   try {
-    png = tools::topDownPng(scene, params);
+    png = tools::topDownPng(loaded.scene, params);
   } catch (const std::invalid_argument& too_large) {
     throw InputError(std::string("--res: ") + too_large.what());
   }
   world::writeFileAtomically(out, png);
-  return kExitOk;
+  return tools::kExitOk;
 }
 
-int runRun(const std::string& scene_file) {
-  const world::Scene scene = world::loadScene(scene_file);
-  const world::GroundTruth truth(scene, world::GroundTruthParams{});
-  const world::World world(scene);
-  std::cout << tools::sceneSummaryText(scene, truth) << "\n";
+int runRun(const std::string& scene_file, const std::string& raycaster) {
+  const world::RayCasterBackend backend = tools::rayCasterBackend(raycaster);
+  const tools::LoadedScene loaded = tools::loadScene(scene_file);
+  const world::GroundTruth truth = tools::groundTruth(loaded, 0.05);
+  const world::World world(loaded.scene);
+  const auto caster = world::makeRayCaster(backend, loaded.scene);
+  std::cout << tools::sceneSummaryText(loaded.scene, truth) << "\n";
   std::cout << "Physics world built: " << world.staticObjectCount()
-            << " static collision objects.\n";
+            << " static collision objects; ray caster: " << world::toString(caster->backend())
+            << ".\n";
   std::cout << "ugvmav run: the exploration loop does not exist yet, so this run only loaded and "
                "checked the "
                "scene and built its physics world; no robot moved and no output was written.\n";
-  return kExitOk;
+  return tools::kExitOk;
 }
 
 }  // namespace
@@ -102,12 +80,12 @@ int main(int argc, char** argv) {
   CLI::App app{
       "ugvmav: heterogeneous UGV-MAV exploration testbed (Bullet physics, IP frontier allocation)"};
   app.require_subcommand(1);
-  app.fallthrough(false);
 
   std::string scene_file;
   bool json = false;
   double resolution = 0.05;
   std::string out_file;
+  std::string raycaster;
 
   CLI::App* check = app.add_subcommand(
       "check", "Validate a scene file and summarise it (size, objects, robots, F and A areas)");
@@ -124,17 +102,50 @@ int main(int argc, char** argv) {
   CLI::App* run =
       app.add_subcommand("run", "Run a scene (for now: load, check and build its physics world)");
   run->add_option("scene", scene_file, "Scene file (YAML)")->required();
+  run->add_option("--raycaster", raycaster,
+                  "Ray-casting backend: bullet or embree (default: embree where built)");
+
+  tools::SenseOptions sense_options;
+  CLI::App* sense = app.add_subcommand("sense", "Print one measurement of one sensor of one robot");
+  sense->add_option("scene", sense_options.scene_file, "Scene file (YAML)")->required();
+  sense->add_option("--robot", sense_options.robot, "Robot name")->required();
+  sense->add_option("--sensor", sense_options.sensor, "lrf or marker (UGV), sonar or depth (MAV)")
+      ->required();
+  sense->add_option("--pose", sense_options.pose,
+                    "Place the robot body at x,y,yaw_deg[,z] first (z: floor for a UGV, flight "
+                    "altitude for a MAV)");
+  sense->add_option("--noise", sense_options.noise, "on or off")->capture_default_str();
+  sense->add_option("--format", sense_options.format, "json or csv")->capture_default_str();
+  sense->add_option("--raycaster", sense_options.raycaster,
+                    "bullet or embree (default: embree where built)");
+  sense->add_option("--target", sense_options.target,
+                    "marker: the MAV to look for (default: the UGV's partner)");
+  sense->add_option("--seed", sense_options.seed, "Master seed (default: the scene's)");
+
+  tools::BenchRaysOptions bench_options;
+  bench_options.scene_file = UGVMAV_DEFAULT_BENCH_SCENE;
+  CLI::App* bench = app.add_subcommand(
+      "bench", "Benchmarks that print ratios against a baseline of the same run");
+  bench->require_subcommand(1);
+  CLI::App* bench_rays =
+      bench->add_subcommand("rays", "Ray-casting throughput of each backend on a scene's sensors");
+  bench_rays->add_option("scene", bench_options.scene_file, "Scene file (YAML)")
+      ->capture_default_str();
+  bench_rays->add_option("--seconds", bench_options.seconds, "Seconds per backend and thread count")
+      ->capture_default_str();
+  bench_rays->add_flag("--json", bench_options.json, "Print the figures as JSON");
 
   if (argc == 1) {
     std::cerr << app.help();
-    return kExitBadInput;
+    return tools::kExitBadInput;
   }
-  if (argc >= 2 && argv[1][0] != '-' &&
+  if (argv[1][0] != '-' &&
       app.get_subcommands([&](const CLI::App* sub) { return sub->get_name() == argv[1]; })
           .empty()) {
-    std::cerr << "ugvmav: unknown command '" << argv[1] << "' (commands: check, topdown, run)\n"
+    std::cerr << "ugvmav: unknown command '" << argv[1]
+              << "' (commands: check, topdown, run, sense, bench)\n"
               << "Run 'ugvmav --help' for usage.\n";
-    return kExitBadInput;
+    return tools::kExitBadInput;
   }
   try {
     app.parse(argc, argv);
@@ -145,22 +156,24 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& parse_error) {
     std::cerr << "ugvmav: " << parse_error.what() << "\n"
               << "Run 'ugvmav --help' or 'ugvmav COMMAND --help' for usage.\n";
-    return kExitBadInput;
+    return tools::kExitBadInput;
   }
 
   try {
     if (check->parsed()) return runCheck(scene_file, json, resolution);
     if (topdown->parsed()) return runTopDown(scene_file, out_file, resolution);
-    if (run->parsed()) return runRun(scene_file);
+    if (run->parsed()) return runRun(scene_file, raycaster);
+    if (sense->parsed()) return tools::runSense(sense_options);
+    if (bench_rays->parsed()) return tools::runBenchRays(bench_options);
   } catch (const world::SceneError& scene_error) {
     std::cerr << scene_error.what() << "\n";
-    return kExitBadInput;
+    return tools::kExitBadInput;
   } catch (const InputError& input_error) {
     std::cerr << "ugvmav: " << input_error.what() << "\n";
-    return kExitBadInput;
+    return tools::kExitBadInput;
   } catch (const std::exception& failure) {
     std::cerr << "ugvmav: " << failure.what() << "\n";
-    return kExitFailure;
+    return tools::kExitFailure;
   }
-  return kExitFailure;
+  return tools::kExitFailure;
 }

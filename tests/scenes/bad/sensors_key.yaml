@@ -1,5 +1,5 @@
-# Bad scene: a sensor key where none exists yet.
-# expect: 11: unknown key 'sensors.lrf' (sensors takes no keys yet)
+# Bad scene: a misspelt sensor section (sensor settings are checked once the rest is valid).
+# expect: 11: unknown key 'sensors.lfr' (did you mean 'sensors.lrf'?)
 # expect-errors: 1
 name: bad
 world:
@@ -8,4 +8,4 @@ robots:
   - {name: ugv1, type: ugv, pose: [1.0, 1.0, 0]}
   - {name: mav1, type: mav, pose: [1.0, 1.7, 0], partner: ugv1}
 sensors:
-  lrf: {beams: 10}  # <-
+  lfr: {beams: 10}

@@ -1,0 +1,349 @@
+#include "sensors/sensor_config.hpp"
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <stdexcept>
+
+namespace ugvmav::sensors {
+namespace {
+
+constexpr double kRadiansPerDegree = M_PI / 180.0;
+
+std::size_t editDistance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> previous(b.size() + 1), current(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) previous[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    current[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      current[j] = std::min(
+          {previous[j] + 1, current[j - 1] + 1, previous[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+    }
+    std::swap(previous, current);
+  }
+  return previous[b.size()];
+}
+
+// One settable key of a sensor section: how to store a number into the set.
+struct Key {
+  const char* name;
+  enum class Type { Number, Angle, Count, Flag } type;
+  std::function<void(SensorSet&, double)> set;
+};
+
+using Keys = std::vector<Key>;
+
+#define UGVMAV_NUMBER(name, expr)                                     \
+  Key {                                                               \
+    name, Key::Type::Number, [](SensorSet& s, double v) { expr = v; } \
+  }
+#define UGVMAV_ANGLE(name, expr)                                                         \
+  Key {                                                                                  \
+    name, Key::Type::Angle, [](SensorSet& s, double v) { expr = v * kRadiansPerDegree; } \
+  }
+#define UGVMAV_COUNT(name, expr)                                                       \
+  Key {                                                                                \
+    name, Key::Type::Count, [](SensorSet& s, double v) { expr = static_cast<int>(v); } \
+  }
+#define UGVMAV_FLAG(name, expr)                                            \
+  Key {                                                                    \
+    name, Key::Type::Flag, [](SensorSet& s, double v) { expr = v != 0.0; } \
+  }
+
+// Keys of each section, then of its `noise:` subsection.
+const std::map<std::string, std::pair<Keys, Keys>>& sectionKeys() {
+  static const std::map<std::string, std::pair<Keys, Keys>> sections = {
+      {"lrf",
+       {{UGVMAV_ANGLE("fov_deg", s.lrf.fov), UGVMAV_COUNT("beams", s.lrf.beams),
+         UGVMAV_NUMBER("range_min", s.lrf.range_min), UGVMAV_NUMBER("range_max", s.lrf.range_max),
+         UGVMAV_NUMBER("rate", s.lrf.rate), UGVMAV_NUMBER("mount_height", s.lrf.mount_height)},
+        {UGVMAV_FLAG("enabled", s.lrf.noise.enabled), UGVMAV_NUMBER("mean", s.lrf.noise.mean),
+         UGVMAV_NUMBER("stddev", s.lrf.noise.stddev),
+         UGVMAV_NUMBER("bias_mean", s.lrf.noise.bias_mean),
+         UGVMAV_NUMBER("bias_stddev", s.lrf.noise.bias_stddev),
+         UGVMAV_NUMBER("quantisation", s.lrf.noise.quantisation),
+         UGVMAV_NUMBER("dropout", s.lrf.noise.dropout)}}},
+      {"sonar",
+       {{UGVMAV_COUNT("transducers", s.sonar.transducers),
+         UGVMAV_ANGLE("beam_width_deg", s.sonar.beam_width),
+         UGVMAV_ANGLE("beam_height_deg", s.sonar.beam_height),
+         UGVMAV_COUNT("fan_horizontal", s.sonar.fan_horizontal),
+         UGVMAV_COUNT("fan_vertical", s.sonar.fan_vertical),
+         UGVMAV_NUMBER("range_min", s.sonar.range_min),
+         UGVMAV_NUMBER("range_max", s.sonar.range_max), UGVMAV_NUMBER("rate", s.sonar.rate),
+         UGVMAV_ANGLE("incidence_limit_deg", s.sonar.incidence_limit)},
+        {UGVMAV_FLAG("enabled", s.sonar.noise.enabled), UGVMAV_NUMBER("mean", s.sonar.noise.mean),
+         UGVMAV_NUMBER("stddev", s.sonar.noise.stddev),
+         UGVMAV_NUMBER("bias_mean", s.sonar.noise.bias_mean),
+         UGVMAV_NUMBER("bias_stddev", s.sonar.noise.bias_stddev),
+         UGVMAV_NUMBER("quantisation", s.sonar.noise.quantisation),
+         UGVMAV_NUMBER("dropout", s.sonar.noise.dropout)}}},
+      {"depth",
+       {{UGVMAV_ANGLE("fov_horizontal_deg", s.depth.fov_horizontal),
+         UGVMAV_ANGLE("fov_vertical_deg", s.depth.fov_vertical),
+         UGVMAV_COUNT("columns", s.depth.columns), UGVMAV_COUNT("rows", s.depth.rows),
+         UGVMAV_NUMBER("range_min", s.depth.range_min),
+         UGVMAV_NUMBER("range_max", s.depth.range_max),
+         UGVMAV_NUMBER("rate_active", s.depth.rate_active),
+         UGVMAV_NUMBER("rate_passive", s.depth.rate_passive)},
+        {UGVMAV_FLAG("enabled", s.depth.noise_enabled), UGVMAV_NUMBER("scale", s.depth.noise_scale),
+         UGVMAV_NUMBER("edge_threshold", s.depth.edge_threshold),
+         UGVMAV_NUMBER("edge_dropout", s.depth.edge_dropout)}}},
+      {"marker",
+       {{UGVMAV_NUMBER("marker_size", s.marker.marker_size),
+         UGVMAV_ANGLE("fov_horizontal_deg", s.marker.fov_horizontal),
+         UGVMAV_ANGLE("fov_vertical_deg", s.marker.fov_vertical),
+         UGVMAV_NUMBER("camera_height", s.marker.camera_height),
+         UGVMAV_ANGLE("tilt_deg", s.marker.tilt), UGVMAV_NUMBER("range_min", s.marker.range_min),
+         UGVMAV_NUMBER("range_max", s.marker.range_max),
+         UGVMAV_ANGLE("normal_limit_deg", s.marker.normal_limit),
+         UGVMAV_NUMBER("rate", s.marker.rate)},
+        {UGVMAV_FLAG("enabled", s.marker.noise_enabled),
+         UGVMAV_NUMBER("position_stddev", s.marker.position_stddev),
+         UGVMAV_NUMBER("position_stddev_per_m", s.marker.position_stddev_per_m),
+         UGVMAV_ANGLE("angle_stddev_deg", s.marker.angle_stddev),
+         UGVMAV_ANGLE("angle_stddev_per_m_deg", s.marker.angle_stddev_per_m),
+         UGVMAV_NUMBER("probability_loss_per_m", s.marker.probability_loss_per_m),
+         UGVMAV_NUMBER("probability_loss_angle", s.marker.probability_loss_angle)}}},
+  };
+  return sections;
+}
+
+#undef UGVMAV_NUMBER
+#undef UGVMAV_ANGLE
+#undef UGVMAV_COUNT
+#undef UGVMAV_FLAG
+
+std::vector<std::string> names(const Keys& keys) {
+  std::vector<std::string> result;
+  for (const Key& key : keys) result.push_back(key.name);
+  return result;
+}
+
+// Reads the section tree, collecting diagnostics.
+class Reader {
+ public:
+  explicit Reader(const world::Scene& scene) : scene_(scene), file_(scene.source_file.string()) {
+    if (file_.empty()) file_ = scene.name + ".yaml";
+  }
+
+  SensorConfig read() {
+    SensorConfig config;
+    const world::Settings& root = scene_.sensors;
+    checkKeys(root, "sensors", {"lrf", "sonar", "depth", "marker", "noise", "robots"});
+    bool noise = true;
+    if (const world::Settings* global = root.find("noise")) {
+      if (const auto flag = boolean(*global, "sensors.noise")) noise = *flag;
+    }
+    for (const auto& [section, keys] : sectionKeys()) {
+      if (const world::Settings* node = root.find(section))
+        applySection(*node, "sensors." + section, keys, config.defaults);
+    }
+    validate(config.defaults, "sensors", root);
+    // Robots inherit the defaults: check their overrides only when the defaults are sound, or
+    // every robot would repeat the same error.
+    const bool defaults_valid = errors_.empty();
+    for (const world::RobotSpec& robot : scene_.robots)
+      config.per_robot[robot.name] = config.defaults;
+    if (const world::Settings* robots = root.find("robots")) {
+      if (robots->kind != world::Settings::Kind::Map) {
+        error(robots->line,
+              "sensors.robots: must be a mapping of robot names (" + robots->value + ")");
+      }
+      for (const auto& [name, node] : robots->entries) {
+        const std::string path = "sensors.robots." + name;
+        const world::RobotSpec* robot = scene_.findRobot(name);
+        if (robot == nullptr) {
+          error(node.line, path + ": '" + name + "' is not a robot of this scene");
+          continue;
+        }
+        const bool ugv = robot->type == world::RobotType::Ugv;
+        checkKeys(node, path,
+                  ugv ? std::vector<std::string>{"lrf", "marker"}
+                      : std::vector<std::string>{"sonar", "depth"});
+        SensorSet& set = config.per_robot[name];
+        for (const auto& [section, keys] : sectionKeys()) {
+          if (const world::Settings* child = node.find(section))
+            applySection(*child, path + "." + section, keys, set);
+        }
+        if (defaults_valid) validate(set, path, node);
+      }
+    }
+    if (!noise) config.disableNoise();
+    if (!unknown_.empty() || !errors_.empty()) {
+      auto by_line = [](const world::SceneDiagnostic& a, const world::SceneDiagnostic& b) {
+        return a.line < b.line;
+      };
+      std::stable_sort(unknown_.begin(), unknown_.end(), by_line);
+      std::stable_sort(errors_.begin(), errors_.end(), by_line);
+      unknown_.insert(unknown_.end(), errors_.begin(), errors_.end());
+      throw world::SceneError(unknown_);
+    }
+    return config;
+  }
+
+ private:
+  void error(int line, const std::string& message) { errors_.push_back({file_, line, message}); }
+
+  void checkKeys(const world::Settings& node, const std::string& path,
+                 const std::vector<std::string>& known) {
+    if (node.kind != world::Settings::Kind::Map) {
+      error(node.line, path + ": must be a mapping (" + node.value + ")");
+      return;
+    }
+    for (const auto& [key, child] : node.entries) {
+      if (std::find(known.begin(), known.end(), key) != known.end()) continue;
+      std::string best;
+      std::size_t best_distance = std::string::npos;
+      for (const std::string& candidate : known) {
+        const std::size_t distance = editDistance(key, candidate);
+        if (distance < best_distance) best_distance = distance, best = candidate;
+      }
+      std::string list;
+      for (const std::string& candidate : known) list += (list.empty() ? "" : ", ") + candidate;
+      unknown_.push_back(
+          {file_, child.line,
+           best_distance <= std::max<std::size_t>(2, key.size() / 3)
+               ? fmt::format("unknown key '{}.{}' (did you mean '{}.{}'?)", path, key, path, best)
+               : fmt::format("unknown key '{}.{}' (known keys: {})", path, key, list)});
+    }
+  }
+
+  std::optional<bool> boolean(const world::Settings& node, const std::string& path) {
+    if (node.kind == world::Settings::Kind::Scalar) {
+      try {
+        return YAML::Node(node.value).as<bool>();
+      } catch (const YAML::Exception&) {
+      }
+    }
+    error(node.line, path + ": must be true or false (" + node.value + ")");
+    return std::nullopt;
+  }
+
+  std::optional<double> number(const world::Settings& node, const std::string& path,
+                               Key::Type type) {
+    if (type == Key::Type::Flag) {
+      const auto flag = boolean(node, path);
+      return flag ? std::optional<double>(*flag ? 1.0 : 0.0) : std::nullopt;
+    }
+    double value = 0.0;
+    bool ok = node.kind == world::Settings::Kind::Scalar;
+    if (ok) {
+      try {
+        value = YAML::Node(node.value).as<double>();
+      } catch (const YAML::Exception&) {
+        ok = false;
+      }
+    }
+    if (!ok) {
+      error(node.line, path + ": must be a number (" + node.value + ")");
+      return std::nullopt;
+    }
+    if (!std::isfinite(value)) {
+      error(node.line, path + ": must be finite (" + node.value + ")");
+      return std::nullopt;
+    }
+    if (type == Key::Type::Count && (value != std::floor(value) || std::abs(value) > 1e6)) {
+      error(node.line, path + ": must be a whole number (" + node.value + ")");
+      return std::nullopt;
+    }
+    return value;
+  }
+
+  void applySection(const world::Settings& node, const std::string& path,
+                    const std::pair<Keys, Keys>& keys, SensorSet& set) {
+    std::vector<std::string> known = names(keys.first);
+    known.push_back("noise");
+    checkKeys(node, path, known);
+    if (node.kind != world::Settings::Kind::Map) return;
+    for (const Key& key : keys.first) {
+      if (const world::Settings* child = node.find(key.name)) {
+        if (const auto value = number(*child, path + "." + key.name, key.type))
+          key.set(set, *value);
+      }
+    }
+    if (const world::Settings* noise = node.find("noise")) {
+      checkKeys(*noise, path + ".noise", names(keys.second));
+      for (const Key& key : keys.second) {
+        if (const world::Settings* child = noise->find(key.name)) {
+          if (const auto value = number(*child, path + ".noise." + key.name, key.type))
+            key.set(set, *value);
+        }
+      }
+    }
+  }
+
+  // Runs each sensor's validate(); reports at the line of the key its message names.
+  void validate(const SensorSet& set, const std::string& path, const world::Settings& node) {
+    auto run = [&](const char* section, const std::function<void(const std::string&)>& check) {
+      try {
+        check(path + "." + section);
+      } catch (const std::invalid_argument& invalid) {
+        const std::string message = invalid.what();
+        const std::string dotted = message.substr(0, message.find(':'));
+        error(lineOf(node, dotted.substr(std::min(dotted.size(), path.size() + 1))), message);
+      }
+    };
+    run("lrf", [&](const std::string& where) { set.lrf.validate(where); });
+    run("sonar", [&](const std::string& where) { set.sonar.validate(where); });
+    run("depth", [&](const std::string& where) { set.depth.validate(where); });
+    run("marker", [&](const std::string& where) { set.marker.validate(where); });
+  }
+
+  // The line of a dotted key path below `node` (as deep as it exists).
+  static int lineOf(const world::Settings& node, const std::string& dotted) {
+    const world::Settings* current = &node;
+    std::size_t start = 0;
+    while (start < dotted.size()) {
+      const std::size_t end = dotted.find('.', start);
+      const std::string key =
+          dotted.substr(start, end == std::string::npos ? std::string::npos : end - start);
+      const world::Settings* child = current->find(key);
+      if (child == nullptr) break;
+      current = child;
+      if (end == std::string::npos) break;
+      start = end + 1;
+    }
+    return current->line;
+  }
+
+  const world::Scene& scene_;
+  std::string file_;
+  std::vector<world::SceneDiagnostic> unknown_, errors_;
+};
+
+}  // namespace
+
+void SensorSet::disableNoise() {
+  lrf.noise.enabled = false;
+  sonar.noise.enabled = false;
+  depth.noise_enabled = false;
+  marker.noise_enabled = false;
+}
+
+const SensorSet& SensorConfig::forRobot(const std::string& name) const {
+  const auto found = per_robot.find(name);
+  return found == per_robot.end() ? defaults : found->second;
+}
+
+void SensorConfig::disableNoise() {
+  defaults.disableNoise();
+  for (auto& [name, set] : per_robot) set.disableNoise();
+}
+
+SensorConfig readSensorConfig(const world::Scene& scene) { return Reader(scene).read(); }
+
+world::GroundTruthParams groundTruthParams(const SensorConfig& config, double resolution,
+                                           double flight_altitude) {
+  world::GroundTruthParams params;
+  params.resolution = resolution;
+  params.laser_height = config.defaults.lrf.mount_height;
+  params.depth_min_range = config.defaults.depth.range_min;
+  params.flight_altitude = flight_altitude;
+  return params;
+}
+
+}  // namespace ugvmav::sensors

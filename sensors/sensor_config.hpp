@@ -1,0 +1,45 @@
+// The scene's `sensors:` section: per-type settings for every robot of that type, and per-robot
+// overrides on top (docs/sensors.md lists every key).
+#pragma once
+
+#include <map>
+#include <string>
+
+#include "sensors/depth.hpp"
+#include "sensors/lrf.hpp"
+#include "sensors/marker_tracker.hpp"
+#include "sensors/sonar.hpp"
+#include "world/ground_truth.hpp"
+#include "world/scene.hpp"
+
+namespace ugvmav::sensors {
+
+/// The sensors of one robot: a UGV uses lrf and marker, a MAV sonar and depth.
+struct SensorSet {
+  LrfParams lrf;
+  SonarParams sonar;
+  DepthParams depth;
+  MarkerParams marker;
+  /// Switches every noise model of the set off (exact measurements).
+  void disableNoise();
+};
+
+/// All sensor settings of a scene.
+struct SensorConfig {
+  SensorSet defaults;                          ///< the per-type sections
+  std::map<std::string, SensorSet> per_robot;  ///< every robot of the scene, overrides applied
+  /// The set of a robot of the scene (defaults for an unknown name).
+  const SensorSet& forRobot(const std::string& name) const;
+  void disableNoise();
+};
+
+/// Reads and validates scene.sensors; throws world::SceneError (FILE:LINE: message for each
+/// problem, unknown keys first).
+SensorConfig readSensorConfig(const world::Scene& scene);
+
+/// The ground-truth set-up that follows the sensors: laser plane = lrf.mount_height, depth
+/// minimum range = depth.range_min (scene-wide sections), at `resolution` m.
+world::GroundTruthParams groundTruthParams(const SensorConfig& config, double resolution,
+                                           double flight_altitude = world::kDefaultFlightAltitude);
+
+}  // namespace ugvmav::sensors

@@ -1,0 +1,127 @@
+#include "tools/cli/bench_command.hpp"
+
+#include <fmt/format.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "sensors/mounts.hpp"
+#include "sensors/sonar.hpp"
+#include "tools/cli/cli_common.hpp"
+
+namespace ugvmav::tools {
+namespace {
+
+// The rays one sensor pass of the whole fleet casts, with the body each batch skips.
+struct Batch {
+  std::vector<world::Ray> rays;
+  int own_body = -1;
+};
+
+std::vector<Batch> fleetWorkload(const LoadedScene& loaded) {
+  std::vector<Batch> batches;
+  world::Rng rng(1);  // only for the sensors' bias draws; the rays do not depend on it
+  for (std::size_t i = 0; i < loaded.scene.robots.size(); ++i) {
+    const world::RobotSpec& robot = loaded.scene.robots[i];
+    const sensors::SensorSet& set = loaded.sensors.forRobot(robot.name);
+    const Eigen::Isometry3d X_WB = startBodyPose(robot);
+    if (robot.type == world::RobotType::Ugv) {
+      batches.push_back(
+          {sensors::Lrf(set.lrf, rng).rays(sensors::lrfPose(X_WB, set.lrf)), static_cast<int>(i)});
+    } else {
+      batches.push_back(
+          {sensors::Sonar(set.sonar, rng).rays(sensors::sonarPose(X_WB)), static_cast<int>(i)});
+      batches.push_back({sensors::DepthSensor(set.depth).rays(sensors::depthOpticalPose(X_WB)),
+                         static_cast<int>(i)});
+    }
+  }
+  return batches;
+}
+
+// Casts the workload over and over on `threads` threads for about `seconds`; Mrays/s.
+double measure(const world::RayCaster& caster, const std::vector<Batch>& batches, int threads,
+               double seconds) {
+  std::atomic<bool> stop{false};
+  std::vector<long long> counts(static_cast<std::size_t>(threads), 0);
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<std::thread> workers;
+  for (int t = 0; t < threads; ++t) {
+    workers.emplace_back([&, t] {
+      std::vector<world::RayHit> hits;
+      long long count = 0;
+      while (!stop.load(std::memory_order_relaxed)) {
+        for (const Batch& batch : batches) {
+          caster.cast(batch.rays, hits, batch.own_body);
+          count += static_cast<long long>(batch.rays.size());
+        }
+      }
+      counts[static_cast<std::size_t>(t)] = count;
+    });
+  }
+  std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+  stop = true;
+  for (std::thread& worker : workers) worker.join();
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  long long total = 0;
+  for (const long long count : counts) total += count;
+  return static_cast<double>(total) / elapsed / 1e6;
+}
+
+}  // namespace
+
+int runBenchRays(const BenchRaysOptions& options) {
+  if (!(options.seconds >= 0.1 && options.seconds <= 600.0)) {
+    throw InputError(fmt::format("--seconds: must lie in [0.1, 600] ({})", options.seconds));
+  }
+  const LoadedScene loaded = loadScene(options.scene_file);
+  const std::vector<Batch> batches = fleetWorkload(loaded);
+  std::size_t rays_per_pass = 0;
+  for (const Batch& batch : batches) rays_per_pass += batch.rays.size();
+  std::vector<world::RobotBody> bodies;
+  for (const world::RobotSpec& robot : loaded.scene.robots)
+    bodies.push_back(robotBody(robot, startBodyPose(robot)));
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+
+  std::vector<world::RayCasterBackend> backends = {world::RayCasterBackend::Bullet};
+  if (world::embreeAvailable()) backends.push_back(world::RayCasterBackend::Embree);
+  nlohmann::json result;
+  result["scene"] = loaded.scene.name;
+  result["rays_per_pass"] = rays_per_pass;
+  result["cores"] = cores;
+  for (const world::RayCasterBackend backend : backends) {
+    auto caster = world::makeRayCaster(backend, loaded.scene);
+    caster->setRobotBodies(bodies);
+    const double one = measure(*caster, batches, 1, options.seconds);
+    const double all = measure(*caster, batches, cores, options.seconds);
+    result[world::toString(backend)] = {{"mrays_per_s_1core", one}, {"mrays_per_s_all", all}};
+  }
+  if (world::embreeAvailable()) {
+    result["ratio_embree_over_bullet_1core"] = result["embree"]["mrays_per_s_1core"].get<double>() /
+                                               result["bullet"]["mrays_per_s_1core"].get<double>();
+  }
+  if (options.json) {
+    std::cout << result.dump(2) << "\n";
+    return kExitOk;
+  }
+  std::cout << fmt::format(
+      "bench rays: {} ({} rays per fleet pass: LRF, sonar, depth of all robots), {} s per run\n",
+      loaded.scene.name, rays_per_pass, options.seconds);
+  for (const world::RayCasterBackend backend : backends) {
+    const auto& entry = result[world::toString(backend)];
+    std::cout << fmt::format("  {:7} {:8.3f} Mrays/s on 1 core   {:8.3f} Mrays/s on {} cores\n",
+                             world::toString(backend), entry["mrays_per_s_1core"].get<double>(),
+                             entry["mrays_per_s_all"].get<double>(), cores);
+  }
+  if (result.contains("ratio_embree_over_bullet_1core")) {
+    std::cout << fmt::format("  embree / bullet on 1 core: {:.1f}x\n",
+                             result["ratio_embree_over_bullet_1core"].get<double>());
+  }
+  return kExitOk;
+}
+
+}  // namespace ugvmav::tools

@@ -1,0 +1,18 @@
+// `ugvmav bench rays`: ray-casting throughput of each backend on a scene's sensor workload.
+#pragma once
+
+#include <string>
+
+namespace ugvmav::tools {
+
+/// Options of `ugvmav bench rays`.
+struct BenchRaysOptions {
+  std::string scene_file;  ///< default: assets/scenes/office_3.yaml of the source tree
+  double seconds = 2.0;    ///< per backend and thread set-up
+  bool json = false;
+};
+
+/// Prints Mrays/s per backend (one core, all cores) and the Embree/Bullet ratio.
+int runBenchRays(const BenchRaysOptions& options);
+
+}  // namespace ugvmav::tools

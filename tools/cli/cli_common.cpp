@@ -1,0 +1,55 @@
+#include "tools/cli/cli_common.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "sensors/frames.hpp"
+
+namespace ugvmav::tools {
+
+LoadedScene loadScene(const std::string& file) {
+  LoadedScene loaded{world::loadScene(file), {}};
+  loaded.sensors = sensors::readSensorConfig(loaded.scene);
+  return loaded;
+}
+
+world::GroundTruth groundTruth(const LoadedScene& loaded, double resolution) {
+  if (!std::isfinite(resolution) || resolution < 0.005 || resolution > 1.0) {
+    throw InputError(fmt::format("--res: must be a cell size from 0.005 to 1 m ({})", resolution));
+  }
+  try {
+    return world::GroundTruth(loaded.scene, sensors::groundTruthParams(loaded.sensors, resolution));
+  } catch (const std::invalid_argument& invalid) {
+    throw InputError(std::string("--res: ") + invalid.what());
+  }
+}
+
+world::RayCasterBackend rayCasterBackend(const std::string& name) {
+  if (name.empty()) return world::defaultRayCasterBackend();
+  try {
+    return world::parseRayCasterBackend(name);
+  } catch (const std::invalid_argument& invalid) {
+    throw InputError(std::string("--raycaster: ") + invalid.what());
+  }
+}
+
+Eigen::Isometry3d startBodyPose(const world::RobotSpec& robot) {
+  const double z = robot.type == world::RobotType::Ugv ? 0.0 : world::kDefaultFlightAltitude;
+  return sensors::planarPose(robot.position.x(), robot.position.y(), z, robot.yaw);
+}
+
+world::RobotBody robotBody(const world::RobotSpec& robot, const Eigen::Isometry3d& X_WB) {
+  world::RobotBody body;
+  body.position = X_WB.translation().head<2>();
+  body.yaw = sensors::xyzRollPitchYaw(X_WB)[5];
+  body.radius = world::defaultFootprintRadius(robot.type);
+  const double height = world::defaultBodyHeight(robot.type);
+  // A UGV's reference point is on the floor under it; a MAV's is its body centre.
+  body.z_min = robot.type == world::RobotType::Ugv ? X_WB.translation().z()
+                                                   : X_WB.translation().z() - 0.5 * height;
+  body.z_max = body.z_min + height;
+  return body;
+}
+
+}  // namespace ugvmav::tools

@@ -1,0 +1,47 @@
+// Shared pieces of the `ugvmav` commands: exit codes, input errors, loading a scene with its
+// sensor settings, robot placement for the commands that run sensors before the robots layer.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "sensors/sensor_config.hpp"
+#include "world/ground_truth.hpp"
+#include "world/ray_caster.hpp"
+#include "world/scene.hpp"
+
+namespace ugvmav::tools {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;
+inline constexpr int kExitBadInput = 2;
+
+/// Bad input found after option parsing; the message names the option. Exit code 2.
+struct InputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// A scene with its validated sensor settings.
+struct LoadedScene {
+  world::Scene scene;
+  sensors::SensorConfig sensors;
+};
+
+/// Loads and validates a scene and its `sensors:` section (throws world::SceneError).
+LoadedScene loadScene(const std::string& file);
+
+/// The ground truth at --res m, following the scene's sensors; bad --res is an InputError.
+world::GroundTruth groundTruth(const LoadedScene& loaded, double resolution);
+
+/// The ray-casting backend named by --raycaster ("" = the default).
+world::RayCasterBackend rayCasterBackend(const std::string& name);
+
+/// Body pose of each robot at its scene start: UGVs on the floor, MAVs at flight altitude.
+Eigen::Isometry3d startBodyPose(const world::RobotSpec& robot);
+
+/// A robot's body for ray casting at body pose X_WB.
+world::RobotBody robotBody(const world::RobotSpec& robot, const Eigen::Isometry3d& X_WB);
+
+}  // namespace ugvmav::tools
