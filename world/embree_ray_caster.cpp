@@ -64,6 +64,7 @@ class EmbreeRayCaster final : public RayCaster {
     rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_NONE);
     rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
     RTCGeometry geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
+    rtcSetGeometryBuildQuality(geometry, RTC_BUILD_QUALITY_HIGH);
     fillGeometry(geometry, mesh, [](const Eigen::Vector3f& v) { return v; });
     rtcCommitGeometry(geometry);
     static_geometry_ = rtcAttachGeometry(scene_, geometry);
@@ -104,16 +105,18 @@ class EmbreeRayCaster final : public RayCaster {
   void cast(const Ray* rays, std::size_t count, RayHit* hits, int ignore_robot) const override {
     SkipContext context;
     rtcInitIntersectContext(&context.context);
+    context.context.flags =
+        RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // sensor beams fan out from one origin
     context.skip_geometry =
         ignore_robot >= 0 && ignore_robot < static_cast<int>(robot_geometries_.size())
             ? robot_geometries_[static_cast<std::size_t>(ignore_robot)]
             : RTC_INVALID_GEOMETRY_ID;
-    // Packets of 8 rays (coherent sensor beams share an origin), the last one padded.
-    constexpr std::size_t kPacket = 8;
+    // Packets of 16 rays (coherent sensor beams share an origin), the last one padded.
+    constexpr std::size_t kPacket = 16;
     for (std::size_t first = 0; first < count; first += kPacket) {
       const std::size_t lanes = std::min(kPacket, count - first);
-      alignas(32) int valid[kPacket];
-      alignas(32) RTCRayHit8 packet;
+      alignas(64) int valid[kPacket];
+      alignas(64) RTCRayHit16 packet;
       for (std::size_t lane = 0; lane < kPacket; ++lane) {
         valid[lane] = lane < lanes ? -1 : 0;
         const Ray& ray = rays[first + std::min(lane, lanes - 1)];
@@ -132,7 +135,7 @@ class EmbreeRayCaster final : public RayCaster {
         packet.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
         packet.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
       }
-      rtcIntersect8(valid, scene_, &context.context, &packet);
+      rtcIntersect16(valid, scene_, &context.context, &packet);
       for (std::size_t lane = 0; lane < lanes; ++lane) {
         const Ray& ray = rays[first + lane];
         RayHit& hit = hits[first + lane];

@@ -2,10 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -93,12 +95,29 @@ int runBenchRays(const BenchRaysOptions& options) {
   result["scene"] = loaded.scene.name;
   result["rays_per_pass"] = rays_per_pass;
   result["cores"] = cores;
+  // Rounds alternate between the backends so that a busy or throttled moment of the machine
+  // hits both alike; each figure is the median of its rounds.
+  constexpr int kRounds = 5;
+  std::vector<std::unique_ptr<world::RayCaster>> casters;
   for (const world::RayCasterBackend backend : backends) {
-    auto caster = world::makeRayCaster(backend, loaded.scene);
-    caster->setRobotBodies(bodies);
-    const double one = measure(*caster, batches, 1, options.seconds);
-    const double all = measure(*caster, batches, cores, options.seconds);
-    result[world::toString(backend)] = {{"mrays_per_s_1core", one}, {"mrays_per_s_all", all}};
+    casters.push_back(world::makeRayCaster(backend, loaded.scene));
+    casters.back()->setRobotBodies(bodies);
+  }
+  std::vector<std::vector<double>> one(backends.size()), all(backends.size());
+  const double round_seconds = options.seconds / kRounds;
+  for (int round = 0; round < kRounds; ++round) {
+    for (std::size_t b = 0; b < backends.size(); ++b) {
+      one[b].push_back(measure(*casters[b], batches, 1, round_seconds));
+      all[b].push_back(measure(*casters[b], batches, cores, round_seconds));
+    }
+  }
+  auto median = [](std::vector<double> values) {
+    std::sort(values.begin(), values.end());
+    return values[values.size() / 2];
+  };
+  for (std::size_t b = 0; b < backends.size(); ++b) {
+    result[world::toString(backends[b])] = {{"mrays_per_s_1core", median(one[b])},
+                                            {"mrays_per_s_all", median(all[b])}};
   }
   if (world::embreeAvailable()) {
     result["ratio_embree_over_bullet_1core"] = result["embree"]["mrays_per_s_1core"].get<double>() /
@@ -109,7 +128,9 @@ int runBenchRays(const BenchRaysOptions& options) {
     return kExitOk;
   }
   std::cout << fmt::format(
-      "bench rays: {} ({} rays per fleet pass: LRF, sonar, depth of all robots), {} s per run\n",
+      "bench rays: {} ({} rays per fleet pass: LRF, sonar, depth of all robots); medians of 5 "
+      "alternating "
+      "rounds, {} s per backend and thread count\n",
       loaded.scene.name, rays_per_pass, options.seconds);
   for (const world::RayCasterBackend backend : backends) {
     const auto& entry = result[world::toString(backend)];

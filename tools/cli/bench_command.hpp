@@ -8,7 +8,7 @@ namespace ugvmav::tools {
 /// Options of `ugvmav bench rays`.
 struct BenchRaysOptions {
   std::string scene_file;  ///< default: assets/scenes/office_3.yaml of the source tree
-  double seconds = 2.0;    ///< per backend and thread set-up
+  double seconds = 5.0;    ///< per backend and thread count, split into 5 alternating rounds
   bool json = false;
 };
 
