@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
@@ -202,4 +203,91 @@ TEST_CASE("run says plainly that it only loads the scene for now") {
   CHECK_THAT(result.out, Catch::Contains("the exploration loop does not exist yet"));
   CHECK_THAT(result.out, Catch::Contains("static collision objects"));
   CHECK(ugvmav("run tests/scenes/bad/no_ugv.yaml").exit_code == 2);
+}
+
+TEST_CASE("sense prints one measurement of each sensor") {
+  const std::string scene = "sense assets/scenes/office_1.yaml ";
+  Result result = ugvmav(scene + "--robot ugv1 --sensor lrf --noise off");
+  INFO(result.err);
+  REQUIRE(result.exit_code == 0);
+  nlohmann::json lrf = nlohmann::json::parse(result.out);
+  CHECK(lrf["ranges"].size() == 361);
+  CHECK(lrf["angle_min"].get<double>() == Approx(-M_PI / 2));
+  CHECK(lrf["angle_increment"].get<double>() == Approx(M_PI / 360));
+  CHECK(lrf["range_max"].get<double>() == 8.0);
+  // ugv1 starts at (1, 6.7) facing east: the first beam looks south to the corridor wall at y = 6.05.
+  CHECK(lrf["ranges"][0].get<double>() == Approx(0.65).margin(1e-3));
+  CHECK(lrf["sensor_pose_world"][2].get<double>() == Approx(0.30));
+  CHECK(lrf["stamp_s"].get<double>() == 0.0);
+  // Both backends give the same exact scan.
+  const nlohmann::json bullet =
+      nlohmann::json::parse(ugvmav(scene + "--robot ugv1 --sensor lrf --noise off --raycaster bullet").out);
+  for (std::size_t i = 0; i < 361; ++i) {
+    CHECK(bullet["ranges"][i].get<double>() == Approx(lrf["ranges"][i].get<double>()).margin(1e-3));
+  }
+
+  result = ugvmav(scene + "--robot mav1 --sensor sonar");
+  REQUIRE(result.exit_code == 0);
+  const nlohmann::json sonar = nlohmann::json::parse(result.out);
+  CHECK(sonar["ranges"].size() == 8);
+  CHECK(sonar["angles"].size() == 8);
+  CHECK(sonar["sensor_pose_world"][2].get<double>() == Approx(1.5));
+
+  // Over the desk at (1.6, 1.4), 0.75 m high: points on its top and on the floor.
+  result = ugvmav(scene + "--robot mav1 --sensor depth --noise off --pose 1.6,1.4,0");
+  REQUIRE(result.exit_code == 0);
+  const nlohmann::json depth = nlohmann::json::parse(result.out);
+  CHECK(depth["frame"] == "world");
+  int on_desk = 0;
+  for (const auto& point : depth["points"]) on_desk += std::abs(point[2].get<double>() - 0.75) < 1e-3;
+  CHECK(on_desk > 1000);
+
+  result = ugvmav(scene + "--robot ugv1 --sensor marker --noise off");
+  REQUIRE(result.exit_code == 0);
+  const nlohmann::json marker = nlohmann::json::parse(result.out);
+  CHECK(marker["detected"] == true);  // mav1 hovers 0.7 m north of ugv1
+  CHECK(marker["id"] == 0);
+  CHECK(marker["quaternion"].size() == 4);
+  CHECK(marker["position"].size() == 3);
+
+  result = ugvmav(scene + "--robot ugv1 --sensor lrf --format csv");
+  REQUIRE(result.exit_code == 0);
+  CHECK_THAT(result.out, Catch::StartsWith("angle,range\n"));
+  CHECK(std::count(result.out.begin(), result.out.end(), '\n') == 362);
+}
+
+TEST_CASE("sense is deterministic for a seed, and rejects bad options") {
+  const std::string scene = "sense assets/scenes/office_1.yaml --robot ugv1 --sensor lrf";
+  CHECK(ugvmav(scene).out == ugvmav(scene).out);
+  CHECK(ugvmav(scene).out != ugvmav(scene + " --seed 99").out);
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"sense assets/scenes/office_1.yaml --robot ugv1 --sensor radar", "--sensor"},
+      {"sense assets/scenes/office_1.yaml --robot ugv9 --sensor lrf", "--robot"},
+      {"sense assets/scenes/office_1.yaml --robot mav1 --sensor lrf", "--sensor"},
+      {"sense assets/scenes/office_1.yaml --robot ugv1 --sensor lrf --noise maybe", "--noise"},
+      {"sense assets/scenes/office_1.yaml --robot ugv1 --sensor lrf --pose 1,2", "--pose"},
+      {"sense assets/scenes/office_1.yaml --robot ugv1 --sensor lrf --format xml", "--format"},
+      {"sense assets/scenes/office_1.yaml --robot ugv1 --sensor lrf --raycaster optix", "--raycaster"},
+      {"sense assets/scenes/office_1.yaml --robot ugv1 --sensor marker --target ugv2", "--target"},
+  };
+  for (const auto& [arguments, option] : bad) {
+    const Result result = ugvmav(arguments);
+    INFO(arguments);
+    CHECK(result.exit_code == 2);
+    CHECK(result.out.empty());
+    CHECK_THAT(result.err, Catch::Contains(option));
+  }
+}
+
+TEST_CASE("bench rays prints both backends' figures and their ratio") {
+  const Result result = ugvmav("bench rays assets/scenes/office_1.yaml --seconds 0.5 --json");
+  INFO(result.err);
+  REQUIRE(result.exit_code == 0);
+  const nlohmann::json figures = nlohmann::json::parse(result.out);
+  CHECK(figures["bullet"]["mrays_per_s_1core"].get<double>() > 0.0);
+  CHECK(figures["bullet"]["mrays_per_s_all"].get<double>() > 0.0);
+  CHECK(figures["embree"]["mrays_per_s_1core"].get<double>() > 0.0);
+  CHECK(figures["ratio_embree_over_bullet_1core"].get<double>() > 0.0);
+  CHECK(ugvmav("bench rays assets/scenes/office_1.yaml --seconds 0").exit_code == 2);
+  CHECK(ugvmav("bench").exit_code == 2);
 }
