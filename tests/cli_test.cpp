@@ -215,13 +215,14 @@ TEST_CASE("sense prints one measurement of each sensor") {
   CHECK(lrf["angle_min"].get<double>() == Approx(-M_PI / 2));
   CHECK(lrf["angle_increment"].get<double>() == Approx(M_PI / 360));
   CHECK(lrf["range_max"].get<double>() == 8.0);
-  // ugv1 starts at (1, 6.7) facing east: the first beam looks south to the corridor wall at y = 6.05.
+  // ugv1 starts at (1, 6.7) facing east: the first beam looks south to the corridor wall at y
+  // = 6.05.
   CHECK(lrf["ranges"][0].get<double>() == Approx(0.65).margin(1e-3));
   CHECK(lrf["sensor_pose_world"][2].get<double>() == Approx(0.30));
   CHECK(lrf["stamp_s"].get<double>() == 0.0);
   // Both backends give the same exact scan.
-  const nlohmann::json bullet =
-      nlohmann::json::parse(ugvmav(scene + "--robot ugv1 --sensor lrf --noise off --raycaster bullet").out);
+  const nlohmann::json bullet = nlohmann::json::parse(
+      ugvmav(scene + "--robot ugv1 --sensor lrf --noise off --raycaster bullet").out);
   for (std::size_t i = 0; i < 361; ++i) {
     CHECK(bullet["ranges"][i].get<double>() == Approx(lrf["ranges"][i].get<double>()).margin(1e-3));
   }
@@ -239,7 +240,8 @@ TEST_CASE("sense prints one measurement of each sensor") {
   const nlohmann::json depth = nlohmann::json::parse(result.out);
   CHECK(depth["frame"] == "world");
   int on_desk = 0;
-  for (const auto& point : depth["points"]) on_desk += std::abs(point[2].get<double>() - 0.75) < 1e-3;
+  for (const auto& point : depth["points"])
+    on_desk += std::abs(point[2].get<double>() - 0.75) < 1e-3;
   CHECK(on_desk > 1000);
 
   result = ugvmav(scene + "--robot ugv1 --sensor marker --noise off");
@@ -267,7 +269,8 @@ TEST_CASE("sense is deterministic for a seed, and rejects bad options") {
       {"sense assets/scenes/office_1.yaml --robot ugv1 --sensor lrf --noise maybe", "--noise"},
       {"sense assets/scenes/office_1.yaml --robot ugv1 --sensor lrf --pose 1,2", "--pose"},
       {"sense assets/scenes/office_1.yaml --robot ugv1 --sensor lrf --format xml", "--format"},
-      {"sense assets/scenes/office_1.yaml --robot ugv1 --sensor lrf --raycaster optix", "--raycaster"},
+      {"sense assets/scenes/office_1.yaml --robot ugv1 --sensor lrf --raycaster optix",
+       "--raycaster"},
       {"sense assets/scenes/office_1.yaml --robot ugv1 --sensor marker --target ugv2", "--target"},
   };
   for (const auto& [arguments, option] : bad) {
@@ -290,4 +293,25 @@ TEST_CASE("bench rays prints both backends' figures and their ratio") {
   CHECK(figures["ratio_embree_over_bullet_1core"].get<double>() > 0.0);
   CHECK(ugvmav("bench rays assets/scenes/office_1.yaml --seconds 0").exit_code == 2);
   CHECK(ugvmav("bench").exit_code == 2);
+}
+
+TEST_CASE("adding a robot or changing another robot's sensors leaves a sensor's noise as it was") {
+  TemporaryDirectory directory;
+  const std::string office = readFile(kSource / "assets/scenes/office_1.yaml");
+  // A fourth pair in the lab, out of ugv1's sight, and noisier LRF settings for ugv2.
+  std::string extended = office;
+  extended.replace(extended.find("robots:\n"), 8,
+                   "robots:\n  - {name: ugv4, type: ugv, pose: [18.5, 9.3, 0]}\n"
+                   "  - {name: mav4, type: mav, pose: [18.5, 8.7, 0], partner: ugv4}\n");
+  extended += "sensors:\n  robots:\n    ugv2:\n      lrf: {noise: {stddev: 0.05}}\n";
+  const fs::path scene = directory.path / "office_1.yaml";
+  std::ofstream(scene) << extended;
+  const std::string arguments = " --robot ugv1 --sensor lrf --format csv";
+  const Result original = ugvmav("sense assets/scenes/office_1.yaml" + arguments);
+  const Result changed = ugvmav("sense '" + scene.string() + "'" + arguments);
+  INFO(changed.err);
+  REQUIRE(changed.exit_code == 0);
+  CHECK(changed.out == original.out);
+  CHECK(ugvmav("sense '" + scene.string() + "' --robot ugv2 --sensor lrf --format csv").out !=
+        ugvmav("sense assets/scenes/office_1.yaml --robot ugv2 --sensor lrf --format csv").out);
 }
