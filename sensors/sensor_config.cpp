@@ -13,20 +13,6 @@ namespace {
 
 constexpr double kRadiansPerDegree = M_PI / 180.0;
 
-std::size_t editDistance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> previous(b.size() + 1), current(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) previous[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    current[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      current[j] = std::min(
-          {previous[j] + 1, current[j - 1] + 1, previous[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
-    }
-    std::swap(previous, current);
-  }
-  return previous[b.size()];
-}
-
 // One settable key of a sensor section: how to store a number into the set.
 struct Key {
   const char* name;
@@ -196,19 +182,7 @@ class Reader {
     }
     for (const auto& [key, child] : node.entries) {
       if (std::find(known.begin(), known.end(), key) != known.end()) continue;
-      std::string best;
-      std::size_t best_distance = std::string::npos;
-      for (const std::string& candidate : known) {
-        const std::size_t distance = editDistance(key, candidate);
-        if (distance < best_distance) best_distance = distance, best = candidate;
-      }
-      std::string list;
-      for (const std::string& candidate : known) list += (list.empty() ? "" : ", ") + candidate;
-      unknown_.push_back(
-          {file_, child.line,
-           best_distance <= std::max<std::size_t>(2, key.size() / 3)
-               ? fmt::format("unknown key '{}.{}' (did you mean '{}.{}'?)", path, key, path, best)
-               : fmt::format("unknown key '{}.{}' (known keys: {})", path, key, list)});
+      unknown_.push_back({file_, child.line, world::unknownKeyMessage(path, key, known)});
     }
   }
 

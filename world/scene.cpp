@@ -134,21 +134,7 @@ Fields Parser::fields(const YAML::Node& map, const std::string& path,
     const std::string key = entry.first.Scalar();
     const std::string key_path = path.empty() ? key : path + "." + key;
     if (std::find(known.begin(), known.end(), key) == known.end()) {
-      std::string best;
-      std::size_t best_distance = std::string::npos;
-      for (const auto& candidate : known) {
-        const std::size_t distance = editDistance(key, candidate);
-        if (distance < best_distance) best_distance = distance, best = candidate;
-      }
-      const std::size_t allowed = std::max<std::size_t>(2, key.size() / 3);
-      if (best_distance <= allowed) {
-        unknown(line, fmt::format("unknown key '{}' (did you mean '{}'?)", key_path,
-                                  path.empty() ? best : path + "." + best));
-      } else if (known.empty()) {
-        unknown(line, fmt::format("unknown key '{}' ({} takes no keys yet)", key_path, path));
-      } else {
-        unknown(line, fmt::format("unknown key '{}' (known keys: {})", key_path, join(known)));
-      }
+      unknown(line, unknownKeyMessage(path, key, known));
       continue;
     }
     if (result.count(key)) {
@@ -854,6 +840,23 @@ std::string joinDiagnostics(const std::vector<SceneDiagnostic>& diagnostics) {
 
 SceneError::SceneError(std::vector<SceneDiagnostic> diagnostics)
     : std::runtime_error(joinDiagnostics(diagnostics)), diagnostics_(std::move(diagnostics)) {}
+
+std::string unknownKeyMessage(const std::string& path, const std::string& key,
+                              const std::vector<std::string>& known) {
+  auto qualified = [&](const std::string& name) { return path.empty() ? name : path + "." + name; };
+  std::string best;
+  std::size_t best_distance = std::string::npos;
+  for (const std::string& candidate : known) {
+    const std::size_t distance = editDistance(key, candidate);
+    if (distance < best_distance) best_distance = distance, best = candidate;
+  }
+  if (best_distance <= std::max<std::size_t>(2, key.size() / 3)) {
+    return fmt::format("unknown key '{}' (did you mean '{}'?)", qualified(key), qualified(best));
+  }
+  if (known.empty())
+    return fmt::format("unknown key '{}' ({} takes no keys yet)", qualified(key), path);
+  return fmt::format("unknown key '{}' (known keys: {})", qualified(key), join(known));
+}
 
 std::string toString(ObjectType type) {
   switch (type) {

@@ -156,6 +156,12 @@ Scene parseScene(const std::string& text, const std::string& display_name,
 /// Writes a scene back as YAML text that parseScene reads into an equal scene.
 std::string writeScene(const Scene& scene);
 
+/// The message for an unknown key `key` under `path` ("" at the top) of a scene file: with
+/// "did you mean" for a close known key, else the list of known keys. Shared by every layer
+/// that reads a part of a scene file.
+std::string unknownKeyMessage(const std::string& path, const std::string& key,
+                              const std::vector<std::string>& known);
+
 /// Scene-file names of the enums.
 std::string toString(ObjectType type);
 std::string toString(RobotType type);
