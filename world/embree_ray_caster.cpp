@@ -60,20 +60,33 @@ class EmbreeRayCaster final : public RayCaster {
                                std::to_string(static_cast<int>(rtcGetDeviceError(nullptr))) + ")");
     }
     rtcSetDeviceErrorFunction(device_, throwOnError, nullptr);
-    scene_ = rtcNewScene(device_);
-    rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_NONE);
-    rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
+    // Two levels: the static world is built once into its own high-quality BVH and instanced
+    // into the top scene, which holds the robot bodies; moving robots rebuilds only the top.
+    static_scene_ = rtcNewScene(device_);
+    rtcSetSceneBuildQuality(static_scene_, RTC_BUILD_QUALITY_HIGH);
     RTCGeometry geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
     rtcSetGeometryBuildQuality(geometry, RTC_BUILD_QUALITY_HIGH);
     fillGeometry(geometry, mesh, [](const Eigen::Vector3f& v) { return v; });
     rtcCommitGeometry(geometry);
-    static_geometry_ = rtcAttachGeometry(scene_, geometry);
+    rtcAttachGeometry(static_scene_, geometry);
     rtcReleaseGeometry(geometry);
+    rtcCommitScene(static_scene_);
+
+    scene_ = rtcNewScene(device_);
+    rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_DYNAMIC);
+    RTCGeometry instance = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_INSTANCE);
+    rtcSetGeometryInstancedScene(instance, static_scene_);
+    const float identity[12] = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
+    rtcSetGeometryTransform(instance, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, identity);
+    rtcCommitGeometry(instance);
+    static_instance_ = rtcAttachGeometry(scene_, instance);
+    rtcReleaseGeometry(instance);
     rtcCommitScene(scene_);
   }
 
   ~EmbreeRayCaster() override {
     rtcReleaseScene(scene_);
+    rtcReleaseScene(static_scene_);
     rtcReleaseDevice(device_);
   }
 
@@ -90,7 +103,6 @@ class EmbreeRayCaster final : public RayCaster {
                   y = static_cast<float>(body.position.y());
       const float z = static_cast<float>(body.z_min);
       RTCGeometry geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
-      rtcSetGeometryBuildQuality(geometry, RTC_BUILD_QUALITY_HIGH);
       fillGeometry(geometry, robotBodyMesh(body), [&](const Eigen::Vector3f& v) {
         return Eigen::Vector3f(x + c * v.x() - s * v.y(), y + s * v.x() + c * v.y(), z + v.z());
       });
@@ -147,7 +159,7 @@ class EmbreeRayCaster final : public RayCaster {
         hit.normal = facingNormal(
             Eigen::Vector3f(packet.hit.Ng_x[lane], packet.hit.Ng_y[lane], packet.hit.Ng_z[lane]),
             ray.direction);
-        if (geometry == static_geometry_) {
+        if (packet.hit.instID[0][lane] == static_instance_) {
           hit.kind = HitKind::Static;
           hit.index = static_source_[packet.hit.primID[lane]];
         } else {
@@ -162,8 +174,9 @@ class EmbreeRayCaster final : public RayCaster {
 
  private:
   RTCDevice device_ = nullptr;
-  RTCScene scene_ = nullptr;
-  unsigned static_geometry_ = RTC_INVALID_GEOMETRY_ID;
+  RTCScene static_scene_ = nullptr;  // the static world, built once
+  RTCScene scene_ = nullptr;         // its instance and the robot bodies
+  unsigned static_instance_ = RTC_INVALID_GEOMETRY_ID;
   std::vector<unsigned> robot_geometries_;
   std::vector<int> static_source_;
 };

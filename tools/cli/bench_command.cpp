@@ -116,8 +116,18 @@ int runBenchRays(const BenchRaysOptions& options) {
     return values[values.size() / 2];
   };
   for (std::size_t b = 0; b < backends.size(); ++b) {
+    // What placing the robot bodies costs (done after every physics step): median of 200 calls.
+    std::vector<double> update_us;
+    for (int call = 0; call < 200; ++call) {
+      const auto start = std::chrono::steady_clock::now();
+      casters[b]->setRobotBodies(bodies);
+      update_us.push_back(
+          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start)
+              .count());
+    }
     result[world::toString(backends[b])] = {{"mrays_per_s_1core", median(one[b])},
-                                            {"mrays_per_s_all", median(all[b])}};
+                                            {"mrays_per_s_all", median(all[b])},
+                                            {"robot_update_us", median(update_us)}};
   }
   if (world::embreeAvailable()) {
     result["ratio_embree_over_bullet_1core"] = result["embree"]["mrays_per_s_1core"].get<double>() /
@@ -134,9 +144,10 @@ int runBenchRays(const BenchRaysOptions& options) {
       loaded.scene.name, rays_per_pass, options.seconds);
   for (const world::RayCasterBackend backend : backends) {
     const auto& entry = result[world::toString(backend)];
-    std::cout << fmt::format("  {:7} {:8.3f} Mrays/s on 1 core   {:8.3f} Mrays/s on {} cores\n",
-                             world::toString(backend), entry["mrays_per_s_1core"].get<double>(),
-                             entry["mrays_per_s_all"].get<double>(), cores);
+    std::cout << fmt::format(
+        "  {:7} {:8.3f} Mrays/s on 1 core   {:8.3f} Mrays/s on {} cores   robot update {:.0f} us\n",
+        world::toString(backend), entry["mrays_per_s_1core"].get<double>(),
+        entry["mrays_per_s_all"].get<double>(), cores, entry["robot_update_us"].get<double>());
   }
   if (result.contains("ratio_embree_over_bullet_1core")) {
     std::cout << fmt::format("  embree / bullet on 1 core: {:.1f}x\n",
