@@ -1,4 +1,13 @@
-# robots/: UGV and MAV bodies and controllers, agents (issue 4 fills it).
-# Until then the layer is an interface target that passes the layers below on.
-add_library(ugvmav_robots INTERFACE)
-target_link_libraries(ugvmav_robots INTERFACE ugvmav_sensors)
+# robots/: UGV bodies and their controllers in the Bullet world (MAVs, roles, pose drift and the
+# fleet are still to come: issue 4).
+add_library(ugvmav_robots
+  ugv.cpp
+  path_follower.cpp
+  drive.cpp
+)
+target_link_libraries(ugvmav_robots PUBLIC ugvmav_sensors ugvmav_world PRIVATE fmt::fmt)
+ugvmav_target_defaults(ugvmav_robots)
+
+if(BUILD_TESTING)
+  ugvmav_add_unit_test(ugv_test ugvmav_robots)
+endif()

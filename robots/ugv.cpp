@@ -1,0 +1,133 @@
+#include "robots/ugv.hpp"
+
+#include <btBulletDynamicsCommon.h>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace ugvmav::robots {
+namespace {
+
+double towards(double current, double target, double step) {
+  return current + std::clamp(target - current, -step, step);
+}
+
+}  // namespace
+
+void UgvParams::validate() const {
+  auto check = [](bool ok, const char* name, double value) {
+    if (!ok)
+      throw std::invalid_argument(fmt::format("robots.ugv.{}: out of range ({})", name, value));
+  };
+  check(radius > 0.0 && radius < 2.0, "radius", radius);
+  check(height > 0.0 && height < 2.0, "height", height);
+  check(mass > 0.0 && std::isfinite(mass), "mass", mass);
+  check(max_speed > 0.0 && max_speed < 10.0, "max_speed", max_speed);
+  check(max_turn_rate > 0.0 && max_turn_rate < 20.0, "max_turn_rate", max_turn_rate);
+  check(max_acceleration > 0.0 && std::isfinite(max_acceleration), "max_acceleration",
+        max_acceleration);
+  check(max_angular_acceleration > 0.0 && std::isfinite(max_angular_acceleration),
+        "max_angular_acceleration", max_angular_acceleration);
+}
+
+UgvBody::UgvBody(world::World& world, const UgvParams& params, const Eigen::Vector2d& position,
+                 double yaw, int robot_index)
+    : world_(world), params_(params), robot_index_(robot_index) {
+  params_.validate();
+  const auto half_height = static_cast<btScalar>(0.5 * params_.height);
+  const auto radius = static_cast<btScalar>(params_.radius);
+  shape_ = std::make_unique<btCylinderShapeZ>(btVector3(radius, radius, half_height));
+  btTransform start;
+  start.setIdentity();
+  start.setOrigin(btVector3(static_cast<btScalar>(position.x()),
+                            static_cast<btScalar>(position.y()), half_height));
+  start.setRotation(btQuaternion(btVector3(0, 0, 1), static_cast<btScalar>(yaw)));
+  motion_state_ = std::make_unique<btDefaultMotionState>(start);
+  btVector3 inertia(0, 0, 0);
+  shape_->calculateLocalInertia(static_cast<btScalar>(params_.mass), inertia);
+  btRigidBody::btRigidBodyConstructionInfo info(static_cast<btScalar>(params_.mass),
+                                                motion_state_.get(), shape_.get(), inertia);
+  info.m_friction = 0.0f;  // the drive sets the velocity; floor friction would only fight it
+  info.m_restitution = 0.0f;
+  body_ = std::make_unique<btRigidBody>(info);
+  body_->setActivationState(DISABLE_DEACTIVATION);  // sleeping bodies ignore commands
+  body_->setAngularFactor(btVector3(0, 0, 1));      // a differential drive does not tip over
+  body_->setUserIndex(static_cast<int>(world::BodyKind::Robot));
+  body_->setUserIndex2(robot_index);
+  world_.dynamics().addRigidBody(body_.get());
+}
+
+UgvBody::~UgvBody() { world_.dynamics().removeRigidBody(body_.get()); }
+
+void UgvBody::command(double speed, double turn_rate) {
+  desired_speed_ = std::clamp(speed, -params_.max_speed, params_.max_speed);
+  desired_turn_rate_ = std::clamp(turn_rate, -params_.max_turn_rate, params_.max_turn_rate);
+}
+
+void UgvBody::stop() {
+  desired_speed_ = desired_turn_rate_ = speed_ = turn_rate_ = 0.0;
+  body_->setLinearVelocity(btVector3(0, 0, body_->getLinearVelocity().z()));
+  body_->setAngularVelocity(btVector3(0, 0, 0));
+}
+
+void UgvBody::applyControl(double dt) {
+  speed_ = towards(speed_, desired_speed_, params_.max_acceleration * dt);
+  turn_rate_ = towards(turn_rate_, desired_turn_rate_, params_.max_angular_acceleration * dt);
+  const double heading = yaw();
+  const btScalar vertical = body_->getLinearVelocity().z();
+  body_->setLinearVelocity(btVector3(static_cast<btScalar>(speed_ * std::cos(heading)),
+                                     static_cast<btScalar>(speed_ * std::sin(heading)), vertical));
+  body_->setAngularVelocity(btVector3(0, 0, static_cast<btScalar>(turn_rate_)));
+}
+
+Eigen::Isometry3d UgvBody::pose() const {
+  const btVector3 origin = body_->getWorldTransform().getOrigin();
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translate(Eigen::Vector3d(origin.x(), origin.y(), origin.z() - 0.5 * params_.height));
+  pose.rotate(Eigen::AngleAxisd(yaw(), Eigen::Vector3d::UnitZ()));
+  return pose;
+}
+
+Eigen::Vector2d UgvBody::position() const {
+  const btVector3 origin = body_->getWorldTransform().getOrigin();
+  return Eigen::Vector2d(origin.x(), origin.y());
+}
+
+double UgvBody::yaw() const {
+  btScalar yaw_angle, pitch, roll;
+  body_->getWorldTransform().getBasis().getEulerZYX(yaw_angle, pitch, roll);
+  return yaw_angle;
+}
+
+std::vector<Contact> robotContacts(world::World& world) {
+  std::vector<Contact> contacts;
+  btDispatcher* dispatcher = world.dynamics().getDispatcher();
+  for (int m = 0; m < dispatcher->getNumManifolds(); ++m) {
+    const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(m);
+    bool touching = false;
+    for (int c = 0; c < manifold->getNumContacts(); ++c) {
+      if (manifold->getContactPoint(c).getDistance() < 0.001f) touching = true;
+    }
+    if (!touching) continue;
+    const btCollisionObject* a = manifold->getBody0();
+    const btCollisionObject* b = manifold->getBody1();
+    const int robot_kind = static_cast<int>(world::BodyKind::Robot);
+    const int floor_kind = static_cast<int>(world::BodyKind::Floor);
+    for (const auto& [self, other] : {std::pair{a, b}, std::pair{b, a}}) {
+      if (self->getUserIndex() != robot_kind || other->getUserIndex() == floor_kind) continue;
+      Contact contact;
+      contact.robot = self->getUserIndex2();
+      if (other->getUserIndex() == robot_kind) {
+        contact.other_robot = other->getUserIndex2();
+      } else {
+        contact.solid = other->getUserIndex2();
+      }
+      contacts.push_back(contact);
+    }
+  }
+  return contacts;
+}
+
+}  // namespace ugvmav::robots

@@ -1,0 +1,81 @@
+// A ground robot (Pioneer P3-DX / TurtleBot class) as a Bullet rigid body with differential-drive
+// kinematics and real contacts.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <string>
+
+#include "world/world.hpp"
+
+class btRigidBody;
+class btCollisionShape;
+class btDefaultMotionState;
+
+namespace ugvmav::robots {
+
+/// UGV body and drive limits. Lengths in m, speeds in m/s and rad/s, accelerations per s, kg.
+struct UgvParams {
+  double radius = 0.25;  ///< footprint radius (also what the planner inflates by)
+  double height = 0.40;
+  double mass = 9.0;
+  double max_speed = 0.6;
+  double max_turn_rate = 1.5;
+  double max_acceleration = 1.0;
+  double max_angular_acceleration = 3.0;
+  /// Throws std::invalid_argument naming the offending value.
+  void validate() const;
+};
+
+/// The UGV's body. The chassis is one cylinder driven through its velocities (the wheels'
+/// effect) rather than simulated wheels and a caster: a differential drive only ever sets a
+/// forward speed and a turn rate, Bullet then resolves the contacts, so the robot cannot pass
+/// through walls, and there is no wheel slip or caster chatter to tune away at 200 Hz.
+class UgvBody {
+ public:
+  /// Adds the body to the world at a floor position (m) and yaw (rad). `robot_index` tags it
+  /// (Bullet user index 2) so contacts and rays can say which robot they touched.
+  UgvBody(world::World& world, const UgvParams& params, const Eigen::Vector2d& position, double yaw,
+          int robot_index);
+  ~UgvBody();
+  UgvBody(const UgvBody&) = delete;
+  UgvBody& operator=(const UgvBody&) = delete;
+
+  const UgvParams& params() const { return params_; }
+  int robotIndex() const { return robot_index_; }
+  /// Desired forward speed (m/s) and turn rate (rad/s); clamped to the limits.
+  void command(double speed, double turn_rate);
+  /// Stops at once (after a collision): desired and current speeds become zero.
+  void stop();
+  /// Before each physics step of `dt` s: moves the current speeds towards the desired ones
+  /// within the acceleration limits and hands them to the body.
+  void applyControl(double dt);
+  /// Body pose X_WB: the reference point on the floor under the centre, heading along x.
+  Eigen::Isometry3d pose() const;
+  Eigen::Vector2d position() const;
+  double yaw() const;
+  double speed() const { return speed_; }         ///< current forward speed, m/s
+  double turnRate() const { return turn_rate_; }  ///< current turn rate, rad/s
+  btRigidBody* body() const { return body_.get(); }
+
+ private:
+  world::World& world_;
+  UgvParams params_;
+  int robot_index_;
+  std::unique_ptr<btCollisionShape> shape_;
+  std::unique_ptr<btDefaultMotionState> motion_state_;
+  std::unique_ptr<btRigidBody> body_;
+  double desired_speed_ = 0.0, desired_turn_rate_ = 0.0;
+  double speed_ = 0.0, turn_rate_ = 0.0;
+};
+
+/// Robots touching anything but the floor during the last step: (robot index, what it touched
+/// as "wall/object" or "robot N"), one entry per touching pair.
+struct Contact {
+  int robot = -1;
+  int other_robot = -1;  ///< -1 when the other side is static geometry
+  int solid = -1;        ///< the solid's index when static geometry
+};
+std::vector<Contact> robotContacts(world::World& world);
+
+}  // namespace ugvmav::robots
