@@ -315,3 +315,38 @@ TEST_CASE("adding a robot or changing another robot's sensors leaves a sensor's 
   CHECK(ugvmav("sense '" + scene.string() + "' --robot ugv2 --sensor lrf --format csv").out !=
         ugvmav("sense assets/scenes/office_1.yaml --robot ugv2 --sensor lrf --format csv").out);
 }
+
+TEST_CASE("drive takes a UGV to its goal through a doorway and reports the drive") {
+  TemporaryDirectory directory;
+  const fs::path trajectory = directory.path / "traj.csv";
+  Result result =
+      ugvmav("drive assets/scenes/office_1.yaml --robot ugv3 --via 3.6,6.8 --to 3.6,2.5 --out '" +
+             trajectory.string() + "'");
+  INFO(result.err);
+  REQUIRE(result.exit_code == 0);
+  const nlohmann::json drive = nlohmann::json::parse(result.out);
+  CHECK(drive["arrived"] == true);
+  CHECK(drive["collisions"] == 0);
+  CHECK(drive["time_s"].get<double>() > 0.0);
+  CHECK(drive["distance_m"].get<double>() == Approx(0.2 + 4.3).epsilon(0.1));
+  REQUIRE(drive["final_pose"].size() == 4);
+  CHECK(drive["final_pose"][1].get<double>() == Approx(2.5).margin(0.1));
+  const std::string csv = readFile(trajectory);
+  CHECK_THAT(csv, Catch::StartsWith("time_s,x,y,z,yaw\n"));
+  CHECK(std::count(csv.begin(), csv.end(), '\n') > 50);
+  // Into the robot next in line: a collision, and it stops.
+  const nlohmann::json bump =
+      nlohmann::json::parse(ugvmav("drive assets/scenes/office_1.yaml --robot ugv1 --to 8,7").out);
+  CHECK(bump["arrived"] == false);
+  CHECK(bump["collisions"] == 1);
+  CHECK(bump["collision_events"][0]["with"] == "ugv2");
+  // Bad input.
+  result = ugvmav("drive assets/scenes/office_1.yaml --robot ugv3 --to 30,7");
+  CHECK(result.exit_code == 2);
+  CHECK_THAT(result.err, Catch::Contains("--to: goal (30,7) is outside the world"));
+  CHECK(ugvmav("drive assets/scenes/office_1.yaml --robot ugv3 --to 3,x").exit_code == 2);
+  CHECK(ugvmav("drive assets/scenes/office_1.yaml --robot ugv9 --to 3,7").exit_code == 2);
+  result = ugvmav("drive assets/scenes/office_1.yaml --robot mav1 --to 3,7");
+  CHECK(result.exit_code == 1);
+  CHECK_THAT(result.err, Catch::Contains("MAV flight is not built yet"));
+}

@@ -6,8 +6,9 @@ add_executable(ugvmav
   cli/topdown.cpp
   cli/sense_command.cpp
   cli/bench_command.cpp
+  cli/drive_command.cpp
 )
-target_link_libraries(ugvmav PRIVATE ugvmav_planner ugvmav_sensors ugvmav_world CLI11::CLI11 fmt::fmt
+target_link_libraries(ugvmav PRIVATE ugvmav_planner ugvmav_robots ugvmav_sensors ugvmav_world CLI11::CLI11 fmt::fmt
                                      nlohmann_json::nlohmann_json ugvmav_opencv_images Threads::Threads)
 target_compile_definitions(ugvmav PRIVATE
   UGVMAV_DEFAULT_BENCH_SCENE="${PROJECT_SOURCE_DIR}/assets/scenes/office_3.yaml")

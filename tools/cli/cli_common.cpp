@@ -2,11 +2,39 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "sensors/frames.hpp"
 
 namespace ugvmav::tools {
+
+std::vector<double> parseNumbers(const std::string& text, const std::string& option,
+                                 std::size_t min_count, std::size_t max_count,
+                                 const std::string& form) {
+  std::vector<double> values;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t end = std::min(text.find(',', start), text.size());
+    const std::string part = text.substr(start, end - start);
+    std::size_t used = 0;
+    double value = 0.0;
+    try {
+      value = std::stod(part, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != part.size() || !std::isfinite(value)) {
+      throw InputError(option + ": must be " + form + " (" + text + ")");
+    }
+    values.push_back(value);
+    start = end + 1;
+  }
+  if (values.size() < min_count || values.size() > max_count) {
+    throw InputError(option + ": must be " + form + " (" + text + ")");
+  }
+  return values;
+}
 
 LoadedScene loadScene(const std::string& file) {
   LoadedScene loaded{world::loadScene(file), {}};

@@ -29,6 +29,12 @@ struct LoadedScene {
   sensors::SensorConfig sensors;
 };
 
+/// Comma-separated finite numbers, between `min_count` and `max_count` of them; otherwise an
+/// InputError "OPTION: must be FORM (TEXT)".
+std::vector<double> parseNumbers(const std::string& text, const std::string& option,
+                                 std::size_t min_count, std::size_t max_count,
+                                 const std::string& form);
+
 /// Loads and validates a scene and its `sensors:` section (throws world::SceneError).
 LoadedScene loadScene(const std::string& file);
 

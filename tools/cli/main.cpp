@@ -8,6 +8,7 @@
 
 #include "tools/cli/bench_command.hpp"
 #include "tools/cli/cli_common.hpp"
+#include "tools/cli/drive_command.hpp"
 #include "tools/cli/scene_summary.hpp"
 #include "tools/cli/sense_command.hpp"
 #include "tools/cli/topdown.hpp"
@@ -135,6 +136,17 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   bench_rays->add_flag("--json", bench_options.json, "Print the figures as JSON");
 
+  tools::DriveOptions drive_options;
+  CLI::App* drive =
+      app.add_subcommand("drive", "Drive one robot to a goal with its controller (UGVs for now)");
+  drive->add_option("scene", drive_options.scene_file, "Scene file (YAML)")->required();
+  drive->add_option("--robot", drive_options.robot, "Robot name")->required();
+  drive->add_option("--to", drive_options.to, "Goal x,y (m)")->required();
+  drive->add_option("--via", drive_options.via, "Waypoints before the goal: x,y;x,y;...");
+  drive->add_option("--out", drive_options.out, "Write the trajectory as CSV (time_s,x,y,z,yaw)");
+  drive->add_option("--max-time", drive_options.max_time, "Simulated seconds at most")
+      ->capture_default_str();
+
   if (argc == 1) {
     std::cerr << app.help();
     return tools::kExitBadInput;
@@ -143,7 +155,7 @@ int main(int argc, char** argv) {
       app.get_subcommands([&](const CLI::App* sub) { return sub->get_name() == argv[1]; })
           .empty()) {
     std::cerr << "ugvmav: unknown command '" << argv[1]
-              << "' (commands: check, topdown, run, sense, bench)\n"
+              << "' (commands: check, topdown, run, sense, bench, drive)\n"
               << "Run 'ugvmav --help' for usage.\n";
     return tools::kExitBadInput;
   }
@@ -165,6 +177,7 @@ int main(int argc, char** argv) {
     if (run->parsed()) return runRun(scene_file, raycaster);
     if (sense->parsed()) return tools::runSense(sense_options);
     if (bench_rays->parsed()) return tools::runBenchRays(bench_options);
+    if (drive->parsed()) return tools::runDrive(drive_options);
   } catch (const world::SceneError& scene_error) {
     std::cerr << scene_error.what() << "\n";
     return tools::kExitBadInput;

@@ -14,29 +14,10 @@
 namespace ugvmav::tools {
 namespace {
 
-// Parses --pose "x,y,yaw_deg[,z]".
+// Parses --pose "x,y,yaw_deg[,z]" into x, y, yaw (rad), z.
 Eigen::Vector4d parsePose(const std::string& text, bool& has_z) {
-  std::vector<double> values;
-  std::stringstream stream(text);
-  std::string part;
-  while (std::getline(stream, part, ',')) {
-    std::size_t used = 0;
-    double value = 0.0;
-    try {
-      value = std::stod(part, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != part.size() || !std::isfinite(value)) {
-      throw InputError("--pose: must be x,y,yaw_deg or x,y,yaw_deg,z in m and degrees (" + text +
-                       ")");
-    }
-    values.push_back(value);
-  }
-  if (values.size() != 3 && values.size() != 4) {
-    throw InputError("--pose: must be x,y,yaw_deg or x,y,yaw_deg,z in m and degrees (" + text +
-                     ")");
-  }
+  const std::vector<double> values =
+      parseNumbers(text, "--pose", 3, 4, "x,y,yaw_deg or x,y,yaw_deg,z in m and degrees");
   has_z = values.size() == 4;
   return Eigen::Vector4d(values[0], values[1], values[2] * M_PI / 180.0, has_z ? values[3] : 0.0);
 }
