@@ -1,13 +1,15 @@
-# robots/: UGV bodies and their controllers in the Bullet world (MAVs, roles, pose drift and the
-# fleet are still to come: issue 4).
+# robots/: UGV and MAV bodies and their controllers in the Bullet world (MAV roles, pose drift,
+# traffic and the fleet are still to come: issue 4).
 add_library(ugvmav_robots
   ugv.cpp
   path_follower.cpp
   drive.cpp
+  mav.cpp
 )
 target_link_libraries(ugvmav_robots PUBLIC ugvmav_sensors ugvmav_world PRIVATE fmt::fmt)
 ugvmav_target_defaults(ugvmav_robots)
 
 if(BUILD_TESTING)
   ugvmav_add_unit_test(ugv_test ugvmav_robots)
+  ugvmav_add_unit_test(mav_test ugvmav_robots)
 endif()

@@ -35,6 +35,18 @@ struct CollisionEvent {
   int solid = -1;        ///< the solid touched (static geometry)
 };
 
+/// Turns contacts into collision events: a contact pair counts once, when it begins.
+class CollisionMonitor {
+ public:
+  explicit CollisionMonitor(int robot) : robot_(robot) {}
+  /// The collisions of the robot that began in the last physics step.
+  std::vector<CollisionEvent> update(world::World& world, double time);
+
+ private:
+  int robot_;
+  std::vector<std::pair<int, int>> touching_;  // (other robot or -1, solid) of the last step
+};
+
 /// One trajectory sample: time (s), body position (m) and yaw (rad).
 struct TrajectorySample {
   double time = 0.0;
@@ -52,6 +64,17 @@ struct DriveResult {
   TrajectorySample final_pose;
   std::vector<TrajectorySample> trajectory;  ///< at `sample_rate`
 };
+
+class MavBody;
+
+/// Flies `mavs[index]` along 3D `path` (world, m; the first point is usually straight above the
+/// start at flight altitude) until it hovers at the last point (within `tolerance` m and
+/// 0.25 m/s), makes no progress for 10 s, collides (the rotors stop) or `max_time` s pass.
+/// `ugvs` stand still.
+DriveResult flyMav(world::World& world, std::vector<std::unique_ptr<MavBody>>& mavs,
+                   std::vector<std::unique_ptr<UgvBody>>& ugvs, std::size_t index,
+                   const std::vector<Eigen::Vector3d>& path, double max_time,
+                   double tolerance = 0.15, double sample_rate = 10.0);
 
 /// Drives `bodies[index]` along `path` until it arrives, is stuck, collides (it then stops: a
 /// collision ends the drive) or `max_time` s pass. The other bodies stand still.

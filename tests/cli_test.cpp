@@ -346,7 +346,13 @@ TEST_CASE("drive takes a UGV to its goal through a doorway and reports the drive
   CHECK_THAT(result.err, Catch::Contains("--to: goal (30,7) is outside the world"));
   CHECK(ugvmav("drive assets/scenes/office_1.yaml --robot ugv3 --to 3,x").exit_code == 2);
   CHECK(ugvmav("drive assets/scenes/office_1.yaml --robot ugv9 --to 3,7").exit_code == 2);
-  result = ugvmav("drive assets/scenes/office_1.yaml --robot mav1 --to 3,7");
-  CHECK(result.exit_code == 1);
-  CHECK_THAT(result.err, Catch::Contains("MAV flight is not built yet"));
+  // A MAV takes off and flies down the corridor over the UGVs.
+  result = ugvmav("drive assets/scenes/office_1.yaml --robot mav1 --to 8,7");
+  INFO(result.err);
+  REQUIRE(result.exit_code == 0);
+  const nlohmann::json flight = nlohmann::json::parse(result.out);
+  CHECK(flight["arrived"] == true);
+  CHECK(flight["collisions"] == 0);
+  CHECK(flight["final_pose"][2].get<double>() == Approx(1.5).margin(0.15));
+  CHECK(ugvmav("drive assets/scenes/office_1.yaml --robot mav1 --to 8,7,9").exit_code == 2);
 }

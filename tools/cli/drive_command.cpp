@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "robots/drive.hpp"
+#include "robots/mav.hpp"
 #include "tools/cli/cli_common.hpp"
 #include "world/atomic_file.hpp"
 
@@ -45,12 +46,13 @@ int runDrive(const DriveOptions& options) {
                                  options.to, scene.bounds_min.x(), scene.bounds_max.x(),
                                  scene.bounds_min.y(), scene.bounds_max.y()));
   }
-  if (robot->type != world::RobotType::Ugv) {
-    std::cerr
-        << "ugvmav drive: MAV flight is not built yet (only UGVs can be driven in this version)\n";
-    return kExitFailure;
+  const bool is_mav = robot->type == world::RobotType::Mav;
+  if (!is_mav && goal.size() == 3) throw InputError("--to: a UGV goal is x,y (no z)");
+  const robots::MavParams mav_params;
+  if (is_mav && goal.size() == 3 && !(goal[2] > 0.2 && goal[2] < scene.wall_height - 0.1)) {
+    throw InputError(fmt::format("--to: a MAV goal's z must lie between 0.2 m and {:g} m ({})",
+                                 scene.wall_height - 0.1, options.to));
   }
-  if (goal.size() == 3) throw InputError("--to: a UGV goal is x,y (no z)");
   if (!options.out.empty()) {
     const std::filesystem::path out(options.out);
     const std::filesystem::path directory = out.has_parent_path() ? out.parent_path() : ".";
@@ -61,19 +63,37 @@ int runDrive(const DriveOptions& options) {
   }
 
   world::World world(scene);
-  // Every UGV of the scene stands as a body (the others stay still); MAVs are not in the
-  // world yet.
-  std::vector<std::unique_ptr<robots::UgvBody>> bodies;
+  // Every robot of the scene stands as a body where it starts (MAVs landed); only one moves.
+  std::vector<std::unique_ptr<robots::UgvBody>> ugvs;
+  std::vector<std::unique_ptr<robots::MavBody>> mavs;
   std::size_t index = 0;
   for (std::size_t i = 0; i < scene.robots.size(); ++i) {
-    if (scene.robots[i].type != world::RobotType::Ugv) continue;
-    if (&scene.robots[i] == robot) index = bodies.size();
-    bodies.push_back(std::make_unique<robots::UgvBody>(world, robots::UgvParams{},
-                                                       scene.robots[i].position,
-                                                       scene.robots[i].yaw, static_cast<int>(i)));
+    const world::RobotSpec& spec = scene.robots[i];
+    if (spec.type == world::RobotType::Ugv) {
+      if (&spec == robot) index = ugvs.size();
+      ugvs.push_back(std::make_unique<robots::UgvBody>(world, robots::UgvParams{}, spec.position,
+                                                       spec.yaw, static_cast<int>(i)));
+    } else {
+      if (&spec == robot) index = mavs.size();
+      mavs.push_back(std::make_unique<robots::MavBody>(
+          world, mav_params, spec.position, spec.yaw, static_cast<int>(i),
+          world::Rng::stream(scene.seed, spec.name, "thrust")));
+    }
   }
-  const robots::DriveResult result =
-      robots::driveUgv(world, bodies, index, path, robots::FollowerParams{}, options.max_time);
+  world.step(20);  // settle on the floor
+  robots::DriveResult result;
+  if (is_mav) {
+    // Take off straight up, then fly the via points and the goal at flight altitude (or the goal's
+    // z).
+    const double altitude = mav_params.flight_altitude;
+    std::vector<Eigen::Vector3d> flight = {{robot->position.x(), robot->position.y(), altitude}};
+    for (std::size_t i = 1; i < path.size(); ++i)
+      flight.emplace_back(path[i].x(), path[i].y(), altitude);
+    if (goal.size() == 3) flight.back().z() = goal[2];
+    result = robots::flyMav(world, mavs, ugvs, index, flight, options.max_time);
+  } else {
+    result = robots::driveUgv(world, ugvs, index, path, robots::FollowerParams{}, options.max_time);
+  }
   const char* status_names[] = {"idle", "following", "arrived", "backing_off", "stuck"};
   nlohmann::json collisions = nlohmann::json::array();
   for (const robots::CollisionEvent& event : result.collisions) {

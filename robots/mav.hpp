@@ -1,0 +1,74 @@
+// A micro air vehicle (Parrot AR.Drone class) as a Bullet rigid body driven by a collective
+// thrust and body torques, with linear drag and a cascaded controller.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <vector>
+
+#include "world/random.hpp"
+#include "world/world.hpp"
+
+class btRigidBody;
+class btCollisionShape;
+class btDefaultMotionState;
+
+namespace ugvmav::robots {
+
+/// MAV body, limits and controller gains. SI units: m, s, kg, N, rad.
+struct MavParams {
+  double radius = 0.26;  ///< hull radius
+  double height = 0.10;
+  double mass = 0.42;
+  double flight_altitude = 1.5;      ///< body centre above the floor
+  double max_speed = 1.0;            ///< horizontal, m/s
+  double max_vertical_speed = 0.7;   ///< m/s
+  double max_tilt = 0.35;            ///< rad from level
+  double max_thrust_ratio = 2.0;     ///< largest thrust / weight
+  double drag = 0.25;                ///< N per m/s of linear drag
+  double position_gain = 1.2;        ///< 1/s: velocity wanted per m of position error
+  double velocity_gain = 3.0;        ///< 1/s: acceleration wanted per m/s of velocity error
+  double attitude_bandwidth = 12.0;  ///< rad/s of the attitude loop
+  double thrust_noise = 0.0;         ///< relative stddev of the thrust each step (0 = off)
+  Eigen::Vector3d wind = Eigen::Vector3d::Zero();  ///< constant wind force, N
+  void validate() const;
+};
+
+/// The MAV's body and its cascaded controller: position -> velocity -> attitude -> thrust.
+class MavBody {
+ public:
+  /// Adds the body, landed on the floor at `position` (m) with `yaw` (rad).
+  MavBody(world::World& world, const MavParams& params, const Eigen::Vector2d& position, double yaw,
+          int robot_index, world::Rng rng);
+  ~MavBody();
+  MavBody(const MavBody&) = delete;
+  MavBody& operator=(const MavBody&) = delete;
+
+  const MavParams& params() const { return params_; }
+  int robotIndex() const { return robot_index_; }
+  /// Holds this position (world, m) and yaw (rad).
+  void setTarget(const Eigen::Vector3d& position, double yaw);
+  /// Cuts the rotors (after a collision); the body falls.
+  void stop();
+  /// Before each physics step of `dt` s: runs the controller and applies thrust, torques, drag.
+  void applyControl(double dt);
+  /// Body pose X_WB: the body centre.
+  Eigen::Isometry3d pose() const;
+  Eigen::Vector3d velocity() const;
+  btRigidBody* body() const { return body_.get(); }
+
+ private:
+  world::World& world_;
+  MavParams params_;
+  int robot_index_;
+  world::Rng rng_;
+  std::unique_ptr<btCollisionShape> shape_;
+  std::unique_ptr<btDefaultMotionState> motion_state_;
+  std::unique_ptr<btRigidBody> body_;
+  Eigen::Vector3d target_ = Eigen::Vector3d::Zero();
+  double target_yaw_ = 0.0;
+  bool stopped_ = false;
+  Eigen::Vector3d inertia_ = Eigen::Vector3d::Ones();
+};
+
+}  // namespace ugvmav::robots
