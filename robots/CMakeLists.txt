@@ -5,6 +5,7 @@ add_library(ugvmav_robots
   path_follower.cpp
   drive.cpp
   mav.cpp
+  fleet.cpp
 )
 target_link_libraries(ugvmav_robots PUBLIC ugvmav_sensors ugvmav_world PRIVATE fmt::fmt)
 ugvmav_target_defaults(ugvmav_robots)
@@ -12,4 +13,5 @@ ugvmav_target_defaults(ugvmav_robots)
 if(BUILD_TESTING)
   ugvmav_add_unit_test(ugv_test ugvmav_robots)
   ugvmav_add_unit_test(mav_test ugvmav_robots)
+  ugvmav_add_unit_test(fleet_test ugvmav_robots)
 endif()

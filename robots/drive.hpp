@@ -69,7 +69,7 @@ class MavBody;
 
 /// Flies `mavs[index]` along 3D `path` (world, m; the first point is usually straight above the
 /// start at flight altitude) until it hovers at the last point (within `tolerance` m and
-/// 0.25 m/s), makes no progress for 10 s, collides (the rotors stop) or `max_time` s pass.
+/// 0.25 m/s), makes no progress for 10 s, collides (it stops and hovers) or `max_time` s pass.
 /// `ugvs` stand still.
 DriveResult flyMav(world::World& world, std::vector<std::unique_ptr<MavBody>>& mavs,
                    std::vector<std::unique_ptr<UgvBody>>& ugvs, std::size_t index,

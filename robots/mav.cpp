@@ -84,7 +84,10 @@ void MavBody::setTarget(const Eigen::Vector3d& position, double yaw) {
   target_yaw_ = yaw;
 }
 
-void MavBody::stop() { stopped_ = true; }
+void MavBody::stop() {
+  // Stop where it is: hover at the current position (the controller brakes to it).
+  target_ = pose().translation();
+}
 
 Eigen::Isometry3d MavBody::pose() const {
   const btTransform& transform = body_->getWorldTransform();
@@ -101,7 +104,6 @@ void MavBody::applyControl(double /*dt*/) {
   const Eigen::Vector3d velocity = this->velocity();
   // Linear drag and wind act whether or not the rotors turn.
   body_->applyCentralForce(toBullet(-params_.drag * velocity + params_.wind));
-  if (stopped_) return;
   const double gravity = world_.params().gravity;
   const Eigen::Isometry3d X_WB = pose();
   const Eigen::Matrix3d R = X_WB.linear();

@@ -48,7 +48,7 @@ class MavBody {
   int robotIndex() const { return robot_index_; }
   /// Holds this position (world, m) and yaw (rad).
   void setTarget(const Eigen::Vector3d& position, double yaw);
-  /// Cuts the rotors (after a collision); the body falls.
+  /// Stops where it is (after a collision): hovers at the current position.
   void stop();
   /// Before each physics step of `dt` s: runs the controller and applies thrust, torques, drag.
   void applyControl(double dt);
@@ -67,7 +67,6 @@ class MavBody {
   std::unique_ptr<btRigidBody> body_;
   Eigen::Vector3d target_ = Eigen::Vector3d::Zero();
   double target_yaw_ = 0.0;
-  bool stopped_ = false;
   Eigen::Vector3d inertia_ = Eigen::Vector3d::Ones();
 };
 

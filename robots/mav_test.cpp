@@ -65,7 +65,7 @@ TEST_CASE("a MAV takes off to altitude, flies over a desk to a goal and hovers t
   CHECK(mav.pose().linear()(2, 2) > std::cos(M_PI / 180.0));
 }
 
-TEST_CASE("a MAV flown into a wall collides, stops its rotors and falls short of it") {
+TEST_CASE("a MAV flown into a wall collides, stops and stays short of it") {
   Setup setup;
   const auto result =
       robots::flyMav(setup.world, setup.mavs, setup.ugvs, 0, {{1, 3, 1.5}, {1, 7, 1.5}}, 60.0);
@@ -73,6 +73,12 @@ TEST_CASE("a MAV flown into a wall collides, stops its rotors and falls short of
   REQUIRE(result.collisions.size() >= 1);
   CHECK(result.collisions[0].other_robot == -1);
   CHECK(result.final_pose.position.y() + 0.26 <= 6.0 + 0.02);
+  for (int i = 0; i < 600; ++i) {
+    setup.mavs[0]->applyControl(0.005);
+    setup.world.step(1);
+  }
+  CHECK(setup.mavs[0]->pose().translation().y() + 0.26 <= 6.0 + 0.02);
+  CHECK(setup.mavs[0]->pose().translation().z() > 1.0);  // still flying
 }
 
 TEST_CASE("thrust noise and wind are seeded and disturb the hover only a little") {

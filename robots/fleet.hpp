@@ -1,0 +1,125 @@
+// The fleet: every robot of a scene as an agent (body + mounted sensors + role + partner),
+// stepped together at the physics rate, each sensor fired at its own rate on simulation time.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "robots/drive.hpp"
+#include "robots/mav.hpp"
+#include "robots/path_follower.hpp"
+#include "robots/ugv.hpp"
+#include "sensors/sensor_config.hpp"
+#include "world/ray_caster.hpp"
+#include "world/world.hpp"
+
+namespace ugvmav::robots {
+
+/// A MAV's role (the paper's): passive follows its partner UGV, active flies to its own targets.
+enum class MavRole { Passive, Active };
+
+/// A role change, when it happened (s) and the MAV's partner after it ("" while active).
+struct RoleTransition {
+  double time = 0.0;
+  std::string mav;
+  MavRole from = MavRole::Passive, to = MavRole::Passive;
+  std::string partner;
+};
+
+/// One measurement of one sensor, stamped with the simulation time it was taken at (s).
+struct Measurement {
+  double stamp = 0.0;
+  int agent = -1;  ///< index into Fleet::agents()
+  std::variant<sensors::LaserScan, sensors::MarkerDetection, sensors::SonarReading,
+               sensors::DepthCloud>
+      data;
+};
+
+/// One robot in the fleet.
+struct Agent {
+  std::string name;
+  world::RobotType type = world::RobotType::Ugv;
+  int robot_index = -1;  ///< index in the scene's robot list (and of its ray-cast body)
+  std::unique_ptr<UgvBody> ugv;
+  std::unique_ptr<MavBody> mav;
+  // Sensors and their random streams.
+  std::optional<sensors::Lrf> lrf;
+  std::optional<sensors::MarkerTracker> marker;
+  std::optional<sensors::Sonar> sonar;
+  std::optional<sensors::DepthSensor> depth;
+  std::vector<world::Rng> streams;  ///< lrf/marker for a UGV, sonar/depth for a MAV, in that order
+  // State.
+  MavRole role = MavRole::Passive;
+  int partner = -1;  ///< agent index of the partner (a MAV's UGV; a UGV's passive MAV), -1 none
+  std::unique_ptr<PathFollower> follower;    ///< UGVs
+  std::vector<Eigen::Vector3d> flight_path;  ///< active MAVs: waypoints still to fly
+  DistanceMeter distance;
+  int collisions = 0;
+  double flight_time = 0.0;  ///< s airborne (MAVs)
+  /// Body pose X_WB now.
+  Eigen::Isometry3d pose() const;
+};
+
+/// Fleet settings.
+struct FleetParams {
+  UgvParams ugv;
+  MavParams mav;
+  FollowerParams follower;
+  double trail_distance = 0.8;  ///< m a passive MAV stays behind its UGV, along the UGV's own path
+  /// Throws std::invalid_argument (also when a sensor rate does not divide the physics rate:
+  /// sample times must be exact multiples of their periods).
+  void validate(double physics_rate, const sensors::SensorConfig& sensors,
+                const world::Scene& scene) const;
+};
+
+/// Every robot of the scene, stepped together.
+class Fleet {
+ public:
+  Fleet(world::World& world, const sensors::SensorConfig& sensors, world::RayCasterBackend backend,
+        const FleetParams& params = {});
+  ~Fleet();
+
+  const std::vector<std::unique_ptr<Agent>>& agents() const { return agents_; }
+  /// The agent of this name, or -1.
+  int find(const std::string& name) const;
+  /// Sends a UGV along a path (world, m); its follower reports arrival and stuck.
+  void driveTo(int agent, const std::vector<Eigen::Vector2d>& path);
+  /// Makes a MAV active and sends it along 3D waypoints (the planner's z/hp/y).
+  void flyTo(int agent, const std::vector<Eigen::Vector3d>& path);
+  /// Makes an active MAV passive behind this UGV, its new partner (the planner's ha). A UGV
+  /// followed by another passive MAV is refused (std::invalid_argument).
+  void joinPartner(int mav, int ugv);
+  /// Called with every measurement as it is taken.
+  void onMeasurement(std::function<void(const Measurement&)> observer);
+  /// One physics step: controllers, Bullet, ray-cast bodies, contacts, distances, due sensors.
+  void step();
+  /// Steps until `seconds` of simulation have passed.
+  void run(double seconds);
+  double time() const;
+  const std::vector<RoleTransition>& transitions() const { return transitions_; }
+  const std::vector<CollisionEvent>& collisions() const { return collisions_; }
+  const world::RayCaster& rayCaster() const { return *caster_; }
+
+ private:
+  void updateRayCasterBodies();
+  void fireSensors(Agent& agent, int index);
+  Eigen::Vector3d trailTarget(const Agent& mav) const;
+
+  world::World& world_;
+  FleetParams params_;
+  std::unique_ptr<world::RayCaster> caster_;
+  std::vector<std::unique_ptr<Agent>> agents_;
+  std::vector<std::vector<Eigen::Vector2d>>
+      trails_;  ///< per agent: a UGV's path so far (every 5 cm)
+  std::vector<CollisionMonitor> monitors_;
+  std::vector<std::function<void(const Measurement&)>> observers_;
+  std::vector<RoleTransition> transitions_;
+  std::vector<CollisionEvent> collisions_;
+  std::vector<long> sensor_period_steps_;  ///< per agent and sensor slot: physics steps per sample
+};
+
+}  // namespace ugvmav::robots

@@ -1,0 +1,108 @@
+#include "robots/fleet.hpp"
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <map>
+
+namespace world = ugvmav::world;
+namespace robots = ugvmav::robots;
+namespace sensors = ugvmav::sensors;
+
+namespace {
+
+world::Scene office() {
+  return world::loadScene(std::filesystem::path(UGVMAV_SOURCE_DIR) / "assets/scenes/office_1.yaml");
+}
+
+struct Setup {
+  world::Scene scene = office();
+  sensors::SensorConfig config = sensors::readSensorConfig(scene);
+  world::World world{scene};
+  robots::Fleet fleet{world, config, world::defaultRayCasterBackend()};
+};
+
+}  // namespace
+
+TEST_CASE("the fleet makes an agent of every robot with its partner and sensors") {
+  Setup setup;
+  REQUIRE(setup.fleet.agents().size() == 6);
+  const int ugv1 = setup.fleet.find("ugv1"), mav1 = setup.fleet.find("mav1");
+  CHECK(setup.fleet.agents()[ugv1]->partner == mav1);
+  CHECK(setup.fleet.agents()[mav1]->partner == ugv1);
+  CHECK(setup.fleet.agents()[mav1]->role == robots::MavRole::Passive);
+  CHECK(setup.fleet.agents()[ugv1]->lrf.has_value());
+  CHECK(setup.fleet.agents()[mav1]->depth.has_value());
+}
+
+TEST_CASE("sensor sample times are exact multiples of their periods") {
+  Setup setup;
+  std::map<std::pair<int, std::size_t>, std::vector<double>> stamps;
+  setup.fleet.onMeasurement([&](const robots::Measurement& m) {
+    stamps[{m.agent, m.data.index()}].push_back(m.stamp);
+  });
+  setup.fleet.run(2.0);
+  const int ugv1 = setup.fleet.find("ugv1"), mav1 = setup.fleet.find("mav1");
+  const auto& lrf = stamps[{ugv1, 0}];
+  REQUIRE(lrf.size() == 20);  // 10 Hz for 2 s
+  for (std::size_t k = 0; k < lrf.size(); ++k) CHECK(lrf[k] == static_cast<double>(k + 1) / 10.0);
+  const auto& depth = stamps[{mav1, 3}];
+  REQUIRE(depth.size() == 4);  // passive: 2 Hz
+  for (std::size_t k = 0; k < depth.size(); ++k)
+    CHECK(depth[k] == static_cast<double>(k + 1) / 2.0);
+  CHECK(stamps[{mav1, 2}].size() == 20);      // sonar 10 Hz
+  CHECK(stamps[{ugv1, 1}].size() == 20 * 3);  // marker: every MAV each time
+}
+
+TEST_CASE("a passive MAV follows its moving partner through a doorway without collision") {
+  Setup setup;
+  const int ugv3 = setup.fleet.find("ugv3"), mav3 = setup.fleet.find("mav3");
+  // ugv3 turns south through the door at x 3.0-4.2 into the open-plan office.
+  setup.fleet.driveTo(ugv3, {{3.4, 6.7}, {3.6, 6.9}, {3.6, 2.5}});
+  setup.fleet.run(25.0);
+  const auto& ugv = *setup.fleet.agents()[ugv3];
+  const auto& mav = *setup.fleet.agents()[mav3];
+  CHECK(ugv.follower->status() == robots::FollowStatus::Arrived);
+  CHECK(mav.collisions == 0);
+  CHECK(ugv.collisions == 0);
+  const Eigen::Vector3d position = mav.pose().translation();
+  CHECK(position.y() < 5.9);  // through the door
+  CHECK(position.z() == Approx(1.5).margin(0.1));
+  CHECK((position.head<2>() - ugv.ugv->position()).norm() == Approx(0.8).margin(0.25));
+  CHECK(mav.flight_time > 20.0);
+  CHECK(setup.fleet.collisions().empty());
+}
+
+TEST_CASE("role changes happen on command, are recorded, and a UGV takes one passive MAV") {
+  Setup setup;
+  const int mav1 = setup.fleet.find("mav1"), ugv2 = setup.fleet.find("ugv2"),
+            ugv1 = setup.fleet.find("ugv1");
+  setup.fleet.run(3.0);
+  // Above the other MAVs, which hover at 1.5 m where they took off.
+  setup.fleet.flyTo(mav1, {{1.0, 7.4, 2.0}, {6.0, 7.0, 2.0}});
+  CHECK(setup.fleet.agents()[mav1]->role == robots::MavRole::Active);
+  CHECK(setup.fleet.agents()[ugv1]->partner == -1);
+  setup.fleet.run(10.0);
+  CHECK((setup.fleet.agents()[mav1]->pose().translation() - Eigen::Vector3d(6.0, 7.0, 2.0)).norm() <
+        0.2);
+  CHECK(setup.fleet.collisions().empty());
+  CHECK_THROWS_WITH(setup.fleet.joinPartner(mav1, ugv2),
+                    Catch::Contains("already followed by mav2"));
+  setup.fleet.joinPartner(mav1, ugv1);
+  REQUIRE(setup.fleet.transitions().size() == 2);
+  CHECK(setup.fleet.transitions()[0].time == Approx(3.0));
+  CHECK(setup.fleet.transitions()[0].to == robots::MavRole::Active);
+  CHECK(setup.fleet.transitions()[1].partner == "ugv1");
+  CHECK(setup.fleet.agents()[mav1]->role == robots::MavRole::Passive);
+}
+
+TEST_CASE("the same scene and commands give the same trajectories") {
+  Setup a, b;
+  for (Setup* setup : {&a, &b}) {
+    setup->fleet.driveTo(setup->fleet.find("ugv3"), {{3.4, 6.7}, {8.0, 7.0}});
+    setup->fleet.run(6.0);
+  }
+  for (std::size_t i = 0; i < a.fleet.agents().size(); ++i) {
+    CHECK(a.fleet.agents()[i]->pose().matrix() == b.fleet.agents()[i]->pose().matrix());
+    CHECK(a.fleet.agents()[i]->distance.total() == b.fleet.agents()[i]->distance.total());
+  }
+}
