@@ -203,14 +203,60 @@ Eigen::Vector3d Fleet::trailTarget(const Agent& mav) const {
   return Eigen::Vector3d(here.x(), here.y(), altitude);
 }
 
+bool Fleet::mustYield(std::size_t i) const {
+  const Agent& agent = *agents_[i];
+  const Eigen::Vector3d here = agent.pose().translation();
+  for (std::size_t j = 0; j < i; ++j) {
+    const Agent& other = *agents_[j];
+    if (other.type != agent.type) continue;
+    const Eigen::Vector3d there = other.pose().translation();
+    if (agent.ugv) {
+      const Eigen::Vector2d offset = (there - here).head<2>();
+      const Eigen::Vector2d heading(std::cos(agent.ugv->yaw()), std::sin(agent.ugv->yaw()));
+      const bool moving = other.follower->status() == FollowStatus::Following ||
+                          other.follower->status() == FollowStatus::BackingOff;
+      if (moving && offset.norm() < params_.yield_distance && offset.dot(heading) > 0.0)
+        return true;
+    } else if (agent.role == MavRole::Active && (there - here).norm() < params_.mav_separation) {
+      return true;
+    }
+  }
+  return false;
+}
+
 void Fleet::step() {
   const double dt = 1.0 / world_.params().physics_rate;
-  for (auto& agent : agents_) {
+  for (std::size_t i = 0; i < agents_.size(); ++i) {
+    Agent* agent = agents_[i].get();
+    // Traffic: wait for a robot of higher priority; past the wait limit, give up (stuck).
+    const bool busy = agent->ugv ? agent->follower->status() == FollowStatus::Following
+                                 : agent->role == MavRole::Active && !agent->flight_path.empty();
+    const bool yielding = busy && mustYield(i);
+    if (yielding) {
+      if (agent->waiting_since < 0.0) agent->waiting_since = time();
+      agent->waited += dt;
+      if (time() - agent->waiting_since > params_.wait_limit) {
+        if (agent->ugv) agent->follower->giveUp();
+        agent->flight_path.clear();
+        agent->waiting_since = -1.0;
+      }
+    } else {
+      agent->waiting_since = -1.0;
+    }
     if (agent->ugv) {
-      const DriveCommand command =
-          agent->follower->update(agent->ugv->position(), agent->ugv->yaw(), time());
+      DriveCommand command;
+      if (yielding) {
+        agent->follower->hold(time());
+      } else {
+        command = agent->follower->update(agent->ugv->position(), agent->ugv->yaw(), time());
+      }
       agent->ugv->command(command.speed, command.turn_rate);
       agent->ugv->applyControl(dt);
+      continue;
+    }
+    if (yielding) {
+      agent->mav->setTarget(agent->pose().translation(), yawOf(agent->pose()));
+      agent->mav->applyControl(dt);
       continue;
     }
     MavBody& mav = *agent->mav;

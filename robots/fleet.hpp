@@ -59,7 +59,9 @@ struct Agent {
   std::vector<Eigen::Vector3d> flight_path;  ///< active MAVs: waypoints still to fly
   DistanceMeter distance;
   int collisions = 0;
-  double flight_time = 0.0;  ///< s airborne (MAVs)
+  double flight_time = 0.0;     ///< s airborne (MAVs)
+  double waiting_since = -1.0;  ///< s when it began to yield to another robot, -1 when not
+  double waited = 0.0;          ///< s spent yielding in all
   /// Body pose X_WB now.
   Eigen::Isometry3d pose() const;
 };
@@ -70,6 +72,13 @@ struct FleetParams {
   MavParams mav;
   FollowerParams follower;
   double trail_distance = 0.8;  ///< m a passive MAV stays behind its UGV, along the UGV's own path
+  /// Traffic, by fixed priority (the scene's robot order: earlier goes first). A UGV waits while
+  /// a moving UGV of higher priority is closer than this, m, and in front of it.
+  double yield_distance = 2.0;
+  /// A MAV holds its position while a MAV of higher priority is closer than this, m.
+  double mav_separation = 1.0;
+  /// A robot that has yielded this long, s, gives up and reports stuck.
+  double wait_limit = 15.0;
   /// Throws std::invalid_argument (also when a sensor rate does not divide the physics rate:
   /// sample times must be exact multiples of their periods).
   void validate(double physics_rate, const sensors::SensorConfig& sensors,
@@ -108,6 +117,8 @@ class Fleet {
   void updateRayCasterBodies();
   void fireSensors(Agent& agent, int index);
   Eigen::Vector3d trailTarget(const Agent& mav) const;
+  /// Whether agent i must yield to one of higher priority now.
+  bool mustYield(std::size_t i) const;
 
   world::World& world_;
   FleetParams params_;

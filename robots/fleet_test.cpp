@@ -106,3 +106,52 @@ TEST_CASE("the same scene and commands give the same trajectories") {
     CHECK(a.fleet.agents()[i]->distance.total() == b.fleet.agents()[i]->distance.total());
   }
 }
+
+TEST_CASE("two UGVs crossing in a doorway both get through, the second yielding") {
+  const world::Scene scene = world::parseScene(R"(name: doorway
+world:
+  size: [5, 6]
+  walls:
+    - [[0.0, 3.0], [1.5, 3.0]]
+    - [[2.7, 3.0], [5.0, 3.0]]
+robots:
+  - {name: a, type: ugv, pose: [1.5, 1.0, 90]}
+  - {name: b, type: ugv, pose: [3.4, 5.2, -120]}
+)",
+                                               "doorway.yaml", ".");
+  const sensors::SensorConfig config = sensors::readSensorConfig(scene);
+  world::World world(scene);
+  robots::Fleet fleet(world, config, world::defaultRayCasterBackend());
+  fleet.driveTo(0, {{1.5, 1.0}, {2.0, 2.4}, {2.0, 3.6}, {1.0, 5.0}});
+  fleet.driveTo(1, {{3.4, 5.2}, {2.2, 3.6}, {2.2, 2.4}, {3.4, 1.0}});
+  fleet.run(40.0);
+  const auto& a = *fleet.agents()[0];
+  const auto& b = *fleet.agents()[1];
+  CHECK(a.follower->status() == robots::FollowStatus::Arrived);
+  CHECK(b.follower->status() == robots::FollowStatus::Arrived);
+  CHECK(fleet.collisions().empty());
+  CHECK(a.waited == 0.0);  // the first has priority
+  CHECK(b.waited > 1.0);   // the second waited for it
+}
+
+TEST_CASE("a robot that waits past the limit reports stuck instead of deadlocking") {
+  const world::Scene scene = world::parseScene(R"(name: blocked
+world: {size: [6, 3]}
+robots:
+  - {name: a, type: ugv, pose: [3.0, 1.5, 180]}
+  - {name: b, type: ugv, pose: [1.0, 1.5, 0]}
+)",
+                                               "blocked.yaml", ".");
+  const sensors::SensorConfig config = sensors::readSensorConfig(scene);
+  world::World world(scene);
+  robots::FleetParams params;
+  params.wait_limit = 3.0;
+  robots::Fleet fleet(world, config, world::defaultRayCasterBackend(), params);
+  // a keeps driving to and fro in front of b; b waits for it, then gives up.
+  fleet.driveTo(0, {{3.0, 1.5}, {2.4, 1.5}, {3.6, 1.5}, {2.4, 1.5}, {3.6, 1.5}, {2.4, 1.5}, {3.6, 1.5}});
+  fleet.driveTo(1, {{1.0, 1.5}, {5.0, 1.5}});
+  fleet.run(8.0);
+  CHECK(fleet.agents()[1]->follower->status() == robots::FollowStatus::Stuck);
+  CHECK(fleet.agents()[1]->waited == Approx(3.0).margin(0.1));
+  CHECK(fleet.collisions().empty());
+}

@@ -36,6 +36,10 @@ class PathFollower {
   void setPath(const std::vector<Eigen::Vector2d>& waypoints, double now);
   /// The command for a robot at `position` with heading `yaw` at time `now`.
   DriveCommand update(const Eigen::Vector2d& position, double yaw, double now);
+  /// The robot waits on purpose (yielding) until `now`: waiting is not a lack of progress.
+  void hold(double now) { last_progress_time_ = now; }
+  /// Gives up (e.g. waited too long for another robot): the status becomes Stuck.
+  void giveUp() { status_ = FollowStatus::Stuck; }
   FollowStatus status() const { return status_; }
   /// Path length left from the robot's closest point on the path to the goal, m.
   double remaining() const { return remaining_; }
