@@ -6,6 +6,7 @@ add_library(ugvmav_robots
   drive.cpp
   mav.cpp
   fleet.cpp
+  pose_estimate.cpp
 )
 target_link_libraries(ugvmav_robots PUBLIC ugvmav_sensors ugvmav_world PRIVATE fmt::fmt)
 ugvmav_target_defaults(ugvmav_robots)
@@ -14,4 +15,5 @@ if(BUILD_TESTING)
   ugvmav_add_unit_test(ugv_test ugvmav_robots)
   ugvmav_add_unit_test(mav_test ugvmav_robots)
   ugvmav_add_unit_test(fleet_test ugvmav_robots)
+  ugvmav_add_unit_test(pose_estimate_test ugvmav_robots)
 endif()

@@ -37,6 +37,7 @@ void FleetParams::validate(double physics_rate, const sensors::SensorConfig& sen
                            const world::Scene& scene) const {
   ugv.validate();
   mav.validate();
+  drift.validate();
   follower.validate();
   if (!(trail_distance > 0.0 && trail_distance < 10.0)) {
     throw std::invalid_argument(
@@ -89,6 +90,8 @@ Fleet::Fleet(world::World& world, const sensors::SensorConfig& sensors,
       agent->streams = {world::Rng::stream(scene.seed, spec.name, "sonar"),
                         world::Rng::stream(scene.seed, spec.name, "depth")};
       agent->sonar.emplace(set.sonar, agent->streams[kSonar]);
+      agent->estimate.emplace(params_.drift, agent->mav->pose(),
+                              world::Rng::stream(scene.seed, spec.name, "drift"));
       agent->depth.emplace(set.depth);
       periods[kSonar] = periodSteps(physics_rate, set.sonar.rate, "sonar");
       periods[kDepthActive] = periodSteps(physics_rate, set.depth.rate_active, "depth");
@@ -280,6 +283,7 @@ void Fleet::step() {
     if (agent.ugv && (position.head<2>() - trails_[i].back()).norm() >= 0.05)
       trails_[i].push_back(position.head<2>());
     if (agent.mav && position.z() > 0.2) agent.flight_time += dt;
+    if (agent.estimate) agent.estimate->update(agent.pose());
     for (const CollisionEvent& event : monitors_[i].update(world_, time())) {
       collisions_.push_back(event);
       ++agent.collisions;
@@ -296,7 +300,6 @@ void Fleet::step() {
 }
 
 void Fleet::fireSensors(Agent& agent, int index) {
-  if (observers_.empty()) return;
   const long step = world_.stepCount();
   const long* periods = &sensor_period_steps_[static_cast<std::size_t>(index) * kSlots];
   const double stamp = time();
@@ -318,9 +321,15 @@ void Fleet::fireSensors(Agent& agent, int index) {
       for (const auto& other : agents_) {
         if (!other->mav) continue;
         const Eigen::Isometry3d X_WM = other->pose();
-        publish(agent.marker->measure(*caster_, X_WB.translation().head<2>(), agent.robot_index,
-                                      sensors::markerCenter(X_WM), yawOf(X_WM), marker_id++,
-                                      agent.streams[kMarker]));
+        const sensors::MarkerDetection detection = agent.marker->measure(
+            *caster_, X_WB.translation().head<2>(), agent.robot_index, sensors::markerCenter(X_WM),
+            yawOf(X_WM), marker_id++, agent.streams[kMarker]);
+        // A detection fixes the MAV's own pose estimate through Eq. 12.
+        if (detection.detected && other->estimate) {
+          other->estimate->correct(bodyPoseFromMarker(detection, other->mav->params().height));
+          ++other->marker_fixes;
+        }
+        publish(detection);
       }
     }
     return;

@@ -12,6 +12,7 @@
 #include "robots/drive.hpp"
 #include "robots/mav.hpp"
 #include "robots/path_follower.hpp"
+#include "robots/pose_estimate.hpp"
 #include "robots/ugv.hpp"
 #include "sensors/sensor_config.hpp"
 #include "world/ray_caster.hpp"
@@ -57,6 +58,8 @@ struct Agent {
   int partner = -1;  ///< agent index of the partner (a MAV's UGV; a UGV's passive MAV), -1 none
   std::unique_ptr<PathFollower> follower;    ///< UGVs
   std::vector<Eigen::Vector3d> flight_path;  ///< active MAVs: waypoints still to fly
+  std::optional<MavPoseEstimate> estimate;   ///< MAVs: their own pose estimate (drifts)
+  int marker_fixes = 0;                      ///< MAVs: estimate corrections by marker detections
   DistanceMeter distance;
   int collisions = 0;
   double flight_time = 0.0;     ///< s airborne (MAVs)
@@ -71,6 +74,7 @@ struct FleetParams {
   UgvParams ugv;
   MavParams mav;
   FollowerParams follower;
+  DriftParams drift;            ///< MAV pose-estimate drift (drift.enabled = false: perfect poses)
   double trail_distance = 0.8;  ///< m a passive MAV stays behind its UGV, along the UGV's own path
   /// Traffic, by fixed priority (the scene's robot order: earlier goes first). A UGV waits while
   /// a moving UGV of higher priority is closer than this, m, and in front of it.

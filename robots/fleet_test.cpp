@@ -148,10 +148,36 @@ robots:
   params.wait_limit = 3.0;
   robots::Fleet fleet(world, config, world::defaultRayCasterBackend(), params);
   // a keeps driving to and fro in front of b; b waits for it, then gives up.
-  fleet.driveTo(0, {{3.0, 1.5}, {2.4, 1.5}, {3.6, 1.5}, {2.4, 1.5}, {3.6, 1.5}, {2.4, 1.5}, {3.6, 1.5}});
+  fleet.driveTo(
+      0, {{3.0, 1.5}, {2.4, 1.5}, {3.6, 1.5}, {2.4, 1.5}, {3.6, 1.5}, {2.4, 1.5}, {3.6, 1.5}});
   fleet.driveTo(1, {{1.0, 1.5}, {5.0, 1.5}});
   fleet.run(8.0);
   CHECK(fleet.agents()[1]->follower->status() == robots::FollowStatus::Stuck);
   CHECK(fleet.agents()[1]->waited == Approx(3.0).margin(0.1));
   CHECK(fleet.collisions().empty());
+}
+
+TEST_CASE("a MAV's pose estimate drifts out of sight of the UGVs and is fixed on its return") {
+  Setup setup;
+  const int mav1 = setup.fleet.find("mav1");
+  const auto& mav = *setup.fleet.agents()[mav1];
+  auto error = [&]() {
+    return (mav.estimate->pose().translation() - mav.pose().translation()).norm();
+  };
+  setup.fleet.run(3.0);  // passive beside ugv1, seen: fixed again and again
+  CHECK(mav.marker_fixes > 10);
+  CHECK(error() < 0.1);
+  // Out along the corridor above the other MAVs, far beyond the trackers' 1.8 m, and back.
+  setup.fleet.flyTo(mav1, {{1.0, 7.4, 2.0}, {18.0, 7.0, 2.0}, {18.0, 7.0, 1.5}});
+  setup.fleet.run(25.0);
+  const int fixes_away = mav.marker_fixes;
+  const double error_away = error();
+  CHECK(mav.estimate->distanceSinceFix() > 10.0);
+  CHECK(error_away > 0.05);
+  setup.fleet.flyTo(mav1, {{18.0, 7.0, 2.0}, {1.0, 7.4, 2.0}, {1.0, 7.4, 1.5}});
+  setup.fleet.run(30.0);
+  CHECK(mav.marker_fixes > fixes_away);
+  CHECK(error() < error_away);
+  CHECK(error() < 0.1);
+  CHECK(setup.fleet.collisions().empty());
 }

@@ -1,0 +1,79 @@
+#include "robots/pose_estimate.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <stdexcept>
+
+namespace ugvmav::robots {
+
+void DriftParams::validate() const {
+  auto check = [](bool ok, const char* name, double value) {
+    if (!ok)
+      throw std::invalid_argument(
+          fmt::format("robots.mav.drift.{}: out of range ({})", name, value));
+  };
+  check(position_walk >= 0.0 && position_walk < 1.0, "position_walk", position_walk);
+  check(scale_walk >= 0.0 && scale_walk < 1.0, "scale_walk", scale_walk);
+  check(yaw_walk >= 0.0 && yaw_walk < 1.0, "yaw_walk", yaw_walk);
+}
+
+MavPoseEstimate::MavPoseEstimate(const DriftParams& params, const Eigen::Isometry3d& start,
+                                 world::Rng rng)
+    : params_(params), rng_(rng), estimate_(start), last_true_(start) {
+  params_.validate();
+}
+
+void MavPoseEstimate::update(const Eigen::Isometry3d& true_pose) {
+  const Eigen::Isometry3d motion = last_true_.inverse() * true_pose;  // in the last body frame
+  last_true_ = true_pose;
+  if (!params_.enabled) {
+    estimate_ = true_pose;
+    return;
+  }
+  const double step = motion.translation().norm();
+  if (step > 0.0) {
+    const double root = std::sqrt(step);
+    scale_error_ += rng_.gaussian(0.0, params_.scale_walk * root);
+    yaw_error_ += rng_.gaussian(0.0, params_.yaw_walk * root);
+    since_fix_ += step;
+  }
+  // The estimate moves by the motion it believes: scaled, and turned by its yaw error.
+  Eigen::Isometry3d believed = motion;
+  believed.translation() *= 1.0 + scale_error_;
+  estimate_ = estimate_ * believed;
+  if (step > 0.0) {
+    const double root = std::sqrt(step);
+    estimate_.translation() +=
+        Eigen::Vector3d(rng_.gaussian(0.0, params_.position_walk * root),
+                        rng_.gaussian(0.0, params_.position_walk * root),
+                        rng_.gaussian(0.0, params_.position_walk * root / 3.0));
+  }
+  // Roll and pitch come from the IMU and stay true; only the heading drifts.
+  estimate_.linear() = Eigen::AngleAxisd(yaw_error_, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+                       true_pose.linear();
+}
+
+void MavPoseEstimate::correct(const Eigen::Isometry3d& measured_pose) {
+  estimate_ = measured_pose;
+  const double measured_yaw =
+      std::atan2(measured_pose.linear()(1, 0), measured_pose.linear()(0, 0));
+  const double true_yaw = std::atan2(last_true_.linear()(1, 0), last_true_.linear()(0, 0));
+  yaw_error_ = std::remainder(measured_yaw - true_yaw, 2.0 * M_PI);
+  scale_error_ = 0.0;
+  since_fix_ = 0.0;
+}
+
+Eigen::Isometry3d bodyPoseFromMarker(const sensors::MarkerDetection& detection,
+                                     double body_height) {
+  Eigen::Isometry3d X_CM = Eigen::Isometry3d::Identity();
+  X_CM.linear() = detection.orientation.toRotationMatrix();
+  X_CM.translation() = detection.position;
+  // Marker frame: z along its normal (down from the body), x along the body's x axis.
+  Eigen::Isometry3d X_MB = Eigen::Isometry3d::Identity();
+  X_MB.linear() = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
+  X_MB.translation() = Eigen::Vector3d(0.0, 0.0, -0.5 * body_height);
+  return detection.camera_pose * X_CM * X_MB;
+}
+
+}  // namespace ugvmav::robots
