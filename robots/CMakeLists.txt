@@ -1,6 +1,7 @@
 # robots/: UGV and MAV bodies and their controllers in the Bullet world (MAV roles, pose drift,
 # traffic and the fleet are still to come: issue 4).
 add_library(ugvmav_robots
+  cylinder_body.cpp
   ugv.cpp
   path_follower.cpp
   drive.cpp

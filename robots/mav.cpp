@@ -50,34 +50,16 @@ void MavParams::validate() const {
 
 MavBody::MavBody(world::World& world, const MavParams& params, const Eigen::Vector2d& position,
                  double yaw, int robot_index, world::Rng rng)
-    : world_(world), params_(params), robot_index_(robot_index), rng_(rng) {
-  params_.validate();
-  const auto half_height = static_cast<btScalar>(0.5 * params_.height);
-  const auto radius = static_cast<btScalar>(params_.radius);
-  shape_ = std::make_unique<btCylinderShapeZ>(btVector3(radius, radius, half_height));
-  btTransform start;
-  start.setIdentity();
-  start.setOrigin(btVector3(static_cast<btScalar>(position.x()),
-                            static_cast<btScalar>(position.y()), half_height));
-  start.setRotation(btQuaternion(btVector3(0, 0, 1), static_cast<btScalar>(yaw)));
-  motion_state_ = std::make_unique<btDefaultMotionState>(start);
-  btVector3 inertia(0, 0, 0);
-  shape_->calculateLocalInertia(static_cast<btScalar>(params_.mass), inertia);
-  inertia_ = toEigen(inertia);
-  btRigidBody::btRigidBodyConstructionInfo info(static_cast<btScalar>(params_.mass),
-                                                motion_state_.get(), shape_.get(), inertia);
-  info.m_friction = 0.5f;
-  info.m_restitution = 0.0f;
-  body_ = std::make_unique<btRigidBody>(info);
-  body_->setActivationState(DISABLE_DEACTIVATION);
-  body_->setUserIndex(static_cast<int>(world::BodyKind::Robot));
-  body_->setUserIndex2(robot_index);
-  world_.dynamics().addRigidBody(body_.get());
+    : world_(world),
+      params_((params.validate(), params)),
+      robot_index_(robot_index),
+      rng_(rng),
+      rigid_(world, params.radius, params.height, params.mass, 0.5, position, yaw, robot_index),
+      body_(rigid_.body()),
+      inertia_(rigid_.inertia()) {
   target_ = Eigen::Vector3d(position.x(), position.y(), 0.5 * params_.height);
   target_yaw_ = yaw;
 }
-
-MavBody::~MavBody() { world_.dynamics().removeRigidBody(body_.get()); }
 
 void MavBody::setTarget(const Eigen::Vector3d& position, double yaw) {
   target_ = position;

@@ -6,12 +6,11 @@
 #include <memory>
 #include <vector>
 
+#include "robots/cylinder_body.hpp"
 #include "world/random.hpp"
 #include "world/world.hpp"
 
 class btRigidBody;
-class btCollisionShape;
-class btDefaultMotionState;
 
 namespace ugvmav::robots {
 
@@ -40,7 +39,6 @@ class MavBody {
   /// Adds the body, landed on the floor at `position` (m) with `yaw` (rad).
   MavBody(world::World& world, const MavParams& params, const Eigen::Vector2d& position, double yaw,
           int robot_index, world::Rng rng);
-  ~MavBody();
   MavBody(const MavBody&) = delete;
   MavBody& operator=(const MavBody&) = delete;
 
@@ -55,19 +53,18 @@ class MavBody {
   /// Body pose X_WB: the body centre.
   Eigen::Isometry3d pose() const;
   Eigen::Vector3d velocity() const;
-  btRigidBody* body() const { return body_.get(); }
+  btRigidBody* body() const { return body_; }
 
  private:
   world::World& world_;
   MavParams params_;
   int robot_index_;
   world::Rng rng_;
-  std::unique_ptr<btCollisionShape> shape_;
-  std::unique_ptr<btDefaultMotionState> motion_state_;
-  std::unique_ptr<btRigidBody> body_;
+  CylinderBody rigid_;
+  btRigidBody* body_;  // rigid_'s
   Eigen::Vector3d target_ = Eigen::Vector3d::Zero();
   double target_yaw_ = 0.0;
-  Eigen::Vector3d inertia_ = Eigen::Vector3d::Ones();
+  Eigen::Vector3d inertia_;  // principal moments, kg m²
 };
 
 }  // namespace ugvmav::robots

@@ -34,32 +34,13 @@ void UgvParams::validate() const {
 
 UgvBody::UgvBody(world::World& world, const UgvParams& params, const Eigen::Vector2d& position,
                  double yaw, int robot_index)
-    : world_(world), params_(params), robot_index_(robot_index) {
-  params_.validate();
-  const auto half_height = static_cast<btScalar>(0.5 * params_.height);
-  const auto radius = static_cast<btScalar>(params_.radius);
-  shape_ = std::make_unique<btCylinderShapeZ>(btVector3(radius, radius, half_height));
-  btTransform start;
-  start.setIdentity();
-  start.setOrigin(btVector3(static_cast<btScalar>(position.x()),
-                            static_cast<btScalar>(position.y()), half_height));
-  start.setRotation(btQuaternion(btVector3(0, 0, 1), static_cast<btScalar>(yaw)));
-  motion_state_ = std::make_unique<btDefaultMotionState>(start);
-  btVector3 inertia(0, 0, 0);
-  shape_->calculateLocalInertia(static_cast<btScalar>(params_.mass), inertia);
-  btRigidBody::btRigidBodyConstructionInfo info(static_cast<btScalar>(params_.mass),
-                                                motion_state_.get(), shape_.get(), inertia);
-  info.m_friction = 0.0f;  // the drive sets the velocity; floor friction would only fight it
-  info.m_restitution = 0.0f;
-  body_ = std::make_unique<btRigidBody>(info);
-  body_->setActivationState(DISABLE_DEACTIVATION);  // sleeping bodies ignore commands
-  body_->setAngularFactor(btVector3(0, 0, 1));      // a differential drive does not tip over
-  body_->setUserIndex(static_cast<int>(world::BodyKind::Robot));
-  body_->setUserIndex2(robot_index);
-  world_.dynamics().addRigidBody(body_.get());
+    : params_((params.validate(), params)),
+      robot_index_(robot_index),
+      // The drive sets the velocity: floor friction would only fight it.
+      rigid_(world, params.radius, params.height, params.mass, 0.0, position, yaw, robot_index),
+      body_(rigid_.body()) {
+  body_->setAngularFactor(btVector3(0, 0, 1));  // a differential drive does not tip over
 }
-
-UgvBody::~UgvBody() { world_.dynamics().removeRigidBody(body_.get()); }
 
 void UgvBody::command(double speed, double turn_rate) {
   desired_speed_ = std::clamp(speed, -params_.max_speed, params_.max_speed);

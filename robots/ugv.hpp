@@ -6,11 +6,10 @@
 #include <memory>
 #include <string>
 
+#include "robots/cylinder_body.hpp"
 #include "world/world.hpp"
 
 class btRigidBody;
-class btCollisionShape;
-class btDefaultMotionState;
 
 namespace ugvmav::robots {
 
@@ -37,7 +36,6 @@ class UgvBody {
   /// (Bullet user index 2) so contacts and rays can say which robot they touched.
   UgvBody(world::World& world, const UgvParams& params, const Eigen::Vector2d& position, double yaw,
           int robot_index);
-  ~UgvBody();
   UgvBody(const UgvBody&) = delete;
   UgvBody& operator=(const UgvBody&) = delete;
 
@@ -56,15 +54,13 @@ class UgvBody {
   double yaw() const;
   double speed() const { return speed_; }         ///< current forward speed, m/s
   double turnRate() const { return turn_rate_; }  ///< current turn rate, rad/s
-  btRigidBody* body() const { return body_.get(); }
+  btRigidBody* body() const { return body_; }
 
  private:
-  world::World& world_;
   UgvParams params_;
   int robot_index_;
-  std::unique_ptr<btCollisionShape> shape_;
-  std::unique_ptr<btDefaultMotionState> motion_state_;
-  std::unique_ptr<btRigidBody> body_;
+  CylinderBody rigid_;
+  btRigidBody* body_;  // rigid_'s
   double desired_speed_ = 0.0, desired_turn_rate_ = 0.0;
   double speed_ = 0.0, turn_rate_ = 0.0;
 };
