@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 #include "robots/mav.hpp"
 
@@ -36,51 +37,87 @@ std::vector<CollisionEvent> CollisionMonitor::update(world::World& world, double
   return events;
 }
 
+namespace {
+
+double yawOf(const Eigen::Isometry3d& pose) {
+  return std::atan2(pose.linear()(1, 0), pose.linear()(0, 0));
+}
+
+// What both drives record while one robot moves: samples, distance, collisions.
+class Recording {
+ public:
+  Recording(world::World& world, int robot, std::function<Eigen::Isometry3d()> pose,
+            double sample_rate)
+      : world_(world),
+        pose_(std::move(pose)),
+        start_(world.simTime()),
+        sample_every_(std::max(1L, std::lround(world.params().physics_rate / sample_rate))),
+        monitor_(robot) {
+    meter_.add(pose_().translation());
+    result_.trajectory.push_back(sample());
+  }
+  double elapsed() const { return world_.simTime() - start_; }
+  /// After each physics step; true when the robot began touching something (a collision).
+  bool afterStep() {
+    ++steps_;
+    meter_.add(pose_().translation());
+    if (steps_ % sample_every_ == 0) result_.trajectory.push_back(sample());
+    const std::vector<CollisionEvent> events = monitor_.update(world_, elapsed());
+    result_.collisions.insert(result_.collisions.end(), events.begin(), events.end());
+    return !events.empty();
+  }
+  DriveResult finish(FollowStatus status) {
+    result_.status = status;
+    result_.arrived = status == FollowStatus::Arrived;
+    result_.time = elapsed();
+    result_.distance = meter_.total();
+    result_.final_pose = sample();
+    if (result_.trajectory.back().time != result_.final_pose.time)
+      result_.trajectory.push_back(result_.final_pose);
+    return result_;
+  }
+
+ private:
+  TrajectorySample sample() const {
+    const Eigen::Isometry3d pose = pose_();
+    return TrajectorySample{elapsed(), pose.translation(), yawOf(pose)};
+  }
+
+  world::World& world_;
+  std::function<Eigen::Isometry3d()> pose_;
+  double start_;
+  long sample_every_;
+  long steps_ = 0;
+  DistanceMeter meter_;
+  CollisionMonitor monitor_;
+  DriveResult result_;
+};
+
+}  // namespace
+
 DriveResult driveUgv(world::World& world, std::vector<std::unique_ptr<UgvBody>>& bodies,
                      std::size_t index, const std::vector<Eigen::Vector2d>& path,
                      const FollowerParams& follower_params, double max_time, double sample_rate) {
   UgvBody& robot = *bodies.at(index);
   PathFollower follower(follower_params, robot.params().max_speed, robot.params().max_turn_rate);
   const double dt = 1.0 / world.params().physics_rate;
-  const double start = world.simTime();
-  follower.setPath(path, start);
-  DriveResult result;
-  DistanceMeter meter;
-  const long sample_every = std::max(1L, std::lround(world.params().physics_rate / sample_rate));
-  CollisionMonitor monitor(robot.robotIndex());
-  auto sample = [&]() {
-    return TrajectorySample{world.simTime() - start, robot.pose().translation(), robot.yaw()};
-  };
-  long step = 0;
-  meter.add(robot.pose().translation());
-  result.trajectory.push_back(sample());
-  while (world.simTime() - start < max_time) {
+  follower.setPath(path, world.simTime());
+  Recording recording(
+      world, robot.robotIndex(), [&] { return robot.pose(); }, sample_rate);
+  while (recording.elapsed() < max_time) {
     const DriveCommand command = follower.update(robot.position(), robot.yaw(), world.simTime());
     if (follower.status() == FollowStatus::Arrived || follower.status() == FollowStatus::Stuck)
       break;
     robot.command(command.speed, command.turn_rate);
     for (auto& body : bodies) body->applyControl(dt);
     world.step(1);
-    ++step;
-    meter.add(robot.pose().translation());
-    if (step % sample_every == 0) result.trajectory.push_back(sample());
     // A new contact of the driven robot is a collision: it stops and the drive ends.
-    const std::vector<CollisionEvent> events = monitor.update(world, world.simTime() - start);
-    result.collisions.insert(result.collisions.end(), events.begin(), events.end());
-    const bool collided = !events.empty();
-    if (collided) {
+    if (recording.afterStep()) {
       robot.stop();
       break;
     }
   }
-  result.status = follower.status();
-  result.arrived = result.status == FollowStatus::Arrived;
-  result.time = world.simTime() - start;
-  result.distance = meter.total();
-  result.final_pose = sample();
-  if (result.trajectory.back().time != result.final_pose.time)
-    result.trajectory.push_back(result.final_pose);
-  return result;
+  return recording.finish(follower.status());
 }
 
 DriveResult flyMav(world::World& world, std::vector<std::unique_ptr<MavBody>>& mavs,
@@ -89,32 +126,19 @@ DriveResult flyMav(world::World& world, std::vector<std::unique_ptr<MavBody>>& m
                    double sample_rate) {
   MavBody& mav = *mavs.at(index);
   const double dt = 1.0 / world.params().physics_rate;
-  const double start = world.simTime();
-  DriveResult result;
-  DistanceMeter meter;
-  CollisionMonitor monitor(mav.robotIndex());
-  const long sample_every = std::max(1L, std::lround(world.params().physics_rate / sample_rate));
-  auto yawOf = [](const Eigen::Isometry3d& pose) {
-    return std::atan2(pose.linear()(1, 0), pose.linear()(0, 0));
-  };
-  auto sample = [&]() {
-    const Eigen::Isometry3d pose = mav.pose();
-    return TrajectorySample{world.simTime() - start, pose.translation(), yawOf(pose)};
-  };
-  std::size_t next = 0;
+  Recording recording(
+      world, mav.robotIndex(), [&] { return mav.pose(); }, sample_rate);
   const double start_yaw = yawOf(mav.pose());
-  double best = 1e18, last_progress = start;
-  long step = 0;
-  meter.add(mav.pose().translation());
-  result.trajectory.push_back(sample());
-  result.status = FollowStatus::Following;
-  while (world.simTime() - start < max_time && !path.empty()) {
+  std::size_t next = 0;
+  double best = 1e18, last_progress = world.simTime();
+  FollowStatus status = FollowStatus::Following;
+  while (recording.elapsed() < max_time && !path.empty()) {
     const Eigen::Vector3d position = mav.pose().translation();
     // Intermediate waypoints are passed within 0.3 m; the last one is hovered at.
     while (next + 1 < path.size() && (path[next] - position).norm() < 0.3) ++next;
     const double to_goal = (path.back() - position).norm();
     if (next + 1 == path.size() && to_goal <= tolerance && mav.velocity().norm() < 0.25) {
-      result.status = FollowStatus::Arrived;
+      status = FollowStatus::Arrived;
       break;
     }
     double left = (path[next] - position).norm();
@@ -123,30 +147,19 @@ DriveResult flyMav(world::World& world, std::vector<std::unique_ptr<MavBody>>& m
       best = left;
       last_progress = world.simTime();
     } else if (world.simTime() - last_progress > 10.0) {
-      result.status = FollowStatus::Stuck;
+      status = FollowStatus::Stuck;
       break;
     }
     mav.setTarget(path[next], start_yaw);
     for (auto& body : mavs) body->applyControl(dt);
     for (auto& body : ugvs) body->applyControl(dt);
     world.step(1);
-    ++step;
-    meter.add(mav.pose().translation());
-    if (step % sample_every == 0) result.trajectory.push_back(sample());
-    const std::vector<CollisionEvent> events = monitor.update(world, world.simTime() - start);
-    result.collisions.insert(result.collisions.end(), events.begin(), events.end());
-    if (!events.empty()) {
+    if (recording.afterStep()) {
       mav.stop();
       break;
     }
   }
-  result.arrived = result.status == FollowStatus::Arrived;
-  result.time = world.simTime() - start;
-  result.distance = meter.total();
-  result.final_pose = sample();
-  if (result.trajectory.back().time != result.final_pose.time)
-    result.trajectory.push_back(result.final_pose);
-  return result;
+  return recording.finish(status);
 }
 
 }  // namespace ugvmav::robots
