@@ -1,4 +1,11 @@
-# planner/: mapping, frontiers, allocation, teams, exploration loop (issues 5-8 fill it).
-# Until then the layer is an interface target that passes the layers below on.
-add_library(ugvmav_planner INTERFACE)
-target_link_libraries(ugvmav_planner INTERFACE ugvmav_robots)
+# planner/: mapping (the occupancy grid so far), frontiers, allocation, teams, exploration loop
+# (issues 5-8 fill it).
+add_library(ugvmav_planner
+  occupancy_grid.cpp
+)
+target_link_libraries(ugvmav_planner PUBLIC ugvmav_robots ugvmav_sensors ugvmav_world PRIVATE fmt::fmt)
+ugvmav_target_defaults(ugvmav_planner)
+
+if(BUILD_TESTING)
+  ugvmav_add_unit_test(occupancy_grid_test ugvmav_planner)
+endif()

@@ -1,0 +1,158 @@
+#include "planner/occupancy_grid.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "world/atomic_file.hpp"
+
+namespace ugvmav::planner {
+
+void OccupancyParams::validate() const {
+  auto check = [](bool ok, const char* name, double value) {
+    if (!ok)
+      throw std::invalid_argument(
+          fmt::format("planner.mapping.{}: out of range ({})", name, value));
+  };
+  check(resolution >= 0.01 && resolution <= 1.0, "resolution", resolution);
+  check(hit > 0.0 && std::isfinite(hit), "hit", hit);
+  check(miss < 0.0 && std::isfinite(miss), "miss", miss);
+  check(clamp_min < free_below && std::isfinite(clamp_min), "clamp_min", clamp_min);
+  check(clamp_max > occupied_above && std::isfinite(clamp_max), "clamp_max", clamp_max);
+  check(free_below < occupied_above, "free_below", free_below);
+}
+
+OccupancyGrid::OccupancyGrid(const Eigen::Vector2d& origin, int width, int height,
+                             const OccupancyParams& params)
+    : origin_(origin), width_(width), height_(height), params_(params) {
+  params_.validate();
+  if (width < 1 || height < 1 ||
+      static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height) >
+          4 * world::kMaxPlanningCells) {
+    throw std::invalid_argument(
+        fmt::format("occupancy grid of {} x {} cells is outside the cap", width, height));
+  }
+  log_odds_.assign(static_cast<std::size_t>(width) * height, 0.0f);
+}
+
+OccupancyGrid OccupancyGrid::forScene(const world::Scene& scene, const OccupancyParams& params) {
+  // One wall thickness (in whole cells) around the floor, so the outer walls are in the map.
+  const double margin =
+      std::ceil(scene.wall_thickness / params.resolution - 1e-9) * params.resolution;
+  const Eigen::Vector2d cells = ((scene.size().array() + 2.0 * margin) / params.resolution).round();
+  return OccupancyGrid(scene.bounds_min - Eigen::Vector2d::Constant(margin),
+                       static_cast<int>(cells.x()), static_cast<int>(cells.y()), params);
+}
+
+CellState OccupancyGrid::state(int column, int row) const {
+  const float value = log_odds_[index(column, row)];
+  if (value > params_.occupied_above) return CellState::Occupied;
+  if (value < params_.free_below) return CellState::Free;
+  return CellState::Unknown;
+}
+
+bool OccupancyGrid::cellOf(const Eigen::Vector2d& point, int& column, int& row) const {
+  const Eigen::Vector2d cell = (point - origin_) / params_.resolution;
+  column = static_cast<int>(std::floor(cell.x()));
+  row = static_cast<int>(std::floor(cell.y()));
+  return column >= 0 && row >= 0 && column < width_ && row < height_;
+}
+
+void OccupancyGrid::add(int column, int row, double amount) {
+  float& value = log_odds_[index(column, row)];
+  value = static_cast<float>(std::clamp(value + amount, params_.clamp_min, params_.clamp_max));
+}
+
+// Amanatides-Woo traversal of the cells from `from` to `to` (world, m): every cell the segment
+// passes gets a miss; the last cell too when `include_end`.
+void OccupancyGrid::traceFree(const Eigen::Vector2d& from, const Eigen::Vector2d& to,
+                              bool include_end) {
+  int column = 0, row = 0, end_column = 0, end_row = 0;
+  cellOf(from, column, row);
+  cellOf(to, end_column, end_row);
+  const Eigen::Vector2d direction = to - from;
+  const int step_x = direction.x() > 0 ? 1 : -1, step_y = direction.y() > 0 ? 1 : -1;
+  const double r = params_.resolution;
+  auto boundary = [&](double position, double origin, int cell, int step) {
+    return origin + (cell + (step > 0 ? 1 : 0)) * r - position;
+  };
+  double t_max_x =
+      direction.x() != 0.0 ? boundary(from.x(), origin_.x(), column, step_x) / direction.x() : 1e30;
+  double t_max_y =
+      direction.y() != 0.0 ? boundary(from.y(), origin_.y(), row, step_y) / direction.y() : 1e30;
+  const double t_delta_x = direction.x() != 0.0 ? r / std::abs(direction.x()) : 1e30;
+  const double t_delta_y = direction.y() != 0.0 ? r / std::abs(direction.y()) : 1e30;
+  const int limit = 2 * (std::abs(end_column - column) + std::abs(end_row - row)) + 2;
+  for (int i = 0; i < limit; ++i) {
+    const bool at_end = column == end_column && row == end_row;
+    const bool inside = column >= 0 && row >= 0 && column < width_ && row < height_;
+    if (inside && (!at_end || include_end)) add(column, row, params_.miss);
+    if (at_end) break;
+    if (t_max_x < t_max_y) {
+      t_max_x += t_delta_x;
+      column += step_x;
+    } else {
+      t_max_y += t_delta_y;
+      row += step_y;
+    }
+  }
+}
+
+void OccupancyGrid::integrateScan(const sensors::LaserScan& scan, const Eigen::Isometry3d& X_WS) {
+  const Eigen::Vector2d origin = X_WS.translation().head<2>();
+  for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
+    const double angle = scan.angle_min + static_cast<double>(i) * scan.angle_increment;
+    const Eigen::Vector3d direction =
+        X_WS.rotation() * Eigen::Vector3d(std::cos(angle), std::sin(angle), 0.0);
+    const Eigen::Vector2d planar = direction.head<2>().normalized();
+    const double range = scan.ranges[i];
+    const Eigen::Vector2d end = origin + range * planar;
+    const bool miss = range >= scan.range_max;
+    const bool on_robot = i < scan.robot_hit.size() && scan.robot_hit[i] >= 0;
+    traceFree(origin, end, miss);
+    // The hit cell is the one just past the surface (a face on a cell boundary belongs to the
+    // obstacle's cell, not to the free cell before it).
+    int column = 0, row = 0;
+    if (!miss && !on_robot && cellOf(origin + (range + 1e-3) * planar, column, row))
+      add(column, row, params_.hit);
+  }
+}
+
+std::size_t OccupancyGrid::count(CellState wanted) const {
+  std::size_t total = 0;
+  for (int row = 0; row < height_; ++row) {
+    for (int column = 0; column < width_; ++column) total += state(column, row) == wanted;
+  }
+  return total;
+}
+
+std::string OccupancyGrid::pgm() const {
+  std::string image = fmt::format("P5\n# ugvmav occupancy grid, {} m/cell\n{} {}\n255\n",
+                                  params_.resolution, width_, height_);
+  for (int row = height_ - 1; row >= 0; --row) {
+    for (int column = 0; column < width_; ++column) {
+      const CellState cell = state(column, row);
+      image.push_back(static_cast<char>(cell == CellState::Free       ? 254
+                                        : cell == CellState::Occupied ? 0
+                                                                      : 205));
+    }
+  }
+  return image;
+}
+
+std::string OccupancyGrid::yaml(const std::string& image_file) const {
+  return fmt::format(
+      "image: {}\nresolution: {}\norigin: [{}, {}, 0.0]\nnegate: 0\noccupied_thresh: "
+      "0.65\nfree_thresh: 0.196\n",
+      image_file, params_.resolution, origin_.x(), origin_.y());
+}
+
+void OccupancyGrid::writeMapServer(const std::filesystem::path& prefix) const {
+  const std::filesystem::path image = prefix.string() + ".pgm";
+  world::writeFileAtomically(image, pgm());
+  world::writeFileAtomically(prefix.string() + ".yaml", yaml(image.filename().string()));
+}
+
+}  // namespace ugvmav::planner
