@@ -53,6 +53,13 @@ CellState OccupancyGrid::state(int column, int row) const {
   return CellState::Unknown;
 }
 
+void OccupancyGrid::set(int column, int row, CellState state) {
+  log_odds_[index(column, row)] =
+      static_cast<float>(state == CellState::Free       ? params_.clamp_min
+                         : state == CellState::Occupied ? params_.clamp_max
+                                                        : 0.0);
+}
+
 bool OccupancyGrid::cellOf(const Eigen::Vector2d& point, int& column, int& row) const {
   const Eigen::Vector2d cell = (point - origin_) / params_.resolution;
   column = static_cast<int>(std::floor(cell.x()));

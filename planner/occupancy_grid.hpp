@@ -43,6 +43,9 @@ class OccupancyGrid {
   const Eigen::Vector2d& origin() const { return origin_; }
   float logOdds(int column, int row) const { return log_odds_[index(column, row)]; }
   CellState state(int column, int row) const;
+  /// Sets a cell to a state (log-odds at the clamp for free and occupied, 0 for unknown): for
+  /// maps that come from elsewhere (a map file, a real robot).
+  void set(int column, int row, CellState state);
   /// The cell holding a world point; false outside the grid.
   bool cellOf(const Eigen::Vector2d& point, int& column, int& row) const;
 
