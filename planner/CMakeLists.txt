@@ -3,6 +3,7 @@
 add_library(ugvmav_planner
   occupancy_grid.cpp
   frontiers.cpp
+  elevated_map.cpp
 )
 target_link_libraries(ugvmav_planner PUBLIC ugvmav_robots ugvmav_sensors ugvmav_world PRIVATE fmt::fmt)
 ugvmav_target_defaults(ugvmav_planner)
@@ -10,4 +11,5 @@ ugvmav_target_defaults(ugvmav_planner)
 if(BUILD_TESTING)
   ugvmav_add_unit_test(occupancy_grid_test ugvmav_planner)
   ugvmav_add_unit_test(frontiers_test ugvmav_planner)
+  ugvmav_add_unit_test(elevated_map_test ugvmav_planner)
 endif()

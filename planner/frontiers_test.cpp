@@ -39,10 +39,9 @@ TEST_CASE("a hand-built grid with a known frontier yields exactly those cells") 
   }
   const auto frontiers = planner::ugvFrontiers(g, {{1.0, 1.0}}, params());
   REQUIRE(frontiers.size() == 1);
-  // Column 20 borders the unknown on rows 2..20. With a 0.2 m (2-cell) robot radius, cells
-  // within two cells of the occupied rows 1 and 21 are not traversable, so the wavefront reaches
-  // rows 4..18 of column 20 (column 20 itself is 1 cell from no occupied cell: the unknown is
-  // not an obstacle): exactly those are the frontier.
+  // Column 20 borders the unknown on rows 2..20. With a 0.2 m (2-cell) robot radius, free cells
+  // within two cells of the occupied rows 1 and 21 are not traversable (unknown cells are not
+  // obstacles), so the wavefront reaches rows 4..18 of column 20: exactly those are the frontier.
   auto cells = frontiers[0].cells;
   std::sort(cells.begin(), cells.end(), [](const planner::Cell& a, const planner::Cell& b) {
     return a.column != b.column ? a.column < b.column : a.row < b.row;

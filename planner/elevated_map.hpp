@@ -1,0 +1,55 @@
+// Elevated marks from sonar (the paper's passive-MAV-frontier method): each sonar beam's
+// horizontal sector is traced through the occupancy grid and its range compared with the first
+// occupied cell along it. Uses only ranges, as a real sonar gives them.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "planner/frontiers.hpp"
+#include "planner/occupancy_grid.hpp"
+#include "sensors/sonar.hpp"
+
+namespace ugvmav::planner {
+
+/// Sonar tracing settings. Each beam's sector is traced with rays dense enough to meet every
+/// cell out to the sonar's range (one ray per cell width at range_max).
+struct ElevatedParams {
+  double tolerance = 0.15;  ///< m: |r - g| within it is a hit on a full-height obstacle
+  double footprint = 0.4;   ///< m: radius of the area a MAV maps below it (for the gain)
+  int min_size = 1;  ///< boundary groups of fewer cells are dropped (a table leg is one cell)
+  void validate() const;
+};
+
+/// Per grid cell, the sonar evidence: passed over (a low obstacle: elevated) or hit (full height).
+/// "Passed over" wins over "hit" for a cell.
+class ElevatedMap {
+ public:
+  explicit ElevatedMap(const OccupancyGrid& grid);
+  /// Traces one reading of a sonar ring at `position` (world, m) through `grid`.
+  void integrateSonar(const OccupancyGrid& grid, const sensors::SonarReading& reading,
+                      const sensors::SonarParams& sonar, const Eigen::Vector2d& position,
+                      const ElevatedParams& params);
+  bool elevated(int column, int row) const { return passed_[index(column, row)] > 0; }
+  bool fullHeight(int column, int row) const {
+    return !elevated(column, row) && hit_[index(column, row)] > 0;
+  }
+  std::size_t elevatedCount() const;
+
+ private:
+  std::size_t index(int column, int row) const {
+    return static_cast<std::size_t>(row) * width_ + column;
+  }
+  int width_, height_;
+  std::vector<int> passed_, hit_;
+};
+
+/// Passive MAV frontiers: the boundary cells of the elevated regions (not yet mapped from
+/// above: no aerial map exists yet, so every elevated cell counts as unmapped), grouped and cut
+/// into candidates (pieces of frontier_params.cluster_length); the gain is the elevated area
+/// within the footprint, m².
+std::vector<Candidate> passiveMavCandidates(const OccupancyGrid& grid, const ElevatedMap& elevated,
+                                            const ElevatedParams& params,
+                                            const FrontierParams& frontier_params);
+
+}  // namespace ugvmav::planner
