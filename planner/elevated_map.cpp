@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <cmath>
-#include <deque>
 #include <stdexcept>
 
 namespace ugvmav::planner {
@@ -88,35 +87,7 @@ std::vector<Candidate> passiveMavCandidates(const OccupancyGrid& grid, const Ele
       }
     }
   }
-  // Group 8-connected boundary cells; each group at least min_size cells.
-  std::vector<Frontier> groups;
-  std::vector<char> seen(boundary.size(), 0);
-  for (int row = 0; row < height; ++row) {
-    for (int column = 0; column < width; ++column) {
-      const std::size_t start = static_cast<std::size_t>(row) * width + column;
-      if (!boundary[start] || seen[start]) continue;
-      Frontier group;
-      std::deque<Cell> pending = {{column, row}};
-      seen[start] = 1;
-      while (!pending.empty()) {
-        const Cell cell = pending.front();
-        pending.pop_front();
-        group.cells.push_back(cell);
-        for (int dy = -1; dy <= 1; ++dy) {
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int c = cell.column + dx, r = cell.row + dy;
-            if (c < 0 || r < 0 || c >= width || r >= height) continue;
-            const std::size_t i = static_cast<std::size_t>(r) * width + c;
-            if (!boundary[i] || seen[i]) continue;
-            seen[i] = 1;
-            pending.push_back({c, r});
-          }
-        }
-      }
-      if (static_cast<int>(group.cells.size()) >= params.min_size)
-        groups.push_back(std::move(group));
-    }
-  }
+  const std::vector<Frontier> groups = groupCells(boundary, width, height, params.min_size);
   // One candidate per piece of cluster_length, at its middle cell; gain = elevated area within
   // the footprint (none of it is mapped from above yet).
   std::vector<Candidate> candidates;

@@ -105,34 +105,40 @@ std::vector<Frontier> ugvFrontiers(const OccupancyGrid& grid,
       queue.push_back(next);
     }
   }
-  // Group frontier cells into 8-connected frontiers, in scan order (deterministic).
-  std::vector<Frontier> frontiers;
-  std::vector<char> grouped(open.size(), 0);
-  for (int row = 0; row < grid.height(); ++row) {
-    for (int column = 0; column < grid.width(); ++column) {
-      const std::size_t start = indexOf(grid, column, row);
-      if (!frontier[start] || grouped[start]) continue;
+  return groupCells(frontier, grid.width(), grid.height(), params.min_size);
+}
+
+std::vector<Frontier> groupCells(const std::vector<char>& mask, int width, int height,
+                                 int min_size) {
+  std::vector<Frontier> groups;
+  std::vector<char> grouped(mask.size(), 0);
+  auto index = [width](int column, int row) {
+    return static_cast<std::size_t>(row) * width + column;
+  };
+  for (int row = 0; row < height; ++row) {
+    for (int column = 0; column < width; ++column) {
+      if (!mask[index(column, row)] || grouped[index(column, row)]) continue;
       Frontier group;
       std::deque<Cell> pending = {{column, row}};
-      grouped[start] = 1;
+      grouped[index(column, row)] = 1;
       while (!pending.empty()) {
         const Cell cell = pending.front();
         pending.pop_front();
         group.cells.push_back(cell);
         for (const auto& n : kNeighbours8) {
           const Cell next{cell.column + n[0], cell.row + n[1]};
-          if (!inside(grid, next.column, next.row)) continue;
-          const std::size_t i = indexOf(grid, next.column, next.row);
-          if (!frontier[i] || grouped[i]) continue;
+          if (next.column < 0 || next.row < 0 || next.column >= width || next.row >= height)
+            continue;
+          const std::size_t i = index(next.column, next.row);
+          if (!mask[i] || grouped[i]) continue;
           grouped[i] = 1;
           pending.push_back(next);
         }
       }
-      if (static_cast<int>(group.cells.size()) >= params.min_size)
-        frontiers.push_back(std::move(group));
+      if (static_cast<int>(group.cells.size()) >= min_size) groups.push_back(std::move(group));
     }
   }
-  return frontiers;
+  return groups;
 }
 
 std::vector<Candidate> ugvCandidates(const OccupancyGrid& grid,

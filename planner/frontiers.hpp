@@ -42,6 +42,11 @@ struct Candidate {
   int frontier = -1;                                   ///< index into the frontiers
 };
 
+/// The 8-connected groups of the cells set in `mask` (row by row, `width` x `height`) that have
+/// at least `min_size` cells, in scan order, each group's cells in flood order (deterministic).
+std::vector<Frontier> groupCells(const std::vector<char>& mask, int width, int height,
+                                 int min_size);
+
 /// Frontiers reachable from the robots (world positions, m), at least min_size cells each.
 std::vector<Frontier> ugvFrontiers(const OccupancyGrid& grid,
                                    const std::vector<Eigen::Vector2d>& robots,
