@@ -2,6 +2,8 @@
 
 #include <btBulletDynamicsCommon.h>
 
+#include <cmath>
+
 namespace ugvmav::robots {
 
 CylinderBody::CylinderBody(world::World& world, double radius, double height, double mass,
@@ -32,5 +34,17 @@ CylinderBody::CylinderBody(world::World& world, double radius, double height, do
 }
 
 CylinderBody::~CylinderBody() { world_.dynamics().removeRigidBody(body_.get()); }
+
+world::RobotBody rayBody(world::RobotType type, const Eigen::Isometry3d& X_WB, double radius,
+                         double height) {
+  world::RobotBody body;
+  body.position = X_WB.translation().head<2>();
+  body.yaw = std::atan2(X_WB.linear()(1, 0), X_WB.linear()(0, 0));
+  body.radius = radius;
+  body.z_min = type == world::RobotType::Ugv ? X_WB.translation().z()
+                                             : X_WB.translation().z() - 0.5 * height;
+  body.z_max = body.z_min + height;
+  return body;
+}
 
 }  // namespace ugvmav::robots

@@ -3,8 +3,10 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <memory>
 
+#include "world/ray_caster.hpp"
 #include "world/world.hpp"
 
 class btRigidBody;
@@ -35,5 +37,10 @@ class CylinderBody {
   std::unique_ptr<btRigidBody> body_;
   Eigen::Vector3d inertia_ = Eigen::Vector3d::Zero();
 };
+
+/// The ray-casting body of a robot of `type` at body pose X_WB (a UGV's reference point is on
+/// the floor under it, a MAV's is its body centre), with its radius and height, m.
+world::RobotBody rayBody(world::RobotType type, const Eigen::Isometry3d& X_WB, double radius,
+                         double height);
 
 }  // namespace ugvmav::robots

@@ -166,20 +166,10 @@ double Fleet::time() const { return world_.simTime(); }
 void Fleet::updateRayCasterBodies() {
   std::vector<world::RobotBody> bodies;
   for (const auto& agent : agents_) {
-    const Eigen::Isometry3d X_WB = agent->pose();
-    world::RobotBody body;
-    body.position = X_WB.translation().head<2>();
-    body.yaw = yawOf(X_WB);
-    if (agent->ugv) {
-      body.radius = agent->ugv->params().radius;
-      body.z_min = X_WB.translation().z();
-      body.z_max = body.z_min + agent->ugv->params().height;
-    } else {
-      body.radius = agent->mav->params().radius;
-      body.z_min = X_WB.translation().z() - 0.5 * agent->mav->params().height;
-      body.z_max = body.z_min + agent->mav->params().height;
-    }
-    bodies.push_back(body);
+    bodies.push_back(agent->ugv ? rayBody(agent->type, agent->pose(), agent->ugv->params().radius,
+                                          agent->ugv->params().height)
+                                : rayBody(agent->type, agent->pose(), agent->mav->params().radius,
+                                          agent->mav->params().height));
   }
   caster_->setRobotBodies(bodies);
 }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "robots/cylinder_body.hpp"
 #include "sensors/frames.hpp"
 
 namespace ugvmav::tools {
@@ -68,16 +69,8 @@ Eigen::Isometry3d startBodyPose(const world::RobotSpec& robot) {
 }
 
 world::RobotBody robotBody(const world::RobotSpec& robot, const Eigen::Isometry3d& X_WB) {
-  world::RobotBody body;
-  body.position = X_WB.translation().head<2>();
-  body.yaw = sensors::xyzRollPitchYaw(X_WB)[5];
-  body.radius = world::defaultFootprintRadius(robot.type);
-  const double height = world::defaultBodyHeight(robot.type);
-  // A UGV's reference point is on the floor under it; a MAV's is its body centre.
-  body.z_min = robot.type == world::RobotType::Ugv ? X_WB.translation().z()
-                                                   : X_WB.translation().z() - 0.5 * height;
-  body.z_max = body.z_min + height;
-  return body;
+  return robots::rayBody(robot.type, X_WB, world::defaultFootprintRadius(robot.type),
+                         world::defaultBodyHeight(robot.type));
 }
 
 }  // namespace ugvmav::tools
