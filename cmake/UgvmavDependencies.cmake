@@ -21,6 +21,19 @@ add_library(ugvmav_opencv_images INTERFACE)
 target_include_directories(ugvmav_opencv_images SYSTEM INTERFACE ${OPENCV_INCLUDE_DIR})
 target_link_libraries(ugvmav_opencv_images INTERFACE ${OPENCV_IMAGE_LIBRARIES})
 
+# PCL (aerial point cloud). Its config always loads VTK, whose targets name MPI::MPI_C; Debian's
+# libpcl-dev does not pull MPI in, so stand in an empty target when MPI is absent.
+if(NOT TARGET MPI::MPI_C)
+  add_library(MPI::MPI_C INTERFACE IMPORTED)
+endif()
+find_package(PCL 1.13 REQUIRED COMPONENTS common kdtree search filters segmentation io)
+add_library(ugvmav_pcl INTERFACE)
+target_include_directories(ugvmav_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
+# Only the components used (PCL_LIBRARIES would link all of VTK too).
+target_link_libraries(ugvmav_pcl INTERFACE ${PCL_COMMON_LIBRARIES} ${PCL_KDTREE_LIBRARIES}
+  ${PCL_SEARCH_LIBRARIES} ${PCL_FILTERS_LIBRARIES} ${PCL_SEGMENTATION_LIBRARIES} ${PCL_IO_LIBRARIES})
+target_compile_definitions(ugvmav_pcl INTERFACE ${PCL_DEFINITIONS})
+
 if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
   find_package(Catch2 2 REQUIRED)
   include(Catch)

@@ -1,15 +1,18 @@
-# planner/: mapping (the occupancy grid and UGV frontiers so far), frontiers, allocation, teams, exploration loop
-# (issues 5-8 fill it).
+# planner/: mapping (occupancy grid, elevated marks, aerial cloud), frontiers; allocation, teams and
+# the exploration loop come with issues 6-8.
 add_library(ugvmav_planner
   occupancy_grid.cpp
   frontiers.cpp
   elevated_map.cpp
+  aerial_map.cpp
+  mapping.cpp
 )
-target_link_libraries(ugvmav_planner PUBLIC ugvmav_robots ugvmav_sensors ugvmav_world PRIVATE fmt::fmt)
+target_link_libraries(ugvmav_planner PUBLIC ugvmav_robots ugvmav_sensors ugvmav_world PRIVATE fmt::fmt ugvmav_pcl ugvmav_opencv_images)
 ugvmav_target_defaults(ugvmav_planner)
 
 if(BUILD_TESTING)
   ugvmav_add_unit_test(occupancy_grid_test ugvmav_planner)
   ugvmav_add_unit_test(frontiers_test ugvmav_planner)
   ugvmav_add_unit_test(elevated_map_test ugvmav_planner)
+  ugvmav_add_unit_test(mapping_test ugvmav_planner)
 endif()

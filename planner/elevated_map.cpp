@@ -67,51 +67,121 @@ std::size_t ElevatedMap::elevatedCount() const {
   return count;
 }
 
+std::vector<char> ElevatedMap::region(const OccupancyGrid& grid) const {
+  std::vector<char> result(passed_.size(), 0);
+  for (std::size_t i = 0; i < passed_.size(); ++i) result[i] = passed_[i] > 0;
+  // Unknown pockets: flood fill each 4-connected unknown component once.
+  std::vector<char> visited(passed_.size(), 0);
+  std::vector<Cell> component, stack;
+  constexpr int kSteps[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+  for (int row = 0; row < height_; ++row) {
+    for (int column = 0; column < width_; ++column) {
+      const std::size_t start = index(column, row);
+      if (visited[start] || grid.state(column, row) != CellState::Unknown) continue;
+      component.clear();
+      stack.assign(1, Cell{column, row});
+      visited[start] = 1;
+      bool open = false;  // touches a free cell or the border
+      std::size_t bordering = 0, bordering_elevated = 0;
+      while (!stack.empty()) {
+        const Cell cell = stack.back();
+        stack.pop_back();
+        component.push_back(cell);
+        for (const auto& step : kSteps) {
+          const int c = cell.column + step[0], r = cell.row + step[1];
+          if (c < 0 || r < 0 || c >= width_ || r >= height_) {
+            open = true;
+            continue;
+          }
+          const std::size_t i = index(c, r);
+          const CellState state = grid.state(c, r);
+          if (state == CellState::Unknown && !passed_[i]) {
+            if (!visited[i]) {
+              visited[i] = 1;
+              stack.push_back(Cell{c, r});
+            }
+            continue;
+          }
+          if (state == CellState::Free && !passed_[i]) open = true;
+          ++bordering;
+          bordering_elevated += passed_[i] > 0;
+        }
+      }
+      if (open || bordering == 0 || 2 * bordering_elevated < bordering) continue;
+      for (const Cell& cell : component) result[index(cell.column, cell.row)] = 1;
+    }
+  }
+  return result;
+}
+
+std::vector<char> unmappedElevated(const OccupancyGrid& grid, const ElevatedMap& elevated,
+                                   const std::vector<char>& seen) {
+  std::vector<char> result = elevated.region(grid);
+  if (!seen.empty()) {
+    for (std::size_t i = 0; i < result.size(); ++i) result[i] = result[i] && !seen[i];
+  }
+  return result;
+}
+
+double unmappedArea(const OccupancyGrid& grid, const std::vector<char>& unmapped,
+                    const Eigen::Vector2d& point, double radius) {
+  const Eigen::Vector2d cell = (point - grid.origin()) / grid.resolution();
+  const int reach = static_cast<int>(std::ceil(radius / grid.resolution())) + 1;
+  const int centre_column = static_cast<int>(std::floor(cell.x()));
+  const int centre_row = static_cast<int>(std::floor(cell.y()));
+  int count = 0;
+  for (int row = std::max(0, centre_row - reach);
+       row <= std::min(grid.height() - 1, centre_row + reach); ++row) {
+    for (int column = std::max(0, centre_column - reach);
+         column <= std::min(grid.width() - 1, centre_column + reach); ++column) {
+      if (!unmapped[static_cast<std::size_t>(row) * grid.width() + column]) continue;
+      const Eigen::Vector2d centre =
+          grid.origin() + grid.resolution() * Eigen::Vector2d(column + 0.5, row + 0.5);
+      if ((centre - point).norm() <= radius) ++count;
+    }
+  }
+  return count * grid.resolution() * grid.resolution();
+}
+
 std::vector<Candidate> passiveMavCandidates(const OccupancyGrid& grid, const ElevatedMap& elevated,
                                             const ElevatedParams& params,
-                                            const FrontierParams& frontier_params) {
+                                            const FrontierParams& frontier_params,
+                                            const std::vector<char>& seen) {
   params.validate();
-  // Boundary cells: elevated cells with a non-elevated 4-neighbour.
   const int width = grid.width(), height = grid.height();
-  auto isElevated = [&](int column, int row) {
+  const std::vector<char> region = elevated.region(grid);
+  const std::vector<char> unmapped = unmappedElevated(grid, elevated, seen);
+  auto inRegion = [&](int column, int row) {
     return column >= 0 && row >= 0 && column < width && row < height &&
-           elevated.elevated(column, row);
+           region[static_cast<std::size_t>(row) * width + column];
   };
-  std::vector<char> boundary(static_cast<std::size_t>(width) * height, 0);
+  // Boundary cells: unmapped region cells with a 4-neighbour outside the region.
+  std::vector<char> boundary(region.size(), 0);
   for (int row = 0; row < height; ++row) {
     for (int column = 0; column < width; ++column) {
-      if (!isElevated(column, row)) continue;
-      if (!isElevated(column + 1, row) || !isElevated(column - 1, row) ||
-          !isElevated(column, row + 1) || !isElevated(column, row - 1)) {
-        boundary[static_cast<std::size_t>(row) * width + column] = 1;
+      const std::size_t i = static_cast<std::size_t>(row) * width + column;
+      if (!unmapped[i]) continue;
+      if (!inRegion(column + 1, row) || !inRegion(column - 1, row) || !inRegion(column, row + 1) ||
+          !inRegion(column, row - 1)) {
+        boundary[i] = 1;
       }
     }
   }
   const std::vector<Frontier> groups = groupCells(boundary, width, height, params.min_size);
-  // One candidate per piece of cluster_length, at its middle cell; gain = elevated area within
-  // the footprint (none of it is mapped from above yet).
+  // One candidate per piece of cluster_length, at its middle cell.
   std::vector<Candidate> candidates;
   const std::size_t piece = std::max<std::size_t>(
       1, static_cast<std::size_t>(std::lround(frontier_params.cluster_length / grid.resolution())));
-  const int reach = static_cast<int>(std::ceil(params.footprint / grid.resolution()));
   for (std::size_t g = 0; g < groups.size(); ++g) {
     const auto& cells = groups[g].cells;
     for (std::size_t first = 0; first < cells.size(); first += piece) {
       const Cell middle = cells[std::min(cells.size() - 1, first + piece / 2)];
       Candidate candidate;
+      candidate.kind = CandidateKind::PassiveMav;
       candidate.position = grid.origin() + grid.resolution() * Eigen::Vector2d(middle.column + 0.5,
                                                                                middle.row + 0.5);
       candidate.frontier = static_cast<int>(g);
-      int count = 0;
-      for (int dy = -reach; dy <= reach; ++dy) {
-        for (int dx = -reach; dx <= reach; ++dx) {
-          if (std::hypot(dx, dy) * grid.resolution() <= params.footprint &&
-              isElevated(middle.column + dx, middle.row + dy)) {
-            ++count;
-          }
-        }
-      }
-      candidate.gain = count * grid.resolution() * grid.resolution();
+      candidate.gain = unmappedArea(grid, unmapped, candidate.position, params.footprint);
       candidates.push_back(candidate);
     }
   }

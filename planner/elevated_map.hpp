@@ -30,11 +30,18 @@ class ElevatedMap {
   void integrateSonar(const OccupancyGrid& grid, const sensors::SonarReading& reading,
                       const sensors::SonarParams& sonar, const Eigen::Vector2d& position,
                       const ElevatedParams& params);
+  /// Marks a cell elevated from other evidence (a passive MAV's depth frame showing a flat top).
+  void markElevated(int column, int row) { ++passed_[index(column, row)]; }
   bool elevated(int column, int row) const { return passed_[index(column, row)] > 0; }
   bool fullHeight(int column, int row) const {
     return !elevated(column, row) && hit_[index(column, row)] > 0;
   }
   std::size_t elevatedCount() const;
+  /// The elevated region, per cell of `grid` (row by row): the elevated marks and the unknown
+  /// cells they enclose (a solid desk's inside, which the LRF never sees): 4-connected unknown
+  /// pockets touching no free cell and no grid border, at least half of whose bordering known
+  /// cells are elevated.
+  std::vector<char> region(const OccupancyGrid& grid) const;
 
  private:
   std::size_t index(int column, int row) const {
@@ -44,12 +51,21 @@ class ElevatedMap {
   std::vector<int> passed_, hit_;
 };
 
-/// Passive MAV frontiers: the boundary cells of the elevated regions (not yet mapped from
-/// above: no aerial map exists yet, so every elevated cell counts as unmapped), grouped and cut
-/// into candidates (pieces of frontier_params.cluster_length); the gain is the elevated area
-/// within the footprint, m².
+/// The elevated region's cells not yet mapped from above: region() minus the cells set in
+/// `seen` (row by row, the aerial map's seen cells; empty: nothing seen yet).
+std::vector<char> unmappedElevated(const OccupancyGrid& grid, const ElevatedMap& elevated,
+                                   const std::vector<char>& seen);
+
+/// Passive MAV frontiers: the boundary cells of the elevated region that are not yet mapped from
+/// above, grouped and cut into candidates (pieces of frontier_params.cluster_length); the gain is
+/// the unmapped elevated area within the footprint, m².
 std::vector<Candidate> passiveMavCandidates(const OccupancyGrid& grid, const ElevatedMap& elevated,
                                             const ElevatedParams& params,
-                                            const FrontierParams& frontier_params);
+                                            const FrontierParams& frontier_params,
+                                            const std::vector<char>& seen = {});
+
+/// Unmapped elevated area (cells set in `unmapped`) within `radius` m of a point, m².
+double unmappedArea(const OccupancyGrid& grid, const std::vector<char>& unmapped,
+                    const Eigen::Vector2d& point, double radius);
 
 }  // namespace ugvmav::planner

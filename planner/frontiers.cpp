@@ -58,6 +58,18 @@ bool nextToUnknown(const OccupancyGrid& grid, int column, int row) {
 
 }  // namespace
 
+const char* toString(CandidateKind kind) {
+  switch (kind) {
+    case CandidateKind::Ugv:
+      return "ugv";
+    case CandidateKind::PassiveMav:
+      return "passive_mav";
+    case CandidateKind::Mav:
+      return "mav";
+  }
+  return "?";
+}
+
 void FrontierParams::validate() const {
   auto check = [](bool ok, const char* name, double value) {
     if (!ok)

@@ -34,8 +34,16 @@ struct Frontier {
   std::vector<Cell> cells;
 };
 
+/// Which frontier a candidate comes from: UGV (ground), passive MAV (elevated region seen by
+/// sonar or a passive MAV's depth sensor), MAV (aerial cloud contour).
+enum class CandidateKind { Ugv, PassiveMav, Mav };
+
+/// "ugv", "passive_mav", "mav".
+const char* toString(CandidateKind kind);
+
 /// A candidate target: a pose on a frontier facing the unknown, with its visibility gain V(j).
 struct Candidate {
+  CandidateKind kind = CandidateKind::Ugv;
   Eigen::Vector2d position = Eigen::Vector2d::Zero();  ///< world, m
   double yaw = 0.0;                                    ///< rad, towards the unknown
   double gain = 0.0;                                   ///< m² of unknown the LRF would see

@@ -168,4 +168,27 @@ std::vector<Solid> sceneSolids(const Scene& scene) {
   return solids;
 }
 
+double Solid::surfaceDistance(const Eigen::Vector3d& point) const {
+  // q: per axis, how far the point lies outside the slab of that axis (negative inside).
+  const double half_height = 0.5 * (z_max - z_min);
+  const double qz = std::abs(point.z() - 0.5 * (z_min + z_max)) - half_height;
+  Eigen::Vector3d q;
+  if (shape == SolidShape::Box) {
+    const Eigen::Vector2d local = toBoxFrame(*this, point.head<2>());
+    q = Eigen::Vector3d(std::abs(local.x()) - half_size.x(), std::abs(local.y()) - half_size.y(),
+                        qz);
+  } else {
+    q = Eigen::Vector3d((point.head<2>() - center).norm() - radius, -1e300, qz);
+  }
+  const Eigen::Vector3d outside = q.cwiseMax(0.0);
+  if (outside.squaredNorm() > 0.0) return outside.norm();
+  return -q.maxCoeff();
+}
+
+double distanceToSurfaces(const std::vector<Solid>& solids, const Eigen::Vector3d& point) {
+  double best = std::abs(point.z());
+  for (const Solid& solid : solids) best = std::min(best, solid.surfaceDistance(point));
+  return best;
+}
+
 }  // namespace ugvmav::world

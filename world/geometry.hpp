@@ -34,7 +34,14 @@ struct Solid {
                              double tolerance = 1e-9) const;
   /// Axis-aligned bounds of the footprint, world frame, m.
   void footprintBounds(Eigen::Vector2d& lower, Eigen::Vector2d& upper) const;
+  /// Distance (m) from a point (world frame) to the solid's surface; from inside, to the
+  /// nearest face.
+  double surfaceDistance(const Eigen::Vector3d& point) const;
 };
+
+/// Distance (m) from a point (world frame) to the nearest surface of the world: the floor plane
+/// z = 0 or one of the solids.
+double distanceToSurfaces(const std::vector<Solid>& solids, const Eigen::Vector3d& point);
 
 /// All static solids of a scene except the floor (the plane z = 0 under the whole world):
 /// outer walls just outside the bounds, inner walls (centred on their segment, extended by half

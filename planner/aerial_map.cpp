@@ -1,0 +1,283 @@
+#include "planner/aerial_map.hpp"
+
+#include <fmt/format.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/segmentation/extract_clusters.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+#include <system_error>
+
+#include "planner/elevated_map.hpp"
+
+namespace ugvmav::planner {
+namespace {
+
+pcl::PointCloud<pcl::PointXYZ>::Ptr toPcl(const std::vector<Eigen::Vector3f>& points) {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+  cloud->reserve(points.size());
+  for (const Eigen::Vector3f& p : points) cloud->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+  cloud->width = static_cast<std::uint32_t>(cloud->size());
+  cloud->height = 1;
+  cloud->is_dense = true;
+  return cloud;
+}
+
+// The contour of a set of points projected into a binary grid of `cell` m cells: the centres of
+// the contour cells in order (OpenCV's border following on the padded grid).
+std::vector<Eigen::Vector2d> traceContour(const std::vector<Eigen::Vector3f>& points, double cell) {
+  Eigen::Vector2d lower(std::numeric_limits<double>::infinity(),
+                        std::numeric_limits<double>::infinity());
+  Eigen::Vector2d upper = -lower;
+  for (const Eigen::Vector3f& p : points) {
+    lower = lower.cwiseMin(p.head<2>().cast<double>());
+    upper = upper.cwiseMax(p.head<2>().cast<double>());
+  }
+  lower -= Eigen::Vector2d::Constant(cell);  // one empty cell of padding on each side
+  const int columns = static_cast<int>(std::floor((upper.x() - lower.x()) / cell)) + 2;
+  const int rows = static_cast<int>(std::floor((upper.y() - lower.y()) / cell)) + 2;
+  cv::Mat image = cv::Mat::zeros(rows, columns, CV_8UC1);
+  for (const Eigen::Vector3f& p : points) {
+    const int column = static_cast<int>(std::floor((p.x() - lower.x()) / cell));
+    const int row = static_cast<int>(std::floor((p.y() - lower.y()) / cell));
+    image.at<std::uint8_t>(row, column) = 255;
+  }
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(image, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  std::vector<Eigen::Vector2d> result;
+  for (const auto& contour : contours) {
+    for (const cv::Point& point : contour) {
+      result.push_back(lower + cell * Eigen::Vector2d(point.x + 0.5, point.y + 0.5));
+    }
+  }
+  return result;
+}
+
+}  // namespace
+
+void AerialParams::validate() const {
+  auto check = [](bool ok, const char* name, double value) {
+    if (!ok)
+      throw std::invalid_argument(fmt::format("planner.aerial.{}: out of range ({})", name, value));
+  };
+  check(floor_margin >= 0.0 && floor_margin < 2.0, "floor_margin", floor_margin);
+  check(voxel_size >= 0.005 && voxel_size <= 1.0, "voxel_size", voxel_size);
+  check(cluster_tolerance > 0.0 && cluster_tolerance <= 2.0, "cluster_tolerance",
+        cluster_tolerance);
+  check(min_cluster_points >= 1 && min_cluster_points < 1000000, "min_cluster_points",
+        min_cluster_points);
+  check(contour_cell >= 0.01 && contour_cell <= 2.0, "contour_cell", contour_cell);
+  check(passive_height > 0.0 && passive_height < 5.0, "passive_height", passive_height);
+  check(passive_flatness > 0.0 && passive_flatness < 1.0, "passive_flatness", passive_flatness);
+  check(passive_min_points >= 1 && passive_min_points < 10000, "passive_min_points",
+        passive_min_points);
+  check(pending_limit >= 1000, "pending_limit", static_cast<double>(pending_limit));
+}
+
+AerialMap::AerialMap(const OccupancyGrid& grid, const AerialParams& params)
+    : params_(params),
+      origin_(grid.origin()),
+      resolution_(grid.resolution()),
+      width_(grid.width()),
+      height_(grid.height()),
+      seen_(static_cast<std::size_t>(grid.width()) * grid.height(), 0),
+      top_(seen_.size(), -std::numeric_limits<float>::infinity()) {
+  params_.validate();
+}
+
+std::size_t AerialMap::addFrame(const sensors::DepthCloud& cloud, const Eigen::Isometry3d& X_WC) {
+  std::size_t added = 0;
+  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+    if (cloud.robot_hit[i] >= 0) continue;
+    const Eigen::Vector3d point = X_WC * cloud.points[i];
+    const Eigen::Vector2d cell = (point.head<2>() - origin_) / resolution_;
+    const int column = static_cast<int>(std::floor(cell.x()));
+    const int row = static_cast<int>(std::floor(cell.y()));
+    if (column < 0 || row < 0 || column >= width_ || row >= height_) continue;
+    seen_[index(column, row)] = 1;
+    if (point.z() <= params_.floor_margin) continue;
+    float& top = top_[index(column, row)];
+    top = std::max(top, static_cast<float>(point.z()));
+    pending_.push_back(point.cast<float>());
+    ++added;
+  }
+  if (pending_.size() >= params_.pending_limit) downsample();
+  return added;
+}
+
+void AerialMap::downsample() {
+  if (pending_.empty()) return;
+  std::vector<Eigen::Vector3f> all = std::move(cloud_);
+  all.insert(all.end(), pending_.begin(), pending_.end());
+  pending_.clear();
+  const auto input = toPcl(all);
+  pcl::PointCloud<pcl::PointXYZ> output;
+  pcl::VoxelGrid<pcl::PointXYZ> voxels;
+  voxels.setInputCloud(input);
+  const float leaf = static_cast<float>(params_.voxel_size);
+  voxels.setLeafSize(leaf, leaf, leaf);
+  voxels.filter(output);
+  cloud_.clear();
+  cloud_.reserve(output.size());
+  for (const pcl::PointXYZ& p : output) cloud_.emplace_back(p.x, p.y, p.z);
+}
+
+const std::vector<Eigen::Vector3f>& AerialMap::points() {
+  downsample();
+  return cloud_;
+}
+
+std::vector<AerialBlob> AerialMap::blobs() {
+  downsample();
+  std::vector<AerialBlob> result;
+  if (cloud_.empty()) return result;
+  const auto input = toPcl(cloud_);
+  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+  tree->setInputCloud(input);
+  pcl::EuclideanClusterExtraction<pcl::PointXYZ> extraction;
+  extraction.setClusterTolerance(params_.cluster_tolerance);
+  extraction.setMinClusterSize(params_.min_cluster_points);
+  extraction.setMaxClusterSize(std::numeric_limits<int>::max());
+  extraction.setSearchMethod(tree);
+  extraction.setInputCloud(input);
+  std::vector<pcl::PointIndices> clusters;
+  extraction.extract(clusters);
+  for (const pcl::PointIndices& cluster : clusters) {
+    AerialBlob blob;
+    blob.points.reserve(cluster.indices.size());
+    for (const int i : cluster.indices) blob.points.push_back(cloud_[static_cast<std::size_t>(i)]);
+    blob.contour = traceContour(blob.points, params_.contour_cell);
+    result.push_back(std::move(blob));
+  }
+  return result;
+}
+
+void AerialMap::writePcd(const std::filesystem::path& path) {
+  downsample();
+  const auto cloud = toPcl(cloud_);
+  std::filesystem::path temporary = path;
+  temporary += ".partial";
+  pcl::PCDWriter writer;
+  // PCL refuses to write an empty cloud; write the header-only file by hand then.
+  if (cloud->empty()) {
+    const std::string header =
+        "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\n"
+        "TYPE F F F\nCOUNT 1 1 1\nWIDTH 0\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\n"
+        "DATA ascii\n";
+    std::FILE* file = std::fopen(temporary.c_str(), "wb");
+    if (file == nullptr || std::fwrite(header.data(), 1, header.size(), file) != header.size() ||
+        std::fclose(file) != 0) {
+      throw std::runtime_error("cannot write " + path.string());
+    }
+  } else if (writer.writeBinary(temporary.string(), *cloud) != 0) {
+    std::error_code ignored;
+    std::filesystem::remove(temporary, ignored);
+    throw std::runtime_error("cannot write " + path.string());
+  }
+  std::error_code error;
+  std::filesystem::rename(temporary, path, error);
+  if (error) throw std::runtime_error("cannot write " + path.string() + ": " + error.message());
+}
+
+std::vector<Candidate> mavCandidates(const OccupancyGrid& grid,
+                                     const std::vector<AerialBlob>& blobs,
+                                     const std::vector<char>& unmapped, double contour_cell,
+                                     double footprint, double cluster_length) {
+  std::vector<Candidate> candidates;
+  const double reach = 1.5 * contour_cell;  // the contour cell and its neighbours
+  const int reach_cells = static_cast<int>(std::ceil(reach / grid.resolution()));
+  const std::size_t piece = std::max<std::size_t>(
+      1, static_cast<std::size_t>(std::lround(cluster_length / contour_cell)));
+  auto unmappedAt = [&](int column, int row) {
+    return column >= 0 && row >= 0 && column < grid.width() && row < grid.height() &&
+           unmapped[static_cast<std::size_t>(row) * grid.width() + column];
+  };
+  for (std::size_t b = 0; b < blobs.size(); ++b) {
+    const std::vector<Eigen::Vector2d>& contour = blobs[b].contour;
+    // Per contour cell: the summed offset towards the unmapped cells next to it (zero: none).
+    std::vector<Eigen::Vector2d> towards(contour.size(), Eigen::Vector2d::Zero());
+    std::vector<char> frontier(contour.size(), 0);
+    for (std::size_t k = 0; k < contour.size(); ++k) {
+      int column = 0, row = 0;
+      if (!grid.cellOf(contour[k], column, row)) continue;
+      for (int dy = -reach_cells; dy <= reach_cells; ++dy) {
+        for (int dx = -reach_cells; dx <= reach_cells; ++dx) {
+          if (!unmappedAt(column + dx, row + dy)) continue;
+          const Eigen::Vector2d centre =
+              grid.origin() +
+              grid.resolution() * Eigen::Vector2d(column + dx + 0.5, row + dy + 0.5);
+          const Eigen::Vector2d offset = centre - contour[k];
+          if (offset.cwiseAbs().maxCoeff() > reach) continue;
+          frontier[k] = 1;
+          towards[k] += offset;
+        }
+      }
+    }
+    // Runs of frontier cells along the contour, cut into pieces.
+    for (std::size_t k = 0; k < contour.size();) {
+      if (!frontier[k]) {
+        ++k;
+        continue;
+      }
+      std::size_t end = k;
+      while (end < contour.size() && frontier[end] && end - k < piece) ++end;
+      const std::size_t middle = k + (end - k) / 2;
+      Eigen::Vector2d direction = Eigen::Vector2d::Zero();
+      for (std::size_t i = k; i < end; ++i) direction += towards[i];
+      k = end;
+      if (direction.norm() < 1e-9) continue;
+      direction.normalize();
+      Candidate candidate;
+      candidate.kind = CandidateKind::Mav;
+      candidate.frontier = static_cast<int>(b);
+      candidate.yaw = std::atan2(direction.y(), direction.x());
+      candidate.position = contour[middle];
+      const Eigen::Vector2d shifted = contour[middle] + 0.5 * footprint * direction;
+      int column = 0, row = 0;
+      if (grid.cellOf(shifted, column, row) && unmappedAt(column, row)) {
+        candidate.position = shifted;
+      }
+      candidate.gain = unmappedArea(grid, unmapped, candidate.position, footprint);
+      if (candidate.gain > 0.0) candidates.push_back(candidate);
+    }
+  }
+  return candidates;
+}
+
+std::vector<Cell> passiveDepthMarks(const OccupancyGrid& grid, const sensors::DepthCloud& cloud,
+                                    const Eigen::Isometry3d& X_WC, const AerialParams& params) {
+  params.validate();
+  struct Heights {
+    float low = std::numeric_limits<float>::infinity();
+    float high = -std::numeric_limits<float>::infinity();
+    int count = 0;
+  };
+  std::map<std::pair<int, int>, Heights> cells;  // (row, column): ordered, deterministic
+  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+    if (cloud.robot_hit[i] >= 0) continue;
+    const Eigen::Vector3d point = X_WC * cloud.points[i];
+    int column = 0, row = 0;
+    if (!grid.cellOf(point.head<2>(), column, row)) continue;
+    Heights& heights = cells[{row, column}];
+    heights.low = std::min(heights.low, static_cast<float>(point.z()));
+    heights.high = std::max(heights.high, static_cast<float>(point.z()));
+    ++heights.count;
+  }
+  std::vector<Cell> marks;
+  for (const auto& [key, heights] : cells) {
+    if (heights.count >= params.passive_min_points && heights.low >= params.passive_height &&
+        heights.high - heights.low <= params.passive_flatness) {
+      marks.push_back(Cell{key.second, key.first});
+    }
+  }
+  return marks;
+}
+
+}  // namespace ugvmav::planner

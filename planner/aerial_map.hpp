@@ -1,0 +1,110 @@
+// The aerial map: a shared point cloud of what active MAVs' downward depth sensors see above the
+// floor, placed with each MAV's estimated pose, down-sampled (voxel grid), split into blobs
+// (Euclidean clustering) whose contours give the MAV frontiers. PCL stays inside the .cpp.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <filesystem>
+#include <limits>
+#include <vector>
+
+#include "planner/frontiers.hpp"
+#include "planner/occupancy_grid.hpp"
+#include "sensors/depth.hpp"
+
+namespace ugvmav::planner {
+
+/// Aerial cloud settings. Lengths in m.
+struct AerialParams {
+  double floor_margin = 0.1;       ///< points at or below floor + this are floor, not cloud
+  double voxel_size = 0.05;        ///< VoxelGrid leaf size
+  double cluster_tolerance = 0.1;  ///< Euclidean clustering distance
+  int min_cluster_points = 4;      ///< smaller blobs are noise
+  double contour_cell = 0.2;       ///< cell of the binary blob grid whose contour is traced
+  /// Passive MAVs' depth detection: a cell counts as an elevated mark when one frame puts at
+  /// least passive_min_points points in it, all within passive_flatness of each other in
+  /// height and at least passive_height above the floor (a flat top, not a wall face).
+  double passive_height = 0.2;
+  double passive_flatness = 0.05;
+  int passive_min_points = 3;
+  std::size_t pending_limit = 200000;  ///< raw points kept before a voxel down-sampling pass
+  void validate() const;
+};
+
+/// One blob of the aerial cloud.
+struct AerialBlob {
+  std::vector<Eigen::Vector3f> points;  ///< world, m
+  /// Contour cells of the blob's binary grid (contour_cell sized), in contour order: centres,
+  /// world, m.
+  std::vector<Eigen::Vector2d> contour;
+};
+
+/// The shared aerial map. Per cell of the occupancy grid's geometry it also keeps what has been
+/// seen from above (any depth point, floor included) and the highest cloud point.
+class AerialMap {
+ public:
+  AerialMap(const OccupancyGrid& grid, const AerialParams& params);
+
+  const AerialParams& params() const { return params_; }
+  /// Adds one depth frame taken from optical pose X_WC (the MAV's estimated pose, world):
+  /// points on robots are skipped, those above floor + floor_margin join the cloud. Returns the
+  /// number of points that joined.
+  std::size_t addFrame(const sensors::DepthCloud& cloud, const Eigen::Isometry3d& X_WC);
+  /// Voxel down-sampling of everything added so far (done by itself when pending_limit raw
+  /// points have piled up).
+  void downsample();
+  /// The cloud, down-sampled (calls downsample()), world, m.
+  const std::vector<Eigen::Vector3f>& points();
+  std::size_t size() const { return cloud_.size() + pending_.size(); }
+
+  /// True when a depth point (floor or above) has fallen in the cell: mapped from above.
+  bool seen(int column, int row) const { return seen_[index(column, row)] != 0; }
+  /// Highest cloud point over the cell, m; -infinity when none.
+  float top(int column, int row) const { return top_[index(column, row)]; }
+  /// True when a cloud point (above the floor margin) lies over the cell.
+  bool hasTop(int column, int row) const {
+    return top_[index(column, row)] > -std::numeric_limits<float>::infinity();
+  }
+
+  /// The blobs of the down-sampled cloud (Euclidean clustering), largest first, each with its
+  /// traced contour.
+  std::vector<AerialBlob> blobs();
+
+  /// The seen cells as a row-by-row mask.
+  std::vector<char> seenMask() const { return std::vector<char>(seen_.begin(), seen_.end()); }
+
+  /// Writes the down-sampled cloud as a binary PCD file (x y z float), atomically.
+  void writePcd(const std::filesystem::path& path);
+
+ private:
+  std::size_t index(int column, int row) const {
+    return static_cast<std::size_t>(row) * width_ + column;
+  }
+  AerialParams params_;
+  Eigen::Vector2d origin_;
+  double resolution_;
+  int width_, height_;
+  std::vector<Eigen::Vector3f> cloud_;    // down-sampled
+  std::vector<Eigen::Vector3f> pending_;  // raw, since the last down-sampling
+  std::vector<std::uint8_t> seen_;
+  std::vector<float> top_;
+};
+
+/// MAV frontiers: the contour cells of the blobs that border unmapped elevated cells (set in
+/// `unmapped`, row by row over `grid`) within one contour cell; runs of them along a contour are
+/// cut into pieces of `cluster_length` m, one candidate per piece at its middle, facing the
+/// unmapped cells and moved `footprint` / 2 towards them when that lands on an unmapped
+/// cell; gain = unmapped elevated area within `footprint` m of it, m². Candidates without gain
+/// are left out.
+std::vector<Candidate> mavCandidates(const OccupancyGrid& grid,
+                                     const std::vector<AerialBlob>& blobs,
+                                     const std::vector<char>& unmapped, double contour_cell,
+                                     double footprint, double cluster_length);
+
+/// Cells that a passive MAV's depth frame (optical pose X_WC, world) shows as flat tops well
+/// above the floor (see AerialParams), as cells of `grid`.
+std::vector<Cell> passiveDepthMarks(const OccupancyGrid& grid, const sensors::DepthCloud& cloud,
+                                    const Eigen::Isometry3d& X_WC, const AerialParams& params);
+
+}  // namespace ugvmav::planner

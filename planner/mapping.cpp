@@ -1,0 +1,274 @@
+#include "planner/mapping.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <deque>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+#include "sensors/frames.hpp"
+
+namespace ugvmav::planner {
+namespace {
+
+// Cells within `radius` m of a set cell of `mask` (row by row), as a mask.
+std::vector<char> dilate(const std::vector<char>& mask, int width, int height, double radius,
+                         double resolution) {
+  const int reach = static_cast<int>(std::floor(radius / resolution));
+  if (reach <= 0) return mask;
+  cv::Mat image(height, width, CV_8UC1);
+  for (std::size_t i = 0; i < mask.size(); ++i) image.data[i] = mask[i] ? 255 : 0;
+  cv::Mat kernel = cv::Mat::zeros(2 * reach + 1, 2 * reach + 1, CV_8UC1);
+  for (int dy = -reach; dy <= reach; ++dy) {
+    for (int dx = -reach; dx <= reach; ++dx) {
+      if (std::hypot(dx, dy) <= radius / resolution)
+        kernel.at<std::uint8_t>(dy + reach, dx + reach) = 1;
+    }
+  }
+  cv::Mat grown;
+  cv::dilate(image, grown, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  std::vector<char> result(mask.size());
+  for (std::size_t i = 0; i < result.size(); ++i) result[i] = grown.data[i] != 0;
+  return result;
+}
+
+}  // namespace
+
+void PoseNoiseParams::validate() const {
+  if (!(position_stddev >= 0.0 && position_stddev < 1.0))
+    throw std::invalid_argument(
+        fmt::format("planner.pose_noise.position_stddev: out of range ({})", position_stddev));
+  if (!(yaw_stddev >= 0.0 && yaw_stddev < 1.0))
+    throw std::invalid_argument(
+        fmt::format("planner.pose_noise.yaw_stddev: out of range ({})", yaw_stddev));
+}
+
+void MappingParams::validate() const {
+  occupancy.validate();
+  frontiers.validate();
+  elevated.validate();
+  aerial.validate();
+  pose_noise.validate();
+  auto check = [](bool ok, const char* name, double value) {
+    if (!ok) throw std::invalid_argument(fmt::format("planner.{}: out of range ({})", name, value));
+  };
+  check(min_gain >= 0.0 && min_gain < 1000.0, "min_gain", min_gain);
+  check(max_failures >= 1 && max_failures < 1000, "max_failures", max_failures);
+  check(failure_radius >= 0.0 && failure_radius < 100.0, "failure_radius", failure_radius);
+  check(flight_altitude > 0.0 && flight_altitude < 100.0, "flight_altitude", flight_altitude);
+  check(mav_radius >= 0.0 && mav_radius < 5.0, "mav_radius", mav_radius);
+  check(mav_clearance >= 0.0 && mav_clearance < flight_altitude, "mav_clearance", mav_clearance);
+}
+
+std::vector<Candidate> FrontierSet::all() const {
+  std::vector<Candidate> result = ugv;
+  result.insert(result.end(), passive_mav.begin(), passive_mav.end());
+  result.insert(result.end(), mav.begin(), mav.end());
+  return result;
+}
+
+TeamMap::TeamMap(const world::Scene& scene, const MappingParams& params, world::Rng pose_noise_rng)
+    : params_(params),
+      rng_(pose_noise_rng),
+      grid_(OccupancyGrid::forScene(scene, params.occupancy)),
+      elevated_(grid_),
+      aerial_(grid_, params.aerial) {
+  params_.validate();
+}
+
+void TeamMap::addScan(const sensors::LaserScan& scan, const Eigen::Isometry3d& X_WS) {
+  if (!params_.pose_noise.enabled) {
+    grid_.integrateScan(scan, X_WS);
+    return;
+  }
+  const double dx = rng_.gaussian(0.0, params_.pose_noise.position_stddev);
+  const double dy = rng_.gaussian(0.0, params_.pose_noise.position_stddev);
+  const double dyaw = rng_.gaussian(0.0, params_.pose_noise.yaw_stddev);
+  Eigen::Isometry3d noisy = X_WS;
+  noisy.translation() += Eigen::Vector3d(dx, dy, 0.0);
+  noisy.linear() =
+      Eigen::AngleAxisd(dyaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * X_WS.linear();
+  grid_.integrateScan(scan, noisy);
+}
+
+void TeamMap::addSonar(const sensors::SonarReading& reading, const sensors::SonarParams& sonar,
+                       const Eigen::Vector2d& position) {
+  elevated_.integrateSonar(grid_, reading, sonar, position, params_.elevated);
+}
+
+std::size_t TeamMap::addPassiveDepth(const sensors::DepthCloud& cloud,
+                                     const Eigen::Isometry3d& X_WC) {
+  if (!params_.passive_depth_detection) return 0;
+  const std::vector<Cell> marks = passiveDepthMarks(grid_, cloud, X_WC, params_.aerial);
+  for (const Cell& cell : marks) elevated_.markElevated(cell.column, cell.row);
+  return marks.size();
+}
+
+std::size_t TeamMap::addActiveDepth(const sensors::DepthCloud& cloud,
+                                    const Eigen::Isometry3d& X_WC) {
+  return aerial_.addFrame(cloud, X_WC);
+}
+
+std::vector<char> TeamMap::unmappedElevated() const {
+  return planner::unmappedElevated(grid_, elevated_, aerial_.seenMask());
+}
+
+std::vector<char> TeamMap::mavTraversable() const {
+  const int width = grid_.width(), height = grid_.height();
+  const std::vector<char> region = elevated_.region(grid_);
+  const float ceiling = static_cast<float>(params_.flight_altitude - params_.mav_clearance);
+  std::vector<char> open(region.size(), 0), blocked(region.size(), 0);
+  for (int row = 0; row < height; ++row) {
+    for (int column = 0; column < width; ++column) {
+      const std::size_t i = static_cast<std::size_t>(row) * width + column;
+      const CellState state = grid_.state(column, row);
+      const bool has_top = aerial_.hasTop(column, row);
+      const bool low_top = has_top && aerial_.top(column, row) < ceiling;
+      blocked[i] = (state == CellState::Occupied && !region[i]) || (has_top && !low_top);
+      open[i] = !blocked[i] && (state == CellState::Free || region[i] || low_top);
+    }
+  }
+  const std::vector<char> near_blocked =
+      dilate(blocked, width, height, params_.mav_radius, grid_.resolution());
+  for (std::size_t i = 0; i < open.size(); ++i) open[i] = open[i] && !near_blocked[i];
+  return open;
+}
+
+std::vector<char> reachableCells(const OccupancyGrid& grid, const std::vector<char>& open,
+                                 const std::vector<Eigen::Vector2d>& starts) {
+  const int width = grid.width(), height = grid.height();
+  std::vector<char> reached(open.size(), 0);
+  std::deque<Cell> queue;
+  for (const Eigen::Vector2d& start : starts) {
+    Cell cell;
+    if (!grid.cellOf(start, cell.column, cell.row)) continue;
+    const std::size_t i = static_cast<std::size_t>(cell.row) * width + cell.column;
+    if (reached[i]) continue;
+    reached[i] = 1;
+    queue.push_back(cell);
+  }
+  constexpr int kSteps[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+  while (!queue.empty()) {
+    const Cell cell = queue.front();
+    queue.pop_front();
+    for (const auto& step : kSteps) {
+      const int column = cell.column + step[0], row = cell.row + step[1];
+      if (column < 0 || row < 0 || column >= width || row >= height) continue;
+      const std::size_t i = static_cast<std::size_t>(row) * width + column;
+      if (reached[i] || !open[i]) continue;
+      reached[i] = 1;
+      queue.push_back(Cell{column, row});
+    }
+  }
+  return reached;
+}
+
+bool TeamMap::nearDropped(const Candidate& candidate) const {
+  for (const DroppedTarget& target : dropped_) {
+    if (target.kind == candidate.kind &&
+        (target.position - candidate.position).norm() <= params_.failure_radius)
+      return true;
+  }
+  return false;
+}
+
+FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
+                               const std::vector<Eigen::Vector2d>& mavs) {
+  FrontierSet set;
+  auto keep = [&](const Candidate& candidate) {
+    return candidate.gain >= params_.min_gain && !nearDropped(candidate);
+  };
+  for (const Candidate& candidate :
+       ugvCandidates(grid_, ugvFrontiers(grid_, ugvs, params_.frontiers), params_.frontiers)) {
+    if (keep(candidate)) set.ugv.push_back(candidate);
+  }
+  const std::vector<char> seen = aerial_.seenMask();
+  const std::vector<char> unmapped = planner::unmappedElevated(grid_, elevated_, seen);
+  std::vector<Candidate> aerial_candidates =
+      passiveMavCandidates(grid_, elevated_, params_.elevated, params_.frontiers, seen);
+  const std::vector<Candidate> contour =
+      mavCandidates(grid_, aerial_.blobs(), unmapped, params_.aerial.contour_cell,
+                    params_.elevated.footprint, params_.frontiers.cluster_length);
+  aerial_candidates.insert(aerial_candidates.end(), contour.begin(), contour.end());
+  const std::vector<char> reachable = reachableCells(grid_, mavTraversable(), mavs);
+  for (const Candidate& candidate : aerial_candidates) {
+    if (!keep(candidate)) continue;
+    int column = 0, row = 0;
+    if (!grid_.cellOf(candidate.position, column, row) ||
+        !reachable[static_cast<std::size_t>(row) * grid_.width() + column]) {
+      ++set.unreachable;
+      continue;
+    }
+    (candidate.kind == CandidateKind::Mav ? set.mav : set.passive_mav).push_back(candidate);
+  }
+  return set;
+}
+
+bool TeamMap::recordFailure(const Candidate& target, const std::string& reason) {
+  for (Failure& failure : failures_) {
+    if (failure.kind != target.kind ||
+        (failure.position - target.position).norm() > params_.failure_radius)
+      continue;
+    if (++failure.count < params_.max_failures) return false;
+    dropped_.push_back(DroppedTarget{target.kind, target.position, reason});
+    failure.count = 0;
+    return true;
+  }
+  failures_.push_back(Failure{target.kind, target.position, 1});
+  if (params_.max_failures > 1) return false;
+  dropped_.push_back(DroppedTarget{target.kind, target.position, reason});
+  return true;
+}
+
+world::GroundTruth TeamMap::truthFor(const world::Scene& scene, const OccupancyGrid& grid,
+                                     const world::GroundTruthParams& params) {
+  world::GroundTruthParams same = params;
+  same.resolution = grid.resolution();
+  return world::GroundTruth(
+      scene, same, grid.origin(),
+      grid.origin() + grid.resolution() * Eigen::Vector2d(grid.width(), grid.height()));
+}
+
+MapQuality TeamMap::quality(const world::GroundTruth& truth,
+                            const std::vector<world::Solid>& solids) {
+  if (truth.width() != grid_.width() || truth.height() != grid_.height() ||
+      (truth.origin() - grid_.origin()).norm() > 1e-9) {
+    throw std::invalid_argument("TeamMap::quality: the ground truth is not over the grid's cells");
+  }
+  MapQuality quality;
+  std::size_t free_total = 0, free_known = 0, elevated_total = 0, elevated_seen = 0;
+  std::size_t contradictions = 0;
+  for (int row = 0; row < grid_.height(); ++row) {
+    for (int column = 0; column < grid_.width(); ++column) {
+      const CellState state = grid_.state(column, row);
+      const bool free_floor = truth.freeFloor(column, row);
+      if (free_floor) {
+        ++free_total;
+        free_known += state != CellState::Unknown;
+      }
+      if (truth.elevated(column, row)) {
+        ++elevated_total;
+        elevated_seen += aerial_.hasTop(column, row);
+      }
+      if (state == CellState::Unknown) continue;
+      ++quality.known_cells;
+      if ((state == CellState::Free) != free_floor) ++contradictions;
+    }
+  }
+  quality.coverage_F = free_total ? static_cast<double>(free_known) / free_total : 0.0;
+  quality.coverage_A = elevated_total ? static_cast<double>(elevated_seen) / elevated_total : 0.0;
+  quality.map_error_F =
+      quality.known_cells ? static_cast<double>(contradictions) / quality.known_cells : 0.0;
+  const std::vector<Eigen::Vector3f>& points = aerial_.points();
+  double sum = 0.0;
+  for (const Eigen::Vector3f& point : points) {
+    const double distance = world::distanceToSurfaces(solids, point.cast<double>());
+    sum += distance * distance;
+  }
+  quality.cloud_points = points.size();
+  quality.aerial_rms_m = points.empty() ? 0.0 : std::sqrt(sum / points.size());
+  return quality;
+}
+
+}  // namespace ugvmav::planner

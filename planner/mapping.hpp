@@ -1,0 +1,150 @@
+// A team's shared maps — occupancy grid, elevated marks, aerial cloud — fed by the robots'
+// sensors, with all three kinds of frontier candidates, the MAVs' traversable space, candidate
+// dropping, completion, coverage and map-error metrics (the mapping issue, Section III-B).
+#pragma once
+
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "planner/aerial_map.hpp"
+#include "planner/elevated_map.hpp"
+#include "planner/frontiers.hpp"
+#include "planner/occupancy_grid.hpp"
+#include "sensors/depth.hpp"
+#include "sensors/lrf.hpp"
+#include "sensors/sonar.hpp"
+#include "world/geometry.hpp"
+#include "world/ground_truth.hpp"
+#include "world/random.hpp"
+#include "world/scene.hpp"
+
+namespace ugvmav::planner {
+
+/// Noise on the UGV poses used for mapping (the paper assumes known poses; off by default):
+/// each scan is placed with its pose perturbed by Gaussian noise. Metres and radians.
+struct PoseNoiseParams {
+  bool enabled = false;
+  double position_stddev = 0.02;
+  double yaw_stddev = 0.01;
+  void validate() const;
+};
+
+/// Every mapping setting. Lengths in m, areas in m².
+struct MappingParams {
+  OccupancyParams occupancy;
+  FrontierParams frontiers;
+  ElevatedParams elevated;
+  AerialParams aerial;
+  PoseNoiseParams pose_noise;
+  /// Passive MAVs' depth points well above the floor also mark elevated area (beyond the
+  /// paper; false = the paper's sonar method alone).
+  bool passive_depth_detection = true;
+  double min_gain = 0.1;        ///< candidates with less gain are dropped
+  int max_failures = 2;         ///< an allotted target that failed this often is dropped
+  double failure_radius = 0.5;  ///< failures within it count for the same target
+  double flight_altitude = 1.5;
+  double mav_radius = 0.26;    ///< MAV footprint radius for its traversable space
+  double mav_clearance = 0.3;  ///< a cloud top within this below the altitude blocks a MAV
+  void validate() const;
+};
+
+/// A target dropped for good, with why.
+struct DroppedTarget {
+  CandidateKind kind = CandidateKind::Ugv;
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();
+  std::string reason;
+};
+
+/// One planning iteration's candidates: reachable ones with gain at least min_gain, by kind,
+/// and how many were left out as unreachable.
+struct FrontierSet {
+  std::vector<Candidate> ugv, passive_mav, mav;
+  std::size_t unreachable = 0;
+  /// ugv, then passive_mav, then mav.
+  std::vector<Candidate> all() const;
+  bool empty() const { return ugv.empty() && passive_mav.empty() && mav.empty(); }
+};
+
+/// Coverage and map error against the ground truth. Fractions in [0, 1], distances in m.
+struct MapQuality {
+  double coverage_F = 0.0;    ///< known grid cells ∩ F over F
+  double coverage_A = 0.0;    ///< cells under a cloud point ∩ A over A
+  double map_error_F = 0.0;   ///< known cells contradicting the truth (free vs not F) over known
+  double aerial_rms_m = 0.0;  ///< RMS distance of cloud points to the true surfaces
+  std::size_t known_cells = 0;
+  std::size_t cloud_points = 0;
+};
+
+/// The maps of one team (all robots share them).
+class TeamMap {
+ public:
+  /// Maps over the scene's bounds and outer walls; `pose_noise_rng` drives the pose noise.
+  TeamMap(const world::Scene& scene, const MappingParams& params, world::Rng pose_noise_rng);
+
+  const MappingParams& params() const { return params_; }
+  const OccupancyGrid& grid() const { return grid_; }
+  const ElevatedMap& elevated() const { return elevated_; }
+  AerialMap& aerial() { return aerial_; }
+  const AerialMap& aerial() const { return aerial_; }
+
+  /// A UGV's LRF scan from sensor pose X_WS (perturbed first when pose noise is on).
+  void addScan(const sensors::LaserScan& scan, const Eigen::Isometry3d& X_WS);
+  /// A MAV's sonar reading taken at `position` (world, m: the MAV's estimate).
+  void addSonar(const sensors::SonarReading& reading, const sensors::SonarParams& sonar,
+                const Eigen::Vector2d& position);
+  /// A passive MAV's depth frame from optical pose X_WC (its estimate): flat tops well above
+  /// the floor become elevated marks when passive_depth_detection is on. Returns the marks made.
+  std::size_t addPassiveDepth(const sensors::DepthCloud& cloud, const Eigen::Isometry3d& X_WC);
+  /// An active MAV's depth frame from optical pose X_WC (its estimate): joins the aerial map.
+  std::size_t addActiveDepth(const sensors::DepthCloud& cloud, const Eigen::Isometry3d& X_WC);
+
+  /// The elevated region's cells not yet mapped from above (row by row).
+  std::vector<char> unmappedElevated() const;
+  /// MAV traversable space at flight altitude (row by row): known free ∪ elevated region ∪ cells
+  /// whose cloud top lies below altitude − clearance, minus everything within mav_radius of a
+  /// blocking cell (occupied and not elevated, or a cloud top at or above altitude − clearance).
+  std::vector<char> mavTraversable() const;
+
+  /// All candidates for the robots at these positions (world, m): UGV frontiers reachable from
+  /// the UGVs; passive MAV and MAV frontiers reachable in the MAV traversable space from the
+  /// MAVs; gain at least min_gain; none near a dropped target of the same kind.
+  FrontierSet frontiers(const std::vector<Eigen::Vector2d>& ugvs,
+                        const std::vector<Eigen::Vector2d>& mavs);
+
+  /// An allotted target failed (stuck, unreachable): after max_failures failures near the same
+  /// place it is dropped for good with this reason. Returns true when it was dropped now.
+  bool recordFailure(const Candidate& target, const std::string& reason);
+  const std::vector<DroppedTarget>& dropped() const { return dropped_; }
+
+  /// Coverage and map error against a ground truth over the same cells as the grid (see
+  /// truthFor) and the scene's solids.
+  MapQuality quality(const world::GroundTruth& truth, const std::vector<world::Solid>& solids);
+
+  /// The ground truth over the grid's cells, for quality().
+  static world::GroundTruth truthFor(const world::Scene& scene, const OccupancyGrid& grid,
+                                     const world::GroundTruthParams& params);
+
+ private:
+  struct Failure {
+    CandidateKind kind;
+    Eigen::Vector2d position;
+    int count;
+  };
+  bool nearDropped(const Candidate& candidate) const;
+
+  MappingParams params_;
+  world::Rng rng_;
+  OccupancyGrid grid_;
+  ElevatedMap elevated_;
+  AerialMap aerial_;
+  std::vector<Failure> failures_;
+  std::vector<DroppedTarget> dropped_;
+};
+
+/// Cells reachable, 4-connected, over `open` (row by row) from the cells of `starts` (world,
+/// m); a start's own cell counts even when it is not open.
+std::vector<char> reachableCells(const OccupancyGrid& grid, const std::vector<char>& open,
+                                 const std::vector<Eigen::Vector2d>& starts);
+
+}  // namespace ugvmav::planner

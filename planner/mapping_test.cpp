@@ -1,0 +1,266 @@
+#include "planner/mapping.hpp"
+
+#include <catch2/catch.hpp>
+#include <fstream>
+
+#include "robots/pose_estimate.hpp"
+#include "sensors/frames.hpp"
+#include "sensors/mounts.hpp"
+
+namespace world = ugvmav::world;
+namespace sensors = ugvmav::sensors;
+namespace robots = ugvmav::robots;
+namespace planner = ugvmav::planner;
+
+namespace {
+
+const std::string kRoom = R"(name: aerial_room
+world:
+  size: [8, 6]
+  objects:
+    - {type: desk, center: [3.0, 2.0], size: [1.6, 0.8], height: 0.75}
+    - {type: box, center: [3.0, 4.5], size: [0.6, 0.6], height: 1.9}
+robots: [{name: u, type: ugv, pose: [1, 3, 0]}]
+)";
+
+const Eigen::Vector2d kDesk(3.0, 2.0), kCabinet(3.0, 4.5);
+
+// The room mapped by a UGV's LRF from four places and by a passive MAV's sonar from the same
+// places: every face of the desk is seen and passed over.
+struct Room {
+  world::Scene scene = world::parseScene(kRoom, "room.yaml", ".");
+  std::unique_ptr<world::RayCaster> caster =
+      world::makeRayCaster(world::defaultRayCasterBackend(), scene);
+  planner::TeamMap map;
+  sensors::DepthParams depth_params;
+  world::Rng rng{7};
+
+  explicit Room(planner::MappingParams params = {}) : map(scene, params, world::Rng(3)) {
+    sensors::LrfParams lrf_params;
+    lrf_params.noise.enabled = false;
+    const sensors::Lrf lrf(lrf_params, rng);
+    sensors::SonarParams sonar_params;
+    sonar_params.noise.enabled = false;
+    const sensors::Sonar sonar(sonar_params, rng);
+    const std::vector<Eigen::Vector2d> places = {{1.0, 3.0}, {3.0, 0.7}, {5.2, 2.0}, {3.0, 3.3}};
+    for (const Eigen::Vector2d& at : places) {
+      for (const double yaw : {0.0, M_PI / 2, M_PI, -M_PI / 2}) {
+        const Eigen::Isometry3d X_WS =
+            sensors::lrfPose(sensors::planarPose(at.x(), at.y(), 0.0, yaw), lrf.params());
+        map.addScan(lrf.measure(*caster, X_WS, -1, rng), X_WS);
+      }
+    }
+    for (const Eigen::Vector2d& at : places) {
+      const Eigen::Isometry3d X_WS = sensors::planarPose(at.x(), at.y(), 1.5, 0.0);
+      map.addSonar(sonar.measure(*caster, X_WS, -1, rng), sonar_params, at);
+    }
+    depth_params.noise_enabled = true;
+  }
+
+  sensors::DepthCloud depthAt(const Eigen::Isometry3d& X_WB) {
+    const sensors::DepthSensor depth(depth_params);
+    return depth.measure(*caster, sensors::depthOpticalPose(X_WB), -1, rng);
+  }
+
+  // Active depth frames along a lawnmower over the desk (lines along x, 0.3 m apart).
+  void lawnmower() {
+    for (double y = 1.55; y <= 2.46; y += 0.3) {
+      for (double x = 2.0; x <= 4.01; x += 0.2) {
+        const Eigen::Isometry3d X_WB = sensors::planarPose(x, y, 1.5, 0.0);
+        map.addActiveDepth(depthAt(X_WB), sensors::depthOpticalPose(X_WB));
+      }
+    }
+  }
+
+  bool at(const std::vector<char>& mask, const Eigen::Vector2d& point) const {
+    int column = 0, row = 0;
+    return map.grid().cellOf(point, column, row) &&
+           mask[static_cast<std::size_t>(row) * map.grid().width() + column];
+  }
+};
+
+std::size_t near(const std::vector<planner::Candidate>& candidates, const Eigen::Vector2d& point,
+                 double radius) {
+  std::size_t count = 0;
+  for (const auto& candidate : candidates) count += (candidate.position - point).norm() < radius;
+  return count;
+}
+
+}  // namespace
+
+TEST_CASE("the desk's faces are passed over, its inside is part of the elevated region") {
+  Room room;
+  const std::vector<char> region = room.map.elevated().region(room.map.grid());
+  CHECK(room.at(region, {2.21, 2.0}));  // west face: an elevated mark
+  CHECK(room.at(region, kDesk));        // inside: unknown, enclosed by elevated marks
+  CHECK_FALSE(room.at(region, kCabinet));
+  CHECK_FALSE(room.at(region, {1.0, 1.0}));  // open floor
+  // MAV traversable space: over the desk yes, through the cabinet or a wall no.
+  const std::vector<char> open = room.map.mavTraversable();
+  CHECK(room.at(open, kDesk));
+  CHECK(room.at(open, {1.0, 1.0}));
+  CHECK_FALSE(room.at(open, kCabinet));
+  CHECK_FALSE(room.at(open, {2.75, 4.5}));   // within a MAV radius of the cabinet's face
+  CHECK_FALSE(room.at(open, {-0.05, 3.0}));  // the outer wall
+}
+
+TEST_CASE("a MAV flying a lawnmower over a desk maps its top and removes its MAV frontier") {
+  Room room;
+  const std::vector<Eigen::Vector2d> ugvs = {{1.0, 3.0}}, mavs = {{1.0, 3.5}};
+  planner::FrontierSet before = room.map.frontiers(ugvs, mavs);
+  CHECK(near(before.passive_mav, kDesk, 1.2) > 0);
+  CHECK(near(before.passive_mav, kCabinet, 0.8) == 0);
+  CHECK(before.mav.empty());  // no aerial cloud yet
+
+  // One frame over the desk's west end: a blob whose contour borders the unmapped rest.
+  const Eigen::Isometry3d X_WB = sensors::planarPose(2.5, 2.0, 1.5, 0.0);
+  CHECK(room.map.addActiveDepth(room.depthAt(X_WB), sensors::depthOpticalPose(X_WB)) > 1000);
+  const planner::FrontierSet partial = room.map.frontiers(ugvs, mavs);
+  REQUIRE(near(partial.mav, kDesk, 1.2) > 0);
+  for (const auto& candidate : partial.mav) {
+    CHECK(candidate.position.x() > 2.3);  // towards the unmapped east, not the mapped west
+    CHECK(std::cos(candidate.yaw) > -0.2);
+  }
+
+  room.lawnmower();
+  const planner::FrontierSet after = room.map.frontiers(ugvs, mavs);
+  CHECK(near(after.mav, kDesk, 1.2) == 0);
+  CHECK(near(after.passive_mav, kDesk, 1.2) == 0);
+
+  const world::GroundTruth truth =
+      planner::TeamMap::truthFor(room.scene, room.map.grid(), world::GroundTruthParams{});
+  const planner::MapQuality quality = room.map.quality(truth, world::sceneSolids(room.scene));
+  INFO("coverage A " << quality.coverage_A << ", rms " << quality.aerial_rms_m);
+  CHECK(quality.coverage_A >= 0.95);  // A is the desk's top here (the cabinet is too tall)
+  CHECK(quality.aerial_rms_m < 0.02);
+  CHECK(quality.coverage_F > 0.5);
+  CHECK(quality.map_error_F < 0.01);
+}
+
+TEST_CASE("with pose drift and no marker fixes the aerial RMS error grows") {
+  const world::Scene scene = world::parseScene(kRoom, "room.yaml", ".");
+  const auto caster = world::makeRayCaster(world::defaultRayCasterBackend(), scene);
+  const std::vector<world::Solid> solids = world::sceneSolids(scene);
+  sensors::DepthParams depth_params;
+  depth_params.noise_enabled = false;
+  const sensors::DepthSensor depth(depth_params);
+  world::Rng rng(11);
+  robots::DriftParams drift;
+  const Eigen::Isometry3d start = sensors::planarPose(2.0, 1.6, 1.5, 0.0);
+  robots::MavPoseEstimate estimate(drift, start, world::Rng(5));
+  const planner::OccupancyGrid grid =
+      planner::OccupancyGrid::forScene(scene, planner::OccupancyParams{});
+  // Repeated passes over the desk; the cloud of each pass is kept apart.
+  std::vector<double> rms;
+  for (int pass = 0; pass < 6; ++pass) {
+    planner::AerialMap aerial(grid, planner::AerialParams{});
+    for (double y = 1.6; y <= 2.41; y += 0.4) {
+      for (double x = 2.0; x <= 4.01; x += 0.1) {
+        const Eigen::Isometry3d X_WB = sensors::planarPose(x, y, 1.5, 0.0);
+        estimate.update(X_WB);
+        const sensors::DepthCloud cloud =
+            depth.measure(*caster, sensors::depthOpticalPose(X_WB), -1, rng);
+        aerial.addFrame(cloud, sensors::depthOpticalPose(estimate.pose()));
+      }
+    }
+    double sum = 0.0;
+    const auto& points = aerial.points();
+    REQUIRE(!points.empty());
+    for (const auto& point : points) {
+      const double d = world::distanceToSurfaces(solids, point.cast<double>());
+      sum += d * d;
+    }
+    rms.push_back(std::sqrt(sum / points.size()));
+  }
+  INFO("rms per pass: " << rms[0] << " " << rms[1] << " ... " << rms.back());
+  CHECK(estimate.distanceSinceFix() > 20.0);
+  CHECK(rms.back() > 2.0 * rms.front());
+  CHECK(rms.back() > 0.02);
+
+  // The same flight without drift stays accurate.
+  robots::DriftParams none;
+  none.enabled = false;
+  robots::MavPoseEstimate exact(none, start, world::Rng(5));
+  planner::AerialMap aerial(grid, planner::AerialParams{});
+  for (double x = 2.0; x <= 4.01; x += 0.1) {
+    const Eigen::Isometry3d X_WB = sensors::planarPose(x, 2.0, 1.5, 0.0);
+    exact.update(X_WB);
+    aerial.addFrame(depth.measure(*caster, sensors::depthOpticalPose(X_WB), -1, rng),
+                    sensors::depthOpticalPose(exact.pose()));
+  }
+  double worst = 0.0;
+  for (const auto& point : aerial.points())
+    worst = std::max(worst, world::distanceToSurfaces(solids, point.cast<double>()));
+  CHECK(worst < 0.03);  // a voxel's half diagonal
+}
+
+TEST_CASE("a passive MAV's depth frame marks a flat desk top elevated, not a cabinet's face") {
+  for (const bool detection : {true, false}) {
+    planner::MappingParams params;
+    params.passive_depth_detection = detection;
+    Room room(params);
+    const std::size_t marks_before = room.map.elevated().elevatedCount();
+    const Eigen::Isometry3d over_desk = sensors::planarPose(3.0, 2.0, 1.5, 0.0);
+    const std::size_t marks =
+        room.map.addPassiveDepth(room.depthAt(over_desk), sensors::depthOpticalPose(over_desk));
+    const Eigen::Isometry3d by_cabinet = sensors::planarPose(3.0, 3.85, 1.5, M_PI / 2);
+    room.map.addPassiveDepth(room.depthAt(by_cabinet), sensors::depthOpticalPose(by_cabinet));
+    if (!detection) {
+      CHECK(marks == 0);
+      CHECK(room.map.elevated().elevatedCount() == marks_before);
+      continue;
+    }
+    CHECK(marks > 100);
+    const auto& grid = room.map.grid();
+    for (int row = 0; row < grid.height(); ++row) {
+      for (int column = 0; column < grid.width(); ++column) {
+        if (!room.map.elevated().elevated(column, row)) continue;
+        const Eigen::Vector2d centre =
+            grid.origin() + grid.resolution() * Eigen::Vector2d(column + 0.5, row + 0.5);
+        // Elevated marks lie on the desk (its faces included), never on the cabinet.
+        CHECK((centre - kCabinet).cwiseAbs().maxCoeff() > 0.3);
+      }
+    }
+    // The aerial cloud is for active MAVs only.
+    CHECK(room.map.aerial().size() == 0);
+  }
+}
+
+TEST_CASE("a target that failed max_failures times is dropped with its reason") {
+  Room room;
+  planner::Candidate target;
+  target.kind = planner::CandidateKind::Ugv;
+  target.position = {1.0, 1.0};
+  CHECK_FALSE(room.map.recordFailure(target, "stuck"));
+  target.position = {1.1, 1.0};  // the same place
+  CHECK(room.map.recordFailure(target, "stuck"));
+  REQUIRE(room.map.dropped().size() == 1);
+  CHECK(room.map.dropped()[0].reason == "stuck");
+  // A MAV target there is another target.
+  target.kind = planner::CandidateKind::Mav;
+  CHECK_FALSE(room.map.recordFailure(target, "unreachable"));
+}
+
+TEST_CASE("the aerial cloud is voxel down-sampled and written as PCD") {
+  Room room;
+  room.lawnmower();
+  auto& aerial = room.map.aerial();
+  const std::size_t raw = aerial.size();
+  const std::size_t kept = aerial.points().size();
+  CHECK(kept < raw / 4);  // many frames see the same top
+  const std::size_t area_voxels =
+      static_cast<std::size_t>(1.6 * 0.8 / (0.05 * 0.05));  // one layer over the desk top
+  CHECK(kept > area_voxels * 8 / 10);
+  CHECK(kept < area_voxels * 4);  // the top lies on a voxel boundary (0.75 m): two layers
+  char name[] = "/tmp/ugvmav_aerial_test_XXXXXX";
+  const std::filesystem::path directory = mkdtemp(name);
+  aerial.writePcd(directory / "aerial.pcd");
+  std::ifstream file(directory / "aerial.pcd", std::ios::binary);
+  std::string line, points;
+  while (std::getline(file, line) && line.rfind("DATA", 0) != 0) {
+    if (line.rfind("POINTS ", 0) == 0) points = line.substr(7);
+  }
+  CHECK(points == std::to_string(kept));
+  CHECK(line == "DATA binary");
+  std::filesystem::remove_all(directory);
+}

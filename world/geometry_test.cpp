@@ -1,0 +1,31 @@
+#include "world/geometry.hpp"
+
+#include <catch2/catch.hpp>
+
+namespace world = ugvmav::world;
+
+TEST_CASE("distance to a solid's surface from outside, inside and above, box and cylinder") {
+  world::Solid box;
+  box.shape = world::SolidShape::Box;
+  box.center = {1.0, 2.0};
+  box.yaw = M_PI / 2;  // its x axis along the world's y
+  box.half_size = {1.0, 0.5};
+  box.z_min = 0.0;
+  box.z_max = 0.75;
+  CHECK(box.surfaceDistance({1.0, 2.0, 1.0}) == Approx(0.25));  // above the top
+  CHECK(box.surfaceDistance({1.0, 2.0, 0.7}) == Approx(0.05));  // inside, under the top
+  CHECK(box.surfaceDistance({1.0, 3.3, 0.3}) == Approx(0.3));   // beyond the long side
+  CHECK(box.surfaceDistance({1.8, 2.0, 0.3}) == Approx(0.3));   // beyond the short side
+  CHECK(box.surfaceDistance({1.8, 3.3, 1.15}) == Approx(std::sqrt(0.09 + 0.09 + 0.16)));
+  world::Solid cylinder;
+  cylinder.shape = world::SolidShape::Cylinder;
+  cylinder.center = {0.0, 0.0};
+  cylinder.radius = 0.5;
+  cylinder.z_max = 1.0;
+  CHECK(cylinder.surfaceDistance({1.0, 0.0, 0.5}) == Approx(0.5));
+  CHECK(cylinder.surfaceDistance({0.0, 0.3, 0.5}) == Approx(0.2));
+  CHECK(cylinder.surfaceDistance({0.0, 0.0, 1.5}) == Approx(0.5));
+  // The floor counts as a surface.
+  CHECK(world::distanceToSurfaces({box, cylinder}, {5.0, 5.0, 0.02}) == Approx(0.02));
+  CHECK(world::distanceToSurfaces({box, cylinder}, {1.0, 2.0, 0.9}) == Approx(0.15));
+}
