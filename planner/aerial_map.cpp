@@ -188,16 +188,16 @@ void AerialMap::writePcd(const std::filesystem::path& path) {
 
 std::vector<Candidate> mavCandidates(const OccupancyGrid& grid,
                                      const std::vector<AerialBlob>& blobs,
-                                     const std::vector<char>& unmapped, double contour_cell,
+                                     const std::vector<char>& unexplored, double contour_cell,
                                      double footprint, double cluster_length) {
   std::vector<Candidate> candidates;
-  const double reach = 1.5 * contour_cell;  // the contour cell and its neighbours
+  const double reach = contour_cell;  // the contour cell and half of each neighbour
   const int reach_cells = static_cast<int>(std::ceil(reach / grid.resolution()));
   const std::size_t piece = std::max<std::size_t>(
       1, static_cast<std::size_t>(std::lround(cluster_length / contour_cell)));
   auto unmappedAt = [&](int column, int row) {
     return column >= 0 && row >= 0 && column < grid.width() && row < grid.height() &&
-           unmapped[static_cast<std::size_t>(row) * grid.width() + column];
+           unexplored[static_cast<std::size_t>(row) * grid.width() + column];
   };
   for (std::size_t b = 0; b < blobs.size(); ++b) {
     const std::vector<Eigen::Vector2d>& contour = blobs[b].contour;
@@ -244,7 +244,7 @@ std::vector<Candidate> mavCandidates(const OccupancyGrid& grid,
       if (grid.cellOf(shifted, column, row) && unmappedAt(column, row)) {
         candidate.position = shifted;
       }
-      candidate.gain = unmappedArea(grid, unmapped, candidate.position, footprint);
+      candidate.gain = unmappedArea(grid, unexplored, candidate.position, footprint);
       if (candidate.gain > 0.0) candidates.push_back(candidate);
     }
   }

@@ -91,15 +91,15 @@ class AerialMap {
   std::vector<float> top_;
 };
 
-/// MAV frontiers: the contour cells of the blobs that border unmapped elevated cells (set in
-/// `unmapped`, row by row over `grid`) within one contour cell; runs of them along a contour are
-/// cut into pieces of `cluster_length` m, one candidate per piece at its middle, facing the
-/// unmapped cells and moved `footprint` / 2 towards them when that lands on an unmapped
-/// cell; gain = unmapped elevated area within `footprint` m of it, m². Candidates without gain
-/// are left out.
+/// MAV frontiers: the contour cells of the blobs that border cells not yet explored from above
+/// (set in `unexplored`, row by row over `grid`: see unexploredFromAbove) within one contour
+/// cell; runs of them along a contour are cut into pieces of `cluster_length` m, one candidate per
+/// piece at its middle, facing the unexplored cells and moved `footprint` / 2 towards them when
+/// that lands on an unexplored cell; gain = unexplored area within `footprint` m of it, m².
+/// Candidates without gain are left out.
 std::vector<Candidate> mavCandidates(const OccupancyGrid& grid,
                                      const std::vector<AerialBlob>& blobs,
-                                     const std::vector<char>& unmapped, double contour_cell,
+                                     const std::vector<char>& unexplored, double contour_cell,
                                      double footprint, double cluster_length);
 
 /// Cells that a passive MAV's depth frame (optical pose X_WC, world) shows as flat tops well

@@ -123,6 +123,19 @@ std::vector<char> unmappedElevated(const OccupancyGrid& grid, const ElevatedMap&
   return result;
 }
 
+std::vector<char> unexploredFromAbove(const OccupancyGrid& grid, const ElevatedMap& elevated,
+                                      const std::vector<char>& seen) {
+  std::vector<char> result = elevated.region(grid);
+  for (int row = 0; row < grid.height(); ++row) {
+    for (int column = 0; column < grid.width(); ++column) {
+      const std::size_t i = static_cast<std::size_t>(row) * grid.width() + column;
+      result[i] = (result[i] || grid.state(column, row) == CellState::Unknown) &&
+                  (seen.empty() || !seen[i]);
+    }
+  }
+  return result;
+}
+
 double unmappedArea(const OccupancyGrid& grid, const std::vector<char>& unmapped,
                     const Eigen::Vector2d& point, double radius) {
   const Eigen::Vector2d cell = (point - grid.origin()) / grid.resolution();
@@ -143,6 +156,25 @@ double unmappedArea(const OccupancyGrid& grid, const std::vector<char>& unmapped
   return count * grid.resolution() * grid.resolution();
 }
 
+double directionTo(const OccupancyGrid& grid, const std::vector<char>& cells,
+                   const Eigen::Vector2d& point, double radius) {
+  const int reach = static_cast<int>(std::ceil(radius / grid.resolution()));
+  int centre_column = 0, centre_row = 0;
+  grid.cellOf(point, centre_column, centre_row);
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  for (int row = std::max(0, centre_row - reach);
+       row <= std::min(grid.height() - 1, centre_row + reach); ++row) {
+    for (int column = std::max(0, centre_column - reach);
+         column <= std::min(grid.width() - 1, centre_column + reach); ++column) {
+      if (!cells[static_cast<std::size_t>(row) * grid.width() + column]) continue;
+      const Eigen::Vector2d offset =
+          grid.origin() + grid.resolution() * Eigen::Vector2d(column + 0.5, row + 0.5) - point;
+      if (offset.norm() <= radius) sum += offset;
+    }
+  }
+  return sum.norm() > 1e-12 ? std::atan2(sum.y(), sum.x()) : 0.0;
+}
+
 std::vector<Candidate> passiveMavCandidates(const OccupancyGrid& grid, const ElevatedMap& elevated,
                                             const ElevatedParams& params,
                                             const FrontierParams& frontier_params,
@@ -151,6 +183,7 @@ std::vector<Candidate> passiveMavCandidates(const OccupancyGrid& grid, const Ele
   const int width = grid.width(), height = grid.height();
   const std::vector<char> region = elevated.region(grid);
   const std::vector<char> unmapped = unmappedElevated(grid, elevated, seen);
+  const std::vector<char> unexplored = unexploredFromAbove(grid, elevated, seen);
   auto inRegion = [&](int column, int row) {
     return column >= 0 && row >= 0 && column < width && row < height &&
            region[static_cast<std::size_t>(row) * width + column];
@@ -181,7 +214,8 @@ std::vector<Candidate> passiveMavCandidates(const OccupancyGrid& grid, const Ele
       candidate.position = grid.origin() + grid.resolution() * Eigen::Vector2d(middle.column + 0.5,
                                                                                middle.row + 0.5);
       candidate.frontier = static_cast<int>(g);
-      candidate.gain = unmappedArea(grid, unmapped, candidate.position, params.footprint);
+      candidate.gain = unmappedArea(grid, unexplored, candidate.position, params.footprint);
+      candidate.yaw = directionTo(grid, unexplored, candidate.position, params.footprint);
       candidates.push_back(candidate);
     }
   }

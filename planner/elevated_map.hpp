@@ -56,15 +56,25 @@ class ElevatedMap {
 std::vector<char> unmappedElevated(const OccupancyGrid& grid, const ElevatedMap& elevated,
                                    const std::vector<char>& seen);
 
+/// Cells not yet explored from above (row by row): the elevated region and the unknown cells of
+/// the ground map (a desk's inside is unknown to the LRF), minus the cells set in `seen`.
+std::vector<char> unexploredFromAbove(const OccupancyGrid& grid, const ElevatedMap& elevated,
+                                      const std::vector<char>& seen);
+
 /// Passive MAV frontiers: the boundary cells of the elevated region that are not yet mapped from
 /// above, grouped and cut into candidates (pieces of frontier_params.cluster_length); the gain is
-/// the unmapped elevated area within the footprint, m².
+/// the area within the footprint not yet explored from above (unexploredFromAbove), m².
 std::vector<Candidate> passiveMavCandidates(const OccupancyGrid& grid, const ElevatedMap& elevated,
                                             const ElevatedParams& params,
                                             const FrontierParams& frontier_params,
                                             const std::vector<char>& seen = {});
 
-/// Unmapped elevated area (cells set in `unmapped`) within `radius` m of a point, m².
+/// Direction (rad) from a point to the mean of the cells set in `cells` within `radius` m of
+/// it; 0 when there are none.
+double directionTo(const OccupancyGrid& grid, const std::vector<char>& cells,
+                   const Eigen::Vector2d& point, double radius);
+
+/// Area of the cells set in `unmapped` within `radius` m of a point, m².
 double unmappedArea(const OccupancyGrid& grid, const std::vector<char>& unmapped,
                     const Eigen::Vector2d& point, double radius);
 

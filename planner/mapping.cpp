@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
@@ -184,21 +185,45 @@ FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
     if (keep(candidate)) set.ugv.push_back(candidate);
   }
   const std::vector<char> seen = aerial_.seenMask();
-  const std::vector<char> unmapped = planner::unmappedElevated(grid_, elevated_, seen);
+  const std::vector<char> unexplored = unexploredFromAbove(grid_, elevated_, seen);
   std::vector<Candidate> aerial_candidates =
       passiveMavCandidates(grid_, elevated_, params_.elevated, params_.frontiers, seen);
   const std::vector<Candidate> contour =
-      mavCandidates(grid_, aerial_.blobs(), unmapped, params_.aerial.contour_cell,
+      mavCandidates(grid_, aerial_.blobs(), unexplored, params_.aerial.contour_cell,
                     params_.elevated.footprint, params_.frontiers.cluster_length);
   aerial_candidates.insert(aerial_candidates.end(), contour.begin(), contour.end());
   const std::vector<char> reachable = reachableCells(grid_, mavTraversable(), mavs);
-  for (const Candidate& candidate : aerial_candidates) {
+  const double footprint = params_.elevated.footprint;
+  const int reach = static_cast<int>(std::ceil(footprint / grid_.resolution()));
+  for (Candidate candidate : aerial_candidates) {
     if (!keep(candidate)) continue;
+    // A MAV maps what lies within its footprint: a target whose own cell it cannot reach moves
+    // to the nearest reachable cell within the footprint, its gain taken again there.
     int column = 0, row = 0;
-    if (!grid_.cellOf(candidate.position, column, row) ||
-        !reachable[static_cast<std::size_t>(row) * grid_.width() + column]) {
+    grid_.cellOf(candidate.position, column, row);
+    double best = std::numeric_limits<double>::infinity();
+    Eigen::Vector2d best_position = candidate.position;
+    for (int r = std::max(0, row - reach); r <= std::min(grid_.height() - 1, row + reach); ++r) {
+      for (int c = std::max(0, column - reach); c <= std::min(grid_.width() - 1, column + reach);
+           ++c) {
+        if (!reachable[static_cast<std::size_t>(r) * grid_.width() + c]) continue;
+        const Eigen::Vector2d centre =
+            grid_.origin() + grid_.resolution() * Eigen::Vector2d(c + 0.5, r + 0.5);
+        const double distance = (centre - candidate.position).norm();
+        if (distance < best && distance <= footprint) {
+          best = distance;
+          best_position = centre;
+        }
+      }
+    }
+    if (!std::isfinite(best)) {
       ++set.unreachable;
       continue;
+    }
+    if (best > 0.5 * grid_.resolution()) {
+      candidate.position = best_position;
+      candidate.gain = unmappedArea(grid_, unexplored, candidate.position, footprint);
+      if (candidate.gain < params_.min_gain) continue;
     }
     (candidate.kind == CandidateKind::Mav ? set.mav : set.passive_mav).push_back(candidate);
   }

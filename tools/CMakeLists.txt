@@ -7,6 +7,7 @@ add_executable(ugvmav
   cli/sense_command.cpp
   cli/bench_command.cpp
   cli/drive_command.cpp
+  cli/map_command.cpp
 )
 target_link_libraries(ugvmav PRIVATE ugvmav_planner ugvmav_robots ugvmav_sensors ugvmav_world CLI11::CLI11 fmt::fmt
                                      nlohmann_json::nlohmann_json ugvmav_opencv_images Threads::Threads)

@@ -9,6 +9,7 @@
 #include "tools/cli/bench_command.hpp"
 #include "tools/cli/cli_common.hpp"
 #include "tools/cli/drive_command.hpp"
+#include "tools/cli/map_command.hpp"
 #include "tools/cli/scene_summary.hpp"
 #include "tools/cli/sense_command.hpp"
 #include "tools/cli/topdown.hpp"
@@ -147,6 +148,24 @@ int main(int argc, char** argv) {
   drive->add_option("--max-time", drive_options.max_time, "Simulated seconds at most")
       ->capture_default_str();
 
+  tools::MapOptions map_options;
+  CLI::App* map = app.add_subcommand(
+      "map", "Build the maps and frontiers from every sensor of robots at given poses");
+  map->add_option("scene", map_options.scene_file, "Scene file (YAML)")->required();
+  map->add_option("--scan-from", map_options.scan_from,
+                  "ROBOT@x,y,yaw_deg[,z]: take ROBOT's sensors there (repeatable, in order; a MAV "
+                  "is active)")
+      ->required()
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  map->add_option("--out", map_options.out,
+                  "Output directory: map.pgm, map.yaml, aerial.pcd, frontiers.json, map.png")
+      ->required();
+  map->add_option("--noise", map_options.noise, "on or off")->capture_default_str();
+  map->add_option("--raycaster", map_options.raycaster,
+                  "Ray-casting backend: bullet or embree (default: embree where built)");
+  map->add_option("--seed", map_options.seed, "Master seed (default: the scene's)");
+
   if (argc == 1) {
     std::cerr << app.help();
     return tools::kExitBadInput;
@@ -155,7 +174,7 @@ int main(int argc, char** argv) {
       app.get_subcommands([&](const CLI::App* sub) { return sub->get_name() == argv[1]; })
           .empty()) {
     std::cerr << "ugvmav: unknown command '" << argv[1]
-              << "' (commands: check, topdown, run, sense, bench, drive)\n"
+              << "' (commands: check, topdown, run, sense, map, bench, drive)\n"
               << "Run 'ugvmav --help' for usage.\n";
     return tools::kExitBadInput;
   }
@@ -178,6 +197,7 @@ int main(int argc, char** argv) {
     if (sense->parsed()) return tools::runSense(sense_options);
     if (bench_rays->parsed()) return tools::runBenchRays(bench_options);
     if (drive->parsed()) return tools::runDrive(drive_options);
+    if (map->parsed()) return tools::runMap(map_options);
   } catch (const world::SceneError& scene_error) {
     std::cerr << scene_error.what() << "\n";
     return tools::kExitBadInput;

@@ -1,0 +1,45 @@
+// `ugvmav map`: every sensor of chosen robots at chosen poses, the maps and frontiers built from
+// them, written as map_server map, PCD cloud, frontier list and a picture (the paper's Fig. 3).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "planner/mapping.hpp"
+#include "tools/cli/cli_common.hpp"
+
+namespace ugvmav::tools {
+
+/// Options of `ugvmav map`.
+struct MapOptions {
+  std::string scene_file;
+  std::vector<std::string> scan_from;  ///< "ROBOT@x,y,yaw_deg[,z]", in order
+  std::string out;                     ///< output directory (made when missing)
+  std::string noise = "on";            ///< on or off
+  std::string raycaster;               ///< bullet, embree or empty (default)
+  std::optional<unsigned long long> seed;
+};
+
+/// Mapping settings that follow the scene's sensors (LRF range and field of view for the
+/// visibility gain, flight altitude).
+planner::MappingParams mappingParams(const LoadedScene& loaded);
+
+/// A robot drawn on the map picture.
+struct PictureRobot {
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();  ///< world, m
+  double yaw = 0.0;                                    ///< rad
+  bool mav = false;
+  bool active = false;  ///< an active MAV (drawn blue)
+};
+
+/// PNG bytes of the team's maps seen from above, north up: free, occupied and unknown cells,
+/// the elevated region, what the aerial cloud covers, the robots, and the candidates as arrows
+/// in the paper's colours (red UGV, green passive MAV, blue MAV frontiers).
+std::string mapPicturePng(const planner::TeamMap& map, const planner::FrontierSet& frontiers,
+                          const std::vector<PictureRobot>& robots);
+
+/// Runs the command; returns the exit code. Throws InputError / SceneError on bad input.
+int runMap(const MapOptions& options);
+
+}  // namespace ugvmav::tools
