@@ -108,6 +108,7 @@ std::size_t AerialMap::addFrame(const sensors::DepthCloud& cloud, const Eigen::I
     pending_.push_back(point.cast<float>());
     ++added;
   }
+  if (added > 0) blobs_valid_ = false;
   if (pending_.size() >= params_.pending_limit) downsample();
   return added;
 }
@@ -134,9 +135,12 @@ const std::vector<Eigen::Vector3f>& AerialMap::points() {
   return cloud_;
 }
 
-std::vector<AerialBlob> AerialMap::blobs() {
+const std::vector<AerialBlob>& AerialMap::blobs() {
+  if (blobs_valid_) return blobs_;
   downsample();
-  std::vector<AerialBlob> result;
+  blobs_valid_ = true;
+  std::vector<AerialBlob>& result = blobs_;
+  result.clear();
   if (cloud_.empty()) return result;
   const auto input = toPcl(cloud_);
   pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);

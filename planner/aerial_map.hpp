@@ -68,8 +68,8 @@ class AerialMap {
   }
 
   /// The blobs of the down-sampled cloud (Euclidean clustering), largest first, each with its
-  /// traced contour.
-  std::vector<AerialBlob> blobs();
+  /// traced contour; clustered again only when points were added since the last call.
+  const std::vector<AerialBlob>& blobs();
 
   /// The seen cells as a row-by-row mask.
   std::vector<char> seenMask() const { return std::vector<char>(seen_.begin(), seen_.end()); }
@@ -89,6 +89,8 @@ class AerialMap {
   std::vector<Eigen::Vector3f> pending_;  // raw, since the last down-sampling
   std::vector<std::uint8_t> seen_;
   std::vector<float> top_;
+  std::vector<AerialBlob> blobs_;
+  bool blobs_valid_ = false;
 };
 
 /// MAV frontiers: the contour cells of the blobs that border cells not yet explored from above

@@ -16,6 +16,7 @@ void ElevatedParams::validate() const {
   check(tolerance > 0.0 && tolerance < 2.0, "tolerance", tolerance);
   check(footprint > 0.0 && footprint < 10.0, "footprint", footprint);
   check(min_size >= 1 && min_size < 100000, "min_size", min_size);
+  check(max_pocket_area > 0.0 && max_pocket_area < 1e4, "max_pocket_area", max_pocket_area);
 }
 
 ElevatedMap::ElevatedMap(const OccupancyGrid& grid)
@@ -67,65 +68,84 @@ std::size_t ElevatedMap::elevatedCount() const {
   return count;
 }
 
-std::vector<char> ElevatedMap::region(const OccupancyGrid& grid) const {
+std::vector<char> ElevatedMap::region(const OccupancyGrid& grid,
+                                      const ElevatedParams& params) const {
   std::vector<char> result(passed_.size(), 0);
   for (std::size_t i = 0; i < passed_.size(); ++i) result[i] = passed_[i] > 0;
-  // Unknown pockets: flood fill each 4-connected unknown component once.
-  std::vector<char> visited(passed_.size(), 0);
-  std::vector<Cell> component, stack;
+  // Unknown pockets next to elevated marks, each 4-connected unknown component flooded once;
+  // a flood that grows past max_pocket_area is no pocket (and marks its cells open, so that a
+  // later flood into the same component knows at once).
+  const std::size_t cap = static_cast<std::size_t>(
+      std::ceil(params.max_pocket_area / (grid.resolution() * grid.resolution())));
+  std::vector<int> flood(passed_.size(), 0);  // which flood reached a cell (0: none)
+  int current = 0;
+  const std::vector<CellState>& states = grid.states();
+  std::vector<int> component, stack;
   constexpr int kSteps[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+  auto unknownCell = [&](std::size_t i) { return states[i] == CellState::Unknown && !passed_[i]; };
   for (int row = 0; row < height_; ++row) {
     for (int column = 0; column < width_; ++column) {
-      const std::size_t start = index(column, row);
-      if (visited[start] || grid.state(column, row) != CellState::Unknown) continue;
-      component.clear();
-      stack.assign(1, Cell{column, row});
-      visited[start] = 1;
-      bool open = false;  // touches a free cell or the border
-      std::size_t bordering = 0, bordering_elevated = 0;
-      while (!stack.empty()) {
-        const Cell cell = stack.back();
-        stack.pop_back();
-        component.push_back(cell);
-        for (const auto& step : kSteps) {
-          const int c = cell.column + step[0], r = cell.row + step[1];
-          if (c < 0 || r < 0 || c >= width_ || r >= height_) {
-            open = true;
-            continue;
-          }
-          const std::size_t i = index(c, r);
-          const CellState state = grid.state(c, r);
-          if (state == CellState::Unknown && !passed_[i]) {
-            if (!visited[i]) {
-              visited[i] = 1;
-              stack.push_back(Cell{c, r});
+      if (!passed_[index(column, row)]) continue;
+      for (const auto& seed_step : kSteps) {
+        const int seed_column = column + seed_step[0], seed_row = row + seed_step[1];
+        if (seed_column < 0 || seed_row < 0 || seed_column >= width_ || seed_row >= height_)
+          continue;
+        const std::size_t seed = index(seed_column, seed_row);
+        if (flood[seed] != 0 || !unknownCell(seed)) continue;
+        ++current;
+        component.clear();
+        stack.assign(1, static_cast<int>(seed));
+        flood[seed] = current;
+        // Open: touches a free cell, the border, a cell an earlier (open) flood reached, or grows
+        // too big. An earlier flood that closed a pocket labelled its whole component.
+        bool open = false;
+        std::size_t bordering = 0, bordering_elevated = 0;
+        while (!stack.empty() && !open) {
+          const int cell = stack.back();
+          stack.pop_back();
+          component.push_back(cell);
+          if (component.size() > cap) open = true;
+          const int cell_column = cell % width_, cell_row = cell / width_;
+          for (const auto& step : kSteps) {
+            const int c = cell_column + step[0], r = cell_row + step[1];
+            if (c < 0 || r < 0 || c >= width_ || r >= height_) {
+              open = true;
+              continue;
             }
-            continue;
+            const std::size_t i = index(c, r);
+            if (unknownCell(i)) {
+              if (flood[i] == 0) {
+                flood[i] = current;
+                stack.push_back(static_cast<int>(i));
+              } else if (flood[i] != current) {
+                open = true;
+              }
+              continue;
+            }
+            if (states[i] == CellState::Free && !passed_[i]) open = true;
+            ++bordering;
+            bordering_elevated += passed_[i] > 0;
           }
-          if (state == CellState::Free && !passed_[i]) open = true;
-          ++bordering;
-          bordering_elevated += passed_[i] > 0;
         }
+        if (open || bordering == 0 || 2 * bordering_elevated < bordering) continue;
+        for (const int cell : component) result[static_cast<std::size_t>(cell)] = 1;
       }
-      if (open || bordering == 0 || 2 * bordering_elevated < bordering) continue;
-      for (const Cell& cell : component) result[index(cell.column, cell.row)] = 1;
     }
   }
   return result;
 }
 
-std::vector<char> unmappedElevated(const OccupancyGrid& grid, const ElevatedMap& elevated,
-                                   const std::vector<char>& seen) {
-  std::vector<char> result = elevated.region(grid);
+std::vector<char> unmappedElevated(const std::vector<char>& region, const std::vector<char>& seen) {
+  std::vector<char> result = region;
   if (!seen.empty()) {
     for (std::size_t i = 0; i < result.size(); ++i) result[i] = result[i] && !seen[i];
   }
   return result;
 }
 
-std::vector<char> unexploredFromAbove(const OccupancyGrid& grid, const ElevatedMap& elevated,
+std::vector<char> unexploredFromAbove(const OccupancyGrid& grid, const std::vector<char>& region,
                                       const std::vector<char>& seen) {
-  std::vector<char> result = elevated.region(grid);
+  std::vector<char> result = region;
   for (int row = 0; row < grid.height(); ++row) {
     for (int column = 0; column < grid.width(); ++column) {
       const std::size_t i = static_cast<std::size_t>(row) * grid.width() + column;
@@ -175,15 +195,15 @@ double directionTo(const OccupancyGrid& grid, const std::vector<char>& cells,
   return sum.norm() > 1e-12 ? std::atan2(sum.y(), sum.x()) : 0.0;
 }
 
-std::vector<Candidate> passiveMavCandidates(const OccupancyGrid& grid, const ElevatedMap& elevated,
+std::vector<Candidate> passiveMavCandidates(const OccupancyGrid& grid,
+                                            const std::vector<char>& region,
+                                            const std::vector<char>& seen,
                                             const ElevatedParams& params,
-                                            const FrontierParams& frontier_params,
-                                            const std::vector<char>& seen) {
+                                            const FrontierParams& frontier_params) {
   params.validate();
   const int width = grid.width(), height = grid.height();
-  const std::vector<char> region = elevated.region(grid);
-  const std::vector<char> unmapped = unmappedElevated(grid, elevated, seen);
-  const std::vector<char> unexplored = unexploredFromAbove(grid, elevated, seen);
+  const std::vector<char> unmapped = unmappedElevated(region, seen);
+  const std::vector<char> unexplored = unexploredFromAbove(grid, region, seen);
   auto inRegion = [&](int column, int row) {
     return column >= 0 && row >= 0 && column < width && row < height &&
            region[static_cast<std::size_t>(row) * width + column];

@@ -18,6 +18,7 @@ struct ElevatedParams {
   double tolerance = 0.15;  ///< m: |r - g| within it is a hit on a full-height obstacle
   double footprint = 0.4;   ///< m: radius of the area a MAV maps below it (for the gain)
   int min_size = 1;  ///< boundary groups of fewer cells are dropped (a table leg is one cell)
+  double max_pocket_area = 8.0;  ///< m²: larger unknown pockets are not a desk's inside
   void validate() const;
 };
 
@@ -39,9 +40,9 @@ class ElevatedMap {
   std::size_t elevatedCount() const;
   /// The elevated region, per cell of `grid` (row by row): the elevated marks and the unknown
   /// cells they enclose (a solid desk's inside, which the LRF never sees): 4-connected unknown
-  /// pockets touching no free cell and no grid border, at least half of whose bordering known
-  /// cells are elevated.
-  std::vector<char> region(const OccupancyGrid& grid) const;
+  /// pockets next to an elevated mark, of at most params.max_pocket_area, touching no free cell
+  /// and no grid border, at least half of whose bordering known cells are elevated.
+  std::vector<char> region(const OccupancyGrid& grid, const ElevatedParams& params = {}) const;
 
  private:
   std::size_t index(int column, int row) const {
@@ -51,23 +52,23 @@ class ElevatedMap {
   std::vector<int> passed_, hit_;
 };
 
-/// The elevated region's cells not yet mapped from above: region() minus the cells set in
-/// `seen` (row by row, the aerial map's seen cells; empty: nothing seen yet).
-std::vector<char> unmappedElevated(const OccupancyGrid& grid, const ElevatedMap& elevated,
-                                   const std::vector<char>& seen);
+/// The elevated region's cells (`region`, from ElevatedMap::region) not yet mapped from above:
+/// minus the cells set in `seen` (row by row, the aerial map's seen cells; empty: none).
+std::vector<char> unmappedElevated(const std::vector<char>& region, const std::vector<char>& seen);
 
 /// Cells not yet explored from above (row by row): the elevated region and the unknown cells of
 /// the ground map (a desk's inside is unknown to the LRF), minus the cells set in `seen`.
-std::vector<char> unexploredFromAbove(const OccupancyGrid& grid, const ElevatedMap& elevated,
+std::vector<char> unexploredFromAbove(const OccupancyGrid& grid, const std::vector<char>& region,
                                       const std::vector<char>& seen);
 
 /// Passive MAV frontiers: the boundary cells of the elevated region that are not yet mapped from
 /// above, grouped and cut into candidates (pieces of frontier_params.cluster_length); the gain is
 /// the area within the footprint not yet explored from above (unexploredFromAbove), m².
-std::vector<Candidate> passiveMavCandidates(const OccupancyGrid& grid, const ElevatedMap& elevated,
+std::vector<Candidate> passiveMavCandidates(const OccupancyGrid& grid,
+                                            const std::vector<char>& region,
+                                            const std::vector<char>& seen,
                                             const ElevatedParams& params,
-                                            const FrontierParams& frontier_params,
-                                            const std::vector<char>& seen = {});
+                                            const FrontierParams& frontier_params);
 
 /// Direction (rad) from a point to the mean of the cells set in `cells` within `radius` m of
 /// it; 0 when there are none.

@@ -74,8 +74,9 @@ TEST_CASE("sonar passes over a desk and a table's legs, and hits a full-height c
 TEST_CASE("passive MAV frontiers lie around the desk and the table, none around the cabinet") {
   const Mapped mapped;
   const planner::FrontierParams frontier_params;
-  const auto candidates = planner::passiveMavCandidates(mapped.grid, mapped.elevated,
-                                                        planner::ElevatedParams{}, frontier_params);
+  const auto candidates =
+      planner::passiveMavCandidates(mapped.grid, mapped.elevated.region(mapped.grid), {},
+                                    planner::ElevatedParams{}, frontier_params);
   REQUIRE(!candidates.empty());
   bool near_desk = false, near_table = false;
   for (const auto& candidate : candidates) {

@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <deque>
+#include <limits>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
 namespace ugvmav::planner {
@@ -18,42 +21,16 @@ bool inside(const OccupancyGrid& grid, int column, int row) {
   return column >= 0 && row >= 0 && column < grid.width() && row < grid.height();
 }
 
-std::size_t indexOf(const OccupancyGrid& grid, int column, int row) {
-  return static_cast<std::size_t>(row) * grid.width() + column;
-}
-
 // Free cells at least robot_radius from every occupied cell.
 std::vector<char> traversable(const OccupancyGrid& grid, double robot_radius) {
-  std::vector<char> result(static_cast<std::size_t>(grid.width()) * grid.height(), 0);
-  for (int row = 0; row < grid.height(); ++row) {
-    for (int column = 0; column < grid.width(); ++column) {
-      result[indexOf(grid, column, row)] = grid.state(column, row) == CellState::Free;
-    }
-  }
-  const int reach = static_cast<int>(std::ceil(robot_radius / grid.resolution()));
-  const double limit = robot_radius / grid.resolution();
-  for (int row = 0; row < grid.height(); ++row) {
-    for (int column = 0; column < grid.width(); ++column) {
-      if (grid.state(column, row) != CellState::Occupied) continue;
-      for (int dy = -reach; dy <= reach; ++dy) {
-        for (int dx = -reach; dx <= reach; ++dx) {
-          if (std::hypot(dx, dy) > limit || !inside(grid, column + dx, row + dy)) continue;
-          result[indexOf(grid, column + dx, row + dy)] = 0;
-        }
-      }
-    }
-  }
+  const std::vector<CellState>& states = grid.states();
+  std::vector<char> occupied(states.size());
+  for (std::size_t i = 0; i < states.size(); ++i) occupied[i] = states[i] == CellState::Occupied;
+  std::vector<char> result =
+      dilateCells(occupied, grid.width(), grid.height(), robot_radius, grid.resolution());
+  for (std::size_t i = 0; i < states.size(); ++i)
+    result[i] = states[i] == CellState::Free && !result[i];
   return result;
-}
-
-bool nextToUnknown(const OccupancyGrid& grid, int column, int row) {
-  for (const auto& n : kNeighbours4) {
-    if (inside(grid, column + n[0], row + n[1]) &&
-        grid.state(column + n[0], row + n[1]) == CellState::Unknown) {
-      return true;
-    }
-  }
-  return false;
 }
 
 }  // namespace
@@ -84,38 +61,96 @@ void FrontierParams::validate() const {
   check(gain_rays >= 2 && gain_rays < 100000, "gain_rays", gain_rays);
 }
 
+void InflatedObstacles::apply(const OccupancyGrid& grid, std::size_t index, int amount) {
+  const int column = static_cast<int>(index % grid.width());
+  const int row = static_cast<int>(index / grid.width());
+  for (const auto& [dx, dy] : disc_) {
+    const int c = column + dx, r = row + dy;
+    if (c < 0 || r < 0 || c >= width_ || r >= height_) continue;
+    std::uint16_t& count = counts_[static_cast<std::size_t>(r) * width_ + c];
+    count = static_cast<std::uint16_t>(count + amount);
+  }
+}
+
+void InflatedObstacles::update(OccupancyGrid& grid) {
+  const std::vector<CellState>& states = grid.states();
+  if (width_ != grid.width() || height_ != grid.height() || grid.occupiedLogOverflowed() ||
+      disc_.empty()) {
+    width_ = grid.width();
+    height_ = grid.height();
+    disc_.clear();
+    const int reach = static_cast<int>(std::floor(radius_ / grid.resolution() + 1e-9));
+    for (int dy = -reach; dy <= reach; ++dy) {
+      for (int dx = -reach; dx <= reach; ++dx) {
+        if (std::hypot(dx, dy) <= radius_ / grid.resolution() + 1e-9) disc_.emplace_back(dx, dy);
+      }
+    }
+    counts_.assign(states.size(), 0);
+    occupied_.assign(states.size(), 0);
+    for (std::size_t i = 0; i < states.size(); ++i) {
+      if (states[i] != CellState::Occupied) continue;
+      occupied_[i] = 1;
+      apply(grid, i, 1);
+    }
+    grid.clearOccupiedLog();
+    return;
+  }
+  for (const std::uint32_t i : grid.occupiedLog()) {
+    const bool now = states[i] == CellState::Occupied;
+    if (now == static_cast<bool>(occupied_[i])) continue;  // repeated, or changed back
+    occupied_[i] = now;
+    apply(grid, i, now ? 1 : -1);
+  }
+  grid.clearOccupiedLog();
+}
+
 std::vector<Frontier> ugvFrontiers(const OccupancyGrid& grid,
                                    const std::vector<Eigen::Vector2d>& robots,
-                                   const FrontierParams& params) {
+                                   const FrontierParams& params,
+                                   const InflatedObstacles* inflated) {
   params.validate();
-  const std::vector<char> open = traversable(grid, params.robot_radius);
+  std::vector<char> open;
+  if (inflated != nullptr) {
+    const std::vector<CellState>& cells = grid.states();
+    open.resize(cells.size());
+    for (std::size_t i = 0; i < cells.size(); ++i)
+      open[i] = cells[i] == CellState::Free && !inflated->near(i);
+  } else {
+    open = traversable(grid, params.robot_radius);
+  }
+  const std::vector<CellState>& states = grid.states();
+  const int width = grid.width(), height = grid.height();
   // Wavefront from the robots over traversable cells; frontier cells are reached cells next
   // to unknown ones.
   std::vector<char> reached(open.size(), 0), frontier(open.size(), 0);
-  std::deque<Cell> queue;
+  std::vector<int> queue;
+  queue.reserve(open.size() / 4);
   for (const Eigen::Vector2d& robot : robots) {
-    Cell cell;
-    if (!grid.cellOf(robot, cell.column, cell.row) || reached[indexOf(grid, cell.column, cell.row)])
-      continue;
-    reached[indexOf(grid, cell.column, cell.row)] =
-        1;  // a robot's own cell seeds even when inflated
-    queue.push_back(cell);
+    int column = 0, row = 0;
+    if (!grid.cellOf(robot, column, row)) continue;
+    const int i = row * width + column;
+    if (reached[static_cast<std::size_t>(i)]) continue;
+    reached[static_cast<std::size_t>(i)] = 1;  // a robot's own cell seeds even when inflated
+    queue.push_back(i);
   }
-  while (!queue.empty()) {
-    const Cell cell = queue.front();
-    queue.pop_front();
-    if (grid.state(cell.column, cell.row) == CellState::Free &&
-        nextToUnknown(grid, cell.column, cell.row)) {
-      frontier[indexOf(grid, cell.column, cell.row)] = 1;
+  auto unknownAt = [&](int i) { return states[static_cast<std::size_t>(i)] == CellState::Unknown; };
+  for (std::size_t head = 0; head < queue.size(); ++head) {
+    const int i = queue[head];
+    const int column = i % width, row = i / width;
+    if (states[static_cast<std::size_t>(i)] == CellState::Free &&
+        ((column + 1 < width && unknownAt(i + 1)) || (column > 0 && unknownAt(i - 1)) ||
+         (row + 1 < height && unknownAt(i + width)) || (row > 0 && unknownAt(i - width)))) {
+      frontier[static_cast<std::size_t>(i)] = 1;
     }
-    for (const auto& n : kNeighbours4) {
-      const Cell next{cell.column + n[0], cell.row + n[1]};
-      if (!inside(grid, next.column, next.row)) continue;
-      const std::size_t i = indexOf(grid, next.column, next.row);
-      if (reached[i] || !open[i]) continue;
-      reached[i] = 1;
+    auto visit = [&](int next) {
+      if (reached[static_cast<std::size_t>(next)] || !open[static_cast<std::size_t>(next)]) return;
+      reached[static_cast<std::size_t>(next)] = 1;
       queue.push_back(next);
-    }
+    };
+    if (column + 1 < width) visit(i + 1);
+    if (column > 0) visit(i - 1);
+    if (row + 1 < height) visit(i + width);
+    if (row > 0) visit(i - width);
   }
   return groupCells(frontier, grid.width(), grid.height(), params.min_size);
 }
@@ -155,7 +190,7 @@ std::vector<Frontier> groupCells(const std::vector<char>& mask, int width, int h
 
 std::vector<Candidate> ugvCandidates(const OccupancyGrid& grid,
                                      const std::vector<Frontier>& frontiers,
-                                     const FrontierParams& params) {
+                                     const FrontierParams& params, GainCache* cache) {
   std::vector<Candidate> candidates;
   const std::size_t piece = std::max<std::size_t>(
       1, static_cast<std::size_t>(std::lround(params.cluster_length / grid.resolution())));
@@ -187,7 +222,8 @@ std::vector<Candidate> ugvCandidates(const OccupancyGrid& grid,
       Candidate candidate;
       candidate.position = centre(cells[best]);
       candidate.yaw = std::atan2(towards_unknown.y(), towards_unknown.x());
-      candidate.gain = visibilityGain(grid, candidate.position, candidate.yaw, params);
+      candidate.gain = cache ? cache->gain(grid, candidate.position, candidate.yaw, params)
+                             : visibilityGain(grid, candidate.position, candidate.yaw, params);
       candidate.frontier = static_cast<int>(f);
       candidates.push_back(candidate);
     }
@@ -197,25 +233,105 @@ std::vector<Candidate> ugvCandidates(const OccupancyGrid& grid,
 
 double visibilityGain(const OccupancyGrid& grid, const Eigen::Vector2d& position, double yaw,
                       const FrontierParams& params) {
-  std::vector<char> counted(static_cast<std::size_t>(grid.width()) * grid.height(), 0);
+  // Cells already counted are stamped; the stamps are reused from call to call (per thread).
+  thread_local std::vector<std::uint32_t> stamps;
+  thread_local std::uint32_t stamp = 0;
+  const std::size_t cells = static_cast<std::size_t>(grid.width()) * grid.height();
+  if (stamps.size() != cells || stamp == std::numeric_limits<std::uint32_t>::max()) {
+    stamps.assign(cells, 0);
+    stamp = 0;
+  }
+  ++stamp;
+  const std::vector<CellState>& states = grid.states();
   std::size_t unknown = 0;
-  const double step = 0.5 * grid.resolution();
+  const int width = grid.width(), height = grid.height();
+  const double range = params.sensor_range / grid.resolution();  // in cells
+  const Eigen::Vector2d start = (position - grid.origin()) / grid.resolution();
+  const int start_column = static_cast<int>(std::floor(start.x()));
+  const int start_row = static_cast<int>(std::floor(start.y()));
+  if (start_column < 0 || start_row < 0 || start_column >= width || start_row >= height) return 0.0;
   for (int ray = 0; ray < params.gain_rays; ++ray) {
     const double angle =
         yaw - 0.5 * params.sensor_fov + params.sensor_fov * ray / (params.gain_rays - 1);
-    const Eigen::Vector2d direction(std::cos(angle), std::sin(angle));
-    for (double distance = 0.0; distance <= params.sensor_range; distance += step) {
-      int column = 0, row = 0;
-      if (!grid.cellOf(position + distance * direction, column, row)) break;
-      const CellState state = grid.state(column, row);
+    const double dx = std::cos(angle), dy = std::sin(angle);
+    // Amanatides-Woo: every cell the ray passes, in order, out to the range.
+    int column = start_column, row = start_row;
+    const int step_x = dx > 0.0 ? 1 : -1, step_y = dy > 0.0 ? 1 : -1;
+    const double delta_x = dx != 0.0 ? std::abs(1.0 / dx) : std::numeric_limits<double>::infinity();
+    const double delta_y = dy != 0.0 ? std::abs(1.0 / dy) : std::numeric_limits<double>::infinity();
+    double next_x = dx > 0.0   ? (column + 1 - start.x()) * delta_x
+                    : dx < 0.0 ? (start.x() - column) * delta_x
+                               : std::numeric_limits<double>::infinity();
+    double next_y = dy > 0.0   ? (row + 1 - start.y()) * delta_y
+                    : dy < 0.0 ? (start.y() - row) * delta_y
+                               : std::numeric_limits<double>::infinity();
+    double travelled = 0.0;
+    while (travelled <= range) {
+      const std::size_t i = static_cast<std::size_t>(row) * width + column;
+      const CellState state = states[i];
       if (state == CellState::Occupied) break;
-      if (state == CellState::Unknown && !counted[indexOf(grid, column, row)]) {
-        counted[indexOf(grid, column, row)] = 1;
+      if (state == CellState::Unknown && stamps[i] != stamp) {
+        stamps[i] = stamp;
         ++unknown;
+      }
+      if (next_x < next_y) {
+        travelled = next_x;
+        next_x += delta_x;
+        column += step_x;
+        if (column < 0 || column >= width) break;
+      } else {
+        travelled = next_y;
+        next_y += delta_y;
+        row += step_y;
+        if (row < 0 || row >= height) break;
       }
     }
   }
   return static_cast<double>(unknown) * grid.resolution() * grid.resolution();
+}
+
+double GainCache::gain(const OccupancyGrid& grid, const Eigen::Vector2d& position, double yaw,
+                       const FrontierParams& params) {
+  int column = 0, row = 0;
+  grid.cellOf(position, column, row);
+  const std::int64_t key = (static_cast<std::int64_t>(row) * grid.width() + column) * 8192 +
+                           static_cast<std::int64_t>(std::lround((yaw + M_PI) * 1000.0));
+  const std::uint64_t latest = grid.latestChangeNear(position, params.sensor_range);
+  const auto found = entries_.find(key);
+  if (found != entries_.end() && found->second.yaw == yaw && found->second.stamp >= latest) {
+    ++hits_;
+    return found->second.gain;
+  }
+  ++misses_;
+  if (entries_.size() > 200000) entries_.clear();  // bounded; rebuilt as needed
+  const double value = visibilityGain(grid, position, yaw, params);
+  entries_[key] = Entry{yaw, value, grid.changeStamp()};
+  return value;
+}
+
+std::vector<char> dilateCells(const std::vector<char>& mask, int width, int height, double radius,
+                              double resolution) {
+  const double limit = radius / resolution + 1e-9;  // in cells
+  const int reach = static_cast<int>(std::floor(limit));
+  if (reach <= 0) return mask;
+  // A disc of cells is the union of the largest rectangles (2w+1) x (2h+1) inside it, and
+  // dilating by a rectangle is separable (fast): dilate by each and combine.
+  cv::Mat image(height, width, CV_8UC1);
+  std::memcpy(image.data, mask.data(), mask.size());
+  cv::Mat combined = cv::Mat::zeros(height, width, CV_8UC1), grown;
+  int previous_h = -1;
+  for (int w = reach; w >= 0; --w) {
+    const int h = static_cast<int>(std::floor(std::sqrt(limit * limit - w * w)));
+    if (h <= previous_h) continue;  // inside a rectangle already used
+    previous_h = h;
+    const cv::Mat kernel =
+        cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * w + 1, 2 * h + 1));
+    cv::dilate(image, grown, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+    cv::bitwise_or(combined, grown, combined);
+  }
+  std::vector<char> result(mask.size());
+  std::memcpy(result.data(), combined.data, result.size());
+  return result;
 }
 
 }  // namespace ugvmav::planner

@@ -4,6 +4,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
+#include <unordered_map>
 #include <vector>
 
 #include "planner/occupancy_grid.hpp"
@@ -50,20 +52,72 @@ struct Candidate {
   int frontier = -1;                                   ///< index into the frontiers
 };
 
+class GainCache;
+
 /// The 8-connected groups of the cells set in `mask` (row by row, `width` x `height`) that have
 /// at least `min_size` cells, in scan order, each group's cells in flood order (deterministic).
 std::vector<Frontier> groupCells(const std::vector<char>& mask, int width, int height,
                                  int min_size);
 
+/// Per cell, how many occupied cells lie within a radius (centre to centre): the obstacles
+/// inflated by a robot's footprint. Kept up to date from the grid's log of cells that became or
+/// stopped being occupied, so each planning iteration costs only the changes.
+class InflatedObstacles {
+ public:
+  explicit InflatedObstacles(double radius) : radius_(radius) {}
+  /// Brings the counts up to date with `grid` and clears its log (rebuilds from scratch the
+  /// first time, for another grid size, or after the log overflowed).
+  void update(OccupancyGrid& grid);
+  /// True when an occupied cell lies within the radius of cell `index` (row by row).
+  bool near(std::size_t index) const { return counts_[index] > 0; }
+  double radius() const { return radius_; }
+
+ private:
+  void apply(const OccupancyGrid& grid, std::size_t index, int amount);
+  double radius_;
+  int width_ = 0, height_ = 0;
+  std::vector<std::uint16_t> counts_;
+  std::vector<char> occupied_;  // what the counts were made from
+  std::vector<std::pair<int, int>> disc_;
+};
+
 /// Frontiers reachable from the robots (world positions, m), at least min_size cells each.
+/// `inflated` (radius params.robot_radius, up to date with `grid`) saves inflating the
+/// obstacles again.
 std::vector<Frontier> ugvFrontiers(const OccupancyGrid& grid,
                                    const std::vector<Eigen::Vector2d>& robots,
-                                   const FrontierParams& params);
+                                   const FrontierParams& params,
+                                   const InflatedObstacles* inflated = nullptr);
 
-/// Candidates: each frontier cut into pieces of cluster_length, one pose per piece.
+/// Candidates: each frontier cut into pieces of cluster_length, one pose per piece; gains from
+/// `cache` when given.
 std::vector<Candidate> ugvCandidates(const OccupancyGrid& grid,
                                      const std::vector<Frontier>& frontiers,
-                                     const FrontierParams& params);
+                                     const FrontierParams& params, GainCache* cache = nullptr);
+
+/// Visibility gains kept from one planning iteration to the next: a candidate pose's gain is
+/// ray cast again only when a cell near it (within the sensor range) has changed state since.
+class GainCache {
+ public:
+  /// visibilityGain(grid, position, yaw, params), from the cache when still valid.
+  double gain(const OccupancyGrid& grid, const Eigen::Vector2d& position, double yaw,
+              const FrontierParams& params);
+  std::size_t hits() const { return hits_; }
+  std::size_t misses() const { return misses_; }
+
+ private:
+  struct Entry {
+    double yaw, gain;
+    std::uint64_t stamp;
+  };
+  std::unordered_map<std::int64_t, Entry> entries_;  // by cell index and yaw in milliradians
+  std::size_t hits_ = 0, misses_ = 0;
+};
+
+/// The cells within `radius` m (centre to centre) of a cell set in `mask` (row by row, width x
+/// height cells of `resolution` m), set cells included.
+std::vector<char> dilateCells(const std::vector<char>& mask, int width, int height, double radius,
+                              double resolution);
 
 /// Unknown area (m²) an LRF at (position, yaw) would see, ray cast on the grid (never the
 /// ground truth): each unknown cell a beam passes before an occupied cell counts once.

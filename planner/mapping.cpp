@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <chrono>
 #include <cmath>
 #include <deque>
 #include <limits>
@@ -11,30 +12,7 @@
 #include "sensors/frames.hpp"
 
 namespace ugvmav::planner {
-namespace {
-
-// Cells within `radius` m of a set cell of `mask` (row by row), as a mask.
-std::vector<char> dilate(const std::vector<char>& mask, int width, int height, double radius,
-                         double resolution) {
-  const int reach = static_cast<int>(std::floor(radius / resolution));
-  if (reach <= 0) return mask;
-  cv::Mat image(height, width, CV_8UC1);
-  for (std::size_t i = 0; i < mask.size(); ++i) image.data[i] = mask[i] ? 255 : 0;
-  cv::Mat kernel = cv::Mat::zeros(2 * reach + 1, 2 * reach + 1, CV_8UC1);
-  for (int dy = -reach; dy <= reach; ++dy) {
-    for (int dx = -reach; dx <= reach; ++dx) {
-      if (std::hypot(dx, dy) <= radius / resolution)
-        kernel.at<std::uint8_t>(dy + reach, dx + reach) = 1;
-    }
-  }
-  cv::Mat grown;
-  cv::dilate(image, grown, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
-  std::vector<char> result(mask.size());
-  for (std::size_t i = 0; i < result.size(); ++i) result[i] = grown.data[i] != 0;
-  return result;
-}
-
-}  // namespace
+namespace {}  // namespace
 
 void PoseNoiseParams::validate() const {
   if (!(position_stddev >= 0.0 && position_stddev < 1.0))
@@ -74,7 +52,8 @@ TeamMap::TeamMap(const world::Scene& scene, const MappingParams& params, world::
       rng_(pose_noise_rng),
       grid_(OccupancyGrid::forScene(scene, params.occupancy)),
       elevated_(grid_),
-      aerial_(grid_, params.aerial) {
+      aerial_(grid_, params.aerial),
+      inflated_(params.frontiers.robot_radius) {
   params_.validate();
 }
 
@@ -112,12 +91,15 @@ std::size_t TeamMap::addActiveDepth(const sensors::DepthCloud& cloud,
 }
 
 std::vector<char> TeamMap::unmappedElevated() const {
-  return planner::unmappedElevated(grid_, elevated_, aerial_.seenMask());
+  return planner::unmappedElevated(elevated_.region(grid_, params_.elevated), aerial_.seenMask());
 }
 
 std::vector<char> TeamMap::mavTraversable() const {
+  return mavTraversable(elevated_.region(grid_, params_.elevated));
+}
+
+std::vector<char> TeamMap::mavTraversable(const std::vector<char>& region) const {
   const int width = grid_.width(), height = grid_.height();
-  const std::vector<char> region = elevated_.region(grid_);
   const float ceiling = static_cast<float>(params_.flight_altitude - params_.mav_clearance);
   std::vector<char> open(region.size(), 0), blocked(region.size(), 0);
   for (int row = 0; row < height; ++row) {
@@ -131,7 +113,7 @@ std::vector<char> TeamMap::mavTraversable() const {
     }
   }
   const std::vector<char> near_blocked =
-      dilate(blocked, width, height, params_.mav_radius, grid_.resolution());
+      dilateCells(blocked, width, height, params_.mav_radius, grid_.resolution());
   for (std::size_t i = 0; i < open.size(); ++i) open[i] = open[i] && !near_blocked[i];
   return open;
 }
@@ -176,23 +158,38 @@ bool TeamMap::nearDropped(const Candidate& candidate) const {
 
 FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
                                const std::vector<Eigen::Vector2d>& mavs) {
+  using Clock = std::chrono::steady_clock;
+  auto since = [](Clock::time_point start) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+  };
+  auto start = Clock::now();
   FrontierSet set;
   auto keep = [&](const Candidate& candidate) {
     return candidate.gain >= params_.min_gain && !nearDropped(candidate);
   };
+  if (incremental_) inflated_.update(grid_);
+  const std::vector<Frontier> ground =
+      ugvFrontiers(grid_, ugvs, params_.frontiers, incremental_ ? &inflated_ : nullptr);
+  set.ugv_detection_ms = since(start);
   for (const Candidate& candidate :
-       ugvCandidates(grid_, ugvFrontiers(grid_, ugvs, params_.frontiers), params_.frontiers)) {
+       ugvCandidates(grid_, ground, params_.frontiers, incremental_ ? &gains_ : nullptr)) {
     if (keep(candidate)) set.ugv.push_back(candidate);
   }
+  set.ugv_ms = since(start);
+  start = Clock::now();
+  const std::vector<AerialBlob>& blobs = aerial_.blobs();
+  set.cloud_ms = since(start);
+  start = Clock::now();
   const std::vector<char> seen = aerial_.seenMask();
-  const std::vector<char> unexplored = unexploredFromAbove(grid_, elevated_, seen);
+  const std::vector<char> region = elevated_.region(grid_, params_.elevated);
+  const std::vector<char> unexplored = unexploredFromAbove(grid_, region, seen);
   std::vector<Candidate> aerial_candidates =
-      passiveMavCandidates(grid_, elevated_, params_.elevated, params_.frontiers, seen);
+      passiveMavCandidates(grid_, region, seen, params_.elevated, params_.frontiers);
   const std::vector<Candidate> contour =
-      mavCandidates(grid_, aerial_.blobs(), unexplored, params_.aerial.contour_cell,
+      mavCandidates(grid_, blobs, unexplored, params_.aerial.contour_cell,
                     params_.elevated.footprint, params_.frontiers.cluster_length);
   aerial_candidates.insert(aerial_candidates.end(), contour.begin(), contour.end());
-  const std::vector<char> reachable = reachableCells(grid_, mavTraversable(), mavs);
+  const std::vector<char> reachable = reachableCells(grid_, mavTraversable(region), mavs);
   const double footprint = params_.elevated.footprint;
   const int reach = static_cast<int>(std::ceil(footprint / grid_.resolution()));
   for (Candidate candidate : aerial_candidates) {
@@ -227,6 +224,7 @@ FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
     }
     (candidate.kind == CandidateKind::Mav ? set.mav : set.passive_mav).push_back(candidate);
   }
+  set.aerial_ms = since(start);
   return set;
 }
 

@@ -61,6 +61,10 @@ struct DroppedTarget {
 struct FrontierSet {
   std::vector<Candidate> ugv, passive_mav, mav;
   std::size_t unreachable = 0;
+  /// Wall-clock time of the parts, ms: UGV frontiers with their gains; passive MAV and MAV
+  /// frontiers with the MAV traversable space; the cloud's down-sampling and clustering.
+  double ugv_ms = 0.0, aerial_ms = 0.0, cloud_ms = 0.0;
+  double ugv_detection_ms = 0.0;  ///< the part of ugv_ms before the candidates and gains
   /// ugv, then passive_mav, then mav.
   std::vector<Candidate> all() const;
   bool empty() const { return ugv.empty() && passive_mav.empty() && mav.empty(); }
@@ -116,6 +120,10 @@ class TeamMap {
   /// place it is dropped for good with this reason. Returns true when it was dropped now.
   bool recordFailure(const Candidate& target, const std::string& reason);
   const std::vector<DroppedTarget>& dropped() const { return dropped_; }
+  /// Whether frontiers() works incrementally (on by default): visibility gains kept while no
+  /// cell near them changed, obstacle inflation updated from the changed cells only. Off: all
+  /// of it again every call (the benchmark's baseline; the candidates are the same).
+  void setIncremental(bool on) { incremental_ = on; }
 
   /// Coverage and map error against a ground truth over the same cells as the grid (see
   /// truthFor) and the scene's solids.
@@ -132,6 +140,7 @@ class TeamMap {
     int count;
   };
   bool nearDropped(const Candidate& candidate) const;
+  std::vector<char> mavTraversable(const std::vector<char>& region) const;
 
   MappingParams params_;
   world::Rng rng_;
@@ -139,6 +148,9 @@ class TeamMap {
   ElevatedMap elevated_;
   AerialMap aerial_;
   std::vector<Failure> failures_;
+  GainCache gains_;
+  InflatedObstacles inflated_;
+  bool incremental_ = true;
   std::vector<DroppedTarget> dropped_;
 };
 

@@ -35,6 +35,10 @@ OccupancyGrid::OccupancyGrid(const Eigen::Vector2d& origin, int width, int heigh
         fmt::format("occupancy grid of {} x {} cells is outside the cap", width, height));
   }
   log_odds_.assign(static_cast<std::size_t>(width) * height, 0.0f);
+  states_.assign(log_odds_.size(), classify(0.0f));
+  block_columns_ = (width + kBlockCells - 1) / kBlockCells;
+  block_rows_ = (height + kBlockCells - 1) / kBlockCells;
+  block_stamps_.assign(static_cast<std::size_t>(block_columns_) * block_rows_, 0);
 }
 
 OccupancyGrid OccupancyGrid::forScene(const world::Scene& scene, const OccupancyParams& params) {
@@ -46,18 +50,56 @@ OccupancyGrid OccupancyGrid::forScene(const world::Scene& scene, const Occupancy
                        static_cast<int>(cells.x()), static_cast<int>(cells.y()), params);
 }
 
-CellState OccupancyGrid::state(int column, int row) const {
-  const float value = log_odds_[index(column, row)];
+CellState OccupancyGrid::classify(float value) const {
   if (value > params_.occupied_above) return CellState::Occupied;
   if (value < params_.free_below) return CellState::Free;
   return CellState::Unknown;
 }
 
+void OccupancyGrid::store(int column, int row, float value) {
+  const std::size_t i = index(column, row);
+  log_odds_[i] = value;
+  const CellState state = classify(value);
+  if (state == states_[i]) return;
+  if (state == CellState::Occupied || states_[i] == CellState::Occupied) {
+    if (occupied_log_.size() < kOccupiedLogLimit) {
+      occupied_log_.push_back(static_cast<std::uint32_t>(i));
+    } else {
+      occupied_log_overflowed_ = true;
+    }
+  }
+  states_[i] = state;
+  ++change_stamp_;
+  block_stamps_[static_cast<std::size_t>(row / kBlockCells) * block_columns_ +
+                column / kBlockCells] = change_stamp_;
+}
+
 void OccupancyGrid::set(int column, int row, CellState state) {
-  log_odds_[index(column, row)] =
-      static_cast<float>(state == CellState::Free       ? params_.clamp_min
-                         : state == CellState::Occupied ? params_.clamp_max
-                                                        : 0.0);
+  store(column, row,
+        static_cast<float>(state == CellState::Free       ? params_.clamp_min
+                           : state == CellState::Occupied ? params_.clamp_max
+                                                          : 0.0));
+}
+
+std::uint64_t OccupancyGrid::latestChangeNear(const Eigen::Vector2d& point, double radius) const {
+  const Eigen::Vector2d lower =
+      (point - origin_).array() / params_.resolution - radius / params_.resolution;
+  const Eigen::Vector2d upper =
+      (point - origin_).array() / params_.resolution + radius / params_.resolution;
+  const int first_column = std::max(0, static_cast<int>(std::floor(lower.x())) / kBlockCells);
+  const int first_row = std::max(0, static_cast<int>(std::floor(lower.y())) / kBlockCells);
+  const int last_column = std::min(
+      block_columns_ - 1, std::max(0, static_cast<int>(std::floor(upper.x()))) / kBlockCells);
+  const int last_row =
+      std::min(block_rows_ - 1, std::max(0, static_cast<int>(std::floor(upper.y()))) / kBlockCells);
+  std::uint64_t latest = 0;
+  for (int row = first_row; row <= last_row; ++row) {
+    for (int column = first_column; column <= last_column; ++column) {
+      latest =
+          std::max(latest, block_stamps_[static_cast<std::size_t>(row) * block_columns_ + column]);
+    }
+  }
+  return latest;
 }
 
 bool OccupancyGrid::cellOf(const Eigen::Vector2d& point, int& column, int& row) const {
@@ -68,8 +110,9 @@ bool OccupancyGrid::cellOf(const Eigen::Vector2d& point, int& column, int& row) 
 }
 
 void OccupancyGrid::add(int column, int row, double amount) {
-  float& value = log_odds_[index(column, row)];
-  value = static_cast<float>(std::clamp(value + amount, params_.clamp_min, params_.clamp_max));
+  const float value = log_odds_[index(column, row)];
+  store(column, row,
+        static_cast<float>(std::clamp(value + amount, params_.clamp_min, params_.clamp_max)));
 }
 
 // Amanatides-Woo traversal of the cells from `from` to `to` (world, m): every cell the segment

@@ -42,7 +42,28 @@ class OccupancyGrid {
   double resolution() const { return params_.resolution; }
   const Eigen::Vector2d& origin() const { return origin_; }
   float logOdds(int column, int row) const { return log_odds_[index(column, row)]; }
-  CellState state(int column, int row) const;
+  CellState state(int column, int row) const { return states_[index(column, row)]; }
+  /// Every cell's state, row by row.
+  const std::vector<CellState>& states() const { return states_; }
+  /// A counter that grows each time a cell changes state (unknown, free, occupied).
+  std::uint64_t changeStamp() const { return change_stamp_; }
+  /// The change stamp of the latest state change of any cell in the blocks of kBlockCells x
+  /// kBlockCells cells that overlap the square of half-side `radius` (m) around `point`; 0 when
+  /// none changed since the grid was made. A result computed from those cells at stamp S is still
+  /// valid while this stays <= S.
+  std::uint64_t latestChangeNear(const Eigen::Vector2d& point, double radius) const;
+  static constexpr int kBlockCells = 16;
+
+  /// Cells (row-by-row indices) that became or stopped being occupied since the last
+  /// clearOccupiedLog(), possibly repeated; for keeping derived maps (the inflated obstacles) up
+  /// to date. When more than kOccupiedLogLimit piled up, the log stops and overflowed() says so.
+  const std::vector<std::uint32_t>& occupiedLog() const { return occupied_log_; }
+  bool occupiedLogOverflowed() const { return occupied_log_overflowed_; }
+  void clearOccupiedLog() {
+    occupied_log_.clear();
+    occupied_log_overflowed_ = false;
+  }
+  static constexpr std::size_t kOccupiedLogLimit = 1u << 20;
   /// Sets a cell to a state (log-odds at the clamp for free and occupied, 0 for unknown): for
   /// maps that come from elsewhere (a map file, a real robot).
   void set(int column, int row, CellState state);
@@ -69,12 +90,20 @@ class OccupancyGrid {
     return static_cast<std::size_t>(row) * width_ + column;
   }
   void add(int column, int row, double amount);
+  void store(int column, int row, float value);
+  CellState classify(float value) const;
   void traceFree(const Eigen::Vector2d& from, const Eigen::Vector2d& to, bool include_end);
 
   Eigen::Vector2d origin_;
   int width_, height_;
   OccupancyParams params_;
   std::vector<float> log_odds_;
+  std::vector<CellState> states_;  // log_odds_ classified, kept in step
+  std::uint64_t change_stamp_ = 0;
+  int block_columns_ = 0, block_rows_ = 0;
+  std::vector<std::uint64_t> block_stamps_;
+  std::vector<std::uint32_t> occupied_log_;
+  bool occupied_log_overflowed_ = false;
 };
 
 }  // namespace ugvmav::planner

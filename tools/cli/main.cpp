@@ -1,10 +1,12 @@
 // `ugvmav`: the command-line front end. Exit codes: 0 ok, 1 the run failed, 2 bad input.
+#include <malloc.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <opencv2/core/utility.hpp>
 
 #include "tools/cli/bench_command.hpp"
 #include "tools/cli/cli_common.hpp"
@@ -79,6 +81,13 @@ int runRun(const std::string& scene_file, const std::string& raycaster) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // One computing thread per process (results never depend on it; studies run processes in
+  // parallel): OpenCV's own thread pool would only add contention.
+  cv::setNumThreads(0);
+  // Keep large buffers (the per-iteration planning grids) in the heap instead of fresh mmaps:
+  // on this kind of VM each page fault of a fresh mapping costs more than the work on it.
+  mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);
+  mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
   CLI::App app{
       "ugvmav: heterogeneous UGV-MAV exploration testbed (Bullet physics, IP frontier allocation)"};
   app.require_subcommand(1);
@@ -136,6 +145,20 @@ int main(int argc, char** argv) {
   bench_rays->add_option("--seconds", bench_options.seconds, "Seconds per backend and thread count")
       ->capture_default_str();
   bench_rays->add_flag("--json", bench_options.json, "Print the figures as JSON");
+
+  tools::BenchMappingOptions bench_mapping_options;
+  bench_mapping_options.scene_files = {UGVMAV_SCENE_DIR "/office_1.yaml",
+                                       UGVMAV_SCENE_DIR "/office_2.yaml",
+                                       UGVMAV_SCENE_DIR "/office_3.yaml"};
+  CLI::App* bench_mapping = bench->add_subcommand(
+      "mapping", "Grid update, frontier extraction and cloud processing times per scene");
+  bench_mapping->add_option("scenes", bench_mapping_options.scene_files, "Scene files (YAML)")
+      ->capture_default_str();
+  bench_mapping
+      ->add_option("--iterations", bench_mapping_options.iterations,
+                   "Planning iterations timed per scene")
+      ->capture_default_str();
+  bench_mapping->add_flag("--json", bench_mapping_options.json, "Print the figures as JSON");
 
   tools::DriveOptions drive_options;
   CLI::App* drive =
@@ -196,6 +219,7 @@ int main(int argc, char** argv) {
     if (run->parsed()) return runRun(scene_file, raycaster);
     if (sense->parsed()) return tools::runSense(sense_options);
     if (bench_rays->parsed()) return tools::runBenchRays(bench_options);
+    if (bench_mapping->parsed()) return tools::runBenchMapping(bench_mapping_options);
     if (drive->parsed()) return tools::runDrive(drive_options);
     if (map->parsed()) return tools::runMap(map_options);
   } catch (const world::SceneError& scene_error) {
