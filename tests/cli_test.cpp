@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
@@ -293,6 +294,89 @@ TEST_CASE("bench rays prints both backends' figures and their ratio") {
   CHECK(figures["ratio_embree_over_bullet_1core"].get<double>() > 0.0);
   CHECK(ugvmav("bench rays assets/scenes/office_1.yaml --seconds 0").exit_code == 2);
   CHECK(ugvmav("bench").exit_code == 2);
+}
+
+TEST_CASE("map writes the maps, the cloud, the frontiers and a picture") {
+  TemporaryDirectory directory;
+  const fs::path out = directory.path / "maps";
+  const std::string scans =
+      " --scan-from ugv1@3.6,5.0,-90 --scan-from ugv1@3.6,5.0,180 --scan-from ugv1@4.5,2.5,-90"
+      " --scan-from mav1@3.6,5.0,0 --scan-from mav1@4.5,2.5,0 --scan-from mav1@1.3,3.6,0";
+  Result result =
+      ugvmav("map assets/scenes/office_1.yaml" + scans + " --out '" + out.string() + "'");
+  INFO(result.err);
+  REQUIRE(result.exit_code == 0);
+  CHECK_THAT(result.out, Catch::Contains("frontiers:"));
+  for (const char* name : {"map.pgm", "map.yaml", "aerial.pcd", "frontiers.json", "map.png"})
+    CHECK(fs::file_size(out / name) > 50);
+  CHECK(readFile(out / "map.png").substr(0, 8) == "\x89PNG\r\n\x1a\n");
+  CHECK(readFile(out / "map.pgm").substr(0, 2) == "P5");
+  CHECK_THAT(readFile(out / "map.yaml"), Catch::Contains("image: map.pgm"));
+  CHECK_THAT(readFile(out / "aerial.pcd"), Catch::Contains("FIELDS x y z"));
+  const nlohmann::json frontiers = nlohmann::json::parse(readFile(out / "frontiers.json"));
+  std::map<std::string, int> kinds;
+  for (const auto& frontier : frontiers) {
+    kinds[frontier["kind"].get<std::string>()] += 1;
+    CHECK(frontier["gain"].get<double>() > 0.0);
+    CHECK(std::abs(frontier["yaw"].get<double>()) <= M_PI + 1e-9);
+  }
+  CHECK(kinds["ugv"] > 0);
+  CHECK(kinds["passive_mav"] > 0);
+  CHECK(kinds["mav"] > 0);
+  CHECK(kinds.size() == 3);
+  // The same command gives the same files.
+  const fs::path again = directory.path / "again";
+  REQUIRE(ugvmav("map assets/scenes/office_1.yaml" + scans + " --out '" + again.string() + "'")
+              .exit_code == 0);
+  for (const char* name : {"map.pgm", "aerial.pcd", "frontiers.json", "map.png"})
+    CHECK(readFile(out / name) == readFile(again / name));
+}
+
+TEST_CASE("map rejects bad options and writes nothing") {
+  TemporaryDirectory directory;
+  const std::string out = " --out '" + (directory.path / "m").string() + "'";
+  const std::string office = "map assets/scenes/office_1.yaml";
+  std::ofstream(directory.path / "file") << "x";
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {office + " --scan-from ugv1-3,3,0" + out, "--scan-from"},
+      {office + " --scan-from ugv9@3,3,0" + out, "--scan-from: 'ugv9'"},
+      {office + " --scan-from ugv1@3,3" + out, "--scan-from"},
+      {office + " --scan-from ugv1@3,x,0" + out, "--scan-from"},
+      {office + " --scan-from ugv1@30,3,0" + out, "outside the world"},
+      {office + " --scan-from mav1@3,3,0,-1" + out, "--scan-from"},
+      {office + " --scan-from ugv1@3,3,0 --noise loud" + out, "--noise"},
+      {office + " --scan-from ugv1@3,3,0 --raycaster optix" + out, "--raycaster"},
+      {office + " --scan-from ugv1@3,3,0 --out '" + (directory.path / "file").string() + "'",
+       "--out"},
+      {office + out, "--scan-from"},
+      {"map tests/scenes/bad/unknown_key.yaml --scan-from ugv1@3,3,0" + out, "unknown_key.yaml:"},
+  };
+  for (const auto& [arguments, message] : bad) {
+    const Result result = ugvmav(arguments);
+    INFO(arguments << "\n" << result.err);
+    CHECK(result.exit_code == 2);
+    CHECK(result.out.empty());
+    CHECK_THAT(result.err, Catch::Contains(message));
+  }
+  CHECK(std::distance(fs::directory_iterator(directory.path), fs::directory_iterator()) == 1);
+}
+
+TEST_CASE("bench mapping prints the update and frontier times and the ratio to its baseline") {
+  const Result result =
+      ugvmav("bench mapping assets/scenes/office_1.yaml --iterations 2 --no-synthetic --json");
+  INFO(result.err);
+  REQUIRE(result.exit_code == 0);
+  const nlohmann::json figures = nlohmann::json::parse(result.out);
+  REQUIRE(figures.size() == 1);
+  CHECK(figures[0]["scene"] == "office_1");
+  for (const char* key :
+       {"scan_update_ms", "sweep_update_ms", "ugv_frontiers_ms", "ugv_frontiers_baseline_ms",
+        "ugv_detection_ms", "aerial_frontiers_ms", "ugv_ratio_baseline_over_incremental"}) {
+    INFO(key);
+    CHECK(figures[0][key].get<double>() > 0.0);
+  }
+  CHECK(figures[0]["candidates"].get<int>() > 0);
+  CHECK(ugvmav("bench mapping --iterations 0").exit_code == 2);
 }
 
 TEST_CASE("adding a robot or changing another robot's sensors leaves a sensor's noise as it was") {

@@ -21,6 +21,7 @@ int runBenchRays(const BenchRaysOptions& options);
 struct BenchMappingOptions {
   std::vector<std::string> scene_files;  ///< default: the shipped office scenes
   int iterations = 20;                   ///< planning iterations timed per scene
+  bool synthetic = true;                 ///< also the generated 40 m x 40 m office
   bool json = false;
 };
 

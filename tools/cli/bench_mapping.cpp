@@ -237,7 +237,7 @@ int runBenchMapping(const BenchMappingOptions& options) {
     throw InputError(fmt::format("--iterations: must lie in [1, 10000] ({})", options.iterations));
   std::vector<LoadedScene> scenes;
   for (const std::string& file : options.scene_files) scenes.push_back(loadScene(file));
-  {
+  if (options.synthetic) {
     LoadedScene synthetic;
     synthetic.scene = world::parseScene(syntheticOffice(), "bench_40x40.yaml", ".");
     synthetic.sensors = sensors::readSensorConfig(synthetic.scene);

@@ -159,6 +159,8 @@ int main(int argc, char** argv) {
                    "Planning iterations timed per scene")
       ->capture_default_str();
   bench_mapping->add_flag("--json", bench_mapping_options.json, "Print the figures as JSON");
+  bench_mapping->add_flag("!--no-synthetic", bench_mapping_options.synthetic,
+                          "Leave out the generated 40 m x 40 m office");
 
   tools::DriveOptions drive_options;
   CLI::App* drive =
