@@ -34,6 +34,13 @@ target_link_libraries(ugvmav_pcl INTERFACE ${PCL_COMMON_LIBRARIES} ${PCL_KDTREE_
   ${PCL_SEARCH_LIBRARIES} ${PCL_FILTERS_LIBRARIES} ${PCL_SEGMENTATION_LIBRARIES} ${PCL_IO_LIBRARIES})
 target_compile_definitions(ugvmav_pcl INTERFACE ${PCL_DEFINITIONS})
 
+# GLPK (the allocation's integer program): no CMake config in Debian.
+find_path(GLPK_INCLUDE_DIR glpk.h REQUIRED)
+find_library(GLPK_LIBRARY glpk REQUIRED)
+add_library(ugvmav_glpk INTERFACE)
+target_include_directories(ugvmav_glpk SYSTEM INTERFACE ${GLPK_INCLUDE_DIR})
+target_link_libraries(ugvmav_glpk INTERFACE ${GLPK_LIBRARY})
+
 if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
   find_package(Catch2 2 REQUIRED)
   include(Catch)

@@ -6,8 +6,10 @@ add_library(ugvmav_planner
   elevated_map.cpp
   aerial_map.cpp
   mapping.cpp
+  allocation.cpp
+  allocation_ip.cpp
 )
-target_link_libraries(ugvmav_planner PUBLIC ugvmav_robots ugvmav_sensors ugvmav_world PRIVATE fmt::fmt ugvmav_pcl ugvmav_opencv_images)
+target_link_libraries(ugvmav_planner PUBLIC ugvmav_robots ugvmav_sensors ugvmav_world PRIVATE fmt::fmt ugvmav_pcl ugvmav_opencv_images ugvmav_glpk)
 ugvmav_target_defaults(ugvmav_planner)
 
 if(BUILD_TESTING)
@@ -15,4 +17,5 @@ if(BUILD_TESTING)
   ugvmav_add_unit_test(frontiers_test ugvmav_planner)
   ugvmav_add_unit_test(elevated_map_test ugvmav_planner)
   ugvmav_add_unit_test(mapping_test ugvmav_planner)
+  ugvmav_add_unit_test(allocation_test ugvmav_planner)
 endif()

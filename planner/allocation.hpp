@@ -1,0 +1,121 @@
+// Frontier allocation (the paper's Section III-C): one planning iteration's instance — agents,
+// candidate targets, gains V, path lengths D, visibility pairs FF and CF, minimum distances — and
+// its solvers: the integer program (GLPK, in allocation_ip.cpp), the greedy incremental baseline
+// and a brute-force enumerator for tiny instances, with a checker of every constraint.
+// docs/formulation.md writes out the program.
+#pragma once
+
+#include <Eigen/Core>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace ugvmav::planner {
+
+/// An agent's role this iteration.
+enum class AgentRole { Ugv, ActiveMav, PassiveMav };
+
+/// "ugv", "active_mav", "passive_mav".
+const char* toString(AgentRole role);
+
+/// One agent of the instance.
+struct AllocationAgent {
+  std::string name;
+  AgentRole role = AgentRole::Ugv;
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();  ///< world, m
+  /// A MAV's current partner (index into the agents, a UGV), or -1; a passive MAV follows it.
+  int partner = -1;
+};
+
+/// One candidate target: a UGV target (set G) or a MAV target (set Q).
+struct AllocationTarget {
+  bool mav = false;  ///< false: G (UGV frontier); true: Q (passive MAV or MAV frontier)
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();  ///< world, m
+  double gain = 0.0;                                   ///< V(j), m²
+};
+
+/// One allocation instance. Distances in m; infinity (or any non-finite value) = unreachable,
+/// and no variable exists for it.
+struct AllocationInstance {
+  std::vector<AllocationAgent> agents;
+  std::vector<AllocationTarget> targets;
+  /// D(a, j): path length of agent a to target j, agents x targets.
+  std::vector<std::vector<double>> distance;
+  /// D(u, m): path length of MAV m to UGV u, indexed [m][u] over the agents (only MAV rows and
+  /// UGV columns are used: the cost of an active MAV joining u as its passive follower).
+  std::vector<std::vector<double>> agent_distance;
+  /// FF: (g, q) target pairs: a MAV at MAV target q is visible to a UGV standing at UGV target g.
+  std::vector<std::pair<int, int>> ff;
+  /// CF: (u, q): a MAV at MAV target q is visible to UGV u where it stands now.
+  std::vector<std::pair<int, int>> cf;
+  double min_distance_ugv = 1.0;  ///< C_G: allotted UGV targets at least this far apart, m
+  double min_distance_mav = 1.0;  ///< C_Q: allotted MAV targets at least this far apart, m
+  double distance_floor = 0.5;    ///< D is clamped below to this, m
+  /// Relaxed (the paper's Fig. 4h-i): no heterogeneous couplings (no visibility constraints, no
+  /// role changes), at most one target per agent, one agent per target, minimum distances.
+  bool relaxed = false;
+
+  static constexpr double kUnreachable = std::numeric_limits<double>::infinity();
+  /// Throws std::invalid_argument naming the first inconsistency (sizes, indices, roles,
+  /// partners, negative values).
+  void validate() const;
+  /// D(a, j) clamped below to distance_floor; infinity when unreachable.
+  double clampedDistance(int agent, int target) const;
+};
+
+/// What each agent does this iteration.
+struct Allocation {
+  /// Per agent: the target it goes to (index into targets), or -1 (stays: hovers, waits or
+  /// follows its partner).
+  std::vector<int> target;
+  /// Per agent: for an active MAV, the UGV it joins as a passive follower (ha), or -1; for a
+  /// passive MAV, the UGV that will observe it as it becomes active and flies to its target
+  /// (hp), or -1; -1 for UGVs.
+  std::vector<int> helper;
+  /// The solver's outcome: "optimal", "fallback" (the IP ran out of budget or failed; this is
+  /// the greedy allocation), "greedy", "brute", "empty" (no variable at all).
+  std::string status;
+  double solve_ms = 0.0;  ///< wall-clock
+  int nodes = 0;          ///< branch-and-bound nodes the IP used
+};
+
+/// An allocation where every agent stays.
+Allocation emptyAllocation(const AllocationInstance& instance);
+
+/// Eq. 6 at an allocation: Σ V/D over the agents sent to targets + Σ 1/D(u, m) over the MAVs that
+/// become passive.
+double objective(const AllocationInstance& instance, const Allocation& allocation);
+
+/// Every constraint the allocation violates, one line each (empty: feasible).
+std::vector<std::string> violations(const AllocationInstance& instance,
+                                    const Allocation& allocation);
+
+/// Budgets of the integer program.
+struct IpParams {
+  int node_limit = 20000;   ///< branch-and-bound nodes, deterministic
+  double time_limit = 2.0;  ///< s, wall-clock safety limit
+  void validate() const;
+};
+
+/// The integer program, solved with GLPK (presolve on, messages off); on budget exhaustion or
+/// failure the greedy allocation with status "fallback". `lp_file` (when not empty) receives the
+/// model in CPLEX LP format.
+Allocation solveIp(const AllocationInstance& instance, const IpParams& params = {},
+                   const std::string& lp_file = "");
+
+/// The optimum of the program's LP relaxation (every variable in [0, 1]): an upper bound of the
+/// IP's objective, equal to it where the relaxation is integral (the relaxed program without
+/// minimum distances is an assignment problem).
+double lpRelaxationBound(const AllocationInstance& instance);
+
+/// The greedy incremental baseline (Burgard et al. 2005): repeatedly the best remaining move
+/// (agent to target, or role change) by the same utilities that keeps every constraint
+/// satisfied, until no move remains.
+Allocation solveGreedy(const AllocationInstance& instance);
+
+/// Enumerates every allocation of a tiny instance and returns a best one. Throws
+/// std::invalid_argument when the instance has more than `max_allocations` allocations.
+Allocation solveBrute(const AllocationInstance& instance, double max_allocations = 5e6);
+
+}  // namespace ugvmav::planner

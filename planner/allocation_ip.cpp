@@ -1,0 +1,360 @@
+// The integer program of the allocation, built and solved with GLPK (GLPK types stay here).
+#include <fmt/format.h>
+#include <glpk.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <stdexcept>
+#include <system_error>
+
+#include "planner/allocation.hpp"
+
+namespace ugvmav::planner {
+namespace {
+
+enum class Family { X, Y, Z, Ha, Hp };
+
+struct Column {
+  Family family;
+  int agent;  // the UGV for x; the MAV for y, z, ha, hp
+  int other;  // the target for x, y, z; the UGV for ha, hp
+  double cost;
+};
+
+// The model in GLPK's sparse form, rows and columns 1-based.
+class Model {
+ public:
+  Model() {
+    problem_ = glp_create_prob();
+    glp_set_obj_dir(problem_, GLP_MAX);
+    glp_set_prob_name(problem_, "ugvmav_allocation");
+  }
+  ~Model() { glp_delete_prob(problem_); }
+  Model(const Model&) = delete;
+  Model& operator=(const Model&) = delete;
+
+  int addColumn(Family family, int agent, int other, double cost, const std::string& name) {
+    const int j = glp_add_cols(problem_, 1);
+    glp_set_col_name(problem_, j, name.c_str());
+    glp_set_col_kind(problem_, j, GLP_BV);
+    glp_set_obj_coef(problem_, j, cost);
+    columns_.push_back(Column{family, agent, other, cost});
+    return j;
+  }
+  // A row: sum of coefficient * column <= upper (or == upper when equal).
+  void addRow(const std::string& name, const std::vector<std::pair<int, double>>& terms,
+              double upper, bool equal = false) {
+    if (terms.empty()) return;
+    const int i = glp_add_rows(problem_, 1);
+    glp_set_row_name(problem_, i, name.c_str());
+    glp_set_row_bnds(problem_, i, equal ? GLP_FX : GLP_UP, upper, upper);
+    // Merge repeated columns.
+    std::map<int, double> merged;
+    for (const auto& [column, coefficient] : terms) merged[column] += coefficient;
+    for (const auto& [column, coefficient] : merged) {
+      if (coefficient == 0.0) continue;
+      rows_.push_back(i);
+      cols_.push_back(column);
+      values_.push_back(coefficient);
+    }
+  }
+  void load() {
+    std::vector<int> ia(1, 0), ja(1, 0);
+    std::vector<double> ar(1, 0.0);
+    ia.insert(ia.end(), rows_.begin(), rows_.end());
+    ja.insert(ja.end(), cols_.begin(), cols_.end());
+    ar.insert(ar.end(), values_.begin(), values_.end());
+    glp_load_matrix(problem_, static_cast<int>(rows_.size()), ia.data(), ja.data(), ar.data());
+  }
+  glp_prob* problem() { return problem_; }
+  const std::vector<Column>& columns() const { return columns_; }
+
+ private:
+  glp_prob* problem_;
+  std::vector<Column> columns_;
+  std::vector<int> rows_, cols_;
+  std::vector<double> values_;
+};
+
+struct Budget {
+  int node_limit = 0;
+  int nodes = 0;
+  bool stopped = false;
+};
+
+void budgetCallback(glp_tree* tree, void* info) {
+  auto* budget = static_cast<Budget*>(info);
+  int active = 0, current = 0, total = 0;
+  glp_ios_tree_size(tree, &active, &current, &total);
+  budget->nodes = total;
+  if (total > budget->node_limit && !budget->stopped) {
+    budget->stopped = true;
+    glp_ios_terminate(tree);
+  }
+}
+
+// Builds the columns and rows of the program into `model`; false when it has no column.
+bool buildModel(const AllocationInstance& instance, Model& model) {
+  const int agents = static_cast<int>(instance.agents.size());
+  const int targets = static_cast<int>(instance.targets.size());
+  const bool full = !instance.relaxed;
+  auto role = [&](int a) { return instance.agents[static_cast<std::size_t>(a)].role; };
+  auto mavTarget = [&](int j) { return instance.targets[static_cast<std::size_t>(j)].mav; };
+  // Columns. assign[a][j]: the x/y/z column of agent a and target j (0: none).
+  std::vector<std::vector<int>> assign(static_cast<std::size_t>(agents),
+                                       std::vector<int>(static_cast<std::size_t>(targets), 0));
+  std::vector<std::vector<int>> ha(static_cast<std::size_t>(agents),
+                                   std::vector<int>(static_cast<std::size_t>(agents), 0));
+  std::vector<std::vector<int>> hp = ha;  // [m][u]
+  std::vector<char> has_follower(static_cast<std::size_t>(agents), 0);
+  for (int a = 0; a < agents; ++a) {
+    if (role(a) == AgentRole::PassiveMav)
+      has_follower[static_cast<std::size_t>(instance.agents[static_cast<std::size_t>(a)].partner)] =
+          1;
+  }
+  for (int a = 0; a < agents; ++a) {
+    const bool mav = role(a) != AgentRole::Ugv;
+    for (int j = 0; j < targets; ++j) {
+      if (mavTarget(j) != mav) continue;
+      const double d = instance.clampedDistance(a, j);
+      if (!std::isfinite(d)) continue;
+      const Family family = role(a) == AgentRole::Ugv         ? Family::X
+                            : role(a) == AgentRole::ActiveMav ? Family::Y
+                                                              : Family::Z;
+      const char* letter = family == Family::X ? "x" : family == Family::Y ? "y" : "z";
+      assign[static_cast<std::size_t>(a)][static_cast<std::size_t>(j)] =
+          model.addColumn(family, a, j, instance.targets[static_cast<std::size_t>(j)].gain / d,
+                          fmt::format("{}_a{}_t{}", letter, a, j));
+    }
+  }
+  if (full) {
+    for (int m = 0; m < agents; ++m) {
+      for (int u = 0; u < agents; ++u) {
+        if (role(u) != AgentRole::Ugv) continue;
+        if (role(m) == AgentRole::ActiveMav) {
+          const double d =
+              instance.agent_distance[static_cast<std::size_t>(m)][static_cast<std::size_t>(u)];
+          if (!std::isfinite(d) || has_follower[static_cast<std::size_t>(u)]) continue;
+          ha[static_cast<std::size_t>(m)][static_cast<std::size_t>(u)] =
+              model.addColumn(Family::Ha, m, u, 1.0 / std::max(d, instance.distance_floor),
+                              fmt::format("ha_u{}_m{}", u, m));
+        } else if (role(m) == AgentRole::PassiveMav) {
+          hp[static_cast<std::size_t>(m)][static_cast<std::size_t>(u)] =
+              model.addColumn(Family::Hp, m, u, 0.0, fmt::format("hp_u{}_m{}", u, m));
+        }
+      }
+    }
+  }
+  if (model.columns().empty()) return false;
+
+  using Terms = std::vector<std::pair<int, double>>;
+  auto column = [&](int a, int j) {
+    return assign[static_cast<std::size_t>(a)][static_cast<std::size_t>(j)];
+  };
+  auto addIf = [](Terms& terms, int col, double coefficient) {
+    if (col != 0) terms.emplace_back(col, coefficient);
+  };
+  // (1) one target per UGV; (3) active MAV outcome; (4) passive MAV outcome.
+  for (int a = 0; a < agents; ++a) {
+    Terms terms;
+    for (int j = 0; j < targets; ++j) addIf(terms, column(a, j), 1.0);
+    if (role(a) == AgentRole::Ugv) {
+      model.addRow(fmt::format("one_target_a{}", a), terms, 1.0);
+    } else if (role(a) == AgentRole::ActiveMav) {
+      for (int u = 0; u < agents; ++u)
+        addIf(terms, ha[static_cast<std::size_t>(a)][static_cast<std::size_t>(u)], 1.0);
+      model.addRow(fmt::format("active_outcome_a{}", a), terms, 1.0);
+    } else {
+      model.addRow(fmt::format("passive_target_a{}", a), terms, 1.0);
+      if (full) {
+        Terms balance;
+        for (int u = 0; u < agents; ++u)
+          addIf(balance, hp[static_cast<std::size_t>(a)][static_cast<std::size_t>(u)], 1.0);
+        for (const auto& [col, coefficient] : terms) balance.emplace_back(col, -coefficient);
+        model.addRow(fmt::format("passive_helper_a{}", a), balance, 0.0, true);
+      }
+    }
+  }
+  // (2) one agent per target (Eq. 8).
+  for (int j = 0; j < targets; ++j) {
+    Terms terms;
+    for (int a = 0; a < agents; ++a) addIf(terms, column(a, j), 1.0);
+    model.addRow(fmt::format("one_agent_t{}", j), terms, 1.0);
+  }
+  // Sum of x[u, g] over g, per UGV, as terms with a coefficient.
+  auto ugvMoves = [&](int u, double coefficient, Terms& terms) {
+    for (int g = 0; g < targets; ++g) addIf(terms, column(u, g), coefficient);
+  };
+  std::vector<std::vector<int>> ff_by_target(static_cast<std::size_t>(targets));
+  for (const auto& [g, q] : instance.ff) ff_by_target[static_cast<std::size_t>(q)].push_back(g);
+  std::vector<std::vector<char>> cf(static_cast<std::size_t>(agents),
+                                    std::vector<char>(static_cast<std::size_t>(targets), 0));
+  for (const auto& [u, q] : instance.cf)
+    cf[static_cast<std::size_t>(u)][static_cast<std::size_t>(q)] = 1;
+  if (full) {
+    // (5) a UGV helps at most one transition.
+    for (int u = 0; u < agents; ++u) {
+      if (role(u) != AgentRole::Ugv) continue;
+      Terms terms;
+      for (int m = 0; m < agents; ++m) {
+        addIf(terms, ha[static_cast<std::size_t>(m)][static_cast<std::size_t>(u)], 1.0);
+        addIf(terms, hp[static_cast<std::size_t>(m)][static_cast<std::size_t>(u)], 1.0);
+      }
+      model.addRow(fmt::format("one_transition_u{}", u), terms, 1.0);
+    }
+    // (6) and (7): a MAV takes q only if some UGV sees it there. Moving the constant of
+    // Σ_{(u,q)∈CF} (1 − Σ_g x[u,g]) to the right side.
+    for (int q = 0; q < targets; ++q) {
+      if (!mavTarget(q)) continue;
+      for (const AgentRole mav_role : {AgentRole::ActiveMav, AgentRole::PassiveMav}) {
+        Terms terms;
+        for (int m = 0; m < agents; ++m) {
+          if (role(m) == mav_role) addIf(terms, column(m, q), 1.0);
+        }
+        if (terms.empty()) continue;
+        for (const int g : ff_by_target[static_cast<std::size_t>(q)]) {
+          for (int u = 0; u < agents; ++u) addIf(terms, column(u, g), -1.0);
+        }
+        double constant = 0.0;
+        for (int u = 0; u < agents; ++u) {
+          if (!cf[static_cast<std::size_t>(u)][static_cast<std::size_t>(q)]) continue;
+          constant += 1.0;
+          ugvMoves(u, 1.0, terms);
+        }
+        model.addRow(fmt::format("{}_visible_t{}",
+                                 mav_role == AgentRole::ActiveMav ? "active" : "passive", q),
+                     terms, constant);
+      }
+    }
+    // (8) the helper sees the MAV it helps: hp[u,m] + z[m,q] <= 1 + Σ_{(g,q)∈FF} x[u,g] +
+    // [(u,q)∈CF] (1 − Σ_g x[u,g]).
+    for (int m = 0; m < agents; ++m) {
+      if (role(m) != AgentRole::PassiveMav) continue;
+      for (int u = 0; u < agents; ++u) {
+        const int help = hp[static_cast<std::size_t>(m)][static_cast<std::size_t>(u)];
+        if (help == 0) continue;
+        bool u_moves = false;
+        for (int g = 0; g < targets; ++g) u_moves = u_moves || column(u, g) != 0;
+        for (int q = 0; q < targets; ++q) {
+          const int go = column(m, q);
+          if (go == 0) continue;
+          const bool sees_now = cf[static_cast<std::size_t>(u)][static_cast<std::size_t>(q)] != 0;
+          if (sees_now && !u_moves) continue;  // the right side is 2: never binds
+          Terms terms = {{help, 1.0}, {go, 1.0}};
+          for (const int g : ff_by_target[static_cast<std::size_t>(q)])
+            addIf(terms, column(u, g), -1.0);
+          if (sees_now) ugvMoves(u, 1.0, terms);
+          model.addRow(fmt::format("helper_sees_u{}_m{}_t{}", u, m, q), terms,
+                       sees_now ? 2.0 : 1.0);
+        }
+      }
+    }
+  }
+  // (9) minimum distance between allotted targets, as conflict pairs.
+  for (int j = 0; j < targets; ++j) {
+    for (int l = j + 1; l < targets; ++l) {
+      const AllocationTarget &a = instance.targets[static_cast<std::size_t>(j)],
+                             &b = instance.targets[static_cast<std::size_t>(l)];
+      if (a.mav != b.mav) continue;
+      const double limit = a.mav ? instance.min_distance_mav : instance.min_distance_ugv;
+      if ((a.position - b.position).norm() >= limit) continue;
+      Terms terms;
+      for (int agent = 0; agent < agents; ++agent) {
+        addIf(terms, column(agent, j), 1.0);
+        addIf(terms, column(agent, l), 1.0);
+      }
+      model.addRow(fmt::format("apart_t{}_t{}", j, l), terms, 1.0);
+    }
+  }
+  model.load();
+  return true;
+}
+
+}  // namespace
+
+Allocation solveIp(const AllocationInstance& instance, const IpParams& params,
+                   const std::string& lp_file) {
+  const auto start = std::chrono::steady_clock::now();
+  instance.validate();
+  params.validate();
+  glp_term_out(GLP_OFF);
+  Model model;
+  Allocation allocation = emptyAllocation(instance);
+  if (!buildModel(instance, model)) {
+    allocation.solve_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    return allocation;  // status "empty"
+  }
+  if (!lp_file.empty()) {
+    const std::string temporary = lp_file + ".partial";
+    if (glp_write_lp(model.problem(), nullptr, temporary.c_str()) != 0)
+      throw std::runtime_error("cannot write " + lp_file);
+    std::error_code error;
+    std::filesystem::rename(temporary, lp_file, error);
+    if (error) throw std::runtime_error("cannot write " + lp_file + ": " + error.message());
+  }
+
+  glp_iocp parameters;
+  glp_init_iocp(&parameters);
+  parameters.presolve = GLP_ON;
+  parameters.msg_lev = GLP_MSG_OFF;
+  parameters.tm_lim = static_cast<int>(std::ceil(params.time_limit * 1000.0));
+  Budget budget;
+  budget.node_limit = params.node_limit;
+  parameters.cb_func = budgetCallback;
+  parameters.cb_info = &budget;
+  const int result = glp_intopt(model.problem(), &parameters);
+  const int status = glp_mip_status(model.problem());
+  if (result != 0 || status != GLP_OPT) {
+    Allocation fallback = solveGreedy(instance);
+    fallback.status = "fallback";
+    fallback.nodes = budget.nodes;
+    fallback.solve_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    return fallback;
+  }
+  const std::vector<Column>& columns = model.columns();
+  for (std::size_t k = 0; k < columns.size(); ++k) {
+    if (glp_mip_col_val(model.problem(), static_cast<int>(k) + 1) < 0.5) continue;
+    const Column& c = columns[k];
+    switch (c.family) {
+      case Family::X:
+      case Family::Y:
+      case Family::Z:
+        allocation.target[static_cast<std::size_t>(c.agent)] = c.other;
+        break;
+      case Family::Ha:
+      case Family::Hp:
+        allocation.helper[static_cast<std::size_t>(c.agent)] = c.other;
+        break;
+    }
+  }
+  allocation.status = "optimal";
+  allocation.nodes = budget.nodes;
+  allocation.solve_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return allocation;
+}
+
+double lpRelaxationBound(const AllocationInstance& instance) {
+  instance.validate();
+  glp_term_out(GLP_OFF);
+  Model model;
+  if (!buildModel(instance, model)) return 0.0;
+  const int columns = static_cast<int>(model.columns().size());
+  for (int j = 1; j <= columns; ++j) {
+    glp_set_col_kind(model.problem(), j, GLP_CV);
+    glp_set_col_bnds(model.problem(), j, GLP_DB, 0.0, 1.0);
+  }
+  glp_smcp parameters;
+  glp_init_smcp(&parameters);
+  parameters.msg_lev = GLP_MSG_OFF;
+  parameters.presolve = GLP_ON;
+  if (glp_simplex(model.problem(), &parameters) != 0 || glp_get_status(model.problem()) != GLP_OPT)
+    throw std::runtime_error("LP relaxation: GLPK found no optimum");
+  return glp_get_obj_val(model.problem());
+}
+
+}  // namespace ugvmav::planner

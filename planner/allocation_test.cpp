@@ -1,0 +1,252 @@
+#include "planner/allocation.hpp"
+
+#include <catch2/catch.hpp>
+
+#include "world/random.hpp"
+
+namespace planner = ugvmav::planner;
+using planner::AgentRole;
+
+namespace {
+
+constexpr double kInf = planner::AllocationInstance::kUnreachable;
+
+// An instance with the given agents and targets, every distance the Euclidean one.
+planner::AllocationInstance make(const std::vector<planner::AllocationAgent>& agents,
+                                 const std::vector<planner::AllocationTarget>& targets) {
+  planner::AllocationInstance instance;
+  instance.agents = agents;
+  instance.targets = targets;
+  instance.min_distance_ugv = instance.min_distance_mav = 0.0;
+  for (const auto& agent : agents) {
+    std::vector<double> row;
+    for (const auto& target : targets) row.push_back((target.position - agent.position).norm());
+    instance.distance.push_back(row);
+    std::vector<double> to_agents;
+    for (const auto& other : agents) to_agents.push_back((other.position - agent.position).norm());
+    instance.agent_distance.push_back(to_agents);
+  }
+  return instance;
+}
+
+planner::AllocationAgent agent(const std::string& name, AgentRole role, double x, double y,
+                               int partner = -1) {
+  return planner::AllocationAgent{name, role, Eigen::Vector2d(x, y), partner};
+}
+
+planner::AllocationTarget target(bool mav, double x, double y, double gain) {
+  return planner::AllocationTarget{mav, Eigen::Vector2d(x, y), gain};
+}
+
+// A random tiny instance: up to 4 agents (at least one UGV), up to 7 targets, random roles,
+// partners, reachability, FF, CF and minimum distances.
+planner::AllocationInstance randomInstance(ugvmav::world::Rng& rng) {
+  const int ugvs = 1 + static_cast<int>(rng.uniform() * 2);
+  const int mavs = static_cast<int>(rng.uniform() * (5 - ugvs));
+  std::vector<planner::AllocationAgent> agents;
+  for (int u = 0; u < ugvs; ++u)
+    agents.push_back(
+        agent("u" + std::to_string(u), AgentRole::Ugv, 10 * rng.uniform(), 10 * rng.uniform()));
+  std::vector<char> followed(static_cast<std::size_t>(ugvs), 0);
+  for (int m = 0; m < mavs; ++m) {
+    const int partner = static_cast<int>(rng.uniform() * ugvs);
+    const bool passive = rng.bernoulli(0.5) && !followed[static_cast<std::size_t>(partner)];
+    if (passive) followed[static_cast<std::size_t>(partner)] = 1;
+    agents.push_back(agent(
+        "m" + std::to_string(m), passive ? AgentRole::PassiveMav : AgentRole::ActiveMav,
+        10 * rng.uniform(), 10 * rng.uniform(), passive || rng.bernoulli(0.5) ? partner : -1));
+  }
+  const int count = 1 + static_cast<int>(rng.uniform() * 7);
+  std::vector<planner::AllocationTarget> targets;
+  for (int j = 0; j < count; ++j)
+    targets.push_back(target(rng.bernoulli(0.5), 10 * rng.uniform(), 10 * rng.uniform(),
+                             0.2 + 5 * rng.uniform()));
+  planner::AllocationInstance instance = make(agents, targets);
+  for (auto& row : instance.distance) {
+    for (double& d : row) {
+      if (rng.bernoulli(0.15))
+        d = kInf;
+      else
+        d *= 1.0 + 0.5 * rng.uniform();  // paths are longer than straight lines
+    }
+  }
+  for (auto& row : instance.agent_distance) {
+    for (double& d : row) {
+      if (rng.bernoulli(0.15)) d = kInf;
+    }
+  }
+  for (int g = 0; g < count; ++g) {
+    for (int q = 0; q < count; ++q) {
+      if (!targets[static_cast<std::size_t>(g)].mav && targets[static_cast<std::size_t>(q)].mav &&
+          rng.bernoulli(0.4))
+        instance.ff.emplace_back(g, q);
+    }
+  }
+  for (int u = 0; u < ugvs; ++u) {
+    for (int q = 0; q < count; ++q) {
+      if (targets[static_cast<std::size_t>(q)].mav && rng.bernoulli(0.3))
+        instance.cf.emplace_back(u, q);
+    }
+  }
+  instance.min_distance_ugv = 3.0 * rng.uniform();
+  instance.min_distance_mav = 3.0 * rng.uniform();
+  instance.relaxed = rng.bernoulli(0.2);
+  return instance;
+}
+
+}  // namespace
+
+TEST_CASE("on 600 random tiny instances the IP reaches the brute-force optimum, feasibly") {
+  ugvmav::world::Rng rng(2024);
+  int fallbacks = 0, nonempty = 0, greedy_worse = 0, role_changes = 0, mav_targets = 0;
+  for (int k = 0; k < 600; ++k) {
+    const planner::AllocationInstance instance = randomInstance(rng);
+    const planner::Allocation ip = planner::solveIp(instance);
+    const planner::Allocation brute = planner::solveBrute(instance);
+    const planner::Allocation greedy = planner::solveGreedy(instance);
+    INFO("instance " << k);
+    CHECK(planner::violations(instance, ip).empty());
+    CHECK(planner::violations(instance, brute).empty());
+    CHECK(planner::violations(instance, greedy).empty());
+    fallbacks += ip.status == "fallback";
+    nonempty += ip.status == "optimal";
+    CHECK(planner::objective(instance, ip) ==
+          Approx(planner::objective(instance, brute)).margin(1e-9));
+    CHECK(planner::objective(instance, greedy) <= planner::objective(instance, ip) + 1e-9);
+    greedy_worse += planner::objective(instance, greedy) < planner::objective(instance, ip) - 1e-9;
+    for (std::size_t a = 0; a < instance.agents.size(); ++a) {
+      role_changes += ip.helper[a] >= 0;
+      mav_targets += ip.target[a] >= 0 && instance.agents[a].role != AgentRole::Ugv;
+    }
+  }
+  INFO("greedy worse on " << greedy_worse << ", role changes " << role_changes << ", MAV targets "
+                          << mav_targets);
+  CHECK(fallbacks == 0);
+  CHECK(nonempty > 500);
+  // The instances exercise the program: greedy falls short on some, role changes and held-back
+  // UGVs occur.
+  CHECK(greedy_worse > 10);
+  CHECK(role_changes > 20);
+  CHECK(mav_targets > 50);
+}
+
+TEST_CASE("without couplings and distances the IP is the optimal assignment, the LP is integral") {
+  ugvmav::world::Rng rng(7);
+  for (int k = 0; k < 50; ++k) {
+    planner::AllocationInstance instance = randomInstance(rng);
+    instance.relaxed = true;
+    instance.min_distance_ugv = instance.min_distance_mav = 0.0;
+    const planner::Allocation ip = planner::solveIp(instance);
+    INFO("instance " << k);
+    CHECK(planner::objective(instance, ip) ==
+          Approx(planner::lpRelaxationBound(instance)).margin(1e-7));
+    CHECK(planner::objective(instance, ip) ==
+          Approx(planner::objective(instance, planner::solveBrute(instance))).margin(1e-9));
+  }
+}
+
+TEST_CASE("one target per UGV and one agent per target bind") {
+  // Two UGVs, one rich target both prefer, one poor one.
+  auto instance = make({agent("u0", AgentRole::Ugv, 0, 0), agent("u1", AgentRole::Ugv, 1, 0)},
+                       {target(false, 2, 0, 10.0), target(false, -4, 0, 1.0)});
+  const auto ip = planner::solveIp(instance);
+  CHECK(ip.target == std::vector<int>{1, 0});  // u1 is nearer the rich one; u0 takes the other
+  CHECK(planner::objective(instance, ip) == Approx(1.0 / 4.0 + 10.0 / 1.0));
+}
+
+TEST_CASE("the minimum distance keeps allotted targets apart") {
+  auto instance =
+      make({agent("u0", AgentRole::Ugv, 0, 0), agent("u1", AgentRole::Ugv, 0, 1)},
+           {target(false, 3, 0, 5.0), target(false, 3, 0.5, 5.0), target(false, -6, 0, 1.0)});
+  instance.min_distance_ugv = 0.0;
+  auto free = planner::solveIp(instance);
+  CHECK(free.target[0] >= 0);
+  CHECK(free.target[0] <= 1);
+  CHECK(free.target[1] <= 1);
+  instance.min_distance_ugv = 1.0;
+  const auto apart = planner::solveIp(instance);
+  CHECK(planner::violations(instance, apart).empty());
+  CHECK(std::count(apart.target.begin(), apart.target.end(), 2) == 1);  // one must go far
+}
+
+TEST_CASE("an active MAV goes only where a UGV will see it, and that can hold a UGV back") {
+  // u0 could go to g0 (rich); the MAV's rich target q1 is seen only by u0 from where it stands.
+  auto instance =
+      make({agent("u0", AgentRole::Ugv, 0, 0), agent("m0", AgentRole::ActiveMav, 0, 1, 0)},
+           {target(false, 3, 0, 3.0), target(true, 1, 2, 10.0)});
+  instance.cf = {{0, 1}};
+  auto ip = planner::solveIp(instance);
+  CHECK(ip.target == std::vector<int>{-1, 1});  // u0 stays so that m0 can map q1
+  // Relaxed: no coupling, both go.
+  instance.relaxed = true;
+  ip = planner::solveIp(instance);
+  CHECK(ip.target == std::vector<int>{0, 1});
+  // Full, and seen from g0 instead: both go, u0 to g0.
+  instance.relaxed = false;
+  instance.cf.clear();
+  instance.ff = {{0, 1}};
+  ip = planner::solveIp(instance);
+  CHECK(ip.target == std::vector<int>{0, 1});
+  // Seen by nobody: the MAV hovers, or becomes passive with u0 (1/D > 0): feasible either way.
+  instance.ff.clear();
+  ip = planner::solveIp(instance);
+  CHECK(ip.status == "optimal");
+  CHECK(ip.target == std::vector<int>{0, -1});
+  CHECK(ip.helper[1] == 0);  // becoming u0's follower is worth 1/D
+}
+
+TEST_CASE("active MAV outcome and one transition per UGV bind") {
+  // Two active MAVs near one UGV, no MAV target: both would like to become its follower.
+  auto instance = make({agent("u0", AgentRole::Ugv, 0, 0), agent("m0", AgentRole::ActiveMav, 1, 0),
+                        agent("m1", AgentRole::ActiveMav, 2, 0)},
+                       {});
+  auto ip = planner::solveIp(instance);
+  CHECK(ip.helper == std::vector<int>{-1, 0, -1});  // only the nearer one joins u0
+  // A MAV target seen from u0 where it stands: m0 takes the target or joins, not both.
+  instance = make({agent("u0", AgentRole::Ugv, 0, 0), agent("m0", AgentRole::ActiveMav, 1, 0)},
+                  {target(true, 1, 1, 5.0)});
+  instance.cf = {{0, 0}};
+  ip = planner::solveIp(instance);
+  CHECK(ip.target == std::vector<int>{-1, 0});
+  CHECK(ip.helper == std::vector<int>{-1, -1});
+}
+
+TEST_CASE("a passive MAV becomes active only with a helper that sees its target") {
+  auto instance = make({agent("u0", AgentRole::Ugv, 0, 0), agent("u1", AgentRole::Ugv, 5, 0),
+                        agent("m0", AgentRole::PassiveMav, 0, 0.5, 0)},
+                       {target(true, 5, 2, 8.0)});
+  instance.cf = {{1, 0}};  // only u1 sees the target
+  auto ip = planner::solveIp(instance);
+  CHECK(ip.target[2] == 0);
+  CHECK(ip.helper[2] == 1);
+  CHECK(planner::violations(instance, ip).empty());
+  // A helper that does not see the target is a violation.
+  planner::Allocation wrong = ip;
+  wrong.helper[2] = 0;
+  CHECK(!planner::violations(instance, wrong).empty());
+  // A target without a helper is a violation too.
+  wrong.helper[2] = -1;
+  CHECK(!planner::violations(instance, wrong).empty());
+}
+
+TEST_CASE("greedy is never better than the IP, and the checker names what is wrong") {
+  auto instance =
+      make({agent("u0", AgentRole::Ugv, 0, 0), agent("u1", AgentRole::Ugv, 0, 2)},
+           {target(false, 1, 1, 4.0), target(false, 1, -1, 3.9), target(false, 1, 3, 1.0)});
+  const auto greedy = planner::solveGreedy(instance);
+  const auto ip = planner::solveIp(instance);
+  CHECK(planner::objective(instance, greedy) <= planner::objective(instance, ip) + 1e-12);
+  planner::Allocation twice = planner::emptyAllocation(instance);
+  twice.target = {0, 0};
+  const auto problems = planner::violations(instance, twice);
+  REQUIRE(problems.size() == 1);
+  CHECK_THAT(problems[0], Catch::Contains("(2)"));
+}
+
+TEST_CASE("a bad instance is refused with what is wrong") {
+  auto instance = make({agent("u0", AgentRole::Ugv, 0, 0)}, {target(false, 1, 1, 1.0)});
+  instance.distance[0].push_back(1.0);
+  CHECK_THROWS_WITH(planner::solveIp(instance), Catch::Contains("distance[0]"));
+  instance = make({agent("m0", AgentRole::PassiveMav, 0, 0)}, {});
+  CHECK_THROWS_WITH(planner::solveIp(instance), Catch::Contains("partner"));
+}
