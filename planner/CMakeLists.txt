@@ -8,6 +8,8 @@ add_library(ugvmav_planner
   mapping.cpp
   allocation.cpp
   allocation_ip.cpp
+  distance_field.cpp
+  planning.cpp
 )
 target_link_libraries(ugvmav_planner PUBLIC ugvmav_robots ugvmav_sensors ugvmav_world PRIVATE fmt::fmt ugvmav_pcl ugvmav_opencv_images ugvmav_glpk)
 ugvmav_target_defaults(ugvmav_planner)
@@ -18,4 +20,5 @@ if(BUILD_TESTING)
   ugvmav_add_unit_test(elevated_map_test ugvmav_planner)
   ugvmav_add_unit_test(mapping_test ugvmav_planner)
   ugvmav_add_unit_test(allocation_test ugvmav_planner)
+  ugvmav_add_unit_test(planning_test ugvmav_planner)
 endif()

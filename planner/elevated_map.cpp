@@ -96,8 +96,8 @@ std::vector<char> ElevatedMap::region(const OccupancyGrid& grid,
         component.clear();
         stack.assign(1, static_cast<int>(seed));
         flood[seed] = current;
-        // Open: touches a free cell, the border, a cell an earlier (open) flood reached, or grows
-        // too big. An earlier flood that closed a pocket labelled its whole component.
+        // Open: touches the border or a cell an earlier (open) flood reached, or grows too big.
+        // An earlier flood that closed a pocket labelled its whole component.
         bool open = false;
         std::size_t bordering = 0, bordering_elevated = 0;
         while (!stack.empty() && !open) {
@@ -122,11 +122,12 @@ std::vector<char> ElevatedMap::region(const OccupancyGrid& grid,
               }
               continue;
             }
-            if (states[i] == CellState::Free && !passed_[i]) open = true;
             ++bordering;
             bordering_elevated += passed_[i] > 0;
           }
         }
+        // Enclosed: at least half of what borders it is elevated marks (the rest: the LRF's
+        // gaps in a desk's outline, where beams grazing a face freed its cells, and corners).
         if (open || bordering == 0 || 2 * bordering_elevated < bordering) continue;
         for (const int cell : component) result[static_cast<std::size_t>(cell)] = 1;
       }

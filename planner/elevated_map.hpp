@@ -40,8 +40,9 @@ class ElevatedMap {
   std::size_t elevatedCount() const;
   /// The elevated region, per cell of `grid` (row by row): the elevated marks and the unknown
   /// cells they enclose (a solid desk's inside, which the LRF never sees): 4-connected unknown
-  /// pockets next to an elevated mark, of at most params.max_pocket_area, touching no free cell
-  /// and no grid border, at least half of whose bordering known cells are elevated.
+  /// pockets next to an elevated mark, of at most params.max_pocket_area, not touching the grid
+  /// border, at least half of whose bordering known cells are elevated (the rest are gaps in the
+  /// outline: LRF beams grazing a face free some of its cells).
   std::vector<char> region(const OccupancyGrid& grid, const ElevatedParams& params = {}) const;
 
  private:

@@ -118,6 +118,15 @@ std::vector<char> TeamMap::mavTraversable(const std::vector<char>& region) const
   return open;
 }
 
+std::vector<char> TeamMap::ugvTraversable() {
+  inflated_.update(grid_);
+  const std::vector<CellState>& states = grid_.states();
+  std::vector<char> open(states.size());
+  for (std::size_t i = 0; i < states.size(); ++i)
+    open[i] = states[i] == CellState::Free && !inflated_.near(i);
+  return open;
+}
+
 std::vector<char> reachableCells(const OccupancyGrid& grid, const std::vector<char>& open,
                                  const std::vector<Eigen::Vector2d>& starts) {
   const int width = grid.width(), height = grid.height();

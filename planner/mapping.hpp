@@ -109,6 +109,9 @@ class TeamMap {
   /// whose cloud top lies below altitude − clearance, minus everything within mav_radius of a
   /// blocking cell (occupied and not elevated, or a cloud top at or above altitude − clearance).
   std::vector<char> mavTraversable() const;
+  /// UGV traversable space (row by row): known free cells more than the UGV radius
+  /// (frontiers.robot_radius) from every occupied cell.
+  std::vector<char> ugvTraversable();
 
   /// All candidates for the robots at these positions (world, m): UGV frontiers reachable from
   /// the UGVs; passive MAV and MAV frontiers reachable in the MAV traversable space from the

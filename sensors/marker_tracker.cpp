@@ -53,11 +53,10 @@ Eigen::Isometry3d MarkerTracker::cameraPose(const Eigen::Vector2d& ugv,
   return pose;
 }
 
-MarkerDetection MarkerTracker::observe(const world::RayCaster& caster, const Eigen::Vector2d& ugv,
-                                       int ugv_body, const Eigen::Vector3d& marker_center,
-                                       double mav_yaw, int marker_id) const {
+MarkerDetection MarkerTracker::geometry(const Eigen::Vector2d& ugv,
+                                        const Eigen::Vector3d& marker_center, double mav_yaw,
+                                        std::vector<world::Ray>* corner_rays) const {
   MarkerDetection detection;
-  detection.id = marker_id;
   const Eigen::Isometry3d X_WC = cameraPose(ugv, marker_center);
   detection.camera_pose = X_WC;
   // Marker frame: z along its normal (down), x along the MAV's forward axis.
@@ -72,11 +71,11 @@ MarkerDetection MarkerTracker::observe(const world::RayCaster& caster, const Eig
       std::acos(std::clamp(R_WM.col(2).dot(to_camera) / detection.distance, -1.0, 1.0));
   detection.position = X_WC.inverse() * marker_center;
   detection.orientation = Eigen::Quaterniond(X_WC.rotation().transpose() * R_WM);
+  if (corner_rays != nullptr) corner_rays->clear();
   if (detection.distance < params_.range_min || detection.distance > params_.range_max)
     return detection;
   if (detection.normal_angle >= params_.normal_limit) return detection;
-  // All four corners in the field of view, each with a clear line of sight.
-  std::vector<world::Ray> rays;
+  // All four corners in the field of view.
   const double half = 0.5 * params_.marker_size;
   for (const double sx : {-half, half}) {
     for (const double sy : {-half, half}) {
@@ -87,14 +86,29 @@ MarkerDetection MarkerTracker::observe(const world::RayCaster& caster, const Eig
         return detection;
       if (std::abs(std::atan2(in_camera.y(), in_camera.z())) > 0.5 * params_.fov_vertical)
         return detection;
-      world::Ray ray;
-      ray.origin = camera.cast<float>();
-      const Eigen::Vector3d offset = corner - camera;
-      ray.direction = offset.normalized().cast<float>();
-      ray.range_max = static_cast<float>(offset.norm() - 1e-3);  // stop just short of the marker
-      rays.push_back(ray);
+      if (corner_rays != nullptr) {
+        world::Ray ray;
+        ray.origin = camera.cast<float>();
+        const Eigen::Vector3d offset = corner - camera;
+        ray.direction = offset.normalized().cast<float>();
+        ray.range_max = static_cast<float>(offset.norm() - 1e-3);  // stop just short of it
+        corner_rays->push_back(ray);
+      }
     }
   }
+  detection.visible = true;  // as far as geometry goes; the caller checks the line of sight
+  return detection;
+}
+
+MarkerDetection MarkerTracker::observe(const world::RayCaster& caster, const Eigen::Vector2d& ugv,
+                                       int ugv_body, const Eigen::Vector3d& marker_center,
+                                       double mav_yaw, int marker_id) const {
+  std::vector<world::Ray> rays;
+  MarkerDetection detection = geometry(ugv, marker_center, mav_yaw, &rays);
+  detection.id = marker_id;
+  if (!detection.visible) return detection;
+  detection.visible = false;
+  // Each corner with a clear line of sight.
   std::vector<world::RayHit> hits;
   caster.cast(rays, hits, ugv_body);
   for (const world::RayHit& hit : hits) {

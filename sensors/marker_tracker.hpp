@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <vector>
 
 #include "world/random.hpp"
 #include "world/ray_caster.hpp"
@@ -59,6 +60,11 @@ class MarkerTracker {
   MarkerDetection observe(const world::RayCaster& caster, const Eigen::Vector2d& ugv, int ugv_body,
                           const Eigen::Vector3d& marker_center, double mav_yaw,
                           int marker_id) const;
+  /// The geometric part of observe(), positions only: range, marker normal angle and all four
+  /// corners in the field of view (`visible` then true), without the line of sight; the rays
+  /// from the camera to the four corners go into `corner_rays` when given.
+  MarkerDetection geometry(const Eigen::Vector2d& ugv, const Eigen::Vector3d& marker_center,
+                           double mav_yaw, std::vector<world::Ray>* corner_rays = nullptr) const;
   /// A measurement: observe() plus noise and the detection draw.
   MarkerDetection measure(const world::RayCaster& caster, const Eigen::Vector2d& ugv, int ugv_body,
                           const Eigen::Vector3d& marker_center, double mav_yaw, int marker_id,

@@ -1,0 +1,142 @@
+#include "planner/distance_field.hpp"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace ugvmav::planner {
+namespace {
+
+constexpr std::uint32_t kUnset = std::numeric_limits<std::uint32_t>::max();
+constexpr std::uint32_t kStraight = 5, kDiagonal = 7;  // 7 / 5 = 1.4, against sqrt(2) = 1.414
+
+}  // namespace
+
+bool PlanningGrid::cellOf(const Eigen::Vector2d& point, int& column, int& row) const {
+  const Eigen::Vector2d cell = (point - origin) / resolution;
+  column = static_cast<int>(std::floor(cell.x()));
+  row = static_cast<int>(std::floor(cell.y()));
+  return column >= 0 && row >= 0 && column < width && row < height;
+}
+
+PlanningGrid coarsen(const OccupancyGrid& grid, const std::vector<char>& fine_open,
+                     double resolution) {
+  const int factor = static_cast<int>(std::lround(resolution / grid.resolution()));
+  if (factor < 1 || std::abs(factor * grid.resolution() - resolution) > 1e-9)
+    throw std::invalid_argument("planning resolution must be a whole multiple of the grid's");
+  PlanningGrid planning;
+  planning.origin = grid.origin();
+  planning.resolution = resolution;
+  planning.width = (grid.width() + factor - 1) / factor;
+  planning.height = (grid.height() + factor - 1) / factor;
+  planning.open.assign(static_cast<std::size_t>(planning.width) * planning.height, 0);
+  for (int row = 0; row < grid.height(); ++row) {
+    const std::size_t coarse_row = static_cast<std::size_t>(row / factor) * planning.width;
+    const std::size_t fine_row = static_cast<std::size_t>(row) * grid.width();
+    for (int column = 0; column < grid.width(); ++column) {
+      if (fine_open[fine_row + column]) planning.open[coarse_row + column / factor] = 1;
+    }
+  }
+  return planning;
+}
+
+DistanceField::DistanceField(const PlanningGrid& grid, const Eigen::Vector2d& start,
+                             const std::vector<Eigen::Vector2d>& goals)
+    : origin_(grid.origin),
+      width_(grid.width),
+      height_(grid.height),
+      resolution_(grid.resolution),
+      cost_(grid.open.size(), kUnset) {
+  int column = 0, row = 0;
+  if (!grid.cellOf(start, column, row)) return;
+  // Goals: the cells whose settling ends the search (a goal's closed cell counts through its
+  // neighbours, so those are goals too).
+  std::vector<char> goal(grid.open.size(), 0);
+  std::size_t goals_left = 0;
+  for (const Eigen::Vector2d& point : goals) {
+    int c = 0, r = 0;
+    if (!grid.cellOf(point, c, r)) continue;
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        if ((dx != 0 || dy != 0) && grid.open[static_cast<std::size_t>(r) * width_ + c]) continue;
+        const int gc = c + dx, gr = r + dy;
+        if (gc < 0 || gr < 0 || gc >= width_ || gr >= height_) continue;
+        const std::size_t i = static_cast<std::size_t>(gr) * width_ + gc;
+        if (!goal[i]) {
+          goal[i] = 1;
+          ++goals_left;
+        }
+      }
+    }
+  }
+  const bool all = goals.empty();
+  // Dial's algorithm: a circular bucket queue over costs (edges cost at most kDiagonal).
+  std::vector<std::vector<int>> buckets(kDiagonal + 1);
+  const int first = row * width_ + column;
+  cost_[static_cast<std::size_t>(first)] = 0;
+  buckets[0].push_back(first);
+  std::size_t queued = 1;
+  const int offsets[8] = {1, -1, width_, -width_, width_ + 1, width_ - 1, -width_ + 1, -width_ - 1};
+  const int dcol[8] = {1, -1, 0, 0, 1, -1, 1, -1};
+  const int drow[8] = {0, 0, 1, -1, 1, 1, -1, -1};
+  const std::uint32_t step[8] = {kStraight, kStraight, kStraight, kStraight,
+                                 kDiagonal, kDiagonal, kDiagonal, kDiagonal};
+  std::vector<int> current;
+  for (std::uint32_t cost = 0; queued > 0; ++cost) {
+    std::vector<int>& bucket = buckets[cost % buckets.size()];
+    current.swap(bucket);
+    bucket.clear();
+    for (const int i : current) {
+      --queued;
+      if (cost_[static_cast<std::size_t>(i)] != cost) continue;  // stale entry
+      if (!all && goal[static_cast<std::size_t>(i)]) {
+        goal[static_cast<std::size_t>(i)] = 0;
+        if (--goals_left == 0) {
+          queued = 0;
+          break;
+        }
+      }
+      const int c = i % width_, r = i / width_;
+      for (int k = 0; k < 8; ++k) {
+        const int nc = c + dcol[k], nr = r + drow[k];
+        if (nc < 0 || nr < 0 || nc >= width_ || nr >= height_) continue;
+        const int next = i + offsets[k];
+        if (!grid.open[static_cast<std::size_t>(next)]) continue;
+        if (k >= 4 && (!grid.open[static_cast<std::size_t>(i + dcol[k])] ||
+                       !grid.open[static_cast<std::size_t>(i + drow[k] * width_)]))
+          continue;  // no corner cutting
+        const std::uint32_t candidate = cost + step[k];
+        if (candidate >= cost_[static_cast<std::size_t>(next)]) continue;
+        cost_[static_cast<std::size_t>(next)] = candidate;
+        buckets[candidate % buckets.size()].push_back(next);
+        ++queued;
+      }
+    }
+    current.clear();
+  }
+}
+
+double DistanceField::at(const Eigen::Vector2d& point) const {
+  const Eigen::Vector2d cell = (point - origin_) / resolution_;
+  const int column = static_cast<int>(std::floor(cell.x()));
+  const int row = static_cast<int>(std::floor(cell.y()));
+  if (column < 0 || row < 0 || column >= width_ || row >= height_)
+    return std::numeric_limits<double>::infinity();
+  std::uint32_t best = cost_[static_cast<std::size_t>(row) * width_ + column];
+  if (best == kUnset) {
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int c = column + dx, r = row + dy;
+        if (c < 0 || r < 0 || c >= width_ || r >= height_) continue;
+        const std::uint32_t through = cost_[static_cast<std::size_t>(r) * width_ + c];
+        if (through == kUnset) continue;
+        const std::uint32_t total = through + ((dx != 0 && dy != 0) ? kDiagonal : kStraight);
+        if (total < best) best = total;
+      }
+    }
+  }
+  if (best == kUnset) return std::numeric_limits<double>::infinity();
+  return best * resolution_ / static_cast<double>(kStraight);
+}
+
+}  // namespace ugvmav::planner
