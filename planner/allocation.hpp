@@ -74,7 +74,9 @@ struct Allocation {
   /// (hp), or -1; -1 for UGVs.
   std::vector<int> helper;
   /// The solver's outcome: "optimal", "fallback" (the IP ran out of budget or failed; this is
-  /// the greedy allocation), "greedy", "brute", "empty" (no variable at all).
+  /// the greedy allocation), "infeasible" (GLPK found the program infeasible, which staying
+  /// everywhere rules out: a solver failure; also the greedy allocation), "greedy", "brute",
+  /// "empty" (no variable at all).
   std::string status;
   double solve_ms = 0.0;  ///< wall-clock
   int nodes = 0;          ///< branch-and-bound nodes the IP used

@@ -309,7 +309,9 @@ Allocation solveIp(const AllocationInstance& instance, const IpParams& params,
   const int status = glp_mip_status(model.problem());
   if (result != 0 || status != GLP_OPT) {
     Allocation fallback = solveGreedy(instance);
-    fallback.status = "fallback";
+    // Staying is always feasible, so GLPK calling the program infeasible is a failure of its
+    // own; it is reported as such (and the greedy allocation used all the same).
+    fallback.status = (result == GLP_ENOPFS || status == GLP_NOFEAS) ? "infeasible" : "fallback";
     fallback.nodes = budget.nodes;
     fallback.solve_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

@@ -379,6 +379,60 @@ TEST_CASE("bench mapping prints the update and frontier times and the ratio to i
   CHECK(ugvmav("bench mapping --iterations 0").exit_code == 2);
 }
 
+TEST_CASE("allocate solves an instance file with each allocator and writes the LP model") {
+  TemporaryDirectory directory;
+  const fs::path lp = directory.path / "model.lp";
+  const Result ip =
+      ugvmav("allocate tests/instances/small.json --allocator ip --lp '" + lp.string() + "'");
+  INFO(ip.err);
+  REQUIRE(ip.exit_code == 0);
+  const nlohmann::json solved = nlohmann::json::parse(ip.out);
+  CHECK(solved["status"] == "optimal");
+  REQUIRE(solved["assignment"].size() == 4);
+  CHECK(solved["assignment"][2]["action"] == "become_passive");
+  CHECK(solved["assignment"][3]["action"] == "become_active");
+  CHECK(solved["assignment"][3]["helper"] == "ugv2");
+  const std::string model = readFile(lp);
+  CHECK_THAT(model, Catch::Contains("Maximize"));
+  CHECK_THAT(model, Catch::Contains("Generals"));  // GLPK writes binaries as 0-1 bounded integers
+  CHECK_THAT(model, Catch::Contains("active_visible_t"));
+  const Result brute = ugvmav("allocate tests/instances/small.json --allocator brute");
+  REQUIRE(brute.exit_code == 0);
+  CHECK(nlohmann::json::parse(brute.out)["objective"].get<double>() ==
+        Approx(solved["objective"].get<double>()));
+  const Result greedy = ugvmav("allocate tests/instances/small.json --allocator greedy");
+  REQUIRE(greedy.exit_code == 0);
+  CHECK(nlohmann::json::parse(greedy.out)["objective"].get<double>() <=
+        solved["objective"].get<double>() + 1e-9);
+  CHECK(nlohmann::json::parse(greedy.out)["status"] == "greedy");
+}
+
+TEST_CASE("allocate rejects bad instance files and options with one message") {
+  TemporaryDirectory directory;
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"allocate tests/instances/bad/syntax.json", "syntax.json:4: not valid JSON"},
+      {"allocate tests/instances/bad/role.json", "role.json: agents[0].role: must be"},
+      {"allocate tests/instances/bad/rows.json", "rows.json: distance[0]: must have one value"},
+      {"allocate tests/instances/bad/key.json", "key.json: gains: unknown key"},
+      {"allocate tests/instances/bad/ff.json", "ff.json: ff[0][1]: index 5 out of range"},
+      {"allocate tests/instances/bad/partner.json", "partner.json: agent 0 (m): a passive MAV"},
+      {"allocate tests/instances/none.json", "none.json: cannot read"},
+      {"allocate tests/instances/small.json --allocator lp", "--allocator"},
+      {"allocate tests/instances/small.json --node-limit 0", "--node-limit"},
+      {"allocate tests/instances/small.json --lp '" + (directory.path / "no/x.lp").string() + "'",
+       "--lp: directory"},
+  };
+  for (const auto& [arguments, message] : bad) {
+    const Result result = ugvmav(arguments);
+    INFO(arguments << "\n" << result.err);
+    CHECK(result.exit_code == 2);
+    CHECK(result.out.empty());
+    CHECK_THAT(result.err, Catch::Contains(message));
+    CHECK(std::count(result.err.begin(), result.err.end(), '\n') == 1);
+  }
+  CHECK(fs::is_empty(directory.path));
+}
+
 TEST_CASE("adding a robot or changing another robot's sensors leaves a sensor's noise as it was") {
   TemporaryDirectory directory;
   const std::string office = readFile(kSource / "assets/scenes/office_1.yaml");

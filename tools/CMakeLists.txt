@@ -9,6 +9,8 @@ add_executable(ugvmav
   cli/drive_command.cpp
   cli/map_command.cpp
   cli/bench_mapping.cpp
+  cli/instance_json.cpp
+  cli/allocate_command.cpp
 )
 target_link_libraries(ugvmav PRIVATE ugvmav_planner ugvmav_robots ugvmav_sensors ugvmav_world CLI11::CLI11 fmt::fmt
                                      nlohmann_json::nlohmann_json ugvmav_opencv_images Threads::Threads)

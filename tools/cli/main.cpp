@@ -8,6 +8,7 @@
 #include <iostream>
 #include <opencv2/core/utility.hpp>
 
+#include "tools/cli/allocate_command.hpp"
 #include "tools/cli/bench_command.hpp"
 #include "tools/cli/cli_common.hpp"
 #include "tools/cli/drive_command.hpp"
@@ -191,6 +192,20 @@ int main(int argc, char** argv) {
                   "Ray-casting backend: bullet or embree (default: embree where built)");
   map->add_option("--seed", map_options.seed, "Master seed (default: the scene's)");
 
+  tools::AllocateOptions allocate_options;
+  CLI::App* allocate = app.add_subcommand(
+      "allocate", "Solve one allocation instance file (JSON) and print the result");
+  allocate->add_option("instance", allocate_options.instance_file, "Instance file (JSON)")
+      ->required();
+  allocate->add_option("--allocator", allocate_options.allocator, "ip, greedy or brute")
+      ->capture_default_str();
+  allocate->add_option("--lp", allocate_options.lp_file,
+                       "Also write the integer program in CPLEX LP format");
+  allocate
+      ->add_option("--node-limit", allocate_options.node_limit,
+                   "Branch-and-bound nodes the IP may use before falling back to greedy")
+      ->capture_default_str();
+
   if (argc == 1) {
     std::cerr << app.help();
     return tools::kExitBadInput;
@@ -199,7 +214,7 @@ int main(int argc, char** argv) {
       app.get_subcommands([&](const CLI::App* sub) { return sub->get_name() == argv[1]; })
           .empty()) {
     std::cerr << "ugvmav: unknown command '" << argv[1]
-              << "' (commands: check, topdown, run, sense, map, bench, drive)\n"
+              << "' (commands: check, topdown, run, sense, map, allocate, bench, drive)\n"
               << "Run 'ugvmav --help' for usage.\n";
     return tools::kExitBadInput;
   }
@@ -224,6 +239,7 @@ int main(int argc, char** argv) {
     if (bench_mapping->parsed()) return tools::runBenchMapping(bench_mapping_options);
     if (drive->parsed()) return tools::runDrive(drive_options);
     if (map->parsed()) return tools::runMap(map_options);
+    if (allocate->parsed()) return tools::runAllocate(allocate_options);
   } catch (const world::SceneError& scene_error) {
     std::cerr << scene_error.what() << "\n";
     return tools::kExitBadInput;
