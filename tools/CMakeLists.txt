@@ -9,6 +9,8 @@ add_executable(ugvmav
   cli/drive_command.cpp
   cli/map_command.cpp
   cli/bench_mapping.cpp
+  cli/bench_workloads.cpp
+  cli/bench_allocate.cpp
   cli/instance_json.cpp
   cli/allocate_command.cpp
 )

@@ -25,6 +25,18 @@ struct BenchMappingOptions {
   bool json = false;
 };
 
+/// Options of `ugvmav bench allocate`.
+struct BenchAllocateOptions {
+  std::vector<std::string> scene_files;  ///< scenes for recorded instances
+  int instances = 50;                    ///< random instances per size
+  bool json = false;
+};
+
+/// Prints IP and greedy solve times (median, p95) and the greedy/IP objective ratio on random
+/// instances of 2-12 agents x 20-200 candidates and on instances built from mapped scenes, and
+/// the distance-field time for 12 agents on a 40 m x 40 m office.
+int runBenchAllocate(const BenchAllocateOptions& options);
+
 /// Prints, per scene and a synthetic 40 m x 40 m office, the grid update time per scan, the
 /// frontier extraction time per planning iteration and the cloud processing time.
 int runBenchMapping(const BenchMappingOptions& options);

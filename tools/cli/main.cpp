@@ -163,6 +163,19 @@ int main(int argc, char** argv) {
   bench_mapping->add_flag("!--no-synthetic", bench_mapping_options.synthetic,
                           "Leave out the generated 40 m x 40 m office");
 
+  tools::BenchAllocateOptions bench_allocate_options;
+  bench_allocate_options.scene_files = bench_mapping_options.scene_files;
+  CLI::App* bench_allocate = bench->add_subcommand(
+      "allocate", "IP and greedy allocation times and objectives; distance-field times");
+  bench_allocate
+      ->add_option("scenes", bench_allocate_options.scene_files,
+                   "Scene files for recorded instances (YAML)")
+      ->capture_default_str();
+  bench_allocate
+      ->add_option("--instances", bench_allocate_options.instances, "Random instances per size")
+      ->capture_default_str();
+  bench_allocate->add_flag("--json", bench_allocate_options.json, "Print the figures as JSON");
+
   tools::DriveOptions drive_options;
   CLI::App* drive =
       app.add_subcommand("drive", "Drive one robot to a goal with its controller (UGVs for now)");
@@ -237,6 +250,7 @@ int main(int argc, char** argv) {
     if (sense->parsed()) return tools::runSense(sense_options);
     if (bench_rays->parsed()) return tools::runBenchRays(bench_options);
     if (bench_mapping->parsed()) return tools::runBenchMapping(bench_mapping_options);
+    if (bench_allocate->parsed()) return tools::runBenchAllocate(bench_allocate_options);
     if (drive->parsed()) return tools::runDrive(drive_options);
     if (map->parsed()) return tools::runMap(map_options);
     if (allocate->parsed()) return tools::runAllocate(allocate_options);
