@@ -3,6 +3,7 @@
 #include <glpk.h>
 
 #include <chrono>
+#include <string>
 #include <cmath>
 #include <filesystem>
 #include <map>

@@ -227,6 +227,32 @@ TEST_CASE("a passive MAV becomes active only with a helper that sees its target"
   // A target without a helper is a violation too.
   wrong.helper[2] = -1;
   CHECK(!planner::violations(instance, wrong).empty());
+  // (7): with nobody seeing the target the passive MAV stays with its partner.
+  instance.cf.clear();
+  ip = planner::solveIp(instance);
+  CHECK(ip.target[2] == -1);
+  CHECK(ip.helper[2] == -1);
+}
+
+TEST_CASE("an exhausted node budget falls back to the greedy allocation, deterministically") {
+  ugvmav::world::Rng rng(99);
+  int fallbacks = 0;
+  for (int k = 0; k < 200 && fallbacks == 0; ++k) {
+    const planner::AllocationInstance instance = randomInstance(rng);
+    planner::IpParams budget;
+    budget.node_limit = 1;
+    const planner::Allocation ip = planner::solveIp(instance, budget);
+    if (ip.status != "fallback") continue;
+    ++fallbacks;
+    const planner::Allocation greedy = planner::solveGreedy(instance);
+    CHECK(ip.target == greedy.target);
+    CHECK(ip.helper == greedy.helper);
+    CHECK(planner::violations(instance, ip).empty());
+    const planner::Allocation again = planner::solveIp(instance, budget);
+    CHECK(again.status == "fallback");
+    CHECK(again.nodes == ip.nodes);
+  }
+  CHECK(fallbacks == 1);
 }
 
 TEST_CASE("greedy is never better than the IP, and the checker names what is wrong") {
