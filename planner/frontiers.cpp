@@ -33,6 +33,35 @@ std::vector<char> traversable(const OccupancyGrid& grid, double robot_radius) {
   return result;
 }
 
+// The 8-connected groups of the set cells of `mask`, each started from the first seed (cells in
+// row-major order: all set cells) not yet grouped; cells in flood order.
+std::vector<Frontier> groupSeeded(const std::vector<char>& mask, const std::vector<int>& seeds,
+                                  int width, int height, int min_size) {
+  std::vector<Frontier> groups;
+  std::vector<char> grouped(mask.size(), 0);
+  std::vector<Cell> pending;
+  for (const int seed : seeds) {
+    if (grouped[static_cast<std::size_t>(seed)]) continue;
+    Frontier group;
+    pending.assign(1, Cell{seed % width, seed / width});
+    grouped[static_cast<std::size_t>(seed)] = 1;
+    for (std::size_t head = 0; head < pending.size(); ++head) {
+      const Cell cell = pending[head];
+      group.cells.push_back(cell);
+      for (const auto& n : kNeighbours8) {
+        const Cell next{cell.column + n[0], cell.row + n[1]};
+        if (next.column < 0 || next.row < 0 || next.column >= width || next.row >= height) continue;
+        const std::size_t i = static_cast<std::size_t>(next.row) * width + next.column;
+        if (!mask[i] || grouped[i]) continue;
+        grouped[i] = 1;
+        pending.push_back(next);
+      }
+    }
+    if (static_cast<int>(group.cells.size()) >= min_size) groups.push_back(std::move(group));
+  }
+  return groups;
+}
+
 }  // namespace
 
 const char* toString(CandidateKind kind) {
@@ -109,83 +138,71 @@ std::vector<Frontier> ugvFrontiers(const OccupancyGrid& grid,
                                    const FrontierParams& params,
                                    const InflatedObstacles* inflated) {
   params.validate();
+  // Traversable: known free and no occupied cell within the robot radius (from the kept
+  // inflation counts, or inflated here). Border cells count as closed, so that a traversable
+  // cell's four neighbours always exist (no bounds checks in the wave).
+  const std::vector<CellState>& states = grid.states();
+  const int width = grid.width(), height = grid.height();
   std::vector<char> open;
   if (inflated != nullptr) {
-    const std::vector<CellState>& cells = grid.states();
-    open.resize(cells.size());
-    for (std::size_t i = 0; i < cells.size(); ++i)
-      open[i] = cells[i] == CellState::Free && !inflated->near(i);
+    open.resize(states.size());
+    for (std::size_t i = 0; i < states.size(); ++i)
+      open[i] = (states[i] == CellState::Free) & !inflated->near(i);
   } else {
     open = traversable(grid, params.robot_radius);
   }
-  const std::vector<CellState>& states = grid.states();
-  const int width = grid.width(), height = grid.height();
-  // Wavefront from the robots over traversable cells; frontier cells are reached cells next
-  // to unknown ones.
-  std::vector<char> reached(open.size(), 0), frontier(open.size(), 0);
-  std::vector<int> queue;
-  queue.reserve(open.size() / 4);
+  for (int column = 0; column < width; ++column) {
+    open[static_cast<std::size_t>(column)] = 0;
+    open[static_cast<std::size_t>(height - 1) * width + column] = 0;
+  }
+  for (int row = 0; row < height; ++row) {
+    open[static_cast<std::size_t>(row) * width] = 0;
+    open[static_cast<std::size_t>(row) * width + width - 1] = 0;
+  }
+  // Wavefront from the robots over traversable cells; frontier cells are reached free cells
+  // next to unknown ones.
+  std::vector<char> reached(states.size(), 0), frontier(states.size(), 0);
+  std::vector<int> queue, frontier_cells;
+  queue.reserve(states.size() / 4);
   for (const Eigen::Vector2d& robot : robots) {
     int column = 0, row = 0;
     if (!grid.cellOf(robot, column, row)) continue;
+    if (column == 0 || row == 0 || column == width - 1 || row == height - 1) continue;
     const int i = row * width + column;
     if (reached[static_cast<std::size_t>(i)]) continue;
     reached[static_cast<std::size_t>(i)] = 1;  // a robot's own cell seeds even when inflated
     queue.push_back(i);
   }
-  auto unknownAt = [&](int i) { return states[static_cast<std::size_t>(i)] == CellState::Unknown; };
+  const CellState* state = states.data();
+  const char* passable = open.data();
+  char* seen = reached.data();
   for (std::size_t head = 0; head < queue.size(); ++head) {
     const int i = queue[head];
-    const int column = i % width, row = i / width;
-    if (states[static_cast<std::size_t>(i)] == CellState::Free &&
-        ((column + 1 < width && unknownAt(i + 1)) || (column > 0 && unknownAt(i - 1)) ||
-         (row + 1 < height && unknownAt(i + width)) || (row > 0 && unknownAt(i - width)))) {
+    if (state[i] == CellState::Free &&
+        (state[i + 1] == CellState::Unknown || state[i - 1] == CellState::Unknown ||
+         state[i + width] == CellState::Unknown || state[i - width] == CellState::Unknown)) {
       frontier[static_cast<std::size_t>(i)] = 1;
+      frontier_cells.push_back(i);
     }
-    auto visit = [&](int next) {
-      if (reached[static_cast<std::size_t>(next)] || !open[static_cast<std::size_t>(next)]) return;
-      reached[static_cast<std::size_t>(next)] = 1;
+    for (const int next : {i + 1, i - 1, i + width, i - width}) {
+      if (seen[next] || !passable[next]) continue;
+      seen[next] = 1;
       queue.push_back(next);
-    };
-    if (column + 1 < width) visit(i + 1);
-    if (column > 0) visit(i - 1);
-    if (row + 1 < height) visit(i + width);
-    if (row > 0) visit(i - width);
+    }
   }
-  return groupCells(frontier, grid.width(), grid.height(), params.min_size);
+  // Grouping seeded in row-major order: the same groups as groupCells(frontier, ...), without
+  // scanning the whole grid.
+  std::sort(frontier_cells.begin(), frontier_cells.end());
+  return groupSeeded(frontier, frontier_cells, width, height, params.min_size);
 }
 
 std::vector<Frontier> groupCells(const std::vector<char>& mask, int width, int height,
                                  int min_size) {
-  std::vector<Frontier> groups;
-  std::vector<char> grouped(mask.size(), 0);
-  auto index = [width](int column, int row) {
-    return static_cast<std::size_t>(row) * width + column;
-  };
-  for (int row = 0; row < height; ++row) {
-    for (int column = 0; column < width; ++column) {
-      if (!mask[index(column, row)] || grouped[index(column, row)]) continue;
-      Frontier group;
-      std::deque<Cell> pending = {{column, row}};
-      grouped[index(column, row)] = 1;
-      while (!pending.empty()) {
-        const Cell cell = pending.front();
-        pending.pop_front();
-        group.cells.push_back(cell);
-        for (const auto& n : kNeighbours8) {
-          const Cell next{cell.column + n[0], cell.row + n[1]};
-          if (next.column < 0 || next.row < 0 || next.column >= width || next.row >= height)
-            continue;
-          const std::size_t i = index(next.column, next.row);
-          if (!mask[i] || grouped[i]) continue;
-          grouped[i] = 1;
-          pending.push_back(next);
-        }
-      }
-      if (static_cast<int>(group.cells.size()) >= min_size) groups.push_back(std::move(group));
-    }
+  std::vector<int> seeds;
+  for (std::size_t i = 0; i < mask.size(); ++i) {
+    if (mask[i]) seeds.push_back(static_cast<int>(i));
   }
-  return groups;
+  return groupSeeded(mask, seeds, width, height, min_size);
 }
 
 std::vector<Candidate> ugvCandidates(const OccupancyGrid& grid,

@@ -109,10 +109,13 @@ SceneFigures benchScene(const LoadedScene& loaded, int iterations) {
     double sweep = 0.0;
     for (std::size_t u = 0; u < ugv_count; ++u) {
       const Eigen::Vector3d& pose = poses[next++ % poses.size()];
+      const Eigen::Isometry3d X_WS =
+          sensors::lrfPose(sensors::planarPose(pose.x(), pose.y(), 0.0, pose.z()), set.lrf);
+      const sensors::LaserScan scan = lrf.measure(*caster, X_WS, -1, rng);
       const auto start = Clock::now();
-      const sensors::LaserScan scan = scanAt(pose, map, false, nullptr);
+      map.addScan(scan, X_WS);
       sweep += millisecondsSince(start);
-      scanAt(pose, baseline, false, &scan);
+      baseline.addScan(scan, X_WS);
       ugvs[u] = mavs[u] = pose.head<2>();
       // The active MAVs map too: one depth frame each.
       const Eigen::Isometry3d X_WC =
