@@ -78,7 +78,6 @@ void AerialParams::validate() const {
   check(passive_flatness > 0.0 && passive_flatness < 1.0, "passive_flatness", passive_flatness);
   check(passive_min_points >= 1 && passive_min_points < 10000, "passive_min_points",
         passive_min_points);
-  check(pending_limit >= 1000, "pending_limit", static_cast<double>(pending_limit));
 }
 
 AerialMap::AerialMap(const OccupancyGrid& grid, const AerialParams& params)
@@ -94,6 +93,8 @@ AerialMap::AerialMap(const OccupancyGrid& grid, const AerialParams& params)
 
 std::size_t AerialMap::addFrame(const sensors::DepthCloud& cloud, const Eigen::Isometry3d& X_WC) {
   std::size_t added = 0;
+  std::vector<Eigen::Vector3f> frame;
+  frame.reserve(cloud.points.size());
   for (std::size_t i = 0; i < cloud.points.size(); ++i) {
     if (cloud.robot_hit[i] >= 0) continue;
     const Eigen::Vector3d point = X_WC * cloud.points[i];
@@ -105,39 +106,42 @@ std::size_t AerialMap::addFrame(const sensors::DepthCloud& cloud, const Eigen::I
     if (point.z() <= params_.floor_margin) continue;
     float& top = top_[index(column, row)];
     top = std::max(top, static_cast<float>(point.z()));
-    pending_.push_back(point.cast<float>());
+    frame.push_back(point.cast<float>());
     ++added;
   }
-  if (added > 0) blobs_valid_ = false;
-  if (pending_.size() >= params_.pending_limit) downsample();
-  return added;
-}
-
-void AerialMap::downsample() {
-  if (pending_.empty()) return;
-  std::vector<Eigen::Vector3f> all = std::move(cloud_);
-  all.insert(all.end(), pending_.begin(), pending_.end());
-  pending_.clear();
-  const auto input = toPcl(all);
+  if (added == 0) return 0;
+  blobs_valid_ = false;
+  // The frame's points are voxel-filtered on their own (PCL VoxelGrid: one centroid per
+  // occupied leaf); each centroid joins the cloud point of its leaf as a running mean over the
+  // frames that saw the leaf, or starts one. Per frame, so the cloud does not depend on when
+  // anyone looked at it.
+  const auto input = toPcl(frame);
   pcl::PointCloud<pcl::PointXYZ> output;
   pcl::VoxelGrid<pcl::PointXYZ> voxels;
   voxels.setInputCloud(input);
   const float leaf = static_cast<float>(params_.voxel_size);
   voxels.setLeafSize(leaf, leaf, leaf);
   voxels.filter(output);
-  cloud_.clear();
-  cloud_.reserve(output.size());
-  for (const pcl::PointXYZ& p : output) cloud_.emplace_back(p.x, p.y, p.z);
-}
-
-const std::vector<Eigen::Vector3f>& AerialMap::points() {
-  downsample();
-  return cloud_;
+  for (const pcl::PointXYZ& p : output) {
+    const std::int64_t x = static_cast<std::int64_t>(std::floor(p.x / leaf));
+    const std::int64_t y = static_cast<std::int64_t>(std::floor(p.y / leaf));
+    const std::int64_t z = static_cast<std::int64_t>(std::floor(p.z / leaf));
+    const std::int64_t key = (x & 0x1FFFFF) | ((y & 0x1FFFFF) << 21) | ((z & 0x1FFFFF) << 42);
+    const Eigen::Vector3f centroid(p.x, p.y, p.z);
+    auto [found, inserted] = leaves_.try_emplace(key, Leaf{cloud_.size(), 1});
+    if (inserted) {
+      cloud_.push_back(centroid);
+      continue;
+    }
+    Leaf& held = found->second;
+    ++held.frames;
+    cloud_[held.index] += (centroid - cloud_[held.index]) / static_cast<float>(held.frames);
+  }
+  return added;
 }
 
 const std::vector<AerialBlob>& AerialMap::blobs() {
   if (blobs_valid_) return blobs_;
-  downsample();
   blobs_valid_ = true;
   std::vector<AerialBlob>& result = blobs_;
   result.clear();
@@ -163,8 +167,7 @@ const std::vector<AerialBlob>& AerialMap::blobs() {
   return result;
 }
 
-void AerialMap::writePcd(const std::filesystem::path& path) {
-  downsample();
+void AerialMap::writePcd(const std::filesystem::path& path) const {
   const auto cloud = toPcl(cloud_);
   std::filesystem::path temporary = path;
   temporary += ".partial";

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <unordered_map>
 #include <vector>
 
 #include "planner/frontiers.hpp"
@@ -28,7 +29,6 @@ struct AerialParams {
   double passive_height = 0.2;
   double passive_flatness = 0.05;
   int passive_min_points = 3;
-  std::size_t pending_limit = 200000;  ///< raw points kept before a voxel down-sampling pass
   void validate() const;
 };
 
@@ -48,15 +48,13 @@ class AerialMap {
 
   const AerialParams& params() const { return params_; }
   /// Adds one depth frame taken from optical pose X_WC (the MAV's estimated pose, world):
-  /// points on robots are skipped, those above floor + floor_margin join the cloud. Returns the
-  /// number of points that joined.
+  /// points on robots are skipped, those above floor + floor_margin join the cloud, voxel
+  /// down-sampled (PCL VoxelGrid on the frame; each leaf's point is the running mean of the
+  /// frames' centroids in it). Returns the number of raw points that joined.
   std::size_t addFrame(const sensors::DepthCloud& cloud, const Eigen::Isometry3d& X_WC);
-  /// Voxel down-sampling of everything added so far (done by itself when pending_limit raw
-  /// points have piled up).
-  void downsample();
-  /// The cloud, down-sampled (calls downsample()), world, m.
-  const std::vector<Eigen::Vector3f>& points();
-  std::size_t size() const { return cloud_.size() + pending_.size(); }
+  /// The down-sampled cloud, world, m.
+  const std::vector<Eigen::Vector3f>& points() const { return cloud_; }
+  std::size_t size() const { return cloud_.size(); }
 
   /// True when a depth point (floor or above) has fallen in the cell: mapped from above.
   bool seen(int column, int row) const { return seen_[index(column, row)] != 0; }
@@ -75,7 +73,7 @@ class AerialMap {
   std::vector<char> seenMask() const { return std::vector<char>(seen_.begin(), seen_.end()); }
 
   /// Writes the down-sampled cloud as a binary PCD file (x y z float), atomically.
-  void writePcd(const std::filesystem::path& path);
+  void writePcd(const std::filesystem::path& path) const;
 
  private:
   std::size_t index(int column, int row) const {
@@ -85,8 +83,12 @@ class AerialMap {
   Eigen::Vector2d origin_;
   double resolution_;
   int width_, height_;
-  std::vector<Eigen::Vector3f> cloud_;    // down-sampled
-  std::vector<Eigen::Vector3f> pending_;  // raw, since the last down-sampling
+  struct Leaf {
+    std::size_t index;  // into cloud_
+    int frames;         // frames whose centroid fell in this leaf
+  };
+  std::vector<Eigen::Vector3f> cloud_;  // down-sampled
+  std::unordered_map<std::int64_t, Leaf> leaves_;
   std::vector<std::uint8_t> seen_;
   std::vector<float> top_;
   std::vector<AerialBlob> blobs_;

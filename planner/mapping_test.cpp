@@ -243,9 +243,14 @@ TEST_CASE("a target that failed max_failures times is dropped with its reason") 
 
 TEST_CASE("the aerial cloud is voxel down-sampled and written as PCD") {
   Room room;
-  room.lawnmower();
+  std::size_t raw = 0;
+  for (double y = 1.55; y <= 2.46; y += 0.3) {
+    for (double x = 2.0; x <= 4.01; x += 0.2) {
+      const Eigen::Isometry3d X_WB = sensors::planarPose(x, y, 1.5, 0.0);
+      raw += room.map.addActiveDepth(room.depthAt(X_WB), sensors::depthOpticalPose(X_WB));
+    }
+  }
   auto& aerial = room.map.aerial();
-  const std::size_t raw = aerial.size();
   const std::size_t kept = aerial.points().size();
   CHECK(kept < raw / 4);  // many frames see the same top
   const std::size_t area_voxels =
