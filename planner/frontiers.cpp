@@ -159,35 +159,50 @@ std::vector<Frontier> ugvFrontiers(const OccupancyGrid& grid,
     open[static_cast<std::size_t>(row) * width] = 0;
     open[static_cast<std::size_t>(row) * width + width - 1] = 0;
   }
-  // Wavefront from the robots over traversable cells; frontier cells are reached free cells
-  // next to unknown ones.
+  // Wavefront from the robots over traversable cells (a scanline flood fill: the cells it
+  // reaches are the same as a breadth-first wave's, and the frontiers do not depend on the
+  // order); frontier cells are reached free cells next to unknown ones.
   std::vector<char> reached(states.size(), 0), frontier(states.size(), 0);
-  std::vector<int> queue, frontier_cells;
-  queue.reserve(states.size() / 4);
-  for (const Eigen::Vector2d& robot : robots) {
-    int column = 0, row = 0;
-    if (!grid.cellOf(robot, column, row)) continue;
-    if (column == 0 || row == 0 || column == width - 1 || row == height - 1) continue;
-    const int i = row * width + column;
-    if (reached[static_cast<std::size_t>(i)]) continue;
-    reached[static_cast<std::size_t>(i)] = 1;  // a robot's own cell seeds even when inflated
-    queue.push_back(i);
-  }
+  std::vector<int> seeds, frontier_cells;
   const CellState* state = states.data();
   const char* passable = open.data();
   char* seen = reached.data();
-  for (std::size_t head = 0; head < queue.size(); ++head) {
-    const int i = queue[head];
+  auto mark = [&](int i) {
+    seen[i] = 1;
     if (state[i] == CellState::Free &&
         (state[i + 1] == CellState::Unknown || state[i - 1] == CellState::Unknown ||
          state[i + width] == CellState::Unknown || state[i - width] == CellState::Unknown)) {
       frontier[static_cast<std::size_t>(i)] = 1;
       frontier_cells.push_back(i);
     }
-    for (const int next : {i + 1, i - 1, i + width, i - width}) {
-      if (seen[next] || !passable[next]) continue;
-      seen[next] = 1;
-      queue.push_back(next);
+  };
+  for (const Eigen::Vector2d& robot : robots) {
+    int column = 0, row = 0;
+    if (!grid.cellOf(robot, column, row)) continue;
+    if (column == 0 || row == 0 || column == width - 1 || row == height - 1) continue;
+    const int i = row * width + column;
+    if (seen[i]) continue;
+    mark(i);  // a robot's own cell seeds even when inflated
+    for (const int next : {i + 1, i - 1, i + width, i - width}) seeds.push_back(next);
+  }
+  while (!seeds.empty()) {
+    const int i = seeds.back();
+    seeds.pop_back();
+    if (seen[i] || !passable[i]) continue;
+    // The run of open, unreached cells through i (the closed border ends every run).
+    int left = i, right = i;
+    while (passable[left - 1] && !seen[left - 1]) --left;
+    while (passable[right + 1] && !seen[right + 1]) ++right;
+    for (int k = left; k <= right; ++k) mark(k);
+    // Seeds for the runs above and below.
+    for (const int offset : {width, -width}) {
+      bool in_run = false;
+      for (int k = left; k <= right; ++k) {
+        const int next = k + offset;
+        const bool fresh = passable[next] && !seen[next];
+        if (fresh && !in_run) seeds.push_back(next);
+        in_run = fresh;
+      }
     }
   }
   // Grouping seeded in row-major order: the same groups as groupCells(frontier, ...), without
