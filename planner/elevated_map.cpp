@@ -157,32 +157,17 @@ std::vector<char> unexploredFromAbove(const OccupancyGrid& grid, const std::vect
   return result;
 }
 
-double unmappedArea(const OccupancyGrid& grid, const std::vector<char>& unmapped,
-                    const Eigen::Vector2d& point, double radius) {
+namespace {
+
+// Calls visit(offset) for each cell set in `cells` whose centre lies within `radius` m of
+// `point`, with offset = centre - point.
+template <typename Visit>
+void forCellsWithin(const OccupancyGrid& grid, const std::vector<char>& cells,
+                    const Eigen::Vector2d& point, double radius, Visit visit) {
   const Eigen::Vector2d cell = (point - grid.origin()) / grid.resolution();
   const int reach = static_cast<int>(std::ceil(radius / grid.resolution())) + 1;
   const int centre_column = static_cast<int>(std::floor(cell.x()));
   const int centre_row = static_cast<int>(std::floor(cell.y()));
-  int count = 0;
-  for (int row = std::max(0, centre_row - reach);
-       row <= std::min(grid.height() - 1, centre_row + reach); ++row) {
-    for (int column = std::max(0, centre_column - reach);
-         column <= std::min(grid.width() - 1, centre_column + reach); ++column) {
-      if (!unmapped[static_cast<std::size_t>(row) * grid.width() + column]) continue;
-      const Eigen::Vector2d centre =
-          grid.origin() + grid.resolution() * Eigen::Vector2d(column + 0.5, row + 0.5);
-      if ((centre - point).norm() <= radius) ++count;
-    }
-  }
-  return count * grid.resolution() * grid.resolution();
-}
-
-double directionTo(const OccupancyGrid& grid, const std::vector<char>& cells,
-                   const Eigen::Vector2d& point, double radius) {
-  const int reach = static_cast<int>(std::ceil(radius / grid.resolution()));
-  int centre_column = 0, centre_row = 0;
-  grid.cellOf(point, centre_column, centre_row);
-  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
   for (int row = std::max(0, centre_row - reach);
        row <= std::min(grid.height() - 1, centre_row + reach); ++row) {
     for (int column = std::max(0, centre_column - reach);
@@ -190,9 +175,24 @@ double directionTo(const OccupancyGrid& grid, const std::vector<char>& cells,
       if (!cells[static_cast<std::size_t>(row) * grid.width() + column]) continue;
       const Eigen::Vector2d offset =
           grid.origin() + grid.resolution() * Eigen::Vector2d(column + 0.5, row + 0.5) - point;
-      if (offset.norm() <= radius) sum += offset;
+      if (offset.norm() <= radius) visit(offset);
     }
   }
+}
+
+}  // namespace
+
+double unmappedArea(const OccupancyGrid& grid, const std::vector<char>& unmapped,
+                    const Eigen::Vector2d& point, double radius) {
+  int count = 0;
+  forCellsWithin(grid, unmapped, point, radius, [&](const Eigen::Vector2d&) { ++count; });
+  return count * grid.resolution() * grid.resolution();
+}
+
+double directionTo(const OccupancyGrid& grid, const std::vector<char>& cells,
+                   const Eigen::Vector2d& point, double radius) {
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  forCellsWithin(grid, cells, point, radius, [&](const Eigen::Vector2d& offset) { sum += offset; });
   return sum.norm() > 1e-12 ? std::atan2(sum.y(), sum.x()) : 0.0;
 }
 

@@ -269,3 +269,22 @@ TEST_CASE("the aerial cloud is voxel down-sampled and written as PCD") {
   CHECK(line == "DATA binary");
   std::filesystem::remove_all(directory);
 }
+
+TEST_CASE("pose noise on the scans raises the map error; off, the poses are exact") {
+  double error_exact = 0.0, error_noisy = 0.0;
+  for (const bool noisy : {false, true}) {
+    planner::MappingParams params;
+    params.pose_noise.enabled = noisy;
+    params.pose_noise.position_stddev = 0.05;
+    params.pose_noise.yaw_stddev = 0.03;
+    Room room(params);
+    const world::GroundTruth truth =
+        planner::TeamMap::truthFor(room.scene, room.map.grid(), world::GroundTruthParams{});
+    const planner::MapQuality quality = room.map.quality(truth, world::sceneSolids(room.scene));
+    (noisy ? error_noisy : error_exact) = quality.map_error_F;
+  }
+  INFO("map error exact " << error_exact << ", noisy " << error_noisy);
+  CHECK(error_exact < 0.01);
+  CHECK(error_noisy > 2.0 * error_exact);
+  CHECK(error_noisy > 0.01);
+}
