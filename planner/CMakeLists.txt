@@ -10,8 +10,9 @@ add_library(ugvmav_planner
   allocation_ip.cpp
   distance_field.cpp
   planning.cpp
+  planner_config.cpp
 )
-target_link_libraries(ugvmav_planner PUBLIC ugvmav_robots ugvmav_sensors ugvmav_world PRIVATE fmt::fmt ugvmav_pcl ugvmav_opencv_images ugvmav_glpk)
+target_link_libraries(ugvmav_planner PUBLIC ugvmav_robots ugvmav_sensors ugvmav_world PRIVATE fmt::fmt yaml-cpp ugvmav_pcl ugvmav_opencv_images ugvmav_glpk)
 ugvmav_target_defaults(ugvmav_planner)
 
 if(BUILD_TESTING)
@@ -21,4 +22,5 @@ if(BUILD_TESTING)
   ugvmav_add_unit_test(mapping_test ugvmav_planner)
   ugvmav_add_unit_test(allocation_test ugvmav_planner)
   ugvmav_add_unit_test(planning_test ugvmav_planner)
+  ugvmav_add_unit_test(planner_config_test ugvmav_planner)
 endif()

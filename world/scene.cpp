@@ -274,7 +274,7 @@ Scene Parser::parse(const std::string& text_in) {
     if (!field.value.IsNull() && !field.value.IsMap()) {
       error(field.line, fmt::format("planner: must be a mapping ({})", describe(field.value)));
     } else if (field.value.IsMap()) {
-      fields(field.value, "planner", {});  // no planner keys exist yet: every key is unknown
+      scene.planner = settings(field.value, field.line, "planner");
     }
   }
   if (require(top, "world", 1, "")) parseWorld(top.at("world"), scene);
@@ -801,7 +801,7 @@ bool Scene::operator==(const Scene& other) const {
          bounds_max == other.bounds_max && wall_height == other.wall_height &&
          wall_thickness == other.wall_thickness && walls == other.walls &&
          map_image == other.map_image && objects == other.objects && robots == other.robots &&
-         sensors == other.sensors;
+         sensors == other.sensors && planner == other.planner;
 }
 
 const Settings* Settings::find(const std::string& key) const {
@@ -952,6 +952,10 @@ std::string writeScene(const Scene& scene) {
   if (!scene.sensors.entries.empty()) {
     out += "sensors:\n";
     writeSettings(scene.sensors, 2, out);
+  }
+  if (!scene.planner.entries.empty()) {
+    out += "planner:\n";
+    writeSettings(scene.planner, 2, out);
   }
   return out;
 }

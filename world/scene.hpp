@@ -82,8 +82,8 @@ struct MapImage {
   bool operator==(const MapImage& other) const;
 };
 
-/// A section of the scene file that a higher layer reads and validates (`sensors:`): its keys
-/// in file order, each with its line, values as written.
+/// A section of the scene file that a higher layer reads and validates (`sensors:`, `planner:`):
+/// its keys in file order, each with its line, values as written.
 struct Settings {
   enum class Kind { Scalar, Map, Other };
   Kind kind = Kind::Map;
@@ -109,7 +109,10 @@ struct Scene {
   std::optional<MapImage> map_image;
   std::vector<SceneObject> objects;
   std::vector<RobotSpec> robots;
-  Settings sensors;  ///< the `sensors:` section, validated by the sensors layer (sensors/sensor_config.hpp)
+  Settings sensors;  ///< the `sensors:` section, validated by the sensors layer
+                     ///< (sensors/sensor_config.hpp)
+  Settings planner;  ///< the `planner:` section, validated by the planner layer
+                     ///< (planner/planner_config.hpp)
 
   Eigen::Vector2d size() const { return bounds_max - bounds_min; }
   /// The robot with this name, or nullptr.

@@ -170,8 +170,8 @@ planner::AllocationInstance recordedInstance(const LoadedScene& loaded, double* 
   double best = std::numeric_limits<double>::infinity();
   for (int round = 0; round < 3; ++round) {
     planner::PlanningTimes times;
-    instance = planner::buildInstance(map, agents, frontiers, visibility, planner::PlanningParams{},
-                                      &times);
+    instance =
+        planner::buildInstance(map, agents, frontiers, visibility, loaded.planner.planning, &times);
     best = std::min(best, times.distances_ms);
   }
   if (distances_ms) *distances_ms = best;

@@ -38,8 +38,19 @@ std::vector<double> parseNumbers(const std::string& text, const std::string& opt
 }
 
 LoadedScene loadScene(const std::string& file) {
-  LoadedScene loaded{world::loadScene(file), {}};
-  loaded.sensors = sensors::readSensorConfig(loaded.scene);
+  LoadedScene loaded{world::loadScene(file), {}, {}};
+  std::vector<world::SceneDiagnostic> problems;
+  try {
+    loaded.sensors = sensors::readSensorConfig(loaded.scene);
+  } catch (const world::SceneError& error) {
+    problems = error.diagnostics();
+  }
+  try {
+    loaded.planner = planner::readPlannerConfig(loaded.scene);
+  } catch (const world::SceneError& error) {
+    problems.insert(problems.end(), error.diagnostics().begin(), error.diagnostics().end());
+  }
+  if (!problems.empty()) throw world::SceneError(problems);
   return loaded;
 }
 

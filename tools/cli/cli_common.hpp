@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "planner/planner_config.hpp"
 #include "sensors/sensor_config.hpp"
 #include "world/ground_truth.hpp"
 #include "world/ray_caster.hpp"
@@ -23,10 +24,11 @@ struct InputError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// A scene with its validated sensor settings.
+/// A scene with its validated sensor and planner settings.
 struct LoadedScene {
   world::Scene scene;
   sensors::SensorConfig sensors;
+  planner::PlannerConfig planner;
 };
 
 /// Comma-separated finite numbers, between `min_count` and `max_count` of them; otherwise an
@@ -35,7 +37,8 @@ std::vector<double> parseNumbers(const std::string& text, const std::string& opt
                                  std::size_t min_count, std::size_t max_count,
                                  const std::string& form);
 
-/// Loads and validates a scene and its `sensors:` section (throws world::SceneError).
+/// Loads and validates a scene and its `sensors:` and `planner:` sections (throws
+/// world::SceneError with the problems of both sections, sorted unknown keys first per section).
 LoadedScene loadScene(const std::string& file);
 
 /// The ground truth at --res m, following the scene's sensors; bad --res is an InputError.

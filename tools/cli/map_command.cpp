@@ -84,7 +84,7 @@ nlohmann::json frontiersJson(const planner::FrontierSet& frontiers) {
 }  // namespace
 
 planner::MappingParams mappingParams(const LoadedScene& loaded) {
-  planner::MappingParams params;
+  planner::MappingParams params = loaded.planner.mapping;
   const sensors::SensorSet& sensors = loaded.sensors.defaults;
   params.frontiers.sensor_range = sensors.lrf.range_max;
   params.frontiers.sensor_fov = sensors.lrf.fov;

@@ -21,8 +21,8 @@ struct MapOptions {
   std::optional<unsigned long long> seed;
 };
 
-/// Mapping settings that follow the scene's sensors (LRF range and field of view for the
-/// visibility gain, flight altitude).
+/// The scene's mapping settings (its `planner:` section) with what follows its sensors and
+/// robots: the LRF range and field of view for the visibility gain, flight altitude, radii.
 planner::MappingParams mappingParams(const LoadedScene& loaded);
 
 /// A robot drawn on the map picture.

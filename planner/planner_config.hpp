@@ -1,0 +1,23 @@
+// The scene file's `planner:` section: mapping, frontier, allocation and IP settings, read and
+// validated with FILE:LINE messages (docs/scenes.md lists the keys).
+#pragma once
+
+#include "planner/allocation.hpp"
+#include "planner/mapping.hpp"
+#include "planner/planning.hpp"
+#include "world/scene.hpp"
+
+namespace ugvmav::planner {
+
+/// Every planner setting a scene can make.
+struct PlannerConfig {
+  MappingParams mapping;
+  PlanningParams planning;
+  IpParams ip;
+};
+
+/// `defaults` with the scene's `planner:` section applied. Throws world::SceneError with one
+/// FILE:LINE diagnostic per problem (unknown keys first).
+PlannerConfig readPlannerConfig(const world::Scene& scene, const PlannerConfig& defaults = {});
+
+}  // namespace ugvmav::planner
