@@ -3,11 +3,11 @@
 #include <glpk.h>
 
 #include <chrono>
-#include <string>
 #include <cmath>
 #include <filesystem>
 #include <map>
 #include <stdexcept>
+#include <string>
 #include <system_error>
 
 #include "planner/allocation.hpp"
@@ -253,7 +253,12 @@ bool buildModel(const AllocationInstance& instance, Model& model) {
       }
     }
   }
-  // (9) minimum distance between allotted targets, as conflict pairs.
+  // (9) minimum distance between allotted targets: every conflicting pair (closer than C, same
+  // set) is covered by a clique row — at most one allotted target in a set of mutually
+  // conflicting ones — which says the same for binary variables as the pair rows and gives a
+  // tighter LP relaxation. Cliques are grown greedily in index order.
+  std::vector<std::vector<char>> conflict(static_cast<std::size_t>(targets),
+                                          std::vector<char>(static_cast<std::size_t>(targets), 0));
   for (int j = 0; j < targets; ++j) {
     for (int l = j + 1; l < targets; ++l) {
       const AllocationTarget &a = instance.targets[static_cast<std::size_t>(j)],
@@ -261,12 +266,30 @@ bool buildModel(const AllocationInstance& instance, Model& model) {
       if (a.mav != b.mav) continue;
       const double limit = a.mav ? instance.min_distance_mav : instance.min_distance_ugv;
       if ((a.position - b.position).norm() >= limit) continue;
-      Terms terms;
-      for (int agent = 0; agent < agents; ++agent) {
-        addIf(terms, column(agent, j), 1.0);
-        addIf(terms, column(agent, l), 1.0);
+      conflict[static_cast<std::size_t>(j)][static_cast<std::size_t>(l)] = 1;
+      conflict[static_cast<std::size_t>(l)][static_cast<std::size_t>(j)] = 1;
+    }
+  }
+  std::vector<std::vector<char>> uncovered = conflict;  // pairs no clique row covers yet
+  int cliques = 0;
+  for (int j = 0; j < targets; ++j) {
+    for (int l = j + 1; l < targets; ++l) {
+      if (!uncovered[static_cast<std::size_t>(j)][static_cast<std::size_t>(l)]) continue;
+      std::vector<int> clique = {j, l};
+      for (int k = 0; k < targets; ++k) {
+        if (k == j || k == l) continue;
+        bool joins = true;
+        for (const int member : clique)
+          joins = joins && conflict[static_cast<std::size_t>(k)][static_cast<std::size_t>(member)];
+        if (joins) clique.push_back(k);
       }
-      model.addRow(fmt::format("apart_t{}_t{}", j, l), terms, 1.0);
+      Terms terms;
+      for (const int member : clique) {
+        for (const int other : clique)
+          uncovered[static_cast<std::size_t>(member)][static_cast<std::size_t>(other)] = 0;
+        for (int agent = 0; agent < agents; ++agent) addIf(terms, column(agent, member), 1.0);
+      }
+      model.addRow(fmt::format("apart_c{}", cliques++), terms, 1.0);
     }
   }
   model.load();

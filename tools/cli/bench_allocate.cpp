@@ -92,7 +92,7 @@ planner::AllocationInstance randomInstance(world::Rng& rng, int ugvs, int mavs, 
 struct Figures {
   std::string name;
   int agents = 0, targets = 0, instances = 0;
-  std::vector<double> ip_ms, greedy_ms, gap;
+  std::vector<double> ip_ms, greedy_ms, gap, nodes;
   int fallbacks = 0;
 };
 
@@ -102,6 +102,7 @@ void solveAll(Figures& figures, const std::vector<planner::AllocationInstance>& 
     const planner::Allocation ip = planner::solveIp(instance, params);
     const planner::Allocation greedy = planner::solveGreedy(instance);
     figures.ip_ms.push_back(ip.solve_ms);
+    figures.nodes.push_back(ip.nodes);
     figures.greedy_ms.push_back(greedy.solve_ms);
     figures.fallbacks += ip.status != "optimal" && ip.status != "empty";
     const double best = planner::objective(instance, ip);
@@ -238,6 +239,7 @@ int runBenchAllocate(const BenchAllocateOptions& options) {
                                     {"greedy_p95_ms", quantile(f.greedy_ms, 0.95)},
                                     {"greedy_over_ip_median", quantile(f.gap, 0.5)},
                                     {"greedy_over_ip_min", quantile(f.gap, 0.0)},
+                                    {"ip_nodes_median", quantile(f.nodes, 0.5)},
                                     {"ip_fallbacks", f.fallbacks}});
   }
   if (options.json) {
@@ -246,16 +248,17 @@ int runBenchAllocate(const BenchAllocateOptions& options) {
   }
   std::cout
       << "set                          inst agents targets | IP ms: median   p95 | greedy ms: "
-         "median   p95 | greedy/IP: median   min | fallbacks\n";
+         "median   p95 | greedy/IP: median   min | nodes | fallbacks\n";
   for (const auto& row : result["allocation"]) {
     std::cout << fmt::format(
         "{:<28} {:>4} {:>6} {:>7} |        {:>7.2f} {:>5.2f} |            {:>7.2f} {:>5.2f} |"
-        "            {:>6.3f} {:>5.3f} | {:>9}\n",
+        "            {:>6.3f} {:>5.3f} | {:>5.0f} | {:>9}\n",
         row["set"].get<std::string>(), row["instances"].get<int>(), row["agents"].get<int>(),
         row["targets"].get<int>(), row["ip_median_ms"].get<double>(),
         row["ip_p95_ms"].get<double>(), row["greedy_median_ms"].get<double>(),
         row["greedy_p95_ms"].get<double>(), row["greedy_over_ip_median"].get<double>(),
-        row["greedy_over_ip_min"].get<double>(), row["ip_fallbacks"].get<int>());
+        row["greedy_over_ip_min"].get<double>(), row["ip_nodes_median"].get<double>(),
+        row["ip_fallbacks"].get<int>());
   }
   std::cout << "\ndistance fields (one per agent, 0.1 m cells):\n";
   for (const auto& row : distance_fields) {
