@@ -30,9 +30,11 @@ pcl::PointCloud<pcl::PointXYZ>::Ptr toPcl(const std::vector<Eigen::Vector3f>& po
   return cloud;
 }
 
-// The contour of a set of points projected into a binary grid of `cell` m cells: the centres of
-// the contour cells in order (OpenCV's border following on the padded grid).
-std::vector<Eigen::Vector2d> traceContour(const std::vector<Eigen::Vector3f>& points, double cell) {
+// The outer contours of a set of points projected into a binary grid of `cell` m cells: per
+// contour the centres of its cells in order, a closed loop (OpenCV's border following on the
+// padded grid).
+std::vector<std::vector<Eigen::Vector2d>> traceContours(const std::vector<Eigen::Vector3f>& points,
+                                                        double cell) {
   Eigen::Vector2d lower(std::numeric_limits<double>::infinity(),
                         std::numeric_limits<double>::infinity());
   Eigen::Vector2d upper = -lower;
@@ -51,11 +53,12 @@ std::vector<Eigen::Vector2d> traceContour(const std::vector<Eigen::Vector3f>& po
   }
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(image, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
-  std::vector<Eigen::Vector2d> result;
+  std::vector<std::vector<Eigen::Vector2d>> result;
   for (const auto& contour : contours) {
-    for (const cv::Point& point : contour) {
-      result.push_back(lower + cell * Eigen::Vector2d(point.x + 0.5, point.y + 0.5));
-    }
+    std::vector<Eigen::Vector2d> loop;
+    for (const cv::Point& point : contour)
+      loop.push_back(lower + cell * Eigen::Vector2d(point.x + 0.5, point.y + 0.5));
+    result.push_back(std::move(loop));
   }
   return result;
 }
@@ -161,7 +164,7 @@ const std::vector<AerialBlob>& AerialMap::blobs() {
     AerialBlob blob;
     blob.points.reserve(cluster.indices.size());
     for (const int i : cluster.indices) blob.points.push_back(cloud_[static_cast<std::size_t>(i)]);
-    blob.contour = traceContour(blob.points, params_.contour_cell);
+    blob.contours = traceContours(blob.points, params_.contour_cell);
     result.push_back(std::move(blob));
   }
   return result;
@@ -207,52 +210,59 @@ std::vector<Candidate> mavCandidates(const OccupancyGrid& grid,
            unexplored[static_cast<std::size_t>(row) * grid.width() + column];
   };
   for (std::size_t b = 0; b < blobs.size(); ++b) {
-    const std::vector<Eigen::Vector2d>& contour = blobs[b].contour;
-    // Per contour cell: the summed offset towards the unmapped cells next to it (zero: none).
-    std::vector<Eigen::Vector2d> towards(contour.size(), Eigen::Vector2d::Zero());
-    std::vector<char> frontier(contour.size(), 0);
-    for (std::size_t k = 0; k < contour.size(); ++k) {
-      int column = 0, row = 0;
-      if (!grid.cellOf(contour[k], column, row)) continue;
-      for (int dy = -reach_cells; dy <= reach_cells; ++dy) {
-        for (int dx = -reach_cells; dx <= reach_cells; ++dx) {
-          if (!unmappedAt(column + dx, row + dy)) continue;
-          const Eigen::Vector2d centre =
-              grid.origin() +
-              grid.resolution() * Eigen::Vector2d(column + dx + 0.5, row + dy + 0.5);
-          const Eigen::Vector2d offset = centre - contour[k];
-          if (offset.cwiseAbs().maxCoeff() > reach) continue;
-          frontier[k] = 1;
-          towards[k] += offset;
+    for (const std::vector<Eigen::Vector2d>& contour : blobs[b].contours) {
+      const std::size_t n = contour.size();
+      // Per contour cell: the summed offset towards the unexplored cells next to it (zero: none).
+      std::vector<Eigen::Vector2d> towards(n, Eigen::Vector2d::Zero());
+      std::vector<char> frontier(n, 0);
+      for (std::size_t k = 0; k < n; ++k) {
+        int column = 0, row = 0;
+        if (!grid.cellOf(contour[k], column, row)) continue;
+        for (int dy = -reach_cells; dy <= reach_cells; ++dy) {
+          for (int dx = -reach_cells; dx <= reach_cells; ++dx) {
+            if (!unmappedAt(column + dx, row + dy)) continue;
+            const Eigen::Vector2d centre =
+                grid.origin() +
+                grid.resolution() * Eigen::Vector2d(column + dx + 0.5, row + dy + 0.5);
+            const Eigen::Vector2d offset = centre - contour[k];
+            if (offset.cwiseAbs().maxCoeff() > reach) continue;
+            frontier[k] = 1;
+            towards[k] += offset;
+          }
         }
       }
-    }
-    // Runs of frontier cells along the contour, cut into pieces.
-    for (std::size_t k = 0; k < contour.size();) {
-      if (!frontier[k]) {
-        ++k;
-        continue;
+      // Runs of frontier cells along the closed contour (a run may wrap past its first cell:
+      // start after a cell that is not frontier), cut into pieces.
+      std::size_t first = 0;
+      while (first < n && frontier[first]) ++first;
+      first = first == n ? 0 : (first + 1) % n;
+      for (std::size_t step = 0; step < n;) {
+        if (!frontier[(first + step) % n]) {
+          ++step;
+          continue;
+        }
+        std::size_t length = 0;
+        while (step + length < n && frontier[(first + step + length) % n] && length < piece)
+          ++length;
+        const std::size_t middle = (first + step + length / 2) % n;
+        Eigen::Vector2d direction = Eigen::Vector2d::Zero();
+        for (std::size_t i = 0; i < length; ++i) direction += towards[(first + step + i) % n];
+        step += length;
+        if (direction.norm() < 1e-9) continue;
+        direction.normalize();
+        Candidate candidate;
+        candidate.kind = CandidateKind::Mav;
+        candidate.frontier = static_cast<int>(b);
+        candidate.yaw = std::atan2(direction.y(), direction.x());
+        candidate.position = contour[middle];
+        const Eigen::Vector2d shifted = contour[middle] + 0.5 * footprint * direction;
+        int column = 0, row = 0;
+        if (grid.cellOf(shifted, column, row) && unmappedAt(column, row)) {
+          candidate.position = shifted;
+        }
+        candidate.gain = unmappedArea(grid, unexplored, candidate.position, footprint);
+        if (candidate.gain > 0.0) candidates.push_back(candidate);
       }
-      std::size_t end = k;
-      while (end < contour.size() && frontier[end] && end - k < piece) ++end;
-      const std::size_t middle = k + (end - k) / 2;
-      Eigen::Vector2d direction = Eigen::Vector2d::Zero();
-      for (std::size_t i = k; i < end; ++i) direction += towards[i];
-      k = end;
-      if (direction.norm() < 1e-9) continue;
-      direction.normalize();
-      Candidate candidate;
-      candidate.kind = CandidateKind::Mav;
-      candidate.frontier = static_cast<int>(b);
-      candidate.yaw = std::atan2(direction.y(), direction.x());
-      candidate.position = contour[middle];
-      const Eigen::Vector2d shifted = contour[middle] + 0.5 * footprint * direction;
-      int column = 0, row = 0;
-      if (grid.cellOf(shifted, column, row) && unmappedAt(column, row)) {
-        candidate.position = shifted;
-      }
-      candidate.gain = unmappedArea(grid, unexplored, candidate.position, footprint);
-      if (candidate.gain > 0.0) candidates.push_back(candidate);
     }
   }
   return candidates;

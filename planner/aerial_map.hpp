@@ -35,9 +35,9 @@ struct AerialParams {
 /// One blob of the aerial cloud.
 struct AerialBlob {
   std::vector<Eigen::Vector3f> points;  ///< world, m
-  /// Contour cells of the blob's binary grid (contour_cell sized), in contour order: centres,
-  /// world, m.
-  std::vector<Eigen::Vector2d> contour;
+  /// The outer contours of the blob's binary grid (contour_cell sized cells): per contour the
+  /// cell centres in order around a closed loop, world, m.
+  std::vector<std::vector<Eigen::Vector2d>> contours;
 };
 
 /// The shared aerial map. Per cell of the occupancy grid's geometry it also keeps what has been

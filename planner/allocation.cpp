@@ -155,12 +155,15 @@ std::vector<std::string> check(const AllocationInstance& instance, const Structu
     for (int m = 0; m < agents; ++m) {
       if (!isMav(instance.agents[static_cast<std::size_t>(m)].role)) continue;
       const int q = allocation.target[static_cast<std::size_t>(m)];
-      if (q < 0) continue;
+      if (q < 0 || q >= targets) continue;  // out of range: reported above
       if (!targetSeen(instance, structure, target_agent, allocation, q) &&
           fail(fmt::format("(6/7) {}: no UGV sees target {}",
                            instance.agents[static_cast<std::size_t>(m)].name, q)))
         return problems;
       const int h = allocation.helper[static_cast<std::size_t>(m)];
+      if (h >= agents ||
+          (h >= 0 && instance.agents[static_cast<std::size_t>(h)].role != AgentRole::Ugv))
+        continue;  // reported above
       if (instance.agents[static_cast<std::size_t>(m)].role == AgentRole::PassiveMav && h >= 0 &&
           !helperSees(instance, structure, allocation, h, q) &&
           fail(fmt::format("(8) {}: helper {} does not see target {}",
@@ -307,6 +310,7 @@ double objective(const AllocationInstance& instance, const Allocation& allocatio
 
 std::vector<std::string> violations(const AllocationInstance& instance,
                                     const Allocation& allocation) {
+  instance.validate();
   const Structure structure(instance);
   return check(instance, structure, allocation, false);
 }

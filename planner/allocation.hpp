@@ -89,7 +89,8 @@ Allocation emptyAllocation(const AllocationInstance& instance);
 /// become passive.
 double objective(const AllocationInstance& instance, const Allocation& allocation);
 
-/// Every constraint the allocation violates, one line each (empty: feasible).
+/// Every constraint the allocation violates, one line each (empty: feasible). Throws
+/// std::invalid_argument when the instance itself is invalid.
 std::vector<std::string> violations(const AllocationInstance& instance,
                                     const Allocation& allocation);
 

@@ -7,7 +7,8 @@
 namespace ugvmav::planner {
 namespace {
 
-constexpr std::uint32_t kUnset = std::numeric_limits<std::uint32_t>::max();
+constexpr std::uint32_t kUnset = std::numeric_limits<std::uint32_t>::max();  // open, unreached
+constexpr std::uint32_t kClosed = kUnset - 1;                                // not traversable
 constexpr std::uint32_t kStraight = 5, kDiagonal = 7;  // 7 / 5 = 1.4, against sqrt(2) = 1.414
 
 }  // namespace
@@ -47,26 +48,33 @@ DistanceField::DistanceField(const PlanningGrid& grid, const Eigen::Vector2d& st
       height_(grid.height),
       resolution_(grid.resolution),
       cost_(grid.open.size(), kUnset) {
+  for (std::size_t i = 0; i < cost_.size(); ++i) {
+    if (!grid.open[i]) cost_[i] = kClosed;
+  }
   int column = 0, row = 0;
   if (!grid.cellOf(start, column, row)) return;
-  // Goals: the cells whose settling ends the search (a goal's closed cell counts through its
-  // neighbours, so those are goals too).
+  // Goals: the cells whose settling ends the search. A goal in a closed cell is reached through
+  // its open neighbours (see at()), so those are the goals then.
   std::vector<char> goal(grid.open.size(), 0);
   std::size_t goals_left = 0;
+  const std::size_t start_index = static_cast<std::size_t>(row) * width_ + column;
+  auto addGoal = [&](int c, int r) {
+    if (c < 0 || r < 0 || c >= width_ || r >= height_) return;
+    const std::size_t i = static_cast<std::size_t>(r) * width_ + c;
+    if ((!grid.open[i] && i != start_index) || goal[i]) return;
+    goal[i] = 1;
+    ++goals_left;
+  };
   for (const Eigen::Vector2d& point : goals) {
     int c = 0, r = 0;
     if (!grid.cellOf(point, c, r)) continue;
+    const std::size_t i = static_cast<std::size_t>(r) * width_ + c;
+    if (grid.open[i] || i == start_index) {
+      addGoal(c, r);
+      continue;
+    }
     for (int dy = -1; dy <= 1; ++dy) {
-      for (int dx = -1; dx <= 1; ++dx) {
-        if ((dx != 0 || dy != 0) && grid.open[static_cast<std::size_t>(r) * width_ + c]) continue;
-        const int gc = c + dx, gr = r + dy;
-        if (gc < 0 || gr < 0 || gc >= width_ || gr >= height_) continue;
-        const std::size_t i = static_cast<std::size_t>(gr) * width_ + gc;
-        if (!goal[i]) {
-          goal[i] = 1;
-          ++goals_left;
-        }
-      }
+      for (int dx = -1; dx <= 1; ++dx) addGoal(c + dx, r + dy);
     }
   }
   const bool all = goals.empty();
@@ -123,19 +131,19 @@ double DistanceField::at(const Eigen::Vector2d& point) const {
   if (column < 0 || row < 0 || column >= width_ || row >= height_)
     return std::numeric_limits<double>::infinity();
   std::uint32_t best = cost_[static_cast<std::size_t>(row) * width_ + column];
-  if (best == kUnset) {
+  if (best == kClosed) {  // a closed cell: through its best reached neighbour
     for (int dy = -1; dy <= 1; ++dy) {
       for (int dx = -1; dx <= 1; ++dx) {
         const int c = column + dx, r = row + dy;
         if (c < 0 || r < 0 || c >= width_ || r >= height_) continue;
         const std::uint32_t through = cost_[static_cast<std::size_t>(r) * width_ + c];
-        if (through == kUnset) continue;
+        if (through >= kClosed) continue;
         const std::uint32_t total = through + ((dx != 0 && dy != 0) ? kDiagonal : kStraight);
         if (total < best) best = total;
       }
     }
   }
-  if (best == kUnset) return std::numeric_limits<double>::infinity();
+  if (best >= kClosed) return std::numeric_limits<double>::infinity();
   return best * resolution_ / static_cast<double>(kStraight);
 }
 

@@ -29,9 +29,10 @@ void ElevatedMap::integrateSonar(const OccupancyGrid& grid, const sensors::Sonar
                                  const sensors::SonarParams& sonar, const Eigen::Vector2d& position,
                                  const ElevatedParams& params) {
   params.validate();
+  if (!(reading.range_max > 0.0) || reading.ranges.empty()) return;  // nothing to trace
   const double step = 0.5 * grid.resolution();
-  const int rays =
-      1 + static_cast<int>(std::ceil(sonar.beam_width * reading.range_max / grid.resolution()));
+  const int rays = std::max(
+      2, 1 + static_cast<int>(std::ceil(sonar.beam_width * reading.range_max / grid.resolution())));
   for (std::size_t k = 0; k < reading.ranges.size(); ++k) {
     const double range = reading.ranges[k];
     for (int ray = 0; ray < rays; ++ray) {

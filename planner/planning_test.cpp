@@ -85,6 +85,12 @@ TEST_CASE("distance fields give path lengths: straight, diagonal, around a wall,
   CHECK(std::isinf(walled.at({8.45, 9.45})));
   // A closed target cell is reached through its best open neighbour.
   CHECK(walled.at({5.05, 0.55}) == Approx(walled.at({4.95, 0.55}) + 0.1));
+  // No corner cutting: a cell reachable only diagonally past two closed cells is unreachable.
+  planner::PlanningGrid corner = openGrid(2, 2);
+  corner.open[1] = corner.open[2] = 0;
+  const planner::DistanceField cornered(corner, {0.05, 0.05});
+  CHECK(std::isinf(cornered.at({0.15, 0.15})));
+  CHECK(cornered.at({0.15, 0.05}) == Approx(0.1));  // closed, next to the start: through it
   // Stopping once the goals are settled gives the same values.
   const planner::DistanceField early(grid, {0.55, 0.55}, {{3.05, 2.05}, {7.55, 1.05}});
   CHECK(early.at({3.05, 2.05}) == walled.at({3.05, 2.05}));

@@ -149,10 +149,14 @@ planner::AllocationInstance recordedInstance(const LoadedScene& loaded, double* 
     ++ugv_index;
   }
   const int ugv_count = ugv_index;
+  if (ugv_count == 0) throw InputError(loaded.scene.name + ": a recorded instance needs a UGV");
+  std::vector<char> followed(static_cast<std::size_t>(ugv_count), 0);
   for (const world::RobotSpec& robot : loaded.scene.robots) {
     if (robot.type != world::RobotType::Mav) continue;
     const int partner = mav_index % ugv_count;
-    const bool passive = mav_index % 2 == 1;
+    // Alternately passive, at most one passive MAV behind a UGV.
+    const bool passive = mav_index % 2 == 1 && !followed[static_cast<std::size_t>(partner)];
+    if (passive) followed[static_cast<std::size_t>(partner)] = 1;
     const Eigen::Vector2d at =
         passive ? agents[static_cast<std::size_t>(partner)].position
                 : poses[mapped - 1 - static_cast<std::size_t>(mav_index + ugv_count) % mapped]
