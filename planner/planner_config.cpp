@@ -154,9 +154,7 @@ std::vector<Key> ipKeys() {
 
 class Reader {
  public:
-  explicit Reader(const world::Scene& scene) : file_(scene.source_file.string()) {
-    if (file_.empty()) file_ = scene.name + ".yaml";
-  }
+  explicit Reader(const world::Scene& scene) : diagnostics_(scene) {}
 
   PlannerConfig read(const world::Settings& root, PlannerConfig config) {
     std::vector<std::string> known;
@@ -178,12 +176,12 @@ class Reader {
     }
     if (const world::Settings* resolution = root.find("resolution")) {
       const double cells = config.planning.resolution / config.mapping.occupancy.resolution;
-      if (errors_.empty() && std::abs(cells - std::round(cells)) > 1e-6)
+      if (!diagnostics_.hasErrors() && std::abs(cells - std::round(cells)) > 1e-6)
         error(resolution->line,
               fmt::format("planner.resolution: must be a whole multiple of the {} m map cell ({})",
                           config.mapping.occupancy.resolution, resolution->value));
     }
-    if (unknown_.empty() && errors_.empty()) {
+    if (diagnostics_.empty()) {
       // Each key was checked against its range; the structs' own checks catch combinations.
       try {
         config.mapping.validate();
@@ -193,31 +191,16 @@ class Reader {
         error(root.line, invalid.what());
       }
     }
-    if (!unknown_.empty() || !errors_.empty()) {
-      auto by_line = [](const world::SceneDiagnostic& a, const world::SceneDiagnostic& b) {
-        return a.line < b.line;
-      };
-      std::stable_sort(unknown_.begin(), unknown_.end(), by_line);
-      std::stable_sort(errors_.begin(), errors_.end(), by_line);
-      unknown_.insert(unknown_.end(), errors_.begin(), errors_.end());
-      throw world::SceneError(unknown_);
-    }
+    diagnostics_.throwIfAny();
     return config;
   }
 
  private:
-  void error(int line, const std::string& message) { errors_.push_back({file_, line, message}); }
+  void error(int line, const std::string& message) { diagnostics_.error(line, message); }
 
   void checkKeys(const world::Settings& node, const std::string& path,
                  const std::vector<std::string>& known) {
-    if (node.kind != world::Settings::Kind::Map) {
-      error(node.line, path + ": must be a mapping (" + node.value + ")");
-      return;
-    }
-    for (const auto& [key, child] : node.entries) {
-      if (std::find(known.begin(), known.end(), key) != known.end()) continue;
-      unknown_.push_back({file_, child.line, world::unknownKeyMessage(path, key, known)});
-    }
+    diagnostics_.checkKeys(node, path, known);
   }
 
   void apply(const world::Settings& node, const std::string& path, const std::vector<Key>& keys,
@@ -269,8 +252,7 @@ class Reader {
     }
   }
 
-  std::string file_;
-  std::vector<world::SceneDiagnostic> unknown_, errors_;
+  world::SettingsDiagnostics diagnostics_;
 };
 
 }  // namespace

@@ -112,9 +112,7 @@ std::vector<std::string> names(const Keys& keys) {
 // Reads the section tree, collecting diagnostics.
 class Reader {
  public:
-  explicit Reader(const world::Scene& scene) : scene_(scene), file_(scene.source_file.string()) {
-    if (file_.empty()) file_ = scene.name + ".yaml";
-  }
+  explicit Reader(const world::Scene& scene) : scene_(scene), diagnostics_(scene) {}
 
   SensorConfig read() {
     SensorConfig config;
@@ -131,7 +129,7 @@ class Reader {
     validate(config.defaults, "sensors", root);
     // Robots inherit the defaults: check their overrides only when the defaults are sound, or
     // every robot would repeat the same error.
-    const bool defaults_valid = errors_.empty();
+    const bool defaults_valid = !diagnostics_.hasErrors();
     for (const world::RobotSpec& robot : scene_.robots)
       config.per_robot[robot.name] = config.defaults;
     if (const world::Settings* robots = root.find("robots")) {
@@ -159,31 +157,16 @@ class Reader {
       }
     }
     if (!noise) config.disableNoise();
-    if (!unknown_.empty() || !errors_.empty()) {
-      auto by_line = [](const world::SceneDiagnostic& a, const world::SceneDiagnostic& b) {
-        return a.line < b.line;
-      };
-      std::stable_sort(unknown_.begin(), unknown_.end(), by_line);
-      std::stable_sort(errors_.begin(), errors_.end(), by_line);
-      unknown_.insert(unknown_.end(), errors_.begin(), errors_.end());
-      throw world::SceneError(unknown_);
-    }
+    diagnostics_.throwIfAny();
     return config;
   }
 
  private:
-  void error(int line, const std::string& message) { errors_.push_back({file_, line, message}); }
+  void error(int line, const std::string& message) { diagnostics_.error(line, message); }
 
   void checkKeys(const world::Settings& node, const std::string& path,
                  const std::vector<std::string>& known) {
-    if (node.kind != world::Settings::Kind::Map) {
-      error(node.line, path + ": must be a mapping (" + node.value + ")");
-      return;
-    }
-    for (const auto& [key, child] : node.entries) {
-      if (std::find(known.begin(), known.end(), key) != known.end()) continue;
-      unknown_.push_back({file_, child.line, world::unknownKeyMessage(path, key, known)});
-    }
+    diagnostics_.checkKeys(node, path, known);
   }
 
   std::optional<bool> boolean(const world::Settings& node, const std::string& path) {
@@ -285,8 +268,7 @@ class Reader {
   }
 
   const world::Scene& scene_;
-  std::string file_;
-  std::vector<world::SceneDiagnostic> unknown_, errors_;
+  world::SettingsDiagnostics diagnostics_;
 };
 
 }  // namespace

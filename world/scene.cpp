@@ -841,6 +841,36 @@ std::string joinDiagnostics(const std::vector<SceneDiagnostic>& diagnostics) {
 SceneError::SceneError(std::vector<SceneDiagnostic> diagnostics)
     : std::runtime_error(joinDiagnostics(diagnostics)), diagnostics_(std::move(diagnostics)) {}
 
+SettingsDiagnostics::SettingsDiagnostics(const Scene& scene) : file_(scene.source_file.string()) {
+  if (file_.empty()) file_ = scene.name + ".yaml";
+}
+
+void SettingsDiagnostics::error(int line, const std::string& message) {
+  errors_.push_back({file_, line, message});
+}
+
+void SettingsDiagnostics::checkKeys(const Settings& node, const std::string& path,
+                                    const std::vector<std::string>& known) {
+  if (node.kind != Settings::Kind::Map) {
+    error(node.line, path + ": must be a mapping (" + node.value + ")");
+    return;
+  }
+  for (const auto& [key, child] : node.entries) {
+    if (std::find(known.begin(), known.end(), key) != known.end()) continue;
+    unknown_.push_back({file_, child.line, unknownKeyMessage(path, key, known)});
+  }
+}
+
+void SettingsDiagnostics::throwIfAny() const {
+  if (empty()) return;
+  auto by_line = [](const SceneDiagnostic& a, const SceneDiagnostic& b) { return a.line < b.line; };
+  std::vector<SceneDiagnostic> all = unknown_, errors = errors_;
+  std::stable_sort(all.begin(), all.end(), by_line);
+  std::stable_sort(errors.begin(), errors.end(), by_line);
+  all.insert(all.end(), errors.begin(), errors.end());
+  throw SceneError(all);
+}
+
 std::string unknownKeyMessage(const std::string& path, const std::string& key,
                               const std::vector<std::string>& known) {
   auto qualified = [&](const std::string& name) { return path.empty() ? name : path + "." + name; };

@@ -165,6 +165,27 @@ std::string writeScene(const Scene& scene);
 std::string unknownKeyMessage(const std::string& path, const std::string& key,
                               const std::vector<std::string>& known);
 
+/// The problems found reading a settings section of a scene (`sensors:`, `planner:`), each at
+/// FILE:LINE, reported unknown keys first and each group in line order.
+class SettingsDiagnostics {
+ public:
+  explicit SettingsDiagnostics(const Scene& scene);
+  void error(int line, const std::string& message);
+  /// Reports each key of `node` that is not in `known` (with a did-you-mean), or `node` not
+  /// being a mapping (`path` names it).
+  void checkKeys(const Settings& node, const std::string& path,
+                 const std::vector<std::string>& known);
+  /// Whether an error other than an unknown key was found.
+  bool hasErrors() const { return !errors_.empty(); }
+  bool empty() const { return unknown_.empty() && errors_.empty(); }
+  /// Throws SceneError with everything found, when anything was.
+  void throwIfAny() const;
+
+ private:
+  std::string file_;
+  std::vector<SceneDiagnostic> unknown_, errors_;
+};
+
 /// Scene-file names of the enums.
 std::string toString(ObjectType type);
 std::string toString(RobotType type);
