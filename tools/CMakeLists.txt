@@ -20,3 +20,13 @@ target_compile_definitions(ugvmav PRIVATE
   UGVMAV_DEFAULT_BENCH_SCENE="${PROJECT_SOURCE_DIR}/assets/scenes/office_3.yaml"
   UGVMAV_SCENE_DIR="${PROJECT_SOURCE_DIR}/assets/scenes")
 ugvmav_target_defaults(ugvmav)
+
+if(BUILD_TESTING)
+  # Unit test of the commands' shared pieces (scene loading with --set overrides, ...).
+  add_executable(cli_common_test cli/cli_common_test.cpp cli/cli_common.cpp)
+  target_link_libraries(cli_common_test PRIVATE ugvmav_planner ugvmav_robots ugvmav_sensors
+                                                ugvmav_world fmt::fmt ugvmav_test_main)
+  target_compile_definitions(cli_common_test PRIVATE UGVMAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  ugvmav_target_defaults(cli_common_test)
+  catch_discover_tests(cli_common_test TEST_PREFIX "cli_common_test." WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endif()

@@ -76,17 +76,167 @@ struct Field {
 
 using Fields = std::map<std::string, Field>;
 
+// The diagnostic for a problem at `line`: of `file`, or of the override whose lines hold it.
+SceneDiagnostic locate(const std::string& file, const std::vector<OverrideLines>& override_lines,
+                       int line, const std::string& message) {
+  for (const OverrideLines& lines : override_lines) {
+    if (line >= lines.first_line && line <= lines.last_line) return {lines.option, 0, message};
+  }
+  return {file, line, message};
+}
+
+// Sorts each group by line (unknown keys first), then names the override of each problem found
+// in one.
+std::vector<SceneDiagnostic> sortAndLocate(std::vector<SceneDiagnostic> unknown,
+                                           std::vector<SceneDiagnostic> errors,
+                                           const std::vector<OverrideLines>& override_lines) {
+  auto by_line = [](const SceneDiagnostic& a, const SceneDiagnostic& b) { return a.line < b.line; };
+  std::stable_sort(unknown.begin(), unknown.end(), by_line);
+  std::stable_sort(errors.begin(), errors.end(), by_line);
+  unknown.insert(unknown.end(), errors.begin(), errors.end());
+  for (SceneDiagnostic& diagnostic : unknown)
+    diagnostic = locate(diagnostic.file, override_lines, diagnostic.line, diagnostic.message);
+  return unknown;
+}
+
+// True when `part` is a non-empty word of letters, digits, '_' and '-' (a key of a --set path).
+bool isKeyWord(const std::string& part) {
+  return !part.empty() && std::all_of(part.begin(), part.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+           c == '-';
+  });
+}
+
+// Splits a dotted key path; empty when it is not words joined by single dots.
+std::vector<std::string> keyPath(const std::string& key) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t end = key.find('.', start);
+    parts.push_back(key.substr(start, end == std::string::npos ? std::string::npos : end - start));
+    if (!isKeyWord(parts.back())) return {};
+    if (end == std::string::npos) return parts;
+    start = end + 1;
+  }
+}
+
+// Applies `--set` overrides to a parsed scene document. Each override's nodes are loaded with
+// line numbers from `first_line` on, past the file's own, so that problems found in them can be
+// told apart from the file's.
+class OverrideApplier {
+ public:
+  explicit OverrideApplier(int first_line) : next_line_(first_line) {}
+
+  // Applies `override_` to the mapping `root`; returns a problem, or "" when it applied.
+  std::string apply(YAML::Node& root, const SceneOverride& override_) {
+    OverrideLines lines;
+    lines.first_line = next_line_;
+    lines.last_line = next_line_ + static_cast<int>(std::count(override_.value.begin(),
+                                                               override_.value.end(), '\n'));
+    lines.option = override_.option();
+    next_line_ = lines.last_line + 1;
+    override_lines_.push_back(lines);
+    const int line = lines.first_line;
+
+    const std::vector<std::string> parts = keyPath(override_.key);
+    if (parts.empty()) {
+      return fmt::format("the key must be words of letters, digits, '_' or '-' joined by dots ({})",
+                         override_.key);
+    }
+    YAML::Node value;
+    try {
+      value.reset(load(line, override_.value));
+      if (value.Mark().line < 0) value.reset(load(line, "~"));  // empty text: null, with its line
+    } catch (const YAML::ParserException& exception) {
+      return "the value is not valid YAML: " + exception.msg;
+    }
+    YAML::Node result;
+    const std::string problem = withValue(root, override_.key, parts, 0, value, line, result);
+    if (problem.empty()) root.reset(result);
+    return problem;
+  }
+
+  const std::vector<OverrideLines>& overrideLines() const { return override_lines_; }
+
+ private:
+  // A copy of the mapping (or null) `map` with parts[index...] set to `value` into `result`, or a
+  // problem. Only the mappings along the path are new; every other node is shared, never changed,
+  // so that nodes the file shares through YAML aliases keep their values elsewhere.
+  static std::string withValue(const YAML::Node& map, const std::string& key,
+                               const std::vector<std::string>& parts, std::size_t index,
+                               const YAML::Node& value, int line, YAML::Node& result) {
+    const std::string& part = parts[index];
+    const bool last = index + 1 == parts.size();
+    std::string path;
+    for (std::size_t i = 0; i <= index; ++i) path += (i == 0 ? "" : ".") + parts[i];
+    // The value for the key: `value` at the end of the path, else the mapping below, updated.
+    auto below = [&](const YAML::Node& existing, YAML::Node& updated) -> std::string {
+      if (last) {
+        updated.reset(value);
+        return "";
+      }
+      if (existing.IsSequence()) {
+        return fmt::format(
+            "cannot set '{}': '{}' is a list, not a mapping (--set reaches mapping keys only)", key,
+            path);
+      }
+      if (existing.IsDefined() && !existing.IsNull() && !existing.IsMap()) {
+        return fmt::format("cannot set '{}': '{}' is a single value ({}), not a mapping", key, path,
+                           describe(existing));
+      }
+      return withValue(existing, key, parts, index + 1, value, line, updated);
+    };
+    YAML::Node copy(YAML::NodeType::Map);
+    bool found = false;
+    if (map.IsMap()) {
+      for (const auto& entry : map) {
+        if (found || !entry.first.IsScalar() || entry.first.Scalar() != part) {
+          copy.force_insert(entry.first, entry.second);
+          continue;
+        }
+        found = true;
+        YAML::Node updated;
+        const std::string problem = below(entry.second, updated);
+        if (!problem.empty()) return problem;
+        // A replaced value gets the override's key, so that the key's line is the override's.
+        copy.force_insert(last ? load(line, "'" + part + "'") : entry.first, updated);
+      }
+    }
+    if (!found) {
+      YAML::Node updated;
+      const std::string problem = below(YAML::Node(YAML::NodeType::Null), updated);
+      if (!problem.empty()) return problem;
+      copy.force_insert(load(line, "'" + part + "'"), updated);
+    }
+    result.reset(copy);
+    return "";
+  }
+
+  // `text` parsed as YAML, its first line numbered `line`.
+  static YAML::Node load(int line, const std::string& text) {
+    return YAML::Load(std::string(static_cast<std::size_t>(line - 1), '\n') + text);
+  }
+
+  int next_line_;
+  std::vector<OverrideLines> override_lines_;
+};
+
 // Collects every problem of one scene file, then throws them sorted: unknown keys first.
 class Parser {
  public:
   Parser(std::string file, std::filesystem::path base_directory)
       : file_(std::move(file)), base_directory_(std::move(base_directory)) {}
 
-  Scene parse(const std::string& text);
+  Scene parse(const std::string& text, const std::vector<SceneOverride>& overrides);
 
  private:
   void unknown(int line, const std::string& message) { unknown_.push_back({file_, line, message}); }
   void error(int line, const std::string& message) { errors_.push_back({file_, line, message}); }
+  // How a message refers to another place of the scene: "line N", or the override holding it.
+  std::string lineName(int line) const {
+    const SceneDiagnostic located = locate(file_, override_lines_, line, "");
+    return located.line > 0 ? fmt::format("line {}", line) : located.file;
+  }
 
   Fields fields(const YAML::Node& map, const std::string& path,
                 const std::vector<std::string>& known);
@@ -106,6 +256,7 @@ class Parser {
 
   std::string file_;
   std::filesystem::path base_directory_;
+  std::vector<OverrideLines> override_lines_;
   std::vector<SceneDiagnostic> unknown_;
   std::vector<SceneDiagnostic> errors_;
   bool bounds_known_ = false;      // the world extent could be determined
@@ -138,7 +289,8 @@ Fields Parser::fields(const YAML::Node& map, const std::string& path,
       continue;
     }
     if (result.count(key)) {
-      error(line, fmt::format("duplicate key '{}' (first at line {})", key_path, result[key].line));
+      error(line,
+            fmt::format("duplicate key '{}' (first at {})", key_path, lineName(result[key].line)));
       continue;
     }
     result[key] = Field{entry.second, line, key_path};
@@ -219,7 +371,7 @@ std::optional<bool> Parser::boolean(const Field& field) {
   return std::nullopt;
 }
 
-Scene Parser::parse(const std::string& text_in) {
+Scene Parser::parse(const std::string& text_in, const std::vector<SceneOverride>& overrides) {
   Scene scene;
   YAML::Node root;
   try {
@@ -232,6 +384,16 @@ Scene Parser::parse(const std::string& text_in) {
     error(root.IsDefined() && !root.IsNull() ? lineOf(root) : 1,
           "a scene file must be a mapping of keys (name, world, robots, ...)");
     throw SceneError(errors_);
+  }
+  if (!overrides.empty()) {
+    OverrideApplier applier(static_cast<int>(std::count(text_in.begin(), text_in.end(), '\n')) + 2);
+    for (const SceneOverride& override_ : overrides) {
+      const std::string problem = applier.apply(root, override_);
+      if (!problem.empty()) errors_.push_back({override_.option(), 0, problem});
+    }
+    if (!errors_.empty()) throw SceneError(errors_);
+    override_lines_ = applier.overrideLines();
+    scene.override_lines = override_lines_;
   }
   const Fields top = fields(root, "", {"name", "seed", "world", "robots", "sensors", "planner"});
   if (require(top, "name", 1, "")) {
@@ -286,16 +448,8 @@ Scene Parser::parse(const std::string& text_in) {
   checkPartners(scene, robots_line);
   if (bounds_known_) checkPlacement(scene);
 
-  if (!unknown_.empty() || !errors_.empty()) {
-    auto by_line = [](const SceneDiagnostic& a, const SceneDiagnostic& b) {
-      return a.line < b.line;
-    };
-    std::stable_sort(unknown_.begin(), unknown_.end(), by_line);
-    std::stable_sort(errors_.begin(), errors_.end(), by_line);
-    std::vector<SceneDiagnostic> all = unknown_;
-    all.insert(all.end(), errors_.begin(), errors_.end());
-    throw SceneError(all);
-  }
+  if (!unknown_.empty() || !errors_.empty())
+    throw SceneError(sortAndLocate(unknown_, errors_, override_lines_));
   return scene;
 }
 
@@ -312,8 +466,8 @@ Settings Parser::settings(const YAML::Node& node, int line, const std::string& p
       const int key_line = lineOf(entry.first);
       const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : describe(entry.first);
       if (result.find(key) != nullptr) {
-        error(key_line, fmt::format("duplicate key '{}.{}' (first at line {})", path, key,
-                                    result.find(key)->line));
+        error(key_line, fmt::format("duplicate key '{}.{}' (first at {})", path, key,
+                                    lineName(result.find(key)->line)));
         continue;
       }
       result.entries.emplace_back(key, settings(entry.second, key_line, path + "." + key));
@@ -571,9 +725,8 @@ void Parser::parseRobots(const Field& field, Scene& scene) {
                 fmt::format("{}.name: must match [A-Za-z0-9_]+ ({})", path, *name));
           ok = false;
         } else if (first_line_of_name.count(*name)) {
-          error(name_field.line,
-                fmt::format("{}.name: duplicate robot name '{}' (first at line {})", path, *name,
-                            first_line_of_name[*name]));
+          error(name_field.line, fmt::format("{}.name: duplicate robot name '{}' (first at {})",
+                                             path, *name, lineName(first_line_of_name[*name])));
           ok = false;
         } else {
           first_line_of_name[*name] = name_field.line;
@@ -723,14 +876,14 @@ void Parser::checkPlacement(const Scene& scene) {
       case SolidSource::OuterWall:
         return std::string("an outer wall");
       case SolidSource::Wall:
-        return fmt::format("world.walls[{}] (line {})", solid.source_index,
-                           wall_lines_[solid.source_index]);
+        return fmt::format("world.walls[{}] ({})", solid.source_index,
+                           lineName(wall_lines_[solid.source_index]));
       case SolidSource::MapCells:
         return std::string("an occupied cell of the map image");
       case SolidSource::Object:
-        return fmt::format("world.objects[{}], a {} (line {})", solid.source_index,
+        return fmt::format("world.objects[{}], a {} ({})", solid.source_index,
                            toString(scene.objects[solid.source_index].type),
-                           object_lines_[solid.source_index]);
+                           lineName(object_lines_[solid.source_index]));
     }
     return std::string("an obstacle");
   };
@@ -759,9 +912,10 @@ void Parser::checkPlacement(const Scene& scene) {
       const double distance = (robot.position - other.position).norm();
       const double needed = radius + defaultFootprintRadius(other.type);
       if (distance < needed - kEpsilon) {
-        error(line, fmt::format("robot '{}': start overlaps robot '{}' (line {}): {:.3g} m apart, "
+        error(line, fmt::format("robot '{}': start overlaps robot '{}' ({}): {:.3g} m apart, "
                                 "footprints need {:.3g} m",
-                                robot.name, other.name, robot_lines_[j].pose, distance, needed));
+                                robot.name, other.name, lineName(robot_lines_[j].pose), distance,
+                                needed));
       }
     }
   }
@@ -827,8 +981,11 @@ double defaultFootprintRadius(RobotType type) { return type == RobotType::Ugv ? 
 double defaultBodyHeight(RobotType type) { return type == RobotType::Ugv ? 0.40 : 0.10; }
 
 std::string SceneDiagnostic::str() const {
+  if (line <= 0) return file + ": " + message;
   return file + ":" + std::to_string(line) + ": " + message;
 }
+
+std::string SceneOverride::option() const { return "--set " + key + "=" + value; }
 
 namespace {
 std::string joinDiagnostics(const std::vector<SceneDiagnostic>& diagnostics) {
@@ -841,7 +998,8 @@ std::string joinDiagnostics(const std::vector<SceneDiagnostic>& diagnostics) {
 SceneError::SceneError(std::vector<SceneDiagnostic> diagnostics)
     : std::runtime_error(joinDiagnostics(diagnostics)), diagnostics_(std::move(diagnostics)) {}
 
-SettingsDiagnostics::SettingsDiagnostics(const Scene& scene) : file_(scene.source_file.string()) {
+SettingsDiagnostics::SettingsDiagnostics(const Scene& scene)
+    : file_(scene.source_file.string()), override_lines_(scene.override_lines) {
   if (file_.empty()) file_ = scene.name + ".yaml";
 }
 
@@ -863,12 +1021,7 @@ void SettingsDiagnostics::checkKeys(const Settings& node, const std::string& pat
 
 void SettingsDiagnostics::throwIfAny() const {
   if (empty()) return;
-  auto by_line = [](const SceneDiagnostic& a, const SceneDiagnostic& b) { return a.line < b.line; };
-  std::vector<SceneDiagnostic> all = unknown_, errors = errors_;
-  std::stable_sort(all.begin(), all.end(), by_line);
-  std::stable_sort(errors.begin(), errors.end(), by_line);
-  all.insert(all.end(), errors.begin(), errors.end());
-  throw SceneError(all);
+  throw SceneError(sortAndLocate(unknown_, errors_, override_lines_));
 }
 
 std::string unknownKeyMessage(const std::string& path, const std::string& key,
@@ -904,10 +1057,18 @@ std::string toString(RobotType type) { return type == RobotType::Ugv ? "ugv" : "
 
 Scene parseScene(const std::string& text, const std::string& display_name,
                  const std::filesystem::path& base_directory) {
-  return Parser(display_name, base_directory).parse(text);
+  return parseScene(text, display_name, base_directory, {});
 }
 
-Scene loadScene(const std::filesystem::path& file) {
+Scene parseScene(const std::string& text, const std::string& display_name,
+                 const std::filesystem::path& base_directory,
+                 const std::vector<SceneOverride>& overrides) {
+  return Parser(display_name, base_directory).parse(text, overrides);
+}
+
+Scene loadScene(const std::filesystem::path& file) { return loadScene(file, {}); }
+
+Scene loadScene(const std::filesystem::path& file, const std::vector<SceneOverride>& overrides) {
   std::error_code error;
   if (!std::filesystem::is_regular_file(file, error)) {
     throw SceneError(
@@ -917,7 +1078,7 @@ Scene loadScene(const std::filesystem::path& file) {
   std::stringstream buffer;
   buffer << stream.rdbuf();
   if (!stream) throw SceneError({{file.string(), 1, "cannot read the scene file"}});
-  Scene scene = parseScene(buffer.str(), file.string(), file.parent_path());
+  Scene scene = parseScene(buffer.str(), file.string(), file.parent_path(), overrides);
   scene.source_file = file;
   return scene;
 }

@@ -96,6 +96,14 @@ struct Settings {
   bool operator==(const Settings& other) const;
 };
 
+/// The lines that a scene's `--set` overrides were given, numbered after the file's own lines so
+/// that a problem found there names the override instead of a line of the file.
+struct OverrideLines {
+  int first_line = 0;  ///< first line number given to the override
+  int last_line = 0;   ///< last line number given to it (a value may span lines)
+  std::string option;  ///< the override as named in messages: "--set KEY=VALUE"
+};
+
 /// A validated scene. Immutable once built by parseScene/loadScene.
 struct Scene {
   std::string name;
@@ -113,6 +121,8 @@ struct Scene {
                      ///< (sensors/sensor_config.hpp)
   Settings planner;  ///< the `planner:` section, validated by the planner layer
                      ///< (planner/planner_config.hpp)
+  std::vector<OverrideLines> override_lines;  ///< where the `--set` overrides' lines lie (none
+                                              ///< without overrides); not compared by ==
 
   Eigen::Vector2d size() const { return bounds_max - bounds_min; }
   /// The robot with this name, or nullptr.
@@ -120,15 +130,17 @@ struct Scene {
   bool operator==(const Scene& other) const;
 };
 
-/// One problem found in a scene file, at a 1-based line of that file.
+/// One problem found in a scene file, at a 1-based line of that file; or in a `--set` override of
+/// it, with `file` naming the override ("--set KEY=VALUE") and no line (0).
 struct SceneDiagnostic {
   std::string file;
   int line = 1;
   std::string message;
-  std::string str() const;  ///< "FILE:LINE: message"
+  std::string str() const;  ///< "FILE:LINE: message", or "--set KEY=VALUE: message" (line 0)
 };
 
-/// Bad scene input: every problem found, unknown keys first, each as FILE:LINE: message.
+/// Bad scene input: every problem found, unknown keys first, each as FILE:LINE: message (or
+/// --set KEY=VALUE: message).
 class SceneError : public std::runtime_error {
  public:
   explicit SceneError(std::vector<SceneDiagnostic> diagnostics);
@@ -148,13 +160,35 @@ inline constexpr double kPlanningCellSize = 0.05;
 inline constexpr double kMaxWallHeight = 20.0;
 inline constexpr double kMaxWallThickness = 1.0;
 
+/// A `--set KEY=VALUE` change to a scene file, applied before the scene is validated. `key` is a
+/// dotted path of mapping keys ("seed", "planner.replan", "sensors.robots.ugv1.lrf.beams"); `value`
+/// is YAML text ("7", "on_arrival", "[1, 2]", "{a: 1}"; empty is null).
+struct SceneOverride {
+  std::string key;
+  std::string value;
+  /// The override as named in messages: "--set KEY=VALUE".
+  std::string option() const;
+};
+
 /// Reads and validates a scene file; throws SceneError naming the file and line of each problem.
 Scene loadScene(const std::filesystem::path& file);
+
+/// Reads a scene file, applies `overrides` in order, and validates the result exactly as a file.
+/// Each override replaces the value of its key, or adds the key, creating missing mappings on the
+/// way; a key path through a list or a scalar is an error. A problem at an overridden key or inside
+/// its value is reported as "--set KEY=VALUE: message"; problems elsewhere keep FILE:LINE. Relative
+/// paths still resolve against the file's directory.
+Scene loadScene(const std::filesystem::path& file, const std::vector<SceneOverride>& overrides);
 
 /// Parses and validates scene text. `display_name` names it in errors; relative paths in it
 /// resolve against `base_directory`.
 Scene parseScene(const std::string& text, const std::string& display_name,
                  const std::filesystem::path& base_directory);
+
+/// Parses scene text, applies `overrides` as loadScene does, and validates the result.
+Scene parseScene(const std::string& text, const std::string& display_name,
+                 const std::filesystem::path& base_directory,
+                 const std::vector<SceneOverride>& overrides);
 
 /// Writes a scene back as YAML text that parseScene reads into an equal scene.
 std::string writeScene(const Scene& scene);
@@ -166,7 +200,8 @@ std::string unknownKeyMessage(const std::string& path, const std::string& key,
                               const std::vector<std::string>& known);
 
 /// The problems found reading a settings section of a scene (`sensors:`, `planner:`), each at
-/// FILE:LINE, reported unknown keys first and each group in line order.
+/// FILE:LINE (or named by the `--set` override whose line it is), reported unknown keys first and
+/// each group in line order, the file's lines before the overrides'.
 class SettingsDiagnostics {
  public:
   explicit SettingsDiagnostics(const Scene& scene);
@@ -183,6 +218,7 @@ class SettingsDiagnostics {
 
  private:
   std::string file_;
+  std::vector<OverrideLines> override_lines_;
   std::vector<SceneDiagnostic> unknown_, errors_;
 };
 

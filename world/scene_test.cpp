@@ -161,3 +161,227 @@ TEST_CASE("a robot touching a wall is not inside it, one overlapping it is") {
   CHECK_NOTHROW(parse(base + "0.25, 3, 0]}]\n"));
   CHECK(errorsOf(base + "0.2, 3, 0]}]\n").size() == 1);
 }
+
+namespace {
+
+// A scene file's text for the --set tests: line 9 holds the planner's `replan` key.
+const std::string kOverrideBase = R"(name: base
+seed: 3
+world:
+  size: [10.0, 8.0]
+robots:
+  - {name: ugv1, type: ugv, pose: [1.0, 1.0, 0]}
+  - {name: mav1, type: mav, pose: [1.0, 1.7, 0], partner: ugv1}
+planner:
+  replan: all_arrived
+  min_gain: 2
+)";
+
+world::Scene parseWith(const std::string& text,
+                       const std::vector<world::SceneOverride>& overrides) {
+  return world::parseScene(text, "test.yaml", UGVMAV_SOURCE_DIR, overrides);
+}
+
+// The diagnostics of a scene with overrides that must fail.
+std::vector<world::SceneDiagnostic> errorsWith(const std::string& text,
+                                               const std::vector<world::SceneOverride>& overrides) {
+  try {
+    parseWith(text, overrides);
+  } catch (const world::SceneError& error) {
+    return error.diagnostics();
+  }
+  FAIL("scene was accepted");
+  return {};
+}
+
+}  // namespace
+
+TEST_CASE("a --set override changes a top-level key, and a later one wins") {
+  CHECK(parseWith(kOverrideBase, {{"seed", "7"}}).seed == 7);
+  CHECK(parseWith(kOverrideBase, {{"seed", "7"}, {"seed", "9"}}).seed == 9);
+  CHECK(parseWith(kOverrideBase, {{"name", "other"}}).name == "other");
+  // Without overrides the scene is the same as parsed without them.
+  CHECK(parseWith(kOverrideBase, {}) == parse(kOverrideBase));
+  CHECK(parseWith(kOverrideBase, {}).override_lines.empty());
+}
+
+TEST_CASE("a --set override replaces a nested planner key in place and keeps the others") {
+  const world::Scene scene = parseWith(kOverrideBase, {{"planner.replan", "on_arrival"}});
+  REQUIRE(scene.planner.entries.size() == 2);
+  CHECK(scene.planner.entries[0].first == "replan");
+  CHECK(scene.planner.entries[0].second.value == "on_arrival");
+  CHECK(scene.planner.entries[1].first == "min_gain");
+  CHECK(scene.planner.entries[1].second.value == "2");
+  CHECK(scene.planner.entries[1].second.line == 10);  // untouched keys keep their file line
+  REQUIRE(scene.override_lines.size() == 1);
+  CHECK(scene.override_lines[0].option == "--set planner.replan=on_arrival");
+  CHECK(scene.planner.entries[0].second.line == scene.override_lines[0].first_line);
+  CHECK(scene.override_lines[0].first_line > 11);
+}
+
+TEST_CASE("set overrides create missing sections and keys, with YAML values") {
+  const world::Scene scene = parseWith(kOverrideBase, {{"sensors.lrf.rate", "20"},
+                                                       {"sensors.robots.ugv1.lrf.beams", "181"},
+                                                       {"planner.pose_noise.enabled", "true"},
+                                                       {"planner.ip", "{node_limit: 500}"},
+                                                       {"world.size", "[30, 20]"},
+                                                       {"world.wall_height", "3"}});
+  const world::Settings* rate = scene.sensors.find("lrf");
+  REQUIRE(rate != nullptr);
+  REQUIRE(rate->find("rate") != nullptr);
+  CHECK(rate->find("rate")->value == "20");
+  const world::Settings* robots = scene.sensors.find("robots");
+  REQUIRE(robots != nullptr);
+  REQUIRE(robots->find("ugv1") != nullptr);
+  REQUIRE(robots->find("ugv1")->find("lrf") != nullptr);
+  CHECK(robots->find("ugv1")->find("lrf")->find("beams")->value == "181");
+  REQUIRE(scene.planner.find("pose_noise") != nullptr);
+  CHECK(scene.planner.find("pose_noise")->find("enabled")->value == "true");
+  REQUIRE(scene.planner.find("ip") != nullptr);
+  CHECK(scene.planner.find("ip")->find("node_limit")->value == "500");
+  CHECK(scene.bounds_max == Eigen::Vector2d(30, 20));
+  CHECK(scene.wall_height == 3.0);
+
+  // A file without a planner: section, or with an empty one, gets one.
+  const std::string without_planner = kOverrideBase.substr(0, kOverrideBase.find("planner:"));
+  const world::Scene created = parseWith(without_planner, {{"planner.replan", "on_arrival"}});
+  REQUIRE(created.planner.find("replan") != nullptr);
+  CHECK(created.planner.find("replan")->value == "on_arrival");
+  const world::Scene from_empty =
+      parseWith(without_planner + "planner:\n", {{"planner.ip.node_limit", "500"}});
+  REQUIRE(from_empty.planner.find("ip") != nullptr);
+  CHECK(from_empty.planner.find("ip")->find("node_limit")->value == "500");
+}
+
+TEST_CASE("a --set value that fails validation names the option, not a file line") {
+  auto errors = errorsWith(kOverrideBase, {{"world.wall_height", "30"}});
+  REQUIRE(errors.size() == 1);
+  CHECK(errors[0].file == "--set world.wall_height=30");
+  CHECK(errors[0].line == 0);
+  CHECK(errors[0].str() ==
+        "--set world.wall_height=30: world.wall_height: must be at most 20 m (30)");
+
+  errors = errorsWith(kOverrideBase, {{"seed", "-1"}});
+  REQUIRE(errors.size() == 1);
+  CHECK(errors[0].str() == "--set seed=-1: seed: must be a whole number from 0 to 2^64-1 (-1)");
+
+  // An empty value is null, reported as empty.
+  errors = errorsWith(kOverrideBase, {{"world.size", ""}});
+  REQUIRE(errors.size() == 1);
+  CHECK(errors[0].str() ==
+        "--set world.size=: world.size: must be a pair [a, b] of numbers (empty)");
+
+  // Inside a whole list given by --set, problems and cross-references name the option too.
+  const std::string robots =
+      "[{name: u, type: ugv, pose: [1, 1, 0]}, {name: u, type: ugv, pose: "
+      "[3, 3, 0]}]";
+  errors = errorsWith(kOverrideBase, {{"robots", robots}});
+  REQUIRE(!errors.empty());
+  CHECK(errors[0].str() == "--set robots=" + robots +
+                               ": robots[1].name: duplicate robot name 'u' "
+                               "(first at --set robots=" +
+                               robots + ")");
+}
+
+TEST_CASE("an unknown key given by --set gets the did-you-mean message, naming the option") {
+  const auto errors = errorsWith(kOverrideBase, {{"world.wal_height", "3"}});
+  REQUIRE(errors.size() == 1);
+  CHECK(errors[0].str() ==
+        "--set world.wal_height=3: unknown key 'world.wal_height' (did you "
+        "mean 'world.wall_height'?)");
+  const auto top = errorsWith(kOverrideBase, {{"sed", "3"}});
+  REQUIRE(top.size() == 1);
+  CHECK(top[0].str() == "--set sed=3: unknown key 'sed' (did you mean 'seed'?)");
+}
+
+TEST_CASE("settings diagnostics at an overridden key name the option") {
+  const world::Scene scene =
+      parseWith(kOverrideBase, {{"planner.replann", "on_arrival"}, {"planner.min_gain", "x"}});
+  world::SettingsDiagnostics diagnostics(scene);
+  diagnostics.checkKeys(scene.planner, "planner", {"replan", "min_gain"});
+  diagnostics.error(scene.planner.find("min_gain")->line, "planner.min_gain: must be a number (x)");
+  diagnostics.error(scene.planner.find("replan")->line, "planner.replan: a file problem");
+  try {
+    diagnostics.throwIfAny();
+    FAIL("no error");
+  } catch (const world::SceneError& error) {
+    const auto& all = error.diagnostics();
+    REQUIRE(all.size() == 3);
+    CHECK(all[0].str() ==
+          "--set planner.replann=on_arrival: unknown key 'planner.replann' (did "
+          "you mean 'planner.replan'?)");
+    // Problems in the file come first, in line order, then those of the overrides.
+    CHECK(all[1].str() == "base.yaml:9: planner.replan: a file problem");
+    CHECK(all[2].str() == "--set planner.min_gain=x: planner.min_gain: must be a number (x)");
+  }
+}
+
+TEST_CASE("a --set key cannot go through a list or a single value, nor be malformed") {
+  auto errors = errorsWith(kOverrideBase, {{"robots.foo", "1"}});
+  REQUIRE(errors.size() == 1);
+  CHECK(errors[0].str() ==
+        "--set robots.foo=1: cannot set 'robots.foo': 'robots' is a list, not "
+        "a mapping (--set reaches mapping keys only)");
+  errors = errorsWith(kOverrideBase, {{"seed.x", "1"}});
+  REQUIRE(errors.size() == 1);
+  CHECK(errors[0].str() ==
+        "--set seed.x=1: cannot set 'seed.x': 'seed' is a single value (3), not a mapping");
+  errors = errorsWith(kOverrideBase, {{"planner.replan.x", "1"}});
+  REQUIRE(errors.size() == 1);
+  CHECK(errors[0].str() ==
+        "--set planner.replan.x=1: cannot set 'planner.replan.x': "
+        "'planner.replan' is a single value (all_arrived), not a mapping");
+  for (const std::string key : {"", ".seed", "seed.", "planner..replan", "a b", "a=b"}) {
+    INFO(key);
+    errors = errorsWith(kOverrideBase, {{key, "1"}});
+    REQUIRE(errors.size() == 1);
+    CHECK(errors[0].file == "--set " + key + "=1");
+    CHECK(errors[0].message.find("the key must be words") == 0);
+  }
+  errors = errorsWith(kOverrideBase, {{"planner.ip", "{node_limit: "}});
+  REQUIRE(errors.size() == 1);
+  CHECK(errors[0].str().find("--set planner.ip={node_limit: : the value is not valid YAML") == 0);
+  // Every malformed override is reported, not only the first.
+  CHECK(errorsWith(kOverrideBase, {{"seed.x", "1"}, {"robots.foo", "1"}}).size() == 2);
+}
+
+TEST_CASE("a file problem elsewhere keeps its FILE:LINE next to a --set problem") {
+  const std::string text = kOverrideBase + "  ip: {node_limit: 1}\n" +
+                           "sensors: {lrf: {beams: 3}, lrf: {beams: 4}}\n";  // line 12
+  const auto errors = errorsWith(text, {{"world.wall_height", "-1"}});
+  REQUIRE(errors.size() == 2);
+  CHECK(errors[0].str() == "test.yaml:12: duplicate key 'sensors.lrf' (first at line 12)");
+  CHECK(errors[1].str() == "--set world.wall_height=-1: world.wall_height: must be positive (-1)");
+}
+
+TEST_CASE("loadScene with --set overrides resolves relative paths against the scene file") {
+  const std::filesystem::path file =
+      std::filesystem::path(UGVMAV_SOURCE_DIR) / "assets/scenes/eb_room_with_corner.yaml";
+  const world::Scene plain = world::loadScene(file);
+  const world::Scene scene =
+      world::loadScene(file, {{"world.map_image", "../maps/room_with_corner.yaml"},
+                              {"world.wall_height", "3"},
+                              {"seed", "11"}});
+  CHECK(scene.source_file == file);
+  REQUIRE(scene.map_image);
+  CHECK(scene.map_image->cells == plain.map_image->cells);
+  CHECK(scene.wall_height == 3.0);
+  CHECK(scene.seed == 11);
+  try {
+    world::loadScene(file, {{"world.map_image", "../maps/missing.yaml"}});
+    FAIL("no error");
+  } catch (const world::SceneError& error) {
+    REQUIRE(error.diagnostics().size() == 1);
+    CHECK(error.diagnostics()[0].file == "--set world.map_image=../maps/missing.yaml");
+  }
+}
+
+TEST_CASE(
+    "a --set override changes only its own key where the file shares a node through an alias") {
+  const world::Scene scene =
+      parseWith(kOverrideBase + "sensors: {lrf: &shared {rate: 10}, sonar: *shared}\n",
+                {{"sensors.lrf.rate", "20"}});
+  CHECK(scene.sensors.find("lrf")->find("rate")->value == "20");
+  CHECK(scene.sensors.find("sonar")->find("rate")->value == "10");
+  CHECK(scene.sensors.find("sonar")->find("rate")->line == 11);
+}

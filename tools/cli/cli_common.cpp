@@ -37,8 +37,31 @@ std::vector<double> parseNumbers(const std::string& text, const std::string& opt
   return values;
 }
 
-LoadedScene loadScene(const std::string& file) {
-  LoadedScene loaded{world::loadScene(file), {}, {}};
+world::SceneOverride parseSetOption(const std::string& text) {
+  const std::size_t equals = text.find('=');
+  bool ok = equals != std::string::npos && equals > 0;
+  const std::string key = ok ? text.substr(0, equals) : "";
+  std::size_t start = 0;
+  while (ok) {
+    const std::size_t end = std::min(key.find('.', start), key.size());
+    const std::string part = key.substr(start, end - start);
+    ok = !part.empty() && std::all_of(part.begin(), part.end(), [](char c) {
+      return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+             c == '_' || c == '-';
+    });
+    if (end == key.size()) break;
+    start = end + 1;
+  }
+  if (!ok) throw InputError("--set: must be key=value (" + text + ")");
+  return {key, text.substr(equals + 1)};
+}
+
+LoadedScene loadScene(const std::string& file) { return loadScene(file, {}); }
+
+LoadedScene loadScene(const std::string& file, const std::vector<std::string>& set_options) {
+  std::vector<world::SceneOverride> overrides;
+  for (const std::string& option : set_options) overrides.push_back(parseSetOption(option));
+  LoadedScene loaded{world::loadScene(file, overrides), {}, {}};
   std::vector<world::SceneDiagnostic> problems;
   try {
     loaded.sensors = sensors::readSensorConfig(loaded.scene);

@@ -41,6 +41,16 @@ std::vector<double> parseNumbers(const std::string& text, const std::string& opt
 /// world::SceneError with the problems of both sections, sorted unknown keys first per section).
 LoadedScene loadScene(const std::string& file);
 
+/// Loads a scene like loadScene(file) after applying the repeated `--set KEY=VALUE` options, raw
+/// text in command-line order (later ones win; see world::loadScene with overrides). A malformed
+/// option is an InputError "--set: must be key=value (TEXT)"; a key path that cannot be set or a
+/// value that fails validation is a world::SceneError naming the option ("--set KEY=VALUE: ...").
+LoadedScene loadScene(const std::string& file, const std::vector<std::string>& set_options);
+
+/// One `--set` option text "KEY=VALUE" as a scene override: KEY is words of letters, digits, '_'
+/// or '-' joined by dots, VALUE (after the first '=') YAML text; otherwise an InputError.
+world::SceneOverride parseSetOption(const std::string& text);
+
 /// The ground truth at --res m, following the scene's sensors; bad --res is an InputError.
 world::GroundTruth groundTruth(const LoadedScene& loaded, double resolution);
 
