@@ -20,6 +20,10 @@ endforeach()
 add_library(ugvmav_opencv_images INTERFACE)
 target_include_directories(ugvmav_opencv_images SYSTEM INTERFACE ${OPENCV_INCLUDE_DIR})
 target_link_libraries(ugvmav_opencv_images INTERFACE ${OPENCV_IMAGE_LIBRARIES})
+# Videos of a run's snapshots (cv::VideoWriter; its built-in MJPG AVI writer needs no codec).
+find_library(OPENCV_videoio_LIBRARY opencv_videoio REQUIRED)
+add_library(ugvmav_opencv_video INTERFACE)
+target_link_libraries(ugvmav_opencv_video INTERFACE ugvmav_opencv_images ${OPENCV_videoio_LIBRARY})
 
 # PCL (aerial point cloud). Its config always loads VTK, whose targets name MPI::MPI_C; Debian's
 # libpcl-dev does not pull MPI in, so stand in an empty target when MPI is absent.

@@ -11,6 +11,7 @@ add_library(ugvmav_planner
   distance_field.cpp
   planning.cpp
   planner_config.cpp
+  exploration.cpp
 )
 target_link_libraries(ugvmav_planner PUBLIC ugvmav_robots ugvmav_sensors ugvmav_world PRIVATE fmt::fmt yaml-cpp ugvmav_pcl ugvmav_opencv_images ugvmav_glpk)
 ugvmav_target_defaults(ugvmav_planner)
@@ -23,4 +24,5 @@ if(BUILD_TESTING)
   ugvmav_add_unit_test(allocation_test ugvmav_planner)
   ugvmav_add_unit_test(planning_test ugvmav_planner)
   ugvmav_add_unit_test(planner_config_test ugvmav_planner)
+  ugvmav_add_unit_test(exploration_test ugvmav_planner)
 endif()

@@ -99,7 +99,7 @@ std::size_t AerialMap::addFrame(const sensors::DepthCloud& cloud, const Eigen::I
   std::vector<Eigen::Vector3f> frame;
   frame.reserve(cloud.points.size());
   for (std::size_t i = 0; i < cloud.points.size(); ++i) {
-    if (cloud.robot_hit[i] >= 0) continue;
+    if (i < cloud.robot_hit.size() && cloud.robot_hit[i] >= 0) continue;
     const Eigen::Vector3d point = X_WC * cloud.points[i];
     const Eigen::Vector2d cell = (point.head<2>() - origin_) / resolution_;
     const int column = static_cast<int>(std::floor(cell.x()));
@@ -278,7 +278,7 @@ std::vector<Cell> passiveDepthMarks(const OccupancyGrid& grid, const sensors::De
   };
   std::map<std::pair<int, int>, Heights> cells;  // (row, column): ordered, deterministic
   for (std::size_t i = 0; i < cloud.points.size(); ++i) {
-    if (cloud.robot_hit[i] >= 0) continue;
+    if (i < cloud.robot_hit.size() && cloud.robot_hit[i] >= 0) continue;
     const Eigen::Vector3d point = X_WC * cloud.points[i];
     int column = 0, row = 0;
     if (!grid.cellOf(point.head<2>(), column, row)) continue;

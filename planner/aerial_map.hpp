@@ -58,6 +58,9 @@ class AerialMap {
 
   /// True when a depth point (floor or above) has fallen in the cell: mapped from above.
   bool seen(int column, int row) const { return seen_[index(column, row)] != 0; }
+  /// Marks a cell seen from above without a point: something lies below the MAV closer than
+  /// the depth sensor's minimum range (too high to map from flight altitude).
+  void markSeen(int column, int row) { seen_[index(column, row)] = 1; }
   /// Highest cloud point over the cell, m; -infinity when none.
   float top(int column, int row) const { return top_[index(column, row)]; }
   /// True when a cloud point (above the floor margin) lies over the cell.

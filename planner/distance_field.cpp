@@ -124,27 +124,128 @@ DistanceField::DistanceField(const PlanningGrid& grid, const Eigen::Vector2d& st
   }
 }
 
-double DistanceField::at(const Eigen::Vector2d& point) const {
+int DistanceField::reachedCell(const Eigen::Vector2d& point) const {
   const Eigen::Vector2d cell = (point - origin_) / resolution_;
   const int column = static_cast<int>(std::floor(cell.x()));
   const int row = static_cast<int>(std::floor(cell.y()));
-  if (column < 0 || row < 0 || column >= width_ || row >= height_)
-    return std::numeric_limits<double>::infinity();
-  std::uint32_t best = cost_[static_cast<std::size_t>(row) * width_ + column];
-  if (best == kClosed) {  // a closed cell: through its best reached neighbour
-    for (int dy = -1; dy <= 1; ++dy) {
-      for (int dx = -1; dx <= 1; ++dx) {
-        const int c = column + dx, r = row + dy;
-        if (c < 0 || r < 0 || c >= width_ || r >= height_) continue;
-        const std::uint32_t through = cost_[static_cast<std::size_t>(r) * width_ + c];
-        if (through >= kClosed) continue;
-        const std::uint32_t total = through + ((dx != 0 && dy != 0) ? kDiagonal : kStraight);
-        if (total < best) best = total;
+  if (column < 0 || row < 0 || column >= width_ || row >= height_) return -1;
+  const int own = row * width_ + column;
+  if (cost_[static_cast<std::size_t>(own)] != kClosed)
+    return cost_[static_cast<std::size_t>(own)] == kUnset ? -1 : own;
+  // A closed cell: through its best reached neighbour.
+  int best_cell = -1;
+  std::uint32_t best = kClosed;
+  for (int dy = -1; dy <= 1; ++dy) {
+    for (int dx = -1; dx <= 1; ++dx) {
+      const int c = column + dx, r = row + dy;
+      if (c < 0 || r < 0 || c >= width_ || r >= height_) continue;
+      const std::uint32_t through = cost_[static_cast<std::size_t>(r) * width_ + c];
+      if (through >= kClosed) continue;
+      const std::uint32_t total = through + ((dx != 0 && dy != 0) ? kDiagonal : kStraight);
+      if (total < best) {
+        best = total;
+        best_cell = r * width_ + c;
       }
     }
   }
-  if (best >= kClosed) return std::numeric_limits<double>::infinity();
-  return best * resolution_ / static_cast<double>(kStraight);
+  return best_cell;
+}
+
+double DistanceField::at(const Eigen::Vector2d& point) const {
+  const int cell = reachedCell(point);
+  if (cell < 0) return std::numeric_limits<double>::infinity();
+  const Eigen::Vector2d local = (point - origin_) / resolution_;
+  const int own =
+      static_cast<int>(std::floor(local.y())) * width_ + static_cast<int>(std::floor(local.x()));
+  std::uint32_t cost = cost_[static_cast<std::size_t>(cell)];
+  if (cell != own) {
+    const bool diagonal = cell % width_ != own % width_ && cell / width_ != own / width_;
+    cost += diagonal ? kDiagonal : kStraight;
+  }
+  return cost * resolution_ / static_cast<double>(kStraight);
+}
+
+std::vector<Eigen::Vector2d> DistanceField::pathTo(const Eigen::Vector2d& point) const {
+  int cell = reachedCell(point);
+  if (cell < 0) return {};
+  auto centre = [&](int i) -> Eigen::Vector2d {
+    return origin_ + resolution_ * Eigen::Vector2d((i % width_) + 0.5, (i / width_) + 0.5);
+  };
+  const int dcol[8] = {1, -1, 0, 0, 1, -1, 1, -1};
+  const int drow[8] = {0, 0, 1, -1, 1, 1, -1, -1};
+  std::vector<Eigen::Vector2d> reversed{point, centre(cell)};
+  // Walk down the field: each step to a neighbour whose cost plus the step is this cell's cost
+  // (the move Dijkstra settled it by), with the same no-corner-cutting rule.
+  while (cost_[static_cast<std::size_t>(cell)] > 0) {
+    const int c = cell % width_, r = cell / width_;
+    const std::uint32_t here = cost_[static_cast<std::size_t>(cell)];
+    int next = -1;
+    for (int k = 0; k < 8 && next < 0; ++k) {
+      const int nc = c + dcol[k], nr = r + drow[k];
+      if (nc < 0 || nr < 0 || nc >= width_ || nr >= height_) continue;
+      const int neighbour = nr * width_ + nc;
+      const std::uint32_t there = cost_[static_cast<std::size_t>(neighbour)];
+      if (there >= kClosed) continue;
+      if (k >= 4 && (cost_[static_cast<std::size_t>(r * width_ + nc)] == kClosed ||
+                     cost_[static_cast<std::size_t>(nr * width_ + c)] == kClosed))
+        continue;
+      if (there + (k >= 4 ? kDiagonal : kStraight) == here) next = neighbour;
+    }
+    if (next < 0) break;  // cannot happen on a settled cell; guards a corrupt field
+    cell = next;
+    reversed.push_back(centre(cell));
+  }
+  return {reversed.rbegin(), reversed.rend()};
+}
+
+std::vector<Eigen::Vector2d> simplifyPath(const PlanningGrid& grid,
+                                          const std::vector<Eigen::Vector2d>& path) {
+  if (path.size() <= 2) return path;
+  auto clear = [&](const Eigen::Vector2d& from, const Eigen::Vector2d& to) {
+    const double length = (to - from).norm();
+    const int samples = static_cast<int>(std::ceil(length / (0.25 * grid.resolution)));
+    for (int s = 1; s < samples; ++s) {
+      int column = 0, row = 0;
+      if (!grid.cellOf(from + (to - from) * (static_cast<double>(s) / samples), column, row) ||
+          !grid.open[static_cast<std::size_t>(row) * grid.width + column])
+        return false;
+    }
+    return true;
+  };
+  std::vector<Eigen::Vector2d> simple{path.front()};
+  std::size_t at = 0;
+  while (at + 1 < path.size()) {
+    std::size_t next = at + 1;
+    for (std::size_t j = path.size() - 1; j > at + 1; --j) {
+      if (clear(path[at], path[j])) {
+        next = j;
+        break;
+      }
+    }
+    simple.push_back(path[next]);
+    at = next;
+  }
+  return simple;
+}
+
+PlanningGrid erode(const PlanningGrid& grid) {
+  PlanningGrid eroded = grid;
+  for (int row = 0; row < grid.height; ++row) {
+    for (int column = 0; column < grid.width; ++column) {
+      const std::size_t i = static_cast<std::size_t>(row) * grid.width + column;
+      if (!grid.open[i]) continue;
+      bool keep = true;
+      for (int dy = -1; dy <= 1 && keep; ++dy) {
+        for (int dx = -1; dx <= 1 && keep; ++dx) {
+          const int c = column + dx, r = row + dy;
+          keep = c >= 0 && r >= 0 && c < grid.width && r < grid.height &&
+                 grid.open[static_cast<std::size_t>(r) * grid.width + c];
+        }
+      }
+      eroded.open[i] = keep ? 1 : 0;
+    }
+  }
+  return eroded;
 }
 
 }  // namespace ugvmav::planner

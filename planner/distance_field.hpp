@@ -38,12 +38,28 @@ class DistanceField {
   /// own cell is closed (a target on an obstacle's edge); infinity when unreachable or not
   /// settled.
   double at(const Eigen::Vector2d& point) const;
+  /// The shortest path from the start to a point, as cell centres (world, m) from the start's
+  /// cell to the point's (or, for a closed cell, its best open neighbour's), with the point
+  /// itself appended last; empty when at(point) is infinite.
+  std::vector<Eigen::Vector2d> pathTo(const Eigen::Vector2d& point) const;
 
  private:
+  /// The settled cell at(point) measures to (the point's or its best neighbour's), or -1.
+  int reachedCell(const Eigen::Vector2d& point) const;
+
   Eigen::Vector2d origin_;
   int width_, height_;
   double resolution_;
   std::vector<std::uint32_t> cost_;  // in fifths of a cell; unreached: the maximum
 };
+
+/// A shorter path with the same start and end: each waypoint is followed by the farthest later
+/// one reachable in a straight line through open cells of `grid` (sampled every quarter cell).
+std::vector<Eigen::Vector2d> simplifyPath(const PlanningGrid& grid,
+                                          const std::vector<Eigen::Vector2d>& path);
+
+/// `grid` with every open cell that has a closed (or outside) 8-neighbour closed: a margin of one
+/// cell for paths.
+PlanningGrid erode(const PlanningGrid& grid);
 
 }  // namespace ugvmav::planner

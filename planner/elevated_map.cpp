@@ -31,12 +31,15 @@ void ElevatedMap::integrateSonar(const OccupancyGrid& grid, const sensors::Sonar
   params.validate();
   if (!(reading.range_max > 0.0) || reading.ranges.empty()) return;  // nothing to trace
   const double step = 0.5 * grid.resolution();
+  // Rays dense enough to meet every cell the beam covers (a table leg is one cell). The sensor
+  // samples its beam with a fan of its own; a thin full-height edge (a wall end) between the
+  // fan's rays gives a pass that no echo contradicts, which the majority of hits outvotes.
   const int rays = std::max(
       2, 1 + static_cast<int>(std::ceil(sonar.beam_width * reading.range_max / grid.resolution())));
   for (std::size_t k = 0; k < reading.ranges.size(); ++k) {
     const double range = reading.ranges[k];
     for (int ray = 0; ray < rays; ++ray) {
-      const double offset = -0.5 * sonar.beam_width + sonar.beam_width * ray / (rays - 1);
+      const double offset = sensors::sonarFanOffset(ray, rays, sonar.beam_width);
       const Eigen::Vector2d direction(std::cos(reading.angles[k] + offset),
                                       std::sin(reading.angles[k] + offset));
       // The first occupied cell g along the ray, and the occupied run that starts there.
@@ -65,14 +68,14 @@ void ElevatedMap::integrateSonar(const OccupancyGrid& grid, const sensors::Sonar
 
 std::size_t ElevatedMap::elevatedCount() const {
   std::size_t count = 0;
-  for (const int value : passed_) count += value > 0;
+  for (std::size_t i = 0; i < passed_.size(); ++i) count += passed_[i] > hit_[i];
   return count;
 }
 
 std::vector<char> ElevatedMap::region(const OccupancyGrid& grid,
                                       const ElevatedParams& params) const {
   std::vector<char> result(passed_.size(), 0);
-  for (std::size_t i = 0; i < passed_.size(); ++i) result[i] = passed_[i] > 0;
+  for (std::size_t i = 0; i < passed_.size(); ++i) result[i] = passed_[i] > hit_[i];
   // Unknown pockets next to elevated marks, each 4-connected unknown component flooded once;
   // a flood that grows past max_pocket_area is no pocket (and marks its cells open, so that a
   // later flood into the same component knows at once).
@@ -83,10 +86,12 @@ std::vector<char> ElevatedMap::region(const OccupancyGrid& grid,
   const std::vector<CellState>& states = grid.states();
   std::vector<int> component, stack;
   constexpr int kSteps[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
-  auto unknownCell = [&](std::size_t i) { return states[i] == CellState::Unknown && !passed_[i]; };
+  auto unknownCell = [&](std::size_t i) {
+    return states[i] == CellState::Unknown && passed_[i] <= hit_[i];
+  };
   for (int row = 0; row < height_; ++row) {
     for (int column = 0; column < width_; ++column) {
-      if (!passed_[index(column, row)]) continue;
+      if (!elevated(column, row)) continue;
       for (const auto& seed_step : kSteps) {
         const int seed_column = column + seed_step[0], seed_row = row + seed_step[1];
         if (seed_column < 0 || seed_row < 0 || seed_column >= width_ || seed_row >= height_)
@@ -124,7 +129,7 @@ std::vector<char> ElevatedMap::region(const OccupancyGrid& grid,
               continue;
             }
             ++bordering;
-            bordering_elevated += passed_[i] > 0;
+            bordering_elevated += passed_[i] > hit_[i];
           }
         }
         // Enclosed: at least half of what borders it is elevated marks (the rest: the LRF's

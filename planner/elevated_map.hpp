@@ -23,7 +23,8 @@ struct ElevatedParams {
 };
 
 /// Per grid cell, the sonar evidence: passed over (a low obstacle: elevated) or hit (full height).
-/// "Passed over" wins over "hit" for a cell.
+/// A cell is elevated while it was passed over more often than hit: a beam that slips past a
+/// door frame or a drifting MAV's reading seldom outvotes the echoes of a wall.
 class ElevatedMap {
  public:
   explicit ElevatedMap(const OccupancyGrid& grid);
@@ -33,7 +34,9 @@ class ElevatedMap {
                       const ElevatedParams& params);
   /// Marks a cell elevated from other evidence (a passive MAV's depth frame showing a flat top).
   void markElevated(int column, int row) { ++passed_[index(column, row)]; }
-  bool elevated(int column, int row) const { return passed_[index(column, row)] > 0; }
+  bool elevated(int column, int row) const {
+    return passed_[index(column, row)] > hit_[index(column, row)];
+  }
   bool fullHeight(int column, int row) const {
     return !elevated(column, row) && hit_[index(column, row)] > 0;
   }

@@ -57,9 +57,10 @@ TeamMap::TeamMap(const world::Scene& scene, const MappingParams& params, world::
   params_.validate();
 }
 
-void TeamMap::addScan(const sensors::LaserScan& scan, const Eigen::Isometry3d& X_WS) {
+void TeamMap::addScan(const sensors::LaserScan& scan, const Eigen::Isometry3d& X_WS,
+                      std::vector<char>* observed) {
   if (!params_.pose_noise.enabled) {
-    grid_.integrateScan(scan, X_WS);
+    grid_.integrateScan(scan, X_WS, observed);
     return;
   }
   const double dx = rng_.gaussian(0.0, params_.pose_noise.position_stddev);
@@ -69,7 +70,7 @@ void TeamMap::addScan(const sensors::LaserScan& scan, const Eigen::Isometry3d& X
   noisy.translation() += Eigen::Vector3d(dx, dy, 0.0);
   noisy.linear() =
       Eigen::AngleAxisd(dyaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * X_WS.linear();
-  grid_.integrateScan(scan, noisy);
+  grid_.integrateScan(scan, noisy, observed);
 }
 
 void TeamMap::addSonar(const sensors::SonarReading& reading, const sensors::SonarParams& sonar,
@@ -87,7 +88,63 @@ std::size_t TeamMap::addPassiveDepth(const sensors::DepthCloud& cloud,
 
 std::size_t TeamMap::addActiveDepth(const sensors::DepthCloud& cloud,
                                     const Eigen::Isometry3d& X_WC) {
-  return aerial_.addFrame(cloud, X_WC);
+  // Faces of walls and furniture are not tops: in an organized frame, a point whose surface
+  // (from its image neighbours) faces sideways, more than 60 degrees from up, is left out.
+  std::vector<int> at;  // pixel -> point index, -1 for none
+  const bool organized = cloud.columns > 0 && cloud.pixel.size() == cloud.points.size();
+  int rows = 0;
+  if (organized) {
+    for (const int pixel : cloud.pixel) rows = std::max(rows, pixel / cloud.columns + 1);
+    at.assign(static_cast<std::size_t>(rows) * cloud.columns, -1);
+    for (std::size_t i = 0; i < cloud.pixel.size(); ++i)
+      at[static_cast<std::size_t>(cloud.pixel[i])] = static_cast<int>(i);
+  }
+  auto neighbour = [&](int u, int v) -> int {
+    if (u < 0 || v < 0 || u >= cloud.columns || v >= rows) return -1;
+    return at[static_cast<std::size_t>(v * cloud.columns + u)];
+  };
+  const Eigen::Vector3d up_in_camera = X_WC.rotation().transpose() * Eigen::Vector3d::UnitZ();
+  sensors::DepthCloud tops;
+  tops.points.reserve(cloud.points.size());
+  tops.robot_hit.reserve(cloud.robot_hit.size());
+  // Nothing measured straight below the MAV: a top closer than the depth's minimum range (a
+  // sideboard a little below flight altitude). Those cells are seen from above, without a top.
+  const double kNadirRadius = 0.15;
+  std::size_t below = 0;
+  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+    const Eigen::Vector3d point = X_WC * cloud.points[i];
+    if ((point.head<2>() - X_WC.translation().head<2>()).norm() <= kNadirRadius) ++below;
+    if (organized) {
+      const int u = cloud.pixel[i] % cloud.columns, v = cloud.pixel[i] / cloud.columns;
+      int across = neighbour(u + 1, v), down = neighbour(u, v + 1);
+      if (across < 0) across = neighbour(u - 1, v);
+      if (down < 0) down = neighbour(u, v - 1);
+      if (across >= 0 && down >= 0) {
+        const Eigen::Vector3d normal =
+            (cloud.points[static_cast<std::size_t>(across)] - cloud.points[i])
+                .cross(cloud.points[static_cast<std::size_t>(down)] - cloud.points[i]);
+        const double length = normal.norm();
+        if (length > 0.0 && std::abs(normal.dot(up_in_camera)) < 0.5 * length) continue;
+      }
+    }
+    tops.points.push_back(cloud.points[i]);
+    if (i < cloud.robot_hit.size()) tops.robot_hit.push_back(cloud.robot_hit[i]);
+  }
+  if (below == 0 && !cloud.points.empty()) {
+    const Eigen::Vector2d nadir = X_WC.translation().head<2>();
+    int column = 0, row = 0;
+    grid_.cellOf(nadir, column, row);
+    const int cells = static_cast<int>(std::ceil(kNadirRadius / grid_.resolution()));
+    for (int r = std::max(0, row - cells); r <= std::min(grid_.height() - 1, row + cells); ++r) {
+      for (int c = std::max(0, column - cells); c <= std::min(grid_.width() - 1, column + cells);
+           ++c) {
+        const Eigen::Vector2d centre =
+            grid_.origin() + grid_.resolution() * Eigen::Vector2d(c + 0.5, r + 0.5);
+        if ((centre - nadir).norm() <= kNadirRadius) aerial_.markSeen(c, r);
+      }
+    }
+  }
+  return aerial_.addFrame(tops, X_WC);
 }
 
 std::vector<char> TeamMap::unmappedElevated() const {
@@ -224,6 +281,7 @@ FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
     }
     if (!std::isfinite(best)) {
       ++set.unreachable;
+      set.unreachable_targets.push_back(candidate);
       continue;
     }
     if (best > 0.5 * grid_.resolution()) {

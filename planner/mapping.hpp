@@ -61,6 +61,7 @@ struct DroppedTarget {
 struct FrontierSet {
   std::vector<Candidate> ugv, passive_mav, mav;
   std::size_t unreachable = 0;
+  std::vector<Candidate> unreachable_targets;  ///< the aerial candidates no MAV can reach
   /// Wall-clock time of the parts, ms: UGV frontiers with their gains; passive MAV and MAV
   /// frontiers with the MAV traversable space; the cloud's down-sampling and clustering.
   double ugv_ms = 0.0, aerial_ms = 0.0, cloud_ms = 0.0;
@@ -92,15 +93,20 @@ class TeamMap {
   AerialMap& aerial() { return aerial_; }
   const AerialMap& aerial() const { return aerial_; }
 
-  /// A UGV's LRF scan from sensor pose X_WS (perturbed first when pose noise is on).
-  void addScan(const sensors::LaserScan& scan, const Eigen::Isometry3d& X_WS);
+  /// A UGV's LRF scan from sensor pose X_WS (perturbed first when pose noise is on); `observed`
+  /// (optional, one char per grid cell) gets the cells the scan updated set.
+  void addScan(const sensors::LaserScan& scan, const Eigen::Isometry3d& X_WS,
+               std::vector<char>* observed = nullptr);
   /// A MAV's sonar reading taken at `position` (world, m: the MAV's estimate).
   void addSonar(const sensors::SonarReading& reading, const sensors::SonarParams& sonar,
                 const Eigen::Vector2d& position);
   /// A passive MAV's depth frame from optical pose X_WC (its estimate): flat tops well above
   /// the floor become elevated marks when passive_depth_detection is on. Returns the marks made.
   std::size_t addPassiveDepth(const sensors::DepthCloud& cloud, const Eigen::Isometry3d& X_WC);
-  /// An active MAV's depth frame from optical pose X_WC (its estimate): joins the aerial map.
+  /// An active MAV's depth frame from optical pose X_WC (its estimate): joins the aerial map,
+  /// except points on surfaces facing sideways (wall and furniture faces are not tops; normals
+  /// from the organized frame's neighbouring pixels). A frame with nothing measured straight
+  /// below marks the cells there seen (a top closer than the sensor's minimum range).
   std::size_t addActiveDepth(const sensors::DepthCloud& cloud, const Eigen::Isometry3d& X_WC);
 
   /// The elevated region's cells not yet mapped from above (row by row).

@@ -110,6 +110,7 @@ bool OccupancyGrid::cellOf(const Eigen::Vector2d& point, int& column, int& row) 
 }
 
 void OccupancyGrid::add(int column, int row, double amount) {
+  if (observed_) (*observed_)[index(column, row)] = 1;
   const float value = log_odds_[index(column, row)];
   store(column, row,
         static_cast<float>(std::clamp(value + amount, params_.clamp_min, params_.clamp_max)));
@@ -150,7 +151,11 @@ void OccupancyGrid::traceFree(const Eigen::Vector2d& from, const Eigen::Vector2d
   }
 }
 
-void OccupancyGrid::integrateScan(const sensors::LaserScan& scan, const Eigen::Isometry3d& X_WS) {
+void OccupancyGrid::integrateScan(const sensors::LaserScan& scan, const Eigen::Isometry3d& X_WS,
+                                  std::vector<char>* observed) {
+  if (observed && observed->size() != log_odds_.size())
+    throw std::invalid_argument("integrateScan: the observed mask is not over the grid's cells");
+  observed_ = observed;
   const Eigen::Vector2d origin = X_WS.translation().head<2>();
   for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
     const double angle = scan.angle_min + static_cast<double>(i) * scan.angle_increment;
@@ -168,6 +173,7 @@ void OccupancyGrid::integrateScan(const sensors::LaserScan& scan, const Eigen::I
     if (!miss && !on_robot && cellOf(origin + (range + 1e-3) * planar, column, row))
       add(column, row, params_.hit);
   }
+  observed_ = nullptr;
 }
 
 std::size_t OccupancyGrid::count(CellState wanted) const {

@@ -74,7 +74,9 @@ class OccupancyGrid {
   /// free, the cell it ends in more occupied; a beam that reads range_max (a miss) frees its
   /// whole length; a beam that hit a robot frees the cells before the robot and leaves the
   /// robot's cell alone (robots are not part of the map).
-  void integrateScan(const sensors::LaserScan& scan, const Eigen::Isometry3d& X_WS);
+  /// `observed` (when given, one char per cell, row by row) gets every cell the scan updated set.
+  void integrateScan(const sensors::LaserScan& scan, const Eigen::Isometry3d& X_WS,
+                     std::vector<char>* observed = nullptr);
 
   /// Cells known free, known occupied.
   std::size_t count(CellState state) const;
@@ -92,6 +94,7 @@ class OccupancyGrid {
   void add(int column, int row, double amount);
   void store(int column, int row, float value);
   CellState classify(float value) const;
+  std::vector<char>* observed_ = nullptr;  ///< set during integrateScan
   void traceFree(const Eigen::Vector2d& from, const Eigen::Vector2d& to, bool include_end);
 
   Eigen::Vector2d origin_;

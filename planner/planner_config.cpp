@@ -32,6 +32,37 @@ std::vector<Key> topKeys() {
        {},
        [](PlannerConfig& c, double v) { c.mapping.passive_depth_detection = v != 0.0; },
        {}},
+      {"replan",
+       T::Choice,
+       0,
+       0,
+       {"all_arrived", "on_arrival"},
+       {},
+       [](PlannerConfig& c, const std::string& v) {
+         c.exploration.replan =
+             v == "on_arrival" ? ReplanPolicy::OnArrival : ReplanPolicy::AllArrived;
+       }},
+      {"iteration_timeout",
+       T::Number,
+       1.0,
+       3600.0,
+       {},
+       [](PlannerConfig& c, double v) { c.exploration.iteration_timeout = v; },
+       {}},
+      {"stuck_cooldown",
+       T::Number,
+       0.0,
+       3600.0,
+       {},
+       [](PlannerConfig& c, double v) { c.exploration.stuck_cooldown = v; },
+       {}},
+      {"idle_wait",
+       T::Number,
+       0.1,
+       600.0,
+       {},
+       [](PlannerConfig& c, double v) { c.exploration.idle_wait = v; },
+       {}},
       {"constraints",
        T::Choice,
        0,
@@ -187,6 +218,7 @@ class Reader {
         config.mapping.validate();
         config.planning.validate();
         config.ip.validate();
+        config.exploration.validate();
       } catch (const std::invalid_argument& invalid) {
         error(root.line, invalid.what());
       }
@@ -256,6 +288,16 @@ class Reader {
 };
 
 }  // namespace
+
+MappingParams mappingForSensors(MappingParams params, const sensors::SensorConfig& sensors) {
+  const sensors::SensorSet& set = sensors.defaults;
+  params.frontiers.sensor_range = set.lrf.range_max;
+  params.frontiers.sensor_fov = set.lrf.fov;
+  params.flight_altitude = world::kDefaultFlightAltitude;
+  params.mav_radius = world::defaultFootprintRadius(world::RobotType::Mav);
+  params.frontiers.robot_radius = world::defaultFootprintRadius(world::RobotType::Ugv);
+  return params;
+}
 
 PlannerConfig readPlannerConfig(const world::Scene& scene, const PlannerConfig& defaults) {
   return Reader(scene).read(scene.planner, defaults);

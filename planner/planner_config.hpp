@@ -3,8 +3,10 @@
 #pragma once
 
 #include "planner/allocation.hpp"
+#include "planner/exploration_params.hpp"
 #include "planner/mapping.hpp"
 #include "planner/planning.hpp"
+#include "sensors/sensor_config.hpp"
 #include "world/scene.hpp"
 
 namespace ugvmav::planner {
@@ -14,7 +16,12 @@ struct PlannerConfig {
   MappingParams mapping;
   PlanningParams planning;
   IpParams ip;
+  ExplorationParams exploration;
 };
+
+/// The mapping settings that follow the sensors and robots: frontier gains over the LRF's range
+/// and field of view, the flight altitude, the UGV and MAV footprint radii.
+MappingParams mappingForSensors(MappingParams params, const sensors::SensorConfig& sensors);
 
 /// `defaults` with the scene's `planner:` section applied. Throws world::SceneError with one
 /// FILE:LINE diagnostic per problem (unknown keys first).

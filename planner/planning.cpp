@@ -72,7 +72,8 @@ bool VisibilityModel::visible(const Eigen::Vector2d& ugv, const Eigen::Vector2d&
 
 AllocationInstance buildInstance(TeamMap& map, const std::vector<AllocationAgent>& agents,
                                  const FrontierSet& frontiers, const VisibilityModel& visibility,
-                                 const PlanningParams& params, PlanningTimes* times) {
+                                 const PlanningParams& params, PlanningTimes* times,
+                                 PlanningSpaces* spaces) {
   params.validate();
   AllocationInstance instance;
   instance.agents = agents;
@@ -129,6 +130,10 @@ AllocationInstance buildInstance(TeamMap& map, const std::vector<AllocationAgent
     }
   }
   if (times) times->visibility_ms = millisecondsSince(start);
+  if (spaces) {
+    spaces->ugv = ugv_grid;
+    spaces->mav = mav_grid;
+  }
   return instance;
 }
 

@@ -52,6 +52,12 @@ struct PlanningTimes {
   double visibility_ms = 0.0;
 };
 
+/// The planning grids an instance was built on (for the agents' paths afterwards).
+struct PlanningSpaces {
+  PlanningGrid ugv;  ///< UGV traversable space at the planning resolution
+  PlanningGrid mav;  ///< MAV traversable space at the planning resolution
+};
+
 /// The allocation instance for these agents (positions, roles, partners: positions and names are
 /// taken from `agents`) and candidates: D from one distance field per agent (UGVs over the UGV
 /// traversable space, MAVs over the MAV traversable space, both at params.resolution), D(u, m)
@@ -59,6 +65,7 @@ struct PlanningTimes {
 /// (UGV, MAV candidate) pairs.
 AllocationInstance buildInstance(TeamMap& map, const std::vector<AllocationAgent>& agents,
                                  const FrontierSet& frontiers, const VisibilityModel& visibility,
-                                 const PlanningParams& params, PlanningTimes* times = nullptr);
+                                 const PlanningParams& params, PlanningTimes* times = nullptr,
+                                 PlanningSpaces* spaces = nullptr);
 
 }  // namespace ugvmav::planner

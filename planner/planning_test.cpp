@@ -97,6 +97,49 @@ TEST_CASE("distance fields give path lengths: straight, diagonal, around a wall,
   CHECK(early.at({7.55, 1.05}) == walled.at({7.55, 1.05}));
 }
 
+TEST_CASE("paths follow the distance field around a wall and simplify to straight legs") {
+  planner::PlanningGrid grid = openGrid(100, 100);
+  for (int row = 0; row < 80; ++row) grid.open[static_cast<std::size_t>(row) * 100 + 50] = 0;
+  const Eigen::Vector2d start(4.55, 0.55), goal(5.55, 0.55);
+  const planner::DistanceField field(grid, start);
+  const std::vector<Eigen::Vector2d> path = field.pathTo(goal);
+  REQUIRE(path.size() > 2);
+  CHECK((path.front() - start).norm() < 1e-9);
+  CHECK((path.back() - goal).norm() < 1e-9);
+  // Every step is one cell (straight or diagonal) through open cells, and the length of the
+  // walk is the field's distance.
+  double length = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const double step = (path[i] - path[i - 1]).norm();
+    CHECK(step <= 0.1 * std::sqrt(2.0) + 1e-9);
+    length += step;
+    int column = 0, row = 0;
+    REQUIRE(grid.cellOf(path[i], column, row));
+    CHECK(grid.open[static_cast<std::size_t>(row) * 100 + column]);
+  }
+  CHECK(length == Approx(field.at(goal)).epsilon(0.02));
+  // The walk passes the wall's end (y > 8 m).
+  double highest = 0.0;
+  for (const Eigen::Vector2d& point : path) highest = std::max(highest, point.y());
+  CHECK(highest > 8.0);
+  const std::vector<Eigen::Vector2d> simple = planner::simplifyPath(grid, path);
+  CHECK(simple.size() <= 4);
+  CHECK((simple.front() - start).norm() < 1e-9);
+  CHECK((simple.back() - goal).norm() < 1e-9);
+  // Unreachable: no path.
+  grid.open.assign(grid.open.size(), 1);
+  for (int column = 0; column < 100; ++column)
+    grid.open[static_cast<std::size_t>(50) * 100 + column] = 0;
+  const planner::DistanceField blocked(grid, start);
+  CHECK(blocked.pathTo({5.0, 9.0}).empty());
+  // Erosion closes the cells next to the wall and keeps the rest.
+  const planner::PlanningGrid eroded = planner::erode(grid);
+  CHECK(!eroded.open[static_cast<std::size_t>(49) * 100 + 10]);
+  CHECK(!eroded.open[static_cast<std::size_t>(51) * 100 + 10]);
+  CHECK(eroded.open[static_cast<std::size_t>(48) * 100 + 10]);
+  CHECK(!eroded.open[0]);  // the border
+}
+
 TEST_CASE("visibility follows the tracker's model and the line of sight through the maps") {
   Mapped mapped;
   const planner::VisibilityModel visibility(mapped.map, sensors::MarkerParams{}, 1.5, 0.1, 0.8);

@@ -30,10 +30,18 @@ std::vector<CollisionEvent> CollisionMonitor::update(world::World& world, double
   }
   std::vector<CollisionEvent> events;
   for (const auto& pair : now) {
-    if (std::find(touching_.begin(), touching_.end(), pair) != touching_.end()) continue;
-    events.push_back({time, robot_, pair.first, pair.second});
+    auto last = std::find_if(last_touch_.begin(), last_touch_.end(),
+                             [&](const auto& entry) { return entry.first == pair; });
+    // A contact that began again within the rejoin time is the same collision (a robot pushed
+    // back and forth against a door frame touches it many times in a second).
+    const bool same = last != last_touch_.end() && time - last->second <= kRejoinTime;
+    if (!same) events.push_back({time, robot_, pair.first, pair.second});
+    if (last == last_touch_.end()) {
+      last_touch_.emplace_back(pair, time);
+    } else {
+      last->second = time;
+    }
   }
-  touching_ = now;
   return events;
 }
 

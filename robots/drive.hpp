@@ -35,16 +35,20 @@ struct CollisionEvent {
   int solid = -1;        ///< the solid touched (static geometry)
 };
 
-/// Turns contacts into collision events: a contact pair counts once, when it begins.
+/// Turns contacts into collision events: a contact pair counts once, when it begins, and a
+/// contact of the same pair that begins again within kRejoinTime of the last one is the same
+/// collision.
 class CollisionMonitor {
  public:
+  static constexpr double kRejoinTime = 1.0;  ///< s
   explicit CollisionMonitor(int robot) : robot_(robot) {}
-  /// The collisions of the robot that began in the last physics step.
+  /// The collisions of the robot that began in the last physics step (`time`, s).
   std::vector<CollisionEvent> update(world::World& world, double time);
 
  private:
   int robot_;
-  std::vector<std::pair<int, int>> touching_;  // (other robot or -1, solid) of the last step
+  /// (other robot or -1, solid) and the last time, s, they touched.
+  std::vector<std::pair<std::pair<int, int>, double>> last_touch_;
 };
 
 /// One trajectory sample: time (s), body position (m) and yaw (rad).

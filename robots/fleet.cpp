@@ -39,6 +39,10 @@ void FleetParams::validate(double physics_rate, const sensors::SensorConfig& sen
   mav.validate();
   drift.validate();
   follower.validate();
+  if (!(waypoint_radius > 0.0 && waypoint_radius < 2.0)) {
+    throw std::invalid_argument(
+        fmt::format("robots.mav.waypoint_radius: out of range ({})", waypoint_radius));
+  }
   if (!(trail_distance > 0.0 && trail_distance < 10.0)) {
     throw std::invalid_argument(
         fmt::format("robots.mav.trail_distance: out of range ({})", trail_distance));
@@ -137,9 +141,11 @@ void Fleet::flyTo(int agent, const std::vector<Eigen::Vector3d>& path) {
     transitions_.push_back({time(), mav.name, MavRole::Passive, MavRole::Active, ""});
   }
   mav.flight_path = path;
+  mav.flight_left = 0;
 }
 
-void Fleet::joinPartner(int mav_index, int ugv_index) {
+void Fleet::joinPartner(int mav_index, int ugv_index,
+                        const std::vector<Eigen::Vector3d>& approach) {
   Agent& mav = *agents_.at(static_cast<std::size_t>(mav_index));
   Agent& ugv = *agents_.at(static_cast<std::size_t>(ugv_index));
   if (!mav.mav || !ugv.ugv) throw std::invalid_argument("joinPartner takes a MAV and a UGV");
@@ -151,7 +157,8 @@ void Fleet::joinPartner(int mav_index, int ugv_index) {
   mav.role = MavRole::Passive;
   mav.partner = ugv_index;
   ugv.partner = mav_index;
-  mav.flight_path.clear();
+  mav.flight_path = approach;
+  mav.flight_left = 0;
   // The trail starts where the UGV is now: the MAV met it there.
   trails_[static_cast<std::size_t>(ugv_index)] = {ugv.ugv->position()};
   transitions_.push_back({time(), mav.name, before, MavRole::Passive, ugv.name});
@@ -178,22 +185,41 @@ Eigen::Vector3d Fleet::trailTarget(const Agent& mav) const {
   const double altitude = mav.mav->params().flight_altitude;
   const Eigen::Vector3d here = mav.pose().translation();
   if (mav.partner < 0) return Eigen::Vector3d(here.x(), here.y(), altitude);
-  // Walk back along the UGV's own path (its trail, then its current position) by the trail
-  // distance: the MAV goes where the UGV has been, so it never cuts a corner into a wall.
+  // Walk back along the UGV's own path (its trail, then its current position): the MAV goes
+  // where the UGV has been, so it does not cut a corner into a wall. Its target is the point the
+  // trail distance behind the UGV, or, when the MAV has fallen further behind, the point a short
+  // lookahead ahead of its own place on the trail (it follows the trail instead of a chord).
   const auto& trail = trails_[static_cast<std::size_t>(mav.partner)];
   Eigen::Vector2d ahead = agents_[static_cast<std::size_t>(mav.partner)]->ugv->position();
-  double left = params_.trail_distance;
-  for (auto point = trail.rbegin(); point != trail.rend(); ++point) {
-    const double length = (ahead - *point).norm();
-    if (length >= left) {
-      const Eigen::Vector2d target = ahead + (*point - ahead) * (left / length);
-      return Eigen::Vector3d(target.x(), target.y(), altitude);
-    }
-    left -= length;
+  const Eigen::Vector2d position = here.head<2>();
+  const double lookahead = 0.3, search = params_.trail_distance + 6.0;  // m
+  double arc = 0.0, nearest = (ahead - position).norm(), nearest_arc = 0.0;
+  std::vector<std::pair<double, Eigen::Vector2d>> walked{{0.0, ahead}};
+  for (auto point = trail.rbegin(); point != trail.rend() && arc < search; ++point) {
+    arc += (ahead - *point).norm();
     ahead = *point;
+    walked.emplace_back(arc, ahead);
+    const double distance = (ahead - position).norm();
+    if (distance < nearest) {
+      nearest = distance;
+      nearest_arc = arc;
+    }
   }
-  // The UGV has not gone far enough yet: take off and wait where the MAV is.
-  return Eigen::Vector3d(here.x(), here.y(), altitude);
+  if (arc < params_.trail_distance) {
+    // The UGV has not gone far enough yet: take off and wait where the MAV is.
+    return Eigen::Vector3d(here.x(), here.y(), altitude);
+  }
+  const double wanted = std::max(params_.trail_distance, nearest_arc - lookahead);
+  for (std::size_t k = 1; k < walked.size(); ++k) {
+    if (walked[k].first < wanted) continue;
+    const double length = walked[k].first - walked[k - 1].first;
+    const double t = length > 0.0 ? (wanted - walked[k - 1].first) / length : 0.0;
+    const Eigen::Vector2d target =
+        walked[k - 1].second + t * (walked[k].second - walked[k - 1].second);
+    return Eigen::Vector3d(target.x(), target.y(), altitude);
+  }
+  const Eigen::Vector2d last = walked.back().second;
+  return Eigen::Vector3d(last.x(), last.y(), altitude);
 }
 
 bool Fleet::mustYield(std::size_t i) const {
@@ -210,8 +236,13 @@ bool Fleet::mustYield(std::size_t i) const {
                           other.follower->status() == FollowStatus::BackingOff;
       if (moving && offset.norm() < params_.yield_distance && offset.dot(heading) > 0.0)
         return true;
-    } else if (agent.role == MavRole::Active && (there - here).norm() < params_.mav_separation) {
-      return true;
+    } else if (agent.mav && (there - here).norm() < params_.mav_separation) {
+      // A MAV holds while a MAV of higher priority is close and ahead on its way (an active one
+      // towards its next waypoint, a passive one towards its trail point).
+      const Eigen::Vector3d goal =
+          !agent.flight_path.empty() ? agent.flight_path.front() : trailTarget(agent);
+      const Eigen::Vector2d way = (goal - here).head<2>();
+      if (way.norm() > 0.05 && way.dot((there - here).head<2>()) > 0.0) return true;
     }
   }
   return false;
@@ -223,7 +254,7 @@ void Fleet::step() {
     Agent* agent = agents_[i].get();
     // Traffic: wait for a robot of higher priority; past the wait limit, give up (stuck).
     const bool busy = agent->ugv ? agent->follower->status() == FollowStatus::Following
-                                 : agent->role == MavRole::Active && !agent->flight_path.empty();
+                                 : !agent->flight_path.empty() || agent->role == MavRole::Passive;
     const bool yielding = busy && mustYield(i);
     if (yielding) {
       if (agent->waiting_since < 0.0) agent->waiting_since = time();
@@ -248,19 +279,42 @@ void Fleet::step() {
       continue;
     }
     if (yielding) {
+      agent->flight_best_time = time();  // waiting on purpose is not a lack of progress
       agent->mav->setTarget(agent->pose().translation(), yawOf(agent->pose()));
       agent->mav->applyControl(dt);
       continue;
     }
     MavBody& mav = *agent->mav;
-    if (agent->role == MavRole::Passive) {
-      mav.setTarget(trailTarget(*agent), yawOf(mav.pose()));
-    } else if (!agent->flight_path.empty()) {
+    if (!agent->flight_path.empty()) {
       const Eigen::Vector3d here = mav.pose().translation();
-      while (agent->flight_path.size() > 1 && (agent->flight_path.front() - here).norm() < 0.3) {
+      while (agent->flight_path.size() > 1 &&
+             (agent->flight_path.front() - here).norm() < params_.waypoint_radius) {
         agent->flight_path.erase(agent->flight_path.begin());
       }
+      // A passive MAV's approach ends at its last waypoint; then it trails its UGV.
+      if (agent->role == MavRole::Passive && agent->flight_path.size() == 1 &&
+          (agent->flight_path.front() - here).norm() < params_.waypoint_radius)
+        agent->flight_path.clear();
+    }
+    if (!agent->flight_path.empty()) {
+      // Pressed against something it cannot pass (a wall its drifting estimate put it into):
+      // no progress towards the waypoint for the stuck time ends the flight.
+      const double distance = (agent->flight_path.front() - mav.pose().translation()).norm();
+      if (agent->flight_path.size() != agent->flight_left ||
+          distance < agent->flight_best - params_.follower.progress) {
+        agent->flight_left = agent->flight_path.size();
+        agent->flight_best = distance;
+        agent->flight_best_time = time();
+      } else if (time() - agent->flight_best_time > params_.follower.stuck_time) {
+        agent->flight_path.clear();
+        agent->flight_left = 0;
+        mav.stop();
+      }
+    }
+    if (!agent->flight_path.empty()) {
       mav.setTarget(agent->flight_path.front(), yawOf(mav.pose()));
+    } else if (agent->role == MavRole::Passive) {
+      mav.setTarget(trailTarget(*agent), yawOf(mav.pose()));
     }
     mav.applyControl(dt);
   }

@@ -56,10 +56,15 @@ struct Agent {
   // State.
   MavRole role = MavRole::Passive;
   int partner = -1;  ///< agent index of the partner (a MAV's UGV; a UGV's passive MAV), -1 none
-  std::unique_ptr<PathFollower> follower;    ///< UGVs
-  std::vector<Eigen::Vector3d> flight_path;  ///< active MAVs: waypoints still to fly
-  std::optional<MavPoseEstimate> estimate;   ///< MAVs: their own pose estimate (drifts)
-  int marker_fixes = 0;                      ///< MAVs: estimate corrections by marker detections
+  std::unique_ptr<PathFollower> follower;  ///< UGVs
+  /// MAVs: waypoints still to fly (active: to its target; passive: the approach to its UGV)
+  std::vector<Eigen::Vector3d> flight_path;
+  std::optional<MavPoseEstimate> estimate;  ///< MAVs: their own pose estimate (drifts)
+  /// MAVs flying waypoints: the closest they came to the current one (m), when (s), and how many
+  /// waypoints were left then; no progress for follower.stuck_time ends the flight (stuck).
+  double flight_best = 0.0, flight_best_time = 0.0;
+  std::size_t flight_left = 0;
+  int marker_fixes = 0;  ///< MAVs: estimate corrections by marker detections
   DistanceMeter distance;
   int collisions = 0;
   double flight_time = 0.0;     ///< s airborne (MAVs)
@@ -76,6 +81,9 @@ struct FleetParams {
   FollowerParams follower;
   DriftParams drift;            ///< MAV pose-estimate drift (drift.enabled = false: perfect poses)
   double trail_distance = 0.8;  ///< m a passive MAV stays behind its UGV, along the UGV's own path
+  /// A MAV flying waypoints turns to the next one within this of the current one, m (small: it
+  /// cuts the corners of its path by about this much).
+  double waypoint_radius = 0.15;
   /// Traffic, by fixed priority (the scene's robot order: earlier goes first). A UGV waits while
   /// a moving UGV of higher priority is closer than this, m, and in front of it.
   double yield_distance = 2.0;
@@ -104,8 +112,9 @@ class Fleet {
   /// Makes a MAV active and sends it along 3D waypoints (the planner's z/hp/y).
   void flyTo(int agent, const std::vector<Eigen::Vector3d>& path);
   /// Makes an active MAV passive behind this UGV, its new partner (the planner's ha). A UGV
-  /// followed by another passive MAV is refused (std::invalid_argument).
-  void joinPartner(int mav, int ugv);
+  /// followed by another passive MAV is refused (std::invalid_argument). The MAV first flies
+  /// `approach` (3D waypoints, world, m; e.g. a path to where the UGV is), then trails the UGV.
+  void joinPartner(int mav, int ugv, const std::vector<Eigen::Vector3d>& approach = {});
   /// Called with every measurement as it is taken.
   void onMeasurement(std::function<void(const Measurement&)> observer);
   /// One physics step: controllers, Bullet, ray-cast bodies, contacts, distances, due sensors.

@@ -16,6 +16,7 @@ void DriftParams::validate() const {
   check(position_walk >= 0.0 && position_walk < 1.0, "position_walk", position_walk);
   check(scale_walk >= 0.0 && scale_walk < 1.0, "scale_walk", scale_walk);
   check(yaw_walk >= 0.0 && yaw_walk < 1.0, "yaw_walk", yaw_walk);
+  check(altimeter_stddev < 1.0, "altimeter_stddev", altimeter_stddev);
 }
 
 MavPoseEstimate::MavPoseEstimate(const DriftParams& params, const Eigen::Isometry3d& start,
@@ -49,6 +50,9 @@ void MavPoseEstimate::update(const Eigen::Isometry3d& true_pose) {
                         rng_.gaussian(0.0, params_.position_walk * root),
                         rng_.gaussian(0.0, params_.position_walk * root / 3.0));
   }
+  if (params_.altimeter_stddev >= 0.0)
+    estimate_.translation().z() =
+        true_pose.translation().z() + rng_.gaussian(0.0, params_.altimeter_stddev);
   // Roll and pitch come from the IMU and stay true; only the heading drifts.
   estimate_.linear() = Eigen::AngleAxisd(yaw_error_, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
                        true_pose.linear();

@@ -16,6 +16,10 @@ struct DriftParams {
   double position_walk = 0.03;  ///< m / sqrt(m), horizontal (vertical: a third of it)
   double scale_walk = 0.01;     ///< 1 / sqrt(m): relative error of the distances it sees
   double yaw_walk = 0.01;       ///< rad / sqrt(m)
+  /// An altimeter (barometer fused with the downward sonar, as on an AR.Drone) holds the
+  /// estimate's height: true height plus this noise, m; negative: no altimeter, the height
+  /// drifts too (a third of position_walk).
+  double altimeter_stddev = 0.01;
   void validate() const;
 };
 

@@ -78,6 +78,7 @@ DepthCloud DepthSensor::measure(const world::RayCaster& caster, const Eigen::Iso
   }
   DepthCloud cloud;
   const int columns = params_.columns, rows = params_.rows;
+  cloud.columns = columns;
   for (int v = 0; v < rows; ++v) {
     for (int u = 0; u < columns; ++u) {
       const std::size_t i = static_cast<std::size_t>(v * columns + u);
@@ -98,6 +99,7 @@ DepthCloud DepthSensor::measure(const world::RayCaster& caster, const Eigen::Iso
         noisy = z + rng.gaussian(0.0, params_.noise_scale * kinectDepthStddev(z));
       cloud.points.push_back(pixel_directions_[i] * (noisy / pixel_directions_[i].z()));
       cloud.robot_hit.push_back(hits[i].kind == world::HitKind::Robot ? hits[i].index : -1);
+      cloud.pixel.push_back(static_cast<int>(i));
     }
   }
   return cloud;

@@ -36,6 +36,10 @@ double kinectDepthStddev(double depth);
 struct DepthCloud {
   std::vector<Eigen::Vector3d> points;
   std::vector<int> robot_hit;  ///< per point: robot body it lies on, or -1
+  /// Per point: its pixel, u + v * columns (the organized image a Kinect gives); may be empty
+  /// for a cloud made by hand.
+  std::vector<int> pixel;
+  int columns = 0;  ///< image width in pixels (0: not organized)
 };
 
 /// The downward depth sensor.

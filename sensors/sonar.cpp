@@ -11,11 +11,11 @@ namespace ugvmav::sensors {
 namespace {
 
 // Evenly spread offsets across an opening: one ray in the middle, or from -w/2 to +w/2.
-double fanOffset(int index, int count, double opening) {
+}  // namespace
+
+double sonarFanOffset(int index, int count, double opening) {
   return count == 1 ? 0.0 : -0.5 * opening + index * opening / (count - 1);
 }
-
-}  // namespace
 
 void SonarParams::validate(const std::string& where) const {
   auto fail = [&](const char* key, double value) {
@@ -50,9 +50,9 @@ std::vector<world::Ray> Sonar::rays(const Eigen::Isometry3d& X_WS) const {
   for (int k = 0; k < params_.transducers; ++k) {
     const double axis = 2.0 * M_PI * k / params_.transducers;
     for (int h = 0; h < params_.fan_horizontal; ++h) {
-      const double yaw = axis + fanOffset(h, params_.fan_horizontal, params_.beam_width);
+      const double yaw = axis + sonarFanOffset(h, params_.fan_horizontal, params_.beam_width);
       for (int v = 0; v < params_.fan_vertical; ++v) {
-        const double pitch = fanOffset(v, params_.fan_vertical, params_.beam_height);
+        const double pitch = sonarFanOffset(v, params_.fan_vertical, params_.beam_height);
         world::Ray ray;
         ray.origin = origin;
         const Eigen::Vector3d direction(std::cos(pitch) * std::cos(yaw),

@@ -28,6 +28,10 @@ struct SonarParams {
   void validate(const std::string& where = "sensors.sonar") const;
 };
 
+/// Angle of ray `index` of `count` spread evenly across a beam `opening` rad wide, from its
+/// axis, rad (0 for a single ray).
+double sonarFanOffset(int index, int count, double opening);
+
 /// One reading of the ring: per transducer its nearest echo (range_max when none; echoes
 /// closer than range_min read range_min) and its beam axis angle in the world frame.
 struct SonarReading {

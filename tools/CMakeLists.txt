@@ -13,9 +13,10 @@ add_executable(ugvmav
   cli/bench_allocate.cpp
   cli/instance_json.cpp
   cli/allocate_command.cpp
+  cli/run_command.cpp
 )
 target_link_libraries(ugvmav PRIVATE ugvmav_planner ugvmav_robots ugvmav_sensors ugvmav_world CLI11::CLI11 fmt::fmt
-                                     nlohmann_json::nlohmann_json ugvmav_opencv_images Threads::Threads)
+                                     nlohmann_json::nlohmann_json ugvmav_opencv_video Threads::Threads)
 target_compile_definitions(ugvmav PRIVATE
   UGVMAV_DEFAULT_BENCH_SCENE="${PROJECT_SOURCE_DIR}/assets/scenes/office_3.yaml"
   UGVMAV_SCENE_DIR="${PROJECT_SOURCE_DIR}/assets/scenes")

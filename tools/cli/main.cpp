@@ -13,6 +13,7 @@
 #include "tools/cli/cli_common.hpp"
 #include "tools/cli/drive_command.hpp"
 #include "tools/cli/map_command.hpp"
+#include "tools/cli/run_command.hpp"
 #include "tools/cli/scene_summary.hpp"
 #include "tools/cli/sense_command.hpp"
 #include "tools/cli/topdown.hpp"
@@ -63,22 +64,6 @@ int runTopDown(const std::string& scene_file, const std::string& out_file, doubl
   return tools::kExitOk;
 }
 
-int runRun(const std::string& scene_file, const std::string& raycaster) {
-  const world::RayCasterBackend backend = tools::rayCasterBackend(raycaster);
-  const tools::LoadedScene loaded = tools::loadScene(scene_file);
-  const world::GroundTruth truth = tools::groundTruth(loaded, 0.05);
-  const world::World world(loaded.scene);
-  const auto caster = world::makeRayCaster(backend, loaded.scene);
-  std::cout << tools::sceneSummaryText(loaded.scene, truth) << "\n";
-  std::cout << "Physics world built: " << world.staticObjectCount()
-            << " static collision objects; ray caster: " << world::toString(caster->backend())
-            << ".\n";
-  std::cout << "ugvmav run: the exploration loop does not exist yet, so this run only loaded and "
-               "checked the "
-               "scene and built its physics world; no robot moved and no output was written.\n";
-  return tools::kExitOk;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -97,7 +82,6 @@ int main(int argc, char** argv) {
   bool json = false;
   double resolution = 0.05;
   std::string out_file;
-  std::string raycaster;
 
   CLI::App* check = app.add_subcommand(
       "check", "Validate a scene file and summarise it (size, objects, robots, F and A areas)");
@@ -111,10 +95,26 @@ int main(int argc, char** argv) {
   topdown->add_option("--out", out_file, "Output PNG file")->required();
   topdown->add_option("--res", resolution, "Metres per pixel")->capture_default_str();
 
-  CLI::App* run =
-      app.add_subcommand("run", "Run a scene (for now: load, check and build its physics world)");
-  run->add_option("scene", scene_file, "Scene file (YAML)")->required();
-  run->add_option("--raycaster", raycaster,
+  tools::RunOptions run_options;
+  CLI::App* run = app.add_subcommand(
+      "run", "Explore a scene headlessly with the whole fleet and write the results into a folder");
+  run->add_option("scene", run_options.scene_file, "Scene file (YAML)")->required();
+  run->add_option("--allocator", run_options.allocator, "ip or greedy")->capture_default_str();
+  run->add_option("--seed", run_options.seed, "Master seed (default: the scene's)");
+  run->add_option("--out", run_options.out,
+                  "Output folder (default: out/<scene>-<allocator>-<seed>/)");
+  run->add_option("--max-sim-time", run_options.max_sim_time, "Simulated seconds at most")
+      ->capture_default_str();
+  run->add_option("--set", run_options.set,
+                  "Override a scene key: key=value (e.g. planner.replan=on_arrival); repeatable");
+  run->add_flag("--dump-instances", run_options.dump_instances,
+                "Write each allocation's instance, CPLEX LP model and solution into instances/");
+  run->add_option("--snapshots", run_options.snapshots,
+                  "Write a picture every this many planning iterations into snapshots/ (0: none)")
+      ->capture_default_str();
+  run->add_flag("--video", run_options.video, "Also write the snapshots as video.avi (MJPG)");
+  run->add_flag("--quiet", run_options.quiet, "Print nothing but errors");
+  run->add_option("--raycaster", run_options.raycaster,
                   "Ray-casting backend: bullet or embree (default: embree where built)");
 
   tools::SenseOptions sense_options;
@@ -246,7 +246,7 @@ int main(int argc, char** argv) {
   try {
     if (check->parsed()) return runCheck(scene_file, json, resolution);
     if (topdown->parsed()) return runTopDown(scene_file, out_file, resolution);
-    if (run->parsed()) return runRun(scene_file, raycaster);
+    if (run->parsed()) return tools::runRun(run_options);
     if (sense->parsed()) return tools::runSense(sense_options);
     if (bench_rays->parsed()) return tools::runBenchRays(bench_options);
     if (bench_mapping->parsed()) return tools::runBenchMapping(bench_mapping_options);

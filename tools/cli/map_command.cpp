@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <map>
@@ -51,7 +52,20 @@ ScanFrom parseScanFrom(const std::string& text, const LoadedScene& loaded,
   return scan;
 }
 
-// Checks that DIR can be made or written into, before anything is written.
+nlohmann::json frontiersJson(const planner::FrontierSet& frontiers) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const planner::Candidate& candidate : frontiers.all()) {
+    list.push_back({{"kind", planner::toString(candidate.kind)},
+                    {"x", candidate.position.x()},
+                    {"y", candidate.position.y()},
+                    {"yaw", candidate.yaw},
+                    {"gain", candidate.gain}});
+  }
+  return list;
+}
+
+}  // namespace
+
 void checkOutputDirectory(const std::filesystem::path& out) {
   std::error_code error;
   if (std::filesystem::exists(out, error) && !std::filesystem::is_directory(out, error))
@@ -69,33 +83,13 @@ void checkOutputDirectory(const std::filesystem::path& out) {
     throw InputError("--out: directory " + existing.string() + " is not writable");
 }
 
-nlohmann::json frontiersJson(const planner::FrontierSet& frontiers) {
-  nlohmann::json list = nlohmann::json::array();
-  for (const planner::Candidate& candidate : frontiers.all()) {
-    list.push_back({{"kind", planner::toString(candidate.kind)},
-                    {"x", candidate.position.x()},
-                    {"y", candidate.position.y()},
-                    {"yaw", candidate.yaw},
-                    {"gain", candidate.gain}});
-  }
-  return list;
-}
-
-}  // namespace
-
 planner::MappingParams mappingParams(const LoadedScene& loaded) {
-  planner::MappingParams params = loaded.planner.mapping;
-  const sensors::SensorSet& sensors = loaded.sensors.defaults;
-  params.frontiers.sensor_range = sensors.lrf.range_max;
-  params.frontiers.sensor_fov = sensors.lrf.fov;
-  params.flight_altitude = world::kDefaultFlightAltitude;
-  params.mav_radius = world::defaultFootprintRadius(world::RobotType::Mav);
-  params.frontiers.robot_radius = world::defaultFootprintRadius(world::RobotType::Ugv);
-  return params;
+  return planner::mappingForSensors(loaded.planner.mapping, loaded.sensors);
 }
 
 std::string mapPicturePng(const planner::TeamMap& map, const planner::FrontierSet& frontiers,
-                          const std::vector<PictureRobot>& robots) {
+                          const std::vector<PictureRobot>& robots,
+                          const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>& pairs) {
   const planner::OccupancyGrid& grid = map.grid();
   const int scale = std::max(1, std::min(8, 1000 / std::max(grid.width(), grid.height())));
   const int width = grid.width() * scale, height = grid.height() * scale;
@@ -103,7 +97,7 @@ std::string mapPicturePng(const planner::TeamMap& map, const planner::FrontierSe
   const std::vector<char> region = map.elevated().region(grid);
   // BGR colours.
   const cv::Vec3b unknown(160, 160, 160), free_cell(250, 250, 250), occupied(30, 30, 30),
-      elevated(80, 190, 250), aerial(235, 200, 150);
+      elevated(80, 190, 250);
   for (int row = 0; row < grid.height(); ++row) {
     for (int column = 0; column < grid.width(); ++column) {
       const std::size_t i = static_cast<std::size_t>(row) * grid.width() + column;
@@ -119,7 +113,12 @@ std::string mapPicturePng(const planner::TeamMap& map, const planner::FrontierSe
           break;
       }
       if (region[i]) colour = elevated;
-      if (map.aerial().hasTop(column, row)) colour = aerial;
+      if (map.aerial().hasTop(column, row)) {
+        // Cloud cells by height: 0.1 m light blue to 1.2 m dark violet.
+        const double t = std::clamp((map.aerial().top(column, row) - 0.1) / 1.1, 0.0, 1.0);
+        colour = cv::Vec3b(static_cast<uchar>(235 - 60 * t), static_cast<uchar>(200 - 170 * t),
+                           static_cast<uchar>(150 - 30 * t));
+      }
       const cv::Rect cell(column * scale, (grid.height() - 1 - row) * scale, scale, scale);
       image(cell).setTo(cv::Scalar(colour[0], colour[1], colour[2]));
     }
@@ -140,6 +139,8 @@ std::string mapPicturePng(const planner::TeamMap& map, const planner::FrontierSe
         robot.position + 1.5 * radius * Eigen::Vector2d(std::cos(robot.yaw), std::sin(robot.yaw));
     cv::line(image, toPixel(robot.position), toPixel(tip), colour, 2, cv::LINE_AA);
   }
+  for (const auto& [from, to] : pairs)
+    cv::line(image, toPixel(from), toPixel(to), cv::Scalar(200, 60, 200), 1, cv::LINE_AA);
   const double arrow = 0.5;  // m
   for (const planner::Candidate& candidate : frontiers.all()) {
     const cv::Scalar colour = candidate.kind == planner::CandidateKind::Ugv          ? red

@@ -36,8 +36,16 @@ struct PictureRobot {
 /// PNG bytes of the team's maps seen from above, north up: free, occupied and unknown cells,
 /// the elevated region, what the aerial cloud covers, the robots, and the candidates as arrows
 /// in the paper's colours (red UGV, green passive MAV, blue MAV frontiers).
-std::string mapPicturePng(const planner::TeamMap& map, const planner::FrontierSet& frontiers,
-                          const std::vector<PictureRobot>& robots);
+/// `pairs` (optional, world m) are drawn as thin lines: the visibility pairs allotted (a UGV or
+/// its target and the MAV target it watches). Cloud cells are coloured by their height.
+std::string mapPicturePng(
+    const planner::TeamMap& map, const planner::FrontierSet& frontiers,
+    const std::vector<PictureRobot>& robots,
+    const std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>& pairs = {});
+
+/// Checks that directory `out` can be made or written into, before anything is written
+/// (InputError naming --out otherwise).
+void checkOutputDirectory(const std::filesystem::path& out);
 
 /// Runs the command; returns the exit code. Throws InputError / SceneError on bad input.
 int runMap(const MapOptions& options);

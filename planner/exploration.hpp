@@ -1,0 +1,198 @@
+// The exploration loop (the paper's Section III): the fleet's sensors feed one team map; a
+// planning iteration finds the candidates, builds the allocation instance, allocates (IP or
+// greedy) and sends goals and role changes to the agents; physics and sensors run in between.
+// Records what a run needs for its outputs: iterations, trajectories, coverage over time,
+// per-agent observed cells, leftover targets.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "planner/allocation.hpp"
+#include "planner/exploration_params.hpp"
+#include "planner/mapping.hpp"
+#include "planner/planner_config.hpp"
+#include "planner/planning.hpp"
+#include "robots/fleet.hpp"
+#include "sensors/sensor_config.hpp"
+#include "world/ray_caster.hpp"
+#include "world/scene.hpp"
+#include "world/world.hpp"
+
+namespace ugvmav::planner {
+
+/// Wall-clock compute time of one planning iteration by part, ms. `mapping` is the time spent
+/// integrating measurements since the previous iteration.
+struct IterationTimes {
+  double mapping = 0.0, frontiers = 0.0, distances = 0.0, visibility = 0.0, allocation = 0.0,
+         partitioning = 0.0;
+  double total() const {
+    return mapping + frontiers + distances + visibility + allocation + partitioning;
+  }
+};
+
+/// One planning iteration as recorded. Times in s of simulation, distances in m.
+struct IterationRecord {
+  int index = 0;
+  double sim_time = 0.0;
+  std::size_t ugv_candidates = 0, passive_mav_candidates = 0, mav_candidates = 0;
+  std::size_t unreachable = 0;  ///< aerial candidates no MAV can reach
+  int agents = 0;               ///< agents in the instance (the free ones)
+  int sent = 0;                 ///< agents sent to a target
+  int joins = 0;                ///< active MAVs sent to join a UGV
+  std::size_t viewpoints = 0;   ///< UGV targets added to watch MAV targets (beyond the paper)
+  double objective = 0.0;
+  std::string status;   ///< the allocator's status ("optimal", "fallback", "greedy", ...)
+  int nodes = 0;        ///< branch-and-bound nodes
+  int violations = -1;  ///< constraints the allocation violates; -1 when not checked
+  double coverage_F = 0.0, coverage_A = 0.0, map_error_F = 0.0;
+  double distance_total = 0.0;
+  int collisions = 0, role_transitions = 0, ip_fallbacks = 0;
+  double mav_pose_error = 0.0;  ///< mean over the MAVs now, m
+  IterationTimes times;
+  /// The parts of times.frontiers: UGV frontiers and gains, cloud clustering, aerial candidates.
+  double frontiers_ugv_ms = 0.0, frontiers_cloud_ms = 0.0, frontiers_aerial_ms = 0.0;
+};
+
+/// One sample of one agent's trajectory. World frame, m and rad.
+struct TrajectorySample {
+  double time = 0.0;
+  int agent = -1;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  double yaw = 0.0;
+  const char* role = "ugv";                            ///< "ugv", "passive", "active"
+  Eigen::Vector3d estimate = Eigen::Vector3d::Zero();  ///< MAVs: their own estimate
+};
+
+/// A target left at the end: dropped after failures, unreachable, or still open.
+struct LeftoverTarget {
+  CandidateKind kind = CandidateKind::Ugv;
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();
+  double gain = 0.0;  ///< m² (0 when not known)
+  std::string reason;
+};
+
+/// An agent that gave up on its target: when (s), who (agent index), which target, why.
+struct TargetFailure {
+  double time = 0.0;
+  int agent = -1;
+  Candidate target;
+  std::string reason;
+};
+
+/// Why a run ended.
+enum class StopReason { Completed, TimeLimit, Interrupted };
+
+/// "completed", "time_limit", "interrupted".
+const char* toString(StopReason reason);
+
+/// The metrics of a run (the summary's figures). Fractions in [0, 1], m, s.
+struct ExplorationMetrics {
+  bool completed = false;
+  StopReason reason = StopReason::TimeLimit;
+  double sim_time = 0.0;
+  int iterations = 0;
+  MapQuality quality;
+  double mav_pose_error_mean = 0.0, mav_pose_error_max = 0.0;  ///< over all MAV samples
+  std::vector<std::pair<std::string, double>> distance;        ///< per agent, scene order
+  double distance_total = 0.0;
+  double mean_distance_per_agent = 0.0;
+  int collisions = 0, role_transitions = 0, ip_fallbacks = 0, violations = 0;
+  std::optional<double> t90, t99;       ///< first time coverage_F reached 0.90 / 0.99
+  double overlap_ratio = 0.0;           ///< Σ per-agent observed cells / their union − 1
+  double unmapped_elevated_area = 0.0;  ///< m² of the elevated region not mapped from above
+  std::vector<LeftoverTarget> leftover;
+};
+
+/// One exploration run over a scene.
+class Exploration {
+ public:
+  /// Called after every planning iteration with what it allocated.
+  using IterationObserver = std::function<void(const IterationRecord&, const AllocationInstance&,
+                                               const Allocation&, const FrontierSet&)>;
+
+  /// The scene's fleet at its starts, an empty team map. `seed` drives every random stream.
+  Exploration(world::Scene scene, const sensors::SensorConfig& sensors, const PlannerConfig& config,
+              const robots::FleetParams& fleet_params, world::RayCasterBackend backend);
+  ~Exploration();
+
+  void onIteration(IterationObserver observer) { observers_.push_back(std::move(observer)); }
+  /// Runs until exploration is complete, max_sim_time or `should_stop()` (checked every physics
+  /// step); `progress` (optional) is called every simulated second.
+  StopReason run(const std::function<bool()>& should_stop = {},
+                 const std::function<void()>& progress = {});
+
+  const world::Scene& scene() const { return scene_; }
+  const robots::Fleet& fleet() const { return *fleet_; }
+  const TeamMap& map() const { return *map_; }
+  TeamMap& map() { return *map_; }
+  double simTime() const;
+  const std::vector<IterationRecord>& iterations() const { return iterations_; }
+  const std::vector<TrajectorySample>& trajectories() const { return trajectories_; }
+  const std::vector<TargetFailure>& failures() const { return failures_; }
+  /// The candidates of the last iteration (after it ran).
+  const FrontierSet& lastFrontiers() const { return last_frontiers_; }
+  /// Coverage of F now (the cheap part of the metrics).
+  double coverageF() const;
+  /// Coverage of F and A and the map error now, without the cloud's RMS (cheap).
+  MapQuality quickQuality() const;
+  /// Every figure of the summary (computes the map quality, which walks the cloud).
+  ExplorationMetrics metrics();
+
+ private:
+  struct Task;
+  void observe(const robots::Measurement& measurement);
+  void plan();
+  /// Beyond the paper: for each MAV target that no UGV sees from where it stands nor from a UGV
+  /// candidate, a UGV target without gain of its own (a viewpoint) from which the tracker sees a
+  /// MAV there, so that the FF pairs can send a UGV to watch it.
+  void addViewpoints(FrontierSet& offered, const std::vector<AllocationAgent>& agents,
+                     const VisibilityModel& visibility);
+  void updateTasks();
+  bool planningDue() const;
+  void sample();
+  void fail(int agent, const std::string& reason);
+  Eigen::Vector3d estimatedPosition(int agent) const;
+
+  world::Scene scene_;
+  sensors::SensorConfig sensors_;
+  PlannerConfig config_;
+  robots::FleetParams fleet_params_;
+  std::unique_ptr<world::World> world_;
+  std::unique_ptr<robots::Fleet> fleet_;
+  std::unique_ptr<TeamMap> map_;
+  std::vector<Task> tasks_;
+  std::vector<IterationObserver> observers_;
+  std::vector<IterationRecord> iterations_;
+  std::vector<TrajectorySample> trajectories_;
+  std::vector<TargetFailure> failures_;
+  std::vector<std::vector<char>> observed_;  ///< per agent: grid cells its sensors updated
+  std::vector<char> free_floor_;             ///< truth F over the grid's cells
+  std::vector<char> elevated_truth_;         ///< truth A over the grid's cells
+  std::size_t elevated_total_ = 0;
+  std::size_t free_floor_total_ = 0;
+  struct Cooldown {
+    CandidateKind kind;
+    Eigen::Vector2d position;
+    double until;
+  };
+  std::vector<Cooldown> cooldowns_;
+  FrontierSet last_frontiers_;
+  bool completed_ = false;
+  StopReason stop_reason_ = StopReason::TimeLimit;
+  double mapping_ms_ = 0.0;
+  double last_iteration_time_ = -1.0;
+  double next_plan_time_ = 0.0;
+  bool someone_freed_ = true;
+  long next_sample_step_ = 0, next_coverage_step_ = 0;
+  std::optional<double> t90_, t99_;
+  double pose_error_sum_ = 0.0, pose_error_max_ = 0.0;
+  std::size_t pose_error_samples_ = 0;
+  int ip_fallbacks_ = 0, violations_ = 0;
+};
+
+}  // namespace ugvmav::planner

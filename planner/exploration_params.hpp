@@ -1,0 +1,41 @@
+// Settings of the exploration loop (the scene's `planner:` keys replan, iteration_timeout,
+// stuck_cooldown, idle_wait; the run command's --allocator and --max-sim-time).
+#pragma once
+
+namespace ugvmav::planner {
+
+/// When a planning iteration happens: as in the paper, once every agent is free (arrived, stuck
+/// or timed out), or each time one agent is free (busy agents keep their reserved targets).
+enum class ReplanPolicy { AllArrived, OnArrival };
+
+/// Which allocator a planning iteration uses.
+enum class AllocatorKind { Ip, Greedy };
+
+/// Exploration-loop settings. Times in s of simulation, lengths in m.
+struct ExplorationParams {
+  ReplanPolicy replan = ReplanPolicy::AllArrived;
+  AllocatorKind allocator = AllocatorKind::Ip;
+  double max_sim_time = 1800.0;
+  /// An agent that has not reached its target this long after it was sent counts as stuck.
+  double iteration_timeout = 60.0;
+  /// A target that got an agent stuck is not offered again for this long.
+  double stuck_cooldown = 60.0;
+  /// Simulation run between iterations that sent nobody anywhere.
+  double idle_wait = 2.0;
+  /// A MAV has arrived within this of its target (horizontally and vertically).
+  double mav_arrival_tolerance = 0.25;
+  /// Trajectory samples every this many s.
+  double trajectory_period = 0.1;
+  /// Coverage sampled every this many s for t90/t99.
+  double coverage_period = 1.0;
+  /// Every IP allocation is checked against the constraints (on in debug builds).
+#ifdef NDEBUG
+  bool check_allocations = false;
+#else
+  bool check_allocations = true;
+#endif
+  /// Throws std::invalid_argument naming the setting.
+  void validate() const;
+};
+
+}  // namespace ugvmav::planner

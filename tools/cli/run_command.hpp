@@ -1,0 +1,31 @@
+// `ugvmav run`: a whole heterogeneous exploration of a scene, headless, with its outputs
+// (summary.json, iterations.csv, trajectories.csv, maps, cloud, pictures, optional video and
+// allocation instances).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace ugvmav::tools {
+
+/// Options of `ugvmav run`.
+struct RunOptions {
+  std::string scene_file;
+  std::string allocator = "ip";  ///< ip or greedy
+  std::optional<unsigned long long> seed;
+  std::string out;               ///< "" = out/<scene>-<allocator>-<seed>/
+  double max_sim_time = 1800.0;  ///< s
+  std::vector<std::string> set;  ///< key=value overrides
+  bool dump_instances = false;
+  int snapshots = 0;  ///< a snapshot every this many iterations (0: none)
+  bool video = false;
+  bool quiet = false;
+  std::string raycaster;
+};
+
+/// Runs the exploration; exit code 0 when it ended normally (complete, time limit or
+/// interrupted), InputError / SceneError for bad input.
+int runRun(const RunOptions& options);
+
+}  // namespace ugvmav::tools
