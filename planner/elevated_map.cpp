@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
 namespace ugvmav::planner {
@@ -17,6 +18,10 @@ void ElevatedParams::validate() const {
   check(footprint > 0.0 && footprint < 10.0, "footprint", footprint);
   check(min_size >= 1 && min_size < 100000, "min_size", min_size);
   check(max_pocket_area > 0.0 && max_pocket_area < 1e4, "max_pocket_area", max_pocket_area);
+  check(max_leg_size >= 0.0 && max_leg_size < 1.0, "max_leg_size", max_leg_size);
+  check(max_table_span > 0.0 && max_table_span < 20.0, "max_table_span", max_table_span);
+  check(min_table_width >= 0.0 && min_table_width < 20.0, "min_table_width", min_table_width);
+  check(max_table_area > 0.0 && max_table_area < 400.0, "max_table_area", max_table_area);
 }
 
 ElevatedMap::ElevatedMap(const OccupancyGrid& grid)
@@ -139,7 +144,112 @@ std::vector<char> ElevatedMap::region(const OccupancyGrid& grid,
       }
     }
   }
+  addTables(grid, params, result);
   return result;
+}
+
+void ElevatedMap::addTables(const OccupancyGrid& grid, const ElevatedParams& params,
+                            std::vector<char>& region) const {
+  // Leg-sized groups of elevated marks (8-connected, at most max_leg_cells cells), by centre.
+  const int max_leg_cells = std::max(
+      1, static_cast<int>(std::lround(std::pow(params.max_leg_size / grid.resolution(), 2))));
+  std::vector<char> visited(passed_.size(), 0);
+  std::vector<Eigen::Vector2d> legs;
+  std::vector<int> stack, group;
+  for (int row = 0; row < height_; ++row) {
+    for (int column = 0; column < width_; ++column) {
+      const std::size_t start = index(column, row);
+      if (visited[start] || !elevated(column, row)) continue;
+      visited[start] = 1;
+      stack.assign(1, static_cast<int>(start));
+      group.clear();
+      while (!stack.empty()) {
+        const int cell = stack.back();
+        stack.pop_back();
+        group.push_back(cell);
+        for (int dy = -1; dy <= 1; ++dy) {
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int c = cell % width_ + dx, r = cell / width_ + dy;
+            if (c < 0 || r < 0 || c >= width_ || r >= height_) continue;
+            const std::size_t i = index(c, r);
+            if (visited[i] || !elevated(c, r)) continue;
+            visited[i] = 1;
+            stack.push_back(static_cast<int>(i));
+          }
+        }
+      }
+      if (static_cast<int>(group.size()) > max_leg_cells) continue;
+      // A leg stands in open floor: every cell around the group is known free (stray marks on
+      // a wall or in a corner touch other obstacles or the unknown).
+      bool isolated = true;
+      for (const int cell : group) {
+        for (int dy = -1; dy <= 1 && isolated; ++dy) {
+          for (int dx = -1; dx <= 1 && isolated; ++dx) {
+            const int c = cell % width_ + dx, r = cell / width_ + dy;
+            if (c < 0 || r < 0 || c >= width_ || r >= height_) {
+              isolated = false;
+              continue;
+            }
+            const std::size_t i = index(c, r);
+            if (!elevated(c, r) && grid.states()[i] != CellState::Free) isolated = false;
+          }
+        }
+      }
+      if (!isolated) continue;
+      Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+      for (const int cell : group)
+        centre += grid.origin() +
+                  grid.resolution() * Eigen::Vector2d(cell % width_ + 0.5, cell / width_ + 0.5);
+      legs.push_back(centre / static_cast<double>(group.size()));
+    }
+  }
+  if (legs.size() < 3) return;
+  // Legs within a table's span of each other (single linkage) form one table; three or more
+  // legs whose hull is wide in both directions give its top.
+  std::vector<int> table(legs.size(), -1);
+  int tables = 0;
+  for (std::size_t first = 0; first < legs.size(); ++first) {
+    if (table[first] >= 0) continue;
+    table[first] = tables;
+    std::vector<std::size_t> queue{first};
+    for (std::size_t k = 0; k < queue.size(); ++k) {
+      for (std::size_t other = 0; other < legs.size(); ++other) {
+        if (table[other] >= 0 || (legs[other] - legs[queue[k]]).norm() > params.max_table_span)
+          continue;
+        table[other] = tables;
+        queue.push_back(other);
+      }
+    }
+    ++tables;
+  }
+  for (int t = 0; t < tables; ++t) {
+    std::vector<cv::Point2f> corners;
+    for (std::size_t k = 0; k < legs.size(); ++k) {
+      if (table[k] != t) continue;
+      const Eigen::Vector2d local = (legs[k] - grid.origin()) / grid.resolution();
+      corners.emplace_back(static_cast<float>(local.x()), static_cast<float>(local.y()));
+    }
+    if (corners.size() < 3) continue;
+    const cv::RotatedRect box = cv::minAreaRect(corners);
+    const double narrow = std::min(box.size.width, box.size.height) * grid.resolution();
+    if (narrow < params.min_table_width) continue;  // legs in a line: no table
+    if (box.size.area() * grid.resolution() * grid.resolution() > params.max_table_area) continue;
+    std::vector<cv::Point2f> hull_float;
+    cv::convexHull(corners, hull_float);
+    std::vector<cv::Point> hull;
+    for (const cv::Point2f& point : hull_float)
+      hull.emplace_back(static_cast<int>(std::lround(point.x)),
+                        static_cast<int>(std::lround(point.y)));
+    cv::Mat mask = cv::Mat::zeros(height_, width_, CV_8U);
+    cv::fillConvexPoly(mask, hull, cv::Scalar(1));
+    for (int row = 0; row < height_; ++row) {
+      const uchar* line = mask.ptr<uchar>(row);
+      for (int column = 0; column < width_; ++column) {
+        if (line[column] && grid.state(column, row) != CellState::Occupied)
+          region[index(column, row)] = 1;
+      }
+    }
+  }
 }
 
 std::vector<char> unmappedElevated(const std::vector<char>& region, const std::vector<char>& seen) {

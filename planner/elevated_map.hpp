@@ -19,6 +19,15 @@ struct ElevatedParams {
   double footprint = 0.4;   ///< m: radius of the area a MAV maps below it (for the gain)
   int min_size = 1;  ///< boundary groups of fewer cells are dropped (a table leg is one cell)
   double max_pocket_area = 8.0;  ///< m²: larger unknown pockets are not a desk's inside
+  /// Tables on legs (beyond the paper: the LRF sees only their legs): elevated mark groups at
+  /// most max_leg_size across, all around them known free floor, are legs; legs within
+  /// max_table_span of one another form a table and, three or more of them spanning at least
+  /// min_table_width in both directions and at most max_table_area (m²), the cells of their
+  /// hull join the region (the top). m.
+  double max_leg_size = 0.1;
+  double max_table_span = 2.6;
+  double min_table_width = 0.4;
+  double max_table_area = 4.0;
   void validate() const;
 };
 
@@ -47,6 +56,9 @@ class ElevatedMap {
   /// border, at least half of whose bordering known cells are elevated (the rest are gaps in the
   /// outline: LRF beams grazing a face free some of its cells).
   std::vector<char> region(const OccupancyGrid& grid, const ElevatedParams& params = {}) const;
+  /// Adds to `region` the tops of tables inferred from their legs (see ElevatedParams).
+  void addTables(const OccupancyGrid& grid, const ElevatedParams& params,
+                 std::vector<char>& region) const;
 
  private:
   std::size_t index(int column, int row) const {

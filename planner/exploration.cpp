@@ -72,6 +72,8 @@ void ExplorationParams::validate() const {
   check(trajectory_period > 0.0 && trajectory_period <= 60.0, "trajectory_period",
         trajectory_period);
   check(coverage_period > 0.0 && coverage_period <= 60.0, "coverage_period", coverage_period);
+  check(fresh_fix_distance >= 0.0 && fresh_fix_distance <= 1e6, "fresh_fix_distance",
+        fresh_fix_distance);
 }
 
 const char* toString(StopReason reason) {
@@ -149,12 +151,16 @@ void Exploration::observe(const robots::Measurement& measurement) {
     // UGV poses are known (the paper's assumption; planner.pose_noise perturbs them).
     map_->addScan(*scan, sensors::lrfPose(agent.pose(), agent.lrf->params()), &observed);
   } else if (const auto* sonar = std::get_if<sensors::SonarReading>(&measurement.data)) {
-    map_->addSonar(*sonar, agent.sonar->params(), agent.estimate->pose().translation().head<2>());
+    // Sonar ranges are compared with the ground map cell by cell: only while the MAV's position
+    // is fresh from a marker fix (a drifted position would show walls being passed over).
+    if (agent.estimate->distanceSinceFix() <= config_.exploration.fresh_fix_distance)
+      map_->addSonar(*sonar, agent.sonar->params(), agent.estimate->pose().translation().head<2>());
   } else if (const auto* cloud = std::get_if<sensors::DepthCloud>(&measurement.data)) {
     // A MAV places its frames with its own (drifting) pose estimate.
     const Eigen::Isometry3d X_WC = sensors::depthOpticalPose(agent.estimate->pose());
     if (agent.role == robots::MavRole::Passive) {
-      map_->addPassiveDepth(*cloud, X_WC);
+      if (agent.estimate->distanceSinceFix() <= config_.exploration.fresh_fix_distance)
+        map_->addPassiveDepth(*cloud, X_WC);
     } else {
       map_->addActiveDepth(*cloud, X_WC);
       const OccupancyGrid& grid = map_->grid();
@@ -239,6 +245,16 @@ void Exploration::fail(int agent, const std::string& reason) {
   someone_freed_ = true;
 }
 
+void Exploration::arrived(int agent) {
+  Task& task = tasks_[static_cast<std::size_t>(agent)];
+  // Reaching a target normally takes it away (the frontier is seen); one that is still offered
+  // near there after max_failures visits is dropped (a top too close to the depth sensor, a
+  // frontier the LRF cannot close from there).
+  map_->recordFailure(task.target, "reached, but it stayed a frontier");
+  task.kind = Task::Kind::None;
+  someone_freed_ = true;
+}
+
 void Exploration::updateTasks() {
   const double now = fleet_->time();
   const auto& agents = fleet_->agents();
@@ -251,8 +267,7 @@ void Exploration::updateTasks() {
     if (task.kind == Task::Kind::Drive) {
       const robots::FollowStatus status = agent.follower->status();
       if (status == robots::FollowStatus::Arrived) {
-        task.kind = Task::Kind::None;
-        someone_freed_ = true;
+        arrived(index);
       } else if (status == robots::FollowStatus::Stuck) {
         fail(index, "stuck");
       } else if (status == robots::FollowStatus::Idle) {
@@ -268,8 +283,7 @@ void Exploration::updateTasks() {
       const bool there = (here - task.goal).norm() < config_.exploration.mav_arrival_tolerance;
       if (there) {
         agent.flight_path.clear();  // it holds where it is
-        task.kind = Task::Kind::None;
-        someone_freed_ = true;
+        arrived(index);
       } else if (agent.flight_path.empty()) {
         fail(index, agent.collisions > task.collisions ? "collision" : "stuck");
       } else if (late) {

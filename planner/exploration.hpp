@@ -156,6 +156,7 @@ class Exploration {
   bool planningDue() const;
   void sample();
   void fail(int agent, const std::string& reason);
+  void arrived(int agent);
   Eigen::Vector3d estimatedPosition(int agent) const;
 
   world::Scene scene_;

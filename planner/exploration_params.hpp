@@ -23,7 +23,10 @@ struct ExplorationParams {
   /// Simulation run between iterations that sent nobody anywhere.
   double idle_wait = 2.0;
   /// A MAV has arrived within this of its target (horizontally and vertically).
-  double mav_arrival_tolerance = 0.25;
+  double mav_arrival_tolerance = 0.35;
+  /// A MAV's sonar readings and passive depth frames join the maps only while it has flown at
+  /// most this far, m, since its last marker fix (they are placed with its estimate).
+  double fresh_fix_distance = 3.0;
   /// Trajectory samples every this many s.
   double trajectory_period = 0.1;
   /// Coverage sampled every this many s for t90/t99.

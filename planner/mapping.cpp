@@ -78,16 +78,16 @@ void TeamMap::addSonar(const sensors::SonarReading& reading, const sensors::Sona
   elevated_.integrateSonar(grid_, reading, sonar, position, params_.elevated);
 }
 
-std::size_t TeamMap::addPassiveDepth(const sensors::DepthCloud& cloud,
-                                     const Eigen::Isometry3d& X_WC) {
-  if (!params_.passive_depth_detection) return 0;
-  const std::vector<Cell> marks = passiveDepthMarks(grid_, cloud, X_WC, params_.aerial);
-  for (const Cell& cell : marks) elevated_.markElevated(cell.column, cell.row);
-  return marks.size();
-}
+namespace {
 
-std::size_t TeamMap::addActiveDepth(const sensors::DepthCloud& cloud,
-                                    const Eigen::Isometry3d& X_WC) {
+// Radius around the point straight below a MAV within which a frame with no point means a top
+// closer than the depth sensor's minimum range, m.
+constexpr double kNadirRadius = 0.15;
+
+// The points of a depth frame that lie on upward-facing surfaces, and (in `below`) how many
+// points lie within kNadirRadius of the point straight below the camera.
+sensors::DepthCloud upwardPoints(const sensors::DepthCloud& cloud, const Eigen::Isometry3d& X_WC,
+                                 std::size_t& below) {
   // Faces of walls and furniture are not tops: in an organized frame, a point whose surface
   // (from its image neighbours) faces sideways, more than 60 degrees from up, is left out.
   std::vector<int> at;  // pixel -> point index, -1 for none
@@ -107,29 +107,53 @@ std::size_t TeamMap::addActiveDepth(const sensors::DepthCloud& cloud,
   sensors::DepthCloud tops;
   tops.points.reserve(cloud.points.size());
   tops.robot_hit.reserve(cloud.robot_hit.size());
-  // Nothing measured straight below the MAV: a top closer than the depth's minimum range (a
-  // sideboard a little below flight altitude). Those cells are seen from above, without a top.
-  const double kNadirRadius = 0.15;
-  std::size_t below = 0;
+  below = 0;
   for (std::size_t i = 0; i < cloud.points.size(); ++i) {
     const Eigen::Vector3d point = X_WC * cloud.points[i];
     if ((point.head<2>() - X_WC.translation().head<2>()).norm() <= kNadirRadius) ++below;
     if (organized) {
+      // Both corners of the pixel's neighbourhood (right-down, left-up) that have their points:
+      // any facing sideways, or none at all (an isolated return), and the point is left out.
       const int u = cloud.pixel[i] % cloud.columns, v = cloud.pixel[i] / cloud.columns;
-      int across = neighbour(u + 1, v), down = neighbour(u, v + 1);
-      if (across < 0) across = neighbour(u - 1, v);
-      if (down < 0) down = neighbour(u, v - 1);
-      if (across >= 0 && down >= 0) {
+      const int corners[2][2] = {{neighbour(u + 1, v), neighbour(u, v + 1)},
+                                 {neighbour(u - 1, v), neighbour(u, v - 1)}};
+      int upward = 0, sideways = 0;
+      for (const auto& corner : corners) {
+        if (corner[0] < 0 || corner[1] < 0) continue;
         const Eigen::Vector3d normal =
-            (cloud.points[static_cast<std::size_t>(across)] - cloud.points[i])
-                .cross(cloud.points[static_cast<std::size_t>(down)] - cloud.points[i]);
+            (cloud.points[static_cast<std::size_t>(corner[0])] - cloud.points[i])
+                .cross(cloud.points[static_cast<std::size_t>(corner[1])] - cloud.points[i]);
         const double length = normal.norm();
-        if (length > 0.0 && std::abs(normal.dot(up_in_camera)) < 0.5 * length) continue;
+        if (length <= 0.0) continue;
+        (std::abs(normal.dot(up_in_camera)) < 0.5 * length ? sideways : upward) += 1;
       }
+      if (sideways > 0 || upward == 0) continue;
     }
     tops.points.push_back(cloud.points[i]);
     if (i < cloud.robot_hit.size()) tops.robot_hit.push_back(cloud.robot_hit[i]);
   }
+  return tops;
+}
+
+}  // namespace
+
+std::size_t TeamMap::addPassiveDepth(const sensors::DepthCloud& cloud,
+                                     const Eigen::Isometry3d& X_WC) {
+  if (!params_.passive_depth_detection) return 0;
+  std::size_t below = 0;
+  const std::vector<Cell> marks =
+      passiveDepthMarks(grid_, upwardPoints(cloud, X_WC, below), X_WC, params_.aerial);
+  for (const Cell& cell : marks) elevated_.markElevated(cell.column, cell.row);
+  return marks.size();
+}
+
+std::size_t TeamMap::addActiveDepth(const sensors::DepthCloud& cloud,
+                                    const Eigen::Isometry3d& X_WC) {
+  // Faces of walls and furniture are not tops; nothing measured straight below the MAV is a top
+  // closer than the depth's minimum range (a sideboard a little below flight altitude): those
+  // cells are seen from above, without a top.
+  std::size_t below = 0;
+  const sensors::DepthCloud tops = upwardPoints(cloud, X_WC, below);
   if (below == 0 && !cloud.points.empty()) {
     const Eigen::Vector2d nadir = X_WC.translation().head<2>();
     int column = 0, row = 0;
@@ -251,9 +275,15 @@ FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
   const std::vector<char> unexplored = unexploredFromAbove(grid_, region, seen);
   std::vector<Candidate> aerial_candidates =
       passiveMavCandidates(grid_, region, seen, params_.elevated, params_.frontiers);
+  // A blob's outline is complete once every cell next to it has been seen from above (the
+  // floor beyond a top's edge, or more of the top); cells of full-height obstacles never are.
+  // So a table on legs, whose top the ground map holds as free floor, is mapped to its edges.
+  std::vector<char> unseen(seen.size(), 0);
+  for (std::size_t i = 0; i < seen.size(); ++i)
+    unseen[i] = !seen[i] && !(grid_.states()[i] == CellState::Occupied && !region[i]);
   const std::vector<Candidate> contour =
-      mavCandidates(grid_, blobs, unexplored, params_.aerial.contour_cell,
-                    params_.elevated.footprint, params_.frontiers.cluster_length);
+      mavCandidates(grid_, blobs, unseen, params_.aerial.contour_cell, params_.elevated.footprint,
+                    params_.frontiers.cluster_length);
   aerial_candidates.insert(aerial_candidates.end(), contour.begin(), contour.end());
   const std::vector<char> reachable = reachableCells(grid_, mavTraversable(region), mavs);
   const double footprint = params_.elevated.footprint;
@@ -286,7 +316,9 @@ FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
     }
     if (best > 0.5 * grid_.resolution()) {
       candidate.position = best_position;
-      candidate.gain = unmappedArea(grid_, unexplored, candidate.position, footprint);
+      candidate.gain =
+          unmappedArea(grid_, candidate.kind == CandidateKind::Mav ? unseen : unexplored,
+                       candidate.position, footprint);
       if (candidate.gain < params_.min_gain) continue;
     }
     (candidate.kind == CandidateKind::Mav ? set.mav : set.passive_mav).push_back(candidate);

@@ -63,6 +63,13 @@ std::vector<Key> topKeys() {
        {},
        [](PlannerConfig& c, double v) { c.exploration.idle_wait = v; },
        {}},
+      {"fresh_fix_distance",
+       T::Number,
+       0.0,
+       1e6,
+       {},
+       [](PlannerConfig& c, double v) { c.exploration.fresh_fix_distance = v; },
+       {}},
       {"constraints",
        T::Choice,
        0,
@@ -294,8 +301,11 @@ MappingParams mappingForSensors(MappingParams params, const sensors::SensorConfi
   params.frontiers.sensor_range = set.lrf.range_max;
   params.frontiers.sensor_fov = set.lrf.fov;
   params.flight_altitude = world::kDefaultFlightAltitude;
-  params.mav_radius = world::defaultFootprintRadius(world::RobotType::Mav);
-  params.frontiers.robot_radius = world::defaultFootprintRadius(world::RobotType::Ugv);
+  // Planning keeps a clearance beyond the bodies: map cells are 5 cm, walls lie up to half a
+  // cell nearer than their cells' centres, and a flying MAV overshoots its waypoints a little.
+  params.mav_radius = world::defaultFootprintRadius(world::RobotType::Mav) + kMavClearance;
+  params.frontiers.robot_radius =
+      world::defaultFootprintRadius(world::RobotType::Ugv) + kUgvClearance;
   return params;
 }
 

@@ -19,8 +19,12 @@ struct PlannerConfig {
   ExplorationParams exploration;
 };
 
+/// Clearance the planner keeps beyond a UGV's and a MAV's body radius, m.
+inline constexpr double kUgvClearance = 0.05;
+inline constexpr double kMavClearance = 0.12;
+
 /// The mapping settings that follow the sensors and robots: frontier gains over the LRF's range
-/// and field of view, the flight altitude, the UGV and MAV footprint radii.
+/// and field of view, the flight altitude, the UGV and MAV footprint radii plus clearances.
 MappingParams mappingForSensors(MappingParams params, const sensors::SensorConfig& sensors);
 
 /// `defaults` with the scene's `planner:` section applied. Throws world::SceneError with one

@@ -59,11 +59,17 @@ void MavPoseEstimate::update(const Eigen::Isometry3d& true_pose) {
 }
 
 void MavPoseEstimate::correct(const Eigen::Isometry3d& measured_pose) {
-  estimate_ = measured_pose;
   const double measured_yaw =
       std::atan2(measured_pose.linear()(1, 0), measured_pose.linear()(0, 0));
   const double true_yaw = std::atan2(last_true_.linear()(1, 0), last_true_.linear()(0, 0));
   yaw_error_ = std::remainder(measured_yaw - true_yaw, 2.0 * M_PI);
+  // The fix gives the position and the heading; roll and pitch stay the IMU's, the height the
+  // altimeter's when there is one.
+  const double height = estimate_.translation().z();
+  estimate_.translation() = measured_pose.translation();
+  if (params_.altimeter_stddev >= 0.0) estimate_.translation().z() = height;
+  estimate_.linear() = Eigen::AngleAxisd(yaw_error_, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+                       last_true_.linear();
   scale_error_ = 0.0;
   since_fix_ = 0.0;
 }
