@@ -37,6 +37,13 @@ std::vector<Eigen::Vector2d> pathWithMargin(const PlanningGrid& grid, const Eige
   return {};
 }
 
+// Gain of a viewpoint target, m²: next to nothing, so that it matters only through the MAV
+// target it lets a UGV watch (and the greedy baseline, which takes moves of positive utility
+// only, can take it once the MAV's move needs it).
+constexpr double kViewpointGain = 0.01;
+// Candidate::frontier of a viewpoint (it belongs to no frontier).
+constexpr int kViewpoint = -2;
+
 // Distance from another UGV's centre within which a UGV's path does not go, m (two radii and a
 // margin).
 constexpr double kUgvKeepOut = 0.6;
@@ -237,7 +244,7 @@ void Exploration::fail(int agent, const std::string& reason) {
   Task& task = tasks_[static_cast<std::size_t>(agent)];
   if (task.kind == Task::Kind::Drive || task.kind == Task::Kind::Fly) {
     failures_.push_back(TargetFailure{fleet_->time(), agent, task.target, reason});
-    map_->recordFailure(task.target, reason);
+    if (task.target.frontier != kViewpoint) map_->recordFailure(task.target, reason);
     cooldowns_.push_back(Cooldown{task.target.kind, task.target.position,
                                   fleet_->time() + config_.exploration.stuck_cooldown});
   }
@@ -250,7 +257,8 @@ void Exploration::arrived(int agent) {
   // Reaching a target normally takes it away (the frontier is seen); one that is still offered
   // near there after max_failures visits is dropped (a top too close to the depth sensor, a
   // frontier the LRF cannot close from there).
-  map_->recordFailure(task.target, "reached, but it stayed a frontier");
+  if (task.target.frontier != kViewpoint)
+    map_->recordFailure(task.target, "reached, but it stayed a frontier");
   task.kind = Task::Kind::None;
   someone_freed_ = true;
 }
@@ -364,8 +372,8 @@ void Exploration::addViewpoints(FrontierSet& offered, const std::vector<Allocati
       }
       if (!std::isfinite(best)) continue;
       viewpoint.kind = CandidateKind::Ugv;
-      viewpoint.gain = 0.0;
-      viewpoint.frontier = -1;
+      viewpoint.gain = kViewpointGain;
+      viewpoint.frontier = kViewpoint;
       added.push_back(viewpoint);
     }
   }

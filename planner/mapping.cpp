@@ -154,6 +154,14 @@ std::size_t TeamMap::addActiveDepth(const sensors::DepthCloud& cloud,
   // cells are seen from above, without a top.
   std::size_t below = 0;
   const sensors::DepthCloud tops = upwardPoints(cloud, X_WC, below);
+  // Every return shows its cell from above, faces too (the floor at a desk's edge returns
+  // points whose neighbours lie on the edge, so their normals are no use).
+  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+    if (i < cloud.robot_hit.size() && cloud.robot_hit[i] >= 0) continue;
+    int column = 0, row = 0;
+    if (grid_.cellOf((X_WC * cloud.points[i]).head<2>(), column, row))
+      aerial_.markSeen(column, row);
+  }
   if (below == 0 && !cloud.points.empty()) {
     const Eigen::Vector2d nadir = X_WC.translation().head<2>();
     int column = 0, row = 0;
