@@ -10,3 +10,12 @@ target_compile_definitions(cli_test PRIVATE UGVMAV_BINARY="$<TARGET_FILE:ugvmav>
 add_dependencies(cli_test ugvmav)
 ugvmav_target_defaults(cli_test)
 catch_discover_tests(cli_test TEST_PREFIX "cli_test." WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
+add_executable(run_test run_test.cpp)
+target_link_libraries(run_test PRIVATE ugvmav_test_main nlohmann_json::nlohmann_json Threads::Threads)
+target_compile_definitions(run_test PRIVATE UGVMAV_BINARY="$<TARGET_FILE:ugvmav>"
+                                           UGVMAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(run_test ugvmav)
+ugvmav_target_defaults(run_test)
+catch_discover_tests(run_test TEST_PREFIX "run_test." WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                     PROPERTIES TIMEOUT 3000)

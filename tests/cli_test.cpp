@@ -197,15 +197,6 @@ TEST_CASE("command-line mistakes exit 2 naming the option, help exits 0") {
   CHECK_THAT(result.out, Catch::Contains("--out"));
 }
 
-TEST_CASE("run says plainly that it only loads the scene for now") {
-  const Result result = ugvmav("run assets/scenes/office_1.yaml");
-  INFO(result.err);
-  CHECK(result.exit_code == 0);
-  CHECK_THAT(result.out, Catch::Contains("the exploration loop does not exist yet"));
-  CHECK_THAT(result.out, Catch::Contains("static collision objects"));
-  CHECK(ugvmav("run tests/scenes/bad/no_ugv.yaml").exit_code == 2);
-}
-
 TEST_CASE("sense prints one measurement of each sensor") {
   const std::string scene = "sense assets/scenes/office_1.yaml ";
   Result result = ugvmav(scene + "--robot ugv1 --sensor lrf --noise off");
