@@ -319,7 +319,16 @@ void Fleet::step() {
     mav.applyControl(dt);
   }
   world_.step(1);
-  updateRayCasterBodies();
+  // The ray caster's robot bodies only matter when a sensor casts: they are moved then (each
+  // move rebuilds the top-level BVH, and sensors fire at most every 20th step).
+  const long step_now = world_.stepCount();
+  bool casting = false;
+  for (std::size_t i = 0; i < agents_.size() && !casting; ++i) {
+    const long* periods = &sensor_period_steps_[i * kSlots];
+    for (int slot = 0; slot < kSlots && !casting; ++slot)
+      casting = periods[slot] > 0 && step_now % periods[slot] == 0;
+  }
+  if (casting) updateRayCasterBodies();
   for (std::size_t i = 0; i < agents_.size(); ++i) {
     Agent& agent = *agents_[i];
     const Eigen::Vector3d position = agent.pose().translation();

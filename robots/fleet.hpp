@@ -124,6 +124,7 @@ class Fleet {
   double time() const;
   const std::vector<RoleTransition>& transitions() const { return transitions_; }
   const std::vector<CollisionEvent>& collisions() const { return collisions_; }
+  /// The fleet's ray caster; its robot bodies stand where they were at the last sensor sample.
   const world::RayCaster& rayCaster() const { return *caster_; }
 
  private:

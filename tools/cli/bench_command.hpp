@@ -37,6 +37,17 @@ struct BenchAllocateOptions {
 /// the distance-field time for 12 agents on a 40 m x 40 m office.
 int runBenchAllocate(const BenchAllocateOptions& options);
 
+/// Options of `ugvmav bench run`.
+struct BenchRunOptions {
+  std::vector<std::string> scene_files;  ///< default: the shipped office scenes
+  double max_sim_time = 1800.0;          ///< s of simulation per run at most
+  bool json = false;
+};
+
+/// Runs a whole exploration of each scene (all sensors with noise, the IP, no video) pinned to
+/// one core and on all cores, and prints the real-time factors and whether it completed.
+int runBenchRun(const BenchRunOptions& options);
+
 /// Prints, per scene and a synthetic 40 m x 40 m office, the grid update time per scan, the
 /// frontier extraction time per planning iteration and the cloud processing time.
 int runBenchMapping(const BenchMappingOptions& options);

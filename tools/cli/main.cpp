@@ -163,6 +163,17 @@ int main(int argc, char** argv) {
   bench_mapping->add_flag("!--no-synthetic", bench_mapping_options.synthetic,
                           "Leave out the generated 40 m x 40 m office");
 
+  tools::BenchRunOptions bench_run_options;
+  bench_run_options.scene_files = bench_mapping_options.scene_files;
+  CLI::App* bench_run = bench->add_subcommand(
+      "run", "Real-time factor of whole explorations of each scene, on one core and all cores");
+  bench_run->add_option("scenes", bench_run_options.scene_files,
+                        "Scene files (default: the shipped office scenes)");
+  bench_run
+      ->add_option("--max-sim-time", bench_run_options.max_sim_time,
+                   "Simulated seconds per run at most")
+      ->capture_default_str();
+  bench_run->add_flag("--json", bench_run_options.json, "Print the figures as JSON");
   tools::BenchAllocateOptions bench_allocate_options;
   bench_allocate_options.scene_files = bench_mapping_options.scene_files;
   CLI::App* bench_allocate = bench->add_subcommand(
@@ -251,6 +262,7 @@ int main(int argc, char** argv) {
     if (bench_rays->parsed()) return tools::runBenchRays(bench_options);
     if (bench_mapping->parsed()) return tools::runBenchMapping(bench_mapping_options);
     if (bench_allocate->parsed()) return tools::runBenchAllocate(bench_allocate_options);
+    if (bench_run->parsed()) return tools::runBenchRun(bench_run_options);
     if (drive->parsed()) return tools::runDrive(drive_options);
     if (map->parsed()) return tools::runMap(map_options);
     if (allocate->parsed()) return tools::runAllocate(allocate_options);

@@ -1,0 +1,80 @@
+// `ugvmav bench run`: real-time factor of whole explorations, on one core and on all cores.
+#include <fmt/format.h>
+#include <sched.h>
+
+#include <chrono>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "planner/exploration.hpp"
+#include "tools/cli/bench_command.hpp"
+#include "tools/cli/cli_common.hpp"
+
+namespace ugvmav::tools {
+namespace {
+
+struct Figures {
+  double sim_time = 0.0, wall = 0.0;
+  bool completed = false;
+  double rtf() const { return wall > 0.0 ? sim_time / wall : 0.0; }
+};
+
+Figures explore(const LoadedScene& loaded, double max_sim_time) {
+  planner::PlannerConfig config = loaded.planner;
+  config.exploration.max_sim_time = max_sim_time;
+  config.exploration.allocator = planner::AllocatorKind::Ip;
+  const auto start = std::chrono::steady_clock::now();
+  planner::Exploration exploration(loaded.scene, loaded.sensors, config, robots::FleetParams{},
+                                   world::defaultRayCasterBackend());
+  Figures figures;
+  figures.completed = exploration.run() == planner::StopReason::Completed;
+  figures.sim_time = exploration.simTime();
+  figures.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return figures;
+}
+
+}  // namespace
+
+int runBenchRun(const BenchRunOptions& options) {
+  if (!(options.max_sim_time > 0.0 && options.max_sim_time <= 1e6))
+    throw InputError(
+        fmt::format("--max-sim-time: must lie in (0, 1e6] s ({})", options.max_sim_time));
+  if (options.scene_files.empty()) throw InputError("scenes: give at least one scene file");
+  std::vector<LoadedScene> scenes;
+  for (const std::string& file : options.scene_files) scenes.push_back(loadScene(file));
+  cpu_set_t all;
+  CPU_ZERO(&all);
+  if (sched_getaffinity(0, sizeof(all), &all) != 0)
+    throw std::runtime_error("cannot read the process's CPU affinity");
+  int first = 0;
+  while (first < CPU_SETSIZE && !CPU_ISSET(first, &all)) ++first;
+  cpu_set_t one;
+  CPU_ZERO(&one);
+  CPU_SET(first, &one);
+  nlohmann::json json = nlohmann::json::object();
+  for (const LoadedScene& loaded : scenes) {
+    if (sched_setaffinity(0, sizeof(one), &one) != 0)
+      throw std::runtime_error("cannot pin the process to one core");
+    const Figures single = explore(loaded, options.max_sim_time);
+    sched_setaffinity(0, sizeof(all), &all);
+    const Figures many = explore(loaded, options.max_sim_time);
+    json[loaded.scene.name] = {{"rtf_1core", single.rtf()},
+                               {"rtf_all", many.rtf()},
+                               {"completed", single.completed && many.completed},
+                               {"sim_time_s", single.sim_time},
+                               {"wall_1core_s", single.wall},
+                               {"wall_all_s", many.wall},
+                               {"cores", CPU_COUNT(&all)}};
+    if (!options.json) {
+      std::cout << fmt::format(
+          "{}: {:.0f} s simulated, {}: {:.1f}x real time on one core ({:.1f} s), {:.1f}x on {} "
+          "cores ({:.1f} s)\n",
+          loaded.scene.name, single.sim_time, single.completed ? "completed" : "not completed",
+          single.rtf(), single.wall, many.rtf(), CPU_COUNT(&all), many.wall);
+    }
+  }
+  if (options.json) std::cout << json.dump(2) << "\n";
+  return kExitOk;
+}
+
+}  // namespace ugvmav::tools
