@@ -241,3 +241,18 @@ TEST_CASE("on_arrival replanning explores a small scene too") {
   CHECK(summary["completed"] == true);
   CHECK(summary["coverage_F"].get<double>() >= 0.99);
 }
+
+TEST_CASE("bench run prints the real-time factors of a whole exploration as JSON") {
+  TemporaryDirectory logs;
+  const std::string command = "cd '" + kSource.string() +
+                              "' && '" UGVMAV_BINARY
+                              "' bench run tests/scenes/alcove.yaml --max-sim-time 30 --json >'" +
+                              (logs.path / "out").string() + "' 2>/dev/null";
+  REQUIRE(std::system(command.c_str()) == 0);
+  const nlohmann::json figures = nlohmann::json::parse(readFile(logs.path / "out"));
+  REQUIRE(figures.contains("alcove"));
+  CHECK(figures["alcove"]["rtf_1core"].get<double>() > 0.0);
+  CHECK(figures["alcove"]["rtf_all"].get<double>() > 0.0);
+  CHECK(figures["alcove"].contains("completed"));
+  CHECK(figures["alcove"]["sim_time_s"].get<double>() <= 30.0 + 1e-9);
+}
