@@ -117,10 +117,13 @@ TEST_CASE("a MAV flying a lawnmower over a desk maps its top and removes its MAV
   CHECK(room.map.addActiveDepth(room.depthAt(X_WB), sensors::depthOpticalPose(X_WB)) > 1000);
   const planner::FrontierSet partial = room.map.frontiers(ugvs, mavs);
   REQUIRE(near(partial.mav, kDesk, 1.2) > 0);
-  for (const auto& candidate : partial.mav) {
-    CHECK(candidate.position.x() > 2.3);  // towards the unmapped east, not the mapped west
-    CHECK(std::cos(candidate.yaw) > -0.2);
-  }
+  // Towards the unmapped east of the top; the floor right beside the west edge, which the top
+  // hides from a MAV above it, may ask for a look too (the outline is complete once everything
+  // next to it has been seen).
+  std::size_t east = 0;
+  for (const auto& candidate : partial.mav)
+    east += candidate.position.x() > 2.3 && std::cos(candidate.yaw) > 0.2;
+  CHECK(east > 0);
 
   room.lawnmower();
   const planner::FrontierSet after = room.map.frontiers(ugvs, mavs);

@@ -42,8 +42,9 @@ TEST_CASE("the MAV pose error grows without marker fixes and drops after one") {
     for (int i = 0; i < 4; ++i)
       mean[static_cast<std::size_t>(i)] += errors[static_cast<std::size_t>(i)] / seeds;
     CHECK(estimate.distanceSinceFix() == Approx(40.0).margin(1e-6));
-    estimate.correct(pose);  // a perfect fix
-    after_fix += (estimate.pose().translation() - pose.translation()).norm() / seeds;
+    estimate.correct(pose);  // a perfect fix: the position exact, the height the altimeter's
+    after_fix += (estimate.pose().translation() - pose.translation()).head<2>().norm() / seeds;
+    CHECK(std::abs(estimate.pose().translation().z() - pose.translation().z()) < 0.05);
     CHECK(estimate.distanceSinceFix() == 0.0);
   }
   CHECK(mean[0] > 0.05);

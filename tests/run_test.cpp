@@ -228,6 +228,8 @@ TEST_CASE("run rejects bad options and bad --set values with exit 2 and writes n
   CHECK(run(scene + "--set robots.mav.pose_drift=maybe", &err) == 2);
   CHECK(err.find("pose_drift") != std::string::npos);
   CHECK(run(scene + "--set noequals", &err) == 2);
+  CHECK(run(scene + "--set sensors.lrf.rate=7", &err) == 2);  // does not divide 200 Hz
+  CHECK(err.find("divide") != std::string::npos);
   CHECK(run("tests/scenes/bad/no_ugv.yaml --out '" + target.string() + "'", &err) == 2);
   CHECK(!fs::exists(target));
 }

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 
 #include "planner/exploration.hpp"
@@ -24,8 +25,15 @@ Figures explore(const LoadedScene& loaded, double max_sim_time) {
   config.exploration.max_sim_time = max_sim_time;
   config.exploration.allocator = planner::AllocatorKind::Ip;
   const auto start = std::chrono::steady_clock::now();
-  planner::Exploration exploration(loaded.scene, loaded.sensors, config, robots::FleetParams{},
-                                   world::defaultRayCasterBackend());
+  std::unique_ptr<planner::Exploration> built;
+  try {
+    built = std::make_unique<planner::Exploration>(loaded.scene, loaded.sensors, config,
+                                                   robots::FleetParams{},
+                                                   world::defaultRayCasterBackend());
+  } catch (const std::invalid_argument& invalid) {
+    throw InputError(loaded.scene.source_file.string() + ": " + invalid.what());
+  }
+  planner::Exploration& exploration = *built;
   Figures figures;
   figures.completed = exploration.run() == planner::StopReason::Completed;
   figures.sim_time = exploration.simTime();
@@ -53,11 +61,13 @@ int runBenchRun(const BenchRunOptions& options) {
   CPU_SET(first, &one);
   nlohmann::json json = nlohmann::json::object();
   for (const LoadedScene& loaded : scenes) {
+    // All cores first: thread pools (TBB under Embree) size themselves from the affinity mask
+    // the first time they are used.
+    const Figures many = explore(loaded, options.max_sim_time);
     if (sched_setaffinity(0, sizeof(one), &one) != 0)
       throw std::runtime_error("cannot pin the process to one core");
     const Figures single = explore(loaded, options.max_sim_time);
     sched_setaffinity(0, sizeof(all), &all);
-    const Figures many = explore(loaded, options.max_sim_time);
     json[loaded.scene.name] = {{"rtf_1core", single.rtf()},
                                {"rtf_all", many.rtf()},
                                {"completed", single.completed && many.completed},

@@ -8,6 +8,7 @@
 #include <csignal>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -26,6 +27,20 @@ namespace {
 volatile std::sig_atomic_t g_stop_requested = 0;
 
 void requestStop(int) { g_stop_requested = 1; }
+
+// Installs requestStop for SIGINT and SIGTERM; puts the previous handlers back when it goes.
+struct SignalGuard {
+  using Handler = void (*)(int);
+  Handler previous_interrupt = std::signal(SIGINT, requestStop);
+  Handler previous_terminate = std::signal(SIGTERM, requestStop);
+  SignalGuard() = default;
+  SignalGuard(const SignalGuard&) = delete;
+  SignalGuard& operator=(const SignalGuard&) = delete;
+  ~SignalGuard() {
+    std::signal(SIGINT, previous_interrupt == SIG_ERR ? SIG_DFL : previous_interrupt);
+    std::signal(SIGTERM, previous_terminate == SIG_ERR ? SIG_DFL : previous_terminate);
+  }
+};
 
 // Median, 95th percentile and maximum of a list of figures.
 nlohmann::json spread(std::vector<double> values) {
@@ -153,6 +168,10 @@ int runRun(const RunOptions& options) {
     }
     scene_sets.push_back(set);
   }
+  // From here on SIGINT / SIGTERM end the run with its outputs written (a signal before the
+  // loop starts ends it at once), until summary.json is written.
+  g_stop_requested = 0;
+  const SignalGuard guard;
   LoadedScene loaded = loadScene(options.scene_file, scene_sets);
   if (options.seed) loaded.scene.seed = *options.seed;
   const std::uint64_t seed = loaded.scene.seed;
@@ -167,7 +186,16 @@ int runRun(const RunOptions& options) {
   config.exploration.max_sim_time = options.max_sim_time;
 
   const auto wall_start = std::chrono::steady_clock::now();
-  planner::Exploration exploration(loaded.scene, loaded.sensors, config, fleet_params, backend);
+  // A setting that only the fleet or the loop can check (a sensor rate that does not divide the
+  // physics rate) is bad input too.
+  std::unique_ptr<planner::Exploration> built;
+  try {
+    built = std::make_unique<planner::Exploration>(loaded.scene, loaded.sensors, config,
+                                                   fleet_params, backend);
+  } catch (const std::invalid_argument& invalid) {
+    throw InputError(options.scene_file + ": " + invalid.what());
+  }
+  planner::Exploration& exploration = *built;
   std::filesystem::create_directories(out);
   const std::filesystem::path snapshots = out / "snapshots", instances = out / "instances";
   if (options.snapshots > 0 || options.video) std::filesystem::create_directories(snapshots);
@@ -195,9 +223,6 @@ int runRun(const RunOptions& options) {
     }
   });
 
-  g_stop_requested = 0;
-  std::signal(SIGINT, requestStop);
-  std::signal(SIGTERM, requestStop);
   const bool terminal = ::isatty(STDERR_FILENO) != 0;
   double last_log = 0.0;
   auto progress = [&] {
@@ -223,8 +248,6 @@ int runRun(const RunOptions& options) {
   };
   const planner::StopReason reason =
       exploration.run([] { return g_stop_requested != 0; }, progress);
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
   if (terminal && !options.quiet) std::cerr << "\n";
   const double wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
