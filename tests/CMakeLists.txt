@@ -13,6 +13,7 @@ catch_discover_tests(cli_test TEST_PREFIX "cli_test." WORKING_DIRECTORY ${PROJEC
 
 add_executable(run_test run_test.cpp)
 target_link_libraries(run_test PRIVATE ugvmav_test_main nlohmann_json::nlohmann_json Threads::Threads)
+target_include_directories(run_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(run_test PRIVATE UGVMAV_BINARY="$<TARGET_FILE:ugvmav>"
                                            UGVMAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(run_test ugvmav)

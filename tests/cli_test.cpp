@@ -10,6 +10,8 @@
 #include <regex>
 #include <sstream>
 
+#include "tests/test_support.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -22,21 +24,8 @@ struct Result {
   std::string err;
 };
 
-std::string readFile(const fs::path& file) {
-  std::ifstream stream(file, std::ios::binary);
-  std::stringstream buffer;
-  buffer << stream.rdbuf();
-  return buffer.str();
-}
-
-struct TemporaryDirectory {
-  fs::path path;
-  TemporaryDirectory() {
-    char name[] = "/tmp/ugvmav_cli_test_XXXXXX";
-    path = mkdtemp(name);
-  }
-  ~TemporaryDirectory() { fs::remove_all(path); }
-};
+using test_support::readFile;
+using test_support::TemporaryDirectory;
 
 // Runs `ugvmav ARGS` (ARGS is shell text) from the source directory.
 Result ugvmav(const std::string& arguments) {

@@ -11,27 +11,16 @@
 #include <sstream>
 #include <thread>
 
+#include "tests/test_support.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 
 const fs::path kSource = UGVMAV_SOURCE_DIR;
 
-std::string readFile(const fs::path& file) {
-  std::ifstream stream(file, std::ios::binary);
-  std::stringstream buffer;
-  buffer << stream.rdbuf();
-  return buffer.str();
-}
-
-struct TemporaryDirectory {
-  fs::path path;
-  TemporaryDirectory() {
-    char name[] = "/tmp/ugvmav_run_test_XXXXXX";
-    path = mkdtemp(name);
-  }
-  ~TemporaryDirectory() { fs::remove_all(path); }
-};
+using test_support::readFile;
+using test_support::TemporaryDirectory;
 
 // Runs `ugvmav run ARGS` from the source directory; returns the exit code, stderr in `err`.
 int run(const std::string& arguments, std::string* err = nullptr) {
