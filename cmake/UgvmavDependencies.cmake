@@ -45,6 +45,13 @@ add_library(ugvmav_glpk INTERFACE)
 target_include_directories(ugvmav_glpk SYSTEM INTERFACE ${GLPK_INCLUDE_DIR})
 target_link_libraries(ugvmav_glpk INTERFACE ${GLPK_LIBRARY})
 
+# METIS 5 (graph partitioning into teams): no CMake config in Debian; 32-bit idx_t there.
+find_path(METIS_INCLUDE_DIR metis.h REQUIRED)
+find_library(METIS_LIBRARY metis REQUIRED)
+add_library(ugvmav_metis INTERFACE)
+target_include_directories(ugvmav_metis SYSTEM INTERFACE ${METIS_INCLUDE_DIR})
+target_link_libraries(ugvmav_metis INTERFACE ${METIS_LIBRARY})
+
 if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
   find_package(Catch2 2 REQUIRED)
   include(Catch)

@@ -1,5 +1,5 @@
-# planner/: mapping (occupancy grid, elevated marks, aerial cloud), frontiers; allocation, teams and
-# the exploration loop come with issues 6-8.
+# planner/: mapping (occupancy grid, elevated marks, aerial cloud), frontiers; allocation (IP, greedy),
+# paths, the exploration loop and its teams (METIS partitioning, distributed mode).
 add_library(ugvmav_planner
   occupancy_grid.cpp
   frontiers.cpp
@@ -13,7 +13,7 @@ add_library(ugvmav_planner
   planner_config.cpp
   exploration.cpp
 )
-target_link_libraries(ugvmav_planner PUBLIC ugvmav_robots ugvmav_sensors ugvmav_world PRIVATE fmt::fmt yaml-cpp ugvmav_pcl ugvmav_opencv_images ugvmav_glpk)
+target_link_libraries(ugvmav_planner PUBLIC ugvmav_robots ugvmav_sensors ugvmav_world PRIVATE fmt::fmt yaml-cpp ugvmav_pcl ugvmav_opencv_images ugvmav_glpk ugvmav_metis)
 ugvmav_target_defaults(ugvmav_planner)
 
 if(BUILD_TESTING)
