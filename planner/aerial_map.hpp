@@ -75,6 +75,12 @@ class AerialMap {
   /// The seen cells as a row-by-row mask.
   std::vector<char> seenMask() const { return std::vector<char>(seen_.begin(), seen_.end()); }
 
+  /// Merges another team's aerial map over the same grid: seen cells united, per cell the
+  /// higher top; per voxel leaf the other's point where this map has none, and where both have
+  /// one the point made from more frames (a copy merged back changes nothing). The blobs are
+  /// clustered again on the next blobs(). Throws std::invalid_argument for another geometry.
+  void mergeFrom(const AerialMap& other);
+
   /// Writes the down-sampled cloud as a binary PCD file (x y z float), atomically.
   void writePcd(const std::filesystem::path& path) const;
 

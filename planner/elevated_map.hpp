@@ -50,6 +50,9 @@ class ElevatedMap {
     return !elevated(column, row) && hit_[index(column, row)] > 0;
   }
   std::size_t elevatedCount() const;
+  /// Merges another team's marks over the same grid: per cell the larger of each count (passed,
+  /// hit), so a copy merged back changes nothing. Throws std::invalid_argument for another size.
+  void mergeFrom(const ElevatedMap& other);
   /// The elevated region, per cell of `grid` (row by row): the elevated marks and the unknown
   /// cells they enclose (a solid desk's inside, which the LRF never sees): 4-connected unknown
   /// pockets next to an elevated mark, of at most params.max_pocket_area, not touching the grid

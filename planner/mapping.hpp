@@ -129,6 +129,11 @@ class TeamMap {
   /// place it is dropped for good with this reason. Returns true when it was dropped now.
   bool recordFailure(const Candidate& target, const std::string& reason);
   const std::vector<DroppedTarget>& dropped() const { return dropped_; }
+  /// Merges another team's maps of the same scene into this one (distributed exploration: teams
+  /// that meet again): grid, elevated marks and aerial map as their mergeFrom say; failure counts
+  /// per place the larger; dropped targets united (exact repeats once). Throws
+  /// std::invalid_argument for maps of another geometry.
+  void mergeFrom(const TeamMap& other);
   /// Whether frontiers() works incrementally (on by default): visibility gains kept while no
   /// cell near them changed, obstacle inflation updated from the changed cells only. Off: all
   /// of it again every call (the benchmark's baseline; the candidates are the same).

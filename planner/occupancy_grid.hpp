@@ -78,6 +78,13 @@ class OccupancyGrid {
   void integrateScan(const sensors::LaserScan& scan, const Eigen::Isometry3d& X_WS,
                      std::vector<char>* observed = nullptr);
 
+  /// Merges another team's grid of the same geometry and parameters into this one (distributed
+  /// exploration: teams that meet again): per cell the log-odds of larger magnitude, the more
+  /// certain of the two (merging a grid with a copy of itself changes nothing, so what both knew
+  /// when they split is not counted twice). Cells that change state bump the change stamps and
+  /// the occupied log as integrateScan does. Throws std::invalid_argument for another geometry.
+  void mergeFrom(const OccupancyGrid& other);
+
   /// Cells known free, known occupied.
   std::size_t count(CellState state) const;
   /// The map as a ROS map_server P5 PGM (254 free, 0 occupied, 205 unknown, north up).
