@@ -12,6 +12,7 @@ add_library(ugvmav_planner
   planning.cpp
   planner_config.cpp
   exploration.cpp
+  teams.cpp
 )
 target_link_libraries(ugvmav_planner PUBLIC ugvmav_robots ugvmav_sensors ugvmav_world PRIVATE fmt::fmt yaml-cpp ugvmav_pcl ugvmav_opencv_images ugvmav_glpk ugvmav_metis)
 ugvmav_target_defaults(ugvmav_planner)
@@ -25,5 +26,6 @@ if(BUILD_TESTING)
   ugvmav_add_unit_test(planning_test ugvmav_planner)
   ugvmav_add_unit_test(planner_config_test ugvmav_planner)
   ugvmav_add_unit_test(exploration_test ugvmav_planner)
+  ugvmav_add_unit_test(teams_test ugvmav_planner)
   target_compile_definitions(exploration_test PRIVATE UGVMAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

@@ -50,8 +50,9 @@ bool lineOfSight(const OccupancyGrid& grid, const Eigen::Vector2d& from, const E
 
 /// The UGV graph of these positions (world, m): d_ij = |v_i - v_j| when they see each other on
 /// `grid` (lineOfSight), else the path length over `space` (a DistanceField from v_i), else
-/// `max_distance` when `space` has no path. d_ij is made symmetric with the smaller of the two
-/// directions' path lengths.
+/// `max_distance` when `space` has no path (a path longer than `max_distance` counts as
+/// `max_distance` too). d_ij is made symmetric with the smaller of the two directions' path
+/// lengths. Throws std::invalid_argument unless max_distance is positive and finite.
 UgvGraph ugvGraph(const OccupancyGrid& grid, const PlanningGrid& space,
                   const std::vector<Eigen::Vector2d>& positions, double max_distance);
 
@@ -72,30 +73,37 @@ std::int64_t cutWeight(const std::vector<std::vector<std::int64_t>>& weights,
                        const std::vector<int>& part);
 
 /// METIS_PartGraphKway of the complete graph with these weights into `parts` parts (fixed METIS
-/// seed: deterministic). Throws std::invalid_argument when parts < 2 or parts > vertices (METIS
-/// 5.1 crashes for one part; it is never called then), std::runtime_error when METIS fails.
+/// seed: deterministic), parts numbered 0.. in order of their first vertex (fewer than `parts`
+/// of them when METIS leaves a part empty, as 5.1's k-way often does when there are fewer than
+/// about 2 · parts vertices). Throws std::invalid_argument when parts < 2 or parts > vertices
+/// (METIS 5.1 crashes for one part; it is never called then) or the weights are not symmetric
+/// with off-diagonal entries in [1, 2^31 - 1] summing to at most 2^31 - 1, std::runtime_error
+/// when METIS fails.
 std::vector<int> metisPartition(const std::vector<std::vector<std::int64_t>>& weights, int parts);
 
 /// The partition into exactly `parts` non-empty parts with the least cut, by enumerating every
-/// one (restricted growth strings; the first found wins ties). Throws std::invalid_argument when
-/// parts < 1, parts > vertices or vertices > kExhaustiveLimit.
+/// one (restricted growth strings; the first found wins ties), numbered 0.. in order of their
+/// first vertex. Throws std::invalid_argument when parts < 1, parts > vertices, vertices >
+/// kExhaustiveLimit or the weights are not symmetric and non-negative.
 std::vector<int> exhaustivePartition(const std::vector<std::vector<std::int64_t>>& weights,
                                      int parts);
 inline constexpr int kExhaustiveLimit = 10;
 
 /// A partition of the UGVs into teams.
 struct TeamPartition {
-  std::vector<int> team;          ///< per UGV, teams numbered 0.. in order of their first UGV
-  int teams = 1;                  ///< how many
-  std::int64_t cut = 0;           ///< cut weight of `team` (integer weights)
-  bool metis_called = false;      ///< METIS ran (parts >= 2)
-  std::int64_t metis_cut = -1;    ///< its cut (-1 when not called or it left a part empty)
-  bool metis_worse = false;       ///< the exhaustive optimum had a lower cut and was kept
+  std::vector<int> team;        ///< per UGV, teams numbered 0.. in order of their first UGV
+  int teams = 1;                ///< how many (0 for no UGVs)
+  std::int64_t cut = 0;         ///< cut weight of `team` (integer weights)
+  bool metis_called = false;    ///< METIS ran (parts >= 2)
+  std::int64_t metis_cut = -1;  ///< its cut (-1 when not called or it left a part empty)
+  bool metis_worse = false;     ///< the exhaustive optimum had a lower cut and was kept
 };
 
-/// The UGVs in `parts` teams: one team (METIS not called) when parts <= 1; else METIS, and for
-/// at most kExhaustiveLimit UGVs also the exhaustive optimum, keeping the lower cut (METIS's
-/// result when it is as good; a METIS result with an empty part counts as worse).
+/// The UGVs in `parts` teams (clamped to the number of UGVs: at most one team per UGV): one team
+/// (METIS not called) when that is <= 1; else METIS, and for at most kExhaustiveLimit UGVs also
+/// the exhaustive optimum, keeping the lower cut (METIS's result when it is as good; a METIS
+/// result with an empty part counts as worse). For more UGVs an empty METIS part gets the UGV
+/// whose move there adds the least cut, so that there are always exactly that many teams.
 TeamPartition partitionUgvs(const UgvGraph& graph, int parts);
 
 }  // namespace ugvmav::planner
