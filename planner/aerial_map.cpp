@@ -83,6 +83,33 @@ void AerialParams::validate() const {
         passive_min_points);
 }
 
+void AerialMap::mergeFrom(const AerialMap& other) {
+  if (other.width_ != width_ || other.height_ != height_ || !other.origin_.isApprox(origin_) ||
+      other.resolution_ != resolution_)
+    throw std::invalid_argument("AerialMap::mergeFrom: maps of another geometry");
+  for (std::size_t i = 0; i < seen_.size(); ++i) {
+    seen_[i] = seen_[i] || other.seen_[i];
+    top_[i] = std::max(top_[i], other.top_[i]);
+  }
+  // The other's leaves in the order of its cloud, so that the merged cloud's order does not
+  // depend on the hash table's.
+  std::vector<std::pair<std::size_t, std::int64_t>> order;
+  order.reserve(other.leaves_.size());
+  for (const auto& [key, leaf] : other.leaves_) order.emplace_back(leaf.index, key);
+  std::sort(order.begin(), order.end());
+  for (const auto& [their_index, key] : order) {
+    const Leaf& theirs = other.leaves_.at(key);
+    auto [found, inserted] = leaves_.try_emplace(key, Leaf{cloud_.size(), theirs.frames});
+    if (inserted) {
+      cloud_.push_back(other.cloud_[their_index]);
+    } else if (theirs.frames > found->second.frames) {
+      cloud_[found->second.index] = other.cloud_[their_index];
+      found->second.frames = theirs.frames;
+    }
+  }
+  blobs_valid_ = false;
+}
+
 AerialMap::AerialMap(const OccupancyGrid& grid, const AerialParams& params)
     : params_(params),
       origin_(grid.origin()),

@@ -71,6 +71,15 @@ void ElevatedMap::integrateSonar(const OccupancyGrid& grid, const sensors::Sonar
   }
 }
 
+void ElevatedMap::mergeFrom(const ElevatedMap& other) {
+  if (other.width_ != width_ || other.height_ != height_)
+    throw std::invalid_argument("ElevatedMap::mergeFrom: maps of another size");
+  for (std::size_t i = 0; i < passed_.size(); ++i) {
+    passed_[i] = std::max(passed_[i], other.passed_[i]);
+    hit_[i] = std::max(hit_[i], other.hit_[i]);
+  }
+}
+
 std::size_t ElevatedMap::elevatedCount() const {
   std::size_t count = 0;
   for (std::size_t i = 0; i < passed_.size(); ++i) count += passed_[i] > hit_[i];

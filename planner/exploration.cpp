@@ -104,6 +104,27 @@ struct Exploration::Task {
   int collisions = 0;                              // the agent's collisions when sent
 };
 
+// A target left out for a while after it got an agent stuck.
+struct Cooldown {
+  CandidateKind kind;
+  Eigen::Vector2d position;
+  double until;  // s
+};
+
+// A team: its agents, its own map and planning state (one team of everyone when centralized).
+struct Exploration::Team {
+  int id = 0;
+  std::vector<int> members;  // fleet indices, scene order
+  std::unique_ptr<TeamMap> map;
+  std::vector<Cooldown> cooldowns;
+  FrontierSet last_frontiers;
+  bool done = false;            // its last iteration found no candidate
+  double next_plan_time = 0.5;  // s: the first scans first
+  double last_iteration_time = -1.0;
+  bool someone_freed = true;
+  double spread = 0.0;  // D of its UGVs when last computed, m
+};
+
 Exploration::Exploration(world::Scene scene, const sensors::SensorConfig& sensors,
                          const PlannerConfig& config, const robots::FleetParams& fleet_params,
                          world::RayCasterBackend backend)
@@ -113,22 +134,30 @@ Exploration::Exploration(world::Scene scene, const sensors::SensorConfig& sensor
   config_.mapping.validate();
   config_.planning.validate();
   config_.ip.validate();
+
   world_ = std::make_unique<world::World>(scene_);
   fleet_ = std::make_unique<robots::Fleet>(*world_, sensors_, backend, fleet_params_);
-  map_ = std::make_unique<TeamMap>(scene_, config_.mapping,
-                                   world::Rng::stream(scene_.seed, "team", "pose_noise"));
+  Team first;
+  first.map = std::make_unique<TeamMap>(scene_, config_.mapping,
+                                        world::Rng::stream(scene_.seed, "team", "pose_noise"));
   const std::size_t agents = fleet_->agents().size();
+  for (std::size_t i = 0; i < agents; ++i) first.members.push_back(static_cast<int>(i));
+  team_of_.assign(agents, 0);
+  last_partner_.assign(agents, -1);
+  for (std::size_t i = 0; i < agents; ++i) last_partner_[i] = fleet_->agents()[i]->partner;
+  const OccupancyGrid& grid = first.map->grid();
+  teams_.push_back(std::move(first));
   tasks_.resize(agents);
-  const std::size_t cells = static_cast<std::size_t>(map_->grid().width()) *
-                            static_cast<std::size_t>(map_->grid().height());
+  const std::size_t cells =
+      static_cast<std::size_t>(grid.width()) * static_cast<std::size_t>(grid.height());
   observed_.assign(agents, std::vector<char>(cells, 0));
-  const world::GroundTruth truth = TeamMap::truthFor(
-      scene_, map_->grid(), sensors::groundTruthParams(sensors_, map_->grid().resolution()));
+  const world::GroundTruth truth =
+      TeamMap::truthFor(scene_, grid, sensors::groundTruthParams(sensors_, grid.resolution()));
   free_floor_.assign(cells, 0);
   elevated_truth_.assign(cells, 0);
-  for (int row = 0; row < map_->grid().height(); ++row) {
-    for (int column = 0; column < map_->grid().width(); ++column) {
-      const std::size_t i = static_cast<std::size_t>(row) * map_->grid().width() + column;
+  for (int row = 0; row < grid.height(); ++row) {
+    for (int column = 0; column < grid.width(); ++column) {
+      const std::size_t i = static_cast<std::size_t>(row) * grid.width() + column;
       const bool free = truth.freeFloor(column, row), elevated = truth.elevated(column, row);
       free_floor_[i] = free;
       elevated_truth_[i] = elevated;
@@ -137,7 +166,6 @@ Exploration::Exploration(world::Scene scene, const sensors::SensorConfig& sensor
     }
   }
   fleet_->onMeasurement([this](const robots::Measurement& measurement) { observe(measurement); });
-  next_plan_time_ = 0.5;  // the first scans first
 }
 
 Exploration::~Exploration() = default;
@@ -154,23 +182,25 @@ void Exploration::observe(const robots::Measurement& measurement) {
   const auto start = Clock::now();
   const robots::Agent& agent = *fleet_->agents()[static_cast<std::size_t>(measurement.agent)];
   std::vector<char>& observed = observed_[static_cast<std::size_t>(measurement.agent)];
+  TeamMap& map =
+      *teams_[static_cast<std::size_t>(team_of_[static_cast<std::size_t>(measurement.agent)])].map;
   if (const auto* scan = std::get_if<sensors::LaserScan>(&measurement.data)) {
     // UGV poses are known (the paper's assumption; planner.pose_noise perturbs them).
-    map_->addScan(*scan, sensors::lrfPose(agent.pose(), agent.lrf->params()), &observed);
+    map.addScan(*scan, sensors::lrfPose(agent.pose(), agent.lrf->params()), &observed);
   } else if (const auto* sonar = std::get_if<sensors::SonarReading>(&measurement.data)) {
     // Sonar ranges are compared with the ground map cell by cell: only while the MAV's position
     // is fresh from a marker fix (a drifted position would show walls being passed over).
     if (agent.estimate->distanceSinceFix() <= config_.exploration.fresh_fix_distance)
-      map_->addSonar(*sonar, agent.sonar->params(), agent.estimate->pose().translation().head<2>());
+      map.addSonar(*sonar, agent.sonar->params(), agent.estimate->pose().translation().head<2>());
   } else if (const auto* cloud = std::get_if<sensors::DepthCloud>(&measurement.data)) {
     // A MAV places its frames with its own (drifting) pose estimate.
     const Eigen::Isometry3d X_WC = sensors::depthOpticalPose(agent.estimate->pose());
     if (agent.role == robots::MavRole::Passive) {
       if (agent.estimate->distanceSinceFix() <= config_.exploration.fresh_fix_distance)
-        map_->addPassiveDepth(*cloud, X_WC);
+        map.addPassiveDepth(*cloud, X_WC);
     } else {
-      map_->addActiveDepth(*cloud, X_WC);
-      const OccupancyGrid& grid = map_->grid();
+      map.addActiveDepth(*cloud, X_WC);
+      const OccupancyGrid& grid = map.grid();
       const double floor_margin = config_.mapping.aerial.floor_margin;
       for (std::size_t i = 0; i < cloud->points.size(); ++i) {
         if (i < cloud->robot_hit.size() && cloud->robot_hit[i] >= 0) continue;
@@ -186,25 +216,42 @@ void Exploration::observe(const robots::Measurement& measurement) {
 
 double Exploration::coverageF() const {
   std::size_t known = 0;
-  const std::vector<CellState>& states = map_->grid().states();
-  for (std::size_t i = 0; i < states.size(); ++i)
-    known += free_floor_[i] && states[i] != CellState::Unknown;
+  const std::size_t cells = free_floor_.size();
+  for (std::size_t i = 0; i < cells; ++i) {
+    if (!free_floor_[i]) continue;
+    for (const Team& team : teams_) {
+      if (team.map->grid().states()[i] != CellState::Unknown) {
+        ++known;
+        break;
+      }
+    }
+  }
   return free_floor_total_ ? static_cast<double>(known) / free_floor_total_ : 0.0;
 }
 
 MapQuality Exploration::quickQuality() const {
+  // Over every team's map as if they were merged (TeamMap::mergeFrom): per cell the state of the
+  // most certain log-odds, a top when any team has one.
   MapQuality quality;
-  const OccupancyGrid& grid = map_->grid();
-  const std::vector<CellState>& states = grid.states();
+  const OccupancyGrid& grid = teams_.front().map->grid();
   std::size_t free_known = 0, elevated_seen = 0, contradictions = 0;
   for (int row = 0; row < grid.height(); ++row) {
     for (int column = 0; column < grid.width(); ++column) {
       const std::size_t i = static_cast<std::size_t>(row) * grid.width() + column;
-      if (elevated_truth_[i]) elevated_seen += map_->aerial().hasTop(column, row);
-      if (states[i] == CellState::Unknown) continue;
+      const TeamMap* surest = teams_.front().map.get();
+      bool top = false;
+      for (const Team& team : teams_) {
+        if (std::abs(team.map->grid().logOdds(column, row)) >
+            std::abs(surest->grid().logOdds(column, row)))
+          surest = team.map.get();
+        top = top || team.map->aerial().hasTop(column, row);
+      }
+      if (elevated_truth_[i]) elevated_seen += top;
+      const CellState state = surest->grid().state(column, row);
+      if (state == CellState::Unknown) continue;
       ++quality.known_cells;
       free_known += free_floor_[i] != 0;
-      contradictions += (states[i] == CellState::Free) != (free_floor_[i] != 0);
+      contradictions += (state == CellState::Free) != (free_floor_[i] != 0);
     }
   }
   quality.coverage_F =
@@ -213,6 +260,19 @@ MapQuality Exploration::quickQuality() const {
   quality.map_error_F =
       quality.known_cells ? static_cast<double>(contradictions) / quality.known_cells : 0.0;
   return quality;
+}
+
+const TeamMap& Exploration::map() const {
+  if (teams_.size() == 1) return *teams_.front().map;
+  merged_ = std::make_unique<TeamMap>(*teams_.front().map);
+  for (std::size_t t = 1; t < teams_.size(); ++t) merged_->mergeFrom(*teams_[t].map);
+  return *merged_;
+}
+
+std::vector<TeamView> Exploration::teams() const {
+  std::vector<TeamView> views;
+  for (const Team& team : teams_) views.push_back(TeamView{team.id, team.members, team.map.get()});
+  return views;
 }
 
 void Exploration::sample() {
@@ -236,20 +296,22 @@ void Exploration::sample() {
     } else {
       sample.estimate = sample.position;
     }
+    sample.team = teams_[static_cast<std::size_t>(team_of_[i])].id;
     trajectories_.push_back(sample);
   }
 }
 
 void Exploration::fail(int agent, const std::string& reason) {
   Task& task = tasks_[static_cast<std::size_t>(agent)];
+  Team& team = teams_[static_cast<std::size_t>(team_of_[static_cast<std::size_t>(agent)])];
   if (task.kind == Task::Kind::Drive || task.kind == Task::Kind::Fly) {
     failures_.push_back(TargetFailure{fleet_->time(), agent, task.target, reason});
-    if (task.target.frontier != kViewpoint) map_->recordFailure(task.target, reason);
-    cooldowns_.push_back(Cooldown{task.target.kind, task.target.position,
-                                  fleet_->time() + config_.exploration.stuck_cooldown});
+    if (task.target.frontier != kViewpoint) team.map->recordFailure(task.target, reason);
+    team.cooldowns.push_back(Cooldown{task.target.kind, task.target.position,
+                                      fleet_->time() + config_.exploration.stuck_cooldown});
   }
   task.kind = Task::Kind::None;
-  someone_freed_ = true;
+  team.someone_freed = true;
 }
 
 void Exploration::arrived(int agent) {
@@ -257,10 +319,11 @@ void Exploration::arrived(int agent) {
   // Reaching a target normally takes it away (the frontier is seen); one that is still offered
   // near there after max_failures visits is dropped (a top too close to the depth sensor, a
   // frontier the LRF cannot close from there).
+  Team& team = teams_[static_cast<std::size_t>(team_of_[static_cast<std::size_t>(agent)])];
   if (task.target.frontier != kViewpoint)
-    map_->recordFailure(task.target, "reached, but it stayed a frontier");
+    team.map->recordFailure(task.target, "reached, but it stayed a frontier");
   task.kind = Task::Kind::None;
-  someone_freed_ = true;
+  team.someone_freed = true;
 }
 
 void Exploration::updateTasks() {
@@ -304,35 +367,36 @@ void Exploration::updateTasks() {
     if (agent.flight_path.empty() || late) {
       agent.flight_path.clear();
       task.kind = Task::Kind::None;
-      someone_freed_ = true;
+      teams_[static_cast<std::size_t>(team_of_[i])].someone_freed = true;
     }
   }
 }
 
-bool Exploration::planningDue() const {
+bool Exploration::planningDue(const Team& team) const {
   const double now = fleet_->time();
-  if (now + 1e-9 < next_plan_time_) return false;
-  const auto& agents = fleet_->agents();
+  if (now + 1e-9 < team.next_plan_time) return false;
   bool any_free = false, all_free = true;
-  for (std::size_t i = 0; i < agents.size(); ++i) {
-    const bool free = tasks_[i].kind == Task::Kind::None;
+  for (const int i : team.members) {
+    const bool free = tasks_[static_cast<std::size_t>(i)].kind == Task::Kind::None;
     any_free = any_free || free;
     all_free = all_free && free;
   }
   if (config_.exploration.replan == ReplanPolicy::AllArrived) return all_free;
   if (!any_free) return false;
-  return someone_freed_ || now - last_iteration_time_ >= config_.exploration.idle_wait - 1e-9;
+  return team.someone_freed ||
+         now - team.last_iteration_time >= config_.exploration.idle_wait - 1e-9;
 }
 
-void Exploration::addViewpoints(FrontierSet& offered, const std::vector<AllocationAgent>& agents,
+void Exploration::addViewpoints(TeamMap& map, FrontierSet& offered,
+                                const std::vector<AllocationAgent>& agents,
                                 const VisibilityModel& visibility) {
   std::vector<Eigen::Vector2d> ugvs;
   for (const AllocationAgent& agent : agents) {
     if (agent.role == AgentRole::Ugv) ugvs.push_back(agent.position);
   }
   if (ugvs.empty()) return;
-  const std::vector<char> traversable = map_->ugvTraversable();
-  const OccupancyGrid& grid = map_->grid();
+  const std::vector<char> traversable = map.ugvTraversable();
+  const OccupancyGrid& grid = map.grid();
   auto open = [&](const Eigen::Vector2d& point) {
     int column = 0, row = 0;
     return grid.cellOf(point, column, row) &&
@@ -380,24 +444,29 @@ void Exploration::addViewpoints(FrontierSet& offered, const std::vector<Allocati
   offered.ugv.insert(offered.ugv.end(), added.begin(), added.end());
 }
 
-void Exploration::plan() {
+void Exploration::plan(Team& team) {
   const double now = fleet_->time();
   const auto& agents = fleet_->agents();
   const std::size_t n = agents.size();
+  TeamMap& map = *team.map;
   IterationRecord record;
   record.index = static_cast<int>(iterations_.size());
   record.sim_time = now;
   record.times.mapping = mapping_ms_;
   mapping_ms_ = 0.0;
+  record.times.partitioning = partitioning_ms_;
+  partitioning_ms_ = 0.0;
+  record.team = team.id;
+  record.ugv_spread = team.spread;
 
-  // Candidates from everyone's position (UGVs: true; MAVs: their estimates).
+  // Candidates from the team's positions (UGVs: true; MAVs: their estimates).
   auto start = Clock::now();
   std::vector<Eigen::Vector2d> ugv_positions, mav_positions;
-  for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector2d position = estimatedPosition(static_cast<int>(i)).head<2>();
-    (agents[i]->mav ? mav_positions : ugv_positions).push_back(position);
+  for (const int i : team.members) {
+    const Eigen::Vector2d position = estimatedPosition(i).head<2>();
+    (agents[static_cast<std::size_t>(i)]->mav ? mav_positions : ugv_positions).push_back(position);
   }
-  FrontierSet frontiers = map_->frontiers(ugv_positions, mav_positions);
+  FrontierSet frontiers = map.frontiers(ugv_positions, mav_positions);
   record.times.frontiers = millisecondsSince(start);
   record.frontiers_ugv_ms = frontiers.ugv_ms;
   record.frontiers_cloud_ms = frontiers.cloud_ms;
@@ -406,24 +475,26 @@ void Exploration::plan() {
   record.passive_mav_candidates = frontiers.passive_mav.size();
   record.mav_candidates = frontiers.mav.size();
   record.unreachable = frontiers.unreachable;
-  last_frontiers_ = frontiers;
-  if (frontiers.empty()) {
-    completed_ = true;
-    record.status = "complete";
-  }
+  team.last_frontiers = frontiers;
+  team.done = frontiers.empty();
+  completed_ = std::all_of(teams_.begin(), teams_.end(), [](const Team& t) { return t.done; });
+  refreshLastFrontiers();
+  if (team.done) record.status = completed_ ? "complete" : "team done";
 
-  // Leave out targets in their cool-down and those reserved by busy agents.
-  cooldowns_.erase(std::remove_if(cooldowns_.begin(), cooldowns_.end(),
-                                  [&](const Cooldown& c) { return c.until <= now; }),
-                   cooldowns_.end());
+  // Leave out targets in their cool-down and those reserved by the team's busy agents (the other
+  // teams' are not known to it).
+  std::vector<Cooldown>& cooldowns = team.cooldowns;
+  cooldowns.erase(std::remove_if(cooldowns.begin(), cooldowns.end(),
+                                 [&](const Cooldown& c) { return c.until <= now; }),
+                  cooldowns.end());
   const double radius = config_.mapping.failure_radius;
   auto excluded = [&](const Candidate& candidate) {
-    for (const Cooldown& c : cooldowns_) {
+    for (const Cooldown& c : cooldowns) {
       if (c.kind == candidate.kind && (c.position - candidate.position).norm() <= radius)
         return true;
     }
-    for (std::size_t i = 0; i < n; ++i) {
-      const Task& task = tasks_[i];
+    for (const int i : team.members) {
+      const Task& task = tasks_[static_cast<std::size_t>(i)];
       if (task.kind != Task::Kind::Drive && task.kind != Task::Kind::Fly) continue;
       const bool mav_target = task.target.kind != CandidateKind::Ugv;
       const bool mav_candidate = candidate.kind != CandidateKind::Ugv;
@@ -441,8 +512,9 @@ void Exploration::plan() {
 
   // The free agents form the instance (all of them when replanning after all arrived).
   std::vector<int> instance_of(n, -1), fleet_of;
-  if (!completed_) {
-    for (std::size_t i = 0; i < n; ++i) {
+  if (!team.done) {
+    for (const int member : team.members) {
+      const std::size_t i = static_cast<std::size_t>(member);
       if (tasks_[i].kind != Task::Kind::None) continue;
       const robots::Agent& agent = *agents[i];
       if (agent.mav && agent.role == robots::MavRole::Passive &&
@@ -473,17 +545,17 @@ void Exploration::plan() {
   Allocation allocation;
   PlanningSpaces spaces;
   if (!instance_agents.empty() && !offered.empty()) {
-    const VisibilityModel visibility(*map_, sensors_.defaults.marker,
-                                     config_.mapping.flight_altitude, fleet_params_.mav.height,
+    const VisibilityModel visibility(map, sensors_.defaults.marker, config_.mapping.flight_altitude,
+                                     fleet_params_.mav.height,
                                      config_.planning.assumed_elevated_height);
     start = Clock::now();
     const std::size_t before = offered.ugv.size();
-    addViewpoints(offered, instance_agents, visibility);
+    addViewpoints(map, offered, instance_agents, visibility);
     record.viewpoints = offered.ugv.size() - before;
     const double viewpoint_ms = millisecondsSince(start);
     PlanningTimes times;
-    instance = buildInstance(*map_, instance_agents, offered, visibility, config_.planning, &times,
-                             &spaces);
+    instance =
+        buildInstance(map, instance_agents, offered, visibility, config_.planning, &times, &spaces);
     record.times.distances = times.distances_ms;
     record.times.visibility = times.visibility_ms + viewpoint_ms;
     start = Clock::now();
@@ -586,19 +658,25 @@ void Exploration::plan() {
 
   // Nothing sent although agents were free: each offered target counts a failure (it gets
   // dropped after max_failures such iterations), and the simulation runs on a while.
-  const bool anyone_busy = std::any_of(
-      tasks_.begin(), tasks_.end(), [](const Task& task) { return task.kind != Task::Kind::None; });
-  if (!completed_ && record.sent == 0 && record.joins == 0) {
+  const bool anyone_busy = std::any_of(team.members.begin(), team.members.end(), [&](int i) {
+    return tasks_[static_cast<std::size_t>(i)].kind != Task::Kind::None;
+  });
+  if (!team.done && record.sent == 0 && record.joins == 0) {
     if (!anyone_busy && !instance_agents.empty()) {
       for (const Candidate& candidate : candidates)
-        map_->recordFailure(candidate, "never allocated: no agent could take it");
+        map.recordFailure(candidate, "never allocated: no agent could take it");
     }
-    next_plan_time_ = now + config_.exploration.idle_wait;
+    team.next_plan_time = now + config_.exploration.idle_wait;
+  } else if (team.done) {
+    team.next_plan_time = now + config_.exploration.idle_wait;  // waits for the other teams
   } else {
-    next_plan_time_ = now;
+    team.next_plan_time = now;
   }
-  someone_freed_ = false;
-  last_iteration_time_ = now;
+  team.someone_freed = false;
+  team.last_iteration_time = now;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (agents[i]->mav && agents[i]->partner >= 0) last_partner_[i] = agents[i]->partner;
+  }
 
   const MapQuality quality = quickQuality();
   record.coverage_F = quality.coverage_F;
@@ -619,6 +697,10 @@ void Exploration::plan() {
   record.collisions = static_cast<int>(fleet_->collisions().size());
   record.role_transitions = static_cast<int>(fleet_->transitions().size());
   record.ip_fallbacks = ip_fallbacks_;
+  record.partition_events = partition_events_;
+  record.merge_events = merge_events_;
+  for (std::size_t i = 0; i < n; ++i)
+    record.agent_teams.push_back(teams_[static_cast<std::size_t>(team_of_[i])].id);
   iterations_.push_back(record);
   for (const IterationObserver& observer : observers_)
     observer(iterations_.back(), instance, allocation, offered);
@@ -646,13 +728,198 @@ StopReason Exploration::run(const std::function<bool()>& should_stop,
     if (progress && step % progress_steps == 0 && step > 0) progress();
     if (should_stop && should_stop()) return stop_reason_ = StopReason::Interrupted;
     updateTasks();
-    if (planningDue()) {
-      plan();
+    if (std::any_of(teams_.begin(), teams_.end(),
+                    [&](const Team& team) { return planningDue(team); })) {
+      if (config_.teams.distributed) reorganize();
+      for (std::size_t t = 0; t < teams_.size(); ++t) {
+        if (planningDue(teams_[t])) plan(teams_[t]);
+      }
       if (completed_) return stop_reason_ = StopReason::Completed;
     }
     if (step >= last_step) return stop_reason_ = StopReason::TimeLimit;
     fleet_->step();
   }
+}
+
+void Exploration::refreshLastFrontiers() {
+  if (teams_.size() == 1) {
+    last_frontiers_ = teams_.front().last_frontiers;
+    return;
+  }
+  FrontierSet all;
+  for (const Team& team : teams_) {
+    const FrontierSet& f = team.last_frontiers;
+    all.ugv.insert(all.ugv.end(), f.ugv.begin(), f.ugv.end());
+    all.passive_mav.insert(all.passive_mav.end(), f.passive_mav.begin(), f.passive_mav.end());
+    all.mav.insert(all.mav.end(), f.mav.begin(), f.mav.end());
+    all.unreachable_targets.insert(all.unreachable_targets.end(), f.unreachable_targets.begin(),
+                                   f.unreachable_targets.end());
+    all.unreachable += f.unreachable;
+  }
+  last_frontiers_ = std::move(all);
+}
+
+UgvGraph Exploration::teamGraph(Team& team, const std::vector<int>& ugvs) const {
+  std::vector<Eigen::Vector2d> positions;
+  for (const int i : ugvs)
+    positions.push_back(
+        fleet_->agents()[static_cast<std::size_t>(i)]->pose().translation().head<2>());
+  const PlanningGrid space =
+      coarsen(team.map->grid(), team.map->ugvTraversable(), config_.planning.resolution);
+  return ugvGraph(team.map->grid(), space, positions, config_.teams.max_ugv_distance);
+}
+
+void Exploration::reorganize() {
+  const auto start = Clock::now();
+  const auto& agents = fleet_->agents();
+  auto ugvsOf = [&](const Team& team) {
+    std::vector<int> ugvs;
+    for (const int i : team.members) {
+      if (agents[static_cast<std::size_t>(i)]->ugv) ugvs.push_back(i);
+    }
+    return ugvs;
+  };
+  // Teams that meet merge: two of their UGVs within comm_range by either team's map.
+  const double range = config_.teams.comm_range;
+  for (bool merged = config_.teams.merge_on_meet; merged;) {
+    merged = false;
+    for (std::size_t a = 0; a < teams_.size() && !merged; ++a) {
+      for (std::size_t b = a + 1; b < teams_.size() && !merged; ++b) {
+        const std::vector<int> first = ugvsOf(teams_[a]), second = ugvsOf(teams_[b]);
+        bool near = false;
+        for (const int i : first) {
+          for (const int j : second) {
+            near = near || (agents[static_cast<std::size_t>(i)]->pose().translation() -
+                            agents[static_cast<std::size_t>(j)]->pose().translation())
+                                   .head<2>()
+                                   .norm() <= range;
+          }
+        }
+        if (!near) continue;  // d_ij is never shorter than the straight line
+        for (const int i : first) {
+          for (const int j : second) {
+            if (merged) break;
+            for (Team* team : {&teams_[a], &teams_[b]}) {
+              if (teamGraph(*team, {i, j}).distance[0][1] <= range) merged = true;
+            }
+          }
+        }
+        if (!merged) continue;
+        Team& kept = teams_[a];
+        Team& gone = teams_[b];
+        kept.map->mergeFrom(*gone.map);
+        kept.members.insert(kept.members.end(), gone.members.begin(), gone.members.end());
+        std::sort(kept.members.begin(), kept.members.end());
+        kept.cooldowns.insert(kept.cooldowns.end(), gone.cooldowns.begin(), gone.cooldowns.end());
+        kept.id = std::min(kept.id, gone.id);
+        kept.done = false;
+        kept.someone_freed = true;
+        kept.next_plan_time = std::max(kept.next_plan_time, gone.next_plan_time);
+        TeamEvent event;
+        event.time = fleet_->time();
+        event.kind = "merge";
+        event.teams = {teams_[a].id, teams_[b].id};
+        event.members = {teams_[a].members};
+        teams_.erase(teams_.begin() + static_cast<std::ptrdiff_t>(b));
+        team_events_.push_back(event);
+        ++merge_events_;
+      }
+    }
+  }
+  for (std::size_t t = 0; t < teams_.size(); ++t) {
+    for (const int i : teams_[t].members)
+      team_of_[static_cast<std::size_t>(i)] = static_cast<int>(t);
+  }
+  // Due teams whose UGVs dispersed split (the new teams are due as well).
+  const std::size_t before = teams_.size();
+  for (std::size_t t = 0; t < before; ++t) {
+    if (planningDue(teams_[t])) maybeSplit(t);
+  }
+  partitioning_ms_ += millisecondsSince(start);
+}
+
+bool Exploration::maybeSplit(std::size_t index) {
+  const auto& agents = fleet_->agents();
+  std::vector<int> ugvs;
+  for (const int i : teams_[index].members) {
+    if (agents[static_cast<std::size_t>(i)]->ugv) ugvs.push_back(i);
+  }
+  teams_[index].spread = 0.0;
+  if (ugvs.size() < 2) return false;
+  const UgvGraph graph = teamGraph(teams_[index], ugvs);
+  teams_[index].spread = graph.spread();
+  if (graph.spread() <= config_.teams.partition_threshold) return false;
+  const std::vector<int> components = communicationComponents(graph, config_.teams.comm_range);
+  const int parts = *std::max_element(components.begin(), components.end()) + 1;
+  if (parts < 2) return false;
+  const TeamPartition partition = partitionUgvs(graph, parts);
+  if (partition.teams < 2) return false;
+  // The team of each agent: a UGV's part; a MAV goes with the UGV it follows or last followed.
+  std::vector<int> part_of(agents.size(), -1);
+  for (std::size_t u = 0; u < ugvs.size(); ++u)
+    part_of[static_cast<std::size_t>(ugvs[u])] = partition.team[u];
+  for (const int i : teams_[index].members) {
+    const std::size_t m = static_cast<std::size_t>(i);
+    if (!agents[m]->mav) continue;
+    const int partner = agents[m]->partner >= 0 ? agents[m]->partner : last_partner_[m];
+    if (partner >= 0 && part_of[static_cast<std::size_t>(partner)] >= 0) {
+      part_of[m] = part_of[static_cast<std::size_t>(partner)];
+      continue;
+    }
+    // No partner in the team: the part of the nearest UGV.
+    double best = std::numeric_limits<double>::infinity();
+    for (const int u : ugvs) {
+      const double d = (agents[m]->pose().translation() -
+                        agents[static_cast<std::size_t>(u)]->pose().translation())
+                           .head<2>()
+                           .norm();
+      if (d < best) {
+        best = d;
+        part_of[m] = part_of[static_cast<std::size_t>(u)];
+      }
+    }
+  }
+  Team& old = teams_[index];
+  std::vector<Team> parts_made(static_cast<std::size_t>(partition.teams));
+  for (std::size_t p = 0; p < parts_made.size(); ++p) {
+    Team& made = parts_made[p];
+    made.id = next_team_id_++;
+    made.map = std::make_unique<TeamMap>(*old.map);  // from now on its own copy
+    made.cooldowns = old.cooldowns;
+    made.next_plan_time = old.next_plan_time;
+    made.last_iteration_time = old.last_iteration_time;
+    made.someone_freed = true;
+  }
+  for (const int i : old.members)
+    parts_made[static_cast<std::size_t>(part_of[static_cast<std::size_t>(i)])].members.push_back(i);
+  for (Team& made : parts_made) {
+    std::vector<int> team_ugvs;
+    for (const int i : made.members) {
+      if (agents[static_cast<std::size_t>(i)]->ugv) team_ugvs.push_back(i);
+    }
+    made.spread = team_ugvs.size() < 2 ? 0.0 : teamGraph(made, team_ugvs).spread();
+  }
+  teams_[index] = std::move(parts_made.front());
+  for (std::size_t p = 1; p < parts_made.size(); ++p) teams_.push_back(std::move(parts_made[p]));
+  for (std::size_t t = 0; t < teams_.size(); ++t) {
+    for (const int i : teams_[t].members)
+      team_of_[static_cast<std::size_t>(i)] = static_cast<int>(t);
+  }
+  TeamEvent event;
+  event.time = fleet_->time();
+  event.kind = "split";
+  event.spread = graph.spread();
+  event.cut = partition.cut;
+  event.metis_cut = partition.metis_cut;
+  event.metis_worse = partition.metis_worse;
+  for (std::size_t p = 0; p < parts_made.size(); ++p) {
+    const Team& made = teams_[p == 0 ? index : teams_.size() - parts_made.size() + p];
+    event.teams.push_back(made.id);
+    event.members.push_back(made.members);
+  }
+  team_events_.push_back(event);
+  ++partition_events_;
+  return true;
 }
 
 ExplorationMetrics Exploration::metrics() {
@@ -661,9 +928,11 @@ ExplorationMetrics Exploration::metrics() {
   metrics.reason = stop_reason_;
   metrics.sim_time = fleet_->time();
   metrics.iterations = static_cast<int>(iterations_.size());
+  // Distributed: the teams' maps merged, as when the robots are back and share what they have.
+  TeamMap merged = map();
   const world::GroundTruth truth = TeamMap::truthFor(
-      scene_, map_->grid(), sensors::groundTruthParams(sensors_, map_->grid().resolution()));
-  metrics.quality = map_->quality(truth, world_->solids());
+      scene_, merged.grid(), sensors::groundTruthParams(sensors_, merged.grid().resolution()));
+  metrics.quality = merged.quality(truth, world_->solids());
   metrics.mav_pose_error_mean = pose_error_samples_ ? pose_error_sum_ / pose_error_samples_ : 0.0;
   metrics.mav_pose_error_max = pose_error_max_;
   for (const auto& agent : fleet_->agents()) {
@@ -687,12 +956,12 @@ ExplorationMetrics Exploration::metrics() {
     united += count > 0;
   }
   metrics.overlap_ratio = united ? static_cast<double>(sum) / united - 1.0 : 0.0;
-  const std::vector<char> unmapped = map_->unmappedElevated();
+  const std::vector<char> unmapped = merged.unmappedElevated();
   std::size_t unmapped_cells = 0;
   for (const char cell : unmapped) unmapped_cells += cell != 0;
   metrics.unmapped_elevated_area =
-      unmapped_cells * map_->grid().resolution() * map_->grid().resolution();
-  for (const DroppedTarget& dropped : map_->dropped())
+      unmapped_cells * merged.grid().resolution() * merged.grid().resolution();
+  for (const DroppedTarget& dropped : merged.dropped())
     metrics.leftover.push_back(LeftoverTarget{dropped.kind, dropped.position, 0.0, dropped.reason});
   for (const Candidate& candidate : last_frontiers_.unreachable_targets) {
     metrics.leftover.push_back(LeftoverTarget{candidate.kind, candidate.position, candidate.gain,
@@ -704,6 +973,11 @@ ExplorationMetrics Exploration::metrics() {
                                                 "not explored when the run ended"});
     }
   }
+  metrics.partition_events = partition_events_;
+  metrics.merge_events = merge_events_;
+  for (std::size_t i = 0; i < team_of_.size(); ++i)
+    metrics.teams.push_back(teams_[static_cast<std::size_t>(team_of_[i])].id);
+  metrics.team_events = team_events_;
   return metrics;
 }
 

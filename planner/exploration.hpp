@@ -1,6 +1,8 @@
-// The exploration loop (the paper's Section III): the fleet's sensors feed one team map; a
+// The exploration loop (the paper's Section III): the fleet's sensors feed the team map; a
 // planning iteration finds the candidates, builds the allocation instance, allocates (IP or
 // greedy) and sends goals and role changes to the agents; physics and sensors run in between.
+// Distributed mode (Section IV, planner.distributed): the UGVs are partitioned into teams when
+// they disperse; each team has its own copy of the maps and plans alone; teams that meet merge.
 // Records what a run needs for its outputs: iterations, trajectories, coverage over time,
 // per-agent observed cells, leftover targets.
 #pragma once
@@ -17,6 +19,7 @@
 #include "planner/mapping.hpp"
 #include "planner/planner_config.hpp"
 #include "planner/planning.hpp"
+#include "planner/teams.hpp"
 #include "robots/fleet.hpp"
 #include "sensors/sensor_config.hpp"
 #include "world/ray_caster.hpp"
@@ -56,6 +59,13 @@ struct IterationRecord {
   IterationTimes times;
   /// The parts of times.frontiers: UGV frontiers and gains, cloud clustering, aerial candidates.
   double frontiers_ugv_ms = 0.0, frontiers_cloud_ms = 0.0, frontiers_aerial_ms = 0.0;
+  /// Distributed mode: the id of the team this iteration planned for (0 when centralized), its
+  /// UGVs' spread D = Σ d_ij (m, Eq. 11; 0 with one UGV), the partition and merge events so far,
+  /// and every agent's team id now (scene order).
+  int team = 0;
+  double ugv_spread = 0.0;
+  int partition_events = 0, merge_events = 0;
+  std::vector<int> agent_teams;
 };
 
 /// One sample of one agent's trajectory. World frame, m and rad.
@@ -66,6 +76,7 @@ struct TrajectorySample {
   double yaw = 0.0;
   const char* role = "ugv";                            ///< "ugv", "passive", "active"
   Eigen::Vector3d estimate = Eigen::Vector3d::Zero();  ///< MAVs: their own estimate
+  int team = 0;                                        ///< the agent's team id
 };
 
 /// A target left at the end: dropped after failures, unreachable, or still open.
@@ -82,6 +93,20 @@ struct TargetFailure {
   int agent = -1;
   Candidate target;
   std::string reason;
+};
+
+/// A change of teams in distributed mode: a split (kind "split": the teams made, their agents,
+/// the spread D that set it off (m) and the partition's cut, integer weights; METIS's cut and
+/// whether the exhaustive optimum beat it) or a merge (kind "merge": the two team ids, the merged
+/// team's agents). Time in s.
+struct TeamEvent {
+  double time = 0.0;
+  std::string kind;
+  std::vector<int> teams;
+  std::vector<std::vector<int>> members;  ///< fleet indices per team (after the event)
+  double spread = 0.0;
+  std::int64_t cut = -1, metis_cut = -1;
+  bool metis_worse = false;
 };
 
 /// Why a run ended.
@@ -106,6 +131,17 @@ struct ExplorationMetrics {
   double overlap_ratio = 0.0;           ///< Σ per-agent observed cells / their union − 1
   double unmapped_elevated_area = 0.0;  ///< m² of the elevated region not mapped from above
   std::vector<LeftoverTarget> leftover;
+  int partition_events = 0, merge_events = 0;  ///< distributed mode: splits and merges of teams
+  std::vector<int> teams;                      ///< each agent's final team id (scene order)
+  std::vector<TeamEvent> team_events;
+};
+
+/// A team as the loop keeps it: a stable id (0 for the first; each team made by a split gets a
+/// new one, a merged team keeps the lower), its agents (fleet indices, scene order) and its map.
+struct TeamView {
+  int id = 0;
+  std::vector<int> members;
+  const TeamMap* map = nullptr;
 };
 
 /// One exploration run over a scene.
@@ -128,13 +164,20 @@ class Exploration {
 
   const world::Scene& scene() const { return scene_; }
   const robots::Fleet& fleet() const { return *fleet_; }
-  const TeamMap& map() const { return *map_; }
-  TeamMap& map() { return *map_; }
+  /// The fleet's map: the one team's map, or in distributed mode all teams' maps merged (made on
+  /// each call then; valid until the next call or step).
+  const TeamMap& map() const;
+  /// The teams now (one when centralized).
+  std::vector<TeamView> teams() const;
   double simTime() const;
   const std::vector<IterationRecord>& iterations() const { return iterations_; }
   const std::vector<TrajectorySample>& trajectories() const { return trajectories_; }
   const std::vector<TargetFailure>& failures() const { return failures_; }
-  /// The candidates of the last iteration (after it ran).
+  /// The grid cells (row by row) the agent's own sensors have updated since the start.
+  const std::vector<char>& observedCells(int agent) const {
+    return observed_[static_cast<std::size_t>(agent)];
+  }
+  /// The candidates of every team's last iteration (after it ran).
   const FrontierSet& lastFrontiers() const { return last_frontiers_; }
   /// Coverage of F now (the cheap part of the metrics).
   double coverageF() const;
@@ -145,15 +188,24 @@ class Exploration {
 
  private:
   struct Task;
+  struct Team;
   void observe(const robots::Measurement& measurement);
-  void plan();
+  void plan(Team& team);
+  /// Distributed mode, before the due teams plan: teams whose UGVs can talk merge, then each due
+  /// team whose UGVs dispersed (D over the threshold, 2+ communication components) splits.
+  void reorganize();
+  /// Splits `teams_[index]` when its UGVs dispersed; true when it did.
+  bool maybeSplit(std::size_t index);
+  /// The UGV graph of a team's UGVs over its own map.
+  UgvGraph teamGraph(Team& team, const std::vector<int>& ugvs) const;
+  bool planningDue(const Team& team) const;
+  void refreshLastFrontiers();
   /// Beyond the paper: for each MAV target that no UGV sees from where it stands nor from a UGV
   /// candidate, a UGV target without gain of its own (a viewpoint) from which the tracker sees a
   /// MAV there, so that the FF pairs can send a UGV to watch it.
-  void addViewpoints(FrontierSet& offered, const std::vector<AllocationAgent>& agents,
+  void addViewpoints(TeamMap& map, FrontierSet& offered, const std::vector<AllocationAgent>& agents,
                      const VisibilityModel& visibility);
   void updateTasks();
-  bool planningDue() const;
   void sample();
   void fail(int agent, const std::string& reason);
   void arrived(int agent);
@@ -165,7 +217,13 @@ class Exploration {
   robots::FleetParams fleet_params_;
   std::unique_ptr<world::World> world_;
   std::unique_ptr<robots::Fleet> fleet_;
-  std::unique_ptr<TeamMap> map_;
+  std::vector<Team> teams_;
+  std::vector<int> team_of_;       ///< agent -> index into teams_
+  std::vector<int> last_partner_;  ///< MAV -> the UGV it last followed (its team on a split)
+  int next_team_id_ = 1, partition_events_ = 0, merge_events_ = 0;
+  double partitioning_ms_ = 0.0;  ///< team bookkeeping since the last iteration
+  std::vector<TeamEvent> team_events_;
+  mutable std::unique_ptr<TeamMap> merged_;
   std::vector<Task> tasks_;
   std::vector<IterationObserver> observers_;
   std::vector<IterationRecord> iterations_;
@@ -176,19 +234,10 @@ class Exploration {
   std::vector<char> elevated_truth_;         ///< truth A over the grid's cells
   std::size_t elevated_total_ = 0;
   std::size_t free_floor_total_ = 0;
-  struct Cooldown {
-    CandidateKind kind;
-    Eigen::Vector2d position;
-    double until;
-  };
-  std::vector<Cooldown> cooldowns_;
   FrontierSet last_frontiers_;
   bool completed_ = false;
   StopReason stop_reason_ = StopReason::TimeLimit;
   double mapping_ms_ = 0.0;
-  double last_iteration_time_ = -1.0;
-  double next_plan_time_ = 0.0;
-  bool someone_freed_ = true;
   long next_sample_step_ = 0, next_coverage_step_ = 0;
   std::optional<double> t90_, t99_;
   double pose_error_sum_ = 0.0, pose_error_max_ = 0.0;

@@ -1,6 +1,8 @@
 #include "planner/exploration.hpp"
 
+#include <algorithm>
 #include <catch2/catch.hpp>
+#include <functional>
 
 namespace world = ugvmav::world;
 namespace sensors = ugvmav::sensors;
@@ -22,12 +24,33 @@ robots:
   - {name: mav1, type: mav, pose: [1.0, 5.3, 0], partner: ugv1}
 )";
 
+// A hall with two UGV+MAV pairs at each end, 11.6 m apart (more than the 8 m radio range).
+const char* kHall = R"(name: hall
+seed: 5
+world:
+  size: [16, 4]
+  objects:
+    - {type: desk, center: [8.0, 2.0], size: [1.6, 0.8], height: 0.75}
+robots:
+  - {name: ugv1, type: ugv, pose: [1.0, 1.2, 0]}
+  - {name: mav1, type: mav, pose: [1.0, 2.0, 0], partner: ugv1}
+  - {name: ugv2, type: ugv, pose: [2.2, 1.2, 0]}
+  - {name: mav2, type: mav, pose: [2.2, 2.0, 0], partner: ugv2}
+  - {name: ugv3, type: ugv, pose: [13.8, 1.2, 180]}
+  - {name: mav3, type: mav, pose: [13.8, 2.0, 180], partner: ugv3}
+  - {name: ugv4, type: ugv, pose: [15.0, 1.2, 180]}
+  - {name: mav4, type: mav, pose: [15.0, 2.0, 180], partner: ugv4}
+)";
+
 struct Run {
   world::Scene scene;
   planner::PlannerConfig config;
   std::unique_ptr<planner::Exploration> exploration;
-  explicit Run(const world::Scene& loaded, double max_sim_time = 600.0) : scene(loaded) {
+  explicit Run(const world::Scene& loaded, double max_sim_time = 600.0,
+               const std::function<void(planner::PlannerConfig&)>& change = {})
+      : scene(loaded) {
     config = planner::readPlannerConfig(scene);
+    if (change) change(config);
     config.exploration.check_allocations = true;
     config.exploration.max_sim_time = max_sim_time;
     exploration = std::make_unique<planner::Exploration>(scene, sensors::readSensorConfig(scene),
@@ -114,4 +137,91 @@ TEST_CASE("exploration settings are checked") {
   params = {};
   params.idle_wait = 0.0;
   CHECK_THROWS_AS(params.validate(), std::invalid_argument);
+}
+
+TEST_CASE("distributed: two far-apart pairs split into two teams that keep their maps apart") {
+  Run run(world::parseScene(kHall, "hall.yaml", "."), 40.0, [](planner::PlannerConfig& config) {
+    config.teams.distributed = true;
+    config.teams.merge_on_meet = false;
+  });
+  planner::Exploration& exploration = *run.exploration;
+  // The map as it was when the team split (both teams start from a copy of it).
+  std::vector<planner::CellState> at_split;
+  exploration.onIteration(
+      [&](const planner::IterationRecord& record, const auto&, const auto&, const auto&) {
+        if (record.partition_events > 0 && at_split.empty())
+          at_split = exploration.teams().front().map->grid().states();
+      });
+  exploration.run();
+  REQUIRE(!at_split.empty());
+  const std::vector<planner::TeamView> teams = exploration.teams();
+  REQUIRE(teams.size() == 2);
+  // Exactly the two pairs, each MAV with its UGV.
+  const auto& agents = exploration.fleet().agents();
+  std::vector<std::vector<std::string>> names;
+  for (const planner::TeamView& team : teams) {
+    names.emplace_back();
+    for (const int member : team.members) names.back().push_back(agents[member]->name);
+  }
+  std::vector<std::vector<std::string>> sorted_names = names;
+  for (auto& team : sorted_names) std::sort(team.begin(), team.end());
+  std::sort(sorted_names.begin(), sorted_names.end());
+  CHECK(sorted_names == std::vector<std::vector<std::string>>{{"mav1", "mav2", "ugv1", "ugv2"},
+                                                              {"mav3", "mav4", "ugv3", "ugv4"}});
+  const planner::ExplorationMetrics metrics = exploration.metrics();
+  CHECK(metrics.partition_events == 1);
+  CHECK(metrics.merge_events == 0);
+  REQUIRE(metrics.team_events.size() == 1);
+  CHECK(metrics.team_events.front().kind == "split");
+  CHECK(metrics.team_events.front().metis_cut >= metrics.team_events.front().cut);
+  // No cell that only the other team observed after the split is known to a team.
+  for (std::size_t t = 0; t < teams.size(); ++t) {
+    const planner::TeamView& mine = teams[t];
+    const planner::TeamView& other = teams[1 - t];
+    const std::vector<planner::CellState>& states = mine.map->grid().states();
+    std::size_t learned = 0, only_theirs = 0, theirs_unknown_here = 0;
+    for (std::size_t cell = 0; cell < states.size(); ++cell) {
+      const bool new_here = states[cell] != planner::CellState::Unknown &&
+                            at_split[cell] == planner::CellState::Unknown;
+      bool observed_by_mine = false;
+      for (const int member : mine.members)
+        observed_by_mine = observed_by_mine || exploration.observedCells(member)[cell];
+      learned += new_here;
+      only_theirs += new_here && !observed_by_mine;
+      theirs_unknown_here += states[cell] == planner::CellState::Unknown &&
+                             other.map->grid().states()[cell] != planner::CellState::Unknown;
+    }
+    INFO("team " << mine.id << ": learned " << learned << " cells after the split");
+    CHECK(learned > 0);
+    CHECK(only_theirs == 0);
+    CHECK(theirs_unknown_here > 0);  // the other team knows cells this one does not
+  }
+  // Agents are numbered by team in the records and the trajectories.
+  CHECK(exploration.iterations().back().agent_teams.size() == agents.size());
+  CHECK(exploration.trajectories().back().team == metrics.teams.back());
+  CHECK(metrics.teams[0] == metrics.teams[1]);
+  CHECK(metrics.teams[0] != metrics.teams[4]);
+}
+
+TEST_CASE("distributed: teams that meet again merge their maps and the hall is explored") {
+  Run run(world::parseScene(kHall, "hall.yaml", "."), 600.0,
+          [](planner::PlannerConfig& config) { config.teams.distributed = true; });
+  const planner::StopReason reason = run.exploration->run();
+  const planner::ExplorationMetrics metrics = run.exploration->metrics();
+  INFO("sim time " << metrics.sim_time << " splits " << metrics.partition_events << " merges "
+                   << metrics.merge_events << " F " << metrics.quality.coverage_F);
+  CHECK(reason == planner::StopReason::Completed);
+  CHECK(metrics.partition_events >= 1);
+  CHECK(metrics.merge_events >= 1);
+  CHECK(metrics.quality.coverage_F >= 0.99);
+  CHECK(metrics.violations == 0);
+}
+
+TEST_CASE("centralized runs keep one team") {
+  Run run(world::parseScene(kHall, "hall.yaml", "."), 20.0);
+  run.exploration->run();
+  CHECK(run.exploration->teams().size() == 1);
+  const planner::ExplorationMetrics metrics = run.exploration->metrics();
+  CHECK(metrics.partition_events == 0);
+  for (const int team : metrics.teams) CHECK(team == 0);
 }

@@ -335,6 +335,28 @@ FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
   return set;
 }
 
+void TeamMap::mergeFrom(const TeamMap& other) {
+  grid_.mergeFrom(other.grid_);
+  elevated_.mergeFrom(other.elevated_);
+  aerial_.mergeFrom(other.aerial_);
+  for (const Failure& theirs : other.failures_) {
+    auto same = std::find_if(failures_.begin(), failures_.end(), [&](const Failure& mine) {
+      return mine.kind == theirs.kind && mine.position == theirs.position;
+    });
+    if (same == failures_.end()) {
+      failures_.push_back(theirs);
+    } else {
+      same->count = std::max(same->count, theirs.count);
+    }
+  }
+  for (const DroppedTarget& theirs : other.dropped_) {
+    const bool known = std::any_of(dropped_.begin(), dropped_.end(), [&](const DroppedTarget& d) {
+      return d.kind == theirs.kind && d.position == theirs.position && d.reason == theirs.reason;
+    });
+    if (!known) dropped_.push_back(theirs);
+  }
+}
+
 bool TeamMap::recordFailure(const Candidate& target, const std::string& reason) {
   for (Failure& failure : failures_) {
     if (failure.kind != target.kind ||

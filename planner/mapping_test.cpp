@@ -291,3 +291,55 @@ TEST_CASE("pose noise on the scans raises the map error; off, the poses are exac
   CHECK(error_noisy > 2.0 * error_exact);
   CHECK(error_noisy > 0.01);
 }
+
+TEST_CASE("team maps merge: each one's knowledge joins, a copy merged back changes nothing") {
+  // Two teams from the same start: one mapped the room with LRF and sonar, the other flew over
+  // the desk from an empty map.
+  Room mapped;
+  Room flown;
+  planner::TeamMap empty(flown.scene, planner::MappingParams{}, world::Rng(3));
+  std::swap(flown.map, empty);  // flown.map starts empty
+  flown.lawnmower();
+  REQUIRE(flown.map.grid().count(planner::CellState::Free) == 0);
+  REQUIRE(mapped.map.aerial().size() == 0);
+
+  // Idempotent: a map merged with a copy of itself is unchanged.
+  planner::TeamMap copy = mapped.map;
+  copy.mergeFrom(mapped.map);
+  CHECK(copy.grid().states() == mapped.map.grid().states());
+  CHECK(copy.elevated().elevatedCount() == mapped.map.elevated().elevatedCount());
+  planner::TeamMap cloud_copy = flown.map;
+  cloud_copy.mergeFrom(flown.map);
+  CHECK(cloud_copy.aerial().points() == flown.map.aerial().points());
+
+  // Merged: the grid and the elevated marks of the one, the cloud and the seen cells of the other.
+  planner::TeamMap merged = mapped.map;
+  merged.mergeFrom(flown.map);
+  CHECK(merged.grid().states() == mapped.map.grid().states());
+  CHECK(merged.elevated().elevatedCount() == mapped.map.elevated().elevatedCount());
+  CHECK(merged.aerial().size() == flown.map.aerial().size());
+  CHECK(merged.aerial().seenMask() == flown.map.aerial().seenMask());
+  // The merged map plans as both: the desk's frontiers are gone.
+  const std::vector<Eigen::Vector2d> ugvs = {{1.0, 3.0}}, mavs = {{1.0, 3.5}};
+  CHECK(near(mapped.map.frontiers(ugvs, mavs).passive_mav, kDesk, 1.2) > 0);
+  const planner::FrontierSet after = merged.frontiers(ugvs, mavs);
+  CHECK(near(after.mav, kDesk, 1.2) == 0);
+  CHECK(near(after.passive_mav, kDesk, 1.2) == 0);
+
+  // The more certain cell wins, either way round.
+  planner::OccupancyGrid a = mapped.map.grid();
+  planner::OccupancyGrid b = a;
+  b.set(0, 0, planner::CellState::Occupied);
+  a.set(0, 0, planner::CellState::Unknown);
+  a.mergeFrom(b);
+  CHECK(a.state(0, 0) == planner::CellState::Occupied);
+  b.set(0, 0, planner::CellState::Unknown);
+  b.mergeFrom(a);
+  CHECK(b.state(0, 0) == planner::CellState::Occupied);
+
+  // Maps of another geometry are refused.
+  world::Scene smaller = mapped.scene;
+  smaller.bounds_max = smaller.bounds_min + Eigen::Vector2d(4.0, 3.0);
+  planner::TeamMap other(smaller, planner::MappingParams{}, world::Rng(3));
+  CHECK_THROWS_AS(merged.mergeFrom(other), std::invalid_argument);
+}

@@ -74,6 +74,19 @@ void OccupancyGrid::store(int column, int row, float value) {
                 column / kBlockCells] = change_stamp_;
 }
 
+void OccupancyGrid::mergeFrom(const OccupancyGrid& other) {
+  if (other.width_ != width_ || other.height_ != height_ || !other.origin_.isApprox(origin_) ||
+      other.params_.resolution != params_.resolution)
+    throw std::invalid_argument("OccupancyGrid::mergeFrom: grids of another geometry");
+  for (int row = 0; row < height_; ++row) {
+    for (int column = 0; column < width_; ++column) {
+      const std::size_t i = index(column, row);
+      const float theirs = other.log_odds_[i];
+      if (std::abs(theirs) > std::abs(log_odds_[i])) store(column, row, theirs);
+    }
+  }
+}
+
 void OccupancyGrid::set(int column, int row, CellState state) {
   store(column, row,
         static_cast<float>(state == CellState::Free       ? params_.clamp_min

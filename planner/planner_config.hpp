@@ -6,6 +6,7 @@
 #include "planner/exploration_params.hpp"
 #include "planner/mapping.hpp"
 #include "planner/planning.hpp"
+#include "planner/teams.hpp"
 #include "sensors/sensor_config.hpp"
 #include "world/scene.hpp"
 
@@ -17,6 +18,7 @@ struct PlannerConfig {
   PlanningParams planning;
   IpParams ip;
   ExplorationParams exploration;
+  TeamParams teams;
 };
 
 /// Clearance the planner keeps beyond a UGV's and a MAV's body radius, m.

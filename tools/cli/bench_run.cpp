@@ -1,4 +1,6 @@
-// `ugvmav bench run`: real-time factor of whole explorations, on one core and on all cores.
+// `ugvmav bench run`: real-time factor of whole explorations, on one core and on all cores, and
+// the distributed mode (teams) against the centralized one in distance and compute time (the
+// paper's Fig. 5).
 #include <fmt/format.h>
 #include <sched.h>
 
@@ -17,12 +19,18 @@ namespace {
 struct Figures {
   double sim_time = 0.0, wall = 0.0;
   bool completed = false;
+  double distance = 0.0;    // m, all agents
+  double compute_ms = 0.0;  // Σ of the planning iterations' compute time
+  int iterations = 0, partition_events = 0, merge_events = 0;
   double rtf() const { return wall > 0.0 ? sim_time / wall : 0.0; }
+  double computePerIteration() const { return iterations ? compute_ms / iterations : 0.0; }
 };
 
-Figures explore(const LoadedScene& loaded, double max_sim_time) {
+// One exploration with the IP allocator, centralized or distributed.
+Figures explore(const LoadedScene& loaded, double max_sim_time, bool distributed) {
   planner::PlannerConfig config = loaded.planner;
   config.exploration.max_sim_time = max_sim_time;
+  config.teams.distributed = distributed;
   config.exploration.allocator = planner::AllocatorKind::Ip;
   const auto start = std::chrono::steady_clock::now();
   std::unique_ptr<planner::Exploration> built;
@@ -38,6 +46,15 @@ Figures explore(const LoadedScene& loaded, double max_sim_time) {
   figures.completed = exploration.run() == planner::StopReason::Completed;
   figures.sim_time = exploration.simTime();
   figures.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  for (const auto& agent : exploration.fleet().agents())
+    figures.distance += agent->distance.total();
+  for (const planner::IterationRecord& record : exploration.iterations())
+    figures.compute_ms += record.times.total();
+  figures.iterations = static_cast<int>(exploration.iterations().size());
+  if (!exploration.iterations().empty()) {
+    figures.partition_events = exploration.iterations().back().partition_events;
+    figures.merge_events = exploration.iterations().back().merge_events;
+  }
   return figures;
 }
 
@@ -63,24 +80,49 @@ int runBenchRun(const BenchRunOptions& options) {
   for (const LoadedScene& loaded : scenes) {
     // All cores first: thread pools (TBB under Embree) size themselves from the affinity mask
     // the first time they are used.
-    const Figures many = explore(loaded, options.max_sim_time);
+    const Figures many = explore(loaded, options.max_sim_time, false);
+    const Figures teams = explore(loaded, options.max_sim_time, true);
     if (sched_setaffinity(0, sizeof(one), &one) != 0)
       throw std::runtime_error("cannot pin the process to one core");
-    const Figures single = explore(loaded, options.max_sim_time);
+    const Figures single = explore(loaded, options.max_sim_time, false);
     sched_setaffinity(0, sizeof(all), &all);
+    auto ratio = [](double a, double b) { return b > 0.0 ? a / b : 0.0; };
+    auto mode = [](const Figures& f) {
+      return nlohmann::json{{"completed", f.completed},
+                            {"sim_time_s", f.sim_time},
+                            {"distance_m", f.distance},
+                            {"compute_ms", f.compute_ms},
+                            {"iterations", f.iterations},
+                            {"compute_ms_per_iteration", f.computePerIteration()},
+                            {"partition_events", f.partition_events},
+                            {"merge_events", f.merge_events}};
+    };
     json[loaded.scene.name] = {{"rtf_1core", single.rtf()},
                                {"rtf_all", many.rtf()},
                                {"completed", single.completed && many.completed},
                                {"sim_time_s", single.sim_time},
                                {"wall_1core_s", single.wall},
                                {"wall_all_s", many.wall},
-                               {"cores", CPU_COUNT(&all)}};
+                               {"cores", CPU_COUNT(&all)},
+                               {"centralized", mode(many)},
+                               {"distributed", mode(teams)},
+                               {"distance_ratio", ratio(teams.distance, many.distance)},
+                               {"compute_ratio", ratio(teams.compute_ms, many.compute_ms)},
+                               {"compute_per_iteration_ratio",
+                                ratio(teams.computePerIteration(), many.computePerIteration())}};
     if (!options.json) {
       std::cout << fmt::format(
           "{}: {:.0f} s simulated, {}: {:.1f}x real time on one core ({:.1f} s), {:.1f}x on {} "
           "cores ({:.1f} s)\n",
           loaded.scene.name, single.sim_time, single.completed ? "completed" : "not completed",
           single.rtf(), single.wall, many.rtf(), CPU_COUNT(&all), many.wall);
+      std::cout << fmt::format(
+          "{}: distributed vs centralized: distance {:.1f} / {:.1f} m = {:.2f}x, compute {:.0f} / "
+          "{:.0f} ms = {:.2f}x ({:.1f} / {:.1f} ms per iteration), {} splits, {} merges, {}\n",
+          loaded.scene.name, teams.distance, many.distance, ratio(teams.distance, many.distance),
+          teams.compute_ms, many.compute_ms, ratio(teams.compute_ms, many.compute_ms),
+          teams.computePerIteration(), many.computePerIteration(), teams.partition_events,
+          teams.merge_events, teams.completed ? "completed" : "not completed");
     }
   }
   if (options.json) std::cout << json.dump(2) << "\n";

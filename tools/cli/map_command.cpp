@@ -134,6 +134,13 @@ std::string mapPicturePng(const planner::TeamMap& map, const planner::FrontierSe
         world::defaultFootprintRadius(robot.mav ? world::RobotType::Mav : world::RobotType::Ugv);
     const cv::Scalar colour = robot.mav ? (robot.active ? blue : green) : black;
     const int radius_pixels = std::max(2, static_cast<int>(std::lround(radius * pixels_per_metre)));
+    if (robot.team >= 0) {
+      // Team colours (BGR): orange, purple, teal, yellow, pink, brown, then again.
+      static const cv::Scalar team_colours[] = {{0, 140, 255}, {160, 60, 130},  {150, 150, 0},
+                                                {0, 200, 230}, {180, 105, 255}, {40, 80, 140}};
+      const cv::Scalar& fill = team_colours[static_cast<std::size_t>(robot.team) % 6];
+      cv::circle(image, toPixel(robot.position), radius_pixels + 2, fill, cv::FILLED, cv::LINE_AA);
+    }
     cv::circle(image, toPixel(robot.position), radius_pixels, colour, 2, cv::LINE_AA);
     const Eigen::Vector2d tip =
         robot.position + 1.5 * radius * Eigen::Vector2d(std::cos(robot.yaw), std::sin(robot.yaw));

@@ -31,6 +31,9 @@ struct PictureRobot {
   double yaw = 0.0;                                    ///< rad
   bool mav = false;
   bool active = false;  ///< an active MAV (drawn blue)
+  /// Distributed exploration: the robot's team id, drawn as a filled disc of the team's colour
+  /// (six colours, by id); -1 draws none.
+  int team = -1;
 };
 
 /// PNG bytes of the team's maps seen from above, north up: free, occupied and unknown cells,

@@ -56,13 +56,18 @@ nlohmann::json spread(std::vector<double> values) {
 std::string snapshotPng(const planner::Exploration& exploration,
                         const planner::FrontierSet& frontiers,
                         const planner::AllocationInstance& instance,
-                        const planner::Allocation& allocation) {
+                        const planner::Allocation& allocation, bool distributed) {
   std::vector<PictureRobot> robots;
   for (const auto& agent : exploration.fleet().agents()) {
     const Eigen::Isometry3d pose = agent->pose();
     robots.push_back(PictureRobot{
         pose.translation().head<2>(), std::atan2(pose.linear()(1, 0), pose.linear()(0, 0)),
         agent->mav != nullptr, agent->mav && agent->role == robots::MavRole::Active});
+  }
+  if (distributed) {
+    for (const planner::TeamView& team : exploration.teams()) {
+      for (const int member : team.members) robots[static_cast<std::size_t>(member)].team = team.id;
+    }
   }
   // The allotted visibility pairs: a MAV sent to a target with the UGV that watches it (from
   // its own target when it has one, else from where it stands).
@@ -80,30 +85,42 @@ std::string snapshotPng(const planner::Exploration& exploration,
   return mapPicturePng(exploration.map(), frontiers, robots, pairs);
 }
 
-std::string iterationsCsv(const std::vector<planner::IterationRecord>& records) {
+// Every agent's team as "name:id name:id ...".
+std::string teamsField(const planner::Exploration& exploration, const std::vector<int>& teams) {
+  std::string field;
+  const auto& agents = exploration.fleet().agents();
+  for (std::size_t i = 0; i < teams.size() && i < agents.size(); ++i)
+    field += fmt::format("{}{}:{}", i ? " " : "", agents[i]->name, teams[i]);
+  return field;
+}
+
+std::string iterationsCsv(const planner::Exploration& exploration) {
+  const std::vector<planner::IterationRecord>& records = exploration.iterations();
   std::string csv =
       "iteration,sim_time_s,ugv_candidates,passive_mav_candidates,mav_candidates,unreachable,"
       "viewpoints,agents,sent,joins,status,objective,nodes,violations,coverage_F,coverage_A,"
       "map_error_F,distance_total_m,collisions,role_transitions,ip_fallbacks,mav_pose_error_m,"
       "mapping_ms,frontiers_ms,distances_ms,visibility_ms,allocation_ms,partitioning_ms,frontiers_"
       "ugv_ms,frontiers_cloud_ms,"
-      "frontiers_aerial_ms\n";
+      "frontiers_aerial_ms,team,ugv_spread_m,partition_events,merge_events,teams\n";
   for (const planner::IterationRecord& r : records) {
     csv += fmt::format(
         "{},{:.3f},{},{},{},{},{},{},{},{},{},{:.6g},{},{},{:.5f},{:.5f},{:.5f},{:.3f},{},{},{},"
-        "{:.4f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f}\n",
+        "{:.4f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{},{:.3f},{},{},"
+        "{}\n",
         r.index, r.sim_time, r.ugv_candidates, r.passive_mav_candidates, r.mav_candidates,
         r.unreachable, r.viewpoints, r.agents, r.sent, r.joins, r.status, r.objective, r.nodes,
         r.violations, r.coverage_F, r.coverage_A, r.map_error_F, r.distance_total, r.collisions,
         r.role_transitions, r.ip_fallbacks, r.mav_pose_error, r.times.mapping, r.times.frontiers,
         r.times.distances, r.times.visibility, r.times.allocation, r.times.partitioning,
-        r.frontiers_ugv_ms, r.frontiers_cloud_ms, r.frontiers_aerial_ms);
+        r.frontiers_ugv_ms, r.frontiers_cloud_ms, r.frontiers_aerial_ms, r.team, r.ugv_spread,
+        r.partition_events, r.merge_events, teamsField(exploration, r.agent_teams));
   }
   return csv;
 }
 
 std::string trajectoriesCsv(const planner::Exploration& exploration) {
-  std::string csv = "t,agent,x,y,z,yaw,role,estimated_x,estimated_y,estimated_z\n";
+  std::string csv = "t,agent,x,y,z,yaw,role,estimated_x,estimated_y,estimated_z,team\n";
   const auto& agents = exploration.fleet().agents();
   for (const planner::TrajectorySample& s : exploration.trajectories()) {
     const bool mav = agents[static_cast<std::size_t>(s.agent)]->mav != nullptr;
@@ -111,8 +128,9 @@ std::string trajectoriesCsv(const planner::Exploration& exploration) {
                        agents[static_cast<std::size_t>(s.agent)]->name, s.position.x(),
                        s.position.y(), s.position.z(), s.yaw, s.role);
     csv +=
-        mav ? fmt::format("{:.4f},{:.4f},{:.4f}\n", s.estimate.x(), s.estimate.y(), s.estimate.z())
-            : std::string(",,\n");
+        mav ? fmt::format("{:.4f},{:.4f},{:.4f},", s.estimate.x(), s.estimate.y(), s.estimate.z())
+            : std::string(",,,");
+    csv += fmt::format("{}\n", s.team);
   }
   return csv;
 }
@@ -181,6 +199,7 @@ int runRun(const RunOptions& options) {
                           : std::filesystem::path(options.out);
   checkOutputDirectory(out);
   planner::PlannerConfig config = loaded.planner;
+  const bool distributed = config.teams.distributed;
   config.exploration.allocator =
       options.allocator == "ip" ? planner::AllocatorKind::Ip : planner::AllocatorKind::Greedy;
   config.exploration.max_sim_time = options.max_sim_time;
@@ -209,7 +228,8 @@ int runRun(const RunOptions& options) {
     const std::string number = fmt::format("{:04d}", record.index);
     if ((options.snapshots > 0 || options.video) && record.index % every == 0) {
       const std::filesystem::path frame = snapshots / (number + ".png");
-      world::writeFileAtomically(frame, snapshotPng(exploration, frontiers, instance, allocation));
+      world::writeFileAtomically(
+          frame, snapshotPng(exploration, frontiers, instance, allocation, distributed));
       frames.push_back(frame);
     }
     if (options.dump_instances && !instance.targets.empty()) {
@@ -290,6 +310,32 @@ int runRun(const RunOptions& options) {
                         {"gain_m2", target.gain},
                         {"reason", target.reason}});
   }
+  nlohmann::json teams = nlohmann::json::object();
+  for (std::size_t i = 0; i < metrics.teams.size(); ++i)
+    teams[fleet_agents[i]->name] = metrics.teams[i];
+  nlohmann::json team_events = nlohmann::json::array();
+  for (const planner::TeamEvent& event : metrics.team_events) {
+    nlohmann::json members = nlohmann::json::array();
+    for (const std::vector<int>& team : event.members) {
+      nlohmann::json names = nlohmann::json::array();
+      for (const int i : team) names.push_back(fleet_agents[static_cast<std::size_t>(i)]->name);
+      members.push_back(names);
+    }
+    nlohmann::json entry = {
+        {"t", event.time}, {"kind", event.kind}, {"teams", event.teams}, {"members", members}};
+    if (event.kind == "split") {
+      entry["ugv_spread_m"] = event.spread;
+      entry["cut"] = event.cut;
+      entry["metis_cut"] = event.metis_cut;
+      entry["metis_worse"] = event.metis_worse;
+    }
+    team_events.push_back(entry);
+    if (event.metis_worse && !options.quiet)
+      std::cerr << fmt::format(
+          "ugvmav run: split at {:.1f} s: METIS's cut {} was worse than the exhaustive optimum {}; "
+          "kept the optimum\n",
+          event.time, event.metis_cut, event.cut);
+  }
   std::vector<double> parts[7];
   for (const planner::IterationRecord& r : exploration.iterations()) {
     parts[0].push_back(r.times.mapping);
@@ -336,6 +382,11 @@ int runRun(const RunOptions& options) {
                                     ? nlohmann::json(metrics.violations)
                                     : nlohmann::json(nullptr)},
       {"unmapped_elevated_area_m2", metrics.unmapped_elevated_area},
+      {"distributed", config.teams.distributed},
+      {"partition_events", metrics.partition_events},
+      {"merge_events", metrics.merge_events},
+      {"teams", teams},
+      {"team_events", team_events},
       {"leftover", leftover},
       {"timing",
        {{"iteration_ms",
@@ -351,10 +402,11 @@ int runRun(const RunOptions& options) {
 
   exploration.map().grid().writeMapServer(out / "map");
   exploration.map().aerial().writePcd(out / "aerial.pcd");
-  world::writeFileAtomically(out / "iterations.csv", iterationsCsv(exploration.iterations()));
+  world::writeFileAtomically(out / "iterations.csv", iterationsCsv(exploration));
   world::writeFileAtomically(out / "trajectories.csv", trajectoriesCsv(exploration));
-  world::writeFileAtomically(out / "final.png",
-                             snapshotPng(exploration, last, planner::AllocationInstance{}, {}));
+  world::writeFileAtomically(
+      out / "final.png",
+      snapshotPng(exploration, last, planner::AllocationInstance{}, {}, distributed));
   if (options.video && !frames.empty()) {
     // MJPG in AVI: OpenCV's own writer, no codec library needed.
     const std::filesystem::path temporary = out / ".video.partial.avi";
