@@ -225,3 +225,20 @@ TEST_CASE("centralized runs keep one team") {
   CHECK(metrics.partition_events == 0);
   for (const int team : metrics.teams) CHECK(team == 0);
 }
+
+TEST_CASE("distributed runs are deterministic too") {
+  const world::Scene scene = world::parseScene(kHall, "hall.yaml", ".");
+  auto distributed = [](planner::PlannerConfig& config) { config.teams.distributed = true; };
+  Run first(scene, 60.0, distributed), second(scene, 60.0, distributed);
+  first.exploration->run();
+  second.exploration->run();
+  const auto& a = first.exploration->trajectories();
+  const auto& b = second.exploration->trajectories();
+  REQUIRE(a.size() == b.size());
+  bool same = true;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    same = same && a[i].position == b[i].position && a[i].team == b[i].team;
+  CHECK(same);
+  CHECK(first.exploration->metrics().team_events.size() ==
+        second.exploration->metrics().team_events.size());
+}

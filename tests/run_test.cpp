@@ -63,6 +63,9 @@ void checkSummaryKeys(const nlohmann::json& summary) {
                           "overlap_ratio",
                           "ip_fallbacks",
                           "leftover",
+                          "partition_events",
+                          "merge_events",
+                          "teams",
                           "timing"}) {
     INFO(key);
     CHECK(summary.contains(key));
@@ -104,7 +107,7 @@ TEST_CASE(
   const int iterations = summary["iterations"].get<int>();
   CHECK(lines(readFile(out.path / "iterations.csv")) == static_cast<std::size_t>(iterations) + 1);
   const std::string trajectories = readFile(out.path / "trajectories.csv");
-  CHECK(trajectories.rfind("t,agent,x,y,z,yaw,role,estimated_x,estimated_y,estimated_z\n", 0) == 0);
+  CHECK(trajectories.rfind("t,agent,x,y,z,yaw,role,estimated_x,estimated_y,estimated_z,team\n", 0) == 0);
   CHECK(lines(trajectories) > 1000);
   CHECK(readFile(out.path / "map.pgm").rfind("P5", 0) == 0);
   CHECK(readFile(out.path / "map.yaml").find("resolution: 0.05") != std::string::npos);
@@ -246,4 +249,58 @@ TEST_CASE("bench run prints the real-time factors of a whole exploration as JSON
   CHECK(figures["alcove"]["rtf_all"].get<double>() > 0.0);
   CHECK(figures["alcove"].contains("completed"));
   CHECK(figures["alcove"]["sim_time_s"].get<double>() <= 30.0 + 1e-9);
+  // Distributed against centralized, in the same run.
+  for (const char* mode : {"centralized", "distributed"}) {
+    INFO(mode);
+    REQUIRE(figures["alcove"].contains(mode));
+    CHECK(figures["alcove"][mode]["distance_m"].get<double>() > 0.0);
+    CHECK(figures["alcove"][mode]["compute_ms"].get<double>() > 0.0);
+    CHECK(figures["alcove"][mode].contains("partition_events"));
+  }
+  CHECK(figures["alcove"]["distance_ratio"].get<double>() > 0.0);
+  CHECK(figures["alcove"]["compute_ratio"].get<double>() > 0.0);
+}
+
+TEST_CASE("a distributed run of office_2 splits into teams and completes") {
+  TemporaryDirectory out;
+  std::string err;
+  REQUIRE(run("assets/scenes/office_2.yaml --quiet --snapshots 20 --set planner.distributed=true "
+              "--out '" +
+                  out.path.string() + "'",
+              &err) == 0);
+  const nlohmann::json summary = summaryOf(out.path);
+  checkSummaryKeys(summary);
+  INFO(summary.dump(1).substr(0, 3000));
+  CHECK(summary["distributed"] == true);
+  CHECK(summary["completed"] == true);
+  CHECK(summary["coverage_F"].get<double>() >= 0.99);
+  CHECK(summary["partition_events"].get<int>() >= 1);
+  CHECK(summary["merge_events"].get<int>() >= 0);
+  CHECK(summary["partition_events"].get<int>() >= summary["merge_events"].get<int>());
+  // Every agent has its final team, each MAV with a UGV's team.
+  const nlohmann::json& teams = summary["teams"];
+  for (const char* agent : {"ugv1", "mav1", "ugv2", "mav2"}) CHECK(teams.contains(agent));
+  REQUIRE(summary["team_events"].size() == summary["partition_events"].get<std::size_t>() +
+                                               summary["merge_events"].get<std::size_t>());
+  const nlohmann::json& first = summary["team_events"][0];
+  CHECK(first["kind"] == "split");
+  CHECK(first["ugv_spread_m"].get<double>() > 8.0);
+  CHECK(first["members"].size() == 2);
+  // The iterations name the team that planned and everyone's team; the partition time is in the
+  // compute-time split.
+  const std::string iterations = readFile(out.path / "iterations.csv");
+  const std::string header = iterations.substr(0, iterations.find('\n'));
+  for (const char* column :
+       {",team,", ",ugv_spread_m,", ",partition_events,", ",merge_events,", ",partitioning_ms,"}) {
+    INFO(column);
+    CHECK(header.find(column) != std::string::npos);
+  }
+  CHECK(header.substr(header.size() - 6) == ",teams");
+  CHECK(iterations.find("ugv1:0 mav1:0 ugv2:0 mav2:0") != std::string::npos);  // before the split
+  CHECK(iterations.find("ugv1:1 mav1:1 ugv2:2 mav2:2") != std::string::npos);  // after it
+  CHECK(summary["timing"]["iteration_ms"]["partitioning"]["max"].get<double>() > 0.0);
+  const std::string trajectories = readFile(out.path / "trajectories.csv");
+  CHECK(trajectories.substr(0, trajectories.find('\n')).find(",team") != std::string::npos);
+  CHECK(fs::exists(out.path / "snapshots" / "0000.png"));
+  CHECK(fs::exists(out.path / "map.pgm"));
 }

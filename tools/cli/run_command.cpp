@@ -330,11 +330,14 @@ int runRun(const RunOptions& options) {
       entry["metis_worse"] = event.metis_worse;
     }
     team_events.push_back(entry);
-    if (event.metis_worse && !options.quiet)
+    if (event.metis_worse && !options.quiet) {
+      const std::string metis = event.metis_cut < 0
+                                    ? std::string("METIS left a team empty")
+                                    : fmt::format("METIS's cut {} was worse", event.metis_cut);
       std::cerr << fmt::format(
-          "ugvmav run: split at {:.1f} s: METIS's cut {} was worse than the exhaustive optimum {}; "
-          "kept the optimum\n",
-          event.time, event.metis_cut, event.cut);
+          "ugvmav run: split at {:.1f} s: {}; kept the exhaustive optimum (cut {})\n", event.time,
+          metis, event.cut);
+    }
   }
   std::vector<double> parts[7];
   for (const planner::IterationRecord& r : exploration.iterations()) {
