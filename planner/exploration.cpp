@@ -63,6 +63,37 @@ void closeDisc(PlanningGrid& grid, const Eigen::Vector2d& centre, double radius)
   }
 }
 
+// The centre of the cell set in `open` (row by row over `grid`) nearest to `point` within `radius`
+// m; `point` itself when its own cell is set or no cell within reach is.
+Eigen::Vector2d nearestOpen(const OccupancyGrid& grid, const std::vector<char>& open,
+                            const Eigen::Vector2d& point, double radius) {
+  int column = 0, row = 0;
+  if (!grid.cellOf(point, column, row)) return point;
+  if (open[static_cast<std::size_t>(row) * grid.width() + column]) return point;
+  const int reach = static_cast<int>(std::ceil(radius / grid.resolution()));
+  double best = std::numeric_limits<double>::infinity();
+  Eigen::Vector2d found = point;
+  for (int r = std::max(0, row - reach); r <= std::min(grid.height() - 1, row + reach); ++r) {
+    for (int c = std::max(0, column - reach); c <= std::min(grid.width() - 1, column + reach);
+         ++c) {
+      if (!open[static_cast<std::size_t>(r) * grid.width() + c]) continue;
+      const Eigen::Vector2d centre =
+          grid.origin() + grid.resolution() * Eigen::Vector2d(c + 0.5, r + 0.5);
+      const double distance = (centre - point).norm();
+      if (distance <= radius && distance < best) {
+        best = distance;
+        found = centre;
+      }
+    }
+  }
+  return found;
+}
+
+// How far a MAV's planning position may be moved into its traversable space, m: a MAV hovering
+// within the planner's clearance of a wall stands on a closed cell, from which nothing would be
+// reachable (the margin is its radius plus kMavClearance).
+constexpr double kMavSnapRadius = 0.6;
+
 }  // namespace
 
 void ExplorationParams::validate() const {
@@ -459,11 +490,17 @@ void Exploration::plan(Team& team) {
   record.team = team.id;
   record.ugv_spread = team.spread;
 
-  // Candidates from the team's positions (UGVs: true; MAVs: their estimates).
+  // Candidates from the team's positions (UGVs: true; MAVs: their estimates, moved into the MAV
+  // traversable space when they hover within its margin of a wall).
   auto start = Clock::now();
+  std::vector<Eigen::Vector2d> planning_position(n);
   std::vector<Eigen::Vector2d> ugv_positions, mav_positions;
+  const std::vector<char> mav_space = map.mavTraversable();
   for (const int i : team.members) {
-    const Eigen::Vector2d position = estimatedPosition(i).head<2>();
+    Eigen::Vector2d position = estimatedPosition(i).head<2>();
+    if (agents[static_cast<std::size_t>(i)]->mav)
+      position = nearestOpen(map.grid(), mav_space, position, kMavSnapRadius);
+    planning_position[static_cast<std::size_t>(i)] = position;
     (agents[static_cast<std::size_t>(i)]->mav ? mav_positions : ugv_positions).push_back(position);
   }
   FrontierSet frontiers = map.frontiers(ugv_positions, mav_positions);
@@ -530,7 +567,7 @@ void Exploration::plan(Team& team) {
     const robots::Agent& agent = *agents[static_cast<std::size_t>(f)];
     AllocationAgent a;
     a.name = agent.name;
-    a.position = estimatedPosition(f).head<2>();
+    a.position = planning_position[static_cast<std::size_t>(f)];
     if (agent.ugv) {
       a.role = AgentRole::Ugv;
     } else if (agent.role == robots::MavRole::Passive) {

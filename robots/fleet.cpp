@@ -192,7 +192,10 @@ Eigen::Vector3d Fleet::trailTarget(const Agent& mav) const {
   const auto& trail = trails_[static_cast<std::size_t>(mav.partner)];
   Eigen::Vector2d ahead = agents_[static_cast<std::size_t>(mav.partner)]->ugv->position();
   const Eigen::Vector2d position = here.head<2>();
-  const double lookahead = 0.3, search = params_.trail_distance + 6.0;  // m
+  // The lookahead is what lets a MAV that fell behind catch up: its position controller asks for
+  // position_gain (1.2/s) x the distance to the target, so 0.7 m ahead gives 0.84 m/s, more than
+  // the UGV's 0.6 m/s (0.3 m gave 0.36 m/s: it fell 3-7 m behind in long corridors and drifted).
+  const double lookahead = 0.7, search = params_.trail_distance + 6.0;  // m
   double arc = 0.0, nearest = (ahead - position).norm(), nearest_arc = 0.0;
   std::vector<std::pair<double, Eigen::Vector2d>> walked{{0.0, ahead}};
   for (auto point = trail.rbegin(); point != trail.rend() && arc < search; ++point) {

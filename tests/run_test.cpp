@@ -107,7 +107,8 @@ TEST_CASE(
   const int iterations = summary["iterations"].get<int>();
   CHECK(lines(readFile(out.path / "iterations.csv")) == static_cast<std::size_t>(iterations) + 1);
   const std::string trajectories = readFile(out.path / "trajectories.csv");
-  CHECK(trajectories.rfind("t,agent,x,y,z,yaw,role,estimated_x,estimated_y,estimated_z,team\n", 0) == 0);
+  CHECK(trajectories.rfind("t,agent,x,y,z,yaw,role,estimated_x,estimated_y,estimated_z,team\n",
+                           0) == 0);
   CHECK(lines(trajectories) > 1000);
   CHECK(readFile(out.path / "map.pgm").rfind("P5", 0) == 0);
   CHECK(readFile(out.path / "map.yaml").find("resolution: 0.05") != std::string::npos);
@@ -264,7 +265,9 @@ TEST_CASE("bench run prints the real-time factors of a whole exploration as JSON
 TEST_CASE("a distributed run of office_2 splits into teams and completes") {
   TemporaryDirectory out;
   std::string err;
-  REQUIRE(run("assets/scenes/office_2.yaml --quiet --snapshots 20 --set planner.distributed=true "
+  // Two pairs map office_2's many desk tops one at a time: more than the default 1800 s.
+  REQUIRE(run("assets/scenes/office_2.yaml --quiet --snapshots 20 --max-sim-time 3600 "
+              "--set planner.distributed=true "
               "--out '" +
                   out.path.string() + "'",
               &err) == 0);
