@@ -806,16 +806,17 @@ UgvGraph Exploration::teamGraph(Team& team, const std::vector<int>& ugvs) const 
   return ugvGraph(team.map->grid(), space, positions, config_.teams.max_ugv_distance);
 }
 
+std::vector<int> Exploration::ugvsOf(const Team& team) const {
+  std::vector<int> ugvs;
+  for (const int i : team.members) {
+    if (fleet_->agents()[static_cast<std::size_t>(i)]->ugv) ugvs.push_back(i);
+  }
+  return ugvs;
+}
+
 void Exploration::reorganize() {
   const auto start = Clock::now();
   const auto& agents = fleet_->agents();
-  auto ugvsOf = [&](const Team& team) {
-    std::vector<int> ugvs;
-    for (const int i : team.members) {
-      if (agents[static_cast<std::size_t>(i)]->ugv) ugvs.push_back(i);
-    }
-    return ugvs;
-  };
   // Teams that meet merge: two of their UGVs within comm_range by either team's map.
   const double range = config_.teams.comm_range;
   for (bool merged = config_.teams.merge_on_meet; merged;) {
@@ -877,10 +878,7 @@ void Exploration::reorganize() {
 
 bool Exploration::maybeSplit(std::size_t index) {
   const auto& agents = fleet_->agents();
-  std::vector<int> ugvs;
-  for (const int i : teams_[index].members) {
-    if (agents[static_cast<std::size_t>(i)]->ugv) ugvs.push_back(i);
-  }
+  const std::vector<int> ugvs = ugvsOf(teams_[index]);
   teams_[index].spread = 0.0;
   if (ugvs.size() < 2) return false;
   const UgvGraph graph = teamGraph(teams_[index], ugvs);
@@ -930,10 +928,7 @@ bool Exploration::maybeSplit(std::size_t index) {
   for (const int i : old.members)
     parts_made[static_cast<std::size_t>(part_of[static_cast<std::size_t>(i)])].members.push_back(i);
   for (Team& made : parts_made) {
-    std::vector<int> team_ugvs;
-    for (const int i : made.members) {
-      if (agents[static_cast<std::size_t>(i)]->ugv) team_ugvs.push_back(i);
-    }
+    const std::vector<int> team_ugvs = ugvsOf(made);
     made.spread = team_ugvs.size() < 2 ? 0.0 : teamGraph(made, team_ugvs).spread();
   }
   teams_[index] = std::move(parts_made.front());

@@ -196,6 +196,8 @@ class Exploration {
   void reorganize();
   /// Splits `teams_[index]` when its UGVs dispersed; true when it did.
   bool maybeSplit(std::size_t index);
+  /// A team's UGVs (fleet indices, scene order).
+  std::vector<int> ugvsOf(const Team& team) const;
   /// The UGV graph of a team's UGVs over its own map.
   UgvGraph teamGraph(Team& team, const std::vector<int>& ugvs) const;
   bool planningDue(const Team& team) const;
