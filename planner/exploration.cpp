@@ -165,6 +165,7 @@ Exploration::Exploration(world::Scene scene, const sensors::SensorConfig& sensor
   config_.mapping.validate();
   config_.planning.validate();
   config_.ip.validate();
+  config_.teams.validate();
 
   world_ = std::make_unique<world::World>(scene_);
   fleet_ = std::make_unique<robots::Fleet>(*world_, sensors_, backend, fleet_params_);
@@ -837,6 +838,11 @@ void Exploration::reorganize() {
         for (const int i : first) {
           for (const int j : second) {
             if (merged) break;
+            if ((agents[static_cast<std::size_t>(i)]->pose().translation() -
+                 agents[static_cast<std::size_t>(j)]->pose().translation())
+                    .head<2>()
+                    .norm() > range)
+              continue;
             for (Team* team : {&teams_[a], &teams_[b]}) {
               if (teamGraph(*team, {i, j}).distance[0][1] <= range) merged = true;
             }
@@ -845,18 +851,26 @@ void Exploration::reorganize() {
         if (!merged) continue;
         Team& kept = teams_[a];
         Team& gone = teams_[b];
+        TeamEvent event;
+        event.time = fleet_->time();
+        event.kind = "merge";
+        event.teams = {kept.id, gone.id};
         kept.map->mergeFrom(*gone.map);
         kept.members.insert(kept.members.end(), gone.members.begin(), gone.members.end());
         std::sort(kept.members.begin(), kept.members.end());
-        kept.cooldowns.insert(kept.cooldowns.end(), gone.cooldowns.begin(), gone.cooldowns.end());
+        // Cool-downs both inherited from the team they split from are kept once.
+        for (const Cooldown& theirs : gone.cooldowns) {
+          const bool known =
+              std::any_of(kept.cooldowns.begin(), kept.cooldowns.end(), [&](const Cooldown& c) {
+                return c.kind == theirs.kind && c.position == theirs.position &&
+                       c.until == theirs.until;
+              });
+          if (!known) kept.cooldowns.push_back(theirs);
+        }
         kept.id = std::min(kept.id, gone.id);
         kept.done = false;
         kept.someone_freed = true;
         kept.next_plan_time = std::max(kept.next_plan_time, gone.next_plan_time);
-        TeamEvent event;
-        event.time = fleet_->time();
-        event.kind = "merge";
-        event.teams = {teams_[a].id, teams_[b].id};
         event.members = {teams_[a].members};
         teams_.erase(teams_.begin() + static_cast<std::ptrdiff_t>(b));
         team_events_.push_back(event);
@@ -884,10 +898,7 @@ bool Exploration::maybeSplit(std::size_t index) {
   const UgvGraph graph = teamGraph(teams_[index], ugvs);
   teams_[index].spread = graph.spread();
   if (graph.spread() <= config_.teams.partition_threshold) return false;
-  const std::vector<int> components = communicationComponents(graph, config_.teams.comm_range);
-  const int parts = *std::max_element(components.begin(), components.end()) + 1;
-  if (parts < 2) return false;
-  const TeamPartition partition = partitionUgvs(graph, parts);
+  const TeamPartition partition = splitTeams(graph, config_.teams.comm_range);
   if (partition.teams < 2) return false;
   // The team of each agent: a UGV's part; a MAV goes with the UGV it follows or last followed.
   std::vector<int> part_of(agents.size(), -1);
@@ -901,7 +912,8 @@ bool Exploration::maybeSplit(std::size_t index) {
       part_of[m] = part_of[static_cast<std::size_t>(partner)];
       continue;
     }
-    // No partner in the team: the part of the nearest UGV.
+    // No partner in the team: the part of the nearest UGV (the first UGV's if none is finite).
+    part_of[m] = part_of[static_cast<std::size_t>(ugvs.front())];
     double best = std::numeric_limits<double>::infinity();
     for (const int u : ugvs) {
       const double d = (agents[m]->pose().translation() -
@@ -944,6 +956,7 @@ bool Exploration::maybeSplit(std::size_t index) {
   event.cut = partition.cut;
   event.metis_cut = partition.metis_cut;
   event.metis_worse = partition.metis_worse;
+  event.from_components = partition.from_components;
   for (std::size_t p = 0; p < parts_made.size(); ++p) {
     const Team& made = teams_[p == 0 ? index : teams_.size() - parts_made.size() + p];
     event.teams.push_back(made.id);

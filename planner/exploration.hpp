@@ -107,6 +107,7 @@ struct TeamEvent {
   double spread = 0.0;
   std::int64_t cut = -1, metis_cut = -1;
   bool metis_worse = false;
+  bool from_components = false;  ///< the cut separated UGVs that can talk: the components kept
 };
 
 /// Why a run ended.

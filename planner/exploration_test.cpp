@@ -173,7 +173,8 @@ TEST_CASE("distributed: two far-apart pairs split into two teams that keep their
   CHECK(metrics.merge_events == 0);
   REQUIRE(metrics.team_events.size() == 1);
   CHECK(metrics.team_events.front().kind == "split");
-  CHECK(metrics.team_events.front().metis_cut >= metrics.team_events.front().cut);
+  const planner::TeamEvent& split = metrics.team_events.front();
+  if (split.metis_cut >= 0) CHECK(split.metis_cut >= split.cut);  // -1: METIS left a team empty
   // No cell that only the other team observed after the split is known to a team.
   for (std::size_t t = 0; t < teams.size(); ++t) {
     const planner::TeamView& mine = teams[t];
@@ -239,6 +240,15 @@ TEST_CASE("distributed runs are deterministic too") {
   for (std::size_t i = 0; i < a.size(); ++i)
     same = same && a[i].position == b[i].position && a[i].team == b[i].team;
   CHECK(same);
-  CHECK(first.exploration->metrics().team_events.size() ==
-        second.exploration->metrics().team_events.size());
+  const std::vector<planner::TeamEvent> events = first.exploration->metrics().team_events,
+                                        again = second.exploration->metrics().team_events;
+  REQUIRE(events.size() == again.size());
+  CHECK(!events.empty());
+  for (std::size_t i = 0; i < events.size(); ++i) {
+    CHECK(events[i].time == again[i].time);
+    CHECK(events[i].kind == again[i].kind);
+    CHECK(events[i].teams == again[i].teams);
+    CHECK(events[i].members == again[i].members);
+    CHECK(events[i].cut == again[i].cut);
+  }
 }

@@ -368,4 +368,24 @@ TeamPartition partitionUgvs(const UgvGraph& graph, int parts) {
   return result;
 }
 
+TeamPartition splitTeams(const UgvGraph& graph, double comm_range) {
+  const std::vector<int> components = communicationComponents(graph, comm_range);
+  const int parts =
+      components.empty() ? 0 : *std::max_element(components.begin(), components.end()) + 1;
+  TeamPartition result = partitionUgvs(graph, parts);
+  if (result.teams < 2) return result;
+  const std::size_t n = graph.size();
+  bool separates = false;
+  for (std::size_t i = 0; i < n && !separates; ++i) {
+    for (std::size_t j = i + 1; j < n && !separates; ++j)
+      separates = result.team[i] != result.team[j] && graph.distance[i][j] <= comm_range;
+  }
+  if (!separates) return result;
+  result.team = components;
+  result.teams = parts;
+  result.cut = cutWeight(integerWeights(graph), components);
+  result.from_components = true;
+  return result;
+}
+
 }  // namespace ugvmav::planner

@@ -97,6 +97,9 @@ struct TeamPartition {
   bool metis_called = false;    ///< METIS ran (parts >= 2)
   std::int64_t metis_cut = -1;  ///< its cut (-1 when not called or it left a part empty)
   bool metis_worse = false;     ///< the exhaustive optimum had a lower cut and was kept
+  /// splitTeams: the partition separated two UGVs that can talk, and the communication
+  /// components were taken instead.
+  bool from_components = false;
 };
 
 /// The UGVs in `parts` teams (clamped to the number of UGVs: at most one team per UGV): one team
@@ -105,5 +108,11 @@ struct TeamPartition {
 /// result with an empty part counts as worse). For more UGVs an empty METIS part gets the UGV
 /// whose move there adds the least cut, so that there are always exactly that many teams.
 TeamPartition partitionUgvs(const UgvGraph& graph, int parts);
+
+/// The teams of dispersed UGVs: k = the number of communication components (d_ij <=
+/// comm_range), partitionUgvs into k parts; when that least cut separates two UGVs that can talk
+/// (they would merge again at once: a minimum cut need not follow the components), the
+/// components themselves, with from_components set and their cut. One team when k = 1.
+TeamPartition splitTeams(const UgvGraph& graph, double comm_range);
 
 }  // namespace ugvmav::planner

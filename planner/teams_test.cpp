@@ -440,3 +440,36 @@ TEST_CASE("TeamParams::validate names the bad setting") {
   edge.max_ugv_distance = 1e4;
   CHECK_NOTHROW(edge.validate());
 }
+
+TEST_CASE("splitTeams keeps UGVs that can talk together when the least cut would separate them") {
+  // An open hall, everyone in sight: A (0, 0) and B (7.9, 0) can talk, C (3.95, 7.1) and
+  // D (3.95, 8.1) can, the pairs cannot. The least 2-cut leaves A alone (its links are the
+  // weakest), which would merge with B's team again at once.
+  planner::OccupancyGrid grid = freeGrid(200, 200);
+  const planner::PlanningGrid space = spaceOf(grid);
+  const std::vector<Eigen::Vector2d> positions = {{1.0, 1.0}, {8.9, 1.0}, {4.95, 8.1}, {4.95, 9.1}};
+  const planner::UgvGraph graph = planner::ugvGraph(grid, space, positions, 100.0);
+  REQUIRE(planner::communicationComponents(graph, 8.0) == std::vector<int>{0, 0, 1, 1});
+  const planner::TeamPartition cut = planner::partitionUgvs(graph, 2);
+  const planner::TeamPartition split = planner::splitTeams(graph, 8.0);
+  CHECK(split.team == std::vector<int>{0, 0, 1, 1});
+  CHECK(split.teams == 2);
+  CHECK(split.from_components == (cut.team != split.team));
+  // The least cut leaves A or B alone (they tie by symmetry): it separates two UGVs in range.
+  CHECK(cut.team[0] != cut.team[1]);
+  CHECK(split.from_components);
+  CHECK(split.cut == planner::cutWeight(planner::integerWeights(graph), split.team));
+  CHECK(split.cut >= cut.cut);
+  // Everyone within range of someone: one team, METIS not called.
+  const planner::UgvGraph close =
+      planner::ugvGraph(grid, space, {{1.0, 1.0}, {5.0, 1.0}, {9.0, 1.0}}, 100.0);
+  const planner::TeamPartition one = planner::splitTeams(close, 8.0);
+  CHECK(one.teams == 1);
+  CHECK_FALSE(one.metis_called);
+  // Two far pairs: the least cut is the components, nothing to correct.
+  const planner::UgvGraph pairs =
+      planner::ugvGraph(grid, space, {{1.0, 1.0}, {2.0, 1.0}, {18.0, 1.0}, {19.0, 1.0}}, 100.0);
+  const planner::TeamPartition apart = planner::splitTeams(pairs, 8.0);
+  CHECK(apart.team == std::vector<int>{0, 0, 1, 1});
+  CHECK_FALSE(apart.from_components);
+}

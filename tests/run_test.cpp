@@ -278,11 +278,12 @@ TEST_CASE("a distributed run of office_2 splits into teams and completes") {
   CHECK(summary["completed"] == true);
   CHECK(summary["coverage_F"].get<double>() >= 0.99);
   CHECK(summary["partition_events"].get<int>() >= 1);
-  CHECK(summary["merge_events"].get<int>() >= 0);
   CHECK(summary["partition_events"].get<int>() >= summary["merge_events"].get<int>());
-  // Every agent has its final team, each MAV with a UGV's team.
+  // Every agent has its final team, and every team has a UGV (MAVs go with UGVs).
   const nlohmann::json& teams = summary["teams"];
-  for (const char* agent : {"ugv1", "mav1", "ugv2", "mav2"}) CHECK(teams.contains(agent));
+  for (const char* agent : {"ugv1", "mav1", "ugv2", "mav2"}) REQUIRE(teams.contains(agent));
+  for (const char* mav : {"mav1", "mav2"})
+    CHECK((teams[mav] == teams["ugv1"] || teams[mav] == teams["ugv2"]));
   REQUIRE(summary["team_events"].size() == summary["partition_events"].get<std::size_t>() +
                                                summary["merge_events"].get<std::size_t>());
   const nlohmann::json& first = summary["team_events"][0];

@@ -328,6 +328,7 @@ int runRun(const RunOptions& options) {
       entry["cut"] = event.cut;
       entry["metis_cut"] = event.metis_cut;
       entry["metis_worse"] = event.metis_worse;
+      entry["from_components"] = event.from_components;
     }
     team_events.push_back(entry);
     if (event.metis_worse && !options.quiet) {
