@@ -939,9 +939,12 @@ bool Exploration::maybeSplit(std::size_t index) {
   }
   for (const int i : old.members)
     parts_made[static_cast<std::size_t>(part_of[static_cast<std::size_t>(i)])].members.push_back(i);
-  for (Team& made : parts_made) {
-    const std::vector<int> team_ugvs = ugvsOf(made);
-    made.spread = team_ugvs.size() < 2 ? 0.0 : teamGraph(made, team_ugvs).spread();
+  // Each part's D from the graph already made (same map, same positions).
+  for (std::size_t u = 0; u < ugvs.size(); ++u) {
+    for (std::size_t v = u + 1; v < ugvs.size(); ++v) {
+      if (partition.team[u] == partition.team[v])
+        parts_made[static_cast<std::size_t>(partition.team[u])].spread += graph.distance[u][v];
+    }
   }
   teams_[index] = std::move(parts_made.front());
   for (std::size_t p = 1; p < parts_made.size(); ++p) teams_.push_back(std::move(parts_made[p]));
