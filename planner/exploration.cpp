@@ -825,16 +825,8 @@ void Exploration::reorganize() {
     for (std::size_t a = 0; a < teams_.size() && !merged; ++a) {
       for (std::size_t b = a + 1; b < teams_.size() && !merged; ++b) {
         const std::vector<int> first = ugvsOf(teams_[a]), second = ugvsOf(teams_[b]);
-        bool near = false;
-        for (const int i : first) {
-          for (const int j : second) {
-            near = near || (agents[static_cast<std::size_t>(i)]->pose().translation() -
-                            agents[static_cast<std::size_t>(j)]->pose().translation())
-                                   .head<2>()
-                                   .norm() <= range;
-          }
-        }
-        if (!near) continue;  // d_ij is never shorter than the straight line
+        // d_ij is never shorter than the straight line: only pairs within range on the floor
+        // need the maps (either team's map showing them in range is enough).
         for (const int i : first) {
           for (const int j : second) {
             if (merged) break;
@@ -844,7 +836,7 @@ void Exploration::reorganize() {
                     .norm() > range)
               continue;
             for (Team* team : {&teams_[a], &teams_[b]}) {
-              if (teamGraph(*team, {i, j}).distance[0][1] <= range) merged = true;
+              if (!merged && teamGraph(*team, {i, j}).distance[0][1] <= range) merged = true;
             }
           }
         }
