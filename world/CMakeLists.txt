@@ -29,6 +29,19 @@ target_link_libraries(ugvmav_world
   PRIVATE yaml-cpp fmt::fmt ugvmav_opencv_images)
 ugvmav_target_defaults(ugvmav_world)
 
+# The offscreen renderer: EGL + OpenGL 3.3 core (glvnd's libEGL and libOpenGL, whose entry points
+# cover every core function, so no loader is needed). Its own library, so that only what renders
+# links GL.
+find_package(OpenGL REQUIRED COMPONENTS EGL OpenGL)
+add_library(ugvmav_render
+  renderer.cpp
+  textures.cpp
+)
+target_link_libraries(ugvmav_render
+  PUBLIC ugvmav_world
+  PRIVATE OpenGL::EGL OpenGL::OpenGL fmt::fmt)
+ugvmav_target_defaults(ugvmav_render)
+
 if(BUILD_TESTING)
   ugvmav_add_unit_test(scene_test ugvmav_world)
   ugvmav_add_unit_test(map_image_test ugvmav_world)
@@ -37,4 +50,6 @@ if(BUILD_TESTING)
   ugvmav_add_unit_test(ray_caster_test ugvmav_world)
   ugvmav_add_unit_test(random_test ugvmav_world)
   ugvmav_add_unit_test(geometry_test ugvmav_world)
+  ugvmav_add_unit_test(textures_test ugvmav_render)
+  ugvmav_add_unit_test(renderer_test ugvmav_render)
 endif()
