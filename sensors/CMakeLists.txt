@@ -7,8 +7,9 @@ add_library(ugvmav_sensors
   depth.cpp
   marker_tracker.cpp
   sensor_config.cpp
+  camera.cpp
 )
-target_link_libraries(ugvmav_sensors PUBLIC ugvmav_world PRIVATE yaml-cpp fmt::fmt)
+target_link_libraries(ugvmav_sensors PUBLIC ugvmav_world ugvmav_render PRIVATE yaml-cpp fmt::fmt)
 ugvmav_target_defaults(ugvmav_sensors)
 
 if(BUILD_TESTING)
@@ -17,4 +18,5 @@ if(BUILD_TESTING)
   ugvmav_add_unit_test(depth_test ugvmav_sensors)
   ugvmav_add_unit_test(marker_tracker_test ugvmav_sensors)
   ugvmav_add_unit_test(sensor_config_test ugvmav_sensors)
+  ugvmav_add_unit_test(camera_test ugvmav_sensors)
 endif()

@@ -94,6 +94,38 @@ const std::map<std::string, std::pair<Keys, Keys>>& sectionKeys() {
          UGVMAV_ANGLE("angle_stddev_per_m_deg", s.marker.angle_stddev_per_m),
          UGVMAV_NUMBER("probability_loss_per_m", s.marker.probability_loss_per_m),
          UGVMAV_NUMBER("probability_loss_angle", s.marker.probability_loss_angle)}}},
+      {"camera_front",
+       {{UGVMAV_COUNT("width", s.camera_front.width), UGVMAV_COUNT("height", s.camera_front.height),
+         UGVMAV_ANGLE("fov_horizontal_deg", s.camera_front.fov_horizontal),
+         UGVMAV_NUMBER("fx", s.camera_front.fx), UGVMAV_NUMBER("fy", s.camera_front.fy),
+         UGVMAV_NUMBER("cx", s.camera_front.cx), UGVMAV_NUMBER("cy", s.camera_front.cy),
+         UGVMAV_NUMBER("rate", s.camera_front.rate),
+         UGVMAV_NUMBER("far_plane", s.camera_front.far_plane)},
+        {UGVMAV_FLAG("enabled", s.camera_front.noise_enabled),
+         UGVMAV_NUMBER("pixel_stddev", s.camera_front.pixel_stddev),
+         UGVMAV_COUNT("motion_blur_samples", s.camera_front.motion_blur_samples),
+         UGVMAV_NUMBER("exposure", s.camera_front.exposure)}}},
+      {"camera_down",
+       {{UGVMAV_COUNT("width", s.camera_down.width), UGVMAV_COUNT("height", s.camera_down.height),
+         UGVMAV_ANGLE("fov_horizontal_deg", s.camera_down.fov_horizontal),
+         UGVMAV_NUMBER("fx", s.camera_down.fx), UGVMAV_NUMBER("fy", s.camera_down.fy),
+         UGVMAV_NUMBER("cx", s.camera_down.cx), UGVMAV_NUMBER("cy", s.camera_down.cy),
+         UGVMAV_NUMBER("rate", s.camera_down.rate),
+         UGVMAV_NUMBER("far_plane", s.camera_down.far_plane)},
+        {UGVMAV_FLAG("enabled", s.camera_down.noise_enabled),
+         UGVMAV_NUMBER("pixel_stddev", s.camera_down.pixel_stddev),
+         UGVMAV_COUNT("motion_blur_samples", s.camera_down.motion_blur_samples),
+         UGVMAV_NUMBER("exposure", s.camera_down.exposure)}}},
+      {"kinect",
+       {{UGVMAV_COUNT("width", s.kinect.width), UGVMAV_COUNT("height", s.kinect.height),
+         UGVMAV_ANGLE("fov_horizontal_deg", s.kinect.fov_horizontal),
+         UGVMAV_NUMBER("fx", s.kinect.fx), UGVMAV_NUMBER("fy", s.kinect.fy),
+         UGVMAV_NUMBER("cx", s.kinect.cx), UGVMAV_NUMBER("cy", s.kinect.cy),
+         UGVMAV_NUMBER("rate", s.kinect.rate), UGVMAV_NUMBER("far_plane", s.kinect.far_plane)},
+        {UGVMAV_FLAG("enabled", s.kinect.noise_enabled),
+         UGVMAV_NUMBER("pixel_stddev", s.kinect.pixel_stddev),
+         UGVMAV_COUNT("motion_blur_samples", s.kinect.motion_blur_samples),
+         UGVMAV_NUMBER("exposure", s.kinect.exposure)}}},
   };
   return sections;
 }
@@ -117,7 +149,9 @@ class Reader {
   SensorConfig read() {
     SensorConfig config;
     const world::Settings& root = scene_.sensors;
-    checkKeys(root, "sensors", {"lrf", "sonar", "depth", "marker", "noise", "robots"});
+    checkKeys(root, "sensors",
+              {"lrf", "sonar", "depth", "marker", "camera_front", "camera_down", "kinect", "noise",
+               "robots"});
     bool noise = true;
     if (const world::Settings* global = root.find("noise")) {
       if (const auto flag = boolean(*global, "sensors.noise")) noise = *flag;
@@ -146,8 +180,8 @@ class Reader {
         }
         const bool ugv = robot->type == world::RobotType::Ugv;
         checkKeys(node, path,
-                  ugv ? std::vector<std::string>{"lrf", "marker"}
-                      : std::vector<std::string>{"sonar", "depth"});
+                  ugv ? std::vector<std::string>{"lrf", "marker", "kinect"}
+                      : std::vector<std::string>{"sonar", "depth", "camera_front", "camera_down"});
         SensorSet& set = config.per_robot[name];
         for (const auto& [section, keys] : sectionKeys()) {
           if (const world::Settings* child = node.find(section))
@@ -248,6 +282,9 @@ class Reader {
     run("sonar", [&](const std::string& where) { set.sonar.validate(where); });
     run("depth", [&](const std::string& where) { set.depth.validate(where); });
     run("marker", [&](const std::string& where) { set.marker.validate(where); });
+    run("camera_front", [&](const std::string& where) { set.camera_front.validate(where); });
+    run("camera_down", [&](const std::string& where) { set.camera_down.validate(where); });
+    run("kinect", [&](const std::string& where) { set.kinect.validate(where); });
   }
 
   // The line of a dotted key path below `node` (as deep as it exists).
@@ -278,6 +315,21 @@ void SensorSet::disableNoise() {
   sonar.noise.enabled = false;
   depth.noise_enabled = false;
   marker.noise_enabled = false;
+  camera_front.noise_enabled = false;
+  camera_down.noise_enabled = false;
+  kinect.noise_enabled = false;
+}
+
+const CameraParams& SensorSet::camera(CameraKind kind) const {
+  switch (kind) {
+    case CameraKind::Front:
+      return camera_front;
+    case CameraKind::Down:
+      return camera_down;
+    case CameraKind::Kinect:
+      return kinect;
+  }
+  return camera_front;
 }
 
 const SensorSet& SensorConfig::forRobot(const std::string& name) const {

@@ -5,6 +5,7 @@
 #include <map>
 #include <string>
 
+#include "sensors/camera.hpp"
 #include "sensors/depth.hpp"
 #include "sensors/lrf.hpp"
 #include "sensors/marker_tracker.hpp"
@@ -14,12 +15,19 @@
 
 namespace ugvmav::sensors {
 
-/// The sensors of one robot: a UGV uses lrf and marker, a MAV sonar and depth.
+/// The sensors of one robot: a UGV uses lrf, marker and kinect, a MAV sonar, depth,
+/// camera_front and camera_down (the cameras render only when asked for: ugvmav render,
+/// ugvmav run --record-camera).
 struct SensorSet {
   LrfParams lrf;
   SonarParams sonar;
   DepthParams depth;
   MarkerParams marker;
+  CameraParams camera_front = defaultCameraParams(CameraKind::Front);
+  CameraParams camera_down = defaultCameraParams(CameraKind::Down);
+  CameraParams kinect = defaultCameraParams(CameraKind::Kinect);
+  /// The set-up of one camera.
+  const CameraParams& camera(CameraKind kind) const;
   /// Switches every noise model of the set off (exact measurements).
   void disableNoise();
 };

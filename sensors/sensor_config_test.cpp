@@ -84,7 +84,8 @@ TEST_CASE("bad sensor settings give FILE:LINE: errors, unknown keys first") {
       errors[0].str() ==
       "config.yaml:10: unknown key 'sensors.lrf.range_mx' (did you mean 'sensors.lrf.range_max'?)");
   CHECK(errors[1].str() ==
-        "config.yaml:13: unknown key 'sensors.robots.mav1.lrf' (known keys: sonar, depth)");
+        "config.yaml:13: unknown key 'sensors.robots.mav1.lrf' (known keys: sonar, depth, "
+        "camera_front, camera_down)");
   CHECK(errors[2].str() == "config.yaml:9: sensors.lrf.beams: out of range (1)");
   CHECK(errors[3].str() == "config.yaml:11: sensors.depth.rows: must be a number (many)");
   CHECK(errors[4].str() ==
@@ -97,4 +98,38 @@ TEST_CASE("sensor settings survive a scene round trip") {
   const world::Scene again = world::parseScene(world::writeScene(scene), "again.yaml", ".");
   CHECK(again == scene);
   CHECK(sensors::readSensorConfig(again).forRobot("ugv1").lrf.beams == 181);
+}
+
+TEST_CASE("camera settings: per type and per robot, checked at their lines") {
+  const sensors::SensorConfig config = read(R"(sensors:
+  camera_front: {width: 320, height: 240, fov_horizontal_deg: 90, noise: {pixel_stddev: 0}}
+  robots:
+    ugv2: {kinect: {fx: 500, fy: 500, rate: 5}}
+)");
+  const sensors::SensorSet& mav = config.forRobot("mav1");
+  CHECK(mav.camera_front.width == 320);
+  CHECK(mav.camera_front.intrinsics().fovHorizontal() == Approx(M_PI / 2));
+  CHECK(mav.camera_front.pixel_stddev == 0.0);
+  CHECK(mav.camera(sensors::CameraKind::Down).width == 320);  // the down camera's default
+  CHECK(config.forRobot("ugv2").kinect.intrinsics().fx == 500);
+  CHECK(config.forRobot("ugv2").kinect.rate == 5);
+  CHECK(config.forRobot("ugv1").kinect.rate == 10);
+  const auto errors = errorsOf(R"(sensors:
+  camera_down: {width: 0}
+  robots:
+    ugv1: {camera_front: {width: 10}}
+)");
+  REQUIRE(errors.size() == 2);
+  CHECK(errors[0].str() ==
+        "config.yaml:10: unknown key 'sensors.robots.ugv1.camera_front' (known keys: lrf, marker, "
+        "kinect)");
+  CHECK(errors[1].str() == "config.yaml:8: sensors.camera_down.width: out of range (0)");
+  const auto alone = errorsOf(R"(sensors:
+  robots:
+    mav1: {camera_front: {fx: 400}}
+)");
+  REQUIRE(alone.size() == 1);
+  CHECK(
+      alone[0].str() ==
+      "config.yaml:9: sensors.robots.mav1.camera_front.fx: give fx and fy together (fx 400, fy 0)");
 }
