@@ -170,7 +170,7 @@ void Fleet::onMeasurement(std::function<void(const Measurement&)> observer) {
 
 double Fleet::time() const { return world_.simTime(); }
 
-void Fleet::updateRayCasterBodies() {
+std::vector<world::RobotBody> Fleet::robotBodies() const {
   std::vector<world::RobotBody> bodies;
   for (const auto& agent : agents_) {
     bodies.push_back(agent->ugv ? rayBody(agent->type, agent->pose(), agent->ugv->params().radius,
@@ -178,8 +178,10 @@ void Fleet::updateRayCasterBodies() {
                                 : rayBody(agent->type, agent->pose(), agent->mav->params().radius,
                                           agent->mav->params().height));
   }
-  caster_->setRobotBodies(bodies);
+  return bodies;
 }
+
+void Fleet::updateRayCasterBodies() { caster_->setRobotBodies(robotBodies()); }
 
 Eigen::Vector3d Fleet::trailTarget(const Agent& mav) const {
   const double altitude = mav.mav->params().flight_altitude;

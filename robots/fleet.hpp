@@ -122,6 +122,8 @@ class Fleet {
   /// Steps until `seconds` of simulation have passed.
   void run(double seconds);
   double time() const;
+  /// Every agent's body as the ray caster has it (index = agent index), where they are now.
+  std::vector<world::RobotBody> robotBodies() const;
   const std::vector<RoleTransition>& transitions() const { return transitions_; }
   const std::vector<CollisionEvent>& collisions() const { return collisions_; }
   /// The fleet's ray caster; its robot bodies stand where they were at the last sensor sample.

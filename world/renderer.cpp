@@ -660,9 +660,12 @@ struct Renderer::Impl {
     projection_location = glGetUniformLocation(program, "projection");
     glUniform1i(glGetUniformLocation(program, "textures"), 0);
     glUniform1i(glGetUniformLocation(program, "marker_layer"), static_cast<int>(Material::Marker));
+    // Around the marker the underside has the hull's colour (a pixel from the texture's middle).
     const Texture mav = makeTexture(Material::MavBody);
-    glUniform3f(glGetUniformLocation(program, "marker_surround"), mav.rgb[3 * 300] / 255.0f,
-                mav.rgb[3 * 300 + 1] / 255.0f, mav.rgb[3 * 300 + 2] / 255.0f);
+    const std::size_t middle = (static_cast<std::size_t>(kTextureSize / 2) * kTextureSize +
+                                kTextureSize / 2) * 3;
+    glUniform3f(glGetUniformLocation(program, "marker_surround"), mav.rgb[middle] / 255.0f,
+                mav.rgb[middle + 1] / 255.0f, mav.rgb[middle + 2] / 255.0f);
     const Eigen::Vector3f light = Eigen::Vector3f(0.35f, 0.55f, 0.76f).normalized();
     glUniform3f(glGetUniformLocation(program, "light_direction"), light.x(), light.y(), light.z());
 

@@ -13,6 +13,7 @@
 #include "tools/cli/cli_common.hpp"
 #include "tools/cli/drive_command.hpp"
 #include "tools/cli/map_command.hpp"
+#include "tools/cli/render_command.hpp"
 #include "tools/cli/run_command.hpp"
 #include "tools/cli/scene_summary.hpp"
 #include "tools/cli/sense_command.hpp"
@@ -134,6 +135,32 @@ int main(int argc, char** argv) {
                     "marker: the MAV to look for (default: the UGV's partner)");
   sense->add_option("--seed", sense_options.seed, "Master seed (default: the scene's)");
 
+  tools::RenderOptions render_options;
+  CLI::App* render = app.add_subcommand(
+      "render",
+      "Render a robot's camera offscreen (EGL): rgb_NNNN.png, depth_NNNN.png (16-bit mm), "
+      "camera_info_NNNN.json");
+  render->add_option("scene", render_options.scene_file, "Scene file (YAML)")->required();
+  render->add_option("--robot", render_options.robot, "Robot name")->required();
+  render->add_option("--camera", render_options.camera,
+                     "front or down (MAV), kinect (UGV) [default: front for a MAV, kinect for a "
+                     "UGV]");
+  render->add_option("--pose", render_options.pose,
+                     "Place the robot body at x,y,yaw_deg[,z] first (z: the body height, 0 for a "
+                     "UGV on the floor, the body centre of a MAV, default 1.5)");
+  render->add_option("--out", render_options.out, "Output directory")->required();
+  render->add_option("--frames", render_options.frames, "Frames to render, numbered from 0000")
+      ->capture_default_str();
+  render->add_option("--rate", render_options.rate,
+                     "Hz between the frames' time stamps [default: the camera's rate]");
+  render->add_option("--noise", render_options.noise, "on or off")->capture_default_str();
+  render->add_option("--seed", render_options.seed, "Master seed (default: the scene's)");
+  render->add_option("--set", render_options.set,
+                     "Override a scene key: key=value (e.g. sensors.camera_front.width=320)");
+  render->add_option("--egl-device", render_options.egl_device,
+                     "EGL device index (default: UGVMAV_EGL_DEVICE, else the first GPU, else Mesa "
+                     "llvmpipe)");
+  render->add_flag("--quiet", render_options.quiet, "Print nothing but errors");
   tools::BenchRaysOptions bench_options;
   bench_options.scene_file = UGVMAV_DEFAULT_BENCH_SCENE;
   CLI::App* bench = app.add_subcommand(
@@ -259,6 +286,7 @@ int main(int argc, char** argv) {
     if (topdown->parsed()) return runTopDown(scene_file, out_file, resolution);
     if (run->parsed()) return tools::runRun(run_options);
     if (sense->parsed()) return tools::runSense(sense_options);
+    if (render->parsed()) return tools::runRender(render_options);
     if (bench_rays->parsed()) return tools::runBenchRays(bench_options);
     if (bench_mapping->parsed()) return tools::runBenchMapping(bench_mapping_options);
     if (bench_allocate->parsed()) return tools::runBenchAllocate(bench_allocate_options);

@@ -1,0 +1,126 @@
+#include "tools/cli/camera_output.hpp"
+
+#include <fmt/format.h>
+
+#include <cstdlib>
+#include <iostream>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "tools/cli/cli_common.hpp"
+#include "world/atomic_file.hpp"
+
+namespace ugvmav::tools {
+namespace {
+
+std::string encodePng(const cv::Mat& image) {
+  std::vector<unsigned char> png;
+  // Fast compression: a run may write ten frames a second.
+  if (!cv::imencode(".png", image, png, {cv::IMWRITE_PNG_COMPRESSION, 1}))
+    throw std::runtime_error("PNG encoding failed");
+  return std::string(png.begin(), png.end());
+}
+
+}  // namespace
+
+nlohmann::json cameraInfoJson(const world::CameraIntrinsics& k, const CameraFrameInfo& info) {
+  const Eigen::Matrix4d T = info.X_WC.matrix();
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < 4; ++r) rows.push_back({T(r, 0), T(r, 1), T(r, 2), T(r, 3)});
+  const Eigen::Quaterniond q(info.X_WC.linear());
+  return {{"frame", info.index},
+          {"stamp_s", info.stamp},
+          {"robot", info.robot},
+          {"camera", sensors::toString(info.camera)},
+          {"width", k.width},
+          {"height", k.height},
+          {"fx", k.fx},
+          {"fy", k.fy},
+          {"cx", k.cx},
+          {"cy", k.cy},
+          {"K", {k.fx, 0.0, k.cx, 0.0, k.fy, k.cy, 0.0, 0.0, 1.0}},
+          {"P", {k.fx, 0.0, k.cx, 0.0, 0.0, k.fy, k.cy, 0.0, 0.0, 0.0, 1.0, 0.0}},
+          {"distortion_model", "plumb_bob"},
+          {"D", {0.0, 0.0, 0.0, 0.0, 0.0}},
+          {"convention",
+           "OpenCV/ROS: pixel centres at integer coordinates; optical frame z "
+           "forward, x right, y down"},
+          {"T_W_C", rows},
+          {"position",
+           {info.X_WC.translation().x(), info.X_WC.translation().y(), info.X_WC.translation().z()}},
+          {"quaternion_xyzw", {q.x(), q.y(), q.z(), q.w()}},
+          {"depth_unit", "mm along the optical axis, 0 = no hit"},
+          {"near_plane_m", k.near_plane},
+          {"far_plane_m", k.far_plane},
+          {"device", info.device}};
+}
+
+std::filesystem::path writeCameraFrame(const std::filesystem::path& directory,
+                                       const world::RenderedFrame& frame,
+                                       const world::CameraIntrinsics& intrinsics,
+                                       const CameraFrameInfo& info) {
+  const std::string number = fmt::format("{:04d}", info.index);
+  cv::Mat rgb(frame.height, frame.width, CV_8UC3, const_cast<std::uint8_t*>(frame.rgb.data()));
+  cv::Mat bgr;
+  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+  std::vector<std::uint16_t> millimetres = frame.depthMillimetres();
+  const cv::Mat depth(frame.height, frame.width, CV_16UC1, millimetres.data());
+  const std::filesystem::path rgb_file = directory / ("rgb_" + number + ".png");
+  world::writeFileAtomically(rgb_file, encodePng(bgr));
+  world::writeFileAtomically(directory / ("depth_" + number + ".png"), encodePng(depth));
+  world::writeFileAtomically(directory / ("camera_info_" + number + ".json"),
+                             cameraInfoJson(intrinsics, info).dump(2) + "\n");
+  return rgb_file;
+}
+
+std::vector<world::RenderRobot> renderRobots(const world::Scene& scene,
+                                             const sensors::SensorConfig& sensors,
+                                             const std::vector<world::RobotBody>& bodies) {
+  std::vector<world::RenderRobot> robots;
+  for (std::size_t i = 0; i < bodies.size() && i < scene.robots.size(); ++i) {
+    const world::RobotSpec& spec = scene.robots[i];
+    world::RenderRobot robot;
+    robot.body = bodies[i];
+    robot.type = spec.type;
+    if (spec.type == world::RobotType::Mav) {
+      const std::string& tracker = spec.partner.empty() ? spec.name : spec.partner;
+      robot.marker_size = sensors.forRobot(tracker).marker.marker_size;
+    }
+    robots.push_back(robot);
+  }
+  return robots;
+}
+
+world::RendererOptions rendererOptions(int egl_device_option) {
+  world::RendererOptions options;
+  if (egl_device_option < -1)
+    throw InputError(
+        fmt::format("--egl-device: must be a device index 0, 1, ... ({})", egl_device_option));
+  if (egl_device_option >= 0) {
+    options.egl_device = egl_device_option;
+    return options;
+  }
+  try {
+    options.egl_device = world::eglDeviceFromEnvironment();
+  } catch (const std::invalid_argument& invalid) {
+    throw InputError(invalid.what());
+  }
+  return options;
+}
+
+std::unique_ptr<world::Renderer> openRenderer(const world::Scene& scene, int egl_device_option,
+                                              const std::string& command, bool quiet) {
+  const world::RendererOptions options = rendererOptions(egl_device_option);
+  std::unique_ptr<world::Renderer> renderer;
+  try {
+    renderer = std::make_unique<world::Renderer>(scene, options);
+  } catch (const std::invalid_argument& invalid) {
+    throw InputError((egl_device_option >= 0 ? "--egl-device: " : "UGVMAV_EGL_DEVICE: ") +
+                     std::string(invalid.what()));
+  }
+  if (!quiet) std::cerr << command << ": rendering on " << renderer->device().describe() << "\n";
+  return renderer;
+}
+
+}  // namespace ugvmav::tools

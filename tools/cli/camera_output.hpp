@@ -1,0 +1,56 @@
+// Camera frames on disk, shared by `ugvmav render` and `ugvmav run --record-camera`: per frame N
+// rgb_NNNN.png (8-bit RGB), depth_NNNN.png (16-bit, mm, 0 = no hit) and camera_info_NNNN.json
+// (intrinsics as ROS camera_info has them, pose T_W_C, sim time).
+#pragma once
+
+#include <Eigen/Geometry>
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "sensors/camera.hpp"
+#include "sensors/sensor_config.hpp"
+#include "world/renderer.hpp"
+#include "world/scene.hpp"
+
+namespace ugvmav::tools {
+
+/// What camera_info_NNNN.json says besides the intrinsics.
+struct CameraFrameInfo {
+  int index = 0;
+  double stamp = 0.0;  ///< s of simulation time
+  std::string robot;
+  sensors::CameraKind camera = sensors::CameraKind::Front;
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();  ///< optical frame in the world
+  std::string device;                                      ///< the renderer's device line
+};
+
+/// The camera_info document of a frame.
+nlohmann::json cameraInfoJson(const world::CameraIntrinsics& intrinsics,
+                              const CameraFrameInfo& info);
+
+/// Writes the three files of one frame into `directory` (each atomically); returns the RGB file.
+std::filesystem::path writeCameraFrame(const std::filesystem::path& directory,
+                                       const world::RenderedFrame& frame,
+                                       const world::CameraIntrinsics& intrinsics,
+                                       const CameraFrameInfo& info);
+
+/// The renderer's robots for bodies (index = robot index of the scene / agent index) of `scene`'s
+/// robots; each MAV carries the marker of the size its partner's tracker expects.
+std::vector<world::RenderRobot> renderRobots(const world::Scene& scene,
+                                             const sensors::SensorConfig& sensors,
+                                             const std::vector<world::RobotBody>& bodies);
+
+/// The EGL device chosen by --egl-device (when given, >= -1) or else by UGVMAV_EGL_DEVICE; bad
+/// values are InputErrors naming the option or the variable.
+world::RendererOptions rendererOptions(int egl_device_option);
+
+/// Opens the renderer; an EGL device that does not exist is an InputError naming --egl-device or
+/// UGVMAV_EGL_DEVICE, a machine where nothing renders a world::RenderError (exit 1). Logs the
+/// device on stderr unless quiet.
+std::unique_ptr<world::Renderer> openRenderer(const world::Scene& scene, int egl_device_option,
+                                              const std::string& command, bool quiet = false);
+
+}  // namespace ugvmav::tools

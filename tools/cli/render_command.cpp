@@ -1,0 +1,102 @@
+#include "tools/cli/render_command.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+
+#include "sensors/camera.hpp"
+#include "sensors/frames.hpp"
+#include "tools/cli/camera_output.hpp"
+#include "tools/cli/cli_common.hpp"
+#include "tools/cli/map_command.hpp"
+
+namespace ugvmav::tools {
+
+int runRender(const RenderOptions& options) {
+  if (options.noise != "on" && options.noise != "off")
+    throw InputError("--noise: must be on or off (" + options.noise + ")");
+  if (options.frames < 1 || options.frames > 100000)
+    throw InputError(fmt::format("--frames: must be 1 to 100000 ({})", options.frames));
+  if (options.rate && !(*options.rate > 0.0 && *options.rate <= 1000.0))
+    throw InputError(
+        fmt::format("--rate: must be a positive number of Hz, at most 1000 ({:g})", *options.rate));
+  std::optional<sensors::CameraKind> requested;
+  if (!options.camera.empty()) {
+    requested = sensors::parseCameraKind(options.camera);
+    if (!requested)
+      throw InputError("--camera: must be front, down or kinect (" + options.camera + ")");
+  }
+  const std::filesystem::path out(options.out);
+  checkOutputDirectory(out);
+  LoadedScene loaded = loadScene(options.scene_file, options.set);
+  const world::Scene& scene = loaded.scene;
+  const world::RobotSpec* robot = scene.findRobot(options.robot);
+  if (robot == nullptr)
+    throw InputError("--robot: '" + options.robot + "' is not a robot of " + options.scene_file);
+  const bool ugv = robot->type == world::RobotType::Ugv;
+  const sensors::CameraKind kind =
+      requested ? *requested : (ugv ? sensors::CameraKind::Kinect : sensors::CameraKind::Front);
+  if ((kind == sensors::CameraKind::Kinect) != ugv) {
+    throw InputError(
+        fmt::format("--camera: a {} has no {} camera (MAVs carry front and down, "
+                    "UGVs kinect)",
+                    world::toString(robot->type), sensors::toString(kind)));
+  }
+  if (options.noise == "off") loaded.sensors.disableNoise();
+  const sensors::SensorSet& set = loaded.sensors.forRobot(robot->name);
+  const sensors::CameraParams& params = set.camera(kind);
+  const double rate = options.rate ? *options.rate : params.rate;
+
+  // Robot bodies at their starts; the rendering robot at --pose (z = its body height: the floor
+  // for a UGV, the body centre for a MAV).
+  std::vector<world::RobotBody> bodies;
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+  int own_body = -1;
+  for (std::size_t i = 0; i < scene.robots.size(); ++i) {
+    Eigen::Isometry3d pose = startBodyPose(scene.robots[i]);
+    if (&scene.robots[i] == robot) {
+      own_body = static_cast<int>(i);
+      if (!options.pose.empty()) {
+        const std::vector<double> values = parseNumbers(
+            options.pose, "--pose", 3, 4, "x,y,yaw_deg or x,y,yaw_deg,z in m and degrees");
+        const double z =
+            values.size() == 4 ? values[3] : (ugv ? 0.0 : world::kDefaultFlightAltitude);
+        pose = sensors::planarPose(values[0], values[1], z, values[2] * M_PI / 180.0);
+      }
+      X_WB = pose;
+    }
+    bodies.push_back(robotBody(scene.robots[i], pose));
+  }
+  const sensors::Camera camera(kind, params);
+  const Eigen::Isometry3d X_WC = sensors::cameraOpticalPose(kind, X_WB, set.marker);
+
+  const std::unique_ptr<world::Renderer> renderer =
+      openRenderer(scene, options.egl_device, "ugvmav render", options.quiet);
+  renderer->setRobots(renderRobots(scene, loaded.sensors, bodies));
+  std::filesystem::create_directories(out);
+  world::Rng rng = world::Rng::stream(options.seed ? *options.seed : scene.seed, robot->name,
+                                      "camera_" + sensors::toString(kind));
+  world::RenderedFrame frame;
+  CameraFrameInfo info;
+  info.robot = robot->name;
+  info.camera = kind;
+  info.X_WC = X_WC;
+  info.device = renderer->device().describe();
+  for (int index = 0; index < options.frames; ++index) {
+    // The world stands still: frames differ in their time stamp and their noise draw.
+    camera.capture(*renderer, X_WC, own_body, rng, frame, &X_WC);
+    info.index = index;
+    info.stamp = index / rate;
+    writeCameraFrame(out, frame, camera.intrinsics(), info);
+  }
+  if (!options.quiet) {
+    std::cerr << fmt::format("ugvmav render: {} frame{} of {}:{} ({}x{}) in {}\n", options.frames,
+                             options.frames == 1 ? "" : "s", robot->name, sensors::toString(kind),
+                             frame.width, frame.height, out.string());
+  }
+  return kExitOk;
+}
+
+}  // namespace ugvmav::tools
