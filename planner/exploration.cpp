@@ -745,7 +745,8 @@ void Exploration::plan(Team& team) {
 }
 
 StopReason Exploration::run(const std::function<bool()>& should_stop,
-                            const std::function<void()>& progress) {
+                            const std::function<void()>& progress,
+                            const std::function<void()>& after_step) {
   const double rate = world_->params().physics_rate;
   const long sample_steps = std::max(1L, std::lround(config_.exploration.trajectory_period * rate));
   const long coverage_steps = std::max(1L, std::lround(config_.exploration.coverage_period * rate));
@@ -776,6 +777,7 @@ StopReason Exploration::run(const std::function<bool()>& should_stop,
     }
     if (step >= last_step) return stop_reason_ = StopReason::TimeLimit;
     fleet_->step();
+    if (after_step) after_step();
   }
 }
 

@@ -72,8 +72,10 @@ class Camera {
   const world::CameraIntrinsics& intrinsics() const { return intrinsics_; }
   /// One frame from optical pose X_WC, leaving out robot `own_body` (-1: none). With motion blur
   /// on and `exposure_start` given (the optical pose `exposure` s earlier), the colour image is
-  /// the mean of motion_blur_samples renders along the way; depth is the frame pose's. Noise is
-  /// drawn from `rng` (row by row, channel by channel), so the same stream gives the same image.
+  /// the mean of motion_blur_samples renders along the way; depth is the frame pose's. Pixel
+  /// noise (each channel + pixel_stddev x a standard normal, rounded and clamped to 0..255) is
+  /// drawn from `rng` in pixel order, four values per 64-bit draw, so the same stream gives the
+  /// same image.
   void capture(world::Renderer& renderer, const Eigen::Isometry3d& X_WC, int own_body,
                world::Rng& rng, world::RenderedFrame& frame,
                const Eigen::Isometry3d* exposure_start = nullptr) const;

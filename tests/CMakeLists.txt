@@ -20,3 +20,14 @@ add_dependencies(run_test ugvmav)
 ugvmav_target_defaults(run_test)
 catch_discover_tests(run_test TEST_PREFIX "run_test." WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                      PROPERTIES TIMEOUT 3000)
+
+add_executable(render_test render_test.cpp)
+target_link_libraries(render_test PRIVATE ugvmav_test_main nlohmann_json::nlohmann_json
+                                          ugvmav_opencv_images)
+target_include_directories(render_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(render_test PRIVATE UGVMAV_BINARY="$<TARGET_FILE:ugvmav>"
+                                              UGVMAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(render_test ugvmav)
+ugvmav_target_defaults(render_test)
+catch_discover_tests(render_test TEST_PREFIX "render_test." WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                     PROPERTIES TIMEOUT 1200)

@@ -17,6 +17,7 @@ add_executable(ugvmav
   cli/bench_run.cpp
   cli/camera_output.cpp
   cli/render_command.cpp
+  cli/bench_render.cpp
 )
 target_link_libraries(ugvmav PRIVATE ugvmav_planner ugvmav_robots ugvmav_sensors ugvmav_world CLI11::CLI11 fmt::fmt
                                      nlohmann_json::nlohmann_json ugvmav_opencv_video Threads::Threads)

@@ -11,7 +11,8 @@
 
 namespace ugvmav::world {
 
-void writeFileAtomically(const std::filesystem::path& path, std::string_view contents) {
+void writeFileAtomically(const std::filesystem::path& path, std::string_view contents,
+                         Durability durability) {
   const std::filesystem::path directory = path.has_parent_path() ? path.parent_path() : ".";
   std::string temporary = (directory / ("." + path.filename().string() + ".tmp-XXXXXX")).string();
   const int descriptor = mkstemp(temporary.data());
@@ -34,7 +35,7 @@ void writeFileAtomically(const std::filesystem::path& path, std::string_view con
   const int saved_errno = errno;
   // Files are created readable by others like any output (mkstemp makes them 0600).
   if (ok) ok = ::fchmod(descriptor, 0644) == 0;
-  if (ok) ok = ::fsync(descriptor) == 0;
+  if (ok && durability == Durability::Synced) ok = ::fsync(descriptor) == 0;
   ok = (::close(descriptor) == 0) && ok;
   if (ok) ok = std::rename(temporary.c_str(), path.c_str()) == 0;
   if (!ok) {

@@ -7,8 +7,16 @@
 
 namespace ugvmav::world {
 
+/// How far a write is taken before the rename.
+enum class Durability {
+  Synced,   ///< fsync before the rename: the new file survives a power loss (the default)
+  Unsynced  ///< no fsync: atomic for readers and after a crash of the process, not a power loss
+            ///< (streams of many small files, such as camera frames)
+};
+
 /// Writes `contents` to a temporary file beside `path`, then renames it over `path`.
 /// Throws std::runtime_error naming the path when it cannot.
-void writeFileAtomically(const std::filesystem::path& path, std::string_view contents);
+void writeFileAtomically(const std::filesystem::path& path, std::string_view contents,
+                         Durability durability = Durability::Synced);
 
 }  // namespace ugvmav::world

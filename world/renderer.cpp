@@ -350,7 +350,7 @@ void appendTriangle(std::vector<Vertex>& out, const Eigen::Vector3d corners[3],
 std::vector<Vertex> staticVertices(const Scene& scene) {
   const std::vector<Solid> solids = sceneSolids(scene);
   const TriangleMesh mesh = staticWorldMesh(scene, solids);
-  std::vector<Vertex> out;
+  std::vector<Vertex> out, floor;
   out.reserve(mesh.triangles.size() * 3);
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
     Eigen::Vector3d corners[3];
@@ -416,8 +416,11 @@ std::vector<Vertex> staticVertices(const Scene& scene) {
         }
       }
     }
-    appendTriangle(out, corners, uv, material);
+    appendTriangle(solid != nullptr ? out : floor, corners, uv, material);
   }
+  // The floor last: most of it lies behind walls and desks, and fragments that fail the depth
+  // test early cost nothing to shade.
+  out.insert(out.end(), floor.begin(), floor.end());
   return out;
 }
 
@@ -683,7 +686,9 @@ struct Renderer::Impl {
                       GL_UNSIGNED_BYTE, texture.rgb.data());
     }
     glGenerateMipmap(GL_TEXTURE_2D_ARRAY);
-    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+    // Bilinear within the nearest mipmap level: half the texel reads of trilinear filtering,
+    // which on llvmpipe is most of a frame's time.
+    glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
     glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
     glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_S, GL_REPEAT);
     glTexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_REPEAT);
@@ -730,7 +735,7 @@ struct Renderer::Impl {
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_RENDERBUFFER,
                               depth_out_buffer);
     glBindRenderbuffer(GL_RENDERBUFFER, depth_buffer);
-    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, width, height);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, width, height);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_buffer);
     const GLenum buffers[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
     glDrawBuffers(2, buffers);
@@ -840,11 +845,12 @@ void Renderer::render(const Eigen::Isometry3d& X_WC, const CameraIntrinsics& int
   glBindVertexArray(0);
 
   const std::size_t pixels = static_cast<std::size_t>(width) * height;
-  impl.rgb_scratch.resize(pixels * 3);
+  impl.rgb_scratch.resize(pixels * 4);
   impl.depth_scratch.resize(pixels);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
   glReadBuffer(GL_COLOR_ATTACHMENT0);
-  glReadPixels(0, 0, width, height, GL_RGB, GL_UNSIGNED_BYTE, impl.rgb_scratch.data());
+  // RGBA is the framebuffer's own layout: read back without conversion, drop alpha below.
+  glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, impl.rgb_scratch.data());
   glReadBuffer(GL_COLOR_ATTACHMENT1);
   glReadPixels(0, 0, width, height, GL_RED, GL_FLOAT, impl.depth_scratch.data());
   checkGl("render");
@@ -854,11 +860,15 @@ void Renderer::render(const Eigen::Isometry3d& X_WC, const CameraIntrinsics& int
   frame.height = height;
   frame.rgb.resize(pixels * 3);
   frame.depth.resize(pixels);
-  const std::size_t row_bytes = static_cast<std::size_t>(width) * 3;
   for (int row = 0; row < height; ++row) {
     const std::size_t source = static_cast<std::size_t>(height - 1 - row);
-    std::memcpy(frame.rgb.data() + row * row_bytes, impl.rgb_scratch.data() + source * row_bytes,
-                row_bytes);
+    const std::uint8_t* from = impl.rgb_scratch.data() + source * width * 4;
+    std::uint8_t* to = frame.rgb.data() + static_cast<std::size_t>(row) * width * 3;
+    for (int column = 0; column < width; ++column, from += 4, to += 3) {
+      to[0] = from[0];
+      to[1] = from[1];
+      to[2] = from[2];
+    }
     std::memcpy(frame.depth.data() + static_cast<std::size_t>(row) * width,
                 impl.depth_scratch.data() + source * width, sizeof(float) * width);
   }

@@ -48,6 +48,19 @@ struct BenchRunOptions {
 /// one core and on all cores, and prints the real-time factors and whether it completed.
 int runBenchRun(const BenchRunOptions& options);
 
+/// Options of `ugvmav bench render`.
+struct BenchRenderOptions {
+  std::vector<std::string> scene_files;  ///< default: every shipped scene
+  double seconds = 2.0;                  ///< per camera
+  int egl_device = -1;                   ///< -1: UGVMAV_EGL_DEVICE, else automatic
+  bool json = false;
+};
+
+/// Prints the frames per second (render + read-back of colour and depth) of each camera of each
+/// scene's first MAV (front, down) and first UGV (kinect), and of a plain 200-box scene's front
+/// camera, and the device used.
+int runBenchRender(const BenchRenderOptions& options);
+
 /// Prints, per scene and a synthetic 40 m x 40 m office, the grid update time per scan, the
 /// frontier extraction time per planning iteration and the cloud processing time.
 int runBenchMapping(const BenchMappingOptions& options);

@@ -67,10 +67,12 @@ std::filesystem::path writeCameraFrame(const std::filesystem::path& directory,
   std::vector<std::uint16_t> millimetres = frame.depthMillimetres();
   const cv::Mat depth(frame.height, frame.width, CV_16UC1, millimetres.data());
   const std::filesystem::path rgb_file = directory / ("rgb_" + number + ".png");
-  world::writeFileAtomically(rgb_file, encodePng(bgr));
-  world::writeFileAtomically(directory / ("depth_" + number + ".png"), encodePng(depth));
+  world::writeFileAtomically(rgb_file, encodePng(bgr), world::Durability::Unsynced);
+  world::writeFileAtomically(directory / ("depth_" + number + ".png"), encodePng(depth),
+                             world::Durability::Unsynced);
   world::writeFileAtomically(directory / ("camera_info_" + number + ".json"),
-                             cameraInfoJson(intrinsics, info).dump(2) + "\n");
+                             cameraInfoJson(intrinsics, info).dump(2) + "\n",
+                             world::Durability::Unsynced);
   return rgb_file;
 }
 

@@ -115,6 +115,12 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   run->add_flag("--video", run_options.video, "Also write the snapshots as video.avi (MJPG)");
   run->add_flag("--quiet", run_options.quiet, "Print nothing but errors");
+  run->add_option("--record-camera", run_options.record_camera,
+                  "NAME[:front|down|kinect]: write the robot's camera stream into camera/ at the "
+                  "camera's rate (with --video also camera.avi)");
+  run->add_option("--egl-device", run_options.egl_device,
+                  "EGL device index for --record-camera (default: UGVMAV_EGL_DEVICE, else the "
+                  "first GPU, else Mesa llvmpipe)");
   run->add_option("--raycaster", run_options.raycaster,
                   "Ray-casting backend: bullet or embree (default: embree where built)");
 
@@ -214,6 +220,20 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   bench_allocate->add_flag("--json", bench_allocate_options.json, "Print the figures as JSON");
 
+  tools::BenchRenderOptions bench_render_options;
+  bench_render_options.scene_files = {
+      UGVMAV_SCENE_DIR "/office_1.yaml", UGVMAV_SCENE_DIR "/office_2.yaml",
+      UGVMAV_SCENE_DIR "/office_3.yaml", UGVMAV_SCENE_DIR "/eb_room_with_corner.yaml"};
+  CLI::App* bench_render = bench->add_subcommand(
+      "render", "Camera frames per second (render + read-back) per scene, against 200 boxes");
+  bench_render->add_option("scenes", bench_render_options.scene_files, "Scene files (YAML)")
+      ->capture_default_str();
+  bench_render->add_option("--seconds", bench_render_options.seconds, "Seconds per camera")
+      ->capture_default_str();
+  bench_render->add_option("--egl-device", bench_render_options.egl_device,
+                           "EGL device index (default: UGVMAV_EGL_DEVICE, else the first GPU, "
+                           "else Mesa llvmpipe)");
+  bench_render->add_flag("--json", bench_render_options.json, "Print the figures as JSON");
   tools::DriveOptions drive_options;
   CLI::App* drive =
       app.add_subcommand("drive", "Drive one robot to a goal with its controller (UGVs for now)");
@@ -291,6 +311,7 @@ int main(int argc, char** argv) {
     if (bench_mapping->parsed()) return tools::runBenchMapping(bench_mapping_options);
     if (bench_allocate->parsed()) return tools::runBenchAllocate(bench_allocate_options);
     if (bench_run->parsed()) return tools::runBenchRun(bench_run_options);
+    if (bench_render->parsed()) return tools::runBenchRender(bench_render_options);
     if (drive->parsed()) return tools::runDrive(drive_options);
     if (map->parsed()) return tools::runMap(map_options);
     if (allocate->parsed()) return tools::runAllocate(allocate_options);

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <csignal>
+#include <deque>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -15,6 +16,8 @@
 #include <opencv2/videoio.hpp>
 
 #include "planner/exploration.hpp"
+#include "sensors/camera.hpp"
+#include "tools/cli/camera_output.hpp"
 #include "tools/cli/cli_common.hpp"
 #include "tools/cli/instance_json.hpp"
 #include "tools/cli/map_command.hpp"
@@ -198,6 +201,36 @@ int runRun(const RunOptions& options) {
                                 fmt::format("{}-{}-{}", loaded.scene.name, options.allocator, seed)
                           : std::filesystem::path(options.out);
   checkOutputDirectory(out);
+  // --record-camera NAME[:camera]: checked, and the renderer opened, before anything is written.
+  const world::RobotSpec* camera_robot = nullptr;
+  sensors::CameraKind camera_kind = sensors::CameraKind::Front;
+  std::unique_ptr<world::Renderer> renderer;
+  if (!options.record_camera.empty()) {
+    const std::size_t colon = options.record_camera.find(':');
+    const std::string name = options.record_camera.substr(0, colon);
+    camera_robot = loaded.scene.findRobot(name);
+    if (camera_robot == nullptr)
+      throw InputError("--record-camera: '" + name + "' is not a robot of " + options.scene_file);
+    const bool ugv = camera_robot->type == world::RobotType::Ugv;
+    camera_kind = ugv ? sensors::CameraKind::Kinect : sensors::CameraKind::Front;
+    if (colon != std::string::npos) {
+      const std::string camera_name = options.record_camera.substr(colon + 1);
+      const auto parsed = sensors::parseCameraKind(camera_name);
+      if (!parsed)
+        throw InputError("--record-camera: the camera must be front, down or kinect (" +
+                         camera_name + ")");
+      camera_kind = *parsed;
+    }
+    if ((camera_kind == sensors::CameraKind::Kinect) != ugv) {
+      throw InputError(fmt::format(
+          "--record-camera: {} is a {} and has no {} camera (MAVs carry front and down, UGVs "
+          "kinect)",
+          name, world::toString(camera_robot->type), sensors::toString(camera_kind)));
+    }
+    renderer = openRenderer(loaded.scene, options.egl_device, "ugvmav run", options.quiet);
+  } else if (options.egl_device != -1) {
+    throw InputError("--egl-device: only used with --record-camera");
+  }
   planner::PlannerConfig config = loaded.planner;
   const bool distributed = config.teams.distributed;
   config.exploration.allocator =
@@ -243,6 +276,68 @@ int runRun(const RunOptions& options) {
     }
   });
 
+  // The camera recorder: after each physics step that reaches the next frame time, render the
+  // robot's camera from its true pose with every robot where it is now.
+  int camera_frames = 0;
+  std::function<void()> after_step;
+  std::optional<sensors::Camera> camera;
+  world::RenderedFrame camera_frame;
+  std::deque<std::pair<double, Eigen::Isometry3d>> camera_history;
+  cv::VideoWriter camera_video;
+  const std::filesystem::path camera_directory = out / "camera";
+  const std::filesystem::path camera_video_partial = out / ".camera.partial.avi";
+  int camera_agent = -1;
+  world::Rng camera_rng(0);
+  if (camera_robot != nullptr) {
+    std::filesystem::create_directories(camera_directory);
+    const sensors::SensorSet& set = loaded.sensors.forRobot(camera_robot->name);
+    camera.emplace(camera_kind, set.camera(camera_kind));
+    camera_rng =
+        world::Rng::stream(seed, camera_robot->name, "camera_" + sensors::toString(camera_kind));
+    const auto& agents = exploration.fleet().agents();
+    for (std::size_t i = 0; i < agents.size(); ++i)
+      if (agents[i]->name == camera_robot->name) camera_agent = static_cast<int>(i);
+    after_step = [&, marker = set.marker] {
+      const robots::Fleet& fleet = exploration.fleet();
+      const double now = fleet.time();
+      const Eigen::Isometry3d X_WB = fleet.agents()[static_cast<std::size_t>(camera_agent)]->pose();
+      const double exposure = camera->params().exposure;
+      if (camera->params().motion_blur_samples > 1) {
+        camera_history.emplace_back(now, X_WB);
+        while (camera_history.size() > 2 && camera_history[1].first <= now - exposure)
+          camera_history.pop_front();
+      }
+      const double rate = camera->params().rate;
+      if (now + 1e-9 < camera_frames / rate) return;
+      renderer->setRobots(renderRobots(loaded.scene, loaded.sensors, fleet.robotBodies()));
+      const Eigen::Isometry3d X_WC = sensors::cameraOpticalPose(camera_kind, X_WB, marker);
+      std::optional<Eigen::Isometry3d> start;
+      if (!camera_history.empty())
+        start = sensors::cameraOpticalPose(camera_kind, camera_history.front().second, marker);
+      camera->capture(*renderer, X_WC, camera_agent, camera_rng, camera_frame,
+                      start ? &*start : nullptr);
+      CameraFrameInfo info;
+      info.index = camera_frames;
+      info.stamp = now;
+      info.robot = camera_robot->name;
+      info.camera = camera_kind;
+      info.X_WC = X_WC;
+      info.device = renderer->device().describe();
+      writeCameraFrame(camera_directory, camera_frame, camera->intrinsics(), info);
+      if (options.video) {
+        cv::Mat rgb(camera_frame.height, camera_frame.width, CV_8UC3, camera_frame.rgb.data());
+        cv::Mat bgr;
+        cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+        if (!camera_video.isOpened() &&
+            !camera_video.open(camera_video_partial.string(),
+                               cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), rate, bgr.size()))
+          throw std::runtime_error("cannot write the video " + camera_video_partial.string());
+        camera_video.write(bgr);
+      }
+      ++camera_frames;
+    };
+  }
+
   const bool terminal = ::isatty(STDERR_FILENO) != 0;
   double last_log = 0.0;
   auto progress = [&] {
@@ -267,7 +362,7 @@ int runRun(const RunOptions& options) {
     }
   };
   const planner::StopReason reason =
-      exploration.run([] { return g_stop_requested != 0; }, progress);
+      exploration.run([] { return g_stop_requested != 0; }, progress, after_step);
   if (terminal && !options.quiet) std::cerr << "\n";
   const double wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
@@ -426,6 +521,21 @@ int runRun(const RunOptions& options) {
     }
     writer.release();
     std::filesystem::rename(temporary, out / "video.avi");
+  }
+  if (camera_robot != nullptr) {
+    summary["camera_recording"] = {{"robot", camera_robot->name},
+                                   {"camera", sensors::toString(camera_kind)},
+                                   {"frames", camera_frames},
+                                   {"rate_hz", camera->params().rate},
+                                   {"width", camera->intrinsics().width},
+                                   {"height", camera->intrinsics().height},
+                                   {"directory", "camera"},
+                                   {"video", options.video && camera_frames > 0},
+                                   {"device", renderer->device().describe()}};
+    if (camera_video.isOpened()) {
+      camera_video.release();
+      std::filesystem::rename(camera_video_partial, out / "camera.avi");
+    }
   }
   world::writeFileAtomically(out / "summary.json", summary.dump(2) + "\n");
   if (!options.quiet) {

@@ -22,6 +22,10 @@ struct RunOptions {
   bool video = false;
   bool quiet = false;
   std::string raycaster;
+  /// "NAME[:camera]": write this robot's camera stream into OUT/camera/ at the camera's rate
+  /// (camera: front or down for a MAV, kinect for a UGV; default front / kinect); "" = none.
+  std::string record_camera;
+  int egl_device = -1;  ///< EGL device for --record-camera (-1: UGVMAV_EGL_DEVICE, else automatic)
 };
 
 /// Runs the exploration; exit code 0 when it ended normally (complete, time limit or
