@@ -400,20 +400,15 @@ std::vector<Vertex> staticVertices(const Scene& scene) {
       } else if (horizontal) {
         uv[k] = Eigen::Vector2d(p.x() / tile, -p.y() / tile);
       } else {
-        // Along the face's horizontal direction; v down the wall from its top (row 0).
+        // Along the face's horizontal direction, u in tiles; v down from the top (row 0). A
+        // painted wall's texture spans a 2.5 m high wall (skirting at the floor; a lower wall
+        // shows its lower part), anything else repeats every `tile` m down from its top.
         const Eigen::Vector2d along(-normal.y(), normal.x());
-        const double u = along.normalized().dot(p.head<2>());
+        const double u = along.normalized().dot(p.head<2>()) / tile;
+        const bool painted = material == Material::WallPosters || material == Material::WallBoard ||
+                             material == Material::WallPlain;
         const double top = solid != nullptr ? solid->z_max : 0.0;
-        const double height = material == Material::Bin || material == Material::DeskSide ||
-                                      material == Material::Cardboard
-                                  ? tile
-                                  : std::max(top, 1e-6);
-        uv[k] = Eigen::Vector2d(u / tile, (top - p.z()) / height);
-        if (material == Material::WallPosters || material == Material::WallBoard ||
-            material == Material::WallPlain) {
-          // The texture spans a 2.5 m high wall; lower walls show its lower part.
-          uv[k].y() = 1.0 - p.z() / 2.5;
-        }
+        uv[k] = Eigen::Vector2d(u, painted ? 1.0 - p.z() / 2.5 : (top - p.z()) / tile);
       }
     }
     appendTriangle(solid != nullptr ? out : floor, corners, uv, material);
@@ -665,8 +660,8 @@ struct Renderer::Impl {
     glUniform1i(glGetUniformLocation(program, "marker_layer"), static_cast<int>(Material::Marker));
     // Around the marker the underside has the hull's colour (a pixel from the texture's middle).
     const Texture mav = makeTexture(Material::MavBody);
-    const std::size_t middle = (static_cast<std::size_t>(kTextureSize / 2) * kTextureSize +
-                                kTextureSize / 2) * 3;
+    const std::size_t middle =
+        (static_cast<std::size_t>(kTextureSize / 2) * kTextureSize + kTextureSize / 2) * 3;
     glUniform3f(glGetUniformLocation(program, "marker_surround"), mav.rgb[middle] / 255.0f,
                 mav.rgb[middle + 1] / 255.0f, mav.rgb[middle + 2] / 255.0f);
     const Eigen::Vector3f light = Eigen::Vector3f(0.35f, 0.55f, 0.76f).normalized();
