@@ -1,4 +1,5 @@
 # tools/: the `ugvmav` command line (bootstrap scripts live beside it).
+add_subdirectory(study)
 add_executable(ugvmav
   cli/main.cpp
   cli/cli_common.cpp

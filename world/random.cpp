@@ -1,6 +1,8 @@
 #include "world/random.hpp"
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace ugvmav::world {
 namespace {
@@ -55,6 +57,48 @@ double Rng::gaussian() {
   const double u1 = 1.0 - uniform();  // (0, 1]
   const double u2 = uniform();
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(kTwoPi * u2);
+}
+
+double normalCdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
+
+double normalQuantile(double probability) {
+  if (!(probability > 0.0 && probability < 1.0)) {
+    throw std::invalid_argument("normalQuantile: probability must lie in (0, 1) (got " +
+                                std::to_string(probability) + ")");
+  }
+  // Acklam's coefficients.
+  constexpr double a[] = {-3.969683028665376e+01, 2.209460984245205e+02,  -2.759285104469687e+02,
+                          1.383577518672690e+02,  -3.066479806614716e+01, 2.506628277459239e+00};
+  constexpr double b[] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
+                          6.680131188771972e+01, -1.328068155288572e+01};
+  constexpr double c[] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
+                          -2.549732539343734e+00, 4.374664141464968e+00,  2.938163982698783e+00};
+  constexpr double d[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
+                          3.754408661907416e+00};
+  constexpr double kLowBreak = 0.02425;
+  double x = 0.0;
+  if (probability < kLowBreak) {
+    const double q = std::sqrt(-2.0 * std::log(probability));
+    x = (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
+        ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0);
+  } else if (probability <= 1.0 - kLowBreak) {
+    const double q = probability - 0.5;
+    const double r = q * q;
+    x = (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
+        (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1.0);
+  } else {
+    const double q = std::sqrt(-2.0 * std::log1p(-probability));
+    x = -(((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
+        ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1.0);
+  }
+  // One Halley step on the CDF; the error is taken on the smaller tail so it stays accurate far
+  // into either tail.
+  const double error = probability < 0.5
+                           ? normalCdf(x) - probability
+                           : (1.0 - probability) - 0.5 * std::erfc(x / std::sqrt(2.0));
+  constexpr double kSqrtTwoPi = 2.506628274631000502415765;
+  const double u = error * kSqrtTwoPi * std::exp(0.5 * x * x);
+  return x - u / (1.0 + 0.5 * x * u);
 }
 
 }  // namespace ugvmav::world

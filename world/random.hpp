@@ -29,4 +29,12 @@ class Rng {
   std::uint64_t state_[4];
 };
 
+/// Standard normal cumulative distribution function at x.
+double normalCdf(double x);
+
+/// Standard normal quantile (inverse CDF) of a probability in (0, 1): Acklam's rational
+/// approximation refined by one Halley step, accurate to about 1e-15 relative. Throws
+/// std::invalid_argument outside (0, 1).
+double normalQuantile(double probability);
+
 }  // namespace ugvmav::world

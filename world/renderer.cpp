@@ -12,8 +12,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
-#include <map>
 #include <mutex>
+#include <set>
 
 #include "world/geometry.hpp"
 #include "world/ray_caster_backends.hpp"
@@ -201,39 +201,22 @@ std::vector<DeviceEntry> enumerateDevices() {
 }
 
 // Displays are shared by everything in the process that opens them (EGL gives the same handle for
-// the same platform and device): initialise once, terminate when the last renderer goes.
-std::mutex& displayMutex() {
+// the same platform and device). Each is initialised once and stays so until the process ends:
+// eglTerminate unloads Mesa's driver, which leaves a few allocations behind on every unload
+// (LeakSanitizer reports them, from a module that is gone), and initialising again costs a
+// driver load per renderer.
+bool initializeDisplay(EGLDisplay display, std::string& why) {
   static std::mutex mutex;
-  return mutex;
-}
-std::map<EGLDisplay, int>& displayUsers() {
-  static std::map<EGLDisplay, int> users;
-  return users;
-}
-
-bool acquireDisplay(EGLDisplay display, std::string& why) {
-  std::lock_guard<std::mutex> lock(displayMutex());
-  int& users = displayUsers()[display];
-  if (users == 0) {
-    EGLint major = 0, minor = 0;
-    if (!eglInitialize(display, &major, &minor)) {
-      why = "eglInitialize failed: " + eglErrorName(eglGetError());
-      displayUsers().erase(display);
-      return false;
-    }
+  static std::set<EGLDisplay> initialized;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (initialized.count(display) != 0) return true;
+  EGLint major = 0, minor = 0;
+  if (!eglInitialize(display, &major, &minor)) {
+    why = "eglInitialize failed: " + eglErrorName(eglGetError());
+    return false;
   }
-  ++users;
+  initialized.insert(display);
   return true;
-}
-
-void releaseDisplay(EGLDisplay display) {
-  std::lock_guard<std::mutex> lock(displayMutex());
-  auto found = displayUsers().find(display);
-  if (found == displayUsers().end()) return;
-  if (--found->second == 0) {
-    eglTerminate(display);
-    displayUsers().erase(found);
-  }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -515,16 +498,14 @@ struct Renderer::Impl {
       why = "no display: " + eglErrorName(eglGetError());
       return false;
     }
-    if (!acquireDisplay(candidate, why)) return false;
+    if (!initializeDisplay(candidate, why)) return false;
     const char* extensions = eglQueryString(candidate, EGL_EXTENSIONS);
     if (!hasExtension(extensions, "EGL_KHR_surfaceless_context")) {
       why = "no EGL_KHR_surfaceless_context";
-      releaseDisplay(candidate);
       return false;
     }
     if (!eglBindAPI(EGL_OPENGL_API)) {
       why = "eglBindAPI(EGL_OPENGL_API) failed: " + eglErrorName(eglGetError());
-      releaseDisplay(candidate);
       return false;
     }
     const EGLint config_attributes[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE,
@@ -535,7 +516,6 @@ struct Renderer::Impl {
       eglGetError();
       if (!hasExtension(extensions, "EGL_KHR_no_config_context")) {
         why = "no OpenGL config and no EGL_KHR_no_config_context";
-        releaseDisplay(candidate);
         return false;
       }
       config = EGL_NO_CONFIG_KHR;
@@ -551,13 +531,11 @@ struct Renderer::Impl {
         eglCreateContext(candidate, config, EGL_NO_CONTEXT, context_attributes);
     if (created == EGL_NO_CONTEXT) {
       why = "no OpenGL 3.3 core context: " + eglErrorName(eglGetError());
-      releaseDisplay(candidate);
       return false;
     }
     if (!eglMakeCurrent(candidate, EGL_NO_SURFACE, EGL_NO_SURFACE, created)) {
       why = "eglMakeCurrent failed: " + eglErrorName(eglGetError());
       eglDestroyContext(candidate, created);
-      releaseDisplay(candidate);
       return false;
     }
     display = candidate;
@@ -762,10 +740,7 @@ struct Renderer::Impl {
       eglDestroyContext(display, context);
       context = EGL_NO_CONTEXT;
     }
-    if (display != EGL_NO_DISPLAY) {
-      releaseDisplay(display);
-      display = EGL_NO_DISPLAY;
-    }
+    display = EGL_NO_DISPLAY;  // stays initialised (initializeDisplay)
     eglReleaseThread();
   }
 };
