@@ -2,11 +2,17 @@
 
 #include <fmt/format.h>
 
+#include <condition_variable>
 #include <cstdlib>
+#include <deque>
+#include <exception>
 #include <iostream>
+#include <mutex>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+#include <thread>
 
 #include "tools/cli/cli_common.hpp"
 #include "world/atomic_file.hpp"
@@ -16,8 +22,11 @@ namespace {
 
 std::string encodePng(const cv::Mat& image) {
   std::vector<unsigned char> png;
-  // Fast compression: a run may write ten frames a second.
-  if (!cv::imencode(".png", image, png, {cv::IMWRITE_PNG_COMPRESSION, 1}))
+  // Fast compression (a run may write ten frames a second): Huffman coding only, which on noisy
+  // camera images is also the smallest of zlib's fast settings.
+  if (!cv::imencode(".png", image, png,
+                    {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY,
+                     cv::IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY}))
     throw std::runtime_error("PNG encoding failed");
   return std::string(png.begin(), png.end());
 }
@@ -74,6 +83,119 @@ std::filesystem::path writeCameraFrame(const std::filesystem::path& directory,
                              cameraInfoJson(intrinsics, info).dump(2) + "\n",
                              world::Durability::Unsynced);
   return rgb_file;
+}
+
+struct CameraFrameWriter::State {
+  struct Job {
+    world::RenderedFrame frame;
+    world::CameraIntrinsics intrinsics;
+    CameraFrameInfo info;
+  };
+  std::filesystem::path directory, video_file, video_partial;
+  double video_rate = 10.0;
+  cv::VideoWriter video;
+  std::mutex mutex;
+  std::condition_variable changed;
+  std::deque<Job> queue;
+  bool closing = false;
+  std::exception_ptr error;
+  std::thread worker;
+
+  void run() {
+    for (;;) {
+      Job job;
+      {
+        std::unique_lock<std::mutex> lock(mutex);
+        changed.wait(lock, [&] { return closing || !queue.empty(); });
+        if (queue.empty()) return;
+        job = std::move(queue.front());
+      }
+      try {
+        if (!error) writeOne(job);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex);
+        error = std::current_exception();
+      }
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        queue.pop_front();
+      }
+      changed.notify_all();
+    }
+  }
+
+  void writeOne(Job& job) {
+    writeCameraFrame(directory, job.frame, job.intrinsics, job.info);
+    if (video_file.empty()) return;
+    cv::Mat rgb(job.frame.height, job.frame.width, CV_8UC3, job.frame.rgb.data());
+    cv::Mat bgr;
+    cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+    if (!video.isOpened() &&
+        !video.open(video_partial.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), video_rate,
+                    bgr.size()))
+      throw std::runtime_error("cannot write the video " + video_partial.string());
+    video.write(bgr);
+  }
+};
+
+CameraFrameWriter::CameraFrameWriter(std::filesystem::path directory,
+                                     std::filesystem::path video_file, double video_rate)
+    : state_(std::make_unique<State>()) {
+  state_->directory = std::move(directory);
+  state_->video_file = std::move(video_file);
+  state_->video_rate = video_rate;
+  if (!state_->video_file.empty()) {
+    // OpenCV picks the container by the extension: keep it last.
+    state_->video_partial =
+        state_->video_file.parent_path() / ("." + state_->video_file.stem().string() + ".partial" +
+                                            state_->video_file.extension().string());
+  }
+  std::filesystem::create_directories(state_->directory);
+  state_->worker = std::thread([state = state_.get()] { state->run(); });
+}
+
+CameraFrameWriter::~CameraFrameWriter() {
+  try {
+    finish();
+  } catch (...) {
+  }
+}
+
+void CameraFrameWriter::write(const world::RenderedFrame& frame,
+                              const world::CameraIntrinsics& intrinsics,
+                              const CameraFrameInfo& info) {
+  std::unique_lock<std::mutex> lock(state_->mutex);
+  // A few frames in flight keep both cores busy without holding many frames in memory.
+  state_->changed.wait(lock, [&] { return state_->queue.size() < 4 || state_->error; });
+  if (state_->error) std::rethrow_exception(state_->error);
+  state_->queue.push_back({frame, intrinsics, info});
+  lock.unlock();
+  state_->changed.notify_all();
+}
+
+void CameraFrameWriter::finish() {
+  if (!state_->worker.joinable()) {
+    if (state_->error) std::rethrow_exception(state_->error);
+    return;
+  }
+  {
+    std::lock_guard<std::mutex> lock(state_->mutex);
+    state_->closing = true;
+  }
+  state_->changed.notify_all();
+  state_->worker.join();
+  if (state_->video.isOpened()) {
+    state_->video.release();
+    if (!state_->error) {
+      std::error_code ignored;
+      std::filesystem::rename(state_->video_partial, state_->video_file, ignored);
+      if (ignored) {
+        state_->error = std::make_exception_ptr(
+            std::runtime_error("cannot write the video " + state_->video_file.string()));
+      }
+    }
+  }
+  if (state_->error) std::rethrow_exception(state_->error);
 }
 
 std::vector<world::RenderRobot> renderRobots(const world::Scene& scene,

@@ -37,6 +37,32 @@ std::filesystem::path writeCameraFrame(const std::filesystem::path& directory,
                                        const world::CameraIntrinsics& intrinsics,
                                        const CameraFrameInfo& info);
 
+/// Writes camera frames (writeCameraFrame) and optionally an MJPG video of them on a thread of its
+/// own, in the order given: encoding a frame's PNGs costs several times its rendering. The files
+/// do not depend on the thread's timing.
+class CameraFrameWriter {
+ public:
+  /// Frames go into `directory` (made if missing); with `video_file` non-empty also into that AVI
+  /// at `video_rate` Hz (written as .NAME.partial.EXT beside it, renamed when finished).
+  CameraFrameWriter(std::filesystem::path directory, std::filesystem::path video_file = {},
+                    double video_rate = 10.0);
+  /// Finishes (see finish()); an error then is dropped: call finish() to see it.
+  ~CameraFrameWriter();
+  CameraFrameWriter(const CameraFrameWriter&) = delete;
+  CameraFrameWriter& operator=(const CameraFrameWriter&) = delete;
+  /// Queues a copy of the frame (waits while a few frames are queued); rethrows an error of an
+  /// earlier write.
+  void write(const world::RenderedFrame& frame, const world::CameraIntrinsics& intrinsics,
+             const CameraFrameInfo& info);
+  /// Writes what is queued, closes the video and renames it into place; rethrows the first
+  /// error of any write.
+  void finish();
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
 /// The renderer's robots for bodies (index = robot index of the scene / agent index) of `scene`'s
 /// robots; each MAV carries the marker of the size its partner's tracker expects.
 std::vector<world::RenderRobot> renderRobots(const world::Scene& scene,

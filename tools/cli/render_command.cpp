@@ -75,7 +75,7 @@ int runRender(const RenderOptions& options) {
   const std::unique_ptr<world::Renderer> renderer =
       openRenderer(scene, options.egl_device, "ugvmav render", options.quiet);
   renderer->setRobots(renderRobots(scene, loaded.sensors, bodies));
-  std::filesystem::create_directories(out);
+  CameraFrameWriter writer(out);
   world::Rng rng = world::Rng::stream(options.seed ? *options.seed : scene.seed, robot->name,
                                       "camera_" + sensors::toString(kind));
   world::RenderedFrame frame;
@@ -89,8 +89,9 @@ int runRender(const RenderOptions& options) {
     camera.capture(*renderer, X_WC, own_body, rng, frame, &X_WC);
     info.index = index;
     info.stamp = index / rate;
-    writeCameraFrame(out, frame, camera.intrinsics(), info);
+    writer.write(frame, camera.intrinsics(), info);
   }
+  writer.finish();
   if (!options.quiet) {
     std::cerr << fmt::format("ugvmav render: {} frame{} of {}:{} ({}x{}) in {}\n", options.frames,
                              options.frames == 1 ? "" : "s", robot->name, sensors::toString(kind),

@@ -283,15 +283,15 @@ int runRun(const RunOptions& options) {
   std::optional<sensors::Camera> camera;
   world::RenderedFrame camera_frame;
   std::deque<std::pair<double, Eigen::Isometry3d>> camera_history;
-  cv::VideoWriter camera_video;
-  const std::filesystem::path camera_directory = out / "camera";
-  const std::filesystem::path camera_video_partial = out / ".camera.partial.avi";
+  std::unique_ptr<CameraFrameWriter> camera_writer;
   int camera_agent = -1;
   world::Rng camera_rng(0);
   if (camera_robot != nullptr) {
-    std::filesystem::create_directories(camera_directory);
     const sensors::SensorSet& set = loaded.sensors.forRobot(camera_robot->name);
     camera.emplace(camera_kind, set.camera(camera_kind));
+    camera_writer = std::make_unique<CameraFrameWriter>(
+        out / "camera", options.video ? out / "camera.avi" : std::filesystem::path(),
+        camera->params().rate);
     camera_rng =
         world::Rng::stream(seed, camera_robot->name, "camera_" + sensors::toString(camera_kind));
     const auto& agents = exploration.fleet().agents();
@@ -323,17 +323,7 @@ int runRun(const RunOptions& options) {
       info.camera = camera_kind;
       info.X_WC = X_WC;
       info.device = renderer->device().describe();
-      writeCameraFrame(camera_directory, camera_frame, camera->intrinsics(), info);
-      if (options.video) {
-        cv::Mat rgb(camera_frame.height, camera_frame.width, CV_8UC3, camera_frame.rgb.data());
-        cv::Mat bgr;
-        cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-        if (!camera_video.isOpened() &&
-            !camera_video.open(camera_video_partial.string(),
-                               cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), rate, bgr.size()))
-          throw std::runtime_error("cannot write the video " + camera_video_partial.string());
-        camera_video.write(bgr);
-      }
+      camera_writer->write(camera_frame, camera->intrinsics(), info);
       ++camera_frames;
     };
   }
@@ -523,6 +513,7 @@ int runRun(const RunOptions& options) {
     std::filesystem::rename(temporary, out / "video.avi");
   }
   if (camera_robot != nullptr) {
+    camera_writer->finish();
     summary["camera_recording"] = {{"robot", camera_robot->name},
                                    {"camera", sensors::toString(camera_kind)},
                                    {"frames", camera_frames},
@@ -532,10 +523,6 @@ int runRun(const RunOptions& options) {
                                    {"directory", "camera"},
                                    {"video", options.video && camera_frames > 0},
                                    {"device", renderer->device().describe()}};
-    if (camera_video.isOpened()) {
-      camera_video.release();
-      std::filesystem::rename(camera_video_partial, out / "camera.avi");
-    }
   }
   world::writeFileAtomically(out / "summary.json", summary.dump(2) + "\n");
   if (!options.quiet) {
