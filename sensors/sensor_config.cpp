@@ -39,6 +39,29 @@ using Keys = std::vector<Key>;
     name, Key::Type::Flag, [](SensorSet& s, double v) { expr = v != 0.0; } \
   }
 
+// The keys of a camera section (the same for each camera of the set), then of its `noise:`.
+std::pair<Keys, Keys> cameraKeys(CameraParams SensorSet::*camera) {
+  auto number = [camera](const char* name, double CameraParams::*field, double scale = 1.0) {
+    return Key{name, scale == 1.0 ? Key::Type::Number : Key::Type::Angle,
+               [camera, field, scale](SensorSet& s, double v) { (s.*camera).*field = v * scale; }};
+  };
+  auto count = [camera](const char* name, int CameraParams::*field) {
+    return Key{name, Key::Type::Count, [camera, field](SensorSet& s, double v) {
+                 (s.*camera).*field = static_cast<int>(v);
+               }};
+  };
+  return {{count("width", &CameraParams::width), count("height", &CameraParams::height),
+           number("fov_horizontal_deg", &CameraParams::fov_horizontal, kRadiansPerDegree),
+           number("fx", &CameraParams::fx), number("fy", &CameraParams::fy),
+           number("cx", &CameraParams::cx), number("cy", &CameraParams::cy),
+           number("rate", &CameraParams::rate), number("far_plane", &CameraParams::far_plane)},
+          {Key{"enabled", Key::Type::Flag,
+               [camera](SensorSet& s, double v) { (s.*camera).noise_enabled = v != 0.0; }},
+           number("pixel_stddev", &CameraParams::pixel_stddev),
+           count("motion_blur_samples", &CameraParams::motion_blur_samples),
+           number("exposure", &CameraParams::exposure)}};
+}
+
 // Keys of each section, then of its `noise:` subsection.
 const std::map<std::string, std::pair<Keys, Keys>>& sectionKeys() {
   static const std::map<std::string, std::pair<Keys, Keys>> sections = {
@@ -94,38 +117,9 @@ const std::map<std::string, std::pair<Keys, Keys>>& sectionKeys() {
          UGVMAV_ANGLE("angle_stddev_per_m_deg", s.marker.angle_stddev_per_m),
          UGVMAV_NUMBER("probability_loss_per_m", s.marker.probability_loss_per_m),
          UGVMAV_NUMBER("probability_loss_angle", s.marker.probability_loss_angle)}}},
-      {"camera_front",
-       {{UGVMAV_COUNT("width", s.camera_front.width), UGVMAV_COUNT("height", s.camera_front.height),
-         UGVMAV_ANGLE("fov_horizontal_deg", s.camera_front.fov_horizontal),
-         UGVMAV_NUMBER("fx", s.camera_front.fx), UGVMAV_NUMBER("fy", s.camera_front.fy),
-         UGVMAV_NUMBER("cx", s.camera_front.cx), UGVMAV_NUMBER("cy", s.camera_front.cy),
-         UGVMAV_NUMBER("rate", s.camera_front.rate),
-         UGVMAV_NUMBER("far_plane", s.camera_front.far_plane)},
-        {UGVMAV_FLAG("enabled", s.camera_front.noise_enabled),
-         UGVMAV_NUMBER("pixel_stddev", s.camera_front.pixel_stddev),
-         UGVMAV_COUNT("motion_blur_samples", s.camera_front.motion_blur_samples),
-         UGVMAV_NUMBER("exposure", s.camera_front.exposure)}}},
-      {"camera_down",
-       {{UGVMAV_COUNT("width", s.camera_down.width), UGVMAV_COUNT("height", s.camera_down.height),
-         UGVMAV_ANGLE("fov_horizontal_deg", s.camera_down.fov_horizontal),
-         UGVMAV_NUMBER("fx", s.camera_down.fx), UGVMAV_NUMBER("fy", s.camera_down.fy),
-         UGVMAV_NUMBER("cx", s.camera_down.cx), UGVMAV_NUMBER("cy", s.camera_down.cy),
-         UGVMAV_NUMBER("rate", s.camera_down.rate),
-         UGVMAV_NUMBER("far_plane", s.camera_down.far_plane)},
-        {UGVMAV_FLAG("enabled", s.camera_down.noise_enabled),
-         UGVMAV_NUMBER("pixel_stddev", s.camera_down.pixel_stddev),
-         UGVMAV_COUNT("motion_blur_samples", s.camera_down.motion_blur_samples),
-         UGVMAV_NUMBER("exposure", s.camera_down.exposure)}}},
-      {"kinect",
-       {{UGVMAV_COUNT("width", s.kinect.width), UGVMAV_COUNT("height", s.kinect.height),
-         UGVMAV_ANGLE("fov_horizontal_deg", s.kinect.fov_horizontal),
-         UGVMAV_NUMBER("fx", s.kinect.fx), UGVMAV_NUMBER("fy", s.kinect.fy),
-         UGVMAV_NUMBER("cx", s.kinect.cx), UGVMAV_NUMBER("cy", s.kinect.cy),
-         UGVMAV_NUMBER("rate", s.kinect.rate), UGVMAV_NUMBER("far_plane", s.kinect.far_plane)},
-        {UGVMAV_FLAG("enabled", s.kinect.noise_enabled),
-         UGVMAV_NUMBER("pixel_stddev", s.kinect.pixel_stddev),
-         UGVMAV_COUNT("motion_blur_samples", s.kinect.motion_blur_samples),
-         UGVMAV_NUMBER("exposure", s.kinect.exposure)}}},
+      {"camera_front", cameraKeys(&SensorSet::camera_front)},
+      {"camera_down", cameraKeys(&SensorSet::camera_down)},
+      {"kinect", cameraKeys(&SensorSet::kinect)},
   };
   return sections;
 }
