@@ -31,3 +31,13 @@ add_dependencies(render_test ugvmav)
 ugvmav_target_defaults(render_test)
 catch_discover_tests(render_test TEST_PREFIX "render_test." WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                      PROPERTIES TIMEOUT 1200)
+
+add_executable(study_test study_test.cpp)
+target_link_libraries(study_test PRIVATE ugvmav_test_main nlohmann_json::nlohmann_json)
+target_include_directories(study_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(study_test PRIVATE UGVMAV_BINARY="$<TARGET_FILE:ugvmav>"
+                                             UGVMAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(study_test ugvmav)
+ugvmav_target_defaults(study_test)
+catch_discover_tests(study_test TEST_PREFIX "study_test." WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                     PROPERTIES TIMEOUT 1200)

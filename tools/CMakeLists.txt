@@ -19,8 +19,9 @@ add_executable(ugvmav
   cli/camera_output.cpp
   cli/render_command.cpp
   cli/bench_render.cpp
+  cli/study_command.cpp
 )
-target_link_libraries(ugvmav PRIVATE ugvmav_planner ugvmav_robots ugvmav_sensors ugvmav_world CLI11::CLI11 fmt::fmt
+target_link_libraries(ugvmav PRIVATE ugvmav_study ugvmav_planner ugvmav_robots ugvmav_sensors ugvmav_world CLI11::CLI11 fmt::fmt
                                      nlohmann_json::nlohmann_json ugvmav_opencv_video Threads::Threads)
 target_compile_definitions(ugvmav PRIVATE
   UGVMAV_DEFAULT_BENCH_SCENE="${PROJECT_SOURCE_DIR}/assets/scenes/office_3.yaml"

@@ -17,6 +17,7 @@
 #include "tools/cli/run_command.hpp"
 #include "tools/cli/scene_summary.hpp"
 #include "tools/cli/sense_command.hpp"
+#include "tools/cli/study_command.hpp"
 #include "tools/cli/topdown.hpp"
 #include "world/atomic_file.hpp"
 #include "world/world.hpp"
@@ -123,6 +124,20 @@ int main(int argc, char** argv) {
                   "first GPU, else Mesa llvmpipe)");
   run->add_option("--raycaster", run_options.raycaster,
                   "Ray-casting backend: bullet or embree (default: embree where built)");
+
+  tools::StudyOptions study_options;
+  CLI::App* study = app.add_subcommand(
+      "study", "Run a study plan: many `ugvmav run`s over a grid, results.csv and report.md");
+  study->add_option("plan", study_options.plan_file, "Study plan (YAML, docs/studies.md)")
+      ->required();
+  study->add_option("--workers", study_options.workers, "Runs at a time (default: all cores)");
+  study->add_option("--out", study_options.out, "Study folder (default: out/study-<name>/)");
+  study->add_flag("--resume", study_options.resume, "Skip runs whose summary.json is complete");
+  study->add_option("--emit-jobs", study_options.emit_jobs,
+                    "Write one shell command per run into this file (for GNU parallel or "
+                    "Slurm) and run nothing");
+  study->add_option("--collect", study_options.collect,
+                    "Gather an existing study folder into results.csv and report.md");
 
   tools::SenseOptions sense_options;
   CLI::App* sense = app.add_subcommand("sense", "Print one measurement of one sensor of one robot");
@@ -285,7 +300,7 @@ int main(int argc, char** argv) {
       app.get_subcommands([&](const CLI::App* sub) { return sub->get_name() == argv[1]; })
           .empty()) {
     std::cerr << "ugvmav: unknown command '" << argv[1]
-              << "' (commands: check, topdown, run, sense, map, allocate, bench, drive)\n"
+              << "' (commands: check, topdown, run, study, sense, map, allocate, bench, drive)\n"
               << "Run 'ugvmav --help' for usage.\n";
     return tools::kExitBadInput;
   }
@@ -305,6 +320,7 @@ int main(int argc, char** argv) {
     if (check->parsed()) return runCheck(scene_file, json, resolution);
     if (topdown->parsed()) return runTopDown(scene_file, out_file, resolution);
     if (run->parsed()) return tools::runRun(run_options);
+    if (study->parsed()) return tools::runStudy(study_options);
     if (sense->parsed()) return tools::runSense(sense_options);
     if (render->parsed()) return tools::runRender(render_options);
     if (bench_rays->parsed()) return tools::runBenchRays(bench_options);

@@ -1,0 +1,235 @@
+// End-to-end tests of `ugvmav study`: a local pool, interruption and --resume, --emit-jobs run
+// through GNU parallel and --collect, failed runs, bad plans.
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+#include "tests/test_support.hpp"
+
+extern char** environ;
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kSource = UGVMAV_SOURCE_DIR;
+
+using test_support::readFile;
+using test_support::TemporaryDirectory;
+
+// Runs `ugvmav study ARGS` from the source directory; returns the exit code, stderr in `err`.
+int study(const std::string& arguments, std::string* err = nullptr) {
+  TemporaryDirectory logs;
+  const std::string command = "cd '" + kSource.string() + "' && '" UGVMAV_BINARY "' study " +
+                              arguments + " >/dev/null 2>'" + (logs.path / "err").string() +
+                              "' </dev/null";
+  const int status = std::system(command.c_str());
+  if (err) *err = readFile(logs.path / "err");
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// A two-run plan: office_1, allocator ip vs greedy (or another grid), short runs.
+fs::path writePlan(const fs::path& directory,
+                   const std::string& grid = "  planner.allocator: [ip, greedy]\n",
+                   const std::string& extra = "compare: planner.allocator\n") {
+  const fs::path plan = directory / "plan.yaml";
+  std::ofstream(plan) << "name: tiny\nscenes: ["
+                      << (kSource / "assets/scenes/office_1.yaml").string()
+                      << "]\nmax_sim_time: 15\ngrid:\n"
+                      << grid << "seeds: [3]\n"
+                      << extra;
+  return plan;
+}
+
+std::vector<std::vector<std::string>> csvRows(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    std::vector<std::string> fields;
+    std::istringstream cells(line);
+    for (std::string cell; std::getline(cells, cell, ',');) fields.push_back(cell);
+    if (!line.empty() && line.back() == ',') fields.emplace_back();
+    rows.push_back(fields);
+  }
+  return rows;
+}
+
+// The rows as column name -> value, wall-clock columns (timing.*) left out.
+std::vector<std::map<std::string, std::string>> deterministicColumns(const std::string& text) {
+  const auto rows = csvRows(text);
+  std::vector<std::map<std::string, std::string>> out;
+  for (std::size_t r = 1; r < rows.size(); ++r) {
+    std::map<std::string, std::string> row;
+    for (std::size_t c = 0; c < rows[0].size() && c < rows[r].size(); ++c)
+      if (rows[0][c].rfind("timing.", 0) != 0) row[rows[0][c]] = rows[r][c];
+    out.push_back(row);
+  }
+  return out;
+}
+
+// The run ids of a job list, in order.
+std::vector<std::string> jobIds(const fs::path& jobs) {
+  std::vector<std::string> ids;
+  std::istringstream lines(readFile(jobs));
+  const std::regex id("runs/([0-9a-f]{16})");
+  for (std::string line; std::getline(lines, line);) {
+    std::smatch match;
+    if (std::regex_search(line, match, id)) ids.push_back(match[1]);
+  }
+  return ids;
+}
+
+}  // namespace
+
+TEST_CASE("a tiny study writes results.csv and report.md; jobs through parallel collect alike") {
+  TemporaryDirectory directory;
+  const fs::path plan = writePlan(directory.path);
+  const fs::path out = directory.path / "local";
+  std::string err;
+  REQUIRE(study("'" + plan.string() + "' --workers 2 --out '" + out.string() + "'", &err) == 0);
+  CHECK_THAT(err, Catch::Contains("2/2 done, 0 failed"));
+  const std::string csv = readFile(out / "results.csv");
+  const auto rows = csvRows(csv);
+  REQUIRE(rows.size() == 3u);
+  const auto local = deterministicColumns(csv);
+  CHECK(local[0].at("planner.allocator") == "ip");
+  CHECK(local[1].at("planner.allocator") == "greedy");
+  for (const auto& row : local) {
+    CHECK(row.at("status") == "ok");
+    CHECK(row.at("scene") == "office_1.yaml");
+    CHECK(row.at("seed") == "3");
+    CHECK(row.count("distance_m.total"));
+    CHECK(row.count("coverage_F"));
+    CHECK(!row.at("sim_time_s").empty());
+  }
+  const std::string report = readFile(out / "report.md");
+  CHECK_THAT(report, Catch::Contains("# Study tiny"));
+  CHECK_THAT(report, Catch::Contains("reference arm A = `ip`"));
+  CHECK_THAT(report, Catch::Contains("| distance_m.total |"));
+  CHECK_THAT(report, Catch::Contains("Wilcoxon p"));
+  CHECK(nlohmann::json::parse(readFile(out / "runs" / local[0].at("run_id") / "status.json"))
+            .at("exit_code") == 0);
+
+  // The same study as a job list run by GNU parallel, then collected.
+  const fs::path jobs = directory.path / "jobs.txt";
+  const fs::path grid = directory.path / "grid";
+  REQUIRE(study("'" + plan.string() + "' --out '" + grid.string() + "' --emit-jobs '" +
+                jobs.string() + "'") == 0);
+  CHECK(!fs::exists(grid));
+  CHECK(jobIds(jobs).size() == 2u);
+  CHECK(jobIds(jobs)[0] == local[0].at("run_id"));
+  const std::string parallel = "parallel -j 2 < '" + jobs.string() + "' >/dev/null 2>&1";
+  REQUIRE(std::system(parallel.c_str()) == 0);
+  REQUIRE(study("'" + plan.string() + "' --collect '" + grid.string() + "'") == 0);
+  CHECK(deterministicColumns(readFile(grid / "results.csv")) == local);
+  CHECK(fs::exists(grid / "report.md"));
+}
+
+TEST_CASE("an interrupted study stops its runs and --resume runs only the missing ones") {
+  TemporaryDirectory directory;
+  const fs::path plan = directory.path / "plan.yaml";
+  std::ofstream(plan) << "scenes: [" << (kSource / "assets/scenes/office_1.yaml").string()
+                      << "]\nmax_sim_time: 20\nseeds: [3, 4]\n";
+  const fs::path out = directory.path / "study";
+  const std::string out_text = out.string(), plan_text = plan.string();
+  std::vector<std::string> args = {UGVMAV_BINARY, "study", plan_text, "--workers",
+                                   "1",           "--out", out_text};
+  std::vector<char*> argv;
+  for (std::string& arg : args) argv.push_back(arg.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
+  pid_t pid = 0;
+  REQUIRE(posix_spawn(&pid, UGVMAV_BINARY, &actions, nullptr, argv.data(), environ) == 0);
+  posix_spawn_file_actions_destroy(&actions);
+  // Wait for the first run to finish (its status.json), then stop the study during the second.
+  fs::path first;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(5);
+  while (first.empty() && std::chrono::steady_clock::now() < deadline) {
+    std::error_code error;
+    if (fs::is_directory(out / "runs", error))
+      for (const auto& entry : fs::directory_iterator(out / "runs", error))
+        if (fs::exists(entry.path() / "status.json")) first = entry.path();
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  REQUIRE(!first.empty());
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  kill(pid, SIGTERM);
+  int status = 0;
+  REQUIRE(waitpid(pid, &status, 0) == pid);
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 1);
+  // No run of the study is left behind (its children were waited for).
+  CHECK(std::system(("pgrep -f '" + out_text + "/runs' >/dev/null").c_str()) != 0);
+  const auto first_time = fs::last_write_time(first / "summary.json");
+  std::string err;
+  REQUIRE(study("'" + plan_text + "' --resume --out '" + out_text + "'", &err) == 0);
+  CHECK_THAT(err, Catch::Contains("1 of 2 runs already complete, 1 to run"));
+  CHECK_THAT(err, Catch::Contains("1/1 done, 0 failed"));
+  CHECK(fs::last_write_time(first / "summary.json") == first_time);
+  const auto rows = deterministicColumns(readFile(out / "results.csv"));
+  REQUIRE(rows.size() == 2u);
+  CHECK(rows[0].at("status") == "ok");
+  CHECK(rows[1].at("status") == "ok");
+}
+
+TEST_CASE("a failed run is recorded and the others go on") {
+  TemporaryDirectory directory;
+  const fs::path plan = writePlan(directory.path);
+  const fs::path jobs = directory.path / "jobs.txt", out = directory.path / "study";
+  REQUIRE(study("'" + plan.string() + "' --out '" + out.string() + "' --emit-jobs '" +
+                jobs.string() + "'") == 0);
+  const std::vector<std::string> ids = jobIds(jobs);
+  REQUIRE(ids.size() == 2u);
+  // The first run cannot write its summary.json (a directory is in the way): only the run
+  // finds out, at its end.
+  fs::create_directories(out / "runs" / ids[0] / "summary.json");
+  std::string err;
+  CHECK(study("'" + plan.string() + "' --workers 1 --out '" + out.string() + "'", &err) == 1);
+  CHECK_THAT(err, Catch::Contains("2/2 done, 1 failed"));
+  const nlohmann::json record =
+      nlohmann::json::parse(readFile(out / "runs" / ids[0] / "status.json"));
+  CHECK(record.at("exit_code") == 1);
+  CHECK(record.at("status") == "failed");
+  CHECK(!record.at("stderr_tail").get<std::string>().empty());
+  const auto rows = deterministicColumns(readFile(out / "results.csv"));
+  REQUIRE(rows.size() == 2u);
+  CHECK(rows[0].at("status") == "failed");
+  CHECK(rows[0].at("exit_code") == "1");
+  CHECK(rows[1].at("status") == "ok");
+  CHECK_THAT(readFile(out / "report.md"),
+             Catch::Contains("Failed and missing runs") && Catch::Contains(ids[0]));
+}
+
+TEST_CASE("a bad plan is refused before any run, naming PLAN:LINE") {
+  TemporaryDirectory directory;
+  const fs::path out = directory.path / "study";
+  std::string err;
+  fs::path plan = writePlan(directory.path, "  planner.allocator: [ip]\n", "seed: [1]\n");
+  CHECK(study("'" + plan.string() + "' --out '" + out.string() + "'", &err) == 2);
+  CHECK_THAT(err, Catch::Contains(plan.string() + ":7:") && Catch::Contains("seeds"));
+  CHECK(!fs::exists(out));
+  plan =
+      writePlan(directory.path, "  planner.allocator: [ip]\n  sensors.lrf.noise.stdev: [0]\n", "");
+  CHECK(study("'" + plan.string() + "' --out '" + out.string() + "'", &err) == 2);
+  CHECK_THAT(err, Catch::Contains(plan.string() + ":6:") && Catch::Contains("stddev"));
+  CHECK(!fs::exists(out));
+  plan = writePlan(directory.path, "  sensors.lrf.noise.stddev: [0, -1]\n", "");
+  CHECK(study("'" + plan.string() + "' --out '" + out.string() + "'", &err) == 2);
+  CHECK_THAT(err, Catch::Contains(plan.string() + ":5:"));
+  CHECK(!fs::exists(out));
+}

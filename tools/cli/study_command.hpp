@@ -1,0 +1,27 @@
+// `ugvmav study PLAN.yaml`: many independent `ugvmav run` child processes over a plan's grid of
+// scenes, overrides, fleet sizes, start configurations and seeds, on a local pool, as a job list
+// for GNU parallel or Slurm (--emit-jobs), or collected afterwards (--collect); results.csv and
+// report.md (paired comparisons). See docs/studies.md.
+#pragma once
+
+#include <string>
+
+namespace ugvmav::tools {
+
+/// Options of `ugvmav study`.
+struct StudyOptions {
+  std::string plan_file;
+  int workers = 0;        ///< parallel runs (0: std::thread::hardware_concurrency)
+  std::string out;        ///< study folder ("" = out/study-<plan name>/)
+  bool resume = false;    ///< skip runs whose summary.json is complete
+  std::string emit_jobs;  ///< write one shell command per run into this file, run nothing
+  std::string collect;    ///< gather the results of this existing study folder, run nothing
+  /// Throws InputError for options that contradict each other or are out of range.
+  void validate() const;
+};
+
+/// Runs (or emits, or collects) a study; exit code 0 when every run finished, 1 when some
+/// failed or the study was interrupted; InputError / SceneError for bad input.
+int runStudy(const StudyOptions& options);
+
+}  // namespace ugvmav::tools

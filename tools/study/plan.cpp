@@ -1,0 +1,288 @@
+// Study plans: parsing, checks and expansion into runs (see plan.hpp).
+#include "tools/study/plan.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "world/scene.hpp"
+
+namespace ugvmav::tools::study {
+namespace {
+
+int lineOf(const YAML::Node& node) { return node.Mark().line >= 0 ? node.Mark().line + 1 : 1; }
+
+// Collects the problems of one plan, then throws them together.
+class Problems {
+ public:
+  explicit Problems(std::string file) : file_(std::move(file)) {}
+  void add(int line, const std::string& message) { found_.push_back({file_, line, message}); }
+  void throwIfAny() const {
+    if (!found_.empty()) throw world::SceneError(found_);
+  }
+
+ private:
+  std::string file_;
+  std::vector<world::SceneDiagnostic> found_;
+};
+
+// A node as YAML text: the scalar itself, or flow-style YAML for a list or mapping.
+std::string yamlText(const YAML::Node& node) {
+  if (node.IsScalar()) return node.Scalar();
+  if (node.IsNull()) return "";
+  YAML::Emitter emitter;
+  emitter << YAML::Flow << node;
+  return emitter.c_str();
+}
+
+const std::vector<std::string> kPlanKeys = {
+    "name",  "scenes", "max_sim_time", "grid", "fleet_sizes", "starts", "start_configurations",
+    "seeds", "compare"};
+
+}  // namespace
+
+void Plan::validate() const {
+  Problems problems(file.string());
+  if (scenes.empty()) problems.add(1, "scenes: at least one scene file is needed");
+  if (!std::isfinite(max_sim_time) || max_sim_time <= 0.0 || max_sim_time > 1e6)
+    problems.add(1, "max_sim_time: must lie in (0, 1e6] s");
+  if (starts != "scene" && starts != "close" && starts != "far")
+    problems.add(line_of_starts, "starts: must be scene, close or far (" + starts + ")");
+  if (starts == "scene" && !fleet_sizes.empty())
+    problems.add(
+        line_of_fleet_sizes,
+        "fleet_sizes: needs starts: close or far (starts: scene keeps the scene's robots)");
+  if (starts != "scene" && fleet_sizes.empty())
+    problems.add(line_of_starts, "starts: " + starts + " needs fleet_sizes");
+  for (int size : fleet_sizes)
+    if (size < 1 || size > 32)
+      problems.add(line_of_fleet_sizes, "fleet_sizes: each must lie in [1, 32]");
+  if (start_configurations < 1 || start_configurations > 100000)
+    problems.add(1, "start_configurations: must lie in [1, 100000]");
+  if (seeds.empty()) problems.add(1, "seeds: at least one seed is needed");
+  if (!compare.empty() && lineOfKey(*this, compare) == 0)
+    problems.add(1, "compare: " + compare + " is not a grid key");
+  problems.throwIfAny();
+}
+
+Plan parsePlan(const std::string& text, const std::string& display_name,
+               const std::filesystem::path& base_directory) {
+  Problems problems(display_name);
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& error) {
+    problems.add(error.mark.line >= 0 ? error.mark.line + 1 : 1, error.msg);
+    problems.throwIfAny();
+  }
+  if (!root.IsMap()) {
+    problems.add(1, "a plan is a mapping of keys (name, scenes, grid, ...)");
+    problems.throwIfAny();
+  }
+  Plan plan;
+  plan.file = display_name;
+  std::set<std::string> seen;
+  for (const auto& entry : root) {
+    const std::string key = entry.first.Scalar();
+    const YAML::Node& value = entry.second;
+    const int line = lineOf(entry.first);
+    seen.insert(key);
+    try {
+      if (key == "name") {
+        plan.name = value.as<std::string>();
+      } else if (key == "scenes") {
+        if (!value.IsSequence() || value.size() == 0) {
+          problems.add(line, "scenes: must be a list of scene files");
+          continue;
+        }
+        for (const auto& scene : value) {
+          std::filesystem::path path = scene.as<std::string>();
+          if (path.is_relative()) path = base_directory / path;
+          std::error_code error;
+          if (!std::filesystem::is_regular_file(path, error))
+            problems.add(lineOf(scene), "scenes: no such scene file " + path.string());
+          plan.scenes.push_back(std::filesystem::absolute(path).lexically_normal());
+          plan.scene_lines.push_back(lineOf(scene));
+        }
+      } else if (key == "max_sim_time") {
+        plan.max_sim_time = value.as<double>();
+        if (!std::isfinite(plan.max_sim_time) || plan.max_sim_time <= 0.0 ||
+            plan.max_sim_time > 1e6)
+          problems.add(line, "max_sim_time: must lie in (0, 1e6] s");
+      } else if (key == "grid") {
+        if (!value.IsMap()) {
+          problems.add(line, "grid: must map scene keys to lists of values");
+          continue;
+        }
+        for (const auto& axis_node : value) {
+          GridAxis axis;
+          axis.key = axis_node.first.Scalar();
+          axis.line = lineOf(axis_node.first);
+          if (!axis_node.second.IsSequence() || axis_node.second.size() == 0) {
+            problems.add(axis.line, "grid: " + axis.key + " must be a non-empty list of values");
+            continue;
+          }
+          for (const auto& item : axis_node.second) axis.values.push_back(yamlText(item));
+          std::set<std::string> distinct(axis.values.begin(), axis.values.end());
+          if (distinct.size() != axis.values.size())
+            problems.add(axis.line, "grid: " + axis.key + " lists a value twice");
+          if (axis.key == "robots" || axis.key.rfind("robots.", 0) == 0) {
+            if (axis.key != "robots.mav.pose_drift") {
+              problems.add(
+                  axis.line,
+                  "grid: " + axis.key + ": robots are set by fleet_sizes and starts, not the grid");
+              continue;
+            }
+          }
+          if (axis.key == kAllocatorKey)
+            for (const std::string& allocator : axis.values)
+              if (allocator != "ip" && allocator != "greedy")
+                problems.add(axis.line,
+                             "grid: planner.allocator must be ip or greedy (" + allocator + ")");
+          if (axis.key == "robots.mav.pose_drift")
+            for (const std::string& drift : axis.values)
+              if (drift != "true" && drift != "false")
+                problems.add(axis.line,
+                             "grid: robots.mav.pose_drift must be true or false (" + drift + ")");
+          plan.grid.push_back(std::move(axis));
+        }
+      } else if (key == "fleet_sizes") {
+        plan.line_of_fleet_sizes = line;
+        plan.fleet_sizes = value.as<std::vector<int>>();
+        if (plan.fleet_sizes.empty()) problems.add(line, "fleet_sizes: must be a non-empty list");
+        for (int size : plan.fleet_sizes)
+          if (size < 1 || size > 32) problems.add(line, "fleet_sizes: each must lie in [1, 32]");
+      } else if (key == "starts") {
+        plan.line_of_starts = line;
+        plan.starts = value.as<std::string>();
+        if (plan.starts != "scene" && plan.starts != "close" && plan.starts != "far")
+          problems.add(line, "starts: must be scene, close or far (" + plan.starts + ")");
+      } else if (key == "start_configurations") {
+        plan.start_configurations = value.as<int>();
+        if (plan.start_configurations < 1 || plan.start_configurations > 100000)
+          problems.add(line, "start_configurations: must lie in [1, 100000]");
+      } else if (key == "seeds") {
+        if (!value.IsSequence() || value.size() == 0) {
+          problems.add(line, "seeds: must be a non-empty list of integers");
+          continue;
+        }
+        plan.seeds = value.as<std::vector<std::uint64_t>>();
+      } else if (key == "compare") {
+        plan.compare = value.as<std::string>();
+      } else {
+        problems.add(line, world::unknownKeyMessage("", key, kPlanKeys));
+      }
+    } catch (const YAML::Exception& error) {
+      problems.add(lineOf(value), key + ": " + error.msg);
+    }
+  }
+  if (!seen.count("scenes")) problems.add(1, "scenes: missing (a list of scene files)");
+  if (plan.name.empty()) plan.name = std::filesystem::path(display_name).stem().string();
+  if (!plan.compare.empty() && lineOfKey(plan, plan.compare) == 0)
+    problems.add(lineOf(root["compare"]),
+                 "compare: " + plan.compare + " is not a grid key (the arms are its values)");
+  if (!plan.compare.empty() && lineOfKey(plan, plan.compare) != 0)
+    for (const GridAxis& axis : plan.grid)
+      if (axis.key == plan.compare && axis.values.size() < 2)
+        problems.add(axis.line, "compare: " + plan.compare + " needs at least two values");
+  if (plan.starts == "scene" && !plan.fleet_sizes.empty())
+    problems.add(
+        plan.line_of_fleet_sizes,
+        "fleet_sizes: needs starts: close or far (starts: scene keeps the scene's robots)");
+  if (plan.starts != "scene" && plan.fleet_sizes.empty())
+    problems.add(plan.line_of_starts, "starts: " + plan.starts + " needs fleet_sizes");
+  problems.throwIfAny();
+  return plan;
+}
+
+Plan loadPlan(const std::filesystem::path& file) {
+  std::ifstream stream(file, std::ios::binary);
+  if (!stream) throw world::SceneError({{file.string(), 1, "cannot read the plan file"}});
+  std::stringstream buffer;
+  buffer << stream.rdbuf();
+  Plan plan = parsePlan(buffer.str(), file.string(), std::filesystem::absolute(file).parent_path());
+  plan.file = std::filesystem::absolute(file).lexically_normal();
+  return plan;
+}
+
+std::string fnv1aHex(const std::string& text) {
+  std::uint64_t hash = 14695981039346656037ull;
+  for (unsigned char c : text) {
+    hash ^= c;
+    hash *= 1099511628211ull;
+  }
+  char digits[17];
+  std::snprintf(digits, sizeof digits, "%016llx", static_cast<unsigned long long>(hash));
+  return digits;
+}
+
+std::string runId(const std::string& scene_file_name,
+                  std::vector<std::pair<std::string, std::string>> values, int fleet_size,
+                  int start, std::uint64_t seed) {
+  std::sort(values.begin(), values.end());
+  std::string text = "scene=" + scene_file_name + "\n";
+  for (const auto& [key, value] : values) text += key + "=" + value + "\n";
+  text += "fleet_size=" + std::to_string(fleet_size) + "\nstart=" + std::to_string(start) +
+          "\nseed=" + std::to_string(seed) + "\n";
+  return fnv1aHex(text);
+}
+
+std::vector<RunSpec> expandPlan(const Plan& plan) {
+  std::vector<std::vector<std::pair<std::string, std::string>>> cells = {{}};
+  for (const GridAxis& axis : plan.grid) {
+    std::vector<std::vector<std::pair<std::string, std::string>>> next;
+    for (const auto& cell : cells)
+      for (const std::string& value : axis.values) {
+        auto extended = cell;
+        extended.emplace_back(axis.key, value);
+        next.push_back(std::move(extended));
+      }
+    cells = std::move(next);
+  }
+  const std::vector<int> fleet_sizes =
+      plan.fleet_sizes.empty() ? std::vector<int>{0} : plan.fleet_sizes;
+  const int starts = plan.starts == "scene" ? 1 : plan.start_configurations;
+  std::vector<RunSpec> runs;
+  for (std::size_t scene = 0; scene < plan.scenes.size(); ++scene)
+    for (const auto& cell : cells)
+      for (int fleet_size : fleet_sizes)
+        for (int start = 0; start < starts; ++start)
+          for (std::uint64_t seed : plan.seeds) {
+            RunSpec run;
+            run.scene_index = scene;
+            run.values = cell;
+            run.fleet_size = fleet_size;
+            run.start = start;
+            run.seed = seed;
+            run.id = runId(plan.scenes[scene].filename().string(), cell, fleet_size, start, seed);
+            runs.push_back(std::move(run));
+          }
+  return runs;
+}
+
+std::vector<std::string> setOptions(const RunSpec& run) {
+  std::vector<std::string> sets;
+  for (const auto& [key, value] : run.values)
+    if (key != kAllocatorKey) sets.push_back(key + "=" + value);
+  return sets;
+}
+
+std::string allocatorOf(const RunSpec& run) {
+  for (const auto& [key, value] : run.values)
+    if (key == kAllocatorKey) return value;
+  return "ip";
+}
+
+int lineOfKey(const Plan& plan, const std::string& key) {
+  for (const GridAxis& axis : plan.grid)
+    if (axis.key == key) return axis.line;
+  return 0;
+}
+
+}  // namespace ugvmav::tools::study

@@ -1,0 +1,97 @@
+// Unit tests of study plans: expansion, stable run ids, PLAN:LINE messages for bad plans.
+#include "tools/study/plan.hpp"
+
+#include <catch2/catch.hpp>
+#include <set>
+
+#include "world/scene.hpp"
+
+namespace {
+
+using namespace ugvmav::tools::study;
+
+const std::filesystem::path kScenes = UGVMAV_SOURCE_DIR "/assets/scenes";
+
+std::string messageOf(const std::string& text) {
+  try {
+    parsePlan(text, "plan.yaml", kScenes);
+  } catch (const ugvmav::world::SceneError& error) {
+    return error.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("a plan expands into every combination in plan order") {
+  const Plan plan = parsePlan(
+      "name: t\nscenes: [office_1.yaml, office_2.yaml]\nmax_sim_time: 15\n"
+      "grid:\n  planner.allocator: [ip, greedy]\n  sensors.lrf.noise.stddev: [0, 0.01, 0.03]\n"
+      "seeds: [1, 2]\ncompare: planner.allocator\n",
+      "plan.yaml", kScenes);
+  CHECK(plan.name == "t");
+  CHECK(plan.max_sim_time == 15.0);
+  CHECK(plan.compare == "planner.allocator");
+  const std::vector<RunSpec> runs = expandPlan(plan);
+  REQUIRE(runs.size() == 2u * 2u * 3u * 2u);
+  CHECK(runs[0].values[0].second == "ip");
+  CHECK(runs[0].values[1].second == "0");
+  CHECK(runs[0].seed == 1);
+  CHECK(runs[1].seed == 2);
+  CHECK(allocatorOf(runs[0]) == "ip");
+  CHECK(setOptions(runs[0]) == std::vector<std::string>{"sensors.lrf.noise.stddev=0"});
+  std::set<std::string> ids;
+  for (const RunSpec& run : runs) {
+    CHECK(run.id.size() == 16u);
+    ids.insert(run.id);
+  }
+  CHECK(ids.size() == runs.size());
+}
+
+TEST_CASE("run ids are stable and ignore the order of the overrides") {
+  CHECK(fnv1aHex("") == "cbf29ce484222325");
+  CHECK(fnv1aHex("a") == "af63dc4c8601ec8c");
+  const std::string id = runId("office_1.yaml", {{"b", "1"}, {"a", "2"}}, 0, 0, 1);
+  CHECK(id == runId("office_1.yaml", {{"a", "2"}, {"b", "1"}}, 0, 0, 1));
+  CHECK(id != runId("office_1.yaml", {{"a", "2"}, {"b", "1"}}, 0, 0, 2));
+  CHECK(id != runId("office_1.yaml", {{"a", "2"}, {"b", "1"}}, 0, 1, 1));
+  CHECK(id != runId("office_1.yaml", {{"a", "2"}, {"b", "1"}}, 2, 0, 1));
+  CHECK(id != runId("office_2.yaml", {{"a", "2"}, {"b", "1"}}, 0, 0, 1));
+  const Plan plan = parsePlan("scenes: [office_1.yaml]\ngrid:\n  planner.replan: [all_arrived]\n",
+                              "plan.yaml", kScenes);
+  CHECK(expandPlan(plan)[0].id == expandPlan(plan)[0].id);
+  CHECK(expandPlan(plan)[0].id ==
+        runId("office_1.yaml", {{"planner.replan", "all_arrived"}}, 0, 0, 1));
+}
+
+TEST_CASE("fleet sizes and start configurations multiply the runs") {
+  const Plan plan = parsePlan(
+      "scenes: [office_1.yaml]\nfleet_sizes: [2, 3]\nstarts: close\nstart_configurations: 4\n"
+      "seeds: [7]\n",
+      "plan.yaml", kScenes);
+  const std::vector<RunSpec> runs = expandPlan(plan);
+  REQUIRE(runs.size() == 8u);
+  CHECK(runs[0].fleet_size == 2);
+  CHECK(runs[3].start == 3);
+  CHECK(runs[4].fleet_size == 3);
+}
+
+TEST_CASE("bad plans are refused with PLAN:LINE messages") {
+  CHECK_THAT(messageOf("scenes: [office_1.yaml]\nseed: [1]\n"),
+             Catch::Contains("plan.yaml:2:") && Catch::Contains("seeds"));
+  CHECK_THAT(messageOf("name: x\nscenes: [nowhere.yaml]\n"),
+             Catch::Contains("plan.yaml:2:") && Catch::Contains("nowhere.yaml"));
+  CHECK_THAT(messageOf("scenes: [office_1.yaml]\ngrid:\n  planner.allocator: [ip, best]\n"),
+             Catch::Contains("plan.yaml:3:") && Catch::Contains("ip or greedy"));
+  CHECK_THAT(messageOf("scenes: [office_1.yaml]\ngrid:\n  a: [1]\ncompare: b\n"),
+             Catch::Contains("plan.yaml:4:") && Catch::Contains("not a grid key"));
+  CHECK_THAT(messageOf("scenes: [office_1.yaml]\nfleet_sizes: [2]\n"),
+             Catch::Contains("plan.yaml:2:") && Catch::Contains("starts"));
+  CHECK_THAT(messageOf("scenes: [office_1.yaml]\nstarts: near\nfleet_sizes: [2]\n"),
+             Catch::Contains("plan.yaml:2:") && Catch::Contains("scene, close or far"));
+  CHECK_THAT(messageOf("scenes: [office_1.yaml]\nmax_sim_time: -1\n"),
+             Catch::Contains("plan.yaml:2:"));
+  CHECK_THAT(messageOf("grid: {}\n"), Catch::Contains("scenes: missing"));
+  CHECK_THAT(messageOf("scenes: [office_1.yaml]\ngrid:\n  robots: [[]]\n"),
+             Catch::Contains("plan.yaml:3:") && Catch::Contains("fleet_sizes"));
+}
