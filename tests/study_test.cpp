@@ -173,8 +173,9 @@ TEST_CASE("an interrupted study stops its runs and --resume runs only the missin
   REQUIRE(waitpid(pid, &status, 0) == pid);
   REQUIRE(WIFEXITED(status));
   CHECK(WEXITSTATUS(status) == 1);
-  // No run of the study is left behind (its children were waited for).
-  CHECK(std::system(("pgrep -f '" + out_text + "/runs' >/dev/null").c_str()) != 0);
+  // No run of the study is left behind (its children were waited for; "[r]" keeps the shell
+  // running pgrep from matching itself).
+  CHECK(std::system(("pgrep -f '" + out_text + "/[r]uns' >/dev/null").c_str()) != 0);
   const auto first_time = fs::last_write_time(first / "summary.json");
   std::string err;
   REQUIRE(study("'" + plan_text + "' --resume --out '" + out_text + "'", &err) == 0);

@@ -334,11 +334,16 @@ void writeResults(const Study& study, const fs::path& out) {
   std::vector<Outcome> outcomes;
   std::vector<std::map<std::string, std::string>> metrics;
   std::set<std::string> metric_names;
+  // Summary values already in a fixed column (the seed) are not repeated.
+  std::set<std::string> fixed_columns = {"run_id",     "status", "exit_code", "scene",
+                                         "fleet_size", "start",  "seed"};
+  for (const study::GridAxis& axis : plan.grid) fixed_columns.insert(axis.key);
   for (const RunSpec& run : study.runs) {
     outcomes.push_back(outcomeOf(out / "runs" / run.id));
     std::map<std::string, std::string> flat;
     if (outcomes.back().status == "ok") flatten(outcomes.back().summary, "", flat);
-    for (const auto& entry : flat) metric_names.insert(entry.first);
+    for (const auto& entry : flat)
+      if (!fixed_columns.count(entry.first)) metric_names.insert(entry.first);
     metrics.push_back(std::move(flat));
   }
   // results.csv
