@@ -234,3 +234,31 @@ TEST_CASE("a bad plan is refused before any run, naming PLAN:LINE") {
   CHECK_THAT(err, Catch::Contains(plan.string() + ":5:"));
   CHECK(!fs::exists(out));
 }
+
+TEST_CASE("fleet sizes with close starts become robots overrides the scene accepts") {
+  TemporaryDirectory directory;
+  const fs::path plan = directory.path / "plan.yaml";
+  std::ofstream(plan) << "scenes: [" << (kSource / "assets/scenes/office_1.yaml").string()
+                      << "]\nmax_sim_time: 10\nfleet_sizes: [2]\nstarts: close\n"
+                         "start_configurations: 2\nseeds: [1]\n";
+  const fs::path jobs = directory.path / "jobs.txt", again = directory.path / "again.txt";
+  const fs::path out = directory.path / "study";
+  REQUIRE(study("'" + plan.string() + "' --out '" + out.string() + "' --emit-jobs '" +
+                jobs.string() + "'") == 0);
+  REQUIRE(study("'" + plan.string() + "' --out '" + out.string() + "' --emit-jobs '" +
+                again.string() + "'") == 0);
+  CHECK(readFile(jobs) == readFile(again));
+  std::istringstream lines(readFile(jobs));
+  std::vector<std::string> robots;
+  const std::regex override_text("'robots=(\\[[^']*\\])'");
+  for (std::string line; std::getline(lines, line);) {
+    std::smatch match;
+    REQUIRE(std::regex_search(line, match, override_text));
+    robots.push_back(match[1]);
+  }
+  REQUIRE(robots.size() == 2u);
+  CHECK(robots[0] != robots[1]);
+  CHECK_THAT(robots[0], Catch::Contains("name: mav2, type: mav") &&
+                            Catch::Contains("partner: ugv2") && !Catch::Contains("ugv3"));
+  CHECK(!fs::exists(out));
+}
