@@ -92,7 +92,10 @@ Plan parsePlan(const std::string& text, const std::string& display_name,
     const std::string key = entry.first.Scalar();
     const YAML::Node& value = entry.second;
     const int line = lineOf(entry.first);
-    seen.insert(key);
+    if (!seen.insert(key).second) {
+      problems.add(line, key + ": given twice");
+      continue;
+    }
     try {
       if (key == "name") {
         plan.name = value.as<std::string>();
@@ -107,6 +110,11 @@ Plan parsePlan(const std::string& text, const std::string& display_name,
           std::error_code error;
           if (!std::filesystem::is_regular_file(path, error))
             problems.add(lineOf(scene), "scenes: no such scene file " + path.string());
+          for (const std::filesystem::path& earlier : plan.scenes)
+            if (earlier.filename() == path.filename())
+              problems.add(lineOf(scene), "scenes: two scene files named " +
+                                              path.filename().string() +
+                                              " (run ids hash the file name; rename one)");
           plan.scenes.push_back(std::filesystem::absolute(path).lexically_normal());
           plan.scene_lines.push_back(lineOf(scene));
         }

@@ -92,6 +92,10 @@ TEST_CASE("bad plans are refused with PLAN:LINE messages") {
   CHECK_THAT(messageOf("scenes: [office_1.yaml]\nmax_sim_time: -1\n"),
              Catch::Contains("plan.yaml:2:"));
   CHECK_THAT(messageOf("grid: {}\n"), Catch::Contains("scenes: missing"));
+  CHECK_THAT(messageOf("scenes: [office_1.yaml]\nseeds: [1]\nseeds: [2]\n"),
+             Catch::Contains("plan.yaml:3:") && Catch::Contains("given twice"));
+  CHECK_THAT(messageOf("scenes: [office_1.yaml, ../scenes/office_1.yaml]\n"),
+             Catch::Contains("plan.yaml:1:") && Catch::Contains("two scene files"));
   CHECK_THAT(messageOf("scenes: [office_1.yaml]\ngrid:\n  robots: [[]]\n"),
              Catch::Contains("plan.yaml:3:") && Catch::Contains("fleet_sizes"));
 }
