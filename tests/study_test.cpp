@@ -229,6 +229,12 @@ TEST_CASE("a bad plan is refused before any run, naming PLAN:LINE") {
   CHECK(study("'" + plan.string() + "' --out '" + out.string() + "'", &err) == 2);
   CHECK_THAT(err, Catch::Contains(plan.string() + ":6:") && Catch::Contains("stddev"));
   CHECK(!fs::exists(out));
+  plan = writePlan(directory.path, "  planner.allocator: [ip]\n", "");
+  CHECK(study("'" + plan.string() + "' --out '" + out.string() +
+                  "' --emit-jobs /nonexistent/jobs.txt",
+              &err) == 2);
+  CHECK_THAT(err, Catch::Contains("--emit-jobs: folder /nonexistent does not exist"));
+  CHECK(!fs::exists(out));
   plan = writePlan(directory.path, "  sensors.lrf.noise.stddev: [0, -1]\n", "");
   CHECK(study("'" + plan.string() + "' --out '" + out.string() + "'", &err) == 2);
   CHECK_THAT(err, Catch::Contains(plan.string() + ":5:"));

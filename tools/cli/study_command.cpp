@@ -625,14 +625,25 @@ int runStudy(const StudyOptions& options) {
                                  ? options.out
                                  : (fs::path("out") / ("study-" + study.plan.name)).string();
   study.out = fs::absolute(folder).lexically_normal();
+  std::error_code error;
 
   if (!options.collect.empty()) {
-    std::error_code error;
     if (!fs::is_directory(study.out / "runs", error))
       throw InputError("--collect: " + options.collect + " has no runs/ folder");
     writeResults(study, study.out);
     return kExitOk;
   }
+  if (!options.emit_jobs.empty()) {
+    const fs::path jobs_folder = fs::absolute(options.emit_jobs).parent_path();
+    if (!fs::is_directory(jobs_folder, error))
+      throw InputError("--emit-jobs: folder " + jobs_folder.string() + " does not exist");
+    if (fs::is_directory(options.emit_jobs, error))
+      throw InputError("--emit-jobs: " + options.emit_jobs + " is a folder");
+  }
+  if (options.collect.empty() && fs::exists(study.out, error) &&
+      !fs::is_directory(study.out, error))
+    throw InputError("--out: " + study.out.string() + " exists and is not a folder");
+
   if (!options.emit_jobs.empty()) {
     const std::string self = fs::read_symlink("/proc/self/exe").string();
     std::string jobs;
