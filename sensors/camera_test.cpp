@@ -10,6 +10,7 @@
 #include "world/geometry.hpp"
 #include "world/ray_caster.hpp"
 #include "world/scene.hpp"
+#include "world/textures.hpp"
 
 namespace sensors = ugvmav::sensors;
 namespace world = ugvmav::world;
@@ -137,7 +138,7 @@ TEST_CASE(
   REQUIRE(intrinsics.fovVertical() >= marker_params.fov_vertical);
   world::Rng rng(11);
   const std::vector<world::Solid> solids = world::sceneSolids(scene);
-  int visible = 0, occluded = 0;
+  int visible = 0, occluded = 0, read = 0;
   for (int trial = 0; trial < 4000 && (visible < 25 || occluded < 8); ++trial) {
     const Eigen::Vector2d ugv(scene.bounds_min.x() + rng.uniform() * scene.size().x(),
                               scene.bounds_min.y() + rng.uniform() * scene.size().y());
@@ -214,11 +215,36 @@ TEST_CASE(
       ++visible;
       CHECK(clear == 4);
       CHECK(dark == 4);
+      if (seen.distance < 2.5) {
+        // The 6 x 6 code reads right way round: the centre of cell (row, column) of markerBits()
+        // lies at x = (column + 0.5) / 8 - 0.5, y = 0.5 - (row + 0.5) / 8 marker sides (row 0 at
+        // +y: x right and y up seen from below).
+        const std::vector<int>& bits = world::markerBits();
+        int matching = 0;
+        for (int row = 1; row < 7; ++row) {
+          for (int column = 1; column < 7; ++column) {
+            const Eigen::Vector3d cell =
+                X_CW * (center + marker_params.marker_size * (((column + 0.5) / 8 - 0.5) * x_axis +
+                                                              (0.5 - (row + 0.5) / 8) * y_axis));
+            const Eigen::Vector2d at = project(intrinsics, cell);
+            const std::size_t i = static_cast<std::size_t>(std::lround(at.y())) * intrinsics.width +
+                                  static_cast<std::size_t>(std::lround(at.x()));
+            const int brightness =
+                (frame.rgb[3 * i] + frame.rgb[3 * i + 1] + frame.rgb[3 * i + 2]) / 3;
+            matching +=
+                (brightness > 110) == (bits[static_cast<std::size_t>(row * 8 + column)] != 0);
+          }
+        }
+        INFO("marker cells read right: " << matching << " of 36");
+        CHECK(matching >= 32);
+        ++read;
+      }
     } else {
       ++occluded;
       CHECK(clear < 4);
     }
   }
   CHECK(visible >= 25);
+  CHECK(read >= 5);
   CHECK(occluded >= 8);
 }

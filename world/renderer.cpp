@@ -251,13 +251,11 @@ uniform vec3 light_direction;
 layout(location = 0) out vec4 colour;
 layout(location = 1) out float depth;
 void main() {
-  vec3 albedo;
+  // Sampled outside any branch: implicit derivatives (the mip level) are defined only in uniform
+  // control flow.
+  vec3 sampled = texture(textures, texcoord).rgb;
   bool off_marker = any(lessThan(texcoord.xy, vec2(0.0))) || any(greaterThan(texcoord.xy, vec2(1.0)));
-  if (int(texcoord.z + 0.5) == marker_layer && off_marker) {
-    albedo = marker_surround;
-  } else {
-    albedo = texture(textures, texcoord).rgb;
-  }
+  vec3 albedo = int(texcoord.z + 0.5) == marker_layer && off_marker ? marker_surround : sampled;
   float diffuse = abs(dot(normalize(world_normal), light_direction));
   colour = vec4(albedo * (0.45 + 0.55 * diffuse), 1.0);
   depth = eye_depth;
@@ -428,9 +426,11 @@ std::vector<Vertex> robotVertices(const std::vector<RenderRobot>& robots,
       if (bottom && mav && robot.marker_size > 0.0) {
         material = Material::Marker;
         for (int k = 0; k < 3; ++k) {
-          // Marker frame (MarkerTracker): x forward, y = down x forward = the body's right.
+          // Marker frame (MarkerTracker): x forward, z down (its normal, towards a viewer
+          // below), y = z x x = the body's right. Seen from below, x right and y up (ArUco's
+          // convention): the texture's columns run along +x, its top row lies at +y.
           uv[k] = Eigen::Vector2d(0.5 + local[k].x() / robot.marker_size,
-                                  0.5 - local[k].y() / robot.marker_size);
+                                  0.5 + local[k].y() / robot.marker_size);
         }
       } else if (top || bottom) {
         for (int k = 0; k < 3; ++k)
@@ -609,6 +609,9 @@ struct Renderer::Impl {
   }
 
   void makeCurrent() {
+    // The bound API is per thread (OpenGL ES by default): bind OpenGL first, or another thread
+    // would neither see nor release this context.
+    eglBindAPI(EGL_OPENGL_API);
     if (eglGetCurrentContext() != context &&
         !eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context)) {
       throw RenderError("renderer: eglMakeCurrent failed: " + eglErrorName(eglGetError()));
@@ -721,6 +724,7 @@ struct Renderer::Impl {
   }
 
   void destroy() {
+    eglBindAPI(EGL_OPENGL_API);
     if (context != EGL_NO_CONTEXT) {
       if (eglGetCurrentContext() == context ||
           eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, context)) {

@@ -98,6 +98,7 @@ struct CameraFrameWriter::State {
   std::condition_variable changed;
   std::deque<Job> queue;
   bool closing = false;
+  bool abandoned = false;  // finished by the destructor, not by finish()
   std::exception_ptr error;
   std::thread worker;
 
@@ -155,7 +156,10 @@ CameraFrameWriter::CameraFrameWriter(std::filesystem::path directory,
 }
 
 CameraFrameWriter::~CameraFrameWriter() {
+  // Not finished explicitly (an error elsewhere ends the run): write what is queued, but leave no
+  // video behind that would pass for complete.
   try {
+    state_->abandoned = true;
     finish();
   } catch (...) {
   }
@@ -186,7 +190,10 @@ void CameraFrameWriter::finish() {
   state_->worker.join();
   if (state_->video.isOpened()) {
     state_->video.release();
-    if (!state_->error) {
+    if (state_->error || state_->abandoned) {
+      std::error_code ignored;
+      std::filesystem::remove(state_->video_partial, ignored);
+    } else {
       std::error_code ignored;
       std::filesystem::rename(state_->video_partial, state_->video_file, ignored);
       if (ignored) {

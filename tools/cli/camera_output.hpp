@@ -46,7 +46,8 @@ class CameraFrameWriter {
   /// at `video_rate` Hz (written as .NAME.partial.EXT beside it, renamed when finished).
   CameraFrameWriter(std::filesystem::path directory, std::filesystem::path video_file = {},
                     double video_rate = 10.0);
-  /// Finishes (see finish()); an error then is dropped: call finish() to see it.
+  /// Writes what is queued; a video not finished by finish() is removed (an error elsewhere ended
+  /// the stream), and an error then is dropped: call finish() to see it.
   ~CameraFrameWriter();
   CameraFrameWriter(const CameraFrameWriter&) = delete;
   CameraFrameWriter& operator=(const CameraFrameWriter&) = delete;
