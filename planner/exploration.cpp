@@ -760,8 +760,19 @@ StopReason Exploration::run(const std::function<bool()>& should_stop,
     }
     if (step >= next_coverage_step_) {
       const double coverage = coverageF();
-      if (!t90_ && coverage >= 0.90) t90_ = fleet_->time();
-      if (!t99_ && coverage >= 0.99) t99_ = fleet_->time();
+      const auto per_agent = [&] {
+        double total = 0.0;
+        for (const auto& agent : fleet_->agents()) total += agent->distance.total();
+        return fleet_->agents().empty() ? 0.0 : total / fleet_->agents().size();
+      };
+      if (!t90_ && coverage >= 0.90) {
+        t90_ = fleet_->time();
+        distance_at_90_ = per_agent();
+      }
+      if (!t99_ && coverage >= 0.99) {
+        t99_ = fleet_->time();
+        distance_at_99_ = per_agent();
+      }
       next_coverage_step_ = step + coverage_steps;
     }
     if (progress && step % progress_steps == 0 && step > 0) progress();
@@ -989,6 +1000,8 @@ ExplorationMetrics Exploration::metrics() {
   metrics.violations = violations_;
   metrics.t90 = t90_;
   metrics.t99 = t99_;
+  metrics.distance_per_agent_at_90 = distance_at_90_;
+  metrics.distance_per_agent_at_99 = distance_at_99_;
   std::size_t sum = 0, united = 0;
   const std::size_t cells = free_floor_.size();
   for (std::size_t c = 0; c < cells; ++c) {

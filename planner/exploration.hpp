@@ -128,7 +128,10 @@ struct ExplorationMetrics {
   double distance_total = 0.0;
   double mean_distance_per_agent = 0.0;
   int collisions = 0, role_transitions = 0, ip_fallbacks = 0, violations = 0;
-  std::optional<double> t90, t99;       ///< first time coverage_F reached 0.90 / 0.99
+  std::optional<double> t90, t99;  ///< first time coverage_F reached 0.90 / 0.99
+  /// Mean distance per agent (m) travelled by t90 / t99: the cost of exploring 90% / 99% of F
+  /// (comparable between runs that stop at the time limit and runs that complete).
+  std::optional<double> distance_per_agent_at_90, distance_per_agent_at_99;
   double overlap_ratio = 0.0;           ///< Σ per-agent observed cells / their union − 1
   double unmapped_elevated_area = 0.0;  ///< m² of the elevated region not mapped from above
   std::vector<LeftoverTarget> leftover;
@@ -245,6 +248,7 @@ class Exploration {
   double mapping_ms_ = 0.0;
   long next_sample_step_ = 0, next_coverage_step_ = 0;
   std::optional<double> t90_, t99_;
+  std::optional<double> distance_at_90_, distance_at_99_;  ///< mean per agent, m
   double pose_error_sum_ = 0.0, pose_error_max_ = 0.0;
   std::size_t pose_error_samples_ = 0;
   int ip_fallbacks_ = 0, violations_ = 0;

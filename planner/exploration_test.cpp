@@ -76,6 +76,12 @@ TEST_CASE("a room with a desk and a table on legs is explored to completion") {
   REQUIRE(metrics.t90);
   CHECK(*metrics.t90 <= metrics.sim_time);
   CHECK(metrics.distance_total > 0.0);
+  // The distance by 90% / 99% of F: no more than the whole run's, the 99% one no less.
+  REQUIRE(metrics.distance_per_agent_at_90);
+  REQUIRE(metrics.distance_per_agent_at_99);
+  CHECK(*metrics.distance_per_agent_at_90 > 0.0);
+  CHECK(*metrics.distance_per_agent_at_90 <= *metrics.distance_per_agent_at_99);
+  CHECK(*metrics.distance_per_agent_at_99 <= metrics.mean_distance_per_agent + 1e-9);
   CHECK(metrics.overlap_ratio >= 0.0);
   // Every iteration was recorded, with its allocator status.
   REQUIRE(run.exploration->iterations().size() == static_cast<std::size_t>(metrics.iterations));

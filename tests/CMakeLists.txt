@@ -41,3 +41,7 @@ add_dependencies(study_test ugvmav)
 ugvmav_target_defaults(study_test)
 catch_discover_tests(study_test TEST_PREFIX "study_test." WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                      PROPERTIES TIMEOUT 1200)
+
+# tools/plot_study.py on a synthetic study folder (Debian's python3 with matplotlib and yaml).
+add_test(NAME plot_study_test COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/plot_study_test.py)
+set_tests_properties(plot_study_test PROPERTIES ENVIRONMENT "MPLBACKEND=Agg")

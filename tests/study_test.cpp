@@ -268,3 +268,103 @@ TEST_CASE("fleet sizes with close starts become robots overrides the scene accep
                             Catch::Contains("partner: ugv2") && !Catch::Contains("ugv3"));
   CHECK(!fs::exists(out));
 }
+
+TEST_CASE("named arms and one-at-a-time sweeps give paired cells and their columns") {
+  TemporaryDirectory directory;
+  const fs::path plan = directory.path / "plan.yaml";
+  std::ofstream(plan) << "name: arms\nscenes: ["
+                      << (kSource / "assets/scenes/office_1.yaml").string()
+                      << "]\nmax_sim_time: 15\nsweeps:\n"
+                         "  - sensors.lrf.noise.stddev: [0.02]\n"
+                         "  - sensors.sonar.noise.stddev: [0.03]\n"
+                         "seeds: [3]\narms:\n  ip: {}\n  greedy: {planner.allocator: greedy}\n";
+  const fs::path out = directory.path / "out";
+  std::string err;
+  REQUIRE(study("'" + plan.string() + "' --workers 2 --quiet --out '" + out.string() + "'", &err) ==
+          0);
+  CHECK(err.empty());  // --quiet
+  const auto rows = deterministicColumns(readFile(out / "results.csv"));
+  REQUIRE(rows.size() == 4u);
+  CHECK(rows[0].at("arm") == "ip");
+  CHECK(rows[1].at("arm") == "greedy");
+  CHECK(rows[0].at("planner.allocator").empty());  // the reference arm keeps the scene's
+  CHECK(rows[1].at("planner.allocator") == "greedy");
+  CHECK(rows[0].at("sensors.lrf.noise.stddev") == "0.02");
+  CHECK(rows[0].at("sensors.sonar.noise.stddev").empty());
+  CHECK(rows[3].at("sensors.sonar.noise.stddev") == "0.03");
+  const auto allocatorOf = [&](const std::map<std::string, std::string>& row) {
+    return nlohmann::json::parse(readFile(out / "runs" / row.at("run_id") / "summary.json"))
+        .at("allocator")
+        .get<std::string>();
+  };
+  CHECK(allocatorOf(rows[1]) == "greedy");  // the run itself used the arm's allocator
+  CHECK(allocatorOf(rows[0]) == "ip");
+  for (const auto& row : rows) CHECK(row.at("status") == "ok");
+  const std::string report = readFile(out / "report.md");
+  CHECK_THAT(report, Catch::Contains("- arm `greedy`: planner.allocator=greedy"));
+  CHECK_THAT(report, Catch::Contains("- arm `ip`: the scene as it is"));
+  CHECK_THAT(report, Catch::Contains("## office_1.yaml, sensors.lrf.noise.stddev=0.02"));
+  CHECK_THAT(report, Catch::Contains("## office_1.yaml, sensors.sonar.noise.stddev=0.03"));
+  std::size_t paired = 0;
+  for (std::size_t at = report.find("Paired, B = `greedy` vs A = `ip`"); at != std::string::npos;
+       at = report.find("Paired, B = `greedy` vs A = `ip`", at + 1))
+    ++paired;
+  CHECK(paired == 2u);
+  CHECK_THAT(report, Catch::Contains("| distance_per_agent_at_99_m |"));
+  // Wins: the higher coverage wins, the lower distance wins (first cell: rows 0 and 1).
+  const auto winsOf = [&](const std::string& metric) {
+    const std::size_t table = report.find("Paired, B = `greedy` vs A = `ip`");
+    const std::size_t at = report.find("| " + metric + " | 1 |", table);
+    REQUIRE(at != std::string::npos);
+    std::vector<std::string> cells;
+    std::istringstream line(report.substr(at, report.find('\n', at) - at));
+    for (std::string cell; std::getline(line, cell, '|');) cells.push_back(cell);
+    REQUIRE(cells.size() >= 8u);  // "", metric, pairs, ratio, median, wins A, wins B, ties
+    return std::make_pair(std::stoi(cells[5]), std::stoi(cells[6]));
+  };
+  const double coverage_ip = std::stod(rows[0].at("coverage_F"));
+  const double coverage_greedy = std::stod(rows[1].at("coverage_F"));
+  if (coverage_ip != coverage_greedy)
+    CHECK(winsOf("coverage_F") ==
+          (coverage_ip > coverage_greedy ? std::make_pair(1, 0) : std::make_pair(0, 1)));
+  const double distance_ip = std::stod(rows[0].at("distance_m.total"));
+  const double distance_greedy = std::stod(rows[1].at("distance_m.total"));
+  if (distance_ip != distance_greedy)
+    CHECK(winsOf("distance_m.total") ==
+          (distance_ip < distance_greedy ? std::make_pair(1, 0) : std::make_pair(0, 1)));
+}
+
+TEST_CASE("six close pairs fit in office_1, drawn pair by pair") {
+  TemporaryDirectory directory;
+  const fs::path plan = directory.path / "plan.yaml";
+  std::ofstream(plan) << "scenes: [" << (kSource / "assets/scenes/office_1.yaml").string()
+                      << "]\nfleet_sizes: [6]\nstarts: close\nstart_configurations: 3\n";
+  const fs::path jobs = directory.path / "jobs.txt";
+  std::string err;
+  REQUIRE(study("'" + plan.string() + "' --out '" + (directory.path / "s").string() +
+                    "' --emit-jobs '" + jobs.string() + "'",
+                &err) == 0);
+  std::istringstream lines(readFile(jobs));
+  int count = 0;
+  for (std::string line; std::getline(lines, line); ++count)
+    CHECK_THAT(line, Catch::Contains("name: ugv6, type: ugv") && Catch::Contains("partner: ugv6"));
+  CHECK(count == 3);
+}
+
+TEST_CASE("bench study times one worker against two on the same plan") {
+  TemporaryDirectory logs;
+  const std::string command =
+      "'" UGVMAV_BINARY "' bench study --max-sim-time 5 --workers 2 --json > '" +
+      (logs.path / "out").string() + "' 2>'" + (logs.path / "err").string() + "'";
+  REQUIRE(std::system(command.c_str()) == 0);
+  const nlohmann::json result = nlohmann::json::parse(readFile(logs.path / "out"));
+  CHECK(result.at("runs") == 4);
+  CHECK(result.at("workers") == 2);
+  CHECK(result.at("results_identical") == true);
+  CHECK(result.at("one_worker_s").get<double>() > 0.0);
+  CHECK(result.at("speedup").get<double>() ==
+        Approx(result.at("one_worker_s").get<double>() / result.at("all_workers_s").get<double>()));
+  const std::string bad = "'" UGVMAV_BINARY "' bench study --workers -3 >/dev/null 2>&1";
+  const int status = std::system(bad.c_str());
+  CHECK((WIFEXITED(status) ? WEXITSTATUS(status) : -1) == 2);
+}

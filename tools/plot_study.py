@@ -6,8 +6,10 @@ Usage: /usr/bin/python3 tools/plot_study.py STUDY_DIR [--out DIR]
 Reads STUDY_DIR/plan.yaml, STUDY_DIR/results.csv and each run's iterations.csv, and writes PNGs
 into DIR (default STUDY_DIR/plots/), each only when the study has the data for it:
 
-  distance_per_agent.png   distance per agent vs number of agents, one line per arm of the
-                           plan's `compare` key, one panel per scene (the paper's Fig. 4a-c)
+  distance_per_agent.png   distance per agent by 99% coverage of F vs number of agents, one line
+                           per arm (`arms`, or the values of `compare`), one panel per scene
+                           (the paper's Fig. 4a-c)
+  distance_per_agent_total.png  the same for the whole run's distance per agent
   compute_per_iteration.png  median planning compute per iteration vs number of agents (4d-f)
   compute_vs_clusters.png  planning compute of each iteration vs its frontier clusters (4g)
   constraints.png          constraints full vs relaxed: distance per agent, MAV pose error (4h-i)
@@ -73,14 +75,53 @@ class Study:
                 self.plan = yaml.safe_load(stream) or {}
         with open(results_file, newline="", encoding="utf-8") as stream:
             self.rows = [row for row in csv.DictReader(stream) if row.get("status") == "ok"]
-        self.grid_keys = list((self.plan.get("grid") or {}).keys())
-        self.compare = self.plan.get("compare")
+        self.arm_overrides = {str(name): {str(k): v for k, v in (overrides or {}).items()}
+                              for name, overrides in (self.plan.get("arms") or {}).items()}
+        self.keys = []  # every override key of the plan: grid, sweeps, arms
+        for grid in [self.plan.get("grid") or {}] + list(self.plan.get("sweeps") or []):
+            self.keys += [str(k) for k in (grid or {}) if str(k) not in self.keys]
+        for overrides in self.arm_overrides.values():
+            self.keys += [k for k in overrides if k not in self.keys]
+        self.compare = "arm" if self.arm_overrides else self.plan.get("compare")
+
+    def values_of(self, key):
+        """The values `key` takes in the finished runs, as results.csv writes them, in run order."""
+        values = []
+        for row in self.rows:
+            value = row.get(key, "")
+            if value != "" and value not in values:
+                values.append(value)
+        return values
 
     def arms(self):
-        """The values of the compared key in plan order, or [None]."""
+        """The arm names (`arms`) or the compared key's values, in plan order, or [None]."""
+        if self.arm_overrides:
+            return [name for name in self.arm_overrides if name in self.values_of("arm")]
         if not self.compare:
             return [None]
-        return [str(v) for v in self.plan["grid"][self.compare]]
+        return self.values_of(self.compare)
+
+    def groups_for(self, key):
+        """(label, rows) groups that differ in `key` alone, or [] when the plan has none: with
+        arms, the reference arm and every arm that changes only `key`; else the key's values."""
+        if self.arm_overrides:
+            names = list(self.arm_overrides)
+            reference = self.arm_overrides[names[0]]
+            groups = []
+            for name in names:
+                overrides = self.arm_overrides[name]
+                differing = {k for k in set(reference) | set(overrides)
+                             if str(reference.get(k)) != str(overrides.get(k))}
+                if name == names[0] or differing == {key}:
+                    value = overrides.get(key, "the scene's")
+                    value = str(value).lower() if isinstance(value, bool) else value
+                    rows = [r for r in self.rows if r.get("arm") == name]
+                    groups.append((f"{key} = {value} (arm {name})", rows))
+            return groups if len(groups) > 1 else []
+        if key not in self.keys:
+            return []
+        return [(f"{key} = {value}", [r for r in self.rows if r.get(key) == value])
+                for value in self.values_of(key)]
 
     def scenes(self):
         return sorted({row["scene"] for row in self.rows})
@@ -118,32 +159,41 @@ def arm_rows(study, rows, arm):
     return rows if arm is None else [r for r in rows if r.get(study.compare) == arm]
 
 
-def line_panels(study, column, ylabel, title, file_name, out, group_key=None, arms=None):
-    """One panel per scene: `column` against the number of agents, a line per arm."""
-    group_key = group_key or study.compare
-    arms = arms if arms is not None else (study.arms() if group_key == study.compare else [None])
+def arm_groups(study):
+    """(label, rows) per arm of the comparison (one group of all runs without one)."""
+    return [(label_of(study, arm), arm_rows(study, study.rows, arm)) for arm in study.arms()]
+
+
+def series(rows, column):
+    """Agents -> (mean, 95% half width) of `column` over `rows`, as sorted lists xs, means,
+    halves."""
+    by_agents = {}
+    for row in rows:
+        if agents_of(row) is not None:
+            by_agents.setdefault(agents_of(row), []).append(number(row.get(column)))
+    xs, means, halves = [], [], []
+    for agents in sorted(by_agents):
+        mean, half = mean_and_halfwidth(by_agents[agents])
+        if mean is not None:
+            xs.append(agents)
+            means.append(mean)
+            halves.append(half)
+    return xs, means, halves
+
+
+def line_panels(study, column, ylabel, title, file_name, out, groups=None):
+    """One panel per scene: `column` against the number of agents, a line per group (arm)."""
+    groups = groups if groups is not None else arm_groups(study)
     scenes = study.scenes()
     if not scenes or not any(agents_of(r) for r in study.rows):
         return False
     figure, axes = plt.subplots(1, len(scenes), figsize=(5 * len(scenes), 4), squeeze=False)
     drawn = False
     for axis, scene in zip(axes[0], scenes):
-        for arm in arms:
-            rows = [r for r in study.select(scene=scene) if arm is None or r.get(group_key) == arm]
-            by_agents = {}
-            for row in rows:
-                if agents_of(row) is not None:
-                    by_agents.setdefault(agents_of(row), []).append(number(row.get(column)))
-            xs, means, halves = [], [], []
-            for agents in sorted(by_agents):
-                mean, half = mean_and_halfwidth(by_agents[agents])
-                if mean is not None:
-                    xs.append(agents)
-                    means.append(mean)
-                    halves.append(half)
+        for label, rows in groups:
+            xs, means, halves = series([r for r in rows if r["scene"] == scene], column)
             if not xs:
                 continue
-            label = f"{group_key} = {arm}" if arm is not None else "all runs"
             axis.plot(xs, means, marker="o", label=label)
             axis.fill_between(xs, [m - h for m, h in zip(means, halves)],
                               [m + h for m, h in zip(means, halves)], alpha=0.2)
@@ -189,23 +239,23 @@ def compute_vs_clusters(study, out):
 
 
 def bars_by_key(study, key, columns, file_name, title, out):
-    """Mean with 95% CI per value of `key`, per scene, for each column."""
-    if key not in study.grid_keys:
+    """Mean with 95% CI per group differing in `key` alone, per scene, for each column."""
+    groups = study.groups_for(key)
+    if not groups:
         return False
-    values = [str(v) for v in study.plan["grid"][key]]
     scenes = study.scenes()
     figure, axes = plt.subplots(1, len(columns), figsize=(5 * len(columns), 4), squeeze=False)
-    width = 0.8 / max(1, len(values))
+    width = 0.8 / max(1, len(groups))
     for axis, (column, ylabel) in zip(axes[0], columns):
-        for index, value in enumerate(values):
+        for index, (label, group_rows) in enumerate(groups):
             means, halves = [], []
             for scene in scenes:
-                rows = [r for r in study.select(scene=scene) if r.get(key) == value]
+                rows = [r for r in group_rows if r["scene"] == scene]
                 mean, half = mean_and_halfwidth([number(r.get(column)) for r in rows])
                 means.append(mean if mean is not None else float("nan"))
                 halves.append(half or 0.0)
             positions = [s + index * width for s in range(len(scenes))]
-            axis.bar(positions, means, width, yerr=halves, capsize=3, label=f"{key} = {value}")
+            axis.bar(positions, means, width, yerr=halves, capsize=3, label=label)
         axis.set_xticks([s + 0.4 - width / 2 for s in range(len(scenes))])
         axis.set_xticklabels(scenes, fontsize=8)
         axis.set_ylabel(ylabel)
@@ -259,16 +309,29 @@ def coverage_vs_time(study, out):
     return drawn
 
 
+def sweep_values(study, key):
+    """The x positions of a swept key's values: numbers, or 0 / 1 for false / true; None when
+    the key is not numeric."""
+    values = study.values_of(key)
+    if values and all(v in ("true", "false") for v in values):
+        return {v: float(v == "true") for v in values}
+    numbers = {v: number(v) for v in values}
+    if not values or any(x is None for x in numbers.values()):
+        return None
+    return numbers
+
+
 def sweeps(study, out):
     written = []
     metrics = [("map_error_F", "map error F"), ("aerial_rms_m", "aerial RMS, m"),
                ("coverage_F", "coverage F"), ("distance_m.total", "distance, m"),
                ("collisions", "collisions")]
-    for key in study.grid_keys:
-        if key == study.compare:
+    arm_keys = {k for overrides in study.arm_overrides.values() for k in overrides}
+    for key in study.keys:
+        if key == study.compare or key in arm_keys:
             continue
-        values = study.plan["grid"][key]
-        if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
+        positions = sweep_values(study, key)
+        if positions is None or len(positions) < 2:
             continue
         figure, axes = plt.subplots(1, len(metrics), figsize=(4 * len(metrics), 3.6),
                                     squeeze=False)
@@ -276,17 +339,20 @@ def sweeps(study, out):
             for scene in study.scenes():
                 for arm in study.arms():
                     xs, means, halves = [], [], []
-                    for value in values:
+                    for value, x in sorted(positions.items(), key=lambda item: item[1]):
                         rows = [r for r in arm_rows(study, study.select(scene=scene), arm)
-                                if number(r.get(key)) == float(value)]
+                                if r.get(key) == value]
                         mean, half = mean_and_halfwidth([number(r.get(column)) for r in rows])
                         if mean is not None:
-                            xs.append(float(value))
+                            xs.append(x)
                             means.append(mean)
                             halves.append(half)
                     if xs:
                         label = scene if arm is None else f"{scene}, {arm}"
                         axis.errorbar(xs, means, yerr=halves, marker="o", capsize=3, label=label)
+            if all(v in ("true", "false") for v in positions):
+                axis.set_xticks([0.0, 1.0])
+                axis.set_xticklabels(["false", "true"])
             axis.set_xlabel(key, fontsize=8)
             axis.set_ylabel(ylabel)
             axis.grid(alpha=0.3)
@@ -310,9 +376,14 @@ def main(argv):
     out = options.out or os.path.join(options.study, "plots")
     os.makedirs(out, exist_ok=True)
     written = []
-    if line_panels(study, "mean_distance_per_agent_m", "distance per agent, m",
-                   "Distance per agent vs number of agents", "distance_per_agent.png", out):
+    if line_panels(study, "distance_per_agent_at_99_m", "distance per agent by 99% of F, m",
+                   "Distance per agent to explore 99% of F vs number of agents",
+                   "distance_per_agent.png", out):
         written.append("distance_per_agent.png")
+    if line_panels(study, "mean_distance_per_agent_m", "distance per agent (whole run), m",
+                   "Distance per agent over the whole run vs number of agents",
+                   "distance_per_agent_total.png", out):
+        written.append("distance_per_agent_total.png")
     if line_panels(study, COMPUTE_COLUMN, "median compute per iteration, ms",
                    "Planning compute per iteration vs number of agents",
                    "compute_per_iteration.png", out):
@@ -324,13 +395,12 @@ def main(argv):
                     ("mav_pose_error_m.mean", "MAV pose error (mean), m")],
                    "constraints.png", "Constraints intact vs relaxed", out):
         written.append("constraints.png")
-    if "planner.distributed" in study.grid_keys:
-        values = [str(v).lower() for v in study.plan["grid"]["planner.distributed"]]
-        ok = line_panels(study, "mean_distance_per_agent_m", "distance per agent, m",
-                         "Distributed vs centralized: distance", "distributed.png", out,
-                         group_key="planner.distributed", arms=values)
-        if ok:
-            written.append("distributed.png")
+    groups = study.groups_for("planner.distributed")
+    if groups and line_panels(study, "distance_per_agent_at_99_m",
+                              "distance per agent by 99% of F, m",
+                              "Distributed vs centralized: distance", "distributed.png", out,
+                              groups=groups):
+        written.append("distributed.png")
     if coverage_vs_time(study, out):
         written.append("coverage_vs_time.png")
     written += sweeps(study, out)

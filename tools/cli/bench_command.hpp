@@ -61,6 +61,20 @@ struct BenchRenderOptions {
 /// camera, and the device used.
 int runBenchRender(const BenchRenderOptions& options);
 
+/// Options of `ugvmav bench study`.
+struct BenchStudyOptions {
+  std::string scene_file;      ///< the study's one scene (its own robots)
+  double max_sim_time = 60.0;  ///< s of simulation per run
+  int workers = 0;             ///< the pool's size (0: all cores)
+  bool keep = false;           ///< keep the temporary study folders
+  bool json = false;
+};
+
+/// Runs a fixed small study (2 x max(workers, 2) seeds of one scene) on one worker, then on
+/// `workers`, in a temporary folder; prints both wall times, the speed-up and whether the
+/// results (all but timing.*) are identical; exit code 1 when they differ.
+int runBenchStudy(const BenchStudyOptions& options);
+
 /// Prints, per scene and a synthetic 40 m x 40 m office, the grid update time per scan, the
 /// frontier extraction time per planning iteration and the cloud processing time.
 int runBenchMapping(const BenchMappingOptions& options);

@@ -133,6 +133,7 @@ int main(int argc, char** argv) {
   study->add_option("--workers", study_options.workers, "Runs at a time (default: all cores)");
   study->add_option("--out", study_options.out, "Study folder (default: out/study-<name>/)");
   study->add_flag("--resume", study_options.resume, "Skip runs whose summary.json is complete");
+  study->add_flag("--quiet", study_options.quiet, "No progress lines on stderr");
   study->add_option("--emit-jobs", study_options.emit_jobs,
                     "Write one shell command per run into this file (for GNU parallel or "
                     "Slurm) and run nothing");
@@ -249,6 +250,19 @@ int main(int argc, char** argv) {
                            "EGL device index (default: UGVMAV_EGL_DEVICE, else the first GPU, "
                            "else Mesa llvmpipe)");
   bench_render->add_flag("--json", bench_render_options.json, "Print the figures as JSON");
+  tools::BenchStudyOptions bench_study_options;
+  bench_study_options.scene_file = UGVMAV_SCENE_DIR "/office_1.yaml";
+  CLI::App* bench_study = bench->add_subcommand(
+      "study", "Speed-up of the study pool: a fixed small study on 1 worker vs all workers");
+  bench_study->add_option("scene", bench_study_options.scene_file, "Scene file (YAML)")
+      ->capture_default_str();
+  bench_study
+      ->add_option("--max-sim-time", bench_study_options.max_sim_time, "Simulated seconds per run")
+      ->capture_default_str();
+  bench_study->add_option("--workers", bench_study_options.workers,
+                          "Workers of the parallel pool (default: all cores)");
+  bench_study->add_flag("--keep", bench_study_options.keep, "Keep the temporary study folders");
+  bench_study->add_flag("--json", bench_study_options.json, "Print the figures as JSON");
   tools::DriveOptions drive_options;
   CLI::App* drive =
       app.add_subcommand("drive", "Drive one robot to a goal with its controller (UGVs for now)");
@@ -328,6 +342,7 @@ int main(int argc, char** argv) {
     if (bench_allocate->parsed()) return tools::runBenchAllocate(bench_allocate_options);
     if (bench_run->parsed()) return tools::runBenchRun(bench_run_options);
     if (bench_render->parsed()) return tools::runBenchRender(bench_render_options);
+    if (bench_study->parsed()) return tools::runBenchStudy(bench_study_options);
     if (drive->parsed()) return tools::runDrive(drive_options);
     if (map->parsed()) return tools::runMap(map_options);
     if (allocate->parsed()) return tools::runAllocate(allocate_options);

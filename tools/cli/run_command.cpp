@@ -158,7 +158,7 @@ std::string solidName(const world::Scene& scene, const std::vector<world::Solid>
   return "static geometry";
 }
 
-nlohmann::json optionalSeconds(const std::optional<double>& value) {
+nlohmann::json optionalValue(const std::optional<double>& value) {
   return value ? nlohmann::json(*value) : nlohmann::json(nullptr);
 }
 
@@ -463,8 +463,10 @@ int runRun(const RunOptions& options) {
       {"collision_events", collision_events},
       {"target_failures", failures},
       {"role_transitions", metrics.role_transitions},
-      {"t90_s", optionalSeconds(metrics.t90)},
-      {"t99_s", optionalSeconds(metrics.t99)},
+      {"t90_s", optionalValue(metrics.t90)},
+      {"t99_s", optionalValue(metrics.t99)},
+      {"distance_per_agent_at_90_m", optionalValue(metrics.distance_per_agent_at_90)},
+      {"distance_per_agent_at_99_m", optionalValue(metrics.distance_per_agent_at_99)},
       {"overlap_ratio", metrics.overlap_ratio},
       {"ip_fallbacks", metrics.ip_fallbacks},
       {"constraint_violations", config.exploration.check_allocations

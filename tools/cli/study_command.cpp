@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -129,36 +130,32 @@ void flatten(const nlohmann::json& node, const std::string& prefix,
 
 // --- starts: close / far --------------------------------------------------------------------
 
-// The `robots` override value of `fleet_size` UGV+MAV pairs drawn by `rng` (MAV 0.6 m to the
-// left of its UGV).
-std::string drawRobots(const world::Scene& scene, const std::string& starts, int fleet_size,
-                       world::Rng& rng) {
-  Eigen::Vector2d centre = 0.5 * (scene.bounds_min + scene.bounds_max);
+// The centre of close starts: the scene's first UGV (else the middle of the world).
+Eigen::Vector2d startCentre(const world::Scene& scene) {
   for (const world::RobotSpec& robot : scene.robots)
-    if (robot.type == world::RobotType::Ugv) {
-      centre = robot.position;
-      break;
-    }
-  std::string text = "[";
-  for (int pair = 1; pair <= fleet_size; ++pair) {
-    Eigen::Vector2d position;
-    if (starts == "close") {
-      const double radius = 3.0 * std::sqrt(rng.uniform()), angle = 2.0 * M_PI * rng.uniform();
-      position = centre + radius * Eigen::Vector2d(std::cos(angle), std::sin(angle));
-    } else {
-      position = scene.bounds_min + Eigen::Vector2d(rng.uniform(), rng.uniform())
-                                        .cwiseProduct(scene.bounds_max - scene.bounds_min);
-    }
-    const double yaw = 2.0 * M_PI * rng.uniform() - M_PI;
-    const Eigen::Vector2d mav = position + 0.6 * Eigen::Vector2d(-std::sin(yaw), std::cos(yaw));
-    const double yaw_deg = std::round(yaw * 180.0 / M_PI);
-    text += fmt::format(
-        "{}{{name: ugv{}, type: ugv, pose: [{:.2f}, {:.2f}, {}]}}, "
-        "{{name: mav{}, type: mav, pose: [{:.2f}, {:.2f}, {}], partner: ugv{}}}",
-        pair == 1 ? "" : ", ", pair, position.x(), position.y(), yaw_deg, pair, mav.x(), mav.y(),
-        yaw_deg, pair);
+    if (robot.type == world::RobotType::Ugv) return robot.position;
+  return 0.5 * (scene.bounds_min + scene.bounds_max);
+}
+
+// One drawn UGV+MAV pair as `robots` list entries (ugvN, mavN 0.6 m to the UGV's left): the
+// UGV within 3 m of `centre` (close) or anywhere in the world's rectangle (far).
+std::string drawPair(const world::Scene& scene, const std::string& starts,
+                     const Eigen::Vector2d& centre, int pair, world::Rng& rng) {
+  Eigen::Vector2d position;
+  if (starts == "close") {
+    const double radius = 3.0 * std::sqrt(rng.uniform()), angle = 2.0 * M_PI * rng.uniform();
+    position = centre + radius * Eigen::Vector2d(std::cos(angle), std::sin(angle));
+  } else {
+    position = scene.bounds_min + Eigen::Vector2d(rng.uniform(), rng.uniform())
+                                      .cwiseProduct(scene.bounds_max - scene.bounds_min);
   }
-  return text + "]";
+  const double yaw = 2.0 * M_PI * rng.uniform() - M_PI;
+  const Eigen::Vector2d mav = position + 0.6 * Eigen::Vector2d(-std::sin(yaw), std::cos(yaw));
+  const double yaw_deg = std::round(yaw * 180.0 / M_PI);
+  return fmt::format(
+      "{{name: ugv{}, type: ugv, pose: [{:.2f}, {:.2f}, {}]}}, "
+      "{{name: mav{}, type: mav, pose: [{:.2f}, {:.2f}, {}], partner: ugv{}}}",
+      pair, position.x(), position.y(), yaw_deg, pair, mav.x(), mav.y(), yaw_deg, pair);
 }
 
 // --- the study -------------------------------------------------------------------------------
@@ -259,23 +256,39 @@ void checkOverrides(Study& study) {
     world::Rng rng = world::Rng::stream(
         std::stoull(study::fnv1aHex(scene_file.filename().string()), nullptr, 16),
         "study_starts_" + plan.starts, fmt::format("{}_{}", run.fleet_size, run.start));
+    // Pair by pair: each drawn until the scene accepts it beside the pairs before it (up to
+    // 500 tries); a configuration that gets stuck is drawn again from its first pair.
+    const Eigen::Vector2d centre = startCentre(base.scene);
     bool found = false;
-    for (int attempt = 0; attempt < 2000 && !found; ++attempt) {
-      const std::string robots = drawRobots(base.scene, plan.starts, run.fleet_size, rng);
-      std::vector<std::string> sets = sceneSets(run);
-      sets.push_back("robots=" + robots);
-      try {
-        loadScene(scene_file.string(), sets);
-        study.robots[key] = robots;
+    for (int restart = 0; restart < 20 && !found; ++restart) {
+      std::string placed;
+      int pair = 1;
+      for (; pair <= run.fleet_size; ++pair) {
+        bool accepted = false;
+        for (int attempt = 0; attempt < 500 && !accepted; ++attempt) {
+          const std::string candidate = (placed.empty() ? "" : placed + ", ") +
+                                        drawPair(base.scene, plan.starts, centre, pair, rng);
+          std::vector<std::string> sets = sceneSets(run);
+          sets.push_back("robots=[" + candidate + "]");
+          try {
+            loadScene(scene_file.string(), sets);
+            placed = candidate;
+            accepted = true;
+          } catch (const world::SceneError&) {
+          }
+        }
+        if (!accepted) break;
+      }
+      if (pair > run.fleet_size) {
+        study.robots[key] = "[" + placed + "]";
         found = true;
-      } catch (const world::SceneError&) {
       }
     }
     if (!found)
       throw world::SceneError(
           {{plan.file.string(), plan.line_of_fleet_sizes,
-            fmt::format("fleet_sizes: no valid start of {} pairs ({}) found "
-                        "in scene {} after 2000 tries",
+            fmt::format("fleet_sizes: no valid start of {} pairs ({}) found in scene {} (pair by "
+                        "pair, 500 tries each, 20 restarts)",
                         run.fleet_size, plan.starts, scene_file.filename().string())}});
   }
 }
@@ -319,9 +332,16 @@ Outcome outcomeOf(const fs::path& run_directory) {
 }
 
 // Metrics summarised in report.md (lower is better for the win counts).
-const std::vector<std::string> kReportMetrics = {"distance_m.total", "mean_distance_per_agent_m",
-                                                 "sim_time_s",       "coverage_F",
-                                                 "coverage_A",       "map_error_F",
+const std::vector<std::string> kReportMetrics = {"distance_per_agent_at_99_m",
+                                                 "t99_s",
+                                                 "distance_per_agent_at_90_m",
+                                                 "t90_s",
+                                                 "distance_m.total",
+                                                 "mean_distance_per_agent_m",
+                                                 "sim_time_s",
+                                                 "coverage_F",
+                                                 "coverage_A",
+                                                 "map_error_F",
                                                  "collisions"};
 
 std::string number(double value) {
@@ -337,7 +357,9 @@ void writeResults(const Study& study, const fs::path& out) {
   // Summary values already in a fixed column (the seed) are not repeated.
   std::set<std::string> fixed_columns = {"run_id",     "status", "exit_code", "scene",
                                          "fleet_size", "start",  "seed"};
-  for (const study::GridAxis& axis : plan.grid) fixed_columns.insert(axis.key);
+  const std::vector<std::string> keys = study::overrideKeys(plan);
+  fixed_columns.insert(keys.begin(), keys.end());
+  if (!plan.arms.empty()) fixed_columns.insert("arm");
   for (const RunSpec& run : study.runs) {
     outcomes.push_back(outcomeOf(out / "runs" / run.id));
     std::map<std::string, std::string> flat;
@@ -348,7 +370,8 @@ void writeResults(const Study& study, const fs::path& out) {
   }
   // results.csv
   std::string csv = "run_id,status,exit_code,scene,fleet_size,start,seed";
-  for (const study::GridAxis& axis : plan.grid) csv += "," + csvField(axis.key);
+  if (!plan.arms.empty()) csv += ",arm";
+  for (const std::string& key : keys) csv += "," + csvField(key);
   for (const std::string& name : metric_names) csv += "," + csvField(name);
   csv += "\n";
   for (std::size_t i = 0; i < study.runs.size(); ++i) {
@@ -356,7 +379,8 @@ void writeResults(const Study& study, const fs::path& out) {
     csv += fmt::format("{},{},{},{},{},{},{}", run.id, outcomes[i].status, outcomes[i].exit_code,
                        csvField(plan.scenes[run.scene_index].filename().string()), run.fleet_size,
                        run.start, run.seed);
-    for (const auto& value : run.values) csv += "," + csvField(value.second);
+    if (!plan.arms.empty()) csv += "," + csvField(run.arm);
+    for (const std::string& key : keys) csv += "," + csvField(study::valueOf(run, key));
     for (const std::string& name : metric_names) {
       const auto found = metrics[i].find(name);
       csv += "," + (found == metrics[i].end() ? std::string() : found->second);
@@ -366,9 +390,8 @@ void writeResults(const Study& study, const fs::path& out) {
   world::writeFileAtomically(out / "results.csv", csv);
 
   // report.md: cells are everything but the compared key and start / seed.
-  std::vector<std::string> arms = {""};
-  for (const study::GridAxis& axis : plan.grid)
-    if (axis.key == plan.compare) arms = axis.values;
+  const std::vector<std::string> arms = study::armNames(plan);
+  const bool compared = arms.size() > 1;
   struct Cell {
     std::string title;
     std::map<std::string, std::map<std::string, std::size_t>> by_arm;  ///< arm -> pair -> run
@@ -379,13 +402,9 @@ void writeResults(const Study& study, const fs::path& out) {
     const RunSpec& run = study.runs[i];
     std::string title = plan.scenes[run.scene_index].filename().string();
     if (run.fleet_size > 0) title += fmt::format(", {} pairs", run.fleet_size);
-    std::string arm;
-    for (const auto& [key, value] : run.values) {
-      if (key == plan.compare)
-        arm = value;
-      else
-        title += ", " + key + "=" + value;
-    }
+    const std::string arm = study::armOf(plan, run);
+    for (const auto& [key, value] : run.values)
+      if (key != plan.compare) title += ", " + key + "=" + value;
     if (!cells.count(title)) cell_order.push_back(title);
     Cell& cell = cells[title];
     cell.title = title;
@@ -406,7 +425,7 @@ void writeResults(const Study& study, const fs::path& out) {
       "Plan: `{}`. Runs: {} ({} ok, {} failed, {} missing). Simulated time at "
       "most {} s per run.\n\n",
       plan.file.string(), study.runs.size(), ok, failed, missing, plan.max_sim_time);
-  if (!plan.compare.empty())
+  if (compared)
     report += fmt::format(
         "Compared: `{}`; reference arm A = `{}` (the plan's first value). Pairs share the "
         "scene, the other overrides, the fleet size, the start configuration and the seed. "
@@ -414,7 +433,14 @@ void writeResults(const Study& study, const fs::path& out) {
         "time, map error and collisions; higher is better for coverage). p: two-sided "
         "Wilcoxon signed-rank. Pairs needed: for a paired test at alpha 0.05 with power 0.8 "
         "to detect a difference of the observed mean size.\n\n",
-        plan.compare, arms.front());
+        plan.arms.empty() ? plan.compare : std::string("arms"), arms.front());
+  for (const study::Arm& arm : plan.arms) {
+    std::string text;
+    for (const auto& [key, value] : arm.values)
+      text += (text.empty() ? "" : ", ") + key + "=" + value;
+    report += fmt::format("- arm `{}`: {}\n", arm.name, text.empty() ? "the scene as it is" : text);
+  }
+  if (!plan.arms.empty()) report += "\n";
   for (const std::string& title : cell_order) {
     const Cell& cell = cells.at(title);
     report += "## " + title + "\n\n";
@@ -444,7 +470,7 @@ void writeResults(const Study& study, const fs::path& out) {
       report += "\n";
     }
     report += "\n";
-    if (plan.compare.empty() || !cell.by_arm.count(arms.front())) continue;
+    if (!compared || !cell.by_arm.count(arms.front())) continue;
     const auto& reference = cell.by_arm.at(arms.front());
     for (std::size_t b = 1; b < arms.size(); ++b) {
       if (!cell.by_arm.count(arms[b])) continue;
@@ -467,13 +493,16 @@ void writeResults(const Study& study, const fs::path& out) {
         if (first.empty()) continue;
         try {
           const study::PairedComparison comparison = study::comparePaired(first, second);
+          // Coverage: the higher value wins; everything else: the lower.
+          const bool higher_is_better = name.rfind("coverage", 0) == 0;
           const study::Summary spread = study::summarize(differences);
           const int needed = study::pairsNeeded(spread.mean, spread.standard_deviation);
           report += fmt::format(
               "| {} | {} | {} [{}, {}] | {} | {} | {} | {} | {} | {} |\n", name, comparison.pairs,
               number(comparison.mean_ratio.mean), number(comparison.mean_ratio.lower),
               number(comparison.mean_ratio.upper), number(comparison.median_ratio),
-              comparison.second_wins, comparison.first_wins, comparison.ties,
+              higher_is_better ? comparison.first_wins : comparison.second_wins,
+              higher_is_better ? comparison.second_wins : comparison.first_wins, comparison.ties,
               number(comparison.wilcoxon.p_value),
               needed == std::numeric_limits<int>::max() ? std::string("∞")
                                                         : std::to_string(needed));
@@ -489,14 +518,14 @@ void writeResults(const Study& study, const fs::path& out) {
     report += "## Failed and missing runs\n\n";
     for (std::size_t i = 0; i < study.runs.size(); ++i) {
       if (outcomes[i].status == "ok") continue;
-      report += fmt::format(
-          "- `{}` ({}, exit code {}): {}\n", study.runs[i].id, outcomes[i].status,
-          outcomes[i].exit_code, study.runs[i].values.empty() ? std::string("scene robots") : [&] {
-            std::string text;
-            for (const auto& [key, value] : study.runs[i].values)
-              text += (text.empty() ? "" : ", ") + key + "=" + value;
-            return text;
-          }());
+      report += fmt::format("- `{}` ({}, exit code {}): {}\n", study.runs[i].id, outcomes[i].status,
+                            outcomes[i].exit_code, [&] {
+                              std::string text =
+                                  study.runs[i].arm.empty() ? "" : "arm " + study.runs[i].arm;
+                              for (const auto& [key, value] : study::overridesOf(study.runs[i]))
+                                text += (text.empty() ? "" : ", ") + key + "=" + value;
+                              return text.empty() ? std::string("the scene as it is") : text;
+                            }());
       if (!outcomes[i].stderr_tail.empty()) {
         report += "\n  ```\n";
         std::istringstream lines(outcomes[i].stderr_tail);
@@ -510,7 +539,7 @@ void writeResults(const Study& study, const fs::path& out) {
 }
 
 // Runs the pending runs on `workers` child processes; false when interrupted.
-bool runPool(const Study& study, const std::vector<std::size_t>& pending, int workers,
+bool runPool(const Study& study, const std::vector<std::size_t>& pending, int workers, bool quiet,
              int* failures) {
   const StopSignals signals;
   g_study_stop = 0;
@@ -524,53 +553,65 @@ bool runPool(const Study& study, const std::vector<std::size_t>& pending, int wo
     const double eta =
         done ? elapsed / static_cast<double>(done) * static_cast<double>(pending.size() - done)
              : 0.0;
+    if (quiet) return;
     std::cerr << fmt::format("study: {}/{} done, {} failed, ETA {}:{:02}\n", done, pending.size(),
                              *failures, static_cast<int>(eta) / 60, static_cast<int>(eta) % 60);
   };
+  // Stops and reaps every running child (a signal during the wait does not leave one behind).
+  const auto stopChildren = [&] {
+    for (const auto& child : running) kill(child.first, SIGTERM);
+    for (const auto& child : running)
+      while (waitpid(child.first, nullptr, 0) < 0 && errno == EINTR) {
+      }
+  };
   while (next < pending.size() || !running.empty()) {
     if (g_study_stop) {
-      for (const auto& child : running) kill(child.first, SIGTERM);
-      for (const auto& child : running) waitpid(child.first, nullptr, 0);
+      stopChildren();
       std::cerr << "study: interrupted; " << running.size()
                 << " runs stopped (--resume runs them again)\n";
       return false;
     }
-    while (next < pending.size() && static_cast<int>(running.size()) < workers) {
-      const RunSpec& run = study.runs[pending[next]];
-      const fs::path directory = study.out / "runs" / run.id;
-      fs::create_directories(directory);
-      fs::remove(directory / "status.json");
-      const std::vector<std::string> args = study.arguments(run);
-      std::vector<char*> argv;
-      std::string program = self;
-      argv.push_back(program.data());
-      std::vector<std::string> copies = args;
-      for (std::string& arg : copies) argv.push_back(arg.data());
-      argv.push_back(nullptr);
-      posix_spawn_file_actions_t actions;
-      posix_spawn_file_actions_init(&actions);
-      posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
-      posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-      const std::string stderr_file = (directory / "stderr.txt").string();
-      posix_spawn_file_actions_addopen(&actions, 2, stderr_file.c_str(),
-                                       O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      posix_spawnattr_t attributes;
-      posix_spawnattr_init(&attributes);
-      sigset_t defaults;
-      sigemptyset(&defaults);
-      sigaddset(&defaults, SIGINT);
-      sigaddset(&defaults, SIGTERM);
-      posix_spawnattr_setsigdefault(&attributes, &defaults);
-      posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGDEF);
-      pid_t pid = 0;
-      const int error =
-          posix_spawn(&pid, self.c_str(), &actions, &attributes, argv.data(), environ);
-      posix_spawn_file_actions_destroy(&actions);
-      posix_spawnattr_destroy(&attributes);
-      if (error != 0)
-        throw std::runtime_error("cannot start " + self + ": " + std::strerror(error));
-      running[pid] = pending[next];
-      ++next;
+    try {
+      while (next < pending.size() && static_cast<int>(running.size()) < workers) {
+        const RunSpec& run = study.runs[pending[next]];
+        const fs::path directory = study.out / "runs" / run.id;
+        fs::create_directories(directory);
+        fs::remove(directory / "status.json");
+        const std::vector<std::string> args = study.arguments(run);
+        std::vector<char*> argv;
+        std::string program = self;
+        argv.push_back(program.data());
+        std::vector<std::string> copies = args;
+        for (std::string& arg : copies) argv.push_back(arg.data());
+        argv.push_back(nullptr);
+        posix_spawn_file_actions_t actions;
+        posix_spawn_file_actions_init(&actions);
+        posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+        posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+        const std::string stderr_file = (directory / "stderr.txt").string();
+        posix_spawn_file_actions_addopen(&actions, 2, stderr_file.c_str(),
+                                         O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        posix_spawnattr_t attributes;
+        posix_spawnattr_init(&attributes);
+        sigset_t defaults;
+        sigemptyset(&defaults);
+        sigaddset(&defaults, SIGINT);
+        sigaddset(&defaults, SIGTERM);
+        posix_spawnattr_setsigdefault(&attributes, &defaults);
+        posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGDEF);
+        pid_t pid = 0;
+        const int error =
+            posix_spawn(&pid, self.c_str(), &actions, &attributes, argv.data(), environ);
+        posix_spawn_file_actions_destroy(&actions);
+        posix_spawnattr_destroy(&attributes);
+        if (error != 0)
+          throw std::runtime_error("cannot start " + self + ": " + std::strerror(error));
+        running[pid] = pending[next];
+        ++next;
+      }
+    } catch (...) {  // a run that cannot be started (folder, spawn): no child is left running
+      stopChildren();
+      throw;
     }
     int status = 0;
     const pid_t pid = waitpid(-1, &status, WNOHANG);
@@ -604,7 +645,8 @@ bool runPool(const Study& study, const std::vector<std::size_t>& pending, int wo
 
 void StudyOptions::validate() const {
   if (workers < 0 || workers > 4096)
-    throw InputError(fmt::format("--workers: must lie in [1, 4096] ({})", workers));
+    throw InputError(
+        fmt::format("--workers: must lie in [1, 4096], or 0 for all cores ({})", workers));
   if (!collect.empty() && (!emit_jobs.empty() || resume || !out.empty()))
     throw InputError(
         "--collect: gathers an existing study folder; it takes no --out, --resume "
@@ -667,21 +709,28 @@ int runStudy(const StudyOptions& options) {
 
   std::vector<std::size_t> pending;
   for (std::size_t i = 0; i < study.runs.size(); ++i)
-    if (!options.resume || completeSummary(study.out / "runs" / study.runs[i].id).is_null())
+    if (!options.resume) {
       pending.push_back(i);
+    } else {
+      // Complete, and made with this plan's time limit (the id does not hash it).
+      const nlohmann::json summary = completeSummary(study.out / "runs" / study.runs[i].id);
+      if (summary.is_null() || summary.value("max_sim_time_s", -1.0) != study.plan.max_sim_time)
+        pending.push_back(i);
+    }
   fs::create_directories(study.out / "runs");
   world::writeFileAtomically(study.out / "plan.yaml", readText(study.plan.file));
-  if (options.resume)
+  if (options.resume && !options.quiet)
     std::cerr << fmt::format("study: {} of {} runs already complete, {} to run\n",
                              study.runs.size() - pending.size(), study.runs.size(), pending.size());
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   const int workers = options.workers > 0 ? options.workers : static_cast<int>(cores);
   int failures = 0;
-  const bool finished = runPool(study, pending, workers, &failures);
+  const bool finished = runPool(study, pending, workers, options.quiet, &failures);
   writeResults(study, study.out);
   if (!finished) return kExitFailure;
-  std::cerr << fmt::format("study: {} runs, {} failed; results in {}\n", study.runs.size(),
-                           failures, study.out.string());
+  if (!options.quiet)
+    std::cerr << fmt::format("study: {} runs, {} failed; results in {}\n", study.runs.size(),
+                             failures, study.out.string());
   return failures == 0 ? kExitOk : kExitFailure;
 }
 

@@ -16,6 +16,7 @@ struct StudyOptions {
   bool resume = false;    ///< skip runs whose summary.json is complete
   std::string emit_jobs;  ///< write one shell command per run into this file, run nothing
   std::string collect;    ///< gather the results of this existing study folder, run nothing
+  bool quiet = false;     ///< no progress lines on stderr
   /// Throws InputError for options that contradict each other or are out of range.
   void validate() const;
 };

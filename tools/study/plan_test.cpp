@@ -99,3 +99,85 @@ TEST_CASE("bad plans are refused with PLAN:LINE messages") {
   CHECK_THAT(messageOf("scenes: [office_1.yaml]\ngrid:\n  robots: [[]]\n"),
              Catch::Contains("plan.yaml:3:") && Catch::Contains("fleet_sizes"));
 }
+
+TEST_CASE("sweeps vary one key at a time and share their common cells") {
+  const Plan plan = parsePlan(
+      "scenes: [office_1.yaml]\ngrid:\n  planner.allocator: [ip]\nsweeps:\n"
+      "  - sensors.lrf.noise.stddev: [0, 0.01]\n"
+      "  - sensors.sonar.noise.stddev: [0.02, 0.05]\n"
+      "  - sensors.lrf.noise.stddev: [0.01]\n",
+      "plan.yaml", kScenes);
+  REQUIRE(plan.sweeps.size() == 3u);
+  const std::vector<RunSpec> runs = expandPlan(plan);
+  REQUIRE(runs.size() == 4u);  // the third sweep's cell is the first sweep's second
+  CHECK(valueOf(runs[0], "sensors.lrf.noise.stddev") == "0");
+  CHECK(valueOf(runs[0], "sensors.sonar.noise.stddev").empty());
+  CHECK(valueOf(runs[2], "sensors.sonar.noise.stddev") == "0.02");
+  CHECK(valueOf(runs[2], "planner.allocator") == "ip");
+  CHECK(setOptions(runs[3]) == std::vector<std::string>{"sensors.sonar.noise.stddev=0.05"});
+  CHECK(overrideKeys(plan) == std::vector<std::string>{"planner.allocator",
+                                                       "sensors.lrf.noise.stddev",
+                                                       "sensors.sonar.noise.stddev"});
+  CHECK(lineOfKey(plan, "sensors.sonar.noise.stddev") == 6);
+}
+
+TEST_CASE("arms are named configurations compared against the first") {
+  const Plan plan = parsePlan(
+      "scenes: [office_1.yaml]\nfleet_sizes: [2]\nstarts: close\nstart_configurations: 2\n"
+      "grid:\n  planner.replan: [all_arrived]\n"
+      "arms:\n  ip: {}\n  greedy: {planner.allocator: greedy}\n"
+      "  relaxed: {planner.constraints: relaxed, planner.allocator: ip}\n",
+      "plan.yaml", kScenes);
+  REQUIRE(plan.arms.size() == 3u);
+  CHECK(armNames(plan) == std::vector<std::string>{"ip", "greedy", "relaxed"});
+  const std::vector<RunSpec> runs = expandPlan(plan);
+  REQUIRE(runs.size() == 6u);
+  CHECK(runs[0].arm == "ip");
+  CHECK(runs[2].arm == "greedy");
+  CHECK(armOf(plan, runs[2]) == "greedy");
+  CHECK(allocatorOf(runs[0]) == "ip");
+  CHECK(allocatorOf(runs[2]) == "greedy");
+  CHECK(setOptions(runs[4]) ==
+        std::vector<std::string>{"planner.replan=all_arrived", "planner.constraints=relaxed"});
+  // An arm's name is not in its id: the reference arm {} is the plain run.
+  CHECK(runs[0].id == runId("office_1.yaml", {{"planner.replan", "all_arrived"}}, 2, 0, 1));
+  CHECK(runs[0].start == 0);
+  CHECK(runs[1].start == 1);
+  CHECK(lineOfKey(plan, "planner.constraints") == 10);
+  // With compare instead of arms, the arms are the compared key's values.
+  const Plan compared = parsePlan(
+      "scenes: [office_1.yaml]\ngrid:\n  planner.allocator: [greedy, ip]\n"
+      "compare: planner.allocator\n",
+      "plan.yaml", kScenes);
+  CHECK(armNames(compared) == std::vector<std::string>{"greedy", "ip"});
+  CHECK(armOf(compared, expandPlan(compared)[1]) == "ip");
+}
+
+TEST_CASE("bad sweeps and arms are refused with PLAN:LINE messages") {
+  CHECK_THAT(messageOf("scenes: [office_1.yaml]\narms:\n  ip: {}\n"),
+             Catch::Contains("plan.yaml:2:") && Catch::Contains("at least two"));
+  CHECK_THAT(messageOf("scenes: [office_1.yaml]\narms:\n  a: {}\n  b: {}\n"),
+             Catch::Contains("plan.yaml:4:") && Catch::Contains("same runs as a"));
+  CHECK_THAT(messageOf("scenes: [office_1.yaml]\narms:\n  a: {}\n  b c: {planner.allocator: ip}\n"),
+             Catch::Contains("plan.yaml:4:") && Catch::Contains("arm names"));
+  CHECK_THAT(messageOf("scenes: [office_1.yaml]\narms:\n  a: {}\n  b: {planner.allocator: x}\n"),
+             Catch::Contains("plan.yaml:4:") && Catch::Contains("ip or greedy"));
+  CHECK_THAT(messageOf("scenes: [office_1.yaml]\narms:\n  a: {}\n  b: [1]\n"),
+             Catch::Contains("plan.yaml:4:") && Catch::Contains("single values"));
+  CHECK_THAT(messageOf("scenes: [office_1.yaml]\ngrid:\n  planner.allocator: [ip, greedy]\n"
+                       "arms:\n  a: {}\n  b: {planner.constraints: relaxed}\ncompare: "
+                       "planner.allocator\n"),
+             Catch::Contains("plan.yaml:7:") && Catch::Contains("not with arms"));
+  CHECK_THAT(messageOf("scenes: [office_1.yaml]\ngrid:\n  planner.replan: [all_arrived]\n"
+                       "arms:\n  a: {}\n  b: {planner.replan: any_arrived}\n"),
+             Catch::Contains("plan.yaml:6:") && Catch::Contains("which the grid or a sweep"));
+  CHECK_THAT(messageOf("scenes: [office_1.yaml]\ngrid:\n  planner.replan: [all_arrived]\n"
+                       "sweeps:\n  - planner.replan: [any_arrived]\n"),
+             Catch::Contains("plan.yaml:5:") && Catch::Contains("in the grid too"));
+  CHECK_THAT(messageOf("scenes: [office_1.yaml]\nsweeps: {a: [1]}\n"),
+             Catch::Contains("plan.yaml:2:") && Catch::Contains("list of grids"));
+  CHECK_THAT(messageOf("scenes: [office_1.yaml]\nsweeps:\n  - robots: [[]]\n"),
+             Catch::Contains("plan.yaml:3:") && Catch::Contains("fleet_sizes"));
+  CHECK_THAT(messageOf("scenes: [office_1.yaml]\nsweeps:\n  - a: []\n"),
+             Catch::Contains("plan.yaml:3:") && Catch::Contains("non-empty list"));
+}
