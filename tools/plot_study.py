@@ -12,11 +12,13 @@ into DIR (default STUDY_DIR/plots/), each only when the study has the data for i
   distance_per_agent_total.png  the same for the whole run's distance per agent
   compute_per_iteration.png  median planning compute per iteration vs number of agents (4d-f)
   compute_vs_clusters.png  planning compute of each iteration vs its frontier clusters (4g)
-  constraints.png          constraints full vs relaxed: distance per agent, MAV pose error (4h-i)
+  constraints.png          constraints full vs relaxed: distance per agent (by 99% of F and over
+                           the whole run), coverage of A, MAV pose error (4h-i)
   distributed.png          distributed vs centralized: distance per agent and compute (Fig. 5)
   coverage_vs_time.png     coverage of F vs simulated time, mean per arm
-  sweep_<key>.png          a swept numeric key (noise) against map_error_F, aerial_rms_m,
-                           coverage_F, distance and collisions
+  sweep_<key>.png          a swept numeric or true/false key (noise) against map_error_F,
+                           aerial_rms_m, coverage_F, coverage_A, distance (whole run and by 99%
+                           of F), MAV pose error and collisions
 
 Bands are 95% confidence intervals of the mean (normal approximation, 1.96 standard errors).
 Needs Debian's python3-matplotlib and python3-yaml (tools/install-deps installs them).
@@ -324,7 +326,10 @@ def sweep_values(study, key):
 def sweeps(study, out):
     written = []
     metrics = [("map_error_F", "map error F"), ("aerial_rms_m", "aerial RMS, m"),
-               ("coverage_F", "coverage F"), ("distance_m.total", "distance, m"),
+               ("coverage_F", "coverage F"), ("coverage_A", "coverage A"),
+               ("distance_m.total", "distance (whole run), m"),
+               ("distance_per_agent_at_99_m", "distance per agent by 99% of F, m"),
+               ("mav_pose_error_m.mean", "MAV pose error (mean), m"),
                ("collisions", "collisions")]
     arm_keys = {k for overrides in study.arm_overrides.values() for k in overrides}
     for key in study.keys:
@@ -333,9 +338,8 @@ def sweeps(study, out):
         positions = sweep_values(study, key)
         if positions is None or len(positions) < 2:
             continue
-        figure, axes = plt.subplots(1, len(metrics), figsize=(4 * len(metrics), 3.6),
-                                    squeeze=False)
-        for axis, (column, ylabel) in zip(axes[0], metrics):
+        figure, axes = plt.subplots(2, 4, figsize=(16, 7.2), squeeze=False)
+        for axis, (column, ylabel) in zip(axes.flatten(), metrics):
             for scene in study.scenes():
                 for arm in study.arms():
                     xs, means, halves = [], [], []
@@ -357,6 +361,7 @@ def sweeps(study, out):
             axis.set_ylabel(ylabel)
             axis.grid(alpha=0.3)
         axes[0][0].legend(fontsize=7)
+        figure.suptitle(f"{key}: mean and 95% CI over the runs of each value")
         figure.tight_layout()
         name = "sweep_" + key.replace(".", "_") + ".png"
         figure.savefig(os.path.join(out, name), dpi=120)
@@ -391,7 +396,9 @@ def main(argv):
     if compute_vs_clusters(study, out):
         written.append("compute_vs_clusters.png")
     if bars_by_key(study, "planner.constraints",
-                   [("mean_distance_per_agent_m", "distance per agent, m"),
+                   [("distance_per_agent_at_99_m", "distance per agent by 99% of F, m"),
+                    ("mean_distance_per_agent_m", "distance per agent (whole run), m"),
+                    ("coverage_A", "coverage of the elevated region A"),
                     ("mav_pose_error_m.mean", "MAV pose error (mean), m")],
                    "constraints.png", "Constraints intact vs relaxed", out):
         written.append("constraints.png")
