@@ -165,6 +165,19 @@ class PlotStudyTest(unittest.TestCase):
             self.assertGreater(width, 300)
             self.assertGreater(height, 300)
 
+    def test_arm_names_stay_text_and_a_missing_plan_keeps_the_arm_column(self):
+        with tempfile.TemporaryDirectory() as directory:
+            with open(os.path.join(directory, "plan.yaml"), "w", encoding="utf-8") as stream:
+                stream.write("scenes: [a.yaml]\narms:\n  off: {}\n  01: {planner.allocator: greedy}\n")
+            with open(os.path.join(directory, "results.csv"), "w", encoding="utf-8") as stream:
+                stream.write("run_id,status,scene,arm,planner.allocator\n"
+                             "a,ok,a.yaml,off,\nb,ok,a.yaml,01,greedy\n")
+            self.assertEqual(plot_study.Study(directory).arms(), ["off", "01"])
+            os.remove(os.path.join(directory, "plan.yaml"))  # as after --collect elsewhere
+            study = plot_study.Study(directory)
+            self.assertEqual(study.compare, "arm")
+            self.assertEqual(study.arms(), ["off", "01"])
+
     def test_a_folder_without_results_is_refused(self):
         with tempfile.TemporaryDirectory() as empty:
             with self.assertRaises(SystemExit) as raised:

@@ -74,7 +74,9 @@ class Study:
         self.plan = {}
         if os.path.isfile(plan_file):
             with open(plan_file, encoding="utf-8") as stream:
-                self.plan = yaml.safe_load(stream) or {}
+                # Every scalar as the text the plan has (as results.csv writes it): arm names
+                # such as `off` or `01` must not turn into booleans or numbers.
+                self.plan = yaml.load(stream, Loader=yaml.BaseLoader) or {}
         with open(results_file, newline="", encoding="utf-8") as stream:
             self.rows = [row for row in csv.DictReader(stream) if row.get("status") == "ok"]
         self.arm_overrides = {str(name): {str(k): v for k, v in (overrides or {}).items()}
@@ -85,6 +87,8 @@ class Study:
         for overrides in self.arm_overrides.values():
             self.keys += [k for k in overrides if k not in self.keys]
         self.compare = "arm" if self.arm_overrides else self.plan.get("compare")
+        if not self.compare and any(row.get("arm") for row in self.rows):
+            self.compare = "arm"  # a study whose plan.yaml is missing: the arms of the column
 
     def values_of(self, key):
         """The values `key` takes in the finished runs, as results.csv writes them, in run order."""
@@ -99,6 +103,8 @@ class Study:
         """The arm names (`arms`) or the compared key's values, in plan order, or [None]."""
         if self.arm_overrides:
             return [name for name in self.arm_overrides if name in self.values_of("arm")]
+        if self.compare == "arm":
+            return self.values_of("arm")
         if not self.compare:
             return [None]
         return self.values_of(self.compare)
@@ -116,14 +122,14 @@ class Study:
                              if str(reference.get(k)) != str(overrides.get(k))}
                 if name == names[0] or differing == {key}:
                     value = overrides.get(key, "the scene's")
-                    value = str(value).lower() if isinstance(value, bool) else value
                     rows = [r for r in self.rows if r.get("arm") == name]
                     groups.append((f"{key} = {value} (arm {name})", rows))
             return groups if len(groups) > 1 else []
         if key not in self.keys:
             return []
-        return [(f"{key} = {value}", [r for r in self.rows if r.get(key) == value])
-                for value in self.values_of(key)]
+        groups = [(f"{key} = {value}", [r for r in self.rows if r.get(key) == value])
+                  for value in self.values_of(key)]
+        return groups if len(groups) > 1 else []
 
     def scenes(self):
         return sorted({row["scene"] for row in self.rows})

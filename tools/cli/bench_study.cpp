@@ -56,8 +56,9 @@ double timedStudy(const fs::path& plan, const fs::path& out, int workers) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (code != kExitOk)
-    throw std::runtime_error(fmt::format("bench study: the study on {} workers failed (see {})",
-                                         workers, (out / "report.md").string()));
+    throw std::runtime_error(
+        fmt::format("bench study: the study on {} workers failed (run with --keep to see {})",
+                    workers, (out / "report.md").string()));
   return seconds;
 }
 
@@ -73,6 +74,11 @@ int runBenchStudy(const BenchStudyOptions& options) {
     throw InputError(
         fmt::format("--max-sim-time: must lie in (0, 1e6] s ({})", options.max_sim_time));
   loadScene(options.scene_file);  // a bad scene is reported against its own file
+  // The plan names the scene by its absolute path, single-quoted for YAML.
+  std::string scene_text = "'";
+  for (const char c : fs::absolute(options.scene_file).lexically_normal().string())
+    scene_text += c == '\'' ? std::string("''") : std::string(1, c);
+  scene_text += "'";
   std::string folder_template = (fs::temp_directory_path() / "ugvmav-bench-study-XXXXXX").string();
   if (!mkdtemp(folder_template.data()))
     throw std::runtime_error("bench study: cannot make a temporary folder in " +
@@ -83,8 +89,8 @@ int runBenchStudy(const BenchStudyOptions& options) {
   for (int seed = 1; seed <= runs; ++seed) seeds += (seed > 1 ? ", " : "") + std::to_string(seed);
   const fs::path plan = folder / "bench.yaml";
   world::writeFileAtomically(
-      plan, fmt::format("name: bench\nscenes: [{}]\nmax_sim_time: {}\nseeds: [{}]\n",
-                        options.scene_file, options.max_sim_time, seeds));
+      plan, fmt::format("name: bench\nscenes: [{}]\nmax_sim_time: {}\nseeds: [{}]\n", scene_text,
+                        options.max_sim_time, seeds));
   nlohmann::json result;
   try {
     const double one = timedStudy(plan, folder / "one", 1);

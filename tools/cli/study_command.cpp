@@ -215,9 +215,24 @@ void checkOverrides(Study& study) {
       const std::string option = diagnostic.file.substr(6);
       const std::string key = option.substr(0, option.find('='));
       out.file = plan.file.string();
-      out.line = study::lineOfKey(plan, key);
+      // The arm that set the key, else the grid or sweep that varies it.
+      std::string section = "grid";
+      out.line = 0;
+      for (const study::Arm& arm : plan.arms)
+        if (arm.name == run.arm)
+          for (const auto& entry : arm.values)
+            if (entry.first == key) {
+              out.line = arm.line;
+              section = "arms: " + arm.name;
+            }
+      if (out.line == 0) {
+        out.line = study::lineOfKey(plan, key);
+        for (const auto& sweep : plan.sweeps)
+          for (const study::GridAxis& axis : sweep)
+            if (axis.key == key) section = "sweeps";
+      }
       if (out.line == 0) out.line = plan.line_of_starts ? plan.line_of_starts : 1;
-      out.message = "grid: " + option + ": " + diagnostic.message + " (scene " + scene + ")";
+      out.message = section + ": " + option + ": " + diagnostic.message + " (scene " + scene + ")";
     } else {
       out.file = plan.file.string();
       out.line = plan.scene_lines[run.scene_index];
@@ -362,6 +377,18 @@ void writeResults(const Study& study, const fs::path& out) {
   if (!plan.arms.empty()) fixed_columns.insert("arm");
   for (const RunSpec& run : study.runs) {
     outcomes.push_back(outcomeOf(out / "runs" / run.id));
+    Outcome& outcome = outcomes.back();
+    const double limit = outcome.summary.is_object()
+                             ? outcome.summary.value("max_sim_time_s", plan.max_sim_time)
+                             : plan.max_sim_time;
+    if (outcome.status == "ok" && limit != plan.max_sim_time) {  // another plan's run
+      outcome.status = "missing";
+      outcome.exit_code = -1;
+      outcome.stderr_tail =
+          fmt::format("summary.json was made with max_sim_time {} s; this plan says {} s", limit,
+                      plan.max_sim_time);
+      outcome.summary = nlohmann::json();
+    }
     std::map<std::string, std::string> flat;
     if (outcomes.back().status == "ok") flatten(outcomes.back().summary, "", flat);
     for (const auto& entry : flat)
@@ -427,10 +454,11 @@ void writeResults(const Study& study, const fs::path& out) {
       plan.file.string(), study.runs.size(), ok, failed, missing, plan.max_sim_time);
   if (compared)
     report += fmt::format(
-        "Compared: `{}`; reference arm A = `{}` (the plan's first value). Pairs share the "
+        "Compared: `{}`; reference arm A = `{}` (the plan's first arm or value). Pairs share the "
         "scene, the other overrides, the fleet size, the start configuration and the seed. "
-        "Ratios are B / A per pair; wins count the lower value (lower is better for distance, "
-        "time, map error and collisions; higher is better for coverage). p: two-sided "
+        "Ratios are B / A per pair; a pair's win goes to the better value (the higher for "
+        "coverage, the lower for everything else: distance, time, map error, collisions). "
+        "p: two-sided "
         "Wilcoxon signed-rank. Pairs needed: for a paired test at alpha 0.05 with power 0.8 "
         "to detect a difference of the observed mean size.\n\n",
         plan.arms.empty() ? plan.compare : std::string("arms"), arms.front());
@@ -564,19 +592,23 @@ bool runPool(const Study& study, const std::vector<std::size_t>& pending, int wo
       while (waitpid(child.first, nullptr, 0) < 0 && errno == EINTR) {
       }
   };
-  while (next < pending.size() || !running.empty()) {
-    if (g_study_stop) {
-      stopChildren();
-      std::cerr << "study: interrupted; " << running.size()
-                << " runs stopped (--resume runs them again)\n";
-      return false;
-    }
-    try {
+  // Any error (a folder, a spawn, a record that cannot be written) leaves no child running.
+  try {
+    while (next < pending.size() || !running.empty()) {
+      if (g_study_stop) {
+        stopChildren();
+        std::cerr << "study: interrupted; " << running.size()
+                  << " runs stopped (--resume runs them again)\n";
+        return false;
+      }
       while (next < pending.size() && static_cast<int>(running.size()) < workers) {
         const RunSpec& run = study.runs[pending[next]];
         const fs::path directory = study.out / "runs" / run.id;
         fs::create_directories(directory);
         fs::remove(directory / "status.json");
+        // A rerun's outcome is its own, never an old summary's (only a file is removed).
+        if (std::error_code ignored; fs::is_regular_file(directory / "summary.json", ignored))
+          fs::remove(directory / "summary.json");
         const std::vector<std::string> args = study.arguments(run);
         std::vector<char*> argv;
         std::string program = self;
@@ -609,34 +641,34 @@ bool runPool(const Study& study, const std::vector<std::size_t>& pending, int wo
         running[pid] = pending[next];
         ++next;
       }
-    } catch (...) {  // a run that cannot be started (folder, spawn): no child is left running
-      stopChildren();
-      throw;
+      int status = 0;
+      const pid_t pid = waitpid(-1, &status, WNOHANG);
+      if (pid <= 0) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        continue;
+      }
+      const auto found = running.find(pid);
+      if (found == running.end()) continue;
+      const RunSpec& run = study.runs[found->second];
+      running.erase(found);
+      const fs::path directory = study.out / "runs" / run.id;
+      const int exit_code = WIFEXITED(status) ? WEXITSTATUS(status)
+                                              : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+      if (g_study_stop) continue;  // a run ended by the stop itself is not recorded
+      const bool ok = exit_code == 0 && !completeSummary(directory).is_null();
+      if (!ok) ++*failures;
+      const nlohmann::json record = {
+          {"run_id", run.id},
+          {"status", ok ? "ok" : "failed"},
+          {"exit_code", exit_code},
+          {"stderr_tail", lastLines(readText(directory / "stderr.txt"), 20)}};
+      world::writeFileAtomically(directory / "status.json", record.dump(2) + "\n");
+      ++done;
+      progress();
     }
-    int status = 0;
-    const pid_t pid = waitpid(-1, &status, WNOHANG);
-    if (pid <= 0) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      continue;
-    }
-    const auto found = running.find(pid);
-    if (found == running.end()) continue;
-    const RunSpec& run = study.runs[found->second];
-    running.erase(found);
-    const fs::path directory = study.out / "runs" / run.id;
-    const int exit_code = WIFEXITED(status) ? WEXITSTATUS(status)
-                                            : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
-    if (g_study_stop) continue;  // a run ended by the stop itself is not recorded
-    const bool ok = exit_code == 0 && !completeSummary(directory).is_null();
-    if (!ok) ++*failures;
-    const nlohmann::json record = {
-        {"run_id", run.id},
-        {"status", ok ? "ok" : "failed"},
-        {"exit_code", exit_code},
-        {"stderr_tail", lastLines(readText(directory / "stderr.txt"), 20)}};
-    world::writeFileAtomically(directory / "status.json", record.dump(2) + "\n");
-    ++done;
-    progress();
+  } catch (...) {
+    stopChildren();
+    throw;
   }
   return true;
 }
@@ -672,6 +704,8 @@ int runStudy(const StudyOptions& options) {
   if (!options.collect.empty()) {
     if (!fs::is_directory(study.out / "runs", error))
       throw InputError("--collect: " + options.collect + " has no runs/ folder");
+    // The plan beside the results, as the local pool leaves it (the plot script reads it).
+    world::writeFileAtomically(study.out / "plan.yaml", readText(study.plan.file));
     writeResults(study, study.out);
     return kExitOk;
   }

@@ -237,7 +237,12 @@ Plan parsePlan(const std::string& text, const std::string& display_name,
             for (const auto& entry_node : overrides) {
               const std::string override_key = entry_node.first.Scalar();
               const std::string text = yamlText(entry_node.second);
-              if (checkOverride("arms", override_key, {text}, lineOf(entry_node.first), problems))
+              if (std::any_of(arm.values.begin(), arm.values.end(),
+                              [&](const auto& entry) { return entry.first == override_key; }))
+                problems.add(lineOf(entry_node.first),
+                             "arms: " + arm.name + ": " + override_key + " given twice");
+              else if (checkOverride("arms", override_key, {text}, lineOf(entry_node.first),
+                                     problems))
                 arm.values.emplace_back(override_key, text);
             }
           std::sort(arm.values.begin(), arm.values.end());

@@ -174,6 +174,9 @@ TEST_CASE("bad sweeps and arms are refused with PLAN:LINE messages") {
   CHECK_THAT(messageOf("scenes: [office_1.yaml]\ngrid:\n  planner.replan: [all_arrived]\n"
                        "sweeps:\n  - planner.replan: [any_arrived]\n"),
              Catch::Contains("plan.yaml:5:") && Catch::Contains("in the grid too"));
+  CHECK_THAT(messageOf("scenes: [office_1.yaml]\narms:\n  a: {}\n  b:\n"
+                       "    planner.replan: all_arrived\n    planner.replan: any_arrived\n"),
+             Catch::Contains("plan.yaml:6:") && Catch::Contains("given twice"));
   CHECK_THAT(messageOf("scenes: [office_1.yaml]\nsweeps: {a: [1]}\n"),
              Catch::Contains("plan.yaml:2:") && Catch::Contains("list of grids"));
   CHECK_THAT(messageOf("scenes: [office_1.yaml]\nsweeps:\n  - robots: [[]]\n"),
