@@ -9,6 +9,13 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+# Compiler cache (tools/install-deps installs ccache): rebuilds of unchanged files in another
+# clone or build folder of this machine are cache hits.
+find_program(UGVMAV_CCACHE ccache)
+if(UGVMAV_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${UGVMAV_CCACHE})
+endif()
+
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(UgvmavTarget)
 include(UgvmavDependencies)
