@@ -31,12 +31,9 @@ struct ExplorationParams {
   double trajectory_period = 0.1;
   /// Coverage sampled every this many s for t90/t99.
   double coverage_period = 1.0;
-  /// Every IP allocation is checked against the constraints (on in debug builds).
-#ifdef NDEBUG
+  /// Every allocation is checked against the constraints (planner.check_allocations; off by
+  /// default, the same in every build type).
   bool check_allocations = false;
-#else
-  bool check_allocations = true;
-#endif
   /// Throws std::invalid_argument naming the setting.
   void validate() const;
 };

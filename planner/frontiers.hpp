@@ -1,6 +1,7 @@
 // UGV frontiers on the occupancy grid: wavefront frontier detection from the robots over the
 // footprint-inflated free space, grouping, size filter, clustering into candidate targets with
-// their visibility gain (second part of the mapping issue; MAV frontiers are still to come).
+// their visibility gain (the aerial frontiers are in planner/aerial_map.hpp and
+// planner/elevated_map.hpp).
 #pragma once
 
 #include <Eigen/Core>

@@ -1,5 +1,5 @@
-# robots/: UGV and MAV bodies and their controllers in the Bullet world (MAV roles, pose drift,
-# traffic and the fleet are still to come: issue 4).
+# robots/: UGV and MAV bodies and their controllers in the Bullet world, MAV roles, pose drift,
+# traffic and the fleet.
 add_library(ugvmav_robots
   cylinder_body.cpp
   ugv.cpp

@@ -45,3 +45,20 @@ catch_discover_tests(study_test TEST_PREFIX "study_test." WORKING_DIRECTORY ${PR
 # tools/plot_study.py on a synthetic study folder (Debian's python3 with matplotlib and yaml).
 add_test(NAME plot_study_test COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/plot_study_test.py)
 set_tests_properties(plot_study_test PROPERTIES ENVIRONMENT "MPLBACKEND=Agg")
+
+# Seeded random mutations of an instance file, a scene and a study plan: exit 0 or 2, never worse.
+add_executable(mutation_test mutation_test.cpp)
+target_link_libraries(mutation_test PRIVATE ugvmav_test_main nlohmann_json::nlohmann_json)
+target_include_directories(mutation_test PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(mutation_test PRIVATE UGVMAV_BINARY="$<TARGET_FILE:ugvmav>"
+                                                UGVMAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(mutation_test ugvmav)
+ugvmav_target_defaults(mutation_test)
+catch_discover_tests(mutation_test TEST_PREFIX "mutation_test." WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                     PROPERTIES TIMEOUT 1200)
+
+# The golden outputs (tools/golden): six short explorations byte-identical to tests/golden/.
+# Whole explorations: Release only (label long).
+add_test(NAME golden_test COMMAND ${PROJECT_SOURCE_DIR}/tools/golden check --binary $<TARGET_FILE:ugvmav>
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(golden_test PROPERTIES TIMEOUT 1800 LABELS long)

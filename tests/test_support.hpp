@@ -1,7 +1,9 @@
-// Helpers shared by the end-to-end tests: reading a whole file, a temporary directory.
+// Helpers shared by the end-to-end tests: reading a whole file, a temporary directory, running a
+// shell command and the ugvmav binary.
 #pragma once
 
 #include <stdlib.h>
+#include <sys/wait.h>
 
 #include <filesystem>
 #include <fstream>
@@ -30,5 +32,32 @@ struct TemporaryDirectory {
   TemporaryDirectory& operator=(const TemporaryDirectory&) = delete;
   ~TemporaryDirectory() { std::filesystem::remove_all(path); }
 };
+
+/// What a command did: its exit code (-1 when it did not exit normally), stdout and stderr.
+struct CommandResult {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+/// Runs `command` (shell text) with no standard input; captures stdout and stderr.
+inline CommandResult runCommand(const std::string& command) {
+  TemporaryDirectory directory;
+  const std::string full = "{ " + command + "; } >'" + (directory.path / "out").string() + "' 2>'" +
+                           (directory.path / "err").string() + "' </dev/null";
+  const int status = std::system(full.c_str());
+  CommandResult result;
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  result.out = readFile(directory.path / "out");
+  result.err = readFile(directory.path / "err");
+  return result;
+}
+
+#if defined(UGVMAV_BINARY) && defined(UGVMAV_SOURCE_DIR)
+/// Runs `ugvmav ARGUMENTS` (shell text) from the source directory.
+inline CommandResult ugvmav(const std::string& arguments) {
+  return runCommand("cd '" UGVMAV_SOURCE_DIR "' && '" UGVMAV_BINARY "' " + arguments);
+}
+#endif
 
 }  // namespace test_support

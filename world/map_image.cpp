@@ -2,8 +2,9 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
-#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <iterator>
@@ -33,6 +34,65 @@ double mapNumber(const std::string& file, const YAML::Node& key, const YAML::Nod
   if (!std::isfinite(result)) throw MapImageError(lineWhere(file, key), name + " must be finite");
   return result;
 }
+
+// The width and height an image's header declares, for PNG (IHDR) and binary or text PGM
+// (P5, P2); false for other formats or a header too short to say.
+bool declaredSize(const std::vector<unsigned char>& bytes, std::uint64_t& width,
+                  std::uint64_t& height) {
+  static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (bytes.size() >= 24 && std::equal(kPng, kPng + 8, bytes.begin())) {
+    auto big_endian = [&](std::size_t at) {
+      return (std::uint64_t{bytes[at]} << 24) | (std::uint64_t{bytes[at + 1]} << 16) |
+             (std::uint64_t{bytes[at + 2]} << 8) | std::uint64_t{bytes[at + 3]};
+    };
+    width = big_endian(16);
+    height = big_endian(20);
+    return true;
+  }
+  if (bytes.size() < 2 || bytes[0] != 'P' || (bytes[1] != '5' && bytes[1] != '2')) return false;
+  // Header: magic, then width and height as decimal text, separated by whitespace and comments.
+  std::size_t at = 2;
+  std::uint64_t values[2] = {0, 0};
+  for (std::uint64_t& value : values) {
+    while (at < bytes.size() && (std::isspace(bytes[at]) || bytes[at] == '#')) {
+      if (bytes[at] == '#') {
+        while (at < bytes.size() && bytes[at] != '\n') ++at;
+      } else {
+        ++at;
+      }
+    }
+    if (at >= bytes.size() || !std::isdigit(bytes[at])) return false;
+    for (; at < bytes.size() && std::isdigit(bytes[at]); ++at) {
+      value = value * 10 + static_cast<std::uint64_t>(bytes[at] - '0');
+      if (value > (std::uint64_t{1} << 40)) return false;
+    }
+  }
+  width = values[0];
+  height = values[1];
+  return true;
+}
+
+// While it lives, OpenCV's decoders are quiet: its log level silent and what it prints to
+// std::cerr on corrupt data kept out of the user's terminal (the one error after says it); both
+// as they were when it goes.
+class QuietDecoding {
+ public:
+  QuietDecoding()
+      : previous_level_(
+            cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT)),
+        previous_buffer_(std::cerr.rdbuf(messages_.rdbuf())) {}
+  QuietDecoding(const QuietDecoding&) = delete;
+  QuietDecoding& operator=(const QuietDecoding&) = delete;
+  ~QuietDecoding() {
+    std::cerr.rdbuf(previous_buffer_);
+    cv::utils::logging::setLogLevel(previous_level_);
+  }
+
+ private:
+  cv::utils::logging::LogLevel previous_level_;
+  std::ostringstream messages_;
+  std::streambuf* previous_buffer_;
+};
 
 // Reads a whole file; empty optional when it cannot be opened.
 bool readFile(const std::filesystem::path& path, std::vector<unsigned char>& bytes) {
@@ -138,21 +198,21 @@ MapImage loadMapImage(const std::filesystem::path& yaml_file,
     throw MapImageError(
         file, "map image '" + image_name + "' not found (" + map.image_path.string() + ")");
   }
-  // OpenCV's decoders print what is wrong with corrupt data to std::cerr; keep it out of the
-  // user's terminal, the one error below says it.
-  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
-  // OpenCV refuses images above this many pixels before allocating them (read at first decode).
-  const std::string pixel_limit = std::to_string(max_cells);
-  ::setenv("OPENCV_IO_MAX_IMAGE_PIXELS", pixel_limit.c_str(), 0);
-  cv::Mat image;
-  std::ostringstream decoder_messages;
-  std::streambuf* const saved_cerr = std::cerr.rdbuf(decoder_messages.rdbuf());
-  try {
-    image = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception&) {
-    image = cv::Mat();
+  // Images above the limit are refused from their header, before anything is allocated.
+  std::uint64_t declared_width = 0, declared_height = 0;
+  if (declaredSize(bytes, declared_width, declared_height) &&
+      declared_width * declared_height > max_cells) {
+    throw MapImageError(file, "map image '" + image_name + "' has too many cells");
   }
-  std::cerr.rdbuf(saved_cerr);
+  cv::Mat image;
+  {
+    const QuietDecoding quiet;
+    try {
+      image = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
+    } catch (const cv::Exception&) {
+      image = cv::Mat();
+    }
+  }
   if (image.empty() || image.dims != 2) {
     throw MapImageError(file, "map image '" + image_name + "' is not a readable PGM/PNG image");
   }

@@ -139,3 +139,21 @@ TEST_CASE("negate swaps free and occupied") {
   CHECK_THROWS_WITH(world::loadMapImage(directory.path / "tiny.yaml", "tiny.yaml", 3),
                     Catch::Contains("too many cells"));
 }
+
+TEST_CASE("an image whose header declares too many cells is refused before it is decoded") {
+  TemporaryDirectory directory;
+  // 100000 x 100000 8-bit cells would take 10 GB; the header alone says so.
+  directory.write("huge.pgm", "P5\n# a comment\n100000 100000\n255\n" + std::string(16, '\0'));
+  directory.write("huge.yaml", "image: huge.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n");
+  CHECK_THROWS_WITH(world::loadMapImage(directory.path / "huge.yaml", "huge.yaml", 1u << 30),
+                    Catch::Contains("too many cells"));
+  // A PNG's IHDR: 70000 x 70000.
+  std::string png = "\x89PNG\r\n\x1a\n";
+  png += std::string("\0\0\0\x0dIHDR", 8);
+  png += std::string("\0\x01\x11\x70\0\x01\x11\x70", 8);
+  png += std::string(16, '\0');
+  directory.write("huge.png", png);
+  directory.write("png.yaml", "image: huge.png\nresolution: 0.05\norigin: [0, 0, 0]\n");
+  CHECK_THROWS_WITH(world::loadMapImage(directory.path / "png.yaml", "png.yaml", 1u << 30),
+                    Catch::Contains("too many cells"));
+}

@@ -58,6 +58,7 @@ class Reader {
   }
   void onlyKeys(const json& object, const std::string& path,
                 const std::vector<std::string>& keys) const {
+    if (!object.is_object()) fail(path.empty() ? "(top level)" : path, "must be an object");
     for (auto it = object.begin(); it != object.end(); ++it) {
       if (std::find(keys.begin(), keys.end(), it.key()) == keys.end()) {
         std::string known;
@@ -70,6 +71,9 @@ class Reader {
  private:
   std::string file_;
 };
+
+planner::AllocationInstance instanceFrom(const json& document, const Reader& reader,
+                                         const std::string& file);
 
 }  // namespace
 
@@ -92,7 +96,18 @@ planner::AllocationInstance readInstance(const std::string& file) {
     if (colon != std::string::npos) what = what.substr(colon + 2);
     throw InputError(fmt::format("{}:{}: not valid JSON: {}", file, line, what));
   }
-  const Reader reader(file);
+  try {
+    return instanceFrom(document, Reader(file), file);
+  } catch (const json::exception& error) {
+    // Every shape is checked before it is used; this is the net under a check that was missed.
+    throw InputError(fmt::format("{}: not a valid instance: {}", file, error.what()));
+  }
+}
+
+namespace {
+
+planner::AllocationInstance instanceFrom(const json& document, const Reader& reader,
+                                         const std::string& file) {
   if (!document.is_object()) reader.fail("(top level)", "must be an object");
   reader.onlyKeys(document, "",
                   {"agents", "targets", "distance", "agent_distance", "ff", "cf",
@@ -213,6 +228,8 @@ planner::AllocationInstance readInstance(const std::string& file) {
   }
   return instance;
 }
+
+}  // namespace
 
 nlohmann::json instanceJson(const planner::AllocationInstance& instance) {
   json agents = json::array(), targets = json::array();
