@@ -1,5 +1,6 @@
 # planner/: mapping (occupancy grid, elevated marks, aerial cloud), frontiers; allocation (IP, greedy),
-# paths, the exploration loop and its teams (METIS partitioning, distributed mode).
+# paths, the exploration loop (iteration, dispatch, team manager, run recorder) and its teams (METIS
+# partitioning, distributed mode).
 add_library(ugvmav_planner
   occupancy_grid.cpp
   frontiers.cpp
@@ -11,6 +12,10 @@ add_library(ugvmav_planner
   distance_field.cpp
   planning.cpp
   planner_config.cpp
+  iteration.cpp
+  dispatch.cpp
+  team_manager.cpp
+  run_recorder.cpp
   exploration.cpp
   teams.cpp
 )
@@ -27,5 +32,9 @@ if(BUILD_TESTING)
   ugvmav_add_unit_test(planner_config_test ugvmav_planner)
   ugvmav_add_unit_test(exploration_test ugvmav_planner)
   ugvmav_add_unit_test(teams_test ugvmav_planner)
+  ugvmav_add_unit_test(run_recorder_test ugvmav_planner)
+  ugvmav_add_unit_test(team_manager_test ugvmav_planner)
+  ugvmav_add_unit_test(dispatch_test ugvmav_planner)
+  ugvmav_add_unit_test(iteration_test ugvmav_planner)
   target_compile_definitions(exploration_test PRIVATE UGVMAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

@@ -1,0 +1,234 @@
+#include "planner/iteration.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "planner/wall_clock.hpp"
+
+namespace ugvmav::planner {
+namespace {
+
+// Gain of a viewpoint target, m²: next to nothing, so that it matters only through the MAV
+// target it lets a UGV watch (and the greedy baseline, which takes moves of positive utility
+// only, can take it once the MAV's move needs it).
+constexpr double kViewpointGain = 0.01;
+
+}  // namespace
+
+Eigen::Vector2d nearestOpen(const OccupancyGrid& grid, const std::vector<char>& open,
+                            const Eigen::Vector2d& point, double radius) {
+  int column = 0, row = 0;
+  if (!grid.cellOf(point, column, row)) return point;
+  if (open[static_cast<std::size_t>(row) * grid.width() + column]) return point;
+  const int reach = static_cast<int>(std::ceil(radius / grid.resolution()));
+  double best = std::numeric_limits<double>::infinity();
+  Eigen::Vector2d found = point;
+  for (int r = std::max(0, row - reach); r <= std::min(grid.height() - 1, row + reach); ++r) {
+    for (int c = std::max(0, column - reach); c <= std::min(grid.width() - 1, column + reach);
+         ++c) {
+      if (!open[static_cast<std::size_t>(r) * grid.width() + c]) continue;
+      const Eigen::Vector2d centre =
+          grid.origin() + grid.resolution() * Eigen::Vector2d(c + 0.5, r + 0.5);
+      const double distance = (centre - point).norm();
+      if (distance <= radius && distance < best) {
+        best = distance;
+        found = centre;
+      }
+    }
+  }
+  return found;
+}
+
+PlanningPositions planningPositions(const TeamMap& map, const robots::Fleet& fleet,
+                                    const std::vector<int>& members) {
+  const auto& agents = fleet.agents();
+  PlanningPositions positions;
+  positions.of.assign(agents.size(), Eigen::Vector2d::Zero());
+  const std::vector<char> mav_space = map.mavTraversable();
+  for (const int i : members) {
+    const robots::Agent& agent = *agents[static_cast<std::size_t>(i)];
+    Eigen::Vector2d position = estimatedPosition(agent).head<2>();
+    if (agent.mav) position = nearestOpen(map.grid(), mav_space, position, kMavSnapRadius);
+    positions.of[static_cast<std::size_t>(i)] = position;
+    (agent.mav ? positions.mavs : positions.ugvs).push_back(position);
+  }
+  return positions;
+}
+
+bool Exclusion::excludes(const Candidate& candidate) const {
+  for (const Cooldown& c : cooldowns) {
+    if (c.kind == candidate.kind && (c.position - candidate.position).norm() <= failure_radius)
+      return true;
+  }
+  for (const Candidate& target : held) {
+    const bool mav_target = target.kind != CandidateKind::Ugv;
+    const bool mav_candidate = candidate.kind != CandidateKind::Ugv;
+    const double apart = mav_target ? min_distance_mav : min_distance_ugv;
+    if (mav_target == mav_candidate && (target.position - candidate.position).norm() < apart)
+      return true;
+  }
+  return false;
+}
+
+void dropExpired(std::vector<Cooldown>& cooldowns, double now) {
+  cooldowns.erase(std::remove_if(cooldowns.begin(), cooldowns.end(),
+                                 [&](const Cooldown& c) { return c.until <= now; }),
+                  cooldowns.end());
+}
+
+std::vector<Candidate> heldTargets(const std::vector<Task>& tasks,
+                                   const std::vector<int>& members) {
+  std::vector<Candidate> held;
+  for (const int i : members) {
+    const Task& task = tasks[static_cast<std::size_t>(i)];
+    if (task.toTarget()) held.push_back(task.target);
+  }
+  return held;
+}
+
+FrontierSet withoutExcluded(const FrontierSet& frontiers, const Exclusion& exclusion) {
+  FrontierSet offered = frontiers;
+  auto excluded = [&](const Candidate& candidate) { return exclusion.excludes(candidate); };
+  for (auto* list : {&offered.ugv, &offered.passive_mav, &offered.mav}) {
+    list->erase(std::remove_if(list->begin(), list->end(), excluded), list->end());
+  }
+  return offered;
+}
+
+std::vector<int> freeAgents(const robots::Fleet& fleet, const std::vector<Task>& tasks,
+                            const std::vector<int>& members) {
+  std::vector<int> fleet_of;
+  for (const int member : members) {
+    const std::size_t i = static_cast<std::size_t>(member);
+    if (tasks[i].kind != Task::Kind::None) continue;
+    const robots::Agent& agent = *fleet.agents()[i];
+    if (agent.mav && agent.role == robots::MavRole::Passive &&
+        (agent.partner < 0 ||
+         tasks[static_cast<std::size_t>(agent.partner)].kind != Task::Kind::None))
+      continue;  // follows a busy UGV: busy too
+    fleet_of.push_back(member);
+  }
+  return fleet_of;
+}
+
+std::vector<AllocationAgent> allocationAgents(const robots::Fleet& fleet,
+                                              const std::vector<int>& fleet_of,
+                                              const std::vector<Eigen::Vector2d>& positions) {
+  const auto& agents = fleet.agents();
+  std::vector<int> instance_of(agents.size(), -1);
+  for (std::size_t a = 0; a < fleet_of.size(); ++a)
+    instance_of[static_cast<std::size_t>(fleet_of[a])] = static_cast<int>(a);
+  std::vector<AllocationAgent> instance_agents;
+  for (const int f : fleet_of) {
+    const robots::Agent& agent = *agents[static_cast<std::size_t>(f)];
+    AllocationAgent a;
+    a.name = agent.name;
+    a.position = positions[static_cast<std::size_t>(f)];
+    if (agent.ugv) {
+      a.role = AgentRole::Ugv;
+    } else if (agent.role == robots::MavRole::Passive) {
+      a.role = AgentRole::PassiveMav;
+      a.partner = instance_of[static_cast<std::size_t>(agent.partner)];
+    } else {
+      a.role = AgentRole::ActiveMav;
+    }
+    instance_agents.push_back(a);
+  }
+  return instance_agents;
+}
+
+void addViewpoints(TeamMap& map, FrontierSet& offered, const std::vector<AllocationAgent>& agents,
+                   const VisibilityModel& visibility) {
+  std::vector<Eigen::Vector2d> ugvs;
+  for (const AllocationAgent& agent : agents) {
+    if (agent.role == AgentRole::Ugv) ugvs.push_back(agent.position);
+  }
+  if (ugvs.empty()) return;
+  const std::vector<char> traversable = map.ugvTraversable();
+  const OccupancyGrid& grid = map.grid();
+  auto open = [&](const Eigen::Vector2d& point) {
+    int column = 0, row = 0;
+    return grid.cellOf(point, column, row) &&
+           traversable[static_cast<std::size_t>(row) * grid.width() + column];
+  };
+  const std::vector<Candidate> frontier_ugv = offered.ugv;
+  std::vector<Candidate> added;
+  for (const auto* list : {&offered.passive_mav, &offered.mav}) {
+    for (const Candidate& target : *list) {
+      auto seen_from = [&](const Eigen::Vector2d& ugv) {
+        return visibility.visible(ugv, target.position);
+      };
+      if (std::any_of(ugvs.begin(), ugvs.end(), seen_from)) continue;
+      if (std::any_of(frontier_ugv.begin(), frontier_ugv.end(),
+                      [&](const Candidate& c) { return seen_from(c.position); }))
+        continue;
+      if (std::any_of(added.begin(), added.end(),
+                      [&](const Candidate& c) { return seen_from(c.position); }))
+        continue;
+      // The open, visible place on rings around the target nearest to a UGV.
+      double best = std::numeric_limits<double>::infinity();
+      Candidate viewpoint;
+      for (const double radius : {0.9, 1.2, 1.5}) {
+        for (int k = 0; k < 16; ++k) {
+          const double angle = 2.0 * M_PI * k / 16.0;
+          const Eigen::Vector2d place =
+              target.position + radius * Eigen::Vector2d(std::cos(angle), std::sin(angle));
+          if (!open(place) || !seen_from(place)) continue;
+          double nearest = std::numeric_limits<double>::infinity();
+          for (const Eigen::Vector2d& ugv : ugvs) nearest = std::min(nearest, (ugv - place).norm());
+          if (nearest < best) {
+            best = nearest;
+            viewpoint.position = place;
+            viewpoint.yaw = angle + M_PI;
+          }
+        }
+      }
+      if (!std::isfinite(best)) continue;
+      viewpoint.kind = CandidateKind::Ugv;
+      viewpoint.gain = kViewpointGain;
+      viewpoint.frontier = kViewpoint;
+      added.push_back(viewpoint);
+    }
+  }
+  offered.ugv.insert(offered.ugv.end(), added.begin(), added.end());
+}
+
+TeamAllocation allocate(TeamMap& map, FrontierSet& offered,
+                        const std::vector<AllocationAgent>& agents, const PlannerConfig& config,
+                        const sensors::MarkerParams& marker, double mav_body_height,
+                        IterationRecord& record) {
+  TeamAllocation result;
+  record.agents = static_cast<int>(agents.size());
+  if (agents.empty() || offered.empty()) {
+    result.instance.agents = agents;
+    result.allocation = emptyAllocation(result.instance);
+    if (record.status.empty()) record.status = agents.empty() ? "busy" : "nothing";
+    return result;
+  }
+  const VisibilityModel visibility(map, marker, config.mapping.flight_altitude, mav_body_height,
+                                   config.planning.assumed_elevated_height);
+  auto start = WallClock::now();
+  const std::size_t before = offered.ugv.size();
+  addViewpoints(map, offered, agents, visibility);
+  record.viewpoints = offered.ugv.size() - before;
+  const double viewpoint_ms = millisecondsSince(start);
+  PlanningTimes times;
+  result.instance =
+      buildInstance(map, agents, offered, visibility, config.planning, &times, &result.spaces);
+  record.times.distances = times.distances_ms;
+  record.times.visibility = times.visibility_ms + viewpoint_ms;
+  start = WallClock::now();
+  result.allocation = config.exploration.allocator == AllocatorKind::Ip
+                          ? solveIp(result.instance, config.ip)
+                          : solveGreedy(result.instance);
+  record.times.allocation = millisecondsSince(start);
+  if (config.exploration.check_allocations)
+    record.violations = static_cast<int>(violations(result.instance, result.allocation).size());
+  record.objective = objective(result.instance, result.allocation);
+  record.status = result.allocation.status;
+  record.nodes = result.allocation.nodes;
+  return result;
+}
+
+}  // namespace ugvmav::planner

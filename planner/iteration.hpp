@@ -1,0 +1,95 @@
+// The parts of one team's planning iteration before the goals are sent: where the team's agents
+// plan from, which candidates are left out (cool-downs, targets busy agents hold), which agents
+// are free, the viewpoints added for MAV targets no UGV sees, and the allocation instance with
+// its solution.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "planner/allocation.hpp"
+#include "planner/mapping.hpp"
+#include "planner/planner_config.hpp"
+#include "planner/planning.hpp"
+#include "planner/run_recorder.hpp"
+#include "planner/task.hpp"
+#include "robots/fleet.hpp"
+#include "sensors/marker_tracker.hpp"
+
+namespace ugvmav::planner {
+
+/// Candidate::frontier of a viewpoint (a UGV target that belongs to no frontier).
+inline constexpr int kViewpoint = -2;
+
+/// How far a MAV's planning position may be moved into its traversable space, m: a MAV hovering
+/// within the planner's clearance of a wall stands on a closed cell, from which nothing would be
+/// reachable (the margin is its radius plus kMavClearance).
+inline constexpr double kMavSnapRadius = 0.6;
+
+/// The centre of the cell set in `open` (row by row over `grid`) nearest to `point` within
+/// `radius` m (world); `point` itself when its own cell is set, it lies outside the grid or no
+/// cell within reach is set.
+Eigen::Vector2d nearestOpen(const OccupancyGrid& grid, const std::vector<char>& open,
+                            const Eigen::Vector2d& point, double radius);
+
+/// Where a team's agents plan from (world, m): a UGV its true position, a MAV its estimate moved
+/// into the MAV traversable space when it hovers within kMavSnapRadius of it.
+struct PlanningPositions {
+  std::vector<Eigen::Vector2d> of;          ///< per fleet index (zero outside the team)
+  std::vector<Eigen::Vector2d> ugvs, mavs;  ///< the members' (scene order), for the frontiers
+};
+PlanningPositions planningPositions(const TeamMap& map, const robots::Fleet& fleet,
+                                    const std::vector<int>& members);
+
+/// The candidates an iteration leaves out: within `failure_radius` m of a cool-down of their
+/// kind, or closer than the minimum distance of their kind (m) to a target a busy agent holds
+/// (UGV targets to UGV targets, MAV targets to MAV targets).
+struct Exclusion {
+  std::vector<Cooldown> cooldowns;
+  std::vector<Candidate> held;  ///< the targets the team's busy agents are going to
+  double failure_radius = 0.0, min_distance_ugv = 0.0, min_distance_mav = 0.0;
+  bool excludes(const Candidate& candidate) const;
+};
+
+/// Removes the cool-downs that ended by `now` (s).
+void dropExpired(std::vector<Cooldown>& cooldowns, double now);
+/// The targets the members (fleet indices) hold: those of their Drive and Fly tasks.
+std::vector<Candidate> heldTargets(const std::vector<Task>& tasks, const std::vector<int>& members);
+/// `frontiers` without the candidates `exclusion` leaves out (order kept).
+FrontierSet withoutExcluded(const FrontierSet& frontiers, const Exclusion& exclusion);
+
+/// The members (fleet indices, scene order) free to take part in an instance: those without a
+/// task, but not a passive MAV whose UGV is busy (it follows that UGV) or that has no UGV.
+std::vector<int> freeAgents(const robots::Fleet& fleet, const std::vector<Task>& tasks,
+                            const std::vector<int>& members);
+/// The instance's agents for these fleet indices: names, roles, partners (instance indices) and
+/// their planning positions (`positions`, per fleet index).
+std::vector<AllocationAgent> allocationAgents(const robots::Fleet& fleet,
+                                              const std::vector<int>& fleet_of,
+                                              const std::vector<Eigen::Vector2d>& positions);
+
+/// Beyond the paper: for each MAV target that no UGV sees from where it stands nor from a UGV
+/// candidate, a UGV target without gain of its own (a viewpoint, frontier kViewpoint) from which
+/// the tracker sees a MAV there, so that the FF pairs can send a UGV to watch it. Appended to
+/// `offered.ugv`.
+void addViewpoints(TeamMap& map, FrontierSet& offered, const std::vector<AllocationAgent>& agents,
+                   const VisibilityModel& visibility);
+
+/// One iteration's allocation: its instance, the allocation and the planning grids it used.
+struct TeamAllocation {
+  AllocationInstance instance;
+  Allocation allocation;
+  PlanningSpaces spaces;
+};
+
+/// Allocates `offered` (viewpoints added first) to `agents` over the team's map with the
+/// configured allocator, checking the constraints when config.exploration.check_allocations;
+/// with no agent or no target, the empty allocation (status "busy" or "nothing" unless the record
+/// has one). Fills the record's viewpoints, times, objective, status, nodes, violations, agents.
+/// `marker` is the UGVs' tracker, `mav_body_height` m.
+TeamAllocation allocate(TeamMap& map, FrontierSet& offered,
+                        const std::vector<AllocationAgent>& agents, const PlannerConfig& config,
+                        const sensors::MarkerParams& marker, double mav_body_height,
+                        IterationRecord& record);
+
+}  // namespace ugvmav::planner

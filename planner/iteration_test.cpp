@@ -1,0 +1,171 @@
+#include "planner/iteration.hpp"
+
+#include <catch2/catch.hpp>
+
+#include "sensors/sensor_config.hpp"
+#include "world/scene.hpp"
+#include "world/world.hpp"
+
+namespace world = ugvmav::world;
+namespace sensors = ugvmav::sensors;
+namespace robots = ugvmav::robots;
+namespace planner = ugvmav::planner;
+
+namespace {
+
+constexpr double kResolution = 0.1;  // m
+
+Eigen::Vector2d centre(int column, int row) {
+  return {(column + 0.5) * kResolution, (row + 0.5) * kResolution};
+}
+
+planner::Candidate candidate(planner::CandidateKind kind, double x, double y) {
+  planner::Candidate c;
+  c.kind = kind;
+  c.position = {x, y};
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("a planning position moves to the nearest open cell within reach") {
+  planner::OccupancyParams params;
+  params.resolution = kResolution;
+  const planner::OccupancyGrid grid(Eigen::Vector2d::Zero(), 10, 10, params);
+  std::vector<char> open(100, 0);
+  open[5 * 10 + 5] = 1;
+  open[5 * 10 + 8] = 1;
+  // From cell (3, 5): cell (5, 5) is 0.2 m away, (8, 5) 0.5 m.
+  CHECK((planner::nearestOpen(grid, open, centre(3, 5), 0.25) - centre(5, 5)).norm() < 1e-12);
+  CHECK((planner::nearestOpen(grid, open, centre(3, 5), 0.15) - centre(3, 5)).norm() < 1e-12);
+  // On an open cell, or off the grid: where it is.
+  const Eigen::Vector2d on_open(0.87, 0.52);
+  CHECK(planner::nearestOpen(grid, open, on_open, 0.6) == on_open);
+  const Eigen::Vector2d outside(-0.5, 0.5);
+  CHECK(planner::nearestOpen(grid, open, outside, 0.6) == outside);
+}
+
+TEST_CASE("candidates near a cool-down of their kind or a held target of their kind are left out") {
+  std::vector<planner::Cooldown> cooldowns = {
+      {planner::CandidateKind::Ugv, {1.0, 1.0}, 10.0},
+      {planner::CandidateKind::Mav, {5.0, 1.0}, 30.0}};
+  planner::dropExpired(cooldowns, 10.0);  // the first ends now
+  REQUIRE(cooldowns.size() == 1);
+  CHECK(cooldowns.front().until == 30.0);
+
+  std::vector<planner::Task> tasks(4);
+  tasks[0].kind = planner::Task::Kind::Drive;
+  tasks[0].target = candidate(planner::CandidateKind::Ugv, 2.0, 2.0);
+  tasks[1].kind = planner::Task::Kind::Fly;
+  tasks[1].target = candidate(planner::CandidateKind::PassiveMav, 8.0, 2.0);
+  tasks[2].kind = planner::Task::Kind::Join;  // holds no target
+  tasks[2].target = candidate(planner::CandidateKind::Ugv, 9.0, 9.0);
+  tasks[3].kind = planner::Task::Kind::Drive;  // not a member below
+  tasks[3].target = candidate(planner::CandidateKind::Ugv, 6.0, 6.0);
+  const std::vector<planner::Candidate> held = planner::heldTargets(tasks, {0, 1, 2});
+  REQUIRE(held.size() == 2);
+  CHECK(held[0].position == Eigen::Vector2d(2.0, 2.0));
+  CHECK(held[1].position == Eigen::Vector2d(8.0, 2.0));
+
+  const planner::Exclusion exclusion{cooldowns, held, 0.5, 1.0, 1.5};
+  planner::FrontierSet frontiers;
+  frontiers.ugv = {candidate(planner::CandidateKind::Ugv, 2.5, 2.0),   // 0.5 from a held UGV one
+                   candidate(planner::CandidateKind::Ugv, 3.0, 2.0),   // 1.0: not closer than C_G
+                   candidate(planner::CandidateKind::Ugv, 8.0, 2.5),   // a MAV target holds there
+                   candidate(planner::CandidateKind::Ugv, 5.0, 1.2),   // a MAV cool-down is there
+                   candidate(planner::CandidateKind::Ugv, 9.0, 9.0)};  // the join holds nothing
+  frontiers.passive_mav = {candidate(planner::CandidateKind::PassiveMav, 8.0, 3.4),  // 1.4 < C_Q
+                           candidate(planner::CandidateKind::PassiveMav, 2.0, 2.0)};
+  frontiers.mav = {candidate(planner::CandidateKind::Mav, 5.4, 1.0),  // within 0.5 of its cool-down
+                   candidate(planner::CandidateKind::Mav, 5.6, 1.0),
+                   candidate(planner::CandidateKind::Mav, 8.0, 3.6)};  // 1.6 from the held one
+  frontiers.unreachable = 4;
+  const planner::FrontierSet offered = planner::withoutExcluded(frontiers, exclusion);
+  REQUIRE(offered.ugv.size() == 4);
+  CHECK(offered.ugv[0].position.x() == 3.0);
+  CHECK(offered.ugv[1].position == Eigen::Vector2d(8.0, 2.5));
+  CHECK(offered.ugv[2].position == Eigen::Vector2d(5.0, 1.2));
+  CHECK(offered.ugv[3].position == Eigen::Vector2d(9.0, 9.0));
+  REQUIRE(offered.passive_mav.size() == 1);
+  CHECK(offered.passive_mav[0].position == Eigen::Vector2d(2.0, 2.0));
+  REQUIRE(offered.mav.size() == 2);
+  CHECK(offered.mav[0].position.x() == 5.6);
+  CHECK(offered.mav[1].position.y() == 3.6);
+  CHECK(offered.unreachable == 4);
+}
+
+namespace {
+
+const char* kRoom = R"(name: empty_room
+seed: 3
+world:
+  size: [6, 4]
+robots:
+  - {name: ugv1, type: ugv, pose: [1.0, 1.0, 0]}
+  - {name: mav1, type: mav, pose: [1.0, 2.5, 0], partner: ugv1}
+  - {name: ugv2, type: ugv, pose: [4.0, 1.0, 0]}
+)";
+
+struct Room {
+  world::Scene scene = world::parseScene(kRoom, "room.yaml", ".");
+  sensors::SensorConfig sensors = sensors::readSensorConfig(scene);
+  world::World world{scene};
+  robots::Fleet fleet{world, sensors, world::defaultRayCasterBackend()};
+  std::vector<planner::Task> tasks = std::vector<planner::Task>(3);
+};
+
+}  // namespace
+
+TEST_CASE("free agents: no task, and a passive MAV only while its UGV is free") {
+  Room room;
+  const std::vector<int> everyone = {0, 1, 2};
+  CHECK(planner::freeAgents(room.fleet, room.tasks, everyone) == everyone);
+  CHECK(planner::freeAgents(room.fleet, room.tasks, {1, 2}) == std::vector<int>{1, 2});
+  room.tasks[0].kind = planner::Task::Kind::Drive;  // mav1 follows a busy UGV
+  CHECK(planner::freeAgents(room.fleet, room.tasks, everyone) == std::vector<int>{2});
+  room.fleet.flyTo(1, {{3.0, 3.0, 1.5}});  // active now: free while it has no task
+  CHECK(planner::freeAgents(room.fleet, room.tasks, everyone) == std::vector<int>{1, 2});
+  room.tasks[1].kind = planner::Task::Kind::Fly;
+  CHECK(planner::freeAgents(room.fleet, room.tasks, everyone) == std::vector<int>{2});
+}
+
+TEST_CASE("the instance's agents: roles, partners as instance indices, planning positions") {
+  Room room;
+  const std::vector<Eigen::Vector2d> positions = {{1.0, 1.0}, {1.1, 2.4}, {4.0, 1.0}};
+  const std::vector<planner::AllocationAgent> agents =
+      planner::allocationAgents(room.fleet, {0, 1, 2}, positions);
+  REQUIRE(agents.size() == 3);
+  CHECK(agents[0].name == "ugv1");
+  CHECK(agents[0].role == planner::AgentRole::Ugv);
+  CHECK(agents[1].role == planner::AgentRole::PassiveMav);
+  CHECK(agents[1].partner == 0);
+  CHECK(agents[1].position == Eigen::Vector2d(1.1, 2.4));
+  CHECK(agents[2].partner == -1);
+  // Without its UGV in the instance a passive MAV's partner is -1 there; the UGVs shift down.
+  const std::vector<planner::AllocationAgent> some =
+      planner::allocationAgents(room.fleet, {1, 2}, positions);
+  REQUIRE(some.size() == 2);
+  CHECK(some[0].partner == -1);
+  CHECK(some[1].name == "ugv2");
+  room.fleet.flyTo(1, {{3.0, 3.0, 1.5}});
+  CHECK(planner::allocationAgents(room.fleet, {1}, positions).front().role ==
+        planner::AgentRole::ActiveMav);
+}
+
+TEST_CASE("MAVs plan from their estimates, UGVs from where they are") {
+  Room room;
+  planner::TeamMap map(room.scene, planner::MappingParams{}, world::Rng(3));
+  const planner::PlanningPositions positions =
+      planner::planningPositions(map, room.fleet, {0, 1});
+  REQUIRE(positions.of.size() == 3);
+  CHECK((positions.of[0] - Eigen::Vector2d(1.0, 1.0)).norm() < 1e-6);
+  CHECK(positions.of[2] == Eigen::Vector2d::Zero());  // not in the team
+  REQUIRE(positions.ugvs.size() == 1);
+  REQUIRE(positions.mavs.size() == 1);
+  CHECK(positions.ugvs[0] == positions.of[0]);
+  CHECK(positions.mavs[0] == positions.of[1]);
+  // Nothing is known yet: no open MAV cell within reach, the MAV stays at its estimate.
+  const Eigen::Vector2d estimate =
+      planner::estimatedPosition(*room.fleet.agents()[1]).head<2>();
+  CHECK(positions.of[1] == estimate);
+}
