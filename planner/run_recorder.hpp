@@ -102,6 +102,7 @@ class RunRecorder {
   /// One trajectory sample; a MAV's (`mav`) distance between estimate and position (m) counts
   /// in the pose error.
   void addSample(const TrajectorySample& sample, bool mav);
+  /// Every sample so far, in time order (each time every agent in scene order).
   const std::vector<TrajectorySample>& trajectories() const { return trajectories_; }
   /// Mean and largest MAV pose error over every MAV sample, m (0 without any).
   double poseErrorMean() const;
@@ -117,6 +118,7 @@ class RunRecorder {
   /// An allocation of status `status` that violated `violations` constraints (-1: not checked):
   /// "fallback" and "infeasible" count as IP fallbacks.
   void countAllocation(const std::string& status, int violations);
+  /// IP fallbacks and violated constraints over every allocation so far.
   int ipFallbacks() const { return ip_fallbacks_; }
   int violations() const { return violations_; }
 
@@ -124,8 +126,10 @@ class RunRecorder {
   /// error, collisions, role transitions, IP fallbacks so far) and keeps it; returns the kept one.
   const IterationRecord& addIteration(IterationRecord record, const robots::Fleet& fleet,
                                       const MapQuality& quality);
+  /// Every iteration's record so far, in order.
   const std::vector<IterationRecord>& iterations() const { return iterations_; }
 
+  /// An agent gave up on its target; every such failure so far, in order.
   void addFailure(TargetFailure failure) { failures_.push_back(std::move(failure)); }
   const std::vector<TargetFailure>& failures() const { return failures_; }
 

@@ -53,6 +53,7 @@ class TeamManager {
   /// partner now (agent index, -1 none): a MAV goes with the UGV it last followed on a split.
   TeamManager(std::unique_ptr<TeamMap> map, const std::vector<int>& partners);
 
+  /// The teams now, in the order they plan (a split appends its new teams).
   std::vector<Team>& teams() { return teams_; }
   const std::vector<Team>& teams() const { return teams_; }
   /// The team of an agent (fleet index).
@@ -96,6 +97,7 @@ class TeamManager {
   void split(std::size_t index, const std::vector<int>& ugvs, const UgvGraph& graph,
              const TeamPartition& partition, const std::vector<int>& part_of, double time);
 
+  /// Splits and merges so far, and every one of them in the order they happened.
   int partitionEvents() const { return partition_events_; }
   int mergeEvents() const { return merge_events_; }
   const std::vector<TeamEvent>& events() const { return events_; }
