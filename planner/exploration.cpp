@@ -176,7 +176,7 @@ Exploration::Exploration(world::Scene scene, const sensors::SensorConfig& sensor
   for (std::size_t i = 0; i < agents; ++i) first.members.push_back(static_cast<int>(i));
   team_of_.assign(agents, 0);
   last_partner_.assign(agents, -1);
-  for (std::size_t i = 0; i < agents; ++i) last_partner_[i] = fleet_->agents()[i]->partner;
+  for (std::size_t i = 0; i < agents; ++i) last_partner_[i] = fleet_->agents()[i]->state().partner;
   const OccupancyGrid& grid = first.map->grid();
   teams_.push_back(std::move(first));
   tasks_.resize(agents);
@@ -206,7 +206,7 @@ double Exploration::simTime() const { return fleet_->time(); }
 
 Eigen::Vector3d Exploration::estimatedPosition(int agent) const {
   const robots::Agent& a = *fleet_->agents()[static_cast<std::size_t>(agent)];
-  if (a.estimate) return a.estimate->pose().translation();
+  if (a.kind() == robots::RobotKind::Mav) return a.estimate().pose().translation();
   return a.pose().translation();
 }
 
@@ -218,17 +218,17 @@ void Exploration::observe(const robots::Measurement& measurement) {
       *teams_[static_cast<std::size_t>(team_of_[static_cast<std::size_t>(measurement.agent)])].map;
   if (const auto* scan = std::get_if<sensors::LaserScan>(&measurement.data)) {
     // UGV poses are known (the paper's assumption; planner.pose_noise perturbs them).
-    map.addScan(*scan, sensors::lrfPose(agent.pose(), agent.lrf->params()), &observed);
+    map.addScan(*scan, sensors::lrfPose(agent.pose(), agent.lrf().params()), &observed);
   } else if (const auto* sonar = std::get_if<sensors::SonarReading>(&measurement.data)) {
     // Sonar ranges are compared with the ground map cell by cell: only while the MAV's position
     // is fresh from a marker fix (a drifted position would show walls being passed over).
-    if (agent.estimate->distanceSinceFix() <= config_.exploration.fresh_fix_distance)
-      map.addSonar(*sonar, agent.sonar->params(), agent.estimate->pose().translation().head<2>());
+    if (agent.estimate().distanceSinceFix() <= config_.exploration.fresh_fix_distance)
+      map.addSonar(*sonar, agent.sonar().params(), agent.estimate().pose().translation().head<2>());
   } else if (const auto* cloud = std::get_if<sensors::DepthCloud>(&measurement.data)) {
     // A MAV places its frames with its own (drifting) pose estimate.
-    const Eigen::Isometry3d X_WC = sensors::depthOpticalPose(agent.estimate->pose());
-    if (agent.role == robots::MavRole::Passive) {
-      if (agent.estimate->distanceSinceFix() <= config_.exploration.fresh_fix_distance)
+    const Eigen::Isometry3d X_WC = sensors::depthOpticalPose(agent.estimate().pose());
+    if (agent.state().role == robots::MavRole::Passive) {
+      if (agent.estimate().distanceSinceFix() <= config_.exploration.fresh_fix_distance)
         map.addPassiveDepth(*cloud, X_WC);
     } else {
       map.addActiveDepth(*cloud, X_WC);
@@ -318,9 +318,9 @@ void Exploration::sample() {
     const Eigen::Isometry3d pose = agent.pose();
     sample.position = pose.translation();
     sample.yaw = yawOf(pose);
-    if (agent.mav) {
-      sample.role = agent.role == robots::MavRole::Active ? "active" : "passive";
-      sample.estimate = agent.estimate->pose().translation();
+    if (agent.kind() == robots::RobotKind::Mav) {
+      sample.role = agent.state().role == robots::MavRole::Active ? "active" : "passive";
+      sample.estimate = agent.estimate().pose().translation();
       const double error = (sample.estimate - sample.position).norm();
       pose_error_sum_ += error;
       pose_error_max_ = std::max(pose_error_max_, error);
@@ -368,13 +368,13 @@ void Exploration::updateTasks() {
     const int index = static_cast<int>(i);
     const bool late = now - task.sent > config_.exploration.iteration_timeout;
     if (task.kind == Task::Kind::Drive) {
-      const robots::FollowStatus status = agent.follower->status();
+      const robots::FollowStatus status = agent.follower().status();
       if (status == robots::FollowStatus::Arrived) {
         arrived(index);
       } else if (status == robots::FollowStatus::Stuck) {
         fail(index, "stuck");
       } else if (status == robots::FollowStatus::Idle) {
-        fail(index, agent.collisions > task.collisions ? "collision" : "stopped");
+        fail(index, agent.state().collisions > task.collisions ? "collision" : "stopped");
       } else if (late) {
         fleet_->driveTo(index, {});
         fail(index, "timeout");
@@ -385,19 +385,19 @@ void Exploration::updateTasks() {
       const Eigen::Vector3d here = agent.pose().translation();
       const bool there = (here - task.goal).norm() < config_.exploration.mav_arrival_tolerance;
       if (there) {
-        agent.flight_path.clear();  // it holds where it is
+        fleet_->clearFlightPath(index);  // it holds where it is
         arrived(index);
-      } else if (agent.flight_path.empty()) {
-        fail(index, agent.collisions > task.collisions ? "collision" : "stuck");
+      } else if (agent.state().flight_path.empty()) {
+        fail(index, agent.state().collisions > task.collisions ? "collision" : "stuck");
       } else if (late) {
-        agent.flight_path.clear();
+        fleet_->clearFlightPath(index);
         fail(index, "timeout");
       }
       continue;
     }
     // Join: done once the approach is flown (or given up: it trails its UGV anyway).
-    if (agent.flight_path.empty() || late) {
-      agent.flight_path.clear();
+    if (agent.state().flight_path.empty() || late) {
+      fleet_->clearFlightPath(index);
       task.kind = Task::Kind::None;
       teams_[static_cast<std::size_t>(team_of_[i])].someone_freed = true;
     }
@@ -499,10 +499,12 @@ void Exploration::plan(Team& team) {
   const std::vector<char> mav_space = map.mavTraversable();
   for (const int i : team.members) {
     Eigen::Vector2d position = estimatedPosition(i).head<2>();
-    if (agents[static_cast<std::size_t>(i)]->mav)
+    if (agents[static_cast<std::size_t>(i)]->kind() == robots::RobotKind::Mav)
       position = nearestOpen(map.grid(), mav_space, position, kMavSnapRadius);
     planning_position[static_cast<std::size_t>(i)] = position;
-    (agents[static_cast<std::size_t>(i)]->mav ? mav_positions : ugv_positions).push_back(position);
+    (agents[static_cast<std::size_t>(i)]->kind() == robots::RobotKind::Mav ? mav_positions
+                                                                           : ugv_positions)
+        .push_back(position);
   }
   FrontierSet frontiers = map.frontiers(ugv_positions, mav_positions);
   record.times.frontiers = millisecondsSince(start);
@@ -555,9 +557,10 @@ void Exploration::plan(Team& team) {
       const std::size_t i = static_cast<std::size_t>(member);
       if (tasks_[i].kind != Task::Kind::None) continue;
       const robots::Agent& agent = *agents[i];
-      if (agent.mav && agent.role == robots::MavRole::Passive &&
-          (agent.partner < 0 ||
-           tasks_[static_cast<std::size_t>(agent.partner)].kind != Task::Kind::None))
+      if (agent.kind() == robots::RobotKind::Mav &&
+          agent.state().role == robots::MavRole::Passive &&
+          (agent.state().partner < 0 ||
+           tasks_[static_cast<std::size_t>(agent.state().partner)].kind != Task::Kind::None))
         continue;  // follows a busy UGV: busy too
       instance_of[i] = static_cast<int>(fleet_of.size());
       fleet_of.push_back(static_cast<int>(i));
@@ -567,13 +570,13 @@ void Exploration::plan(Team& team) {
   for (const int f : fleet_of) {
     const robots::Agent& agent = *agents[static_cast<std::size_t>(f)];
     AllocationAgent a;
-    a.name = agent.name;
+    a.name = agent.name();
     a.position = planning_position[static_cast<std::size_t>(f)];
-    if (agent.ugv) {
+    if (agent.kind() == robots::RobotKind::Ugv) {
       a.role = AgentRole::Ugv;
-    } else if (agent.role == robots::MavRole::Passive) {
+    } else if (agent.state().role == robots::MavRole::Passive) {
       a.role = AgentRole::PassiveMav;
-      a.partner = instance_of[static_cast<std::size_t>(agent.partner)];
+      a.partner = instance_of[static_cast<std::size_t>(agent.state().partner)];
     } else {
       a.role = AgentRole::ActiveMav;
     }
@@ -584,7 +587,7 @@ void Exploration::plan(Team& team) {
   PlanningSpaces spaces;
   if (!instance_agents.empty() && !offered.empty()) {
     const VisibilityModel visibility(map, sensors_.defaults.marker, config_.mapping.flight_altitude,
-                                     fleet_params_.mav.height,
+                                     world::kMavDimensions.height,
                                      config_.planning.assumed_elevated_height);
     start = Clock::now();
     const std::size_t before = offered.ugv.size();
@@ -626,14 +629,15 @@ void Exploration::plan(Team& team) {
     Task& task = tasks_[static_cast<std::size_t>(f)];
     task.target = candidates[static_cast<std::size_t>(target)];
     task.sent = now;
-    task.collisions = agent.collisions;
+    task.collisions = agent.state().collisions;
     const Eigen::Vector2d from = instance_agents[a].position;
-    if (agent.ugv) {
+    if (agent.kind() == robots::RobotKind::Ugv) {
       // A path with a cell of margin where there is one.
       // Round the other UGVs where they stand (their bodies are not in the map).
       PlanningGrid around = spaces.ugv;
       for (std::size_t other = 0; other < n; ++other) {
-        if (static_cast<int>(other) == f || !agents[other]->ugv) continue;
+        if (static_cast<int>(other) == f || agents[other]->kind() != robots::RobotKind::Ugv)
+          continue;
         closeDisc(around, agents[other]->pose().translation().head<2>(), kUgvKeepOut);
       }
       std::vector<Eigen::Vector2d> path = pathWithMargin(around, from, task.target.position);
@@ -669,8 +673,8 @@ void Exploration::plan(Team& team) {
   for (std::size_t a = 0; a < instance_agents.size(); ++a) {
     const int f = fleet_of[a];
     const robots::Agent& agent = *agents[static_cast<std::size_t>(f)];
-    if (!agent.mav || agent.role != robots::MavRole::Active || allocation.target[a] >= 0 ||
-        allocation.helper[a] < 0)
+    if (agent.kind() != robots::RobotKind::Mav || agent.state().role != robots::MavRole::Active ||
+        allocation.target[a] >= 0 || allocation.helper[a] < 0)
       continue;
     const int ugv = fleet_of[static_cast<std::size_t>(allocation.helper[a])];
     const Eigen::Vector2d from = instance_agents[a].position;
@@ -690,7 +694,7 @@ void Exploration::plan(Team& team) {
     Task& task = tasks_[static_cast<std::size_t>(f)];
     task.kind = Task::Kind::Join;
     task.sent = now;
-    task.collisions = agent.collisions;
+    task.collisions = agent.state().collisions;
     ++record.joins;
   }
 
@@ -713,7 +717,8 @@ void Exploration::plan(Team& team) {
   team.someone_freed = false;
   team.last_iteration_time = now;
   for (std::size_t i = 0; i < n; ++i) {
-    if (agents[i]->mav && agents[i]->partner >= 0) last_partner_[i] = agents[i]->partner;
+    if (agents[i]->kind() == robots::RobotKind::Mav && agents[i]->state().partner >= 0)
+      last_partner_[i] = agents[i]->state().partner;
   }
 
   const MapQuality quality = quickQuality();
@@ -723,8 +728,8 @@ void Exploration::plan(Team& team) {
   double distance = 0.0, pose_error = 0.0;
   int mavs = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    distance += agents[i]->distance.total();
-    if (agents[i]->mav) {
+    distance += agents[i]->state().distance.total();
+    if (agents[i]->kind() == robots::RobotKind::Mav) {
       pose_error +=
           (estimatedPosition(static_cast<int>(i)) - agents[i]->pose().translation()).norm();
       ++mavs;
@@ -762,7 +767,7 @@ StopReason Exploration::run(const std::function<bool()>& should_stop,
       const double coverage = coverageF();
       const auto per_agent = [&] {
         double total = 0.0;
-        for (const auto& agent : fleet_->agents()) total += agent->distance.total();
+        for (const auto& agent : fleet_->agents()) total += agent->state().distance.total();
         return fleet_->agents().empty() ? 0.0 : total / fleet_->agents().size();
       };
       if (!t90_ && coverage >= 0.90) {
@@ -823,7 +828,8 @@ UgvGraph Exploration::teamGraph(Team& team, const std::vector<int>& ugvs) const 
 std::vector<int> Exploration::ugvsOf(const Team& team) const {
   std::vector<int> ugvs;
   for (const int i : team.members) {
-    if (fleet_->agents()[static_cast<std::size_t>(i)]->ugv) ugvs.push_back(i);
+    if (fleet_->agents()[static_cast<std::size_t>(i)]->kind() == robots::RobotKind::Ugv)
+      ugvs.push_back(i);
   }
   return ugvs;
 }
@@ -911,8 +917,9 @@ bool Exploration::maybeSplit(std::size_t index) {
     part_of[static_cast<std::size_t>(ugvs[u])] = partition.team[u];
   for (const int i : teams_[index].members) {
     const std::size_t m = static_cast<std::size_t>(i);
-    if (!agents[m]->mav) continue;
-    const int partner = agents[m]->partner >= 0 ? agents[m]->partner : last_partner_[m];
+    if (agents[m]->kind() != robots::RobotKind::Mav) continue;
+    const int partner =
+        agents[m]->state().partner >= 0 ? agents[m]->state().partner : last_partner_[m];
     if (partner >= 0 && part_of[static_cast<std::size_t>(partner)] >= 0) {
       part_of[m] = part_of[static_cast<std::size_t>(partner)];
       continue;
@@ -989,8 +996,8 @@ ExplorationMetrics Exploration::metrics() {
   metrics.mav_pose_error_mean = pose_error_samples_ ? pose_error_sum_ / pose_error_samples_ : 0.0;
   metrics.mav_pose_error_max = pose_error_max_;
   for (const auto& agent : fleet_->agents()) {
-    metrics.distance.emplace_back(agent->name, agent->distance.total());
-    metrics.distance_total += agent->distance.total();
+    metrics.distance.emplace_back(agent->name(), agent->state().distance.total());
+    metrics.distance_total += agent->state().distance.total();
   }
   metrics.mean_distance_per_agent =
       fleet_->agents().empty() ? 0.0 : metrics.distance_total / fleet_->agents().size();

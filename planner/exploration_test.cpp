@@ -167,7 +167,7 @@ TEST_CASE("distributed: two far-apart pairs split into two teams that keep their
   std::vector<std::vector<std::string>> names;
   for (const planner::TeamView& team : teams) {
     names.emplace_back();
-    for (const int member : team.members) names.back().push_back(agents[member]->name);
+    for (const int member : team.members) names.back().push_back(agents[member]->name());
   }
   std::vector<std::vector<std::string>> sorted_names = names;
   for (auto& team : sorted_names) std::sort(team.begin(), team.end());

@@ -29,9 +29,84 @@ double yawOf(const Eigen::Isometry3d& pose) {
   return std::atan2(pose.linear()(1, 0), pose.linear()(0, 0));
 }
 
+// The part of a robot the other kind has not: its name in the message.
+template <typename Part>
+const Part& partOf(const Part* part, const AgentSpec& spec, const char* what) {
+  if (part == nullptr)
+    throw std::logic_error(
+        fmt::format("{} has no {} (it is a {})", spec.name, what, world::toString(spec.kind)));
+  return *part;
+}
+
+template <typename Part>
+const Part* pointer(const std::optional<Part>& part) {
+  return part ? &*part : nullptr;
+}
+
 }  // namespace
 
-Eigen::Isometry3d Agent::pose() const { return ugv ? ugv->pose() : mav->pose(); }
+AgentSpec agentSpec(const world::Scene& scene, std::size_t index,
+                    const sensors::SensorConfig& config) {
+  const world::RobotSpec& robot = scene.robots.at(index);
+  AgentSpec spec;
+  spec.name = robot.name;
+  spec.kind = robot.type;
+  spec.robot_index = static_cast<int>(index);
+  spec.start = robot.position;
+  spec.start_yaw = robot.yaw;
+  spec.partner = robot.partner;
+  spec.sensors = config.forRobot(robot.name);
+  spec.dimensions = world::robotDimensions(robot.type);
+  return spec;
+}
+
+Agent::Agent(world::World& world, AgentSpec spec, const FleetParams& params, std::uint64_t seed)
+    : spec_(std::move(spec)) {
+  const sensors::SensorSet& set = spec_.sensors;
+  if (spec_.kind == RobotKind::Ugv) {
+    ugv_ = std::make_unique<UgvBody>(world, params.ugv, spec_.start, spec_.start_yaw,
+                                     spec_.robot_index);
+    streams_ = {world::Rng::stream(seed, spec_.name, "lrf"),
+                world::Rng::stream(seed, spec_.name, "marker")};
+    lrf_.emplace(set.lrf, streams_[kLrf]);
+    marker_.emplace(set.marker);
+    follower_ = std::make_unique<PathFollower>(params.follower, params.ugv.max_speed,
+                                               params.ugv.max_turn_rate);
+  } else {
+    mav_ = std::make_unique<MavBody>(world, params.mav, spec_.start, spec_.start_yaw,
+                                     spec_.robot_index,
+                                     world::Rng::stream(seed, spec_.name, "thrust"));
+    streams_ = {world::Rng::stream(seed, spec_.name, "sonar"),
+                world::Rng::stream(seed, spec_.name, "depth")};
+    sonar_.emplace(set.sonar, streams_[kSonar]);
+    estimate_.emplace(params.drift, mav_->pose(), world::Rng::stream(seed, spec_.name, "drift"));
+    depth_.emplace(set.depth);
+  }
+  state_.distance.add(pose().translation());
+}
+
+Agent::~Agent() = default;
+
+Eigen::Isometry3d Agent::pose() const {
+  return spec_.kind == RobotKind::Ugv ? ugv_->pose() : mav_->pose();
+}
+
+const UgvBody& Agent::ugvBody() const { return partOf(ugv_.get(), spec_, "UGV body"); }
+const PathFollower& Agent::follower() const {
+  return partOf(follower_.get(), spec_, "path follower");
+}
+const sensors::Lrf& Agent::lrf() const { return partOf(pointer(lrf_), spec_, "LRF"); }
+const sensors::MarkerTracker& Agent::marker() const {
+  return partOf(pointer(marker_), spec_, "marker tracker");
+}
+const MavBody& Agent::mavBody() const { return partOf(mav_.get(), spec_, "MAV body"); }
+const MavPoseEstimate& Agent::estimate() const {
+  return partOf(pointer(estimate_), spec_, "pose estimate");
+}
+const sensors::Sonar& Agent::sonar() const { return partOf(pointer(sonar_), spec_, "sonar"); }
+const sensors::DepthSensor& Agent::depth() const {
+  return partOf(pointer(depth_), spec_, "depth sensor");
+}
 
 void FleetParams::validate(double physics_rate, const sensors::SensorConfig& sensors,
                            const world::Scene& scene) const {
@@ -69,49 +144,28 @@ Fleet::Fleet(world::World& world, const sensors::SensorConfig& sensors,
   params_.validate(physics_rate, sensors, scene);
   sensor_period_steps_.assign(scene.robots.size() * kSlots, 0);
   for (std::size_t i = 0; i < scene.robots.size(); ++i) {
-    const world::RobotSpec& spec = scene.robots[i];
-    const sensors::SensorSet& set = sensors.forRobot(spec.name);
-    auto agent = std::make_unique<Agent>();
-    agent->name = spec.name;
-    agent->type = spec.type;
-    agent->robot_index = static_cast<int>(i);
+    auto agent = std::make_unique<Agent>(world, agentSpec(scene, i, sensors), params_, scene.seed);
+    const sensors::SensorSet& set = agent->spec().sensors;
     long* periods = &sensor_period_steps_[i * kSlots];
-    if (spec.type == world::RobotType::Ugv) {
-      agent->ugv = std::make_unique<UgvBody>(world, params_.ugv, spec.position, spec.yaw,
-                                             static_cast<int>(i));
-      agent->streams = {world::Rng::stream(scene.seed, spec.name, "lrf"),
-                        world::Rng::stream(scene.seed, spec.name, "marker")};
-      agent->lrf.emplace(set.lrf, agent->streams[kLrf]);
-      agent->marker.emplace(set.marker);
-      agent->follower = std::make_unique<PathFollower>(params_.follower, params_.ugv.max_speed,
-                                                       params_.ugv.max_turn_rate);
+    if (agent->kind() == RobotKind::Ugv) {
       periods[kLrf] = periodSteps(physics_rate, set.lrf.rate, "lrf");
       periods[kMarker] = periodSteps(physics_rate, set.marker.rate, "marker");
     } else {
-      agent->mav = std::make_unique<MavBody>(world, params_.mav, spec.position, spec.yaw,
-                                             static_cast<int>(i),
-                                             world::Rng::stream(scene.seed, spec.name, "thrust"));
-      agent->streams = {world::Rng::stream(scene.seed, spec.name, "sonar"),
-                        world::Rng::stream(scene.seed, spec.name, "depth")};
-      agent->sonar.emplace(set.sonar, agent->streams[kSonar]);
-      agent->estimate.emplace(params_.drift, agent->mav->pose(),
-                              world::Rng::stream(scene.seed, spec.name, "drift"));
-      agent->depth.emplace(set.depth);
       periods[kSonar] = periodSteps(physics_rate, set.sonar.rate, "sonar");
       periods[kDepthActive] = periodSteps(physics_rate, set.depth.rate_active, "depth");
       periods[kDepthPassive] = periodSteps(physics_rate, set.depth.rate_passive, "depth");
     }
-    agent->distance.add(agent->pose().translation());
+    trails_.push_back({agent->spec().start});
     agents_.push_back(std::move(agent));
-    trails_.push_back({spec.position});
     monitors_.emplace_back(static_cast<int>(i));
   }
   // Partners from the scene: every MAV starts passive behind the UGV it names.
-  for (std::size_t i = 0; i < scene.robots.size(); ++i) {
-    if (scene.robots[i].type != world::RobotType::Mav) continue;
-    const int ugv = find(scene.robots[i].partner);
-    agents_[i]->partner = ugv;
-    agents_[static_cast<std::size_t>(ugv)]->partner = static_cast<int>(i);
+  for (std::size_t i = 0; i < agents_.size(); ++i) {
+    Agent& mav = *agents_[i];
+    if (mav.kind() != RobotKind::Mav) continue;
+    const int ugv = find(mav.spec().partner);
+    mav.state_.partner = ugv;
+    agents_[static_cast<std::size_t>(ugv)]->state_.partner = static_cast<int>(i);
   }
   updateRayCasterBodies();
 }
@@ -120,48 +174,56 @@ Fleet::~Fleet() = default;
 
 int Fleet::find(const std::string& name) const {
   for (std::size_t i = 0; i < agents_.size(); ++i) {
-    if (agents_[i]->name == name) return static_cast<int>(i);
+    if (agents_[i]->name() == name) return static_cast<int>(i);
   }
   return -1;
 }
 
 void Fleet::driveTo(int agent, const std::vector<Eigen::Vector2d>& path) {
   Agent& ugv = *agents_.at(static_cast<std::size_t>(agent));
-  if (!ugv.ugv) throw std::invalid_argument(ugv.name + " is not a UGV");
-  ugv.follower->setPath(path, time());
+  if (ugv.kind() != RobotKind::Ugv) throw std::invalid_argument(ugv.name() + " is not a UGV");
+  ugv.follower_->setPath(path, time());
 }
 
 void Fleet::flyTo(int agent, const std::vector<Eigen::Vector3d>& path) {
   Agent& mav = *agents_.at(static_cast<std::size_t>(agent));
-  if (!mav.mav) throw std::invalid_argument(mav.name + " is not a MAV");
-  if (mav.role == MavRole::Passive) {
-    if (mav.partner >= 0) agents_[static_cast<std::size_t>(mav.partner)]->partner = -1;
-    mav.partner = -1;
-    mav.role = MavRole::Active;
-    transitions_.push_back({time(), mav.name, MavRole::Passive, MavRole::Active, ""});
+  if (mav.kind() != RobotKind::Mav) throw std::invalid_argument(mav.name() + " is not a MAV");
+  if (mav.state_.role == MavRole::Passive) {
+    if (mav.state_.partner >= 0)
+      agents_[static_cast<std::size_t>(mav.state_.partner)]->state_.partner = -1;
+    mav.state_.partner = -1;
+    mav.state_.role = MavRole::Active;
+    transitions_.push_back({time(), mav.name(), MavRole::Passive, MavRole::Active, ""});
   }
-  mav.flight_path = path;
-  mav.flight_left = 0;
+  mav.state_.flight_path = path;
+  mav.state_.flight_left = 0;
+}
+
+void Fleet::clearFlightPath(int agent) {
+  Agent& mav = *agents_.at(static_cast<std::size_t>(agent));
+  if (mav.kind() != RobotKind::Mav) throw std::invalid_argument(mav.name() + " is not a MAV");
+  mav.state_.flight_path.clear();
 }
 
 void Fleet::joinPartner(int mav_index, int ugv_index,
                         const std::vector<Eigen::Vector3d>& approach) {
   Agent& mav = *agents_.at(static_cast<std::size_t>(mav_index));
   Agent& ugv = *agents_.at(static_cast<std::size_t>(ugv_index));
-  if (!mav.mav || !ugv.ugv) throw std::invalid_argument("joinPartner takes a MAV and a UGV");
-  if (ugv.partner >= 0 && ugv.partner != mav_index) {
-    throw std::invalid_argument(ugv.name + " is already followed by " +
-                                agents_[static_cast<std::size_t>(ugv.partner)]->name);
+  if (mav.kind() != RobotKind::Mav || ugv.kind() != RobotKind::Ugv)
+    throw std::invalid_argument("joinPartner takes a MAV and a UGV");
+  if (ugv.state_.partner >= 0 && ugv.state_.partner != mav_index) {
+    throw std::invalid_argument(ugv.name() + " is already followed by " +
+                                agents_[static_cast<std::size_t>(ugv.state_.partner)]->name());
   }
-  const MavRole before = mav.role;
-  mav.role = MavRole::Passive;
-  mav.partner = ugv_index;
-  ugv.partner = mav_index;
-  mav.flight_path = approach;
-  mav.flight_left = 0;
+  const MavRole before = mav.state_.role;
+  mav.state_.role = MavRole::Passive;
+  mav.state_.partner = ugv_index;
+  ugv.state_.partner = mav_index;
+  mav.state_.flight_path = approach;
+  mav.state_.flight_left = 0;
   // The trail starts where the UGV is now: the MAV met it there.
-  trails_[static_cast<std::size_t>(ugv_index)] = {ugv.ugv->position()};
-  transitions_.push_back({time(), mav.name, before, MavRole::Passive, ugv.name});
+  trails_[static_cast<std::size_t>(ugv_index)] = {ugv.ugv_->position()};
+  transitions_.push_back({time(), mav.name(), before, MavRole::Passive, ugv.name()});
 }
 
 void Fleet::onMeasurement(std::function<void(const Measurement&)> observer) {
@@ -173,10 +235,8 @@ double Fleet::time() const { return world_.simTime(); }
 std::vector<world::RobotBody> Fleet::robotBodies() const {
   std::vector<world::RobotBody> bodies;
   for (const auto& agent : agents_) {
-    bodies.push_back(agent->ugv ? rayBody(agent->type, agent->pose(), agent->ugv->params().radius,
-                                          agent->ugv->params().height)
-                                : rayBody(agent->type, agent->pose(), agent->mav->params().radius,
-                                          agent->mav->params().height));
+    bodies.push_back(rayBody(agent->kind(), agent->pose(), agent->spec().dimensions.radius,
+                             agent->spec().dimensions.height));
   }
   return bodies;
 }
@@ -184,15 +244,15 @@ std::vector<world::RobotBody> Fleet::robotBodies() const {
 void Fleet::updateRayCasterBodies() { caster_->setRobotBodies(robotBodies()); }
 
 Eigen::Vector3d Fleet::trailTarget(const Agent& mav) const {
-  const double altitude = mav.mav->params().flight_altitude;
+  const double altitude = mav.mav_->params().flight_altitude;
   const Eigen::Vector3d here = mav.pose().translation();
-  if (mav.partner < 0) return Eigen::Vector3d(here.x(), here.y(), altitude);
+  if (mav.state_.partner < 0) return Eigen::Vector3d(here.x(), here.y(), altitude);
   // Walk back along the UGV's own path (its trail, then its current position): the MAV goes
   // where the UGV has been, so it does not cut a corner into a wall. Its target is the point the
   // trail distance behind the UGV, or, when the MAV has fallen further behind, the point a short
   // lookahead ahead of its own place on the trail (it follows the trail instead of a chord).
-  const auto& trail = trails_[static_cast<std::size_t>(mav.partner)];
-  Eigen::Vector2d ahead = agents_[static_cast<std::size_t>(mav.partner)]->ugv->position();
+  const auto& trail = trails_[static_cast<std::size_t>(mav.state_.partner)];
+  Eigen::Vector2d ahead = agents_[static_cast<std::size_t>(mav.state_.partner)]->ugv_->position();
   const Eigen::Vector2d position = here.head<2>();
   // The lookahead is what lets a MAV that fell behind catch up: its position controller asks for
   // position_gain (1.2/s) x the distance to the target, so 0.7 m ahead gives 0.84 m/s, more than
@@ -232,20 +292,20 @@ bool Fleet::mustYield(std::size_t i) const {
   const Eigen::Vector3d here = agent.pose().translation();
   for (std::size_t j = 0; j < i; ++j) {
     const Agent& other = *agents_[j];
-    if (other.type != agent.type) continue;
+    if (other.kind() != agent.kind()) continue;
     const Eigen::Vector3d there = other.pose().translation();
-    if (agent.ugv) {
+    if (agent.kind() == RobotKind::Ugv) {
       const Eigen::Vector2d offset = (there - here).head<2>();
-      const Eigen::Vector2d heading(std::cos(agent.ugv->yaw()), std::sin(agent.ugv->yaw()));
-      const bool moving = other.follower->status() == FollowStatus::Following ||
-                          other.follower->status() == FollowStatus::BackingOff;
+      const Eigen::Vector2d heading(std::cos(agent.ugv_->yaw()), std::sin(agent.ugv_->yaw()));
+      const bool moving = other.follower_->status() == FollowStatus::Following ||
+                          other.follower_->status() == FollowStatus::BackingOff;
       if (moving && offset.norm() < params_.yield_distance && offset.dot(heading) > 0.0)
         return true;
-    } else if (agent.mav && (there - here).norm() < params_.mav_separation) {
+    } else if (agent.kind() == RobotKind::Mav && (there - here).norm() < params_.mav_separation) {
       // A MAV holds while a MAV of higher priority is close and ahead on its way (an active one
       // towards its next waypoint, a passive one towards its trail point).
       const Eigen::Vector3d goal =
-          !agent.flight_path.empty() ? agent.flight_path.front() : trailTarget(agent);
+          !agent.state_.flight_path.empty() ? agent.state_.flight_path.front() : trailTarget(agent);
       const Eigen::Vector2d way = (goal - here).head<2>();
       if (way.norm() > 0.05 && way.dot((there - here).head<2>()) > 0.0) return true;
     }
@@ -257,68 +317,70 @@ void Fleet::step() {
   const double dt = 1.0 / world_.params().physics_rate;
   for (std::size_t i = 0; i < agents_.size(); ++i) {
     Agent* agent = agents_[i].get();
+    AgentState& state = agent->state_;
     // Traffic: wait for a robot of higher priority; past the wait limit, give up (stuck).
-    const bool busy = agent->ugv ? agent->follower->status() == FollowStatus::Following
-                                 : !agent->flight_path.empty() || agent->role == MavRole::Passive;
+    const bool busy = agent->kind() == RobotKind::Ugv
+                          ? agent->follower_->status() == FollowStatus::Following
+                          : !state.flight_path.empty() || state.role == MavRole::Passive;
     const bool yielding = busy && mustYield(i);
     if (yielding) {
-      if (agent->waiting_since < 0.0) agent->waiting_since = time();
-      agent->waited += dt;
-      if (time() - agent->waiting_since > params_.wait_limit) {
-        if (agent->ugv) agent->follower->giveUp();
-        agent->flight_path.clear();
-        agent->waiting_since = -1.0;
+      if (state.waiting_since < 0.0) state.waiting_since = time();
+      state.waited += dt;
+      if (time() - state.waiting_since > params_.wait_limit) {
+        if (agent->kind() == RobotKind::Ugv) agent->follower_->giveUp();
+        state.flight_path.clear();
+        state.waiting_since = -1.0;
       }
     } else {
-      agent->waiting_since = -1.0;
+      state.waiting_since = -1.0;
     }
-    if (agent->ugv) {
+    if (agent->kind() == RobotKind::Ugv) {
       DriveCommand command;
       if (yielding) {
-        agent->follower->hold(time());
+        agent->follower_->hold(time());
       } else {
-        command = agent->follower->update(agent->ugv->position(), agent->ugv->yaw(), time());
+        command = agent->follower_->update(agent->ugv_->position(), agent->ugv_->yaw(), time());
       }
-      agent->ugv->command(command.speed, command.turn_rate);
-      agent->ugv->applyControl(dt);
+      agent->ugv_->command(command.speed, command.turn_rate);
+      agent->ugv_->applyControl(dt);
       continue;
     }
     if (yielding) {
-      agent->flight_best_time = time();  // waiting on purpose is not a lack of progress
-      agent->mav->setTarget(agent->pose().translation(), yawOf(agent->pose()));
-      agent->mav->applyControl(dt);
+      state.flight_best_time = time();  // waiting on purpose is not a lack of progress
+      agent->mav_->setTarget(agent->pose().translation(), yawOf(agent->pose()));
+      agent->mav_->applyControl(dt);
       continue;
     }
-    MavBody& mav = *agent->mav;
-    if (!agent->flight_path.empty()) {
+    MavBody& mav = *agent->mav_;
+    if (!state.flight_path.empty()) {
       const Eigen::Vector3d here = mav.pose().translation();
-      while (agent->flight_path.size() > 1 &&
-             (agent->flight_path.front() - here).norm() < params_.waypoint_radius) {
-        agent->flight_path.erase(agent->flight_path.begin());
+      while (state.flight_path.size() > 1 &&
+             (state.flight_path.front() - here).norm() < params_.waypoint_radius) {
+        state.flight_path.erase(state.flight_path.begin());
       }
       // A passive MAV's approach ends at its last waypoint; then it trails its UGV.
-      if (agent->role == MavRole::Passive && agent->flight_path.size() == 1 &&
-          (agent->flight_path.front() - here).norm() < params_.waypoint_radius)
-        agent->flight_path.clear();
+      if (state.role == MavRole::Passive && state.flight_path.size() == 1 &&
+          (state.flight_path.front() - here).norm() < params_.waypoint_radius)
+        state.flight_path.clear();
     }
-    if (!agent->flight_path.empty()) {
+    if (!state.flight_path.empty()) {
       // Pressed against something it cannot pass (a wall its drifting estimate put it into):
       // no progress towards the waypoint for the stuck time ends the flight.
-      const double distance = (agent->flight_path.front() - mav.pose().translation()).norm();
-      if (agent->flight_path.size() != agent->flight_left ||
-          distance < agent->flight_best - params_.follower.progress) {
-        agent->flight_left = agent->flight_path.size();
-        agent->flight_best = distance;
-        agent->flight_best_time = time();
-      } else if (time() - agent->flight_best_time > params_.follower.stuck_time) {
-        agent->flight_path.clear();
-        agent->flight_left = 0;
+      const double distance = (state.flight_path.front() - mav.pose().translation()).norm();
+      if (state.flight_path.size() != state.flight_left ||
+          distance < state.flight_best - params_.follower.progress) {
+        state.flight_left = state.flight_path.size();
+        state.flight_best = distance;
+        state.flight_best_time = time();
+      } else if (time() - state.flight_best_time > params_.follower.stuck_time) {
+        state.flight_path.clear();
+        state.flight_left = 0;
         mav.stop();
       }
     }
-    if (!agent->flight_path.empty()) {
-      mav.setTarget(agent->flight_path.front(), yawOf(mav.pose()));
-    } else if (agent->role == MavRole::Passive) {
+    if (!state.flight_path.empty()) {
+      mav.setTarget(state.flight_path.front(), yawOf(mav.pose()));
+    } else if (state.role == MavRole::Passive) {
       mav.setTarget(trailTarget(*agent), yawOf(mav.pose()));
     }
     mav.applyControl(dt);
@@ -337,20 +399,20 @@ void Fleet::step() {
   for (std::size_t i = 0; i < agents_.size(); ++i) {
     Agent& agent = *agents_[i];
     const Eigen::Vector3d position = agent.pose().translation();
-    agent.distance.add(position);
-    if (agent.ugv && (position.head<2>() - trails_[i].back()).norm() >= 0.05)
+    agent.state_.distance.add(position);
+    if (agent.kind() == RobotKind::Ugv && (position.head<2>() - trails_[i].back()).norm() >= 0.05)
       trails_[i].push_back(position.head<2>());
-    if (agent.mav && position.z() > 0.2) agent.flight_time += dt;
-    if (agent.estimate) agent.estimate->update(agent.pose());
+    if (agent.kind() == RobotKind::Mav && position.z() > 0.2) agent.state_.flight_time += dt;
+    if (agent.kind() == RobotKind::Mav) agent.estimate_->update(agent.pose());
     for (const CollisionEvent& event : monitors_[i].update(world_, time())) {
       collisions_.push_back(event);
-      ++agent.collisions;
-      if (agent.ugv) {
-        agent.ugv->stop();
-        agent.follower->setPath({}, time());  // the planner chooses again
+      ++agent.state_.collisions;
+      if (agent.kind() == RobotKind::Ugv) {
+        agent.ugv_->stop();
+        agent.follower_->setPath({}, time());  // the planner chooses again
       } else {
-        agent.mav->stop();
-        agent.flight_path.clear();
+        agent.mav_->stop();
+        agent.state_.flight_path.clear();
       }
     }
   }
@@ -369,23 +431,23 @@ void Fleet::fireSensors(Agent& agent, int index) {
     measurement.data = std::move(data);
     for (const auto& observer : observers_) observer(measurement);
   };
-  if (agent.ugv) {
+  if (agent.kind() == RobotKind::Ugv) {
     if (step % periods[kLrf] == 0) {
-      publish(agent.lrf->measure(*caster_, sensors::lrfPose(X_WB, agent.lrf->params()),
-                                 agent.robot_index, agent.streams[kLrf]));
+      publish(agent.lrf_->measure(*caster_, sensors::lrfPose(X_WB, agent.lrf_->params()),
+                                  agent.spec_.robot_index, agent.streams_[kLrf]));
     }
     if (step % periods[kMarker] == 0) {
       int marker_id = 0;
       for (const auto& other : agents_) {
-        if (!other->mav) continue;
+        if (other->kind() != RobotKind::Mav) continue;
         const Eigen::Isometry3d X_WM = other->pose();
-        const sensors::MarkerDetection detection = agent.marker->measure(
-            *caster_, X_WB.translation().head<2>(), agent.robot_index, sensors::markerCenter(X_WM),
-            yawOf(X_WM), marker_id++, agent.streams[kMarker]);
+        const sensors::MarkerDetection detection = agent.marker_->measure(
+            *caster_, X_WB.translation().head<2>(), agent.spec_.robot_index,
+            sensors::markerCenter(X_WM), yawOf(X_WM), marker_id++, agent.streams_[kMarker]);
         // A detection fixes the MAV's own pose estimate through Eq. 12.
-        if (detection.detected && other->estimate) {
-          other->estimate->correct(bodyPoseFromMarker(detection, other->mav->params().height));
-          ++other->marker_fixes;
+        if (detection.detected) {
+          other->estimate_->correct(bodyPoseFromMarker(detection, other->spec().dimensions.height));
+          ++other->state_.marker_fixes;
         }
         publish(detection);
       }
@@ -393,14 +455,14 @@ void Fleet::fireSensors(Agent& agent, int index) {
     return;
   }
   if (step % periods[kSonar] == 0) {
-    publish(agent.sonar->measure(*caster_, sensors::sonarPose(X_WB), agent.robot_index,
-                                 agent.streams[kSonar]));
+    publish(agent.sonar_->measure(*caster_, sensors::sonarPose(X_WB), agent.spec_.robot_index,
+                                  agent.streams_[kSonar]));
   }
   const long depth_period =
-      agent.role == MavRole::Active ? periods[kDepthActive] : periods[kDepthPassive];
+      agent.state_.role == MavRole::Active ? periods[kDepthActive] : periods[kDepthPassive];
   if (step % depth_period == 0) {
-    publish(agent.depth->measure(*caster_, sensors::depthOpticalPose(X_WB), agent.robot_index,
-                                 agent.streams[kDepthActive]));
+    publish(agent.depth_->measure(*caster_, sensors::depthOpticalPose(X_WB),
+                                  agent.spec_.robot_index, agent.streams_[kDepthActive]));
   }
 }
 

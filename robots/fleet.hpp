@@ -2,6 +2,7 @@
 // stepped together at the physics rate, each sensor fired at its own rate on simulation time.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -16,6 +17,7 @@
 #include "robots/ugv.hpp"
 #include "sensors/sensor_config.hpp"
 #include "world/ray_caster.hpp"
+#include "world/robot_dimensions.hpp"
 #include "world/world.hpp"
 
 namespace ugvmav::robots {
@@ -38,40 +40,6 @@ struct Measurement {
   std::variant<sensors::LaserScan, sensors::MarkerDetection, sensors::SonarReading,
                sensors::DepthCloud>
       data;
-};
-
-/// One robot in the fleet.
-struct Agent {
-  std::string name;
-  world::RobotType type = world::RobotType::Ugv;
-  int robot_index = -1;  ///< index in the scene's robot list (and of its ray-cast body)
-  std::unique_ptr<UgvBody> ugv;
-  std::unique_ptr<MavBody> mav;
-  // Sensors and their random streams.
-  std::optional<sensors::Lrf> lrf;
-  std::optional<sensors::MarkerTracker> marker;
-  std::optional<sensors::Sonar> sonar;
-  std::optional<sensors::DepthSensor> depth;
-  std::vector<world::Rng> streams;  ///< lrf/marker for a UGV, sonar/depth for a MAV, in that order
-  // State.
-  MavRole role = MavRole::Passive;
-  int partner = -1;  ///< agent index of the partner (a MAV's UGV; a UGV's passive MAV), -1 none
-  std::unique_ptr<PathFollower> follower;  ///< UGVs
-  /// MAVs: waypoints still to fly (active: to its target; passive: the approach to its UGV)
-  std::vector<Eigen::Vector3d> flight_path;
-  std::optional<MavPoseEstimate> estimate;  ///< MAVs: their own pose estimate (drifts)
-  /// MAVs flying waypoints: the closest they came to the current one (m), when (s), and how many
-  /// waypoints were left then; no progress for follower.stuck_time ends the flight (stuck).
-  double flight_best = 0.0, flight_best_time = 0.0;
-  std::size_t flight_left = 0;
-  int marker_fixes = 0;  ///< MAVs: estimate corrections by marker detections
-  DistanceMeter distance;
-  int collisions = 0;
-  double flight_time = 0.0;     ///< s airborne (MAVs)
-  double waiting_since = -1.0;  ///< s when it began to yield to another robot, -1 when not
-  double waited = 0.0;          ///< s spent yielding in all
-  /// Body pose X_WB now.
-  Eigen::Isometry3d pose() const;
 };
 
 /// Fleet settings.
@@ -97,6 +65,88 @@ struct FleetParams {
                 const world::Scene& scene) const;
 };
 
+/// The kinds of robots (the scene's).
+using RobotKind = world::RobotType;
+
+/// What the scene says about one robot: fixed for the whole run.
+struct AgentSpec {
+  std::string name;
+  RobotKind kind = RobotKind::Ugv;
+  int robot_index = -1;  ///< index in the scene's robot list (and of its ray-cast body)
+  Eigen::Vector2d start = Eigen::Vector2d::Zero();  ///< start position on the floor, world, m
+  double start_yaw = 0.0;                           ///< rad
+  std::string partner;                ///< MAV: the UGV it starts paired with; empty for a UGV
+  sensors::SensorSet sensors;         ///< the set-up of its sensors
+  world::RobotDimensions dimensions;  ///< its body's (world::robotDimensions(kind))
+};
+
+/// The spec of robot `index` of `scene`, its sensors set up as `config` says.
+AgentSpec agentSpec(const world::Scene& scene, std::size_t index,
+                    const sensors::SensorConfig& config);
+
+/// What changes while one robot runs (its goals, role and counters). Only the fleet writes it.
+struct AgentState {
+  MavRole role = MavRole::Passive;  ///< MAVs
+  int partner = -1;  ///< agent index of the partner (a MAV's UGV; a UGV's passive MAV), -1 none
+  /// MAVs: waypoints still to fly (active: to its target; passive: the approach to its UGV)
+  std::vector<Eigen::Vector3d> flight_path;
+  /// MAVs flying waypoints: the closest they came to the current one (m), when (s), and how many
+  /// waypoints were left then; no progress for follower.stuck_time ends the flight (stuck).
+  double flight_best = 0.0, flight_best_time = 0.0;
+  std::size_t flight_left = 0;
+  int marker_fixes = 0;  ///< MAVs: estimate corrections by marker detections
+  DistanceMeter distance;
+  int collisions = 0;
+  double flight_time = 0.0;     ///< s airborne (MAVs)
+  double waiting_since = -1.0;  ///< s when it began to yield to another robot, -1 when not
+  double waited = 0.0;          ///< s spent yielding in all
+};
+
+/// One robot in the fleet: its spec, its body, its mounted sensors with their random streams,
+/// and its state. Anyone reads it; only the Fleet changes it. Asking a UGV for a MAV's part (or
+/// the other way round) throws std::logic_error.
+class Agent {
+ public:
+  /// Adds the robot `spec` describes to `world`, standing at its start (a MAV landed and
+  /// passive); its random streams are drawn from the scene's master `seed` and its name.
+  Agent(world::World& world, AgentSpec spec, const FleetParams& params, std::uint64_t seed);
+  Agent(const Agent&) = delete;
+  Agent& operator=(const Agent&) = delete;
+  ~Agent();
+
+  const AgentSpec& spec() const { return spec_; }
+  const std::string& name() const { return spec_.name; }
+  RobotKind kind() const { return spec_.kind; }
+  const AgentState& state() const { return state_; }
+  /// Body pose X_WB now (a UGV's on the floor under its centre, a MAV's at its body centre).
+  Eigen::Isometry3d pose() const;
+  /// UGVs: the body, its path follower, its LRF and marker tracker.
+  const UgvBody& ugvBody() const;
+  const PathFollower& follower() const;
+  const sensors::Lrf& lrf() const;
+  const sensors::MarkerTracker& marker() const;
+  /// MAVs: the body, its own (drifting) pose estimate, its sonar and depth sensor.
+  const MavBody& mavBody() const;
+  const MavPoseEstimate& estimate() const;
+  const sensors::Sonar& sonar() const;
+  const sensors::DepthSensor& depth() const;
+
+ private:
+  friend class Fleet;
+
+  AgentSpec spec_;
+  std::unique_ptr<UgvBody> ugv_;
+  std::unique_ptr<MavBody> mav_;
+  std::vector<world::Rng> streams_;  ///< lrf/marker for a UGV, sonar/depth for a MAV, in order
+  std::optional<sensors::Lrf> lrf_;
+  std::optional<sensors::MarkerTracker> marker_;
+  std::optional<sensors::Sonar> sonar_;
+  std::optional<sensors::DepthSensor> depth_;
+  std::unique_ptr<PathFollower> follower_;
+  std::optional<MavPoseEstimate> estimate_;
+  AgentState state_;
+};
+
 /// Every robot of the scene, stepped together.
 class Fleet {
  public:
@@ -111,6 +161,9 @@ class Fleet {
   void driveTo(int agent, const std::vector<Eigen::Vector2d>& path);
   /// Makes a MAV active and sends it along 3D waypoints (the planner's z/hp/y).
   void flyTo(int agent, const std::vector<Eigen::Vector3d>& path);
+  /// Drops a MAV's remaining waypoints: an active MAV holds at the last one it flew to, a
+  /// passive one trails its UGV.
+  void clearFlightPath(int agent);
   /// Makes an active MAV passive behind this UGV, its new partner (the planner's ha). A UGV
   /// followed by another passive MAV is refused (std::invalid_argument). The MAV first flies
   /// `approach` (3D waypoints, world, m; e.g. a path to where the UGV is), then trails the UGV.

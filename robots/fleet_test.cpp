@@ -27,11 +27,42 @@ TEST_CASE("the fleet makes an agent of every robot with its partner and sensors"
   Setup setup;
   REQUIRE(setup.fleet.agents().size() == 6);
   const int ugv1 = setup.fleet.find("ugv1"), mav1 = setup.fleet.find("mav1");
-  CHECK(setup.fleet.agents()[ugv1]->partner == mav1);
-  CHECK(setup.fleet.agents()[mav1]->partner == ugv1);
-  CHECK(setup.fleet.agents()[mav1]->role == robots::MavRole::Passive);
-  CHECK(setup.fleet.agents()[ugv1]->lrf.has_value());
-  CHECK(setup.fleet.agents()[mav1]->depth.has_value());
+  CHECK(setup.fleet.agents()[ugv1]->state().partner == mav1);
+  CHECK(setup.fleet.agents()[mav1]->state().partner == ugv1);
+  CHECK(setup.fleet.agents()[mav1]->state().role == robots::MavRole::Passive);
+  CHECK(setup.fleet.agents()[ugv1]->kind() == robots::RobotKind::Ugv);
+  CHECK(setup.fleet.agents()[ugv1]->lrf().params().rate == Approx(10.0));
+  CHECK(setup.fleet.agents()[mav1]->kind() == robots::RobotKind::Mav);
+  CHECK(setup.fleet.agents()[mav1]->depth().params().rate_passive == Approx(2.0));
+}
+
+TEST_CASE("an agent's spec is what the scene says, and asking for the other kind's part throws") {
+  Setup setup;
+  const int ugv1 = setup.fleet.find("ugv1"), mav1 = setup.fleet.find("mav1");
+  const robots::Agent& ugv = *setup.fleet.agents()[ugv1];
+  const robots::Agent& mav = *setup.fleet.agents()[mav1];
+  const world::RobotSpec& scene_mav = *setup.scene.findRobot("mav1");
+  CHECK(mav.name() == "mav1");
+  CHECK(mav.spec().partner == scene_mav.partner);
+  CHECK(mav.spec().start == scene_mav.position);
+  CHECK(mav.spec().robot_index == mav1);
+  CHECK(ugv.spec().partner.empty());
+  // The bodies' dimensions are the world's, the ones the scene checked the starts with.
+  CHECK(ugv.spec().dimensions.radius == world::defaultFootprintRadius(world::RobotType::Ugv));
+  CHECK(mav.spec().dimensions.height == world::defaultBodyHeight(world::RobotType::Mav));
+  CHECK(ugv.ugvBody().dimensions().mass == world::kUgvDimensions.mass);
+  CHECK(mav.mavBody().dimensions().mass == world::kMavDimensions.mass);
+  const std::vector<world::RobotBody> bodies = setup.fleet.robotBodies();
+  CHECK(bodies[static_cast<std::size_t>(ugv1)].radius == world::kUgvDimensions.radius);
+  CHECK(bodies[static_cast<std::size_t>(mav1)].z_max -
+            bodies[static_cast<std::size_t>(mav1)].z_min ==
+        Approx(world::kMavDimensions.height));
+  CHECK_THROWS_AS(ugv.mavBody(), std::logic_error);
+  CHECK_THROWS_WITH(ugv.estimate(), Catch::Contains("ugv1 has no pose estimate"));
+  CHECK_THROWS_AS(mav.follower(), std::logic_error);
+  CHECK_THROWS_AS(mav.lrf(), std::logic_error);
+  CHECK_THROWS_AS(setup.fleet.clearFlightPath(ugv1), std::invalid_argument);
+  CHECK_THROWS_AS(setup.fleet.driveTo(mav1, {}), std::invalid_argument);
 }
 
 TEST_CASE("sensor sample times are exact multiples of their periods") {
@@ -61,14 +92,14 @@ TEST_CASE("a passive MAV follows its moving partner through a doorway without co
   setup.fleet.run(25.0);
   const auto& ugv = *setup.fleet.agents()[ugv3];
   const auto& mav = *setup.fleet.agents()[mav3];
-  CHECK(ugv.follower->status() == robots::FollowStatus::Arrived);
-  CHECK(mav.collisions == 0);
-  CHECK(ugv.collisions == 0);
+  CHECK(ugv.follower().status() == robots::FollowStatus::Arrived);
+  CHECK(mav.state().collisions == 0);
+  CHECK(ugv.state().collisions == 0);
   const Eigen::Vector3d position = mav.pose().translation();
   CHECK(position.y() < 5.9);  // through the door
   CHECK(position.z() == Approx(1.5).margin(0.1));
-  CHECK((position.head<2>() - ugv.ugv->position()).norm() == Approx(0.8).margin(0.25));
-  CHECK(mav.flight_time > 20.0);
+  CHECK((position.head<2>() - ugv.ugvBody().position()).norm() == Approx(0.8).margin(0.25));
+  CHECK(mav.state().flight_time > 20.0);
   CHECK(setup.fleet.collisions().empty());
 }
 
@@ -79,8 +110,8 @@ TEST_CASE("role changes happen on command, are recorded, and a UGV takes one pas
   setup.fleet.run(3.0);
   // Above the other MAVs, which hover at 1.5 m where they took off.
   setup.fleet.flyTo(mav1, {{1.0, 7.4, 2.0}, {6.0, 7.0, 2.0}});
-  CHECK(setup.fleet.agents()[mav1]->role == robots::MavRole::Active);
-  CHECK(setup.fleet.agents()[ugv1]->partner == -1);
+  CHECK(setup.fleet.agents()[mav1]->state().role == robots::MavRole::Active);
+  CHECK(setup.fleet.agents()[ugv1]->state().partner == -1);
   setup.fleet.run(10.0);
   CHECK((setup.fleet.agents()[mav1]->pose().translation() - Eigen::Vector3d(6.0, 7.0, 2.0)).norm() <
         0.2);
@@ -92,7 +123,7 @@ TEST_CASE("role changes happen on command, are recorded, and a UGV takes one pas
   CHECK(setup.fleet.transitions()[0].time == Approx(3.0));
   CHECK(setup.fleet.transitions()[0].to == robots::MavRole::Active);
   CHECK(setup.fleet.transitions()[1].partner == "ugv1");
-  CHECK(setup.fleet.agents()[mav1]->role == robots::MavRole::Passive);
+  CHECK(setup.fleet.agents()[mav1]->state().role == robots::MavRole::Passive);
 }
 
 TEST_CASE("the same scene and commands give the same trajectories") {
@@ -103,7 +134,8 @@ TEST_CASE("the same scene and commands give the same trajectories") {
   }
   for (std::size_t i = 0; i < a.fleet.agents().size(); ++i) {
     CHECK(a.fleet.agents()[i]->pose().matrix() == b.fleet.agents()[i]->pose().matrix());
-    CHECK(a.fleet.agents()[i]->distance.total() == b.fleet.agents()[i]->distance.total());
+    CHECK(a.fleet.agents()[i]->state().distance.total() ==
+          b.fleet.agents()[i]->state().distance.total());
   }
 }
 
@@ -127,11 +159,11 @@ robots:
   fleet.run(40.0);
   const auto& a = *fleet.agents()[0];
   const auto& b = *fleet.agents()[1];
-  CHECK(a.follower->status() == robots::FollowStatus::Arrived);
-  CHECK(b.follower->status() == robots::FollowStatus::Arrived);
+  CHECK(a.follower().status() == robots::FollowStatus::Arrived);
+  CHECK(b.follower().status() == robots::FollowStatus::Arrived);
   CHECK(fleet.collisions().empty());
-  CHECK(a.waited == 0.0);  // the first has priority
-  CHECK(b.waited > 1.0);   // the second waited for it
+  CHECK(a.state().waited == 0.0);  // the first has priority
+  CHECK(b.state().waited > 1.0);   // the second waited for it
 }
 
 TEST_CASE("a robot that waits past the limit reports stuck instead of deadlocking") {
@@ -152,8 +184,8 @@ robots:
       0, {{3.0, 1.5}, {2.4, 1.5}, {3.6, 1.5}, {2.4, 1.5}, {3.6, 1.5}, {2.4, 1.5}, {3.6, 1.5}});
   fleet.driveTo(1, {{1.0, 1.5}, {5.0, 1.5}});
   fleet.run(8.0);
-  CHECK(fleet.agents()[1]->follower->status() == robots::FollowStatus::Stuck);
-  CHECK(fleet.agents()[1]->waited == Approx(3.0).margin(0.1));
+  CHECK(fleet.agents()[1]->follower().status() == robots::FollowStatus::Stuck);
+  CHECK(fleet.agents()[1]->state().waited == Approx(3.0).margin(0.1));
   CHECK(fleet.collisions().empty());
 }
 
@@ -162,21 +194,21 @@ TEST_CASE("a MAV's pose estimate drifts out of sight of the UGVs and is fixed on
   const int mav1 = setup.fleet.find("mav1");
   const auto& mav = *setup.fleet.agents()[mav1];
   auto error = [&]() {
-    return (mav.estimate->pose().translation() - mav.pose().translation()).norm();
+    return (mav.estimate().pose().translation() - mav.pose().translation()).norm();
   };
   setup.fleet.run(3.0);  // passive beside ugv1, seen: fixed again and again
-  CHECK(mav.marker_fixes > 10);
+  CHECK(mav.state().marker_fixes > 10);
   CHECK(error() < 0.1);
   // Out along the corridor above the other MAVs, far beyond the trackers' 1.8 m, and back.
   setup.fleet.flyTo(mav1, {{1.0, 7.4, 2.0}, {18.0, 7.0, 2.0}, {18.0, 7.0, 1.5}});
   setup.fleet.run(25.0);
-  const int fixes_away = mav.marker_fixes;
+  const int fixes_away = mav.state().marker_fixes;
   const double error_away = error();
-  CHECK(mav.estimate->distanceSinceFix() > 10.0);
+  CHECK(mav.estimate().distanceSinceFix() > 10.0);
   CHECK(error_away > 0.05);
   setup.fleet.flyTo(mav1, {{18.0, 7.0, 2.0}, {1.0, 7.4, 2.0}, {1.0, 7.4, 1.5}});
   setup.fleet.run(30.0);
-  CHECK(mav.marker_fixes > fixes_away);
+  CHECK(mav.state().marker_fixes > fixes_away);
   CHECK(error() < error_away);
   CHECK(error() < 0.1);
   CHECK(setup.fleet.collisions().empty());

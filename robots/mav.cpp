@@ -30,9 +30,6 @@ void MavParams::validate() const {
     if (!ok)
       throw std::invalid_argument(fmt::format("robots.mav.{}: out of range ({})", name, value));
   };
-  check(radius > 0.0 && radius < 2.0, "radius", radius);
-  check(height > 0.0 && height < 1.0, "height", height);
-  check(mass > 0.0 && mass < 50.0, "mass", mass);
   check(flight_altitude > 0.0 && flight_altitude < 20.0, "flight_altitude", flight_altitude);
   check(max_speed > 0.0 && max_speed < 20.0, "max_speed", max_speed);
   check(max_vertical_speed > 0.0 && max_vertical_speed < 10.0, "max_vertical_speed",
@@ -54,10 +51,11 @@ MavBody::MavBody(world::World& world, const MavParams& params, const Eigen::Vect
       params_((params.validate(), params)),
       robot_index_(robot_index),
       rng_(rng),
-      rigid_(world, params.radius, params.height, params.mass, 0.5, position, yaw, robot_index),
+      rigid_(world, dimensions().radius, dimensions().height, dimensions().mass, 0.5, position, yaw,
+             robot_index),
       body_(rigid_.body()),
       inertia_(rigid_.inertia()) {
-  target_ = Eigen::Vector3d(position.x(), position.y(), 0.5 * params_.height);
+  target_ = Eigen::Vector3d(position.x(), position.y(), 0.5 * dimensions().height);
   target_yaw_ = yaw;
 }
 
@@ -94,9 +92,10 @@ void MavBody::applyControl(double /*dt*/) {
       clampVelocity(params_.position_gain * (target_ - X_WB.translation()), params_.max_speed,
                     params_.max_vertical_speed);
   const Eigen::Vector3d wanted_acceleration = params_.velocity_gain * (wanted_velocity - velocity);
-  Eigen::Vector3d thrust = params_.mass * (wanted_acceleration + Eigen::Vector3d(0, 0, gravity)) +
-                           params_.drag * velocity;
-  thrust.z() = std::max(thrust.z(), 0.1 * params_.mass * gravity);
+  Eigen::Vector3d thrust =
+      dimensions().mass * (wanted_acceleration + Eigen::Vector3d(0, 0, gravity)) +
+      params_.drag * velocity;
+  thrust.z() = std::max(thrust.z(), 0.1 * dimensions().mass * gravity);
   // Attitude wanted: body z along the thrust, tilted at most max_tilt; heading target_yaw.
   Eigen::Vector3d z_wanted = thrust.normalized();
   const double tilt = std::acos(std::clamp(z_wanted.z(), -1.0, 1.0));
@@ -118,7 +117,7 @@ void MavBody::applyControl(double /*dt*/) {
   const Eigen::Vector3d torque_body =
       inertia_.cwiseProduct(-w * w * rotation_error - 2.0 * 0.9 * w * body_rate);
   double magnitude =
-      std::clamp(thrust.dot(R.col(2)), 0.0, params_.max_thrust_ratio * params_.mass * gravity);
+      std::clamp(thrust.dot(R.col(2)), 0.0, params_.max_thrust_ratio * dimensions().mass * gravity);
   if (params_.thrust_noise > 0.0) magnitude *= 1.0 + rng_.gaussian(0.0, params_.thrust_noise);
   body_->applyCentralForce(toBullet(magnitude * R.col(2)));
   body_->applyTorque(toBullet(R * torque_body));

@@ -8,23 +8,22 @@
 
 #include "robots/cylinder_body.hpp"
 #include "world/random.hpp"
+#include "world/robot_dimensions.hpp"
 #include "world/world.hpp"
 
 class btRigidBody;
 
 namespace ugvmav::robots {
 
-/// MAV body, limits and controller gains. SI units: m, s, kg, N, rad.
+/// MAV limits and controller gains. SI units: m, s, kg, N, rad. (The body's dimensions are
+/// world::kMavDimensions.)
 struct MavParams {
-  double radius = 0.26;  ///< hull radius
-  double height = 0.10;
-  double mass = 0.42;
-  double flight_altitude = 1.5;      ///< body centre above the floor
-  double max_speed = 1.0;            ///< horizontal, m/s
-  double max_vertical_speed = 0.7;   ///< m/s
-  double max_tilt = 0.35;            ///< rad from level
-  double max_thrust_ratio = 2.0;     ///< largest thrust / weight
-  double drag = 0.25;                ///< N per m/s of linear drag
+  double flight_altitude = world::kDefaultFlightAltitude;  ///< body centre above the floor, m
+  double max_speed = 1.0;                                  ///< horizontal, m/s
+  double max_vertical_speed = 0.7;                         ///< m/s
+  double max_tilt = 0.35;                                  ///< rad from level
+  double max_thrust_ratio = 2.0;                           ///< largest thrust / weight
+  double drag = 0.25;                                      ///< N per m/s of linear drag
   double position_gain = 1.2;        ///< 1/s: velocity wanted per m of position error
   double velocity_gain = 3.0;        ///< 1/s: acceleration wanted per m/s of velocity error
   double attitude_bandwidth = 12.0;  ///< rad/s of the attitude loop
@@ -43,6 +42,8 @@ class MavBody {
   MavBody& operator=(const MavBody&) = delete;
 
   const MavParams& params() const { return params_; }
+  /// The body's radius, height (m) and mass (kg): world::kMavDimensions.
+  const world::RobotDimensions& dimensions() const { return world::kMavDimensions; }
   int robotIndex() const { return robot_index_; }
   /// Holds this position (world, m) and yaw (rad).
   void setTarget(const Eigen::Vector3d& position, double yaw);

@@ -21,9 +21,6 @@ void UgvParams::validate() const {
     if (!ok)
       throw std::invalid_argument(fmt::format("robots.ugv.{}: out of range ({})", name, value));
   };
-  check(radius > 0.0 && radius < 2.0, "radius", radius);
-  check(height > 0.0 && height < 2.0, "height", height);
-  check(mass > 0.0 && std::isfinite(mass), "mass", mass);
   check(max_speed > 0.0 && max_speed < 10.0, "max_speed", max_speed);
   check(max_turn_rate > 0.0 && max_turn_rate < 20.0, "max_turn_rate", max_turn_rate);
   check(max_acceleration > 0.0 && std::isfinite(max_acceleration), "max_acceleration",
@@ -37,7 +34,8 @@ UgvBody::UgvBody(world::World& world, const UgvParams& params, const Eigen::Vect
     : params_((params.validate(), params)),
       robot_index_(robot_index),
       // The drive sets the velocity: floor friction would only fight it.
-      rigid_(world, params.radius, params.height, params.mass, 0.0, position, yaw, robot_index),
+      rigid_(world, dimensions().radius, dimensions().height, dimensions().mass, 0.0, position, yaw,
+             robot_index),
       body_(rigid_.body()) {
   body_->setAngularFactor(btVector3(0, 0, 1));  // a differential drive does not tip over
 }
@@ -66,7 +64,7 @@ void UgvBody::applyControl(double dt) {
 Eigen::Isometry3d UgvBody::pose() const {
   const btVector3 origin = body_->getWorldTransform().getOrigin();
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  pose.translate(Eigen::Vector3d(origin.x(), origin.y(), origin.z() - 0.5 * params_.height));
+  pose.translate(Eigen::Vector3d(origin.x(), origin.y(), origin.z() - 0.5 * dimensions().height));
   pose.rotate(Eigen::AngleAxisd(yaw(), Eigen::Vector3d::UnitZ()));
   return pose;
 }

@@ -7,17 +7,16 @@
 #include <string>
 
 #include "robots/cylinder_body.hpp"
+#include "world/robot_dimensions.hpp"
 #include "world/world.hpp"
 
 class btRigidBody;
 
 namespace ugvmav::robots {
 
-/// UGV body and drive limits. Lengths in m, speeds in m/s and rad/s, accelerations per s, kg.
+/// UGV drive limits: speeds in m/s and rad/s, accelerations in m/s² and rad/s². (The body's
+/// dimensions are world::kUgvDimensions.)
 struct UgvParams {
-  double radius = 0.25;  ///< footprint radius (also what the planner inflates by)
-  double height = 0.40;
-  double mass = 9.0;
   double max_speed = 0.6;
   double max_turn_rate = 1.5;
   double max_acceleration = 1.0;
@@ -40,6 +39,8 @@ class UgvBody {
   UgvBody& operator=(const UgvBody&) = delete;
 
   const UgvParams& params() const { return params_; }
+  /// The body's radius, height (m) and mass (kg): world::kUgvDimensions.
+  const world::RobotDimensions& dimensions() const { return world::kUgvDimensions; }
   int robotIndex() const { return robot_index_; }
   /// Desired forward speed (m/s) and turn rate (rad/s); clamped to the limits.
   void command(double speed, double turn_rate);

@@ -976,10 +976,6 @@ const RobotSpec* Scene::findRobot(const std::string& robot_name) const {
   return nullptr;
 }
 
-double defaultFootprintRadius(RobotType type) { return type == RobotType::Ugv ? 0.25 : 0.26; }
-
-double defaultBodyHeight(RobotType type) { return type == RobotType::Ugv ? 0.40 : 0.10; }
-
 std::string SceneDiagnostic::str() const {
   if (line <= 0) return file + ": " + message;
   return file + ":" + std::to_string(line) + ": " + message;

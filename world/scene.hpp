@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "world/robot_dimensions.hpp"
+
 namespace ugvmav::world {
 
 /// An inner wall: a straight segment in the floor plane, world frame, metres.
@@ -39,9 +41,6 @@ struct SceneObject {
 /// Table top thickness of a desk on legs, m (the legs carry it).
 inline constexpr double kTableTopThickness = 0.03;
 
-/// Kinds of robots.
-enum class RobotType { Ugv, Mav };
-
 /// A robot's start: planar pose on the floor (x, y in m, yaw in rad) and, for a MAV, its UGV
 /// partner.
 struct RobotSpec {
@@ -52,15 +51,6 @@ struct RobotSpec {
   std::string partner;  ///< MAV: the UGV it starts paired with; empty for a UGV
   bool operator==(const RobotSpec& other) const;
 };
-
-/// Footprint radius used to check start poses (m): TurtleBot / P3-DX class UGV, AR.Drone class
-/// MAV with its indoor hull. The robots layer uses the same values for its bodies.
-double defaultFootprintRadius(RobotType type);
-/// Height of the robot body, m: a UGV's from the floor up (0.40); a MAV's, centred on its flight
-/// altitude in the air or standing on the floor when landed (0.10).
-double defaultBodyHeight(RobotType type);
-/// Default MAV flight altitude of the body centre above the floor, m.
-inline constexpr double kDefaultFlightAltitude = 1.5;
 
 /// Occupancy of one map_server image cell.
 enum class MapCell : std::uint8_t { Free, Occupied, Unknown };

@@ -47,7 +47,7 @@ Figures explore(const LoadedScene& loaded, double max_sim_time, bool distributed
   figures.sim_time = exploration.simTime();
   figures.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   for (const auto& agent : exploration.fleet().agents())
-    figures.distance += agent->distance.total();
+    figures.distance += agent->state().distance.total();
   for (const planner::IterationRecord& record : exploration.iterations())
     figures.compute_ms += record.times.total();
   figures.iterations = static_cast<int>(exploration.iterations().size());

@@ -65,7 +65,8 @@ std::string snapshotPng(const planner::Exploration& exploration,
     const Eigen::Isometry3d pose = agent->pose();
     robots.push_back(PictureRobot{
         pose.translation().head<2>(), std::atan2(pose.linear()(1, 0), pose.linear()(0, 0)),
-        agent->mav != nullptr, agent->mav && agent->role == robots::MavRole::Active});
+        agent->kind() == robots::RobotKind::Mav,
+        agent->kind() == robots::RobotKind::Mav && agent->state().role == robots::MavRole::Active});
   }
   if (distributed) {
     for (const planner::TeamView& team : exploration.teams()) {
@@ -93,7 +94,7 @@ std::string teamsField(const planner::Exploration& exploration, const std::vecto
   std::string field;
   const auto& agents = exploration.fleet().agents();
   for (std::size_t i = 0; i < teams.size() && i < agents.size(); ++i)
-    field += fmt::format("{}{}:{}", i ? " " : "", agents[i]->name, teams[i]);
+    field += fmt::format("{}{}:{}", i ? " " : "", agents[i]->name(), teams[i]);
   return field;
 }
 
@@ -126,9 +127,9 @@ std::string trajectoriesCsv(const planner::Exploration& exploration) {
   std::string csv = "t,agent,x,y,z,yaw,role,estimated_x,estimated_y,estimated_z,team\n";
   const auto& agents = exploration.fleet().agents();
   for (const planner::TrajectorySample& s : exploration.trajectories()) {
-    const bool mav = agents[static_cast<std::size_t>(s.agent)]->mav != nullptr;
+    const bool mav = agents[static_cast<std::size_t>(s.agent)]->kind() == robots::RobotKind::Mav;
     csv += fmt::format("{:.3f},{},{:.4f},{:.4f},{:.4f},{:.4f},{},", s.time,
-                       agents[static_cast<std::size_t>(s.agent)]->name, s.position.x(),
+                       agents[static_cast<std::size_t>(s.agent)]->name(), s.position.x(),
                        s.position.y(), s.position.z(), s.yaw, s.role);
     csv +=
         mav ? fmt::format("{:.4f},{:.4f},{:.4f},", s.estimate.x(), s.estimate.y(), s.estimate.z())
@@ -296,7 +297,7 @@ int runRun(const RunOptions& options) {
         world::Rng::stream(seed, camera_robot->name, "camera_" + sensors::toString(camera_kind));
     const auto& agents = exploration.fleet().agents();
     for (std::size_t i = 0; i < agents.size(); ++i)
-      if (agents[i]->name == camera_robot->name) camera_agent = static_cast<int>(i);
+      if (agents[i]->name() == camera_robot->name) camera_agent = static_cast<int>(i);
     after_step = [&, marker = set.marker] {
       const robots::Fleet& fleet = exploration.fleet();
       const double now = fleet.time();
@@ -364,7 +365,7 @@ int runRun(const RunOptions& options) {
   distance["total"] = metrics.distance_total;
   nlohmann::json collisions_by_agent = nlohmann::json::object();
   for (const auto& agent : exploration.fleet().agents()) {
-    collisions_by_agent[agent->name] = agent->collisions;
+    collisions_by_agent[agent->name()] = agent->state().collisions;
   }
   nlohmann::json collision_events = nlohmann::json::array();
   const auto& fleet_agents = exploration.fleet().agents();
@@ -373,15 +374,15 @@ int runRun(const RunOptions& options) {
     const robots::Agent& agent = *fleet_agents[static_cast<std::size_t>(event.robot)];
     collision_events.push_back(
         {{"t", event.time},
-         {"agent", agent.name},
+         {"agent", agent.name()},
          {"with", event.other_robot >= 0
-                      ? fleet_agents[static_cast<std::size_t>(event.other_robot)]->name
+                      ? fleet_agents[static_cast<std::size_t>(event.other_robot)]->name()
                       : solidName(loaded.scene, solids, event.solid)}});
   }
   nlohmann::json failures = nlohmann::json::array();
   for (const planner::TargetFailure& failure : exploration.failures()) {
     failures.push_back({{"t", failure.time},
-                        {"agent", fleet_agents[static_cast<std::size_t>(failure.agent)]->name},
+                        {"agent", fleet_agents[static_cast<std::size_t>(failure.agent)]->name()},
                         {"kind", planner::toString(failure.target.kind)},
                         {"x", failure.target.position.x()},
                         {"y", failure.target.position.y()},
@@ -397,13 +398,13 @@ int runRun(const RunOptions& options) {
   }
   nlohmann::json teams = nlohmann::json::object();
   for (std::size_t i = 0; i < metrics.teams.size(); ++i)
-    teams[fleet_agents[i]->name] = metrics.teams[i];
+    teams[fleet_agents[i]->name()] = metrics.teams[i];
   nlohmann::json team_events = nlohmann::json::array();
   for (const planner::TeamEvent& event : metrics.team_events) {
     nlohmann::json members = nlohmann::json::array();
     for (const std::vector<int>& team : event.members) {
       nlohmann::json names = nlohmann::json::array();
-      for (const int i : team) names.push_back(fleet_agents[static_cast<std::size_t>(i)]->name);
+      for (const int i : team) names.push_back(fleet_agents[static_cast<std::size_t>(i)]->name());
       members.push_back(names);
     }
     nlohmann::json entry = {
