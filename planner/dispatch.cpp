@@ -63,10 +63,10 @@ int Dispatcher::toTargets(const std::vector<int>& fleet_of,
     Task& task = tasks_[static_cast<std::size_t>(f)];
     task.target = candidates[static_cast<std::size_t>(target)];
     task.sent = now_;
-    task.collisions = agent.collisions;
-    const bool ugv = agent.ugv != nullptr;
-    const bool went = ugv ? drive(f, agents[a].position, spaces.ugv)
-                          : fly(f, agents[a].position, spaces.mav);
+    task.collisions = agent.state().collisions;
+    const bool ugv = agent.kind() == robots::RobotKind::Ugv;
+    const bool went =
+        ugv ? drive(f, agents[a].position, spaces.ugv) : fly(f, agents[a].position, spaces.mav);
     task.kind = ugv ? Task::Kind::Drive : Task::Kind::Fly;
     if (!went) {
       failure(f, "no path");
@@ -84,7 +84,7 @@ bool Dispatcher::drive(int f, const Eigen::Vector2d& from, const PlanningGrid& s
   // (their bodies are not in the map).
   PlanningGrid around = space;
   for (std::size_t other = 0; other < agents.size(); ++other) {
-    if (static_cast<int>(other) == f || !agents[other]->ugv) continue;
+    if (static_cast<int>(other) == f || agents[other]->kind() != robots::RobotKind::Ugv) continue;
     closeDisc(around, agents[other]->pose().translation().head<2>(), kUgvKeepOut);
   }
   std::vector<Eigen::Vector2d> path = pathWithMargin(around, from, to);
@@ -114,8 +114,8 @@ int Dispatcher::joins(const std::vector<int>& fleet_of, const std::vector<Alloca
   for (std::size_t a = 0; a < agents.size(); ++a) {
     const int f = fleet_of[a];
     const robots::Agent& agent = *fleet_.agents()[static_cast<std::size_t>(f)];
-    if (!agent.mav || agent.role != robots::MavRole::Active || allocation.target[a] >= 0 ||
-        allocation.helper[a] < 0)
+    if (agent.kind() != robots::RobotKind::Mav || agent.state().role != robots::MavRole::Active ||
+        allocation.target[a] >= 0 || allocation.helper[a] < 0)
       continue;
     const int ugv = fleet_of[static_cast<std::size_t>(allocation.helper[a])];
     const Eigen::Vector2d to =
@@ -129,7 +129,7 @@ int Dispatcher::joins(const std::vector<int>& fleet_of, const std::vector<Alloca
     Task& task = tasks_[static_cast<std::size_t>(f)];
     task.kind = Task::Kind::Join;
     task.sent = now_;
-    task.collisions = agent.collisions;
+    task.collisions = agent.state().collisions;
     ++joins;
   }
   return joins;

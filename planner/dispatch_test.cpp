@@ -30,7 +30,8 @@ planner::PlanningGrid openGrid(int width, int height) {
 }
 
 void closeRow(planner::PlanningGrid& grid, int row) {
-  for (int c = 0; c < grid.width; ++c) grid.open[static_cast<std::size_t>(row) * grid.width + c] = 0;
+  for (int c = 0; c < grid.width; ++c)
+    grid.open[static_cast<std::size_t>(row) * grid.width + c] = 0;
 }
 
 void closeColumn(planner::PlanningGrid& grid, int column) {
@@ -178,26 +179,26 @@ TEST_CASE("the allocated agents are sent: the UGV drives, the MAV flies, and lat
   CHECK(drive.kind == planner::Task::Kind::Drive);
   CHECK(drive.target.position == Eigen::Vector2d(4.0, 1.0));
   CHECK(drive.sent == 3.0);
-  CHECK(room.fleet.agents()[0]->follower->status() == robots::FollowStatus::Following);
+  CHECK(room.fleet.agents()[0]->follower().status() == robots::FollowStatus::Following);
   const planner::Task& fly = room.tasks[1];
   CHECK(fly.kind == planner::Task::Kind::Fly);
   CHECK(fly.goal.z() == 1.5);
   CHECK((fly.goal.head<2>() - Eigen::Vector2d(4.5, 3.0)).norm() < 1e-9);  // no drift yet
   const robots::Agent& mav = *room.fleet.agents()[1];
-  CHECK(mav.role == robots::MavRole::Active);
-  REQUIRE(!mav.flight_path.empty());
-  CHECK(mav.flight_path.back() == fly.goal);
+  CHECK(mav.state().role == robots::MavRole::Active);
+  REQUIRE(!mav.state().flight_path.empty());
+  CHECK(mav.state().flight_path.back() == fly.goal);
   // The active MAV given no target but the UGV as its helper joins it.
   room.agents[1].role = planner::AgentRole::ActiveMav;
   room.agents[1].partner = -1;
   allocation.target = {-1, -1};
   CHECK(dispatch.joins(room.fleet_of, room.agents, allocation, room.spaces) == 1);
   CHECK(room.tasks[1].kind == planner::Task::Kind::Join);
-  CHECK(mav.role == robots::MavRole::Passive);
-  CHECK(mav.partner == 0);
-  REQUIRE(!mav.flight_path.empty());
-  CHECK((mav.flight_path.back().head<2>() - Eigen::Vector2d(1.0, 1.0)).norm() < 1e-9);
-  CHECK(mav.flight_path.back().z() == 1.5);
+  CHECK(mav.state().role == robots::MavRole::Passive);
+  CHECK(mav.state().partner == 0);
+  REQUIRE(!mav.state().flight_path.empty());
+  CHECK((mav.state().flight_path.back().head<2>() - Eigen::Vector2d(1.0, 1.0)).norm() < 1e-9);
+  CHECK(mav.state().flight_path.back().z() == 1.5);
   // Joining again is refused by the fleet (the UGV has its follower): nothing is sent.
   room.tasks[1].kind = planner::Task::Kind::None;
   CHECK(dispatch.joins(room.fleet_of, room.agents, allocation, room.spaces) == 0);
@@ -220,6 +221,6 @@ TEST_CASE("an allocated agent without a path is failed with its task set") {
   // The failure sees the task it failed (the loop's cool-down needs its target).
   CHECK(room.kind_at_failure.front() == planner::Task::Kind::Drive);
   CHECK(room.tasks[0].target.position == Eigen::Vector2d(4.0, 1.0));
-  CHECK(room.fleet.agents()[0]->follower->status() == robots::FollowStatus::Idle);
+  CHECK(room.fleet.agents()[0]->follower().status() == robots::FollowStatus::Idle);
   CHECK(room.tasks[1].kind == planner::Task::Kind::None);
 }

@@ -82,7 +82,7 @@ Exploration::Exploration(world::Scene scene, const sensors::SensorConfig& sensor
                                        world::Rng::stream(scene_.seed, "team", "pose_noise"));
   const std::size_t agents = fleet_->agents().size();
   std::vector<int> partners;
-  for (std::size_t i = 0; i < agents; ++i) partners.push_back(fleet_->agents()[i]->partner);
+  for (std::size_t i = 0; i < agents; ++i) partners.push_back(fleet_->agents()[i]->state().partner);
   tasks_.resize(agents);
   // The truth F and A over the map's cells.
   const OccupancyGrid& grid = map->grid();
@@ -114,17 +114,17 @@ void Exploration::observe(const robots::Measurement& measurement) {
   TeamMap& map = *teams_->teamOf(measurement.agent).map;
   if (const auto* scan = std::get_if<sensors::LaserScan>(&measurement.data)) {
     // UGV poses are known (the paper's assumption; planner.pose_noise perturbs them).
-    map.addScan(*scan, sensors::lrfPose(agent.pose(), agent.lrf->params()), &observed);
+    map.addScan(*scan, sensors::lrfPose(agent.pose(), agent.lrf().params()), &observed);
   } else if (const auto* sonar = std::get_if<sensors::SonarReading>(&measurement.data)) {
     // Sonar ranges are compared with the ground map cell by cell: only while the MAV's position
     // is fresh from a marker fix (a drifted position would show walls being passed over).
-    if (agent.estimate->distanceSinceFix() <= config_.exploration.fresh_fix_distance)
-      map.addSonar(*sonar, agent.sonar->params(), agent.estimate->pose().translation().head<2>());
+    if (agent.estimate().distanceSinceFix() <= config_.exploration.fresh_fix_distance)
+      map.addSonar(*sonar, agent.sonar().params(), agent.estimate().pose().translation().head<2>());
   } else if (const auto* cloud = std::get_if<sensors::DepthCloud>(&measurement.data)) {
     // A MAV places its frames with its own (drifting) pose estimate.
-    const Eigen::Isometry3d X_WC = sensors::depthOpticalPose(agent.estimate->pose());
-    if (agent.role == robots::MavRole::Passive) {
-      if (agent.estimate->distanceSinceFix() <= config_.exploration.fresh_fix_distance)
+    const Eigen::Isometry3d X_WC = sensors::depthOpticalPose(agent.estimate().pose());
+    if (agent.state().role == robots::MavRole::Passive) {
+      if (agent.estimate().distanceSinceFix() <= config_.exploration.fresh_fix_distance)
         map.addPassiveDepth(*cloud, X_WC);
     } else {
       map.addActiveDepth(*cloud, X_WC);
@@ -190,13 +190,13 @@ void Exploration::updateTasks() {
     const int index = static_cast<int>(i);
     const bool late = now - task.sent > config_.exploration.iteration_timeout;
     if (task.kind == Task::Kind::Drive) {
-      const robots::FollowStatus status = agent.follower->status();
+      const robots::FollowStatus status = agent.follower().status();
       if (status == robots::FollowStatus::Arrived) {
         arrived(index);
       } else if (status == robots::FollowStatus::Stuck) {
         fail(index, "stuck");
       } else if (status == robots::FollowStatus::Idle) {
-        fail(index, agent.collisions > task.collisions ? "collision" : "stopped");
+        fail(index, agent.state().collisions > task.collisions ? "collision" : "stopped");
       } else if (late) {
         fleet_->driveTo(index, {});
         fail(index, "timeout");
@@ -207,19 +207,19 @@ void Exploration::updateTasks() {
       const Eigen::Vector3d here = agent.pose().translation();
       const bool there = (here - task.goal).norm() < config_.exploration.mav_arrival_tolerance;
       if (there) {
-        agent.flight_path.clear();  // it holds where it is
+        fleet_->clearFlightPath(index);  // it holds where it is
         arrived(index);
-      } else if (agent.flight_path.empty()) {
-        fail(index, agent.collisions > task.collisions ? "collision" : "stuck");
+      } else if (agent.state().flight_path.empty()) {
+        fail(index, agent.state().collisions > task.collisions ? "collision" : "stuck");
       } else if (late) {
-        agent.flight_path.clear();
+        fleet_->clearFlightPath(index);
         fail(index, "timeout");
       }
       continue;
     }
     // Join: done once the approach is flown (or given up: it trails its UGV anyway).
-    if (agent.flight_path.empty() || late) {
-      agent.flight_path.clear();
+    if (agent.state().flight_path.empty() || late) {
+      fleet_->clearFlightPath(index);
       task.kind = Task::Kind::None;
       teams_->teamOf(index).someone_freed = true;
     }
@@ -258,24 +258,24 @@ void Exploration::plan(Team& team) {
   // teams' are not known to it).
   dropExpired(team.cooldowns, now);
   FrontierSet offered = withoutExcluded(
-      frontiers, Exclusion{team.cooldowns, heldTargets(tasks_, team.members),
-                           config_.mapping.failure_radius, config_.planning.min_distance_ugv,
-                           config_.planning.min_distance_mav});
+      frontiers,
+      Exclusion{team.cooldowns, heldTargets(tasks_, team.members), config_.mapping.failure_radius,
+                config_.planning.min_distance_ugv, config_.planning.min_distance_mav});
 
   // The free agents form the instance (all of them when replanning after all arrived).
   const std::vector<int> fleet_of =
       team.done ? std::vector<int>{} : freeAgents(*fleet_, tasks_, team.members);
   const std::vector<AllocationAgent> agents = allocationAgents(*fleet_, fleet_of, positions.of);
   const TeamAllocation allocated = allocate(map, offered, agents, config_, sensors_.defaults.marker,
-                                            fleet_params_.mav.height, record);
+                                            world::kMavDimensions.height, record);
   recorder_->countAllocation(allocated.allocation.status, record.violations);
 
   // Send the goals: first the agents sent to targets (MAVs leave their UGVs), then the joins.
   const std::vector<Candidate> candidates = offered.all();
   Dispatcher dispatch(*fleet_, tasks_, config_.mapping.flight_altitude, now);
-  record.sent = dispatch.toTargets(
-      fleet_of, agents, allocated.allocation, candidates, allocated.spaces,
-      [this](int agent, const std::string& reason) { fail(agent, reason); });
+  record.sent =
+      dispatch.toTargets(fleet_of, agents, allocated.allocation, candidates, allocated.spaces,
+                         [this](int agent, const std::string& reason) { fail(agent, reason); });
   record.joins = dispatch.joins(fleet_of, agents, allocated.allocation, allocated.spaces);
 
   scheduleNext(team, record, candidates, !agents.empty());
@@ -399,8 +399,8 @@ ExplorationMetrics Exploration::metrics() {
   metrics.mav_pose_error_mean = recorder_->poseErrorMean();
   metrics.mav_pose_error_max = recorder_->poseErrorMax();
   for (const auto& agent : fleet_->agents()) {
-    metrics.distance.emplace_back(agent->name, agent->distance.total());
-    metrics.distance_total += agent->distance.total();
+    metrics.distance.emplace_back(agent->name(), agent->state().distance.total());
+    metrics.distance_total += agent->state().distance.total();
   }
   metrics.mean_distance_per_agent =
       fleet_->agents().empty() ? 0.0 : metrics.distance_total / fleet_->agents().size();

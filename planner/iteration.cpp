@@ -49,9 +49,10 @@ PlanningPositions planningPositions(const TeamMap& map, const robots::Fleet& fle
   for (const int i : members) {
     const robots::Agent& agent = *agents[static_cast<std::size_t>(i)];
     Eigen::Vector2d position = estimatedPosition(agent).head<2>();
-    if (agent.mav) position = nearestOpen(map.grid(), mav_space, position, kMavSnapRadius);
+    if (agent.kind() == robots::RobotKind::Mav)
+      position = nearestOpen(map.grid(), mav_space, position, kMavSnapRadius);
     positions.of[static_cast<std::size_t>(i)] = position;
-    (agent.mav ? positions.mavs : positions.ugvs).push_back(position);
+    (agent.kind() == robots::RobotKind::Mav ? positions.mavs : positions.ugvs).push_back(position);
   }
   return positions;
 }
@@ -103,9 +104,9 @@ std::vector<int> freeAgents(const robots::Fleet& fleet, const std::vector<Task>&
     const std::size_t i = static_cast<std::size_t>(member);
     if (tasks[i].kind != Task::Kind::None) continue;
     const robots::Agent& agent = *fleet.agents()[i];
-    if (agent.mav && agent.role == robots::MavRole::Passive &&
-        (agent.partner < 0 ||
-         tasks[static_cast<std::size_t>(agent.partner)].kind != Task::Kind::None))
+    if (agent.kind() == robots::RobotKind::Mav && agent.state().role == robots::MavRole::Passive &&
+        (agent.state().partner < 0 ||
+         tasks[static_cast<std::size_t>(agent.state().partner)].kind != Task::Kind::None))
       continue;  // follows a busy UGV: busy too
     fleet_of.push_back(member);
   }
@@ -123,13 +124,13 @@ std::vector<AllocationAgent> allocationAgents(const robots::Fleet& fleet,
   for (const int f : fleet_of) {
     const robots::Agent& agent = *agents[static_cast<std::size_t>(f)];
     AllocationAgent a;
-    a.name = agent.name;
+    a.name = agent.name();
     a.position = positions[static_cast<std::size_t>(f)];
-    if (agent.ugv) {
+    if (agent.kind() == robots::RobotKind::Ugv) {
       a.role = AgentRole::Ugv;
-    } else if (agent.role == robots::MavRole::Passive) {
+    } else if (agent.state().role == robots::MavRole::Passive) {
       a.role = AgentRole::PassiveMav;
-      a.partner = instance_of[static_cast<std::size_t>(agent.partner)];
+      a.partner = instance_of[static_cast<std::size_t>(agent.state().partner)];
     } else {
       a.role = AgentRole::ActiveMav;
     }

@@ -17,7 +17,7 @@ double yawOf(const Eigen::Isometry3d& pose) {
 
 double meanDistancePerAgent(const robots::Fleet& fleet) {
   double total = 0.0;
-  for (const auto& agent : fleet.agents()) total += agent->distance.total();
+  for (const auto& agent : fleet.agents()) total += agent->state().distance.total();
   return fleet.agents().empty() ? 0.0 : total / fleet.agents().size();
 }
 
@@ -101,14 +101,14 @@ void RunRecorder::sampleFleet(const robots::Fleet& fleet, const std::vector<int>
     const Eigen::Isometry3d pose = agent.pose();
     sample.position = pose.translation();
     sample.yaw = yawOf(pose);
-    if (agent.mav) {
-      sample.role = agent.role == robots::MavRole::Active ? "active" : "passive";
-      sample.estimate = agent.estimate->pose().translation();
+    if (agent.kind() == robots::RobotKind::Mav) {
+      sample.role = agent.state().role == robots::MavRole::Active ? "active" : "passive";
+      sample.estimate = agent.estimate().pose().translation();
     } else {
       sample.estimate = sample.position;
     }
     sample.team = team_ids[i];
-    addSample(sample, agent.mav != nullptr);
+    addSample(sample, agent.kind() == robots::RobotKind::Mav);
   }
 }
 
@@ -151,8 +151,7 @@ void RunRecorder::countAllocation(const std::string& status, int violations) {
   if (violations > 0) violations_ += violations;
 }
 
-const IterationRecord& RunRecorder::addIteration(IterationRecord record,
-                                                 const robots::Fleet& fleet,
+const IterationRecord& RunRecorder::addIteration(IterationRecord record, const robots::Fleet& fleet,
                                                  const MapQuality& quality) {
   const auto& agents = fleet.agents();
   record.coverage_F = quality.coverage_F;
@@ -161,8 +160,8 @@ const IterationRecord& RunRecorder::addIteration(IterationRecord record,
   double distance = 0.0, pose_error = 0.0;
   int mavs = 0;
   for (std::size_t i = 0; i < agents.size(); ++i) {
-    distance += agents[i]->distance.total();
-    if (agents[i]->mav) {
+    distance += agents[i]->state().distance.total();
+    if (agents[i]->kind() == robots::RobotKind::Mav) {
       pose_error += (estimatedPosition(*agents[i]) - agents[i]->pose().translation()).norm();
       ++mavs;
     }

@@ -33,7 +33,7 @@ struct Cooldown {
 /// Where the agent believes it is (world, m): a MAV its own (drifting) estimate, a UGV its true
 /// position (the paper's assumption).
 inline Eigen::Vector3d estimatedPosition(const robots::Agent& agent) {
-  if (agent.estimate) return agent.estimate->pose().translation();
+  if (agent.kind() == robots::RobotKind::Mav) return agent.estimate().pose().translation();
   return agent.pose().translation();
 }
 

@@ -59,7 +59,8 @@ FrontierSet TeamManager::lastFrontiers() const {
 void TeamManager::rememberPartners(const robots::Fleet& fleet) {
   const auto& agents = fleet.agents();
   for (std::size_t i = 0; i < agents.size(); ++i) {
-    if (agents[i]->mav && agents[i]->partner >= 0) last_partner_[i] = agents[i]->partner;
+    if (agents[i]->kind() == robots::RobotKind::Mav && agents[i]->state().partner >= 0)
+      last_partner_[i] = agents[i]->state().partner;
   }
 }
 
@@ -72,7 +73,8 @@ double TeamManager::takePartitioningMs() {
 std::vector<int> TeamManager::ugvsOf(const Team& team, const robots::Fleet& fleet) const {
   std::vector<int> ugvs;
   for (const int i : team.members) {
-    if (fleet.agents()[static_cast<std::size_t>(i)]->ugv) ugvs.push_back(i);
+    if (fleet.agents()[static_cast<std::size_t>(i)]->kind() == robots::RobotKind::Ugv)
+      ugvs.push_back(i);
   }
   return ugvs;
 }
@@ -82,7 +84,8 @@ UgvGraph TeamManager::teamGraph(Team& team, const std::vector<int>& ugvs,
                                 double planning_resolution) const {
   std::vector<Eigen::Vector2d> positions;
   for (const int i : ugvs)
-    positions.push_back(fleet.agents()[static_cast<std::size_t>(i)]->pose().translation().head<2>());
+    positions.push_back(
+        fleet.agents()[static_cast<std::size_t>(i)]->pose().translation().head<2>());
   const PlanningGrid space =
       coarsen(team.map->grid(), team.map->ugvTraversable(), planning_resolution);
   return ugvGraph(team.map->grid(), space, positions, params.max_ugv_distance);
@@ -186,8 +189,9 @@ std::vector<int> TeamManager::partsOf(const Team& team, const std::vector<int>& 
     part_of[static_cast<std::size_t>(ugvs[u])] = partition.team[u];
   for (const int i : team.members) {
     const std::size_t m = static_cast<std::size_t>(i);
-    if (!agents[m]->mav) continue;
-    const int partner = agents[m]->partner >= 0 ? agents[m]->partner : last_partner_[m];
+    if (agents[m]->kind() != robots::RobotKind::Mav) continue;
+    const int partner =
+        agents[m]->state().partner >= 0 ? agents[m]->state().partner : last_partner_[m];
     if (partner >= 0 && part_of[static_cast<std::size_t>(partner)] >= 0) {
       part_of[m] = part_of[static_cast<std::size_t>(partner)];
       continue;
@@ -253,7 +257,8 @@ void TeamManager::split(std::size_t index, const std::vector<int>& ugvs, const U
 
 void TeamManager::reindex() {
   for (std::size_t t = 0; t < teams_.size(); ++t) {
-    for (const int i : teams_[t].members) team_of_[static_cast<std::size_t>(i)] = static_cast<int>(t);
+    for (const int i : teams_[t].members)
+      team_of_[static_cast<std::size_t>(i)] = static_cast<int>(t);
   }
 }
 
