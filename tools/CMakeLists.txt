@@ -2,6 +2,7 @@
 add_subdirectory(study)
 add_executable(ugvmav
   cli/main.cpp
+  cli/check_command.cpp
   cli/cli_common.cpp
   cli/scene_summary.cpp
   cli/topdown.cpp
@@ -15,11 +16,13 @@ add_executable(ugvmav
   cli/instance_json.cpp
   cli/allocate_command.cpp
   cli/run_command.cpp
+  cli/run_outputs.cpp
   cli/bench_run.cpp
   cli/camera_output.cpp
   cli/render_command.cpp
   cli/bench_render.cpp
   cli/study_command.cpp
+  cli/stop_signal.cpp
   cli/bench_study.cpp
 )
 target_link_libraries(ugvmav PRIVATE ugvmav_study ugvmav_planner ugvmav_robots ugvmav_sensors ugvmav_world CLI11::CLI11 fmt::fmt

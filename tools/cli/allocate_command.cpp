@@ -1,5 +1,8 @@
 #include "tools/cli/allocate_command.hpp"
 
+#include <CLI/CLI.hpp>
+#include <memory>
+
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -49,6 +52,22 @@ int runAllocate(const AllocateOptions& options) {
   if (!problems.empty()) throw std::runtime_error("the allocation violates " + problems.front());
   std::cout << allocationJson(instance, allocation).dump(2) << "\n";
   return kExitOk;
+}
+
+void registerAllocate(CLI::App& app, Commands& commands) {
+  auto options = std::make_shared<AllocateOptions>();
+  CLI::App* allocate = app.add_subcommand(
+      "allocate", "Solve one allocation instance file (JSON) and print the result");
+  allocate->add_option("instance", options->instance_file, "Instance file (JSON)")->required();
+  allocate->add_option("--allocator", options->allocator, "ip, greedy or brute")
+      ->capture_default_str();
+  allocate->add_option("--lp", options->lp_file,
+                       "Also write the integer program in CPLEX LP format");
+  allocate
+      ->add_option("--node-limit", options->node_limit,
+                   "Branch-and-bound nodes the IP may use before falling back to greedy")
+      ->capture_default_str();
+  commands.push_back({allocate, [options] { return runAllocate(*options); }});
 }
 
 }  // namespace ugvmav::tools

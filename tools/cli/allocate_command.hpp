@@ -3,6 +3,8 @@
 
 #include <string>
 
+#include "tools/cli/command.hpp"
+
 namespace ugvmav::tools {
 
 /// Options of `ugvmav allocate`.
@@ -15,5 +17,8 @@ struct AllocateOptions {
 
 /// Prints {"objective", "assignment", "solve_ms", "status", "nodes"}; returns the exit code.
 int runAllocate(const AllocateOptions& options);
+
+/// Adds `ugvmav allocate` with its options to `app` and to `commands`.
+void registerAllocate(CLI::App& app, Commands& commands);
 
 }  // namespace ugvmav::tools

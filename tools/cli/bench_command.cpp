@@ -1,5 +1,8 @@
 #include "tools/cli/bench_command.hpp"
 
+#include <CLI/CLI.hpp>
+#include <memory>
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -154,6 +157,92 @@ int runBenchRays(const BenchRaysOptions& options) {
                              result["ratio_embree_over_bullet_1core"].get<double>());
   }
   return kExitOk;
+}
+
+void registerBench(CLI::App& app, Commands& commands) {
+  CLI::App* bench = app.add_subcommand(
+      "bench", "Benchmarks that print ratios against a baseline of the same run");
+  bench->require_subcommand(1);
+
+  auto rays = std::make_shared<BenchRaysOptions>();
+  rays->scene_file = UGVMAV_DEFAULT_BENCH_SCENE;
+  CLI::App* bench_rays =
+      bench->add_subcommand("rays", "Ray-casting throughput of each backend on a scene's sensors");
+  bench_rays->add_option("scene", rays->scene_file, "Scene file (YAML)")->capture_default_str();
+  bench_rays->add_option("--seconds", rays->seconds, "Seconds per backend and thread count")
+      ->capture_default_str();
+  bench_rays->add_flag("--json", rays->json, "Print the figures as JSON");
+  commands.push_back({bench_rays, [rays] { return runBenchRays(*rays); }});
+
+  const std::vector<std::string> offices = {UGVMAV_SCENE_DIR "/office_1.yaml",
+                                            UGVMAV_SCENE_DIR "/office_2.yaml",
+                                            UGVMAV_SCENE_DIR "/office_3.yaml"};
+  auto mapping = std::make_shared<BenchMappingOptions>();
+  mapping->scene_files = offices;
+  CLI::App* bench_mapping = bench->add_subcommand(
+      "mapping", "Grid update, frontier extraction and cloud processing times per scene");
+  bench_mapping->add_option("scenes", mapping->scene_files, "Scene files (YAML)")
+      ->capture_default_str();
+  bench_mapping
+      ->add_option("--iterations", mapping->iterations, "Planning iterations timed per scene")
+      ->capture_default_str();
+  bench_mapping->add_flag("--json", mapping->json, "Print the figures as JSON");
+  bench_mapping->add_flag("!--no-synthetic", mapping->synthetic,
+                          "Leave out the generated 40 m x 40 m office");
+  commands.push_back({bench_mapping, [mapping] { return runBenchMapping(*mapping); }});
+
+  auto run = std::make_shared<BenchRunOptions>();
+  run->scene_files = offices;
+  CLI::App* bench_run = bench->add_subcommand(
+      "run", "Real-time factor of whole explorations of each scene, on one core and all cores");
+  bench_run->add_option("scenes", run->scene_files,
+                        "Scene files (default: the shipped office scenes)");
+  bench_run
+      ->add_option("--max-sim-time", run->max_sim_time, "Simulated seconds per run at most")
+      ->capture_default_str();
+  bench_run->add_flag("--json", run->json, "Print the figures as JSON");
+  commands.push_back({bench_run, [run] { return runBenchRun(*run); }});
+
+  auto allocate = std::make_shared<BenchAllocateOptions>();
+  allocate->scene_files = offices;
+  CLI::App* bench_allocate = bench->add_subcommand(
+      "allocate", "IP and greedy allocation times and objectives; distance-field times");
+  bench_allocate
+      ->add_option("scenes", allocate->scene_files, "Scene files for recorded instances (YAML)")
+      ->capture_default_str();
+  bench_allocate->add_option("--instances", allocate->instances, "Random instances per size")
+      ->capture_default_str();
+  bench_allocate->add_flag("--json", allocate->json, "Print the figures as JSON");
+  commands.push_back({bench_allocate, [allocate] { return runBenchAllocate(*allocate); }});
+
+  auto render = std::make_shared<BenchRenderOptions>();
+  render->scene_files = {UGVMAV_SCENE_DIR "/office_1.yaml", UGVMAV_SCENE_DIR "/office_2.yaml",
+                         UGVMAV_SCENE_DIR "/office_3.yaml",
+                         UGVMAV_SCENE_DIR "/eb_room_with_corner.yaml"};
+  CLI::App* bench_render = bench->add_subcommand(
+      "render", "Camera frames per second (render + read-back) per scene, against 200 boxes");
+  bench_render->add_option("scenes", render->scene_files, "Scene files (YAML)")
+      ->capture_default_str();
+  bench_render->add_option("--seconds", render->seconds, "Seconds per camera")
+      ->capture_default_str();
+  bench_render->add_option("--egl-device", render->egl_device,
+                           "EGL device index (default: UGVMAV_EGL_DEVICE, else the first GPU, "
+                           "else Mesa llvmpipe)");
+  bench_render->add_flag("--json", render->json, "Print the figures as JSON");
+  commands.push_back({bench_render, [render] { return runBenchRender(*render); }});
+
+  auto study = std::make_shared<BenchStudyOptions>();
+  study->scene_file = UGVMAV_SCENE_DIR "/office_1.yaml";
+  CLI::App* bench_study = bench->add_subcommand(
+      "study", "Speed-up of the study pool: a fixed small study on 1 worker vs all workers");
+  bench_study->add_option("scene", study->scene_file, "Scene file (YAML)")->capture_default_str();
+  bench_study->add_option("--max-sim-time", study->max_sim_time, "Simulated seconds per run")
+      ->capture_default_str();
+  bench_study->add_option("--workers", study->workers,
+                          "Workers of the parallel pool (default: all cores)");
+  bench_study->add_flag("--keep", study->keep, "Keep the temporary study folders");
+  bench_study->add_flag("--json", study->json, "Print the figures as JSON");
+  commands.push_back({bench_study, [study] { return runBenchStudy(*study); }});
 }
 
 }  // namespace ugvmav::tools

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "tools/cli/command.hpp"
+
 namespace ugvmav::tools {
 
 /// Options of `ugvmav bench rays`.
@@ -78,5 +80,9 @@ int runBenchStudy(const BenchStudyOptions& options);
 /// Prints, per scene and a synthetic 40 m x 40 m office, the grid update time per scan, the
 /// frontier extraction time per planning iteration and the cloud processing time.
 int runBenchMapping(const BenchMappingOptions& options);
+
+/// Adds `ugvmav bench` and its subcommands (rays, mapping, run, allocate, render, study) with
+/// their options to `app`, and each subcommand to `commands`.
+void registerBench(CLI::App& app, Commands& commands);
 
 }  // namespace ugvmav::tools

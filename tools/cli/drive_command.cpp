@@ -1,5 +1,8 @@
 #include "tools/cli/drive_command.hpp"
 
+#include <CLI/CLI.hpp>
+#include <memory>
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -124,6 +127,20 @@ int runDrive(const DriveOptions& options) {
   }
   std::cout << out.dump() << "\n";
   return kExitOk;
+}
+
+void registerDrive(CLI::App& app, Commands& commands) {
+  auto options = std::make_shared<DriveOptions>();
+  CLI::App* drive =
+      app.add_subcommand("drive", "Drive one robot to a goal with its controller (UGVs for now)");
+  drive->add_option("scene", options->scene_file, "Scene file (YAML)")->required();
+  drive->add_option("--robot", options->robot, "Robot name")->required();
+  drive->add_option("--to", options->to, "Goal x,y (m)")->required();
+  drive->add_option("--via", options->via, "Waypoints before the goal: x,y;x,y;...");
+  drive->add_option("--out", options->out, "Write the trajectory as CSV (time_s,x,y,z,yaw)");
+  drive->add_option("--max-time", options->max_time, "Simulated seconds at most")
+      ->capture_default_str();
+  commands.push_back({drive, [options] { return runDrive(*options); }});
 }
 
 }  // namespace ugvmav::tools

@@ -3,6 +3,8 @@
 
 #include <string>
 
+#include "tools/cli/command.hpp"
+
 namespace ugvmav::tools {
 
 /// Options of `ugvmav drive`.
@@ -17,5 +19,8 @@ struct DriveOptions {
 
 /// Prints the JSON result; returns the exit code. Throws InputError / SceneError.
 int runDrive(const DriveOptions& options);
+
+/// Adds `ugvmav drive` with its options to `app` and to `commands`.
+void registerDrive(CLI::App& app, Commands& commands);
 
 }  // namespace ugvmav::tools

@@ -1,5 +1,8 @@
 #include "tools/cli/map_command.hpp"
 
+#include <CLI/CLI.hpp>
+#include <memory>
+
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -247,6 +250,27 @@ int runMap(const MapOptions& options) {
       frontiers.unreachable, 100.0 * quality.coverage_F, 100.0 * quality.coverage_A,
       100.0 * quality.map_error_F, quality.aerial_rms_m, quality.cloud_points, out.string());
   return kExitOk;
+}
+
+void registerMap(CLI::App& app, Commands& commands) {
+  auto options = std::make_shared<MapOptions>();
+  CLI::App* map = app.add_subcommand(
+      "map", "Build the maps and frontiers from every sensor of robots at given poses");
+  map->add_option("scene", options->scene_file, "Scene file (YAML)")->required();
+  map->add_option("--scan-from", options->scan_from,
+                  "ROBOT@x,y,yaw_deg[,z]: take ROBOT's sensors there (repeatable, in order; a MAV "
+                  "is active)")
+      ->required()
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  map->add_option("--out", options->out,
+                  "Output directory: map.pgm, map.yaml, aerial.pcd, frontiers.json, map.png")
+      ->required();
+  map->add_option("--noise", options->noise, "on or off")->capture_default_str();
+  map->add_option("--raycaster", options->raycaster,
+                  "Ray-casting backend: bullet or embree (default: embree where built)");
+  map->add_option("--seed", options->seed, "Master seed (default: the scene's)");
+  commands.push_back({map, [options] { return runMap(*options); }});
 }
 
 }  // namespace ugvmav::tools

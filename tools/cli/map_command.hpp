@@ -8,6 +8,7 @@
 
 #include "planner/mapping.hpp"
 #include "tools/cli/cli_common.hpp"
+#include "tools/cli/command.hpp"
 
 namespace ugvmav::tools {
 
@@ -52,5 +53,8 @@ void checkOutputDirectory(const std::filesystem::path& out);
 
 /// Runs the command; returns the exit code. Throws InputError / SceneError on bad input.
 int runMap(const MapOptions& options);
+
+/// Adds `ugvmav map` with its options to `app` and to `commands`.
+void registerMap(CLI::App& app, Commands& commands);
 
 }  // namespace ugvmav::tools

@@ -1,5 +1,8 @@
 #include "tools/cli/render_command.hpp"
 
+#include <CLI/CLI.hpp>
+#include <memory>
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -98,6 +101,36 @@ int runRender(const RenderOptions& options) {
                              frame.width, frame.height, out.string());
   }
   return kExitOk;
+}
+
+void registerRender(CLI::App& app, Commands& commands) {
+  auto options = std::make_shared<RenderOptions>();
+  CLI::App* render = app.add_subcommand(
+      "render",
+      "Render a robot's camera offscreen (EGL): rgb_NNNN.png, depth_NNNN.png (16-bit mm), "
+      "camera_info_NNNN.json");
+  render->add_option("scene", options->scene_file, "Scene file (YAML)")->required();
+  render->add_option("--robot", options->robot, "Robot name")->required();
+  render->add_option("--camera", options->camera,
+                     "front or down (MAV), kinect (UGV) [default: front for a MAV, kinect for a "
+                     "UGV]");
+  render->add_option("--pose", options->pose,
+                     "Place the robot body at x,y,yaw_deg[,z] first (z: the body height, 0 for a "
+                     "UGV on the floor, the body centre of a MAV, default 1.5)");
+  render->add_option("--out", options->out, "Output directory")->required();
+  render->add_option("--frames", options->frames, "Frames to render, numbered from 0000")
+      ->capture_default_str();
+  render->add_option("--rate", options->rate,
+                     "Hz between the frames' time stamps [default: the camera's rate]");
+  render->add_option("--noise", options->noise, "on or off")->capture_default_str();
+  render->add_option("--seed", options->seed, "Master seed (default: the scene's)");
+  render->add_option("--set", options->set,
+                     "Override a scene key: key=value (e.g. sensors.camera_front.width=320)");
+  render->add_option("--egl-device", options->egl_device,
+                     "EGL device index (default: UGVMAV_EGL_DEVICE, else the first GPU, else Mesa "
+                     "llvmpipe)");
+  render->add_flag("--quiet", options->quiet, "Print nothing but errors");
+  commands.push_back({render, [options] { return runRender(*options); }});
 }
 
 }  // namespace ugvmav::tools

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "tools/cli/command.hpp"
+
 namespace ugvmav::tools {
 
 /// Options of `ugvmav render`.
@@ -28,5 +30,8 @@ struct RenderOptions {
 /// Renders the frames into options.out; returns the exit code. Throws InputError / SceneError for
 /// bad input (before anything is written), world::RenderError when nothing can render.
 int runRender(const RenderOptions& options);
+
+/// Adds `ugvmav render` with its options to `app` and to `commands`.
+void registerRender(CLI::App& app, Commands& commands);
 
 }  // namespace ugvmav::tools

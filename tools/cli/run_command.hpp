@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "tools/cli/command.hpp"
+
 namespace ugvmav::tools {
 
 /// Options of `ugvmav run`.
@@ -31,5 +33,8 @@ struct RunOptions {
 /// Runs the exploration; exit code 0 when it ended normally (complete, time limit or
 /// interrupted), InputError / SceneError for bad input.
 int runRun(const RunOptions& options);
+
+/// Adds `ugvmav run` with its options to `app` and to `commands`.
+void registerRun(CLI::App& app, Commands& commands);
 
 }  // namespace ugvmav::tools

@@ -1,5 +1,8 @@
 #include "tools/cli/sense_command.hpp"
 
+#include <CLI/CLI.hpp>
+#include <memory>
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -178,6 +181,26 @@ int runSense(const SenseOptions& options) {
     std::cout << csv.str();
   }
   return kExitOk;
+}
+
+void registerSense(CLI::App& app, Commands& commands) {
+  auto options = std::make_shared<SenseOptions>();
+  CLI::App* sense = app.add_subcommand("sense", "Print one measurement of one sensor of one robot");
+  sense->add_option("scene", options->scene_file, "Scene file (YAML)")->required();
+  sense->add_option("--robot", options->robot, "Robot name")->required();
+  sense->add_option("--sensor", options->sensor, "lrf or marker (UGV), sonar or depth (MAV)")
+      ->required();
+  sense->add_option("--pose", options->pose,
+                    "Place the robot body at x,y,yaw_deg[,z] first (z: floor for a UGV, flight "
+                    "altitude for a MAV)");
+  sense->add_option("--noise", options->noise, "on or off")->capture_default_str();
+  sense->add_option("--format", options->format, "json or csv")->capture_default_str();
+  sense->add_option("--raycaster", options->raycaster,
+                    "bullet or embree (default: embree where built)");
+  sense->add_option("--target", options->target,
+                    "marker: the MAV to look for (default: the UGV's partner)");
+  sense->add_option("--seed", options->seed, "Master seed (default: the scene's)");
+  commands.push_back({sense, [options] { return runSense(*options); }});
 }
 
 }  // namespace ugvmav::tools

@@ -4,6 +4,8 @@
 #include <optional>
 #include <string>
 
+#include "tools/cli/command.hpp"
+
 namespace ugvmav::tools {
 
 /// Options of `ugvmav sense`.
@@ -21,5 +23,8 @@ struct SenseOptions {
 
 /// Prints the measurement on stdout; returns the exit code. Throws InputError / SceneError.
 int runSense(const SenseOptions& options);
+
+/// Adds `ugvmav sense` with its options to `app` and to `commands`.
+void registerSense(CLI::App& app, Commands& commands);
 
 }  // namespace ugvmav::tools

@@ -6,6 +6,8 @@
 
 #include <string>
 
+#include "tools/cli/command.hpp"
+
 namespace ugvmav::tools {
 
 /// Options of `ugvmav study`.
@@ -24,5 +26,8 @@ struct StudyOptions {
 /// Runs (or emits, or collects) a study; exit code 0 when every run finished, 1 when some
 /// failed or the study was interrupted; InputError / SceneError for bad input.
 int runStudy(const StudyOptions& options);
+
+/// Adds `ugvmav study` with its options to `app` and to `commands`.
+void registerStudy(CLI::App& app, Commands& commands);
 
 }  // namespace ugvmav::tools
