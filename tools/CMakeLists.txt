@@ -40,4 +40,11 @@ if(BUILD_TESTING)
   target_compile_definitions(cli_common_test PRIVATE UGVMAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   ugvmav_target_defaults(cli_common_test)
   catch_discover_tests(cli_common_test TEST_PREFIX "cli_common_test." WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
+  # Unit test of the stop request shared by `ugvmav run` and `ugvmav study`.
+  add_executable(stop_signal_test cli/stop_signal_test.cpp cli/stop_signal.cpp)
+  target_link_libraries(stop_signal_test PRIVATE ugvmav_test_main)
+  target_include_directories(stop_signal_test PRIVATE ${PROJECT_SOURCE_DIR})
+  ugvmav_target_defaults(stop_signal_test)
+  catch_discover_tests(stop_signal_test TEST_PREFIX "stop_signal_test." WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endif()

@@ -1,13 +1,12 @@
 #include "tools/cli/allocate_command.hpp"
 
-#include <CLI/CLI.hpp>
-#include <memory>
-
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 
 #include "tools/cli/cli_common.hpp"
 #include "tools/cli/instance_json.hpp"

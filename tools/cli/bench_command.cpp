@@ -1,10 +1,8 @@
 #include "tools/cli/bench_command.hpp"
 
-#include <CLI/CLI.hpp>
-#include <memory>
-
 #include <fmt/format.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -197,8 +195,7 @@ void registerBench(CLI::App& app, Commands& commands) {
       "run", "Real-time factor of whole explorations of each scene, on one core and all cores");
   bench_run->add_option("scenes", run->scene_files,
                         "Scene files (default: the shipped office scenes)");
-  bench_run
-      ->add_option("--max-sim-time", run->max_sim_time, "Simulated seconds per run at most")
+  bench_run->add_option("--max-sim-time", run->max_sim_time, "Simulated seconds per run at most")
       ->capture_default_str();
   bench_run->add_flag("--json", run->json, "Print the figures as JSON");
   commands.push_back({bench_run, [run] { return runBenchRun(*run); }});

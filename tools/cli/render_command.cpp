@@ -1,13 +1,12 @@
 #include "tools/cli/render_command.hpp"
 
-#include <CLI/CLI.hpp>
-#include <memory>
-
 #include <fmt/format.h>
 
+#include <CLI/CLI.hpp>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 
 #include "sensors/camera.hpp"
 #include "sensors/frames.hpp"

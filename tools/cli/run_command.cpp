@@ -11,6 +11,7 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <utility>
 
 #include "planner/exploration.hpp"
 #include "tools/cli/camera_output.hpp"
@@ -58,8 +59,8 @@ const world::RobotSpec* recordedCamera(const RunOptions& options, const world::S
     const std::string camera_name = options.record_camera.substr(colon + 1);
     const auto parsed = sensors::parseCameraKind(camera_name);
     if (!parsed)
-      throw InputError("--record-camera: the camera must be front, down or kinect (" +
-                       camera_name + ")");
+      throw InputError("--record-camera: the camera must be front, down or kinect (" + camera_name +
+                       ")");
     *kind = *parsed;
   }
   if ((*kind == sensors::CameraKind::Kinect) != ugv) {
@@ -103,8 +104,7 @@ class IterationOutputs {
       nlohmann::json solution = allocationJson(instance, allocation);
       solution["objective"] = planner::objective(instance, allocation);
       solution["status"] = allocation.status;
-      world::writeFileAtomically(instances_ / (number + ".solution.json"),
-                                 solution.dump(2) + "\n");
+      world::writeFileAtomically(instances_ / (number + ".solution.json"), solution.dump(2) + "\n");
     }
   }
 
@@ -163,6 +163,25 @@ class Progress {
   double last_log_ = 0.0;
 };
 
+// Writes the maps, the aerial cloud, the CSV files, final.png, video.avi (--video) and last
+// summary.json, with the camera recording's entry (--record-camera), into `out`.
+void writeRunOutputs(const RunOptions& options, const planner::Exploration& exploration,
+                     const planner::PlannerConfig& config,
+                     const IterationOutputs& iteration_outputs, CameraRecorder* recorder,
+                     nlohmann::json summary, const fs::path& out) {
+  exploration.map().grid().writeMapServer(out / "map");
+  exploration.map().aerial().writePcd(out / "aerial.pcd");
+  world::writeFileAtomically(out / "iterations.csv", iterationsCsv(exploration));
+  world::writeFileAtomically(out / "trajectories.csv", trajectoriesCsv(exploration));
+  world::writeFileAtomically(
+      out / "final.png", snapshotPng(exploration, exploration.lastFrontiers(),
+                                     planner::AllocationInstance{}, {}, config.teams.distributed));
+  if (options.video && !iteration_outputs.frames().empty())
+    writeSnapshotVideo(iteration_outputs.frames(), out / "video.avi");
+  if (recorder != nullptr) summary["camera_recording"] = recorder->finish();
+  world::writeFileAtomically(out / "summary.json", summary.dump(2) + "\n");
+}
+
 }  // namespace
 
 int runRun(const RunOptions& options) {
@@ -188,10 +207,10 @@ int runRun(const RunOptions& options) {
   LoadedScene loaded = loadScene(options.scene_file, scene_sets);
   if (options.seed) loaded.scene.seed = *options.seed;
   const std::uint64_t seed = loaded.scene.seed;
-  const fs::path out = options.out.empty() ? fs::path("out") / fmt::format("{}-{}-{}",
-                                                                           loaded.scene.name,
-                                                                           options.allocator, seed)
-                                           : fs::path(options.out);
+  const fs::path out =
+      options.out.empty()
+          ? fs::path("out") / fmt::format("{}-{}-{}", loaded.scene.name, options.allocator, seed)
+          : fs::path(options.out);
   checkOutputDirectory(out);
   // --record-camera NAME[:camera]: checked, and the renderer opened, before anything is written.
   sensors::CameraKind camera_kind = sensors::CameraKind::Front;
@@ -217,12 +236,11 @@ int runRun(const RunOptions& options) {
   planner::Exploration& exploration = *built;
   fs::create_directories(out);
   IterationOutputs iteration_outputs(options, config, exploration, out);
-  exploration.onIteration([&](const planner::IterationRecord& record,
-                              const planner::AllocationInstance& instance,
-                              const planner::Allocation& allocation,
-                              const planner::FrontierSet& frontiers) {
-    iteration_outputs.write(record, instance, allocation, frontiers);
-  });
+  exploration.onIteration(
+      [&](const planner::IterationRecord& record, const planner::AllocationInstance& instance,
+          const planner::Allocation& allocation, const planner::FrontierSet& frontiers) {
+        iteration_outputs.write(record, instance, allocation, frontiers);
+      });
   std::unique_ptr<CameraRecorder> recorder;
   std::function<void()> after_step;
   if (camera_robot != nullptr) {
@@ -238,24 +256,13 @@ int runRun(const RunOptions& options) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
 
   const planner::ExplorationMetrics metrics = exploration.metrics();
-  const RunDescription description{options.scene_file,   options.allocator,
-                                   seed,                 options.max_sim_time,
-                                   fleet_params.drift.enabled, reason,
+  const RunDescription description{options.scene_file,   options.allocator,          seed,
+                                   options.max_sim_time, fleet_params.drift.enabled, reason,
                                    wall_seconds};
   nlohmann::json summary = runSummary(exploration, metrics, loaded.scene, config, description);
   if (!options.quiet) warnWorseMetisSplits(metrics);
-  exploration.map().grid().writeMapServer(out / "map");
-  exploration.map().aerial().writePcd(out / "aerial.pcd");
-  world::writeFileAtomically(out / "iterations.csv", iterationsCsv(exploration));
-  world::writeFileAtomically(out / "trajectories.csv", trajectoriesCsv(exploration));
-  world::writeFileAtomically(out / "final.png",
-                             snapshotPng(exploration, exploration.lastFrontiers(),
-                                         planner::AllocationInstance{}, {},
-                                         config.teams.distributed));
-  if (options.video && !iteration_outputs.frames().empty())
-    writeSnapshotVideo(iteration_outputs.frames(), out / "video.avi");
-  if (recorder) summary["camera_recording"] = recorder->finish();
-  world::writeFileAtomically(out / "summary.json", summary.dump(2) + "\n");
+  writeRunOutputs(options, exploration, config, iteration_outputs, recorder.get(),
+                  std::move(summary), out);
   if (!options.quiet) {
     std::cout << fmt::format(
         "{} {}: {} after {:.1f} s sim ({} iterations, {:.1f} s wall, {:.0f}x real time); coverage "
@@ -275,7 +282,8 @@ void registerRun(CLI::App& app, Commands& commands) {
   run->add_option("scene", options->scene_file, "Scene file (YAML)")->required();
   run->add_option("--allocator", options->allocator, "ip or greedy")->capture_default_str();
   run->add_option("--seed", options->seed, "Master seed (default: the scene's)");
-  run->add_option("--out", options->out, "Output folder (default: out/<scene>-<allocator>-<seed>/)");
+  run->add_option("--out", options->out,
+                  "Output folder (default: out/<scene>-<allocator>-<seed>/)");
   run->add_option("--max-sim-time", options->max_sim_time, "Simulated seconds at most")
       ->capture_default_str();
   run->add_option("--set", options->set,

@@ -75,11 +75,11 @@ nlohmann::json collisionEventsJson(const planner::Exploration& exploration,
   const std::vector<world::Solid> solids = world::sceneSolids(scene);
   for (const robots::CollisionEvent& event : exploration.fleet().collisions()) {
     const robots::Agent& agent = *agents[static_cast<std::size_t>(event.robot)];
-    events.push_back({{"t", event.time},
-                      {"agent", agent.name},
-                      {"with", event.other_robot >= 0
-                                   ? agents[static_cast<std::size_t>(event.other_robot)]->name
-                                   : solidName(scene, solids, event.solid)}});
+    events.push_back(
+        {{"t", event.time},
+         {"agent", agent.name},
+         {"with", event.other_robot >= 0 ? agents[static_cast<std::size_t>(event.other_robot)]->name
+                                         : solidName(scene, solids, event.solid)}});
   }
   return events;
 }
@@ -246,51 +246,50 @@ nlohmann::json runSummary(const planner::Exploration& exploration,
   for (const auto& agent : agents) collisions_by_agent[agent->name] = agent->collisions;
   nlohmann::json teams = nlohmann::json::object();
   for (std::size_t i = 0; i < metrics.teams.size(); ++i) teams[agents[i]->name] = metrics.teams[i];
-  return {
-      {"scene", scene.name},
-      {"scene_file", run.scene_file},
-      {"allocator", run.allocator},
-      {"seed", run.seed},
-      {"completed", metrics.completed},
-      {"stop_reason", planner::toString(run.reason)},
-      {"replan", config.exploration.replan == planner::ReplanPolicy::AllArrived ? "all_arrived"
-                                                                                : "on_arrival"},
-      {"constraints", config.planning.relaxed ? "relaxed" : "full"},
-      {"pose_drift", run.pose_drift},
-      {"max_sim_time_s", run.max_sim_time},
-      {"sim_time_s", metrics.sim_time},
-      {"iterations", metrics.iterations},
-      {"coverage_F", metrics.quality.coverage_F},
-      {"coverage_A", metrics.quality.coverage_A},
-      {"map_error_F", metrics.quality.map_error_F},
-      {"aerial_rms_m", metrics.quality.aerial_rms_m},
-      {"aerial_points", metrics.quality.cloud_points},
-      {"mav_pose_error_m",
-       {{"mean", metrics.mav_pose_error_mean}, {"max", metrics.mav_pose_error_max}}},
-      {"distance_m", distanceJson(metrics)},
-      {"mean_distance_per_agent_m", metrics.mean_distance_per_agent},
-      {"collisions", metrics.collisions},
-      {"collisions_by_agent", collisions_by_agent},
-      {"collision_events", collisionEventsJson(exploration, scene)},
-      {"target_failures", targetFailuresJson(exploration)},
-      {"role_transitions", metrics.role_transitions},
-      {"t90_s", optionalValue(metrics.t90)},
-      {"t99_s", optionalValue(metrics.t99)},
-      {"distance_per_agent_at_90_m", optionalValue(metrics.distance_per_agent_at_90)},
-      {"distance_per_agent_at_99_m", optionalValue(metrics.distance_per_agent_at_99)},
-      {"overlap_ratio", metrics.overlap_ratio},
-      {"ip_fallbacks", metrics.ip_fallbacks},
-      {"constraint_violations", config.exploration.check_allocations
-                                    ? nlohmann::json(metrics.violations)
-                                    : nlohmann::json(nullptr)},
-      {"unmapped_elevated_area_m2", metrics.unmapped_elevated_area},
-      {"distributed", config.teams.distributed},
-      {"partition_events", metrics.partition_events},
-      {"merge_events", metrics.merge_events},
-      {"teams", teams},
-      {"team_events", teamEventsJson(exploration, metrics)},
-      {"leftover", leftoverJson(metrics)},
-      {"timing", timingJson(exploration, metrics, run.wall_seconds)}};
+  return {{"scene", scene.name},
+          {"scene_file", run.scene_file},
+          {"allocator", run.allocator},
+          {"seed", run.seed},
+          {"completed", metrics.completed},
+          {"stop_reason", planner::toString(run.reason)},
+          {"replan", config.exploration.replan == planner::ReplanPolicy::AllArrived ? "all_arrived"
+                                                                                    : "on_arrival"},
+          {"constraints", config.planning.relaxed ? "relaxed" : "full"},
+          {"pose_drift", run.pose_drift},
+          {"max_sim_time_s", run.max_sim_time},
+          {"sim_time_s", metrics.sim_time},
+          {"iterations", metrics.iterations},
+          {"coverage_F", metrics.quality.coverage_F},
+          {"coverage_A", metrics.quality.coverage_A},
+          {"map_error_F", metrics.quality.map_error_F},
+          {"aerial_rms_m", metrics.quality.aerial_rms_m},
+          {"aerial_points", metrics.quality.cloud_points},
+          {"mav_pose_error_m",
+           {{"mean", metrics.mav_pose_error_mean}, {"max", metrics.mav_pose_error_max}}},
+          {"distance_m", distanceJson(metrics)},
+          {"mean_distance_per_agent_m", metrics.mean_distance_per_agent},
+          {"collisions", metrics.collisions},
+          {"collisions_by_agent", collisions_by_agent},
+          {"collision_events", collisionEventsJson(exploration, scene)},
+          {"target_failures", targetFailuresJson(exploration)},
+          {"role_transitions", metrics.role_transitions},
+          {"t90_s", optionalValue(metrics.t90)},
+          {"t99_s", optionalValue(metrics.t99)},
+          {"distance_per_agent_at_90_m", optionalValue(metrics.distance_per_agent_at_90)},
+          {"distance_per_agent_at_99_m", optionalValue(metrics.distance_per_agent_at_99)},
+          {"overlap_ratio", metrics.overlap_ratio},
+          {"ip_fallbacks", metrics.ip_fallbacks},
+          {"constraint_violations", config.exploration.check_allocations
+                                        ? nlohmann::json(metrics.violations)
+                                        : nlohmann::json(nullptr)},
+          {"unmapped_elevated_area_m2", metrics.unmapped_elevated_area},
+          {"distributed", config.teams.distributed},
+          {"partition_events", metrics.partition_events},
+          {"merge_events", metrics.merge_events},
+          {"teams", teams},
+          {"team_events", teamEventsJson(exploration, metrics)},
+          {"leftover", leftoverJson(metrics)},
+          {"timing", timingJson(exploration, metrics, run.wall_seconds)}};
 }
 
 void warnWorseMetisSplits(const planner::ExplorationMetrics& metrics) {

@@ -1,12 +1,11 @@
 #include "tools/cli/sense_command.hpp"
 
-#include <CLI/CLI.hpp>
-#include <memory>
-
 #include <fmt/format.h>
 
+#include <CLI/CLI.hpp>
 #include <cmath>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -28,6 +27,56 @@ Eigen::Vector4d parsePose(const std::string& text, bool& has_z) {
 nlohmann::json poseJson(const Eigen::Isometry3d& pose) {
   const auto values = sensors::xyzRollPitchYaw(pose);
   return {values[0], values[1], values[2], values[3], values[4], values[5]};
+}
+
+// The marker measurement of UGV `robot` at X_WB: --target's marker, else its partner's.
+void senseMarker(const SenseOptions& options, const world::Scene& scene,
+                 const world::RobotSpec* robot, const sensors::SensorSet& set,
+                 const world::RayCaster& caster, const std::vector<Eigen::Isometry3d>& body_poses,
+                 int own_body, world::Rng& rng, nlohmann::json& out, std::ostringstream& csv) {
+  const Eigen::Isometry3d& X_WB = body_poses[static_cast<std::size_t>(own_body)];
+  // The marker tracker looks for --target, else the UGV's partner MAV.
+  const world::RobotSpec* mav = nullptr;
+  if (!options.target.empty()) {
+    mav = scene.findRobot(options.target);
+    if (mav == nullptr || mav->type != world::RobotType::Mav) {
+      throw InputError("--target: '" + options.target + "' is not a MAV of " + options.scene_file);
+    }
+  } else {
+    for (const world::RobotSpec& candidate : scene.robots) {
+      if (candidate.partner == robot->name) mav = &candidate;
+    }
+    if (mav == nullptr)
+      throw InputError("--target: UGV '" + robot->name + "' has no partner MAV; name one");
+  }
+  int marker_id = 0, mav_index = 0;
+  for (std::size_t i = 0, count = 0; i < scene.robots.size(); ++i) {
+    if (scene.robots[i].type != world::RobotType::Mav) continue;
+    if (&scene.robots[i] == mav)
+      marker_id = static_cast<int>(count), mav_index = static_cast<int>(i);
+    ++count;
+  }
+  const Eigen::Isometry3d& X_WM = body_poses[static_cast<std::size_t>(mav_index)];
+  const sensors::MarkerTracker tracker(set.marker);
+  const sensors::MarkerDetection detection =
+      tracker.measure(caster, X_WB.translation().head<2>(), own_body, sensors::markerCenter(X_WM),
+                      sensors::xyzRollPitchYaw(X_WM)[5], marker_id, rng);
+  out["sensor_pose_world"] = poseJson(detection.camera_pose);
+  out["target"] = mav->name;
+  out["detected"] = detection.detected;
+  out["visible"] = detection.visible;
+  out["probability"] = detection.probability;
+  out["id"] = detection.id;
+  out["distance"] = detection.distance;
+  out["normal_angle"] = detection.normal_angle;
+  out["position"] = {detection.position.x(), detection.position.y(), detection.position.z()};
+  out["quaternion"] = {detection.orientation.x(), detection.orientation.y(),
+                       detection.orientation.z(), detection.orientation.w()};
+  csv << "detected,id,x,y,z,qx,qy,qz,qw\n";
+  csv << fmt::format("{},{},{},{},{},{},{},{},{}\n", detection.detected ? 1 : 0, detection.id,
+                     detection.position.x(), detection.position.y(), detection.position.z(),
+                     detection.orientation.x(), detection.orientation.y(),
+                     detection.orientation.z(), detection.orientation.w());
 }
 
 }  // namespace
@@ -131,49 +180,7 @@ int runSense(const SenseOptions& options) {
     }
     out["points"] = points;
   } else {
-    // The marker tracker looks for --target, else the UGV's partner MAV.
-    const world::RobotSpec* mav = nullptr;
-    if (!options.target.empty()) {
-      mav = scene.findRobot(options.target);
-      if (mav == nullptr || mav->type != world::RobotType::Mav) {
-        throw InputError("--target: '" + options.target + "' is not a MAV of " +
-                         options.scene_file);
-      }
-    } else {
-      for (const world::RobotSpec& candidate : scene.robots) {
-        if (candidate.partner == robot->name) mav = &candidate;
-      }
-      if (mav == nullptr)
-        throw InputError("--target: UGV '" + robot->name + "' has no partner MAV; name one");
-    }
-    int marker_id = 0, mav_index = 0;
-    for (std::size_t i = 0, count = 0; i < scene.robots.size(); ++i) {
-      if (scene.robots[i].type != world::RobotType::Mav) continue;
-      if (&scene.robots[i] == mav)
-        marker_id = static_cast<int>(count), mav_index = static_cast<int>(i);
-      ++count;
-    }
-    const Eigen::Isometry3d& X_WM = body_poses[static_cast<std::size_t>(mav_index)];
-    const sensors::MarkerTracker tracker(set.marker);
-    const sensors::MarkerDetection detection = tracker.measure(
-        *caster, X_WB.translation().head<2>(), own_body, sensors::markerCenter(X_WM),
-        sensors::xyzRollPitchYaw(X_WM)[5], marker_id, rng);
-    out["sensor_pose_world"] = poseJson(detection.camera_pose);
-    out["target"] = mav->name;
-    out["detected"] = detection.detected;
-    out["visible"] = detection.visible;
-    out["probability"] = detection.probability;
-    out["id"] = detection.id;
-    out["distance"] = detection.distance;
-    out["normal_angle"] = detection.normal_angle;
-    out["position"] = {detection.position.x(), detection.position.y(), detection.position.z()};
-    out["quaternion"] = {detection.orientation.x(), detection.orientation.y(),
-                         detection.orientation.z(), detection.orientation.w()};
-    csv << "detected,id,x,y,z,qx,qy,qz,qw\n";
-    csv << fmt::format("{},{},{},{},{},{},{},{},{}\n", detection.detected ? 1 : 0, detection.id,
-                       detection.position.x(), detection.position.y(), detection.position.z(),
-                       detection.orientation.x(), detection.orientation.y(),
-                       detection.orientation.z(), detection.orientation.w());
+    senseMarker(options, scene, robot, set, *caster, body_poses, own_body, rng, out, csv);
   }
   if (options.format == "json") {
     std::cout << out.dump() << "\n";

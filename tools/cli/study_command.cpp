@@ -68,8 +68,8 @@ void drawStarts(Study& study) {
     const fs::path& scene_file = plan.scenes[run.scene_index];
     const std::vector<std::string> scene_sets = study::sceneSets(run);
     const LoadedScene base = loadScene(scene_file.string(), scene_sets);
-    world::Rng rng = study::startsStream(scene_file.filename().string(), plan.starts,
-                                         run.fleet_size, run.start);
+    world::Rng rng =
+        study::startsStream(scene_file.filename().string(), plan.starts, run.fleet_size, run.start);
     const auto accepts = [&](const std::string& robots) {
       std::vector<std::string> sets = scene_sets;
       sets.push_back("robots=" + robots);

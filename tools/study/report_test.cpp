@@ -3,7 +3,6 @@
 #include "tools/study/report.hpp"
 
 #include <catch2/catch.hpp>
-
 #include <cmath>
 #include <functional>
 
@@ -65,17 +64,22 @@ TEST_CASE("a comparison reports each arm and the pairs of B against A") {
                      0) == 0);
   CHECK(report.find("\n## office_1.yaml\n\n| metric | ip (n, mean ± std) | greedy (n, mean ± std) "
                     "|\n|---|---|---|\n") != std::string::npos);
-  CHECK(lineWith(report, "| distance_m.total |") == "| distance_m.total | 4, 25 ± 12.91 | 4, 50 ± 25.82 |");
+  CHECK(lineWith(report, "| distance_m.total |") ==
+        "| distance_m.total | 4, 25 ± 12.91 | 4, 50 ± 25.82 |");
   CHECK(lineWith(report, "| t99_s |") == "| t99_s | 0 | 0 |");
   CHECK(report.find("Paired, B = `greedy` vs A = `ip`:") != std::string::npos);
   // Distance: A (lower) wins every pair; coverage: A (higher) too.
   const std::string paired = report.substr(report.find("Paired"));
-  CHECK(lineWith(paired, "| distance_m.total |").rfind("| distance_m.total | 4 | 2 [2, 2] | 2 | 4 | 0 | 0 |", 0) == 0);
-  CHECK(lineWith(paired, "| coverage_F |").rfind("| coverage_F | 4 | 0.8889 [0.8889, 0.8889] | 0.8889 | 4 | 0 | 0 |", 0) == 0);
+  CHECK(lineWith(paired, "| distance_m.total |")
+            .rfind("| distance_m.total | 4 | 2 [2, 2] | 2 | 4 | 0 | 0 |", 0) == 0);
+  CHECK(lineWith(paired, "| coverage_F |")
+            .rfind("| coverage_F | 4 | 0.8889 [0.8889, 0.8889] | 0.8889 | 4 | 0 | 0 |", 0) == 0);
   // Zero in every pair: no ratios, every pair a tie.
-  CHECK(lineWith(paired, "| collisions |").rfind("| collisions | 4 | n/a [n/a, n/a] | n/a | 0 | 0 | 4 | 1 |", 0) == 0);
+  CHECK(lineWith(paired, "| collisions |")
+            .rfind("| collisions | 4 | n/a [n/a, n/a] | n/a | 0 | 0 | 4 | 1 |", 0) == 0);
   // Values the comparison refuses: it says why.
-  CHECK(lineWith(paired, "| map_error_F |").rfind("| map_error_F | 4 | (comparePaired: the metric must be non-negative", 0) == 0);
+  CHECK(lineWith(paired, "| map_error_F |")
+            .rfind("| map_error_F | 4 | (comparePaired: the metric must be non-negative", 0) == 0);
   CHECK(report.find("Failed and missing") == std::string::npos);
 }
 
@@ -100,7 +104,8 @@ TEST_CASE("failed and missing runs are listed with their overrides and stderr") 
   const std::string failed = report.substr(report.find("## Failed and missing runs\n\n"));
   CHECK(failed == "## Failed and missing runs\n\n- `" + runs[0].id +
                       "` (failed, exit code 2): arm plain\n\n  ```\n  first\n  second\n  ```\n"
-                      "- `" + runs[1].id +
+                      "- `" +
+                      runs[1].id +
                       "` (missing, exit code -1): arm relaxed, planner.constraints=relaxed\n\n");
 }
 

@@ -162,10 +162,11 @@ TEST_CASE("results.csv quotes fields and has an arm column with arms") {
   results.outcomes[1].status = "ok";
   results.outcomes[1].exit_code = 0;
   const std::string csv = resultsCsv(plan, runs, results);
-  CHECK(csv == "run_id,status,exit_code,scene,fleet_size,start,seed,arm,planner.constraints,"
-               "\"x,y\"\n" +
-                   runs[0].id + ",missing,-1,office_1.yaml,0,0,1,a,,\n" + runs[1].id +
-                   ",ok,0,office_1.yaml,0,0,1,b,relaxed,1\n");
+  CHECK(csv ==
+        "run_id,status,exit_code,scene,fleet_size,start,seed,arm,planner.constraints,"
+        "\"x,y\"\n" +
+            runs[0].id + ",missing,-1,office_1.yaml,0,0,1,a,,\n" + runs[1].id +
+            ",ok,0,office_1.yaml,0,0,1,b,relaxed,1\n");
 }
 
 }  // namespace

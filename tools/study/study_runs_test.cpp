@@ -36,7 +36,8 @@ TEST_CASE("a run's arguments are a whole `ugvmav run` with its overrides") {
 }
 
 TEST_CASE("a run with a fleet size gets its start configuration as a robots override") {
-  Study study = studyOf("scenes: [office_1.yaml]\nfleet_sizes: [2]\nstarts: far\nstart_configurations: 2\n");
+  Study study =
+      studyOf("scenes: [office_1.yaml]\nfleet_sizes: [2]\nstarts: far\nstart_configurations: 2\n");
   REQUIRE(study.runs.size() == 2u);
   CHECK(study.robotsKey(study.runs[0]) == "0|2|0");
   CHECK(study.robotsKey(study.runs[1]) == "0|2|1");
@@ -78,8 +79,7 @@ TEST_CASE("a run's problems are placed at the plan line of the key or scene") {
   REQUIRE(b_run != nullptr);
   SECTION("an arm's override: the arm's line") {
     const world::SceneDiagnostic placed = planDiagnostic(
-        study.plan, *b_run,
-        {"--set planner.constraints=relaxed", 0, "must be full or relaxed"});
+        study.plan, *b_run, {"--set planner.constraints=relaxed", 0, "must be full or relaxed"});
     CHECK(placed.file == study.plan.file.string());
     CHECK(placed.line == 7);
     CHECK(placed.message ==
