@@ -2,6 +2,7 @@
 add_subdirectory(study)
 add_executable(ugvmav
   cli/main.cpp
+  cli/check_command.cpp
   cli/cli_common.cpp
   cli/scene_summary.cpp
   cli/topdown.cpp
@@ -15,11 +16,13 @@ add_executable(ugvmav
   cli/instance_json.cpp
   cli/allocate_command.cpp
   cli/run_command.cpp
+  cli/run_outputs.cpp
   cli/bench_run.cpp
   cli/camera_output.cpp
   cli/render_command.cpp
   cli/bench_render.cpp
   cli/study_command.cpp
+  cli/stop_signal.cpp
   cli/bench_study.cpp
 )
 target_link_libraries(ugvmav PRIVATE ugvmav_study ugvmav_planner ugvmav_robots ugvmav_sensors ugvmav_world CLI11::CLI11 fmt::fmt
@@ -37,4 +40,11 @@ if(BUILD_TESTING)
   target_compile_definitions(cli_common_test PRIVATE UGVMAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   ugvmav_target_defaults(cli_common_test)
   catch_discover_tests(cli_common_test TEST_PREFIX "cli_common_test." WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
+  # Unit test of the stop request shared by `ugvmav run` and `ugvmav study`.
+  add_executable(stop_signal_test cli/stop_signal_test.cpp cli/stop_signal.cpp)
+  target_link_libraries(stop_signal_test PRIVATE ugvmav_test_main)
+  target_include_directories(stop_signal_test PRIVATE ${PROJECT_SOURCE_DIR})
+  ugvmav_target_defaults(stop_signal_test)
+  catch_discover_tests(stop_signal_test TEST_PREFIX "stop_signal_test." WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 endif()
