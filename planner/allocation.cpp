@@ -1,4 +1,5 @@
 #include "planner/allocation.hpp"
+#include "world/numeric.hpp"
 
 #include <fmt/format.h>
 
@@ -180,11 +181,6 @@ std::vector<std::string> check(const AllocationInstance& instance, const Structu
     }
   }
   return problems;
-}
-
-double milliseconds(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-      .count();
 }
 
 // One move of the greedy: agent takes target (or -1) with helper (or -1).
@@ -380,7 +376,7 @@ Allocation solveGreedy(const AllocationInstance& instance) {
     if (!taken) break;
   }
   allocation.status = "greedy";
-  allocation.solve_ms = milliseconds(start);
+  allocation.solve_ms = world::millisecondsSince(start);
   return allocation;
 }
 
@@ -456,7 +452,7 @@ Allocation solveBrute(const AllocationInstance& instance, double max_allocations
   };
   visit(0);
   best.status = "brute";
-  best.solve_ms = milliseconds(start);
+  best.solve_ms = world::millisecondsSince(start);
   return best;
 }
 

@@ -11,6 +11,7 @@
 #include <system_error>
 
 #include "planner/allocation.hpp"
+#include "world/numeric.hpp"
 
 namespace ugvmav::planner {
 namespace {
@@ -308,7 +309,7 @@ Allocation solveIp(const AllocationInstance& instance, const IpParams& params,
   Allocation allocation = emptyAllocation(instance);
   if (!buildModel(instance, model)) {
     allocation.solve_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        world::millisecondsSince(start);
     return allocation;  // status "empty"
   }
   if (!lp_file.empty()) {
@@ -338,7 +339,7 @@ Allocation solveIp(const AllocationInstance& instance, const IpParams& params,
     fallback.status = (result == GLP_ENOPFS || status == GLP_NOFEAS) ? "infeasible" : "fallback";
     fallback.nodes = budget.nodes;
     fallback.solve_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        world::millisecondsSince(start);
     return fallback;
   }
   const std::vector<Column>& columns = model.columns();
@@ -360,7 +361,7 @@ Allocation solveIp(const AllocationInstance& instance, const IpParams& params,
   allocation.status = "optimal";
   allocation.nodes = budget.nodes;
   allocation.solve_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+      world::millisecondsSince(start);
   return allocation;
 }
 

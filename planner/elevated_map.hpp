@@ -46,9 +46,6 @@ class ElevatedMap {
   bool elevated(int column, int row) const {
     return passed_[index(column, row)] > hit_[index(column, row)];
   }
-  bool fullHeight(int column, int row) const {
-    return !elevated(column, row) && hit_[index(column, row)] > 0;
-  }
   std::size_t elevatedCount() const;
   /// Merges another team's marks over the same grid: per cell the larger of each count (passed,
   /// hit), so a copy merged back changes nothing. Throws std::invalid_argument for another size.

@@ -7,7 +7,7 @@
 #include <stdexcept>
 
 #include "planner/dispatch.hpp"
-#include "planner/wall_clock.hpp"
+#include "world/numeric.hpp"
 #include "sensors/mounts.hpp"
 
 namespace ugvmav::planner {
@@ -108,7 +108,7 @@ Exploration::~Exploration() = default;
 double Exploration::simTime() const { return fleet_->time(); }
 
 void Exploration::observe(const robots::Measurement& measurement) {
-  const auto start = WallClock::now();
+  const auto start = world::WallClock::now();
   const robots::Agent& agent = *fleet_->agents()[static_cast<std::size_t>(measurement.agent)];
   std::vector<char>& observed = recorder_->observed(measurement.agent);
   TeamMap& map = *teams_->teamOf(measurement.agent).map;
@@ -139,7 +139,7 @@ void Exploration::observe(const robots::Measurement& measurement) {
       }
     }
   }
-  mapping_ms_ += millisecondsSince(start);
+  mapping_ms_ += world::millisecondsSince(start);
 }
 
 double Exploration::coverageF() const { return recorder_->coverageF(teams_->maps()); }
@@ -248,10 +248,10 @@ void Exploration::plan(Team& team) {
 
   // Candidates from the team's positions (UGVs: true; MAVs: their estimates, moved into the MAV
   // traversable space when they hover within its margin of a wall).
-  const auto start = WallClock::now();
+  const auto start = world::WallClock::now();
   const PlanningPositions positions = planningPositions(map, *fleet_, team.members);
   const FrontierSet frontiers = map.frontiers(positions.ugvs, positions.mavs);
-  record.times.frontiers = millisecondsSince(start);
+  record.times.frontiers = world::millisecondsSince(start);
   noteCandidates(team, frontiers, record);
 
   // Leave out targets in their cool-down and those reserved by the team's busy agents (the other

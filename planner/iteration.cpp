@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "planner/wall_clock.hpp"
+#include "world/numeric.hpp"
 
 namespace ugvmav::planner {
 namespace {
@@ -209,21 +209,21 @@ TeamAllocation allocate(TeamMap& map, FrontierSet& offered,
   }
   const VisibilityModel visibility(map, marker, config.mapping.flight_altitude, mav_body_height,
                                    config.planning.assumed_elevated_height);
-  auto start = WallClock::now();
+  auto start = world::WallClock::now();
   const std::size_t before = offered.ugv.size();
   addViewpoints(map, offered, agents, visibility);
   record.viewpoints = offered.ugv.size() - before;
-  const double viewpoint_ms = millisecondsSince(start);
+  const double viewpoint_ms = world::millisecondsSince(start);
   PlanningTimes times;
   result.instance =
       buildInstance(map, agents, offered, visibility, config.planning, &times, &result.spaces);
   record.times.distances = times.distances_ms;
   record.times.visibility = times.visibility_ms + viewpoint_ms;
-  start = WallClock::now();
+  start = world::WallClock::now();
   result.allocation = config.exploration.allocator == AllocatorKind::Ip
                           ? solveIp(result.instance, config.ip)
                           : solveGreedy(result.instance);
-  record.times.allocation = millisecondsSince(start);
+  record.times.allocation = world::millisecondsSince(start);
   if (config.exploration.check_allocations)
     record.violations = static_cast<int>(violations(result.instance, result.allocation).size());
   record.objective = objective(result.instance, result.allocation);

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "sensors/frames.hpp"
+#include "world/numeric.hpp"
 
 namespace ugvmav::planner {
 namespace {}  // namespace
@@ -256,10 +257,8 @@ bool TeamMap::nearDropped(const Candidate& candidate) const {
 
 FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
                                const std::vector<Eigen::Vector2d>& mavs) {
-  using Clock = std::chrono::steady_clock;
-  auto since = [](Clock::time_point start) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-  };
+  using Clock = world::WallClock;
+  auto since = world::millisecondsSince;
   auto start = Clock::now();
   FrontierSet set;
   auto keep = [&](const Candidate& candidate) {

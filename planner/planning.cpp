@@ -1,4 +1,5 @@
 #include "planner/planning.hpp"
+#include "world/numeric.hpp"
 
 #include <fmt/format.h>
 
@@ -8,11 +9,6 @@
 
 namespace ugvmav::planner {
 namespace {
-
-double millisecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-      .count();
-}
 
 }  // namespace
 
@@ -114,7 +110,7 @@ AllocationInstance buildInstance(TeamMap& map, const std::vector<AllocationAgent
         instance.agent_distance[a][u] = field.at(agents[u].position);
     }
   }
-  if (times) times->distances_ms = millisecondsSince(start);
+  if (times) times->distances_ms = world::millisecondsSince(start);
   start = std::chrono::steady_clock::now();
   for (std::size_t q = 0; q < instance.targets.size(); ++q) {
     if (!instance.targets[q].mav) continue;
@@ -129,7 +125,7 @@ AllocationInstance buildInstance(TeamMap& map, const std::vector<AllocationAgent
         instance.cf.emplace_back(static_cast<int>(u), static_cast<int>(q));
     }
   }
-  if (times) times->visibility_ms = millisecondsSince(start);
+  if (times) times->visibility_ms = world::millisecondsSince(start);
   if (spaces) {
     spaces->ugv = ugv_grid;
     spaces->mav = mav_grid;

@@ -5,13 +5,10 @@
 #include <stdexcept>
 
 #include "planner/task.hpp"
+#include "world/numeric.hpp"
 
 namespace ugvmav::planner {
 namespace {
-
-double yawOf(const Eigen::Isometry3d& pose) {
-  return std::atan2(pose.linear()(1, 0), pose.linear()(0, 0));
-}
 
 }  // namespace
 
@@ -100,7 +97,7 @@ void RunRecorder::sampleFleet(const robots::Fleet& fleet, const std::vector<int>
     sample.agent = static_cast<int>(i);
     const Eigen::Isometry3d pose = agent.pose();
     sample.position = pose.translation();
-    sample.yaw = yawOf(pose);
+    sample.yaw = world::yawOf(pose);
     if (agent.kind() == robots::RobotKind::Mav) {
       sample.role = agent.state().role == robots::MavRole::Active ? "active" : "passive";
       sample.estimate = agent.estimate().pose().translation();

@@ -4,7 +4,7 @@
 #include <limits>
 
 #include "planner/distance_field.hpp"
-#include "planner/wall_clock.hpp"
+#include "world/numeric.hpp"
 
 namespace ugvmav::planner {
 
@@ -117,7 +117,7 @@ bool TeamManager::meet(std::size_t a, std::size_t b, const robots::Fleet& fleet,
 void TeamManager::reorganize(const robots::Fleet& fleet, const TeamParams& params,
                              double planning_resolution,
                              const std::function<bool(const Team&)>& due) {
-  const auto start = WallClock::now();
+  const auto start = world::WallClock::now();
   // Teams that meet merge, one pair at a time, until no two teams meet.
   for (bool merged = params.merge_on_meet; merged;) {
     merged = false;
@@ -133,7 +133,7 @@ void TeamManager::reorganize(const robots::Fleet& fleet, const TeamParams& param
   for (std::size_t t = 0; t < before; ++t) {
     if (due(teams_[t])) maybeSplit(t, fleet, params, planning_resolution);
   }
-  partitioning_ms_ += millisecondsSince(start);
+  partitioning_ms_ += world::millisecondsSince(start);
 }
 
 void TeamManager::merge(std::size_t a, std::size_t b, double time) {

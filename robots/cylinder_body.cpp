@@ -1,4 +1,5 @@
 #include "robots/cylinder_body.hpp"
+#include "world/numeric.hpp"
 
 #include <btBulletDynamicsCommon.h>
 
@@ -39,7 +40,7 @@ world::RobotBody rayBody(world::RobotType type, const Eigen::Isometry3d& X_WB, d
                          double height) {
   world::RobotBody body;
   body.position = X_WB.translation().head<2>();
-  body.yaw = std::atan2(X_WB.linear()(1, 0), X_WB.linear()(0, 0));
+  body.yaw = world::yawOf(X_WB);
   body.radius = radius;
   body.z_min = type == world::RobotType::Ugv ? X_WB.translation().z()
                                              : X_WB.translation().z() - 0.5 * height;

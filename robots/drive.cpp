@@ -5,6 +5,7 @@
 #include <functional>
 
 #include "robots/mav.hpp"
+#include "world/numeric.hpp"
 
 namespace ugvmav::robots {
 
@@ -47,9 +48,7 @@ std::vector<CollisionEvent> CollisionMonitor::update(world::World& world, double
 
 namespace {
 
-double yawOf(const Eigen::Isometry3d& pose) {
-  return std::atan2(pose.linear()(1, 0), pose.linear()(0, 0));
-}
+using world::yawOf;
 
 // What both drives record while one robot moves: samples, distance, collisions.
 class Recording {

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "sensors/mounts.hpp"
+#include "world/numeric.hpp"
 
 namespace ugvmav::robots {
 namespace {
@@ -25,9 +26,7 @@ long periodSteps(double physics_rate, double rate, const std::string& what) {
   return rounded;
 }
 
-double yawOf(const Eigen::Isometry3d& pose) {
-  return std::atan2(pose.linear()(1, 0), pose.linear()(0, 0));
-}
+using world::yawOf;
 
 // The part of a robot the other kind has not: its name in the message.
 template <typename Part>

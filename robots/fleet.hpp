@@ -179,8 +179,6 @@ class Fleet {
   std::vector<world::RobotBody> robotBodies() const;
   const std::vector<RoleTransition>& transitions() const { return transitions_; }
   const std::vector<CollisionEvent>& collisions() const { return collisions_; }
-  /// The fleet's ray caster; its robot bodies stand where they were at the last sensor sample.
-  const world::RayCaster& rayCaster() const { return *caster_; }
 
  private:
   void updateRayCasterBodies();

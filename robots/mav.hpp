@@ -54,7 +54,6 @@ class MavBody {
   /// Body pose X_WB: the body centre.
   Eigen::Isometry3d pose() const;
   Eigen::Vector3d velocity() const;
-  btRigidBody* body() const { return body_; }
 
  private:
   world::World& world_;

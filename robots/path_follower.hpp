@@ -41,8 +41,6 @@ class PathFollower {
   /// Gives up (e.g. waited too long for another robot): the status becomes Stuck.
   void giveUp() { status_ = FollowStatus::Stuck; }
   FollowStatus status() const { return status_; }
-  /// Path length left from the robot's closest point on the path to the goal, m.
-  double remaining() const { return remaining_; }
 
  private:
   FollowerParams params_;

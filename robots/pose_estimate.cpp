@@ -1,4 +1,5 @@
 #include "robots/pose_estimate.hpp"
+#include "world/numeric.hpp"
 
 #include <fmt/format.h>
 
@@ -60,8 +61,8 @@ void MavPoseEstimate::update(const Eigen::Isometry3d& true_pose) {
 
 void MavPoseEstimate::correct(const Eigen::Isometry3d& measured_pose) {
   const double measured_yaw =
-      std::atan2(measured_pose.linear()(1, 0), measured_pose.linear()(0, 0));
-  const double true_yaw = std::atan2(last_true_.linear()(1, 0), last_true_.linear()(0, 0));
+      world::yawOf(measured_pose);
+  const double true_yaw = world::yawOf(last_true_);
   yaw_error_ = std::remainder(measured_yaw - true_yaw, 2.0 * M_PI);
   // The fix gives the position and the heading; roll and pitch stay the IMU's, the height the
   // altimeter's when there is one.

@@ -54,8 +54,6 @@ class UgvBody {
   Eigen::Vector2d position() const;
   double yaw() const;
   double speed() const { return speed_; }         ///< current forward speed, m/s
-  double turnRate() const { return turn_rate_; }  ///< current turn rate, rad/s
-  btRigidBody* body() const { return body_; }
 
  private:
   UgvParams params_;

@@ -1,4 +1,7 @@
 # Integration tests (the CLI end to end) and the shared Catch2 main of all unit tests.
+# Label `long`: whole explorations and studies (run_test, study_test, golden_test) and the
+# hundreds of processes of mutation_test. tools/test runs them in the Release build only; the
+# sanitizer build runs every other test (unit tests and the short end-to-end cases).
 add_library(ugvmav_test_main STATIC test_main.cpp)
 target_link_libraries(ugvmav_test_main PUBLIC Catch2::Catch2)
 ugvmav_target_defaults(ugvmav_test_main)
@@ -19,7 +22,7 @@ target_compile_definitions(run_test PRIVATE UGVMAV_BINARY="$<TARGET_FILE:ugvmav>
 add_dependencies(run_test ugvmav)
 ugvmav_target_defaults(run_test)
 catch_discover_tests(run_test TEST_PREFIX "run_test." WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                     PROPERTIES TIMEOUT 3000)
+                     PROPERTIES TIMEOUT 3000 LABELS long)
 
 add_executable(render_test render_test.cpp)
 target_link_libraries(render_test PRIVATE ugvmav_test_main nlohmann_json::nlohmann_json
@@ -40,7 +43,7 @@ target_compile_definitions(study_test PRIVATE UGVMAV_BINARY="$<TARGET_FILE:ugvma
 add_dependencies(study_test ugvmav)
 ugvmav_target_defaults(study_test)
 catch_discover_tests(study_test TEST_PREFIX "study_test." WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                     PROPERTIES TIMEOUT 1200)
+                     PROPERTIES TIMEOUT 1200 LABELS long)
 
 # tools/plot_study.py on a synthetic study folder (Debian's python3 with matplotlib and yaml).
 add_test(NAME plot_study_test COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/plot_study_test.py)
@@ -55,7 +58,7 @@ target_compile_definitions(mutation_test PRIVATE UGVMAV_BINARY="$<TARGET_FILE:ug
 add_dependencies(mutation_test ugvmav)
 ugvmav_target_defaults(mutation_test)
 catch_discover_tests(mutation_test TEST_PREFIX "mutation_test." WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                     PROPERTIES TIMEOUT 1200)
+                     PROPERTIES TIMEOUT 1200 LABELS long)
 
 # The golden outputs (tools/golden): six short explorations byte-identical to tests/golden/.
 # Whole explorations: Release only (label long).

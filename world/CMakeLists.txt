@@ -11,6 +11,7 @@ add_library(ugvmav_world
   ray_caster.cpp
   bullet_ray_caster.cpp
   random.cpp
+  numeric.cpp
 )
 # Embree 3 is the fast ray-casting backend where it is installed (x86-64 Debian: libembree-dev).
 find_package(embree 3 QUIET)

@@ -467,14 +467,6 @@ void setAttributes() {
 
 }  // namespace
 
-std::vector<std::string> listEglDevices() {
-  std::vector<std::string> lines;
-  const std::vector<DeviceEntry> devices = enumerateDevices();
-  for (std::size_t i = 0; i < devices.size(); ++i)
-    lines.push_back(fmt::format("{}: {}", i, devices[i].description));
-  return lines;
-}
-
 // ---------------------------------------------------------------------------------------------
 // The renderer.
 

@@ -77,9 +77,6 @@ struct RendererOptions {
 /// or empty; throws std::invalid_argument for anything but a whole number >= 0.
 int eglDeviceFromEnvironment();
 
-/// One line per EGL device: "N: hardware|software, <DRM file or extension list>". Empty when the
-/// EGL library cannot enumerate devices.
-std::vector<std::string> listEglDevices();
 
 /// No EGL display or OpenGL 3.3 core context could be made: what() names each attempt and why it
 /// failed.

@@ -11,11 +11,11 @@
 
 #include "world/geometry.hpp"
 #include "world/map_image.hpp"
+#include "world/numeric.hpp"
 
 namespace ugvmav::world {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kYawTolerance = 1e-12;  // rad, for comparing yaws after a degree round trip
 
 double degreesToRadians(double degrees) { return degrees * kPi / 180.0; }

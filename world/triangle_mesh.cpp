@@ -1,4 +1,5 @@
 #include "world/triangle_mesh.hpp"
+#include "world/numeric.hpp"
 
 #include <Eigen/Geometry>
 #include <cmath>
@@ -6,7 +7,6 @@
 namespace ugvmav::world {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kOnFloor = 1e-9;  // m: a solid whose bottom is this low stands on the floor
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include "sensors/mounts.hpp"
 #include "sensors/sonar.hpp"
 #include "tools/cli/cli_common.hpp"
+#include "world/numeric.hpp"
 
 namespace ugvmav::tools {
 namespace {
@@ -112,10 +113,7 @@ int runBenchRays(const BenchRaysOptions& options) {
       all[b].push_back(measure(*casters[b], batches, cores, round_seconds));
     }
   }
-  auto median = [](std::vector<double> values) {
-    std::sort(values.begin(), values.end());
-    return values[values.size() / 2];
-  };
+  using world::median;
   for (std::size_t b = 0; b < backends.size(); ++b) {
     // What placing the robot bodies costs (done after every physics step): median of 200 calls.
     std::vector<double> update_us;

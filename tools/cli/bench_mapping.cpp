@@ -14,21 +14,14 @@
 #include "tools/cli/bench_workloads.hpp"
 #include "tools/cli/cli_common.hpp"
 #include "tools/cli/map_command.hpp"
+#include "world/numeric.hpp"
 
 namespace ugvmav::tools {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double millisecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
-
-double median(std::vector<double> values) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  return values[values.size() / 2];
-}
+using Clock = world::WallClock;
+using world::median;
+using world::millisecondsSince;
 
 struct SceneFigures {
   std::string scene;

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "tools/cli/map_command.hpp"
+#include "world/numeric.hpp"
 
 namespace ugvmav::tools {
 namespace {
@@ -173,7 +174,7 @@ std::string snapshotPng(const planner::Exploration& exploration,
   for (const auto& agent : exploration.fleet().agents()) {
     const Eigen::Isometry3d pose = agent->pose();
     robots.push_back(PictureRobot{
-        pose.translation().head<2>(), std::atan2(pose.linear()(1, 0), pose.linear()(0, 0)),
+        pose.translation().head<2>(), world::yawOf(pose),
         agent->kind() == robots::RobotKind::Mav,
         agent->kind() == robots::RobotKind::Mav && agent->state().role == robots::MavRole::Active});
   }

@@ -1,4 +1,5 @@
 #include "tools/cli/scene_summary.hpp"
+#include "world/numeric.hpp"
 
 #include <fmt/format.h>
 
@@ -8,7 +9,7 @@
 namespace ugvmav::tools {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using world::kPi;
 
 double degrees(double radians) { return radians * 180.0 / kPi; }
 

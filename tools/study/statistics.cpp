@@ -9,6 +9,7 @@
 #include <string>
 #include <utility>
 
+#include "world/numeric.hpp"
 #include "world/random.hpp"
 
 namespace ugvmav::tools::study {
@@ -38,16 +39,6 @@ void requireSameLength(const std::vector<double>& first, const std::vector<doubl
 
 double meanOf(const std::vector<double>& values) {
   return std::accumulate(values.begin(), values.end(), 0.0) / static_cast<double>(values.size());
-}
-
-// The median of values, reordering them.
-double medianInPlace(std::vector<double>& values) {
-  const std::size_t middle = values.size() / 2;
-  std::nth_element(values.begin(), values.begin() + middle, values.end());
-  const double upper = values[middle];
-  if (values.size() % 2 == 1) return upper;
-  const double lower = *std::max_element(values.begin(), values.begin() + middle);
-  return 0.5 * (lower + upper);
 }
 
 // The quantile of sorted values at probability (linear interpolation between order statistics,
@@ -169,7 +160,7 @@ Summary summarize(const std::vector<double>& values) {
 double median(std::vector<double> values) {
   requireNonEmpty(values, "median");
   requireFinite(values, "median");
-  return medianInPlace(values);
+  return world::median(std::move(values));
 }
 
 ConfidenceInterval bootstrapMeanInterval(const std::vector<double>& values, double confidence,
