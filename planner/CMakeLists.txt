@@ -12,6 +12,7 @@ add_library(ugvmav_planner
   planning.cpp
   planner_config.cpp
   exploration.cpp
+  exploration_params.cpp
   teams.cpp
 )
 target_link_libraries(ugvmav_planner PUBLIC ugvmav_robots ugvmav_sensors ugvmav_world PRIVATE fmt::fmt yaml-cpp ugvmav_pcl ugvmav_opencv_images ugvmav_glpk ugvmav_metis)

@@ -66,21 +66,17 @@ std::vector<std::vector<Eigen::Vector2d>> traceContours(const std::vector<Eigen:
 }  // namespace
 
 void AerialParams::validate() const {
-  auto check = [](bool ok, const char* name, double value) {
-    if (!ok)
-      throw std::invalid_argument(fmt::format("planner.aerial.{}: out of range ({})", name, value));
-  };
-  check(floor_margin >= 0.0 && floor_margin < 2.0, "floor_margin", floor_margin);
-  check(voxel_size >= 0.005 && voxel_size <= 1.0, "voxel_size", voxel_size);
-  check(cluster_tolerance > 0.0 && cluster_tolerance <= 2.0, "cluster_tolerance",
-        cluster_tolerance);
-  check(min_cluster_points >= 1 && min_cluster_points < 1000000, "min_cluster_points",
-        min_cluster_points);
-  check(contour_cell >= 0.01 && contour_cell <= 2.0, "contour_cell", contour_cell);
-  check(passive_height > 0.0 && passive_height < 5.0, "passive_height", passive_height);
-  check(passive_flatness > 0.0 && passive_flatness < 1.0, "passive_flatness", passive_flatness);
-  check(passive_min_points >= 1 && passive_min_points < 10000, "passive_min_points",
-        passive_min_points);
+  using world::checkRange;
+  using world::Range;
+  checkRange("planner.aerial.floor_margin", floor_margin, Range::closedOpen(0, 2));
+  checkRange("planner.aerial.voxel_size", voxel_size, Range::closed(0.005, 1));
+  checkRange("planner.aerial.cluster_tolerance", cluster_tolerance, Range::openClosed(0, 2));
+  checkRange("planner.aerial.min_cluster_points", min_cluster_points,
+             Range::closedOpen(1, 1000000));
+  checkRange("planner.aerial.contour_cell", contour_cell, Range::closed(0.01, 2));
+  checkRange("planner.aerial.passive_height", passive_height, Range::open(0, 5));
+  checkRange("planner.aerial.passive_flatness", passive_flatness, Range::open(0, 1));
+  checkRange("planner.aerial.passive_min_points", passive_min_points, Range::closedOpen(1, 10000));
 }
 
 void AerialMap::mergeFrom(const AerialMap& other) {

@@ -315,14 +315,20 @@ std::vector<std::string> violations(const AllocationInstance& instance,
   return check(instance, structure, allocation, false);
 }
 
-void IpParams::validate() const {
-  if (node_limit < 1 || node_limit > 100000000)
-    throw std::invalid_argument(
-        fmt::format("planner.ip.node_limit: out of range ({})", node_limit));
-  if (!(time_limit > 0.0 && time_limit <= 3600.0))
-    throw std::invalid_argument(
-        fmt::format("planner.ip.time_limit: out of range ({})", time_limit));
+const world::KeyTable<IpParams>& ipKeys() {
+  using K = world::KeyMaker<IpParams>;
+  using world::Range;
+  static const world::KeyTable<IpParams> keys = {
+      K::count("node_limit", Range::closed(1, 1e8),
+               "the integer program's deterministic budget of branch-and-bound nodes",
+               [](auto& s) -> auto& { return s.node_limit; }),
+      K::number("time_limit", Range::closed(0.001, 3600), "s", "its wall-clock safety limit",
+                [](auto& s) -> auto& { return s.time_limit; }),
+  };
+  return keys;
 }
+
+void IpParams::validate() const { world::checkKeyRanges(ipKeys(), *this, "planner.ip"); }
 
 Allocation solveGreedy(const AllocationInstance& instance) {
   const auto start = std::chrono::steady_clock::now();

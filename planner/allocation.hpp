@@ -11,6 +11,8 @@
 #include <utility>
 #include <vector>
 
+#include "world/settings.hpp"
+
 namespace ugvmav::planner {
 
 /// An agent's role this iteration.
@@ -100,6 +102,9 @@ struct IpParams {
   double time_limit = 2.0;  ///< s, wall-clock safety limit
   void validate() const;
 };
+
+/// The scene keys of the integer program (planner.ip).
+const world::KeyTable<IpParams>& ipKeys();
 
 /// The integer program, solved with GLPK (presolve on, messages off); on budget exhaustion or
 /// failure the greedy allocation with status "fallback". `lp_file` (when not empty) receives the

@@ -9,19 +9,16 @@
 namespace ugvmav::planner {
 
 void ElevatedParams::validate() const {
-  auto check = [](bool ok, const char* name, double value) {
-    if (!ok)
-      throw std::invalid_argument(
-          fmt::format("planner.elevated.{}: out of range ({})", name, value));
-  };
-  check(tolerance > 0.0 && tolerance < 2.0, "tolerance", tolerance);
-  check(footprint > 0.0 && footprint < 10.0, "footprint", footprint);
-  check(min_size >= 1 && min_size < 100000, "min_size", min_size);
-  check(max_pocket_area > 0.0 && max_pocket_area < 1e4, "max_pocket_area", max_pocket_area);
-  check(max_leg_size >= 0.0 && max_leg_size < 1.0, "max_leg_size", max_leg_size);
-  check(max_table_span > 0.0 && max_table_span < 20.0, "max_table_span", max_table_span);
-  check(min_table_width >= 0.0 && min_table_width < 20.0, "min_table_width", min_table_width);
-  check(max_table_area > 0.0 && max_table_area < 400.0, "max_table_area", max_table_area);
+  using world::checkRange;
+  using world::Range;
+  checkRange("planner.elevated.tolerance", tolerance, Range::open(0, 2));
+  checkRange("planner.elevated.footprint", footprint, Range::open(0, 10));
+  checkRange("planner.elevated.min_size", min_size, Range::closedOpen(1, 100000));
+  checkRange("planner.elevated.max_pocket_area", max_pocket_area, Range::open(0, 1e4));
+  checkRange("planner.elevated.max_leg_size", max_leg_size, Range::closedOpen(0, 1));
+  checkRange("planner.elevated.max_table_span", max_table_span, Range::open(0, 20));
+  checkRange("planner.elevated.min_table_width", min_table_width, Range::closedOpen(0, 20));
+  checkRange("planner.elevated.max_table_area", max_table_area, Range::open(0, 400));
 }
 
 ElevatedMap::ElevatedMap(const OccupancyGrid& grid)

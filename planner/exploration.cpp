@@ -96,24 +96,6 @@ constexpr double kMavSnapRadius = 0.6;
 
 }  // namespace
 
-void ExplorationParams::validate() const {
-  auto check = [](bool ok, const char* name, double value) {
-    if (!ok) throw std::invalid_argument(fmt::format("planner.{}: out of range ({})", name, value));
-  };
-  check(max_sim_time > 0.0 && max_sim_time <= 1e6, "max_sim_time", max_sim_time);
-  check(iteration_timeout >= 1.0 && iteration_timeout <= 3600.0, "iteration_timeout",
-        iteration_timeout);
-  check(stuck_cooldown >= 0.0 && stuck_cooldown <= 3600.0, "stuck_cooldown", stuck_cooldown);
-  check(idle_wait >= 0.1 && idle_wait <= 600.0, "idle_wait", idle_wait);
-  check(mav_arrival_tolerance > 0.0 && mav_arrival_tolerance < 5.0, "mav_arrival_tolerance",
-        mav_arrival_tolerance);
-  check(trajectory_period > 0.0 && trajectory_period <= 60.0, "trajectory_period",
-        trajectory_period);
-  check(coverage_period > 0.0 && coverage_period <= 60.0, "coverage_period", coverage_period);
-  check(fresh_fix_distance >= 0.0 && fresh_fix_distance <= 1e6, "fresh_fix_distance",
-        fresh_fix_distance);
-}
-
 const char* toString(StopReason reason) {
   switch (reason) {
     case StopReason::Completed:

@@ -2,6 +2,8 @@
 // stuck_cooldown, idle_wait; the run command's --allocator and --max-sim-time).
 #pragma once
 
+#include "world/settings.hpp"
+
 namespace ugvmav::planner {
 
 /// When a planning iteration happens: as in the paper, once every agent is free (arrived, stuck
@@ -40,5 +42,8 @@ struct ExplorationParams {
   /// Throws std::invalid_argument naming the setting.
   void validate() const;
 };
+
+/// The scene keys of the exploration loop (below planner:).
+const world::KeyTable<ExplorationParams>& explorationKeys();
 
 }  // namespace ugvmav::planner

@@ -76,18 +76,27 @@ const char* toString(CandidateKind kind) {
   return "?";
 }
 
-void FrontierParams::validate() const {
-  auto check = [](bool ok, const char* name, double value) {
-    if (!ok)
-      throw std::invalid_argument(
-          fmt::format("planner.frontiers.{}: out of range ({})", name, value));
+const world::KeyTable<FrontierParams>& frontierKeys() {
+  using K = world::KeyMaker<FrontierParams>;
+  using world::Range;
+  static const world::KeyTable<FrontierParams> keys = {
+      K::number("cluster_length", Range::closedOpen(0.05, 100), "m",
+                "frontiers are cut into pieces this long, one target each (the clustering knob)",
+                [](auto& s) -> auto& { return s.cluster_length; }),
+      K::count("min_frontier_cells", Range::closedOpen(1, 100000),
+               "UGV frontiers of fewer cells are dropped",
+               [](auto& s) -> auto& { return s.min_size; }),
   };
-  check(robot_radius >= 0.0 && robot_radius < 5.0, "robot_radius", robot_radius);
-  check(min_size >= 1 && min_size < 100000, "min_size", min_size);
-  check(cluster_length > 0.0 && cluster_length < 100.0, "cluster_length", cluster_length);
-  check(sensor_range > 0.0 && sensor_range < 100.0, "sensor_range", sensor_range);
-  check(sensor_fov > 0.0 && sensor_fov <= 2.0 * M_PI, "sensor_fov", sensor_fov);
-  check(gain_rays >= 2 && gain_rays < 100000, "gain_rays", gain_rays);
+  return keys;
+}
+
+void FrontierParams::validate() const {
+  world::checkKeyRanges(frontierKeys(), *this, "planner");
+  world::checkRange("planner.frontiers.robot_radius", robot_radius, world::Range::closedOpen(0, 5));
+  world::checkRange("planner.frontiers.sensor_range", sensor_range, world::Range::open(0, 100));
+  world::checkRange("planner.frontiers.sensor_fov", sensor_fov,
+                    world::Range::openClosed(0, 2.0 * M_PI));
+  world::checkRange("planner.frontiers.gain_rays", gain_rays, world::Range::closedOpen(2, 100000));
 }
 
 void InflatedObstacles::apply(const OccupancyGrid& grid, std::size_t index, int amount) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "planner/occupancy_grid.hpp"
+#include "world/settings.hpp"
 
 namespace ugvmav::planner {
 
@@ -24,6 +25,9 @@ struct FrontierParams {
   int gain_rays = 181;        ///< rays cast on the grid per gain
   void validate() const;
 };
+
+/// The scene keys of the frontier settings (planner.cluster_length, planner.min_frontier_cells).
+const world::KeyTable<FrontierParams>& frontierKeys();
 
 /// A grid cell (column, row).
 struct Cell {

@@ -14,13 +14,49 @@
 namespace ugvmav::planner {
 namespace {}  // namespace
 
+const world::KeyTable<PoseNoiseParams>& poseNoiseKeys() {
+  using K = world::KeyMaker<PoseNoiseParams>;
+  using world::Range;
+  static const world::KeyTable<PoseNoiseParams> keys = {
+      K::flag("enabled", "Gaussian noise on the UGV poses used for mapping",
+              [](auto& s) -> auto& { return s.enabled; }),
+      K::number("position_stddev", Range::closedOpen(0, 1), "m", "of each position axis",
+                [](auto& s) -> auto& { return s.position_stddev; }),
+      K::angle("yaw_stddev_deg", Range::closed(0, 45), "deg", "of the heading",
+               [](auto& s) -> auto& { return s.yaw_stddev; }),
+  };
+  return keys;
+}
+
 void PoseNoiseParams::validate() const {
-  if (!(position_stddev >= 0.0 && position_stddev < 1.0))
-    throw std::invalid_argument(
-        fmt::format("planner.pose_noise.position_stddev: out of range ({})", position_stddev));
-  if (!(yaw_stddev >= 0.0 && yaw_stddev < 1.0))
-    throw std::invalid_argument(
-        fmt::format("planner.pose_noise.yaw_stddev: out of range ({})", yaw_stddev));
+  world::checkKeyRanges(poseNoiseKeys(), *this, "planner.pose_noise");
+}
+
+const world::KeyTable<MappingParams>& mappingKeys() {
+  using K = world::KeyMaker<MappingParams>;
+  using world::Range;
+  static const world::KeyTable<MappingParams> keys = [] {
+    world::KeyTable<MappingParams> table = {
+        K::flag("passive_depth_detection",
+                "passive MAVs' depth frames also mark elevated area (flat tops >= 0.2 m above the "
+                "floor); false: the paper's sonar method alone",
+                [](auto& s) -> auto& { return s.passive_depth_detection; }),
+        K::number("min_gain", Range::closedOpen(0, 1000), "m^2",
+                  "candidates with less gain are dropped",
+                  [](auto& s) -> auto& { return s.min_gain; }),
+        K::count("max_failures", Range::closedOpen(1, 1000),
+                 "an allotted target that failed this often is dropped for good",
+                 [](auto& s) -> auto& { return s.max_failures; }),
+        K::number("failure_radius", Range::closedOpen(0, 100), "m",
+                  "failures within it count for the same target",
+                  [](auto& s) -> auto& { return s.failure_radius; }),
+    };
+    world::appendKeys(table, "", frontierKeys(), [](auto& s) -> auto& { return s.frontiers; });
+    world::appendKeys(table, "pose_noise", poseNoiseKeys(),
+                      [](auto& s) -> auto& { return s.pose_noise; });
+    return table;
+  }();
+  return keys;
 }
 
 void MappingParams::validate() const {
@@ -29,15 +65,12 @@ void MappingParams::validate() const {
   elevated.validate();
   aerial.validate();
   pose_noise.validate();
-  auto check = [](bool ok, const char* name, double value) {
-    if (!ok) throw std::invalid_argument(fmt::format("planner.{}: out of range ({})", name, value));
-  };
-  check(min_gain >= 0.0 && min_gain < 1000.0, "min_gain", min_gain);
-  check(max_failures >= 1 && max_failures < 1000, "max_failures", max_failures);
-  check(failure_radius >= 0.0 && failure_radius < 100.0, "failure_radius", failure_radius);
-  check(flight_altitude > 0.0 && flight_altitude < 100.0, "flight_altitude", flight_altitude);
-  check(mav_radius >= 0.0 && mav_radius < 5.0, "mav_radius", mav_radius);
-  check(mav_clearance >= 0.0 && mav_clearance < flight_altitude, "mav_clearance", mav_clearance);
+  world::checkKeyRanges(mappingKeys(), *this, "planner");
+  using world::checkRange;
+  using world::Range;
+  checkRange("planner.flight_altitude", flight_altitude, Range::open(0, 100));
+  checkRange("planner.mav_radius", mav_radius, Range::closedOpen(0, 5));
+  checkRange("planner.mav_clearance", mav_clearance, Range::closedOpen(0, flight_altitude));
 }
 
 std::vector<Candidate> FrontierSet::all() const {

@@ -30,6 +30,9 @@ struct PoseNoiseParams {
   void validate() const;
 };
 
+/// The scene keys of the mapping pose noise (planner.pose_noise).
+const world::KeyTable<PoseNoiseParams>& poseNoiseKeys();
+
 /// Every mapping setting. Lengths in m, areas in m².
 struct MappingParams {
   OccupancyParams occupancy;
@@ -48,6 +51,9 @@ struct MappingParams {
   double mav_clearance = 0.3;  ///< a cloud top within this below the altitude blocks a MAV
   void validate() const;
 };
+
+/// The scene keys of the mapping settings (below planner:), frontiers and pose noise included.
+const world::KeyTable<MappingParams>& mappingKeys();
 
 /// A target dropped for good, with why.
 struct DroppedTarget {

@@ -11,17 +11,14 @@
 namespace ugvmav::planner {
 
 void OccupancyParams::validate() const {
-  auto check = [](bool ok, const char* name, double value) {
-    if (!ok)
-      throw std::invalid_argument(
-          fmt::format("planner.mapping.{}: out of range ({})", name, value));
-  };
-  check(resolution >= 0.01 && resolution <= 1.0, "resolution", resolution);
-  check(hit > 0.0 && std::isfinite(hit), "hit", hit);
-  check(miss < 0.0 && std::isfinite(miss), "miss", miss);
-  check(clamp_min < free_below && std::isfinite(clamp_min), "clamp_min", clamp_min);
-  check(clamp_max > occupied_above && std::isfinite(clamp_max), "clamp_max", clamp_max);
-  check(free_below < occupied_above, "free_below", free_below);
+  using world::checkRange;
+  using world::Range;
+  checkRange("planner.mapping.resolution", resolution, Range::closed(0.01, 1));
+  checkRange("planner.mapping.hit", hit, Range::above(0));
+  checkRange("planner.mapping.miss", miss, Range::below(0));
+  checkRange("planner.mapping.clamp_min", clamp_min, Range::below(free_below));
+  checkRange("planner.mapping.clamp_max", clamp_max, Range::above(occupied_above));
+  checkRange("planner.mapping.free_below", free_below, Range::below(occupied_above));
 }
 
 OccupancyGrid::OccupancyGrid(const Eigen::Vector2d& origin, int width, int height,

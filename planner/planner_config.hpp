@@ -29,6 +29,9 @@ inline constexpr double kMavClearance = 0.12;
 /// and field of view, the flight altitude, the UGV and MAV footprint radii plus clearances.
 MappingParams mappingForSensors(MappingParams params, const sensors::SensorConfig& sensors);
 
+/// The keys of the `planner:` section: mapping, planning, IP (`ip.`), exploration and teams.
+const world::KeyTable<PlannerConfig>& plannerKeys();
+
 /// `defaults` with the scene's `planner:` section applied. Throws world::SceneError with one
 /// FILE:LINE diagnostic per problem (unknown keys first).
 PlannerConfig readPlannerConfig(const world::Scene& scene, const PlannerConfig& defaults = {});

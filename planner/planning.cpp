@@ -16,16 +16,34 @@ double millisecondsSince(std::chrono::steady_clock::time_point start) {
 
 }  // namespace
 
-void PlanningParams::validate() const {
-  auto check = [](bool ok, const char* name, double value) {
-    if (!ok) throw std::invalid_argument(fmt::format("planner.{}: out of range ({})", name, value));
+const world::KeyTable<PlanningParams>& planningKeys() {
+  using K = world::KeyMaker<PlanningParams>;
+  using world::Range;
+  static const world::KeyTable<PlanningParams> keys = {
+      K::choice("constraints", {"full", "relaxed"},
+                "full: the paper's integer program; relaxed: no heterogeneous couplings, the "
+                "generic multi-robot program of the paper's Fig. 4h-i",
+                [](auto& s) -> auto& { return s.relaxed; }),
+      K::number("resolution", Range::closed(0.05, 2), "m",
+                "cell of the distance fields, a whole multiple of the 0.05 m map cell",
+                [](auto& s) -> auto& { return s.resolution; }),
+      K::number("min_distance_ugv", Range::closedOpen(0, 100), "m",
+                "C_G: minimum distance between targets allotted to UGVs",
+                [](auto& s) -> auto& { return s.min_distance_ugv; }),
+      K::number("min_distance_mav", Range::closedOpen(0, 100), "m",
+                "C_Q: minimum distance between targets allotted to MAVs",
+                [](auto& s) -> auto& { return s.min_distance_mav; }),
+      K::number("distance_floor", Range::closedOpen(0.01, 100), "m",
+                "path lengths are clamped below to this",
+                [](auto& s) -> auto& { return s.distance_floor; }),
   };
-  check(resolution >= 0.01 && resolution <= 2.0, "resolution", resolution);
-  check(min_distance_ugv >= 0.0 && min_distance_ugv < 100.0, "min_distance_ugv", min_distance_ugv);
-  check(min_distance_mav >= 0.0 && min_distance_mav < 100.0, "min_distance_mav", min_distance_mav);
-  check(distance_floor > 0.0 && distance_floor < 100.0, "distance_floor", distance_floor);
-  check(assumed_elevated_height > 0.0 && assumed_elevated_height < 10.0, "assumed_elevated_height",
-        assumed_elevated_height);
+  return keys;
+}
+
+void PlanningParams::validate() const {
+  world::checkKeyRanges(planningKeys(), *this, "planner");
+  world::checkRange("planner.assumed_elevated_height", assumed_elevated_height,
+                    world::Range::open(0, 10));
 }
 
 VisibilityModel::VisibilityModel(const TeamMap& map, const sensors::MarkerParams& marker,

@@ -11,6 +11,7 @@
 #include "planner/distance_field.hpp"
 #include "planner/mapping.hpp"
 #include "sensors/marker_tracker.hpp"
+#include "world/settings.hpp"
 
 namespace ugvmav::planner {
 
@@ -26,6 +27,9 @@ struct PlanningParams {
   double assumed_elevated_height = 0.8;
   void validate() const;
 };
+
+/// The scene keys of the planning settings (below planner:).
+const world::KeyTable<PlanningParams>& planningKeys();
 
 /// Whether a UGV standing at a floor position sees the marker of a MAV hovering at flight
 /// altitude over another: the tracker's geometry (range, normal angle, field of view with the UGV

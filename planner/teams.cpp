@@ -135,14 +135,34 @@ void fillEmptyParts(const Weights& weights, int parts, std::vector<int>& part) {
 
 }  // namespace
 
-void TeamParams::validate() const {
-  auto check = [](bool ok, const char* name, double value) {
-    if (!ok) throw std::invalid_argument(fmt::format("planner.{}: out of range ({})", name, value));
+const world::KeyTable<TeamParams>& teamKeys() {
+  using K = world::KeyMaker<TeamParams>;
+  using world::Range;
+  static const world::KeyTable<TeamParams> keys = {
+      K::flag("distributed",
+              "distributed exploration (the paper's Section IV): UGVs that disperse are "
+              "partitioned into teams, each with its own maps",
+              [](auto& s) -> auto& { return s.distributed; }),
+      K::number("comm_range", Range::closed(0.1, 1e4), "m",
+                "two UGVs can talk while their distance d_ij (straight line in sight, else path "
+                "length) is at most this",
+                [](auto& s) -> auto& { return s.comm_range; }),
+      K::number("partition_threshold", Range::closed(0, 1e6), "m",
+                "a team is partitioned when D = sum of d_ij of its UGVs exceeds this and its "
+                "communication graph has 2 or more components",
+                [](auto& s) -> auto& { return s.partition_threshold; }),
+      K::number("max_ugv_distance", Range::closed(0.1, 1e6), "m",
+                "d_ij of two UGVs with no known path between them; at least comm_range",
+                [](auto& s) -> auto& { return s.max_ugv_distance; }),
+      K::flag("merge_on_meet",
+              "teams whose UGVs come within comm_range again merge their maps and become one",
+              [](auto& s) -> auto& { return s.merge_on_meet; }),
   };
-  check(comm_range > 0.0 && comm_range <= 1e4, "comm_range", comm_range);
-  check(partition_threshold >= 0.0 && partition_threshold <= 1e6, "partition_threshold",
-        partition_threshold);
-  check(max_ugv_distance > 0.0 && max_ugv_distance <= 1e6, "max_ugv_distance", max_ugv_distance);
+  return keys;
+}
+
+void TeamParams::validate() const {
+  world::checkKeyRanges(teamKeys(), *this, "planner");
   // Else two UGVs with no known path between them would count as in range of each other.
   if (max_ugv_distance < comm_range)
     throw std::invalid_argument(

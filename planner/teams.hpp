@@ -11,6 +11,7 @@
 
 #include "planner/distance_field.hpp"
 #include "planner/occupancy_grid.hpp"
+#include "world/settings.hpp"
 
 namespace ugvmav::planner {
 
@@ -31,6 +32,9 @@ struct TeamParams {
   /// Throws std::invalid_argument naming the setting.
   void validate() const;
 };
+
+/// The scene keys of distributed exploration (below planner:).
+const world::KeyTable<TeamParams>& teamKeys();
 
 /// The complete graph of the UGVs: d_ij (m) and whether i and j see each other on the map.
 struct UgvGraph {

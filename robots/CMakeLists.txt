@@ -1,5 +1,5 @@
-# robots/: UGV and MAV bodies and their controllers in the Bullet world (MAV roles, pose drift,
-# traffic and the fleet are still to come: issue 4).
+# robots/: UGV and MAV bodies and their controllers in the Bullet world, MAV roles, pose drift,
+# traffic, the fleet, and the reader of the scene's robot settings.
 add_library(ugvmav_robots
   cylinder_body.cpp
   ugv.cpp
@@ -8,6 +8,7 @@ add_library(ugvmav_robots
   mav.cpp
   fleet.cpp
   pose_estimate.cpp
+  robot_config.cpp
 )
 target_link_libraries(ugvmav_robots PUBLIC ugvmav_sensors ugvmav_world PRIVATE fmt::fmt)
 ugvmav_target_defaults(ugvmav_robots)
@@ -17,4 +18,5 @@ if(BUILD_TESTING)
   ugvmav_add_unit_test(mav_test ugvmav_robots)
   ugvmav_add_unit_test(fleet_test ugvmav_robots)
   ugvmav_add_unit_test(pose_estimate_test ugvmav_robots)
+  ugvmav_add_unit_test(robot_config_test ugvmav_robots)
 endif()

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "robots/robot_config.hpp"
 #include "sensors/mounts.hpp"
 
 namespace ugvmav::robots {
@@ -39,14 +40,7 @@ void FleetParams::validate(double physics_rate, const sensors::SensorConfig& sen
   mav.validate();
   drift.validate();
   follower.validate();
-  if (!(waypoint_radius > 0.0 && waypoint_radius < 2.0)) {
-    throw std::invalid_argument(
-        fmt::format("robots.mav.waypoint_radius: out of range ({})", waypoint_radius));
-  }
-  if (!(trail_distance > 0.0 && trail_distance < 10.0)) {
-    throw std::invalid_argument(
-        fmt::format("robots.mav.trail_distance: out of range ({})", trail_distance));
-  }
+  world::checkKeyRanges(fleetKeys(), *this, "robots");
   for (const world::RobotSpec& robot : scene.robots) {
     const sensors::SensorSet& set = sensors.forRobot(robot.name);
     const std::string where = "sensors.robots." + robot.name;

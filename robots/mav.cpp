@@ -25,27 +25,50 @@ Eigen::Vector3d clampVelocity(Eigen::Vector3d v, double horizontal, double verti
 
 }  // namespace
 
-void MavParams::validate() const {
-  auto check = [](bool ok, const char* name, double value) {
-    if (!ok)
-      throw std::invalid_argument(fmt::format("robots.mav.{}: out of range ({})", name, value));
+const world::KeyTable<MavParams>& mavKeys() {
+  using K = world::KeyMaker<MavParams>;
+  using world::Range;
+  static const world::KeyTable<MavParams> keys = {
+      K::number("mass", Range::open(0, 50), "kg", "of the body",
+                [](auto& s) -> auto& { return s.mass; }),
+      K::number("max_speed", Range::open(0, 20), "m/s", "largest horizontal speed",
+                [](auto& s) -> auto& { return s.max_speed; }),
+      K::number("max_vertical_speed", Range::open(0, 10), "m/s", "largest vertical speed",
+                [](auto& s) -> auto& { return s.max_vertical_speed; }),
+      K::angle("max_tilt_deg", Range::open(0, 60), "deg", "largest tilt from level",
+               [](auto& s) -> auto& { return s.max_tilt; }),
+      K::number("max_thrust_ratio", Range::open(1, 10), "", "largest thrust / weight",
+                [](auto& s) -> auto& { return s.max_thrust_ratio; }),
+      K::number("drag", Range::atLeast(0), "N/(m/s)", "linear drag",
+                [](auto& s) -> auto& { return s.drag; }),
+      K::number("position_gain", Range::above(0), "1/s",
+                "velocity wanted per m of position error",
+                [](auto& s) -> auto& { return s.position_gain; }),
+      K::number("velocity_gain", Range::above(0), "1/s",
+                "acceleration wanted per m/s of velocity error",
+                [](auto& s) -> auto& { return s.velocity_gain; }),
+      K::number("attitude_bandwidth", Range::open(0, 100), "rad/s", "of the attitude loop",
+                [](auto& s) -> auto& { return s.attitude_bandwidth; }),
+      K::number("thrust_noise", Range::closedOpen(0, 1), "",
+                "relative stddev of the thrust each physics step (0 = off)",
+                [](auto& s) -> auto& { return s.thrust_noise; }),
+      K::number("wind_x", Range::any(), "N", "constant wind force along world x",
+                [](auto& s) -> auto& { return s.wind.x(); }),
+      K::number("wind_y", Range::any(), "N", "constant wind force along world y",
+                [](auto& s) -> auto& { return s.wind.y(); }),
+      K::number("wind_z", Range::any(), "N", "constant wind force along world z (up)",
+                [](auto& s) -> auto& { return s.wind.z(); }),
   };
-  check(radius > 0.0 && radius < 2.0, "radius", radius);
-  check(height > 0.0 && height < 1.0, "height", height);
-  check(mass > 0.0 && mass < 50.0, "mass", mass);
-  check(flight_altitude > 0.0 && flight_altitude < 20.0, "flight_altitude", flight_altitude);
-  check(max_speed > 0.0 && max_speed < 20.0, "max_speed", max_speed);
-  check(max_vertical_speed > 0.0 && max_vertical_speed < 10.0, "max_vertical_speed",
-        max_vertical_speed);
-  check(max_tilt > 0.0 && max_tilt < 1.2, "max_tilt", max_tilt);
-  check(max_thrust_ratio > 1.0 && max_thrust_ratio < 10.0, "max_thrust_ratio", max_thrust_ratio);
-  check(drag >= 0.0 && std::isfinite(drag), "drag", drag);
-  check(position_gain > 0.0 && std::isfinite(position_gain), "position_gain", position_gain);
-  check(velocity_gain > 0.0 && std::isfinite(velocity_gain), "velocity_gain", velocity_gain);
-  check(attitude_bandwidth > 0.0 && attitude_bandwidth < 100.0, "attitude_bandwidth",
-        attitude_bandwidth);
-  check(thrust_noise >= 0.0 && thrust_noise < 1.0, "thrust_noise", thrust_noise);
-  check(wind.allFinite(), "wind", wind.norm());
+  return keys;
+}
+
+void MavParams::validate() const {
+  using world::checkRange;
+  using world::Range;
+  checkRange("robots.mav.radius", radius, Range::open(0, 2));
+  checkRange("robots.mav.height", height, Range::open(0, 1));
+  checkRange("robots.mav.flight_altitude", flight_altitude, Range::open(0, 20));
+  world::checkKeyRanges(mavKeys(), *this, "robots.mav");
 }
 
 MavBody::MavBody(world::World& world, const MavParams& params, const Eigen::Vector2d& position,

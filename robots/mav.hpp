@@ -8,6 +8,7 @@
 
 #include "robots/cylinder_body.hpp"
 #include "world/random.hpp"
+#include "world/settings.hpp"
 #include "world/world.hpp"
 
 class btRigidBody;
@@ -32,6 +33,10 @@ struct MavParams {
   Eigen::Vector3d wind = Eigen::Vector3d::Zero();  ///< constant wind force, N
   void validate() const;
 };
+
+/// The scene keys of a MAV (robots.mav; radius, height and flight altitude come from the scene
+/// layer).
+const world::KeyTable<MavParams>& mavKeys();
 
 /// The MAV's body and its cascaded controller: position -> velocity -> attitude -> thrust.
 class MavBody {

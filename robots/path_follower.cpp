@@ -8,20 +8,35 @@
 
 namespace ugvmav::robots {
 
-void FollowerParams::validate() const {
-  auto check = [](bool ok, const char* name, double value) {
-    if (!ok)
-      throw std::invalid_argument(
-          fmt::format("robots.follower.{}: out of range ({})", name, value));
+const world::KeyTable<FollowerParams>& followerKeys() {
+  using K = world::KeyMaker<FollowerParams>;
+  using world::Range;
+  static const world::KeyTable<FollowerParams> keys = {
+      K::number("lookahead", Range::open(0, 10), "m",
+                "a UGV's pure-pursuit carrot distance along its path",
+                [](auto& s) -> auto& { return s.lookahead; }),
+      K::number("goal_tolerance", Range::open(0, 5), "m",
+                "a UGV has arrived within this of its last waypoint",
+                [](auto& s) -> auto& { return s.goal_tolerance; }),
+      K::angle("turn_in_place_angle_deg", Range::openClosed(0, 180), "deg",
+               "a larger heading error turns a UGV on the spot first",
+               [](auto& s) -> auto& { return s.turn_in_place_angle; }),
+      K::number("stuck_time", Range::above(0), "s",
+                "a UGV or a flying MAV that made no progress for this long is stuck",
+                [](auto& s) -> auto& { return s.stuck_time; }),
+      K::number("progress", Range::open(0, 5), "m", "of remaining path that count as progress",
+                [](auto& s) -> auto& { return s.progress; }),
+      K::number("backoff_distance", Range::closedOpen(0, 5), "m",
+                "a stuck UGV reverses this far, then reports",
+                [](auto& s) -> auto& { return s.backoff_distance; }),
+      K::number("backoff_speed", Range::open(0, 5), "m/s", "while it reverses",
+                [](auto& s) -> auto& { return s.backoff_speed; }),
   };
-  check(lookahead > 0.0 && lookahead < 10.0, "lookahead", lookahead);
-  check(goal_tolerance > 0.0 && goal_tolerance < 5.0, "goal_tolerance", goal_tolerance);
-  check(turn_in_place_angle > 0.0 && turn_in_place_angle <= M_PI, "turn_in_place_angle",
-        turn_in_place_angle);
-  check(stuck_time > 0.0 && std::isfinite(stuck_time), "stuck_time", stuck_time);
-  check(progress > 0.0 && progress < 5.0, "progress", progress);
-  check(backoff_distance >= 0.0 && backoff_distance < 5.0, "backoff_distance", backoff_distance);
-  check(backoff_speed > 0.0 && backoff_speed < 5.0, "backoff_speed", backoff_speed);
+  return keys;
+}
+
+void FollowerParams::validate() const {
+  world::checkKeyRanges(followerKeys(), *this, "robots.follower");
 }
 
 PathFollower::PathFollower(const FollowerParams& params, double max_speed, double max_turn_rate)

@@ -4,6 +4,8 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "world/settings.hpp"
+
 namespace ugvmav::robots {
 
 /// Path-following settings. Lengths in m, times in s, speeds in m/s and rad/s.
@@ -17,6 +19,9 @@ struct FollowerParams {
   double backoff_speed = 0.2;
   void validate() const;
 };
+
+/// The scene keys of the path follower (robots.follower).
+const world::KeyTable<FollowerParams>& followerKeys();
 
 /// Where the follower is.
 enum class FollowStatus { Idle, Following, Arrived, BackingOff, Stuck };

@@ -7,17 +7,26 @@
 
 namespace ugvmav::robots {
 
-void DriftParams::validate() const {
-  auto check = [](bool ok, const char* name, double value) {
-    if (!ok)
-      throw std::invalid_argument(
-          fmt::format("robots.mav.drift.{}: out of range ({})", name, value));
+const world::KeyTable<DriftParams>& driftKeys() {
+  using K = world::KeyMaker<DriftParams>;
+  using world::Range;
+  static const world::KeyTable<DriftParams> keys = {
+      K::number("position_walk", Range::closedOpen(0, 1), "m/sqrt(m)",
+                "horizontal position random walk per metre flown (vertical: a third of it)",
+                [](auto& s) -> auto& { return s.position_walk; }),
+      K::number("scale_walk", Range::closedOpen(0, 1), "1/sqrt(m)",
+                "relative error of the distances it sees",
+                [](auto& s) -> auto& { return s.scale_walk; }),
+      K::angle("yaw_walk_deg", Range::closedOpen(0, 45), "deg/sqrt(m)", "heading random walk",
+               [](auto& s) -> auto& { return s.yaw_walk; }),
+      K::number("altimeter_stddev", Range::below(1), "m",
+                "noise of the altimeter holding the estimate's height; negative: no altimeter",
+                [](auto& s) -> auto& { return s.altimeter_stddev; }),
   };
-  check(position_walk >= 0.0 && position_walk < 1.0, "position_walk", position_walk);
-  check(scale_walk >= 0.0 && scale_walk < 1.0, "scale_walk", scale_walk);
-  check(yaw_walk >= 0.0 && yaw_walk < 1.0, "yaw_walk", yaw_walk);
-  check(altimeter_stddev < 1.0, "altimeter_stddev", altimeter_stddev);
+  return keys;
 }
+
+void DriftParams::validate() const { world::checkKeyRanges(driftKeys(), *this, "robots.mav.drift"); }
 
 MavPoseEstimate::MavPoseEstimate(const DriftParams& params, const Eigen::Isometry3d& start,
                                  world::Rng rng)

@@ -6,6 +6,7 @@
 
 #include "sensors/marker_tracker.hpp"
 #include "world/random.hpp"
+#include "world/settings.hpp"
 
 namespace ugvmav::robots {
 
@@ -22,6 +23,9 @@ struct DriftParams {
   double altimeter_stddev = 0.01;
   void validate() const;
 };
+
+/// The scene keys of the drift (robots.mav.drift; `enabled` is robots.mav.pose_drift).
+const world::KeyTable<DriftParams>& driftKeys();
 
 /// The estimate. Feed it the true pose each step (what the MAV's own odometry sees, with the
 /// drift added) and the marker fixes.

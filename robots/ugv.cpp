@@ -16,20 +16,29 @@ double towards(double current, double target, double step) {
 
 }  // namespace
 
-void UgvParams::validate() const {
-  auto check = [](bool ok, const char* name, double value) {
-    if (!ok)
-      throw std::invalid_argument(fmt::format("robots.ugv.{}: out of range ({})", name, value));
+const world::KeyTable<UgvParams>& ugvKeys() {
+  using K = world::KeyMaker<UgvParams>;
+  using world::Range;
+  static const world::KeyTable<UgvParams> keys = {
+      K::number("mass", Range::above(0), "kg", "of the body",
+                [](auto& s) -> auto& { return s.mass; }),
+      K::number("max_speed", Range::open(0, 10), "m/s", "largest forward speed",
+                [](auto& s) -> auto& { return s.max_speed; }),
+      K::angle("max_turn_rate_deg", Range::open(0, 1000), "deg/s", "largest turn rate",
+               [](auto& s) -> auto& { return s.max_turn_rate; }),
+      K::number("max_acceleration", Range::above(0), "m/s^2", "largest forward acceleration",
+                [](auto& s) -> auto& { return s.max_acceleration; }),
+      K::angle("max_angular_acceleration_deg", Range::above(0), "deg/s^2",
+               "largest angular acceleration",
+               [](auto& s) -> auto& { return s.max_angular_acceleration; }),
   };
-  check(radius > 0.0 && radius < 2.0, "radius", radius);
-  check(height > 0.0 && height < 2.0, "height", height);
-  check(mass > 0.0 && std::isfinite(mass), "mass", mass);
-  check(max_speed > 0.0 && max_speed < 10.0, "max_speed", max_speed);
-  check(max_turn_rate > 0.0 && max_turn_rate < 20.0, "max_turn_rate", max_turn_rate);
-  check(max_acceleration > 0.0 && std::isfinite(max_acceleration), "max_acceleration",
-        max_acceleration);
-  check(max_angular_acceleration > 0.0 && std::isfinite(max_angular_acceleration),
-        "max_angular_acceleration", max_angular_acceleration);
+  return keys;
+}
+
+void UgvParams::validate() const {
+  world::checkRange("robots.ugv.radius", radius, world::Range::open(0, 2));
+  world::checkRange("robots.ugv.height", height, world::Range::open(0, 2));
+  world::checkKeyRanges(ugvKeys(), *this, "robots.ugv");
 }
 
 UgvBody::UgvBody(world::World& world, const UgvParams& params, const Eigen::Vector2d& position,

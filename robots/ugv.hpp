@@ -7,6 +7,7 @@
 #include <string>
 
 #include "robots/cylinder_body.hpp"
+#include "world/settings.hpp"
 #include "world/world.hpp"
 
 class btRigidBody;
@@ -25,6 +26,9 @@ struct UgvParams {
   /// Throws std::invalid_argument naming the offending value.
   void validate() const;
 };
+
+/// The scene keys of a UGV (robots.ugv; radius and height come from the scene layer).
+const world::KeyTable<UgvParams>& ugvKeys();
 
 /// The UGV's body. The chassis is one cylinder driven through its velocities (the wheels'
 /// effect) rather than simulated wheels and a caster: a differential drive only ever sets a

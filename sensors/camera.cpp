@@ -57,28 +57,56 @@ world::CameraIntrinsics CameraParams::intrinsics() const {
   return intrinsics;
 }
 
-void CameraParams::validate(const std::string& where) const {
-  auto fail = [&](const char* key, double value) {
-    throw std::invalid_argument(where + "." + key + ": out of range (" +
-                                fmt::format("{:g}", value) + ")");
+const world::KeyTable<CameraParams>& cameraKeys() {
+  using K = world::KeyMaker<CameraParams>;
+  using world::Range;
+  static const world::KeyTable<CameraParams> keys = {
+      K::count("width", Range::closed(1, 8192), "image width in pixels",
+               [](auto& s) -> auto& { return s.width; }),
+      K::count("height", Range::closed(1, 8192), "image height in pixels",
+               [](auto& s) -> auto& { return s.height; }),
+      K::angle("fov_horizontal_deg", Range::open(0, 180), "deg",
+               "gives fx = fy = width / (2 tan(fov/2)) when fx, fy are 0",
+               [](auto& s) -> auto& { return s.fov_horizontal; }),
+      K::number("fx", Range::atLeast(0), "px",
+                "focal length; give fx and fy both or neither (0: from the field of view)",
+                [](auto& s) -> auto& { return s.fx; }),
+      K::number("fy", Range::atLeast(0), "px", "focal length (0: from the field of view)",
+                [](auto& s) -> auto& { return s.fy; }),
+      K::number("cx", Range::atLeast(0), "px",
+                "principal point, at most width (0: the image centre, (width - 1) / 2)",
+                [](auto& s) -> auto& { return s.cx; }),
+      K::number("cy", Range::atLeast(0), "px",
+                "principal point, at most height (0: the image centre, (height - 1) / 2)",
+                [](auto& s) -> auto& { return s.cy; }),
+      K::number("rate", Range::openClosed(0, 1000), "Hz", "frames per second of a recorded stream",
+                [](auto& s) -> auto& { return s.rate; }),
+      K::number("far_plane", Range::above(0.1), "m", "nothing farther is drawn (depth 0)",
+                [](auto& s) -> auto& { return s.far_plane; }),
+      K::flag("noise.enabled", "off also with sensors.noise: false or --noise off",
+              [](auto& s) -> auto& { return s.noise_enabled; }),
+      K::number("noise.pixel_stddev", Range::closed(0, 255), "levels",
+                "Gaussian noise on each 8-bit colour channel",
+                [](auto& s) -> auto& { return s.pixel_stddev; }),
+      K::count("noise.motion_blur_samples", Range::closed(0, 64),
+               "renders averaged over the exposure (0 or 1: no blur)",
+               [](auto& s) -> auto& { return s.motion_blur_samples; }),
+      K::number("noise.exposure", Range::openClosed(0, 1), "s",
+                "from the pose this long before the frame to the frame's",
+                [](auto& s) -> auto& { return s.exposure; }),
   };
-  if (!(width >= 1 && width <= 8192)) fail("width", width);
-  if (!(height >= 1 && height <= 8192)) fail("height", height);
-  if (!(fov_horizontal > 0.0 && fov_horizontal < M_PI))
-    fail("fov_horizontal_deg", fov_horizontal * 180.0 / M_PI);
-  if (!(fx >= 0.0 && std::isfinite(fx))) fail("fx", fx);
-  if (!(fy >= 0.0 && std::isfinite(fy))) fail("fy", fy);
+  return keys;
+}
+
+void CameraParams::validate(const std::string& where) const {
+  world::checkKeyRanges(cameraKeys(), *this, where);
   if ((fx > 0.0) != (fy > 0.0))
     throw std::invalid_argument(where + ".fx: give fx and fy together (fx " +
                                 fmt::format("{:g}", fx) + ", fy " + fmt::format("{:g}", fy) + ")");
-  if (!(std::isfinite(cx) && cx >= 0.0 && cx <= width)) fail("cx", cx);
-  if (!(std::isfinite(cy) && cy >= 0.0 && cy <= height)) fail("cy", cy);
-  if (!(rate > 0.0 && rate <= 1000.0)) fail("rate", rate);
-  if (!(far_plane > 0.1 && std::isfinite(far_plane))) fail("far_plane", far_plane);
-  if (!(pixel_stddev >= 0.0 && pixel_stddev <= 255.0)) fail("noise.pixel_stddev", pixel_stddev);
-  if (!(motion_blur_samples >= 0 && motion_blur_samples <= 64))
-    fail("noise.motion_blur_samples", motion_blur_samples);
-  if (!(exposure > 0.0 && exposure <= 1.0)) fail("noise.exposure", exposure);
+  if (!(cx <= width))
+    throw std::invalid_argument(fmt::format("{}.cx: out of range ({:g})", where, cx));
+  if (!(cy <= height))
+    throw std::invalid_argument(fmt::format("{}.cy: out of range ({:g})", where, cy));
 }
 
 CameraParams defaultCameraParams(CameraKind kind) {

@@ -10,6 +10,7 @@
 #include "sensors/marker_tracker.hpp"
 #include "world/random.hpp"
 #include "world/renderer.hpp"
+#include "world/settings.hpp"
 
 namespace ugvmav::sensors {
 
@@ -47,6 +48,10 @@ struct CameraParams {
   /// Throws std::invalid_argument naming `where` and the key (fov_horizontal_deg, fx, ...).
   void validate(const std::string& where = "sensors.camera") const;
 };
+
+/// The scene keys of a camera section (`camera_front`, `camera_down`, `kinect`), its `noise:`
+/// included.
+const world::KeyTable<CameraParams>& cameraKeys();
 
 /// The default set-up of each camera: front 640 x 480, 70 deg (AR.Drone 2 class); down 320 x 240,
 /// 64 deg; Kinect RGB 640 x 480, 62 deg. All at 10 Hz.

@@ -7,25 +7,48 @@
 
 namespace ugvmav::sensors {
 
-void DepthParams::validate(const std::string& where) const {
-  auto fail = [&](const char* key, double value) {
-    throw std::invalid_argument(where + "." + key + ": out of range (" +
-                                fmt::format("{:g}", value) + ")");
+const world::KeyTable<DepthParams>& depthKeys() {
+  using K = world::KeyMaker<DepthParams>;
+  using world::Range;
+  static const world::KeyTable<DepthParams> keys = {
+      K::angle("fov_horizontal_deg", Range::open(0, 180), "deg", "horizontal field of view",
+               [](auto& s) -> auto& { return s.fov_horizontal; }),
+      K::angle("fov_vertical_deg", Range::open(0, 180), "deg", "vertical field of view",
+               [](auto& s) -> auto& { return s.fov_vertical; }),
+      K::count("columns", Range::closed(1, 4096), "rays (pixels) across the field of view",
+               [](auto& s) -> auto& { return s.columns; }),
+      K::count("rows", Range::closed(1, 4096), "rays (pixels) down the field of view",
+               [](auto& s) -> auto& { return s.rows; }),
+      K::number("range_min", Range::atLeast(0), "m",
+                "depth along the optical axis; closer, a pixel returns nothing",
+                [](auto& s) -> auto& { return s.range_min; }),
+      K::number("range_max", Range::above(0), "m",
+                "farther, a pixel returns nothing; above range_min",
+                [](auto& s) -> auto& { return s.range_max; }),
+      K::number("rate_active", Range::openClosed(0, 1000), "Hz", "while the MAV maps (active)",
+                [](auto& s) -> auto& { return s.rate_active; }),
+      K::number("rate_passive", Range::openClosed(0, 1000), "Hz",
+                "while the MAV follows its UGV (passive)",
+                [](auto& s) -> auto& { return s.rate_passive; }),
+      K::flag("noise.enabled", "false: exact depths",
+              [](auto& s) -> auto& { return s.noise_enabled; }),
+      K::number("noise.scale", Range::atLeast(0), "",
+                "multiplies the Kinect axial noise 0.0012 + 0.0019 (z - 0.4)^2 m (Nguyen 2012)",
+                [](auto& s) -> auto& { return s.noise_scale; }),
+      K::number("noise.edge_threshold", Range::above(0), "m",
+                "a pixel whose 4-neighbour differs in depth by more is an edge",
+                [](auto& s) -> auto& { return s.edge_threshold; }),
+      K::number("noise.edge_dropout", Range::closed(0, 1), "",
+                "probability that an edge pixel returns nothing",
+                [](auto& s) -> auto& { return s.edge_dropout; }),
   };
-  if (!(fov_horizontal > 0.0 && fov_horizontal < M_PI))
-    fail("fov_horizontal_deg", fov_horizontal * 180.0 / M_PI);
-  if (!(fov_vertical > 0.0 && fov_vertical < M_PI))
-    fail("fov_vertical_deg", fov_vertical * 180.0 / M_PI);
-  if (columns < 1 || columns > 4096) fail("columns", columns);
-  if (rows < 1 || rows > 4096) fail("rows", rows);
-  if (!(range_min >= 0.0)) fail("range_min", range_min);
-  if (!(range_max > range_min && std::isfinite(range_max))) fail("range_max", range_max);
-  if (!(rate_active > 0.0 && rate_active <= 1000.0)) fail("rate_active", rate_active);
-  if (!(rate_passive > 0.0 && rate_passive <= 1000.0)) fail("rate_passive", rate_passive);
-  if (!(noise_scale >= 0.0 && std::isfinite(noise_scale))) fail("noise.scale", noise_scale);
-  if (!(edge_threshold > 0.0 && std::isfinite(edge_threshold)))
-    fail("noise.edge_threshold", edge_threshold);
-  if (!(edge_dropout >= 0.0 && edge_dropout <= 1.0)) fail("noise.edge_dropout", edge_dropout);
+  return keys;
+}
+
+void DepthParams::validate(const std::string& where) const {
+  world::checkKeyRanges(depthKeys(), *this, where);
+  if (!(range_max > range_min))
+    throw std::invalid_argument(fmt::format("{}.range_max: out of range ({:g})", where, range_max));
 }
 
 double kinectDepthStddev(double depth) { return 0.0012 + 0.0019 * (depth - 0.4) * (depth - 0.4); }

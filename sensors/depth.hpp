@@ -6,6 +6,7 @@
 
 #include "world/random.hpp"
 #include "world/ray_caster.hpp"
+#include "world/settings.hpp"
 
 namespace ugvmav::sensors {
 
@@ -27,6 +28,9 @@ struct DepthParams {
   double edge_dropout = 0.5;     ///< probability that an edge pixel returns nothing
   void validate(const std::string& where = "sensors.depth") const;
 };
+
+/// The scene keys of a `depth` section, its `noise:` included.
+const world::KeyTable<DepthParams>& depthKeys();
 
 /// Axial depth noise stddev of the Kinect model at depth z, m.
 double kinectDepthStddev(double depth);

@@ -7,18 +7,36 @@
 
 namespace ugvmav::sensors {
 
+const world::KeyTable<LrfParams>& lrfKeys() {
+  using K = world::KeyMaker<LrfParams>;
+  using world::Range;
+  static const world::KeyTable<LrfParams> keys = [] {
+    world::KeyTable<LrfParams> table = {
+        K::angle("fov_deg", Range::openClosed(0, 360), "deg",
+                 "scan width, centred on the body's forward axis",
+                 [](auto& s) -> auto& { return s.fov; }),
+        K::count("beams", Range::closed(2, 100000),
+                 "beams across the width, the first at -fov/2, the last at +fov/2",
+                 [](auto& s) -> auto& { return s.beams; }),
+        K::number("range_min", Range::atLeast(0), "m", "a return closer than this reads range_max",
+                  [](auto& s) -> auto& { return s.range_min; }),
+        K::number("range_max", Range::above(0), "m", "a miss reads range_max; above range_min",
+                  [](auto& s) -> auto& { return s.range_max; }),
+        K::number("rate", Range::openClosed(0, 1000), "Hz", "scans per second",
+                  [](auto& s) -> auto& { return s.rate; }),
+        K::number("mount_height", Range::above(0), "m", "above the floor: the scan plane",
+                  [](auto& s) -> auto& { return s.mount_height; }),
+    };
+    world::appendKeys(table, "noise", rangeNoiseKeys(), [](auto& s) -> auto& { return s.noise; });
+    return table;
+  }();
+  return keys;
+}
+
 void LrfParams::validate(const std::string& where) const {
-  auto fail = [&](const char* key, double value) {
-    throw std::invalid_argument(where + "." + key + ": out of range (" +
-                                fmt::format("{:g}", value) + ")");
-  };
-  if (!(fov > 0.0 && fov <= 2.0 * M_PI)) fail("fov_deg", fov * 180.0 / M_PI);
-  if (beams < 2 || beams > 100000) fail("beams", beams);
-  if (!(range_min >= 0.0)) fail("range_min", range_min);
-  if (!(range_max > range_min && std::isfinite(range_max))) fail("range_max", range_max);
-  if (!(rate > 0.0 && rate <= 1000.0)) fail("rate", rate);
-  if (!(mount_height > 0.0 && std::isfinite(mount_height))) fail("mount_height", mount_height);
-  noise.validate(where);
+  world::checkKeyRanges(lrfKeys(), *this, where);
+  if (!(range_max > range_min))
+    throw std::invalid_argument(fmt::format("{}.range_max: out of range ({:g})", where, range_max));
 }
 
 Lrf::Lrf(const LrfParams& params, world::Rng& rng) : params_(params) {

@@ -7,6 +7,7 @@
 #include "sensors/noise.hpp"
 #include "world/random.hpp"
 #include "world/ray_caster.hpp"
+#include "world/settings.hpp"
 
 namespace ugvmav::sensors {
 
@@ -22,6 +23,9 @@ struct LrfParams {
   /// Throws std::invalid_argument naming the offending key (under `where`).
   void validate(const std::string& where = "sensors.lrf") const;
 };
+
+/// The scene keys of an `lrf` section, its `noise:` included.
+const world::KeyTable<LrfParams>& lrfKeys();
 
 /// One scan, in sensor_msgs/LaserScan terms. A miss, a lost return or a return closer than
 /// range_min reads range_max.

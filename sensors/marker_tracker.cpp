@@ -7,33 +7,57 @@
 
 namespace ugvmav::sensors {
 
-void MarkerParams::validate(const std::string& where) const {
-  auto fail = [&](const char* key, double value) {
-    throw std::invalid_argument(where + "." + key + ": out of range (" +
-                                fmt::format("{:g}", value) + ")");
+const world::KeyTable<MarkerParams>& markerKeys() {
+  using K = world::KeyMaker<MarkerParams>;
+  using world::Range;
+  static const world::KeyTable<MarkerParams> keys = {
+      K::number("marker_size", Range::open(0, 2), "m",
+                "side of the square marker on the MAV's underside, facing down",
+                [](auto& s) -> auto& { return s.marker_size; }),
+      K::angle("fov_horizontal_deg", Range::open(0, 180), "deg", "camera field of view",
+               [](auto& s) -> auto& { return s.fov_horizontal; }),
+      K::angle("fov_vertical_deg", Range::open(0, 180), "deg", "camera field of view",
+               [](auto& s) -> auto& { return s.fov_vertical; }),
+      K::number("camera_height", Range::above(0), "m", "above the floor",
+                [](auto& s) -> auto& { return s.camera_height; }),
+      K::angle("tilt_deg", Range::closed(-90, 90), "deg", "optical axis above the horizontal",
+               [](auto& s) -> auto& { return s.tilt; }),
+      K::number("range_min", Range::atLeast(0), "m", "camera to marker centre",
+                [](auto& s) -> auto& { return s.range_min; }),
+      K::number("range_max", Range::above(0), "m", "camera to marker centre; above range_min",
+                [](auto& s) -> auto& { return s.range_max; }),
+      K::angle("normal_limit_deg", Range::openClosed(0, 90), "deg",
+               "largest angle between the viewing ray and the marker's normal",
+               [](auto& s) -> auto& { return s.normal_limit; }),
+      K::number("rate", Range::openClosed(0, 1000), "Hz", "detections per second",
+                [](auto& s) -> auto& { return s.rate; }),
+      K::flag("noise.enabled", "false: exact poses, every marker in view detected",
+              [](auto& s) -> auto& { return s.noise_enabled; }),
+      K::number("noise.position_stddev", Range::atLeast(0), "m", "sigma of each position axis",
+                [](auto& s) -> auto& { return s.position_stddev; }),
+      K::number("noise.position_stddev_per_m", Range::atLeast(0), "m/m",
+                "added to it per m of distance",
+                [](auto& s) -> auto& { return s.position_stddev_per_m; }),
+      K::angle("noise.angle_stddev_deg", Range::atLeast(0), "deg", "rotation noise",
+               [](auto& s) -> auto& { return s.angle_stddev; }),
+      K::angle("noise.angle_stddev_per_m_deg", Range::atLeast(0), "deg/m",
+               "added to it per m of distance",
+               [](auto& s) -> auto& { return s.angle_stddev_per_m; }),
+      K::number("noise.probability_loss_per_m", Range::atLeast(0), "1/m",
+                "detection probability 1 - loss_per_m (d - range_min) - loss_angle "
+                "(angle / normal_limit)^2, clamped to [0, 1]",
+                [](auto& s) -> auto& { return s.probability_loss_per_m; }),
+      K::number("noise.probability_loss_angle", Range::atLeast(0), "",
+                "see probability_loss_per_m",
+                [](auto& s) -> auto& { return s.probability_loss_angle; }),
   };
-  constexpr double kDegrees = 180.0 / M_PI;
-  if (!(marker_size > 0.0 && marker_size < 2.0)) fail("marker_size", marker_size);
-  if (!(fov_horizontal > 0.0 && fov_horizontal < M_PI))
-    fail("fov_horizontal_deg", fov_horizontal * kDegrees);
-  if (!(fov_vertical > 0.0 && fov_vertical < M_PI))
-    fail("fov_vertical_deg", fov_vertical * kDegrees);
-  if (!(camera_height > 0.0 && std::isfinite(camera_height))) fail("camera_height", camera_height);
-  if (!(std::abs(tilt) <= 0.5 * M_PI)) fail("tilt_deg", tilt * kDegrees);
-  if (!(range_min >= 0.0)) fail("range_min", range_min);
-  if (!(range_max > range_min && std::isfinite(range_max))) fail("range_max", range_max);
-  if (!(normal_limit > 0.0 && normal_limit <= 0.5 * M_PI))
-    fail("normal_limit_deg", normal_limit * kDegrees);
-  if (!(rate > 0.0 && rate <= 1000.0)) fail("rate", rate);
-  for (const auto& [name, value] :
-       {std::pair<const char*, double>{"noise.position_stddev", position_stddev},
-        {"noise.position_stddev_per_m", position_stddev_per_m},
-        {"noise.angle_stddev_deg", angle_stddev * kDegrees},
-        {"noise.angle_stddev_per_m_deg", angle_stddev_per_m * kDegrees},
-        {"noise.probability_loss_per_m", probability_loss_per_m},
-        {"noise.probability_loss_angle", probability_loss_angle}}) {
-    if (!(value >= 0.0 && std::isfinite(value))) fail(name, value);
-  }
+  return keys;
+}
+
+void MarkerParams::validate(const std::string& where) const {
+  world::checkKeyRanges(markerKeys(), *this, where);
+  if (!(range_max > range_min))
+    throw std::invalid_argument(fmt::format("{}.range_max: out of range ({:g})", where, range_max));
 }
 
 MarkerTracker::MarkerTracker(const MarkerParams& params) : params_(params) { params_.validate(); }

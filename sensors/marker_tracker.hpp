@@ -8,6 +8,7 @@
 
 #include "world/random.hpp"
 #include "world/ray_caster.hpp"
+#include "world/settings.hpp"
 
 namespace ugvmav::sensors {
 
@@ -33,6 +34,9 @@ struct MarkerParams {
   double probability_loss_angle = 0.3;
   void validate(const std::string& where = "sensors.marker") const;
 };
+
+/// The scene keys of a `marker` section, its `noise:` included.
+const world::KeyTable<MarkerParams>& markerKeys();
 
 /// What the tracker makes of one MAV.
 struct MarkerDetection {

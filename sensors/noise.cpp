@@ -7,18 +7,32 @@
 
 namespace ugvmav::sensors {
 
-void RangeNoise::validate(const std::string& where) const {
-  auto check = [&](bool ok, const char* name, double value) {
-    if (!ok)
-      throw std::invalid_argument(where + ".noise." + name + ": out of range (" +
-                                  fmt::format("{:g}", value) + ")");
+const world::KeyTable<RangeNoise>& rangeNoiseKeys() {
+  using K = world::KeyMaker<RangeNoise>;
+  using world::Range;
+  static const world::KeyTable<RangeNoise> keys = {
+      K::flag("enabled", "false: ideal ranges", [](auto& s) -> auto& { return s.enabled; }),
+      K::number("mean", Range::any(), "m", "added to every return",
+                [](auto& s) -> auto& { return s.mean; }),
+      K::number("stddev", Range::atLeast(0), "m", "Gaussian noise of every return",
+                [](auto& s) -> auto& { return s.stddev; }),
+      K::number("bias_mean", Range::any(), "m",
+                "the bias is drawn once per sensor from N(bias_mean, bias_stddev)",
+                [](auto& s) -> auto& { return s.bias_mean; }),
+      K::number("bias_stddev", Range::atLeast(0), "m",
+                "and, with equal probability, added or subtracted (Gazebo's model)",
+                [](auto& s) -> auto& { return s.bias_stddev; }),
+      K::number("quantisation", Range::atLeast(0), "m",
+                "returns are rounded to multiples of it (0 = off)",
+                [](auto& s) -> auto& { return s.quantisation; }),
+      K::number("dropout", Range::closed(0, 1), "", "probability that a return is lost",
+                [](auto& s) -> auto& { return s.dropout; }),
   };
-  check(std::isfinite(mean), "mean", mean);
-  check(std::isfinite(stddev) && stddev >= 0.0, "stddev", stddev);
-  check(std::isfinite(bias_mean), "bias_mean", bias_mean);
-  check(std::isfinite(bias_stddev) && bias_stddev >= 0.0, "bias_stddev", bias_stddev);
-  check(std::isfinite(quantisation) && quantisation >= 0.0, "quantisation", quantisation);
-  check(dropout >= 0.0 && dropout <= 1.0, "dropout", dropout);
+  return keys;
+}
+
+void RangeNoise::validate(const std::string& where) const {
+  world::checkKeyRanges(rangeNoiseKeys(), *this, where + ".noise");
 }
 
 double drawBias(const RangeNoise& noise, world::Rng& rng) {

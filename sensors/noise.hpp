@@ -4,6 +4,7 @@
 #include <string>
 
 #include "world/random.hpp"
+#include "world/settings.hpp"
 
 namespace ugvmav::sensors {
 
@@ -19,6 +20,9 @@ struct RangeNoise {
   /// Throws std::invalid_argument naming `where` and the offending value.
   void validate(const std::string& where) const;
 };
+
+/// The scene keys of a range noise model (`noise:` of an lrf or sonar section).
+const world::KeyTable<RangeNoise>& rangeNoiseKeys();
 
 /// The sensor's bias, drawn once when it is created (0 when noise is off).
 double drawBias(const RangeNoise& noise, world::Rng& rng);

@@ -36,10 +36,19 @@ struct SensorSet {
 struct SensorConfig {
   SensorSet defaults;                          ///< the per-type sections
   std::map<std::string, SensorSet> per_robot;  ///< every robot of the scene, overrides applied
+  bool noise = true;  ///< sensors.noise: false switches every noise model off (after reading)
   /// The set of a robot of the scene (defaults for an unknown name).
   const SensorSet& forRobot(const std::string& name) const;
   void disableNoise();
 };
+
+/// The keys of a robot's sensor set: its sections lrf, sonar, depth, marker, camera_front,
+/// camera_down and kinect (the keys of `sensors:` and of `sensors.robots.NAME:`).
+const world::KeyTable<SensorSet>& sensorSetKeys();
+
+/// The keys of the `sensors:` section: the per-type sections and the global `noise` switch
+/// (`robots:`, the per-robot overrides, is read apart).
+const world::KeyTable<SensorConfig>& sensorConfigKeys();
 
 /// Reads and validates scene.sensors; throws world::SceneError (FILE:LINE: message for each
 /// problem, unknown keys first).

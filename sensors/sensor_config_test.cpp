@@ -86,7 +86,7 @@ TEST_CASE("bad sensor settings give FILE:LINE: errors, unknown keys first") {
   CHECK(errors[1].str() ==
         "config.yaml:13: unknown key 'sensors.robots.mav1.lrf' (known keys: sonar, depth, "
         "camera_front, camera_down)");
-  CHECK(errors[2].str() == "config.yaml:9: sensors.lrf.beams: out of range (1)");
+  CHECK(errors[2].str() == "config.yaml:9: sensors.lrf.beams: must lie in [2, 100000] (1)");
   CHECK(errors[3].str() == "config.yaml:11: sensors.depth.rows: must be a number (many)");
   CHECK(errors[4].str() ==
         "config.yaml:14: sensors.robots.ugv9: 'ugv9' is not a robot of this scene");
@@ -123,7 +123,7 @@ TEST_CASE("camera settings: per type and per robot, checked at their lines") {
   CHECK(errors[0].str() ==
         "config.yaml:10: unknown key 'sensors.robots.ugv1.camera_front' (known keys: lrf, marker, "
         "kinect)");
-  CHECK(errors[1].str() == "config.yaml:8: sensors.camera_down.width: out of range (0)");
+  CHECK(errors[1].str() == "config.yaml:8: sensors.camera_down.width: must lie in [1, 8192] (0)");
   const auto alone = errorsOf(R"(sensors:
   robots:
     mav1: {camera_front: {fx: 400}}

@@ -17,24 +17,42 @@ double sonarFanOffset(int index, int count, double opening) {
   return count == 1 ? 0.0 : -0.5 * opening + index * opening / (count - 1);
 }
 
+const world::KeyTable<SonarParams>& sonarKeys() {
+  using K = world::KeyMaker<SonarParams>;
+  using world::Range;
+  static const world::KeyTable<SonarParams> keys = [] {
+    world::KeyTable<SonarParams> table = {
+        K::count("transducers", Range::closed(1, 64),
+                 "at k * 360 deg / transducers from the body's forward axis",
+                 [](auto& s) -> auto& { return s.transducers; }),
+        K::angle("beam_width_deg", Range::open(0, 180), "deg", "horizontal opening of each beam",
+                 [](auto& s) -> auto& { return s.beam_width; }),
+        K::angle("beam_height_deg", Range::open(0, 180), "deg", "vertical opening of each beam",
+                 [](auto& s) -> auto& { return s.beam_height; }),
+        K::count("fan_horizontal", Range::closed(1, 100), "rays sampling each beam across its width",
+                 [](auto& s) -> auto& { return s.fan_horizontal; }),
+        K::count("fan_vertical", Range::closed(1, 100), "rays sampling each beam across its height",
+                 [](auto& s) -> auto& { return s.fan_vertical; }),
+        K::number("range_min", Range::atLeast(0), "m", "closer echoes read range_min",
+                  [](auto& s) -> auto& { return s.range_min; }),
+        K::number("range_max", Range::above(0), "m", "no echo reads range_max; above range_min",
+                  [](auto& s) -> auto& { return s.range_max; }),
+        K::number("rate", Range::openClosed(0, 1000), "Hz", "readings per second",
+                  [](auto& s) -> auto& { return s.rate; }),
+        K::angle("incidence_limit_deg", Range::openClosed(0, 90), "deg",
+                 "a ray meeting a surface at more than this from its normal is lost",
+                 [](auto& s) -> auto& { return s.incidence_limit; }),
+    };
+    world::appendKeys(table, "noise", rangeNoiseKeys(), [](auto& s) -> auto& { return s.noise; });
+    return table;
+  }();
+  return keys;
+}
+
 void SonarParams::validate(const std::string& where) const {
-  auto fail = [&](const char* key, double value) {
-    throw std::invalid_argument(where + "." + key + ": out of range (" +
-                                fmt::format("{:g}", value) + ")");
-  };
-  if (transducers < 1 || transducers > 64) fail("transducers", transducers);
-  if (!(beam_width > 0.0 && beam_width < M_PI)) fail("beam_width_deg", beam_width * 180.0 / M_PI);
-  if (!(beam_height > 0.0 && beam_height < M_PI))
-    fail("beam_height_deg", beam_height * 180.0 / M_PI);
-  if (fan_horizontal < 1 || fan_horizontal > 100) fail("fan_horizontal", fan_horizontal);
-  if (fan_vertical < 1 || fan_vertical > 100) fail("fan_vertical", fan_vertical);
-  if (!(range_min >= 0.0)) fail("range_min", range_min);
-  if (!(range_max > range_min && std::isfinite(range_max))) fail("range_max", range_max);
-  if (!(rate > 0.0 && rate <= 1000.0)) fail("rate", rate);
-  if (!(incidence_limit > 0.0 && incidence_limit <= 0.5 * M_PI)) {
-    fail("incidence_limit_deg", incidence_limit * 180.0 / M_PI);
-  }
-  noise.validate(where);
+  world::checkKeyRanges(sonarKeys(), *this, where);
+  if (!(range_max > range_min))
+    throw std::invalid_argument(fmt::format("{}.range_max: out of range ({:g})", where, range_max));
 }
 
 Sonar::Sonar(const SonarParams& params, world::Rng& rng) : params_(params) {

@@ -8,6 +8,7 @@
 #include "sensors/noise.hpp"
 #include "world/random.hpp"
 #include "world/ray_caster.hpp"
+#include "world/settings.hpp"
 
 namespace ugvmav::sensors {
 
@@ -27,6 +28,9 @@ struct SonarParams {
   RangeNoise noise{true, 0.0, 0.02, 0.0, 0.0, 0.0, 0.0};
   void validate(const std::string& where = "sensors.sonar") const;
 };
+
+/// The scene keys of a `sonar` section, its `noise:` included.
+const world::KeyTable<SonarParams>& sonarKeys();
 
 /// Angle of ray `index` of `count` spread evenly across a beam `opening` rad wide, from its
 /// axis, rad (0 for a single ray).

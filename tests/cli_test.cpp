@@ -474,3 +474,30 @@ TEST_CASE("drive takes a UGV to its goal through a doorway and reports the drive
   CHECK(flight["final_pose"][2].get<double>() == Approx(1.5).margin(0.15));
   CHECK(ugvmav("drive assets/scenes/office_1.yaml --robot mav1 --to 8,7,9").exit_code == 2);
 }
+
+TEST_CASE("ugvmav keys lists every settable key, and docs/ holds its tables unchanged") {
+  const Result text = ugvmav("keys");
+  REQUIRE(text.exit_code == 0);
+  for (const std::string key :
+       {"sensors.noise", "sensors.lrf.beams", "sensors.kinect.noise.exposure", "planner.replan",
+        "planner.ip.node_limit", "robots.mav.pose_drift", "robots.ugv.max_speed",
+        "robots.follower.lookahead"}) {
+    INFO(key);
+    CHECK(text.out.find("\n" + key + " ") != std::string::npos);
+  }
+  const Result markdown = ugvmav("keys --markdown");
+  REQUIRE(markdown.exit_code == 0);
+  std::string docs;
+  for (const auto& entry : fs::directory_iterator(kSource / "docs"))
+    if (entry.path().extension() == ".md") docs += readFile(entry.path());
+  // Every generated table, marker comments included, stands in docs/ exactly as printed.
+  const std::regex table("<!-- keys:([a-z_.]+) begin -->[\\s\\S]*?<!-- keys:\\1 end -->");
+  int tables = 0;
+  for (std::sregex_iterator it(markdown.out.begin(), markdown.out.end(), table), end; it != end;
+       ++it, ++tables) {
+    INFO((*it)[1].str() << ": regenerate with: build/tools/ugvmav keys --update-docs docs/");
+    CHECK(docs.find(it->str()) != std::string::npos);
+  }
+  CHECK(tables == 10);
+  CHECK(ugvmav("keys --update-docs no/such/dir").exit_code == 2);
+}

@@ -101,7 +101,7 @@ TEST_CASE("ugvmav render: bad input is one message, exit 2, nothing written", "[
       {" --robot mav1 --noise maybe", "--noise: must be on or off (maybe)"},
       {" --robot mav1 --egl-device 99", "--egl-device: EGL device 99 does not exist"},
       {" --robot mav1 --set sensors.camera_front.width=0",
-       "sensors.camera_front.width: out of range (0)"},
+       "sensors.camera_front.width: must lie in [1, 8192] (0)"},
   };
   for (const auto& [arguments, message] : cases) {
     std::string err;

@@ -21,6 +21,7 @@ add_executable(ugvmav
   cli/bench_render.cpp
   cli/study_command.cpp
   cli/bench_study.cpp
+  cli/keys_command.cpp
 )
 target_link_libraries(ugvmav PRIVATE ugvmav_study ugvmav_planner ugvmav_robots ugvmav_sensors ugvmav_world CLI11::CLI11 fmt::fmt
                                      nlohmann_json::nlohmann_json ugvmav_opencv_video Threads::Threads)

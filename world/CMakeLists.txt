@@ -2,6 +2,7 @@
 # Bullet physics world.
 add_library(ugvmav_world
   scene.cpp
+  settings.cpp
   map_image.cpp
   geometry.cpp
   ground_truth.cpp
@@ -44,6 +45,7 @@ ugvmav_target_defaults(ugvmav_render)
 
 if(BUILD_TESTING)
   ugvmav_add_unit_test(scene_test ugvmav_world)
+  ugvmav_add_unit_test(settings_test ugvmav_world)
   ugvmav_add_unit_test(map_image_test ugvmav_world)
   ugvmav_add_unit_test(ground_truth_test ugvmav_world)
   ugvmav_add_unit_test(world_test ugvmav_world)

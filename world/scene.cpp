@@ -23,23 +23,6 @@ double radiansToDegrees(double radians) { return radians * 180.0 / kPi; }
 
 int lineOf(const YAML::Node& node) { return node.Mark().line >= 0 ? node.Mark().line + 1 : 1; }
 
-// Restricted Damerau-Levenshtein distance, for "did you mean" suggestions.
-std::size_t editDistance(const std::string& a, const std::string& b) {
-  std::vector<std::vector<std::size_t>> d(a.size() + 1, std::vector<std::size_t>(b.size() + 1));
-  for (std::size_t i = 0; i <= a.size(); ++i) d[i][0] = i;
-  for (std::size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t cost = a[i - 1] == b[j - 1] ? 0 : 1;
-      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
-      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) {
-        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
-      }
-    }
-  }
-  return d[a.size()][b.size()];
-}
-
 // How a node looks in an error message.
 std::string describe(const YAML::Node& node) {
   if (!node.IsDefined() || node.IsNull()) return "empty";
@@ -61,12 +44,6 @@ bool isIdentifier(const std::string& word, bool upper_case) {
   });
 }
 
-std::string join(const std::vector<std::string>& words) {
-  std::string result;
-  for (const auto& word : words) result += (result.empty() ? "" : ", ") + word;
-  return result;
-}
-
 // A key of a mapping with its value and the key's line.
 struct Field {
   YAML::Node value;
@@ -75,29 +52,6 @@ struct Field {
 };
 
 using Fields = std::map<std::string, Field>;
-
-// The diagnostic for a problem at `line`: of `file`, or of the override whose lines hold it.
-SceneDiagnostic locate(const std::string& file, const std::vector<OverrideLines>& override_lines,
-                       int line, const std::string& message) {
-  for (const OverrideLines& lines : override_lines) {
-    if (line >= lines.first_line && line <= lines.last_line) return {lines.option, 0, message};
-  }
-  return {file, line, message};
-}
-
-// Sorts each group by line (unknown keys first), then names the override of each problem found
-// in one.
-std::vector<SceneDiagnostic> sortAndLocate(std::vector<SceneDiagnostic> unknown,
-                                           std::vector<SceneDiagnostic> errors,
-                                           const std::vector<OverrideLines>& override_lines) {
-  auto by_line = [](const SceneDiagnostic& a, const SceneDiagnostic& b) { return a.line < b.line; };
-  std::stable_sort(unknown.begin(), unknown.end(), by_line);
-  std::stable_sort(errors.begin(), errors.end(), by_line);
-  unknown.insert(unknown.end(), errors.begin(), errors.end());
-  for (SceneDiagnostic& diagnostic : unknown)
-    diagnostic = locate(diagnostic.file, override_lines, diagnostic.line, diagnostic.message);
-  return unknown;
-}
 
 // True when `part` is a non-empty word of letters, digits, '_' and '-' (a key of a --set path).
 bool isKeyWord(const std::string& part) {
@@ -150,8 +104,10 @@ class OverrideApplier {
     } catch (const YAML::ParserException& exception) {
       return "the value is not valid YAML: " + exception.msg;
     }
+    std::vector<std::string> path = parts;
+    robotsInMappingForm(root, path, value);
     YAML::Node result;
-    const std::string problem = withValue(root, override_.key, parts, 0, value, line, result);
+    const std::string problem = withValue(root, override_.key, path, 0, value, line, result);
     if (problem.empty()) root.reset(result);
     return problem;
   }
@@ -159,6 +115,37 @@ class OverrideApplier {
   const std::vector<OverrideLines>& overrideLines() const { return override_lines_; }
 
  private:
+  // `robots:` as a list is short for {fleet: LIST}: a key below `robots` turns a list into that
+  // mapping (in a copy of `root`), and a list set for `robots` when it is a mapping sets its
+  // list (`path` becomes robots.fleet), so that the fleet settings stay.
+  static void robotsInMappingForm(YAML::Node& root, std::vector<std::string>& path,
+                                  const YAML::Node& value) {
+    if (path[0] != "robots" || !root.IsMap()) return;
+    auto isRobots = [](const YAML::Node& key) { return key.IsScalar() && key.Scalar() == "robots"; };
+    YAML::Node robots, robots_key;
+    for (const auto& entry : root) {
+      if (!isRobots(entry.first)) continue;
+      robots_key.reset(entry.first);
+      robots.reset(entry.second);
+      break;
+    }
+    if (!robots.IsDefined()) return;
+    if (path.size() == 1 && value.IsSequence() && robots.IsMap()) {
+      path.push_back(kRobotListKey);
+    } else if (path.size() > 1 && robots.IsSequence()) {
+      YAML::Node mapping(YAML::NodeType::Map);
+      mapping.force_insert(load(lineOf(robots_key), kRobotListKey), robots);
+      YAML::Node copy(YAML::NodeType::Map);
+      bool replaced = false;
+      for (const auto& entry : root) {
+        const bool first = !replaced && isRobots(entry.first);
+        replaced = replaced || first;
+        copy.force_insert(entry.first, first ? mapping : entry.second);
+      }
+      root.reset(copy);
+    }
+  }
+
   // A copy of the mapping (or null) `map` with parts[index...] set to `value` into `result`, or a
   // problem. Only the mappings along the path are new; every other node is shared, never changed,
   // so that nodes the file shares through YAML aliases keep their values elsewhere.
@@ -442,8 +429,31 @@ Scene Parser::parse(const std::string& text_in, const std::vector<SceneOverride>
   if (require(top, "world", 1, "")) parseWorld(top.at("world"), scene);
   int robots_line = 1;
   if (require(top, "robots", 1, "")) {
-    robots_line = top.at("robots").line;
-    parseRobots(top.at("robots"), scene);
+    const Field& field = top.at("robots");
+    robots_line = field.line;
+    if (field.value.IsMap()) {
+      // The mapping form: the robot list under `fleet`, every other key a fleet setting.
+      bool has_list = false;
+      for (const auto& entry : field.value) {
+        if (!has_list && entry.first.IsScalar() && entry.first.Scalar() == kRobotListKey) {
+          has_list = true;
+          robots_line = lineOf(entry.first);
+          parseRobots(Field{entry.second, robots_line, std::string("robots.") + kRobotListKey},
+                      scene);
+        }
+      }
+      // Duplicate keys (also a second list) are reported here, unknown ones by the robots layer.
+      scene.robot_settings = settings(field.value, field.line, "robots");
+      auto& entries = scene.robot_settings.entries;
+      entries.erase(std::remove_if(entries.begin(), entries.end(),
+                                   [](const auto& entry) { return entry.first == kRobotListKey; }),
+                    entries.end());
+      if (!has_list)
+        error(field.line, fmt::format("missing required key 'robots.{}' (the robot list)",
+                                      kRobotListKey));
+    } else {
+      parseRobots(field, scene);
+    }
   }
   checkPartners(scene, robots_line);
   if (bounds_known_) checkPlacement(scene);
@@ -695,7 +705,7 @@ void Parser::parseObjects(const Field& field, Scene& scene) {
 
 void Parser::parseRobots(const Field& field, Scene& scene) {
   if (!field.value.IsSequence()) {
-    error(field.line, fmt::format("robots: must be a list ({})", describe(field.value)));
+    error(field.line, fmt::format("{}: must be a list ({})", field.path, describe(field.value)));
     return;
   }
   std::map<std::string, int> first_line_of_name;
@@ -955,18 +965,7 @@ bool Scene::operator==(const Scene& other) const {
          bounds_max == other.bounds_max && wall_height == other.wall_height &&
          wall_thickness == other.wall_thickness && walls == other.walls &&
          map_image == other.map_image && objects == other.objects && robots == other.robots &&
-         sensors == other.sensors && planner == other.planner;
-}
-
-const Settings* Settings::find(const std::string& key) const {
-  for (const auto& [name, node] : entries) {
-    if (name == key) return &node;
-  }
-  return nullptr;
-}
-
-bool Settings::operator==(const Settings& other) const {
-  return kind == other.kind && value == other.value && entries == other.entries;
+         robot_settings == other.robot_settings && sensors == other.sensors && planner == other.planner;
 }
 
 const RobotSpec* Scene::findRobot(const std::string& robot_name) const {
@@ -980,66 +979,7 @@ double defaultFootprintRadius(RobotType type) { return type == RobotType::Ugv ? 
 
 double defaultBodyHeight(RobotType type) { return type == RobotType::Ugv ? 0.40 : 0.10; }
 
-std::string SceneDiagnostic::str() const {
-  if (line <= 0) return file + ": " + message;
-  return file + ":" + std::to_string(line) + ": " + message;
-}
-
 std::string SceneOverride::option() const { return "--set " + key + "=" + value; }
-
-namespace {
-std::string joinDiagnostics(const std::vector<SceneDiagnostic>& diagnostics) {
-  std::string text;
-  for (const auto& diagnostic : diagnostics) text += (text.empty() ? "" : "\n") + diagnostic.str();
-  return text;
-}
-}  // namespace
-
-SceneError::SceneError(std::vector<SceneDiagnostic> diagnostics)
-    : std::runtime_error(joinDiagnostics(diagnostics)), diagnostics_(std::move(diagnostics)) {}
-
-SettingsDiagnostics::SettingsDiagnostics(const Scene& scene)
-    : file_(scene.source_file.string()), override_lines_(scene.override_lines) {
-  if (file_.empty()) file_ = scene.name + ".yaml";
-}
-
-void SettingsDiagnostics::error(int line, const std::string& message) {
-  errors_.push_back({file_, line, message});
-}
-
-void SettingsDiagnostics::checkKeys(const Settings& node, const std::string& path,
-                                    const std::vector<std::string>& known) {
-  if (node.kind != Settings::Kind::Map) {
-    error(node.line, path + ": must be a mapping (" + node.value + ")");
-    return;
-  }
-  for (const auto& [key, child] : node.entries) {
-    if (std::find(known.begin(), known.end(), key) != known.end()) continue;
-    unknown_.push_back({file_, child.line, unknownKeyMessage(path, key, known)});
-  }
-}
-
-void SettingsDiagnostics::throwIfAny() const {
-  if (empty()) return;
-  throw SceneError(sortAndLocate(unknown_, errors_, override_lines_));
-}
-
-std::string unknownKeyMessage(const std::string& path, const std::string& key,
-                              const std::vector<std::string>& known) {
-  auto qualified = [&](const std::string& name) { return path.empty() ? name : path + "." + name; };
-  std::string best;
-  std::size_t best_distance = std::string::npos;
-  for (const std::string& candidate : known) {
-    const std::size_t distance = editDistance(key, candidate);
-    if (distance < best_distance) best_distance = distance, best = candidate;
-  }
-  if (best_distance <= std::max<std::size_t>(2, key.size() / 3)) {
-    return fmt::format("unknown key '{}' (did you mean '{}'?)", qualified(key), qualified(best));
-  }
-  if (known.empty())
-    return fmt::format("unknown key '{}' ({} takes no keys yet)", qualified(key), path);
-  return fmt::format("unknown key '{}' (known keys: {})", qualified(key), join(known));
-}
 
 std::string toString(ObjectType type) {
   switch (type) {
@@ -1133,13 +1073,17 @@ std::string writeScene(const Scene& scene) {
     }
   }
   out += "robots:\n";
+  // With settings, the mapping form: the list under `fleet`, then the settings.
+  const bool mapping = !scene.robot_settings.entries.empty();
+  if (mapping) out += std::string("  ") + kRobotListKey + ":\n";
   for (const RobotSpec& robot : scene.robots) {
-    out += "  - {name: " + robot.name + ", type: " + toString(robot.type) + ", pose: [" +
+    out += std::string(mapping ? "    " : "") + "  - {name: " + robot.name + ", type: " + toString(robot.type) + ", pose: [" +
            formatNumber(robot.position.x()) + ", " + formatNumber(robot.position.y()) + ", " +
            formatNumber(radiansToDegrees(robot.yaw)) + "]";
     if (!robot.partner.empty()) out += ", partner: " + robot.partner;
     out += "}\n";
   }
+  if (mapping) writeSettings(scene.robot_settings, 2, out);
   if (!scene.sensors.entries.empty()) {
     out += "sensors:\n";
     writeSettings(scene.sensors, 2, out);

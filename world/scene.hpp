@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "world/settings.hpp"
+
 namespace ugvmav::world {
 
 /// An inner wall: a straight segment in the floor plane, world frame, metres.
@@ -82,27 +84,9 @@ struct MapImage {
   bool operator==(const MapImage& other) const;
 };
 
-/// A section of the scene file that a higher layer reads and validates (`sensors:`, `planner:`):
-/// its keys in file order, each with its line, values as written.
-struct Settings {
-  enum class Kind { Scalar, Map, Other };
-  Kind kind = Kind::Map;
-  int line = 1;       ///< line of the key that holds this node
-  std::string value;  ///< a scalar as written; for Other, how it looks (for messages)
-  std::vector<std::pair<std::string, Settings>> entries;  ///< a map's keys in file order
-  /// The entry of a map with this key, or nullptr.
-  const Settings* find(const std::string& key) const;
-  /// Same structure and values (lines are not compared).
-  bool operator==(const Settings& other) const;
-};
-
-/// The lines that a scene's `--set` overrides were given, numbered after the file's own lines so
-/// that a problem found there names the override instead of a line of the file.
-struct OverrideLines {
-  int first_line = 0;  ///< first line number given to the override
-  int last_line = 0;   ///< last line number given to it (a value may span lines)
-  std::string option;  ///< the override as named in messages: "--set KEY=VALUE"
-};
+/// The key of the robot list in the mapping form of a scene's `robots:` section (`robots:` as a
+/// list is the same as `robots: {fleet: LIST}`).
+inline constexpr const char* kRobotListKey = "fleet";
 
 /// A validated scene. Immutable once built by parseScene/loadScene.
 struct Scene {
@@ -117,6 +101,9 @@ struct Scene {
   std::optional<MapImage> map_image;
   std::vector<SceneObject> objects;
   std::vector<RobotSpec> robots;
+  /// The settings of the `robots:` section in its mapping form (`ugv:`, `mav:`, ...; every key
+  /// but `fleet`, the robot list), validated by the robots layer (robots/robot_config.hpp).
+  Settings robot_settings;
   Settings sensors;  ///< the `sensors:` section, validated by the sensors layer
                      ///< (sensors/sensor_config.hpp)
   Settings planner;  ///< the `planner:` section, validated by the planner layer
@@ -128,26 +115,6 @@ struct Scene {
   /// The robot with this name, or nullptr.
   const RobotSpec* findRobot(const std::string& robot_name) const;
   bool operator==(const Scene& other) const;
-};
-
-/// One problem found in a scene file, at a 1-based line of that file; or in a `--set` override of
-/// it, with `file` naming the override ("--set KEY=VALUE") and no line (0).
-struct SceneDiagnostic {
-  std::string file;
-  int line = 1;
-  std::string message;
-  std::string str() const;  ///< "FILE:LINE: message", or "--set KEY=VALUE: message" (line 0)
-};
-
-/// Bad scene input: every problem found, unknown keys first, each as FILE:LINE: message (or
-/// --set KEY=VALUE: message).
-class SceneError : public std::runtime_error {
- public:
-  explicit SceneError(std::vector<SceneDiagnostic> diagnostics);
-  const std::vector<SceneDiagnostic>& diagnostics() const { return diagnostics_; }
-
- private:
-  std::vector<SceneDiagnostic> diagnostics_;
 };
 
 /// Cells of the planning grid at 0.05 m above which a world is refused: 64 Mi cells, i.e. 1 GiB at
@@ -192,35 +159,6 @@ Scene parseScene(const std::string& text, const std::string& display_name,
 
 /// Writes a scene back as YAML text that parseScene reads into an equal scene.
 std::string writeScene(const Scene& scene);
-
-/// The message for an unknown key `key` under `path` ("" at the top) of a scene file: with
-/// "did you mean" for a close known key, else the list of known keys. Shared by every layer
-/// that reads a part of a scene file.
-std::string unknownKeyMessage(const std::string& path, const std::string& key,
-                              const std::vector<std::string>& known);
-
-/// The problems found reading a settings section of a scene (`sensors:`, `planner:`), each at
-/// FILE:LINE (or named by the `--set` override whose line it is), reported unknown keys first and
-/// each group in line order, the file's lines before the overrides'.
-class SettingsDiagnostics {
- public:
-  explicit SettingsDiagnostics(const Scene& scene);
-  void error(int line, const std::string& message);
-  /// Reports each key of `node` that is not in `known` (with a did-you-mean), or `node` not
-  /// being a mapping (`path` names it).
-  void checkKeys(const Settings& node, const std::string& path,
-                 const std::vector<std::string>& known);
-  /// Whether an error other than an unknown key was found.
-  bool hasErrors() const { return !errors_.empty(); }
-  bool empty() const { return unknown_.empty() && errors_.empty(); }
-  /// Throws SceneError with everything found, when anything was.
-  void throwIfAny() const;
-
- private:
-  std::string file_;
-  std::vector<OverrideLines> override_lines_;
-  std::vector<SceneDiagnostic> unknown_, errors_;
-};
 
 /// Scene-file names of the enums.
 std::string toString(ObjectType type);

@@ -317,10 +317,10 @@ TEST_CASE("settings diagnostics at an overridden key name the option") {
 }
 
 TEST_CASE("a --set key cannot go through a list or a single value, nor be malformed") {
-  auto errors = errorsWith(kOverrideBase, {{"robots.foo", "1"}});
+  auto errors = errorsWith(kOverrideBase, {{"robots.fleet.foo", "1"}});
   REQUIRE(errors.size() == 1);
   CHECK(errors[0].str() ==
-        "--set robots.foo=1: cannot set 'robots.foo': 'robots' is a list, not "
+        "--set robots.fleet.foo=1: cannot set 'robots.fleet.foo': 'robots.fleet' is a list, not "
         "a mapping (--set reaches mapping keys only)");
   errors = errorsWith(kOverrideBase, {{"seed.x", "1"}});
   REQUIRE(errors.size() == 1);
@@ -342,7 +342,7 @@ TEST_CASE("a --set key cannot go through a list or a single value, nor be malfor
   REQUIRE(errors.size() == 1);
   CHECK(errors[0].str().find("--set planner.ip={node_limit: : the value is not valid YAML") == 0);
   // Every malformed override is reported, not only the first.
-  CHECK(errorsWith(kOverrideBase, {{"seed.x", "1"}, {"robots.foo", "1"}}).size() == 2);
+  CHECK(errorsWith(kOverrideBase, {{"seed.x", "1"}, {"robots.fleet.foo", "1"}}).size() == 2);
 }
 
 TEST_CASE("a file problem elsewhere keeps its FILE:LINE next to a --set problem") {
@@ -384,4 +384,48 @@ TEST_CASE(
   CHECK(scene.sensors.find("lrf")->find("rate")->value == "20");
   CHECK(scene.sensors.find("sonar")->find("rate")->value == "10");
   CHECK(scene.sensors.find("sonar")->find("rate")->line == 11);
+}
+
+TEST_CASE("robots: as a mapping holds the list under fleet and the robot settings beside it") {
+  const std::string list = R"(name: pair
+world: {size: [10, 8]}
+robots:
+  - {name: ugv1, type: ugv, pose: [1, 1, 0]}
+  - {name: mav1, type: mav, pose: [1, 1.7, 0], partner: ugv1}
+)";
+  const std::string mapping = R"(name: pair
+world: {size: [10, 8]}
+robots:
+  fleet:
+    - {name: ugv1, type: ugv, pose: [1, 1, 0]}
+    - {name: mav1, type: mav, pose: [1, 1.7, 0], partner: ugv1}
+  mav: {pose_drift: false}
+)";
+  const world::Scene from_list = world::parseScene(list, "list.yaml", ".");
+  const world::Scene from_mapping = world::parseScene(mapping, "mapping.yaml", ".");
+  CHECK(from_list.robots == from_mapping.robots);
+  CHECK(from_list.robot_settings.entries.empty());
+  REQUIRE(from_mapping.robot_settings.find("mav") != nullptr);
+  CHECK(from_mapping.robot_settings.find("mav")->find("pose_drift")->value == "false");
+  CHECK(from_mapping.robot_settings.find("mav")->line == 7);
+  CHECK(from_mapping.robot_settings.find("fleet") == nullptr);
+  // Written and read back: the same scene.
+  CHECK(world::parseScene(world::writeScene(from_mapping), "again.yaml", ".") == from_mapping);
+  CHECK(world::parseScene(world::writeScene(from_list), "again.yaml", ".") == from_list);
+  // A key below robots turns the list into the mapping; a list for robots keeps the settings.
+  const world::Scene set = parseWith(list, {{"robots.mav.pose_drift", "false"}});
+  CHECK(set.robots == from_list.robots);
+  CHECK(set.robot_settings == from_mapping.robot_settings);
+  const world::Scene moved = parseWith(
+      mapping, {{"robots", "[{name: u, type: ugv, pose: [2, 2, 0]}]"}});
+  REQUIRE(moved.robots.size() == 1);
+  CHECK(moved.robots[0].name == "u");
+  CHECK(moved.robot_settings == from_mapping.robot_settings);
+  // Without the list, or with a bad one.
+  auto errors = errorsWith("name: x\nworld: {size: [4, 4]}\nrobots: {mav: {}}\n", {});
+  REQUIRE_FALSE(errors.empty());
+  CHECK(errors[0].str() == "test.yaml:3: missing required key 'robots.fleet' (the robot list)");
+  errors = errorsWith("name: x\nworld: {size: [4, 4]}\nrobots: {fleet: 3}\n", {});
+  REQUIRE_FALSE(errors.empty());
+  CHECK(errors[0].str() == "test.yaml:3: robots.fleet: must be a list (3)");
 }

@@ -61,7 +61,7 @@ LoadedScene loadScene(const std::string& file) { return loadScene(file, {}); }
 LoadedScene loadScene(const std::string& file, const std::vector<std::string>& set_options) {
   std::vector<world::SceneOverride> overrides;
   for (const std::string& option : set_options) overrides.push_back(parseSetOption(option));
-  LoadedScene loaded{world::loadScene(file, overrides), {}, {}};
+  LoadedScene loaded{world::loadScene(file, overrides), {}, {}, {}};
   std::vector<world::SceneDiagnostic> problems;
   try {
     loaded.sensors = sensors::readSensorConfig(loaded.scene);
@@ -70,6 +70,11 @@ LoadedScene loadScene(const std::string& file, const std::vector<std::string>& s
   }
   try {
     loaded.planner = planner::readPlannerConfig(loaded.scene);
+  } catch (const world::SceneError& error) {
+    problems.insert(problems.end(), error.diagnostics().begin(), error.diagnostics().end());
+  }
+  try {
+    loaded.fleet = robots::readFleetParams(loaded.scene);
   } catch (const world::SceneError& error) {
     problems.insert(problems.end(), error.diagnostics().begin(), error.diagnostics().end());
   }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "planner/planner_config.hpp"
+#include "robots/robot_config.hpp"
 #include "sensors/sensor_config.hpp"
 #include "world/ground_truth.hpp"
 #include "world/ray_caster.hpp"
@@ -24,11 +25,12 @@ struct InputError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// A scene with its validated sensor and planner settings.
+/// A scene with its validated sensor, planner and fleet settings.
 struct LoadedScene {
   world::Scene scene;
   sensors::SensorConfig sensors;
   planner::PlannerConfig planner;
+  robots::FleetParams fleet;
 };
 
 /// Comma-separated finite numbers, between `min_count` and `max_count` of them; otherwise an
@@ -37,8 +39,8 @@ std::vector<double> parseNumbers(const std::string& text, const std::string& opt
                                  std::size_t min_count, std::size_t max_count,
                                  const std::string& form);
 
-/// Loads and validates a scene and its `sensors:` and `planner:` sections (throws
-/// world::SceneError with the problems of both sections, sorted unknown keys first per section).
+/// Loads and validates a scene and its `sensors:`, `planner:` and robot settings (throws
+/// world::SceneError with the problems of every section, sorted unknown keys first per section).
 LoadedScene loadScene(const std::string& file);
 
 /// Loads a scene like loadScene(file) after applying the repeated `--set KEY=VALUE` options, raw

@@ -73,10 +73,17 @@ TEST_CASE("bad --set values and keys read like the file's errors, naming the opt
   CHECK(errorsOf(kScene, {"sensors.robots.nobody.lrf.beams=10"}) ==
         std::vector<std::string>{"--set sensors.robots.nobody.lrf.beams=10: "
                                  "sensors.robots.nobody: 'nobody' is not a robot of this scene"});
+  // A key below robots makes the robot list robots.fleet: robots.ugv1 is no fleet setting.
   CHECK(errorsOf(kScene, {"robots.ugv1.pose=[1, 1, 0]"}) ==
-        std::vector<std::string>{"--set robots.ugv1.pose=[1, 1, 0]: cannot set 'robots.ugv1.pose': "
-                                 "'robots' is a list, not a mapping (--set reaches mapping keys "
-                                 "only)"});
+        std::vector<std::string>{"--set robots.ugv1.pose=[1, 1, 0]: unknown key 'robots.ugv1' "
+                                 "(did you mean 'robots.ugv'?)"});
+  CHECK(errorsOf(kScene, {"robots.fleet.ugv1=1"}) ==
+        std::vector<std::string>{"--set robots.fleet.ugv1=1: cannot set 'robots.fleet.ugv1': "
+                                 "'robots.fleet' is a list, not a mapping (--set reaches mapping "
+                                 "keys only)"});
+  CHECK(errorsOf(kScene, {"robots.mav.pose_drift=maybe"}) ==
+        std::vector<std::string>{"--set robots.mav.pose_drift=maybe: robots.mav.pose_drift: must "
+                                 "be true or false (maybe)"});
 }
 
 TEST_CASE("problems in the file keep FILE:LINE next to those of --set") {

@@ -12,6 +12,7 @@
 #include "tools/cli/bench_command.hpp"
 #include "tools/cli/cli_common.hpp"
 #include "tools/cli/drive_command.hpp"
+#include "tools/cli/keys_command.hpp"
 #include "tools/cli/map_command.hpp"
 #include "tools/cli/render_command.hpp"
 #include "tools/cli/run_command.hpp"
@@ -306,6 +307,14 @@ int main(int argc, char** argv) {
                    "Branch-and-bound nodes the IP may use before falling back to greedy")
       ->capture_default_str();
 
+  tools::KeysOptions keys_options;
+  CLI::App* keys = app.add_subcommand(
+      "keys", "Print every settable scene key: type, range, unit, default, meaning");
+  keys->add_flag("--markdown", keys_options.markdown,
+                 "Print the Markdown tables of docs/ (with their marker comments)");
+  keys->add_option("--update-docs", keys_options.update_docs,
+                   "Write the tables into the marked blocks of DIR/*.md");
+
   if (argc == 1) {
     std::cerr << app.help();
     return tools::kExitBadInput;
@@ -314,7 +323,7 @@ int main(int argc, char** argv) {
       app.get_subcommands([&](const CLI::App* sub) { return sub->get_name() == argv[1]; })
           .empty()) {
     std::cerr << "ugvmav: unknown command '" << argv[1]
-              << "' (commands: check, topdown, run, study, sense, map, allocate, bench, drive)\n"
+              << "' (commands: check, topdown, run, study, sense, map, allocate, bench, drive, keys)\n"
               << "Run 'ugvmav --help' for usage.\n";
     return tools::kExitBadInput;
   }
@@ -346,6 +355,7 @@ int main(int argc, char** argv) {
     if (drive->parsed()) return tools::runDrive(drive_options);
     if (map->parsed()) return tools::runMap(map_options);
     if (allocate->parsed()) return tools::runAllocate(allocate_options);
+    if (keys->parsed()) return tools::runKeys(keys_options);
   } catch (const world::SceneError& scene_error) {
     std::cerr << scene_error.what() << "\n";
     return tools::kExitBadInput;

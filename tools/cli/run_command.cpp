@@ -175,25 +175,12 @@ int runRun(const RunOptions& options) {
     throw InputError(fmt::format("--snapshots: must be 0 (none) or a number of iterations ({})",
                                  options.snapshots));
   const world::RayCasterBackend backend = rayCasterBackend(options.raycaster);
-  // Fleet settings that no scene key holds yet are --set keys of their own.
-  robots::FleetParams fleet_params;
-  std::vector<std::string> scene_sets;
-  for (const std::string& set : options.set) {
-    const std::string key = set.substr(0, set.find('='));
-    if (key == "robots.mav.pose_drift") {
-      const std::string value = set.size() > key.size() ? set.substr(key.size() + 1) : "";
-      if (value != "true" && value != "false")
-        throw InputError("--set " + set + ": robots.mav.pose_drift must be true or false");
-      fleet_params.drift.enabled = value == "true";
-      continue;
-    }
-    scene_sets.push_back(set);
-  }
   // From here on SIGINT / SIGTERM end the run with its outputs written (a signal before the
   // loop starts ends it at once), until summary.json is written.
   g_stop_requested = 0;
   const SignalGuard guard;
-  LoadedScene loaded = loadScene(options.scene_file, scene_sets);
+  LoadedScene loaded = loadScene(options.scene_file, options.set);
+  const robots::FleetParams& fleet_params = loaded.fleet;
   if (options.seed) loaded.scene.seed = *options.seed;
   const std::uint64_t seed = loaded.scene.seed;
   const std::filesystem::path out =

@@ -194,13 +194,8 @@ struct Study {
   }
 };
 
-// The scene --set options of one grid cell (the allocator and the fleet's keys left out).
-std::vector<std::string> sceneSets(const RunSpec& run) {
-  std::vector<std::string> sets;
-  for (const std::string& set : study::setOptions(run))
-    if (set.rfind("robots.mav.pose_drift=", 0) != 0) sets.push_back(set);
-  return sets;
-}
+// The scene --set options of one grid cell (the allocator left out).
+std::vector<std::string> sceneSets(const RunSpec& run) { return study::setOptions(run); }
 
 // Loads each scene with each override combination the runs use, as `ugvmav run` will; a
 // problem is reported at the plan line of the key it concerns.

@@ -50,24 +50,19 @@ const std::vector<std::string> kPlanKeys = {
 // the key is refused altogether.
 bool checkOverride(const std::string& section, const std::string& key,
                    const std::vector<std::string>& values, int line, Problems& problems) {
-  if (key == "robots" || key.rfind("robots.", 0) == 0) {
-    if (key != "robots.mav.pose_drift") {
-      problems.add(line,
-                   section + ": " + key +
-                       ": robots are set by fleet_sizes and starts, not the plan's overrides");
-      return false;
-    }
+  // The robot list (robots, robots.fleet...) comes from the plan's fleets; the robot settings
+  // (robots.ugv..., robots.mav...) are ordinary scene keys.
+  const std::string list = std::string("robots.") + world::kRobotListKey;
+  if (key == "robots" || key == list || key.rfind(list + ".", 0) == 0) {
+    problems.add(line, section + ": " + key +
+                           ": robots are set by fleet_sizes and starts, not the plan's overrides");
+    return false;
   }
   if (key == kAllocatorKey)
     for (const std::string& allocator : values)
       if (allocator != "ip" && allocator != "greedy")
         problems.add(line,
                      section + ": planner.allocator must be ip or greedy (" + allocator + ")");
-  if (key == "robots.mav.pose_drift")
-    for (const std::string& drift : values)
-      if (drift != "true" && drift != "false")
-        problems.add(line,
-                     section + ": robots.mav.pose_drift must be true or false (" + drift + ")");
   return true;
 }
 
