@@ -25,8 +25,8 @@ const world::KeyTable<ExplorationParams>& explorationKeys() {
                 "flown at most this far since its last marker fix",
                 [](auto& s) -> auto& { return s.fresh_fix_distance; }),
       K::flag("check_allocations",
-              "check every allocation of a run against every constraint (default true in debug "
-              "builds); the count is the summary's constraint_violations",
+              "check every allocation of a run against every constraint; the count is the "
+              "summary's constraint_violations",
               [](auto& s) -> auto& { return s.check_allocations; }),
   };
   return keys;
