@@ -26,7 +26,9 @@ const world::KeyTable<DriftParams>& driftKeys() {
   return keys;
 }
 
-void DriftParams::validate() const { world::checkKeyRanges(driftKeys(), *this, "robots.mav.drift"); }
+void DriftParams::validate() const {
+  world::checkKeyRanges(driftKeys(), *this, "robots.mav.drift");
+}
 
 MavPoseEstimate::MavPoseEstimate(const DriftParams& params, const Eigen::Isometry3d& start,
                                  world::Rng rng)

@@ -40,7 +40,8 @@ TEST_CASE("robot settings set the fleet's parameters; none keep the defaults") {
       "plain.yaml", "."));
   CHECK(plain.drift.enabled == defaults.drift.enabled);
   CHECK(plain.ugv.max_speed == defaults.ugv.max_speed);
-  const robots::FleetParams params = read(R"(  ugv: {max_speed: 0.4, max_turn_rate_deg: 90, yield_distance: 3}
+  const robots::FleetParams params = read(R"(  ugv:
+    {max_speed: 0.4, max_turn_rate_deg: 90, yield_distance: 3}
   mav:
     pose_drift: false
     thrust_noise: 0.05

@@ -20,7 +20,8 @@ const world::KeyTable<RangeNoise>& rangeNoiseKeys() {
                 "the bias is drawn once per sensor from N(bias_mean, bias_stddev)",
                 [](auto& s) -> auto& { return s.bias_mean; }),
       K::number("bias_stddev", Range::atLeast(0), "m",
-                "and, with equal probability, added or subtracted (Gazebo's model)",
+                "stddev of that draw; the bias is added or subtracted with equal probability "
+                "(Gazebo)",
                 [](auto& s) -> auto& { return s.bias_stddev; }),
       K::number("quantisation", Range::atLeast(0), "m",
                 "returns are rounded to multiples of it (0 = off)",

@@ -121,7 +121,9 @@ class OverrideApplier {
   static void robotsInMappingForm(YAML::Node& root, std::vector<std::string>& path,
                                   const YAML::Node& value) {
     if (path[0] != "robots" || !root.IsMap()) return;
-    auto isRobots = [](const YAML::Node& key) { return key.IsScalar() && key.Scalar() == "robots"; };
+    auto isRobots = [](const YAML::Node& key) {
+      return key.IsScalar() && key.Scalar() == "robots";
+    };
     YAML::Node robots, robots_key;
     for (const auto& entry : root) {
       if (!isRobots(entry.first)) continue;
@@ -965,7 +967,8 @@ bool Scene::operator==(const Scene& other) const {
          bounds_max == other.bounds_max && wall_height == other.wall_height &&
          wall_thickness == other.wall_thickness && walls == other.walls &&
          map_image == other.map_image && objects == other.objects && robots == other.robots &&
-         robot_settings == other.robot_settings && sensors == other.sensors && planner == other.planner;
+         robot_settings == other.robot_settings && sensors == other.sensors &&
+         planner == other.planner;
 }
 
 const RobotSpec* Scene::findRobot(const std::string& robot_name) const {

@@ -253,7 +253,8 @@ void appendKeys(KeyTable<Outer>& table, const std::string& prefix, const KeyTabl
 
 /// The keys of `table` whose first name part is one of `sections` ("lrf" of "lrf.beams").
 template <class Struct>
-KeyTable<Struct> keysUnder(const KeyTable<Struct>& table, const std::vector<std::string>& sections) {
+KeyTable<Struct> keysUnder(const KeyTable<Struct>& table,
+                           const std::vector<std::string>& sections) {
   KeyTable<Struct> result;
   for (const Key<Struct>& key : table) {
     const std::string first = key.name.substr(0, key.name.find('.'));

@@ -31,7 +31,8 @@ const world::KeyTable<Toy>& toyKeys() {
                   [](auto& s) -> auto& { return s.length; }),
         K::angle("angle_deg", Range::closed(-90, 90), "deg", "an angle",
                  [](auto& s) -> auto& { return s.angle; }),
-        K::count("count", Range::closed(1, 100), "a count", [](auto& s) -> auto& { return s.count; }),
+        K::count("count", Range::closed(1, 100), "a count",
+                 [](auto& s) -> auto& { return s.count; }),
         K::flag("flag", "a flag", [](auto& s) -> auto& { return s.flag; }),
         K::choice("mode", {"slow", "fast"}, "a choice", [](auto& s) -> auto& { return s.mode; }),
     };
@@ -95,7 +96,8 @@ TEST_CASE("a key table reports bad values at FILE:LINE, unknown keys first") {
       "  inner: {weight: -1, wieght: 1}\n  lenght: 1\n  extra: 1\n",
       toy);
   REQUIRE(errors.size() == 9);
-  CHECK(errors[0] == "toy.yaml:10: unknown key 'toy.inner.wieght' (did you mean 'toy.inner.weight'?)");
+  CHECK(errors[0] ==
+        "toy.yaml:10: unknown key 'toy.inner.wieght' (did you mean 'toy.inner.weight'?)");
   CHECK(errors[1] == "toy.yaml:11: unknown key 'toy.lenght' (did you mean 'toy.length'?)");
   CHECK(errors[2] ==
         "toy.yaml:12: unknown key 'toy.extra' (known keys: length, angle_deg, count, flag, mode, "
@@ -109,13 +111,15 @@ TEST_CASE("a key table reports bad values at FILE:LINE, unknown keys first") {
   // Nothing bad was stored.
   CHECK(toy.length == 1.5);
   CHECK(toy.count == 3);
-  const auto more = read("  length: .inf\n  count: many\n  inner: {weight: -1}\n  mode: [a]\n", toy);
+  const auto more =
+      read("  length: .inf\n  count: many\n  inner: {weight: -1}\n  mode: [a]\n", toy);
   REQUIRE(more.size() == 4);
   CHECK(more[0] == "toy.yaml:5: toy.length: must be finite (.inf)");
   CHECK(more[1] == "toy.yaml:6: toy.count: must be a number (many)");
   CHECK(more[2] == "toy.yaml:7: toy.inner.weight: must be >= 0 (-1)");
   CHECK(more[3].find("toy.yaml:8: toy.mode: must be slow or fast") == 0);
-  CHECK(read("  inner: 3\n", toy) == std::vector<std::string>{"toy.yaml:5: toy.inner: must be a mapping (3)"});
+  CHECK(read("  inner: 3\n", toy) ==
+        std::vector<std::string>{"toy.yaml:5: toy.inner: must be a mapping (3)"});
 }
 
 TEST_CASE("a key table checks a struct's ranges as validate() does") {

@@ -323,7 +323,8 @@ int main(int argc, char** argv) {
       app.get_subcommands([&](const CLI::App* sub) { return sub->get_name() == argv[1]; })
           .empty()) {
     std::cerr << "ugvmav: unknown command '" << argv[1]
-              << "' (commands: check, topdown, run, study, sense, map, allocate, bench, drive, keys)\n"
+              << "' (commands: check, topdown, run, study, sense, map, allocate, bench, drive, "
+                 "keys)\n"
               << "Run 'ugvmav --help' for usage.\n";
     return tools::kExitBadInput;
   }
