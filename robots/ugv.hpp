@@ -8,6 +8,7 @@
 
 #include "robots/cylinder_body.hpp"
 #include "world/robot_dimensions.hpp"
+#include "world/settings.hpp"
 #include "world/world.hpp"
 
 class btRigidBody;
@@ -24,6 +25,9 @@ struct UgvParams {
   /// Throws std::invalid_argument naming the offending value.
   void validate() const;
 };
+
+/// The scene keys of a UGV (robots.ugv; its dimensions are world::kUgvDimensions).
+const world::KeyTable<UgvParams>& ugvKeys();
 
 /// The UGV's body. The chassis is one cylinder driven through its velocities (the wheels'
 /// effect) rather than simulated wheels and a caster: a differential drive only ever sets a

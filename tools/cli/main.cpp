@@ -11,6 +11,7 @@
 #include "tools/cli/cli_common.hpp"
 #include "tools/cli/command.hpp"
 #include "tools/cli/drive_command.hpp"
+#include "tools/cli/keys_command.hpp"
 #include "tools/cli/map_command.hpp"
 #include "tools/cli/render_command.hpp"
 #include "tools/cli/run_command.hpp"
@@ -28,7 +29,7 @@ tools::Commands registerCommands(CLI::App& app) {
   for (void (*add)(CLI::App&, tools::Commands&) :
        {tools::registerCheck, tools::registerTopDown, tools::registerRun, tools::registerStudy,
         tools::registerSense, tools::registerRender, tools::registerBench, tools::registerDrive,
-        tools::registerMap, tools::registerAllocate})
+        tools::registerMap, tools::registerAllocate, tools::registerKeys})
     add(app, commands);
   return commands;
 }
@@ -74,7 +75,8 @@ int main(int argc, char** argv) {
       app.get_subcommands([&](const CLI::App* sub) { return sub->get_name() == argv[1]; })
           .empty()) {
     std::cerr << "ugvmav: unknown command '" << argv[1]
-              << "' (commands: check, topdown, run, study, sense, map, allocate, bench, drive)\n"
+              << "' (commands: check, topdown, run, study, sense, map, allocate, bench, drive, "
+                 "keys)\n"
               << "Run 'ugvmav --help' for usage.\n";
     return tools::kExitBadInput;
   }

@@ -37,12 +37,7 @@ std::vector<std::string> Study::arguments(const RunSpec& run) const {
   return args;
 }
 
-std::vector<std::string> sceneSets(const RunSpec& run) {
-  std::vector<std::string> sets;
-  for (const std::string& set : setOptions(run))
-    if (set.rfind("robots.mav.pose_drift=", 0) != 0) sets.push_back(set);
-  return sets;
-}
+std::vector<std::string> sceneSets(const RunSpec& run) { return setOptions(run); }
 
 world::SceneDiagnostic planDiagnostic(const Plan& plan, const RunSpec& run,
                                       const world::SceneDiagnostic& diagnostic) {

@@ -29,7 +29,7 @@ struct Study {
 };
 
 /// The scene `--set` options of a run's grid cell, as `ugvmav run` applies them to the scene
-/// (the allocator and the fleet's own keys left out).
+/// (the allocator left out).
 std::vector<std::string> sceneSets(const RunSpec& run);
 
 /// A problem `ugvmav run` would report for the run's scene and overrides, placed in the plan:
