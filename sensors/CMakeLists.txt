@@ -7,10 +7,19 @@ add_library(ugvmav_sensors
   depth.cpp
   marker_tracker.cpp
   sensor_config.cpp
+  camera_params.cpp
+)
+target_link_libraries(ugvmav_sensors PUBLIC ugvmav_world PRIVATE yaml-cpp fmt::fmt)
+ugvmav_target_defaults(ugvmav_sensors)
+
+# The cameras that render (sensors::Camera through world::Renderer): their own library, so that
+# only what renders links EGL and OpenGL; their model and set-up (camera_params) are in
+# ugvmav_sensors.
+add_library(ugvmav_camera
   camera.cpp
 )
-target_link_libraries(ugvmav_sensors PUBLIC ugvmav_world ugvmav_render PRIVATE yaml-cpp fmt::fmt)
-ugvmav_target_defaults(ugvmav_sensors)
+target_link_libraries(ugvmav_camera PUBLIC ugvmav_sensors ugvmav_render)
+ugvmav_target_defaults(ugvmav_camera)
 
 if(BUILD_TESTING)
   ugvmav_add_unit_test(lrf_test ugvmav_sensors)
@@ -18,5 +27,5 @@ if(BUILD_TESTING)
   ugvmav_add_unit_test(depth_test ugvmav_sensors)
   ugvmav_add_unit_test(marker_tracker_test ugvmav_sensors)
   ugvmav_add_unit_test(sensor_config_test ugvmav_sensors)
-  ugvmav_add_unit_test(camera_test ugvmav_sensors)
+  ugvmav_add_unit_test(camera_test ugvmav_camera)
 endif()

@@ -5,7 +5,7 @@
 #include <map>
 #include <string>
 
-#include "sensors/camera.hpp"
+#include "sensors/camera_params.hpp"
 #include "sensors/depth.hpp"
 #include "sensors/lrf.hpp"
 #include "sensors/marker_tracker.hpp"

@@ -25,7 +25,7 @@ add_executable(ugvmav
   cli/stop_signal.cpp
   cli/bench_study.cpp
 )
-target_link_libraries(ugvmav PRIVATE ugvmav_study ugvmav_planner ugvmav_robots ugvmav_sensors ugvmav_world CLI11::CLI11 fmt::fmt
+target_link_libraries(ugvmav PRIVATE ugvmav_study ugvmav_planner ugvmav_robots ugvmav_camera ugvmav_sensors ugvmav_world CLI11::CLI11 fmt::fmt
                                      nlohmann_json::nlohmann_json ugvmav_opencv_video Threads::Threads)
 target_compile_definitions(ugvmav PRIVATE
   UGVMAV_DEFAULT_BENCH_SCENE="${PROJECT_SOURCE_DIR}/assets/scenes/office_3.yaml"

@@ -11,6 +11,7 @@ add_library(ugvmav_world
   ray_caster.cpp
   bullet_ray_caster.cpp
   random.cpp
+  camera_intrinsics.cpp
 )
 # Embree 3 is the fast ray-casting backend where it is installed (x86-64 Debian: libembree-dev).
 find_package(embree 3 QUIET)
@@ -35,6 +36,8 @@ ugvmav_target_defaults(ugvmav_world)
 find_package(OpenGL REQUIRED COMPONENTS EGL OpenGL)
 add_library(ugvmav_render
   renderer.cpp
+  egl_context.cpp
+  render_scene.cpp
   textures.cpp
 )
 target_link_libraries(ugvmav_render

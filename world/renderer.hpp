@@ -1,6 +1,7 @@
 // Offscreen rendering of the world through EGL and OpenGL 3.3 core, with no display: colour and
 // depth images of the same geometry the ray casters intersect, on a GPU when the machine has one
-// and on the CPU (Mesa llvmpipe, surfaceless) otherwise. No EGL or GL type leaves renderer.cpp.
+// and on the CPU (Mesa llvmpipe, surfaceless) otherwise. No EGL or GL type leaves the
+// renderer's .cpp files (world/egl_context.hpp and world/render_scene.hpp are internal to them).
 #pragma once
 
 #include <Eigen/Geometry>
@@ -10,30 +11,11 @@
 #include <string>
 #include <vector>
 
+#include "world/camera_intrinsics.hpp"
 #include "world/ray_caster.hpp"
 #include "world/scene.hpp"
 
 namespace ugvmav::world {
-
-/// Pinhole intrinsics in the OpenCV / ROS camera_info convention: pixel (u, v) has its centre at
-/// integer coordinates, u to the right, v down, so a point (x, y, z) of the optical frame (m) lands
-/// at u = fx x / z + cx, v = fy y / z + cy. Pixels; clip planes in m.
-struct CameraIntrinsics {
-  int width = 640;
-  int height = 480;
-  double fx = 457.0, fy = 457.0;  ///< focal lengths, pixels
-  double cx = 319.5, cy = 239.5;  ///< principal point, pixels
-  double near_plane = 0.02;       ///< m: nearer surfaces are clipped
-  double far_plane = 100.0;       ///< m: farther surfaces are not drawn (depth 0)
-  /// Square pixels and the principal point in the image centre, for a horizontal field of view
-  /// (rad).
-  static CameraIntrinsics fromHorizontalFov(int width, int height, double fov_horizontal);
-  /// Horizontal and vertical field of view, rad.
-  double fovHorizontal() const;
-  double fovVertical() const;
-  /// Throws std::invalid_argument naming `where` and the offending value.
-  void validate(const std::string& where = "camera") const;
-};
 
 /// A robot as rendered: its ray-casting body (the same prism the ray casters intersect) and what
 /// it looks like.
