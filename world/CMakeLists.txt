@@ -2,6 +2,8 @@
 # Bullet physics world.
 add_library(ugvmav_world
   scene.cpp
+  scene_parser.cpp
+  scene_sections.cpp
   settings.cpp
   map_image.cpp
   geometry.cpp
