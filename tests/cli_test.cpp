@@ -18,28 +18,12 @@ namespace {
 
 const fs::path kSource = UGVMAV_SOURCE_DIR;
 
-struct Result {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
+using Result = test_support::CommandResult;
 using test_support::readFile;
 using test_support::TemporaryDirectory;
 
 // Runs `ugvmav ARGS` (ARGS is shell text) from the source directory.
-Result ugvmav(const std::string& arguments) {
-  TemporaryDirectory directory;
-  const std::string command = "cd '" + kSource.string() + "' && '" UGVMAV_BINARY "' " + arguments +
-                              " >'" + (directory.path / "out").string() + "' 2>'" +
-                              (directory.path / "err").string() + "' </dev/null";
-  const int status = std::system(command.c_str());
-  Result result;
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  result.out = readFile(directory.path / "out");
-  result.err = readFile(directory.path / "err");
-  return result;
-}
+Result ugvmav(const std::string& arguments) { return test_support::ugvmav(arguments); }
 
 std::string firstLine(const std::string& text) { return text.substr(0, text.find('\n')); }
 

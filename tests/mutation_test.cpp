@@ -45,10 +45,25 @@ nlohmann::json mutateJson(nlohmann::json document, std::mt19937& random) {
   std::vector<nlohmann::json::json_pointer> pointers;
   pointersOf(document, nlohmann::json::json_pointer(), pointers);
   const nlohmann::json::json_pointer pointer = pointers[random() % pointers.size()];
-  static const std::vector<nlohmann::json> kReplacements = {
-      nullptr,          0,    -1, 1e308, 2.5, -1e9,  "x", "", true, nlohmann::json::array(),
-      {1, 2},           {"a"}, nlohmann::json::object(), {{"a", 1}}, {{"name", "u"}},
-      {1, 2, 3, 4, 5, 6}, 1e-300, 4294967296.0, 9223372036854775807LL};
+  static const std::vector<nlohmann::json> kReplacements = {nullptr,
+                                                            0,
+                                                            -1,
+                                                            1e308,
+                                                            2.5,
+                                                            -1e9,
+                                                            "x",
+                                                            "",
+                                                            true,
+                                                            nlohmann::json::array(),
+                                                            {1, 2},
+                                                            {"a"},
+                                                            nlohmann::json::object(),
+                                                            {{"a", 1}},
+                                                            {{"name", "u"}},
+                                                            {1, 2, 3, 4, 5, 6},
+                                                            1e-300,
+                                                            4294967296.0,
+                                                            9223372036854775807LL};
   const unsigned action = random() % 4;
   if (action == 0 && !pointer.empty()) {
     nlohmann::json& parent = document[pointer.parent_pointer()];

@@ -22,15 +22,10 @@ using test_support::TemporaryDirectory;
 // Runs `[ENV] ugvmav ARGS` from the source directory; returns the exit code, stdout and stderr.
 int ugvmav(const std::string& arguments, std::string* out = nullptr, std::string* err = nullptr,
            const std::string& environment = "") {
-  TemporaryDirectory logs;
-  const std::string command = "cd '" + kSource.string() + "' && " + environment + " '" +
-                              UGVMAV_BINARY "' " + arguments + " >'" +
-                              (logs.path / "out").string() + "' 2>'" +
-                              (logs.path / "err").string() + "' </dev/null";
-  const int status = std::system(command.c_str());
-  if (out) *out = readFile(logs.path / "out");
-  if (err) *err = readFile(logs.path / "err");
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const test_support::CommandResult result = test_support::ugvmav(arguments, environment);
+  if (out) *out = result.out;
+  if (err) *err = result.err;
+  return result.exit_code;
 }
 
 nlohmann::json jsonOf(const fs::path& file) { return nlohmann::json::parse(readFile(file)); }

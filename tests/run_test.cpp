@@ -24,13 +24,9 @@ using test_support::TemporaryDirectory;
 
 // Runs `ugvmav run ARGS` from the source directory; returns the exit code, stderr in `err`.
 int run(const std::string& arguments, std::string* err = nullptr) {
-  TemporaryDirectory logs;
-  const std::string command = "cd '" + kSource.string() + "' && '" UGVMAV_BINARY "' run " +
-                              arguments + " >/dev/null 2>'" + (logs.path / "err").string() +
-                              "' </dev/null";
-  const int status = std::system(command.c_str());
-  if (err) *err = readFile(logs.path / "err");
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const test_support::CommandResult result = test_support::ugvmav("run " + arguments);
+  if (err) *err = result.err;
+  return result.exit_code;
 }
 
 nlohmann::json summaryOf(const fs::path& out) {

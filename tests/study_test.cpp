@@ -32,13 +32,9 @@ using test_support::TemporaryDirectory;
 
 // Runs `ugvmav study ARGS` from the source directory; returns the exit code, stderr in `err`.
 int study(const std::string& arguments, std::string* err = nullptr) {
-  TemporaryDirectory logs;
-  const std::string command = "cd '" + kSource.string() + "' && '" UGVMAV_BINARY "' study " +
-                              arguments + " >/dev/null 2>'" + (logs.path / "err").string() +
-                              "' </dev/null";
-  const int status = std::system(command.c_str());
-  if (err) *err = readFile(logs.path / "err");
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const test_support::CommandResult result = test_support::ugvmav("study " + arguments);
+  if (err) *err = result.err;
+  return result.exit_code;
 }
 
 // A two-run plan: office_1, allocator ip vs greedy (or another grid), short runs.

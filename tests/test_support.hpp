@@ -54,9 +54,11 @@ inline CommandResult runCommand(const std::string& command) {
 }
 
 #if defined(UGVMAV_BINARY) && defined(UGVMAV_SOURCE_DIR)
-/// Runs `ugvmav ARGUMENTS` (shell text) from the source directory.
-inline CommandResult ugvmav(const std::string& arguments) {
-  return runCommand("cd '" UGVMAV_SOURCE_DIR "' && '" UGVMAV_BINARY "' " + arguments);
+/// Runs `[ENVIRONMENT] ugvmav ARGUMENTS` (shell text; ENVIRONMENT as NAME=value words) from the
+/// source directory.
+inline CommandResult ugvmav(const std::string& arguments, const std::string& environment = "") {
+  return runCommand("cd '" UGVMAV_SOURCE_DIR "' && " + environment + " '" UGVMAV_BINARY "' " +
+                    arguments);
 }
 #endif
 
