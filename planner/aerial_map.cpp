@@ -16,6 +16,7 @@
 #include <system_error>
 
 #include "planner/elevated_map.hpp"
+#include "world/atomic_file.hpp"
 
 namespace ugvmav::planner {
 namespace {
@@ -195,28 +196,19 @@ const std::vector<AerialBlob>& AerialMap::blobs() {
 
 void AerialMap::writePcd(const std::filesystem::path& path) const {
   const auto cloud = toPcl(cloud_);
-  std::filesystem::path temporary = path;
-  temporary += ".partial";
-  pcl::PCDWriter writer;
-  // PCL refuses to write an empty cloud; write the header-only file by hand then.
+  // PCL refuses to write an empty cloud; the header-only file is written as text then.
   if (cloud->empty()) {
-    const std::string header =
+    world::writeFileAtomically(
+        path,
         "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\n"
         "TYPE F F F\nCOUNT 1 1 1\nWIDTH 0\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\n"
-        "DATA ascii\n";
-    std::FILE* file = std::fopen(temporary.c_str(), "wb");
-    if (file == nullptr || std::fwrite(header.data(), 1, header.size(), file) != header.size() ||
-        std::fclose(file) != 0) {
-      throw std::runtime_error("cannot write " + path.string());
-    }
-  } else if (writer.writeBinary(temporary.string(), *cloud) != 0) {
-    std::error_code ignored;
-    std::filesystem::remove(temporary, ignored);
-    throw std::runtime_error("cannot write " + path.string());
+        "DATA ascii\n");
+    return;
   }
-  std::error_code error;
-  std::filesystem::rename(temporary, path, error);
-  if (error) throw std::runtime_error("cannot write " + path.string() + ": " + error.message());
+  world::writeFileAtomicallyWith(path, [&](const std::filesystem::path& temporary) {
+    pcl::PCDWriter writer;
+    return writer.writeBinary(temporary.string(), *cloud) == 0;
+  });
 }
 
 std::vector<Candidate> mavCandidates(const OccupancyGrid& grid,

@@ -11,6 +11,7 @@
 #include <system_error>
 
 #include "planner/allocation.hpp"
+#include "world/atomic_file.hpp"
 #include "world/numeric.hpp"
 
 namespace ugvmav::planner {
@@ -308,17 +309,13 @@ Allocation solveIp(const AllocationInstance& instance, const IpParams& params,
   Model model;
   Allocation allocation = emptyAllocation(instance);
   if (!buildModel(instance, model)) {
-    allocation.solve_ms =
-        world::millisecondsSince(start);
+    allocation.solve_ms = world::millisecondsSince(start);
     return allocation;  // status "empty"
   }
   if (!lp_file.empty()) {
-    const std::string temporary = lp_file + ".partial";
-    if (glp_write_lp(model.problem(), nullptr, temporary.c_str()) != 0)
-      throw std::runtime_error("cannot write " + lp_file);
-    std::error_code error;
-    std::filesystem::rename(temporary, lp_file, error);
-    if (error) throw std::runtime_error("cannot write " + lp_file + ": " + error.message());
+    world::writeFileAtomicallyWith(lp_file, [&](const std::filesystem::path& temporary) {
+      return glp_write_lp(model.problem(), nullptr, temporary.c_str()) == 0;
+    });
   }
 
   glp_iocp parameters;
@@ -338,8 +335,7 @@ Allocation solveIp(const AllocationInstance& instance, const IpParams& params,
     // own; it is reported as such (and the greedy allocation used all the same).
     fallback.status = (result == GLP_ENOPFS || status == GLP_NOFEAS) ? "infeasible" : "fallback";
     fallback.nodes = budget.nodes;
-    fallback.solve_ms =
-        world::millisecondsSince(start);
+    fallback.solve_ms = world::millisecondsSince(start);
     return fallback;
   }
   const std::vector<Column>& columns = model.columns();
@@ -360,8 +356,7 @@ Allocation solveIp(const AllocationInstance& instance, const IpParams& params,
   }
   allocation.status = "optimal";
   allocation.nodes = budget.nodes;
-  allocation.solve_ms =
-      world::millisecondsSince(start);
+  allocation.solve_ms = world::millisecondsSince(start);
   return allocation;
 }
 

@@ -45,4 +45,27 @@ void writeFileAtomically(const std::filesystem::path& path, std::string_view con
   }
 }
 
+void writeFileAtomicallyWith(const std::filesystem::path& path,
+                             const std::function<bool(const std::filesystem::path&)>& write) {
+  const std::filesystem::path directory = path.has_parent_path() ? path.parent_path() : ".";
+  const std::filesystem::path temporary =
+      directory / ("." + path.stem().string() + ".partial" + path.extension().string());
+  bool written = false;
+  try {
+    written = write(temporary);
+  } catch (...) {
+    std::error_code ignored;
+    std::filesystem::remove(temporary, ignored);
+    throw;
+  }
+  std::error_code error;
+  if (written) std::filesystem::rename(temporary, path, error);
+  if (!written || error) {
+    std::error_code ignored;
+    std::filesystem::remove(temporary, ignored);
+    throw std::runtime_error("cannot write " + path.string() +
+                             (error ? ": " + error.message() : std::string()));
+  }
+}
+
 }  // namespace ugvmav::world

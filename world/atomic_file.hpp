@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string_view>
 
 namespace ugvmav::world {
@@ -18,5 +19,13 @@ enum class Durability {
 /// Throws std::runtime_error naming the path when it cannot.
 void writeFileAtomically(const std::filesystem::path& path, std::string_view contents,
                          Durability durability = Durability::Synced);
+
+/// For files a library writes itself (a PCD cloud, an LP model, a video): `write` writes the whole
+/// file at the temporary path it is given (beside `path`, hidden, with `path`'s extension, so
+/// that writers that go by the extension work) and returns true, then the temporary is renamed
+/// over `path`. When `write` returns false or throws, the temporary is removed and `path` left as
+/// it was; throws std::runtime_error naming `path`.
+void writeFileAtomicallyWith(const std::filesystem::path& path,
+                             const std::function<bool(const std::filesystem::path&)>& write);
 
 }  // namespace ugvmav::world

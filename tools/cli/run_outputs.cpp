@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "tools/cli/map_command.hpp"
+#include "world/atomic_file.hpp"
 #include "world/numeric.hpp"
 
 namespace ugvmav::tools {
@@ -174,8 +175,7 @@ std::string snapshotPng(const planner::Exploration& exploration,
   for (const auto& agent : exploration.fleet().agents()) {
     const Eigen::Isometry3d pose = agent->pose();
     robots.push_back(PictureRobot{
-        pose.translation().head<2>(), world::yawOf(pose),
-        agent->kind() == robots::RobotKind::Mav,
+        pose.translation().head<2>(), world::yawOf(pose), agent->kind() == robots::RobotKind::Mav,
         agent->kind() == robots::RobotKind::Mav && agent->state().role == robots::MavRole::Active});
   }
   if (distributed) {
@@ -310,18 +310,19 @@ void warnWorseMetisSplits(const planner::ExplorationMetrics& metrics) {
 void writeSnapshotVideo(const std::vector<std::filesystem::path>& frames,
                         const std::filesystem::path& file) {
   // MJPG in AVI: OpenCV's own writer, no codec library needed.
-  const std::filesystem::path temporary = file.parent_path() / ".video.partial.avi";
-  const cv::Mat first = cv::imread(frames.front().string());
-  cv::VideoWriter writer(temporary.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 4.0,
-                         first.size());
-  if (!writer.isOpened()) throw std::runtime_error("cannot write the video " + temporary.string());
-  for (const std::filesystem::path& frame : frames) {
-    cv::Mat image = cv::imread(frame.string());
-    if (image.size() != first.size()) cv::resize(image, image, first.size());
-    writer.write(image);
-  }
-  writer.release();
-  std::filesystem::rename(temporary, file);
+  world::writeFileAtomicallyWith(file, [&](const std::filesystem::path& temporary) {
+    const cv::Mat first = cv::imread(frames.front().string());
+    cv::VideoWriter writer(temporary.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 4.0,
+                           first.size());
+    if (!writer.isOpened()) return false;
+    for (const std::filesystem::path& frame : frames) {
+      cv::Mat image = cv::imread(frame.string());
+      if (image.size() != first.size()) cv::resize(image, image, first.size());
+      writer.write(image);
+    }
+    writer.release();
+    return true;
+  });
 }
 
 CameraRecorder::CameraRecorder(const LoadedScene& loaded, const world::RobotSpec& robot,
