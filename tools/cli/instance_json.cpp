@@ -106,13 +106,9 @@ planner::AllocationInstance readInstance(const std::string& file) {
 
 namespace {
 
-planner::AllocationInstance instanceFrom(const json& document, const Reader& reader,
-                                         const std::string& file) {
-  if (!document.is_object()) reader.fail("(top level)", "must be an object");
-  reader.onlyKeys(document, "",
-                  {"agents", "targets", "distance", "agent_distance", "ff", "cf",
-                   "min_distance_ugv", "min_distance_mav", "distance_floor", "constraints"});
-  planner::AllocationInstance instance;
+// The instance's "agents" entries.
+std::vector<planner::AllocationAgent> agentsFrom(const json& document, const Reader& reader) {
+  std::vector<planner::AllocationAgent> result;
   const json& agents = reader.array(reader.member(document, "", "agents"), "agents");
   for (std::size_t a = 0; a < agents.size(); ++a) {
     const std::string path = fmt::format("agents[{}]", a);
@@ -139,8 +135,14 @@ planner::AllocationInstance instanceFrom(const json& document, const Reader& rea
     const json& partner = reader.member(agents[a], path, "partner", false);
     if (!partner.is_null())
       agent.partner = reader.index(partner, path + ".partner", static_cast<int>(agents.size()));
-    instance.agents.push_back(agent);
+    result.push_back(agent);
   }
+  return result;
+}
+
+// The instance's "targets" entries.
+std::vector<planner::AllocationTarget> targetsFrom(const json& document, const Reader& reader) {
+  std::vector<planner::AllocationTarget> result;
   const json& targets = reader.array(reader.member(document, "", "targets"), "targets");
   for (std::size_t j = 0; j < targets.size(); ++j) {
     const std::string path = fmt::format("targets[{}]", j);
@@ -155,8 +157,20 @@ planner::AllocationInstance instanceFrom(const json& document, const Reader& rea
     target.position = {reader.number(position[0], path + ".position[0]", -1e6, 1e6),
                        reader.number(position[1], path + ".position[1]", -1e6, 1e6)};
     target.gain = reader.number(reader.member(targets[j], path, "gain"), path + ".gain", 0.0, 1e9);
-    instance.targets.push_back(target);
+    result.push_back(target);
   }
+  return result;
+}
+
+planner::AllocationInstance instanceFrom(const json& document, const Reader& reader,
+                                         const std::string& file) {
+  if (!document.is_object()) reader.fail("(top level)", "must be an object");
+  reader.onlyKeys(document, "",
+                  {"agents", "targets", "distance", "agent_distance", "ff", "cf",
+                   "min_distance_ugv", "min_distance_mav", "distance_floor", "constraints"});
+  planner::AllocationInstance instance;
+  instance.agents = agentsFrom(document, reader);
+  instance.targets = targetsFrom(document, reader);
   const int n = static_cast<int>(instance.agents.size());
   const int t = static_cast<int>(instance.targets.size());
   const json& distance = reader.array(reader.member(document, "", "distance"), "distance");
