@@ -273,7 +273,7 @@ TEST_CASE("the aerial cloud is voxel down-sampled and written as PCD") {
   std::filesystem::remove_all(directory);
 }
 
-TEST_CASE("pose noise on the scans raises the map error; off, the poses are exact") {
+TEST_CASE("pose noise on the scans raises the map error, and off, the poses are exact") {
   double error_exact = 0.0, error_noisy = 0.0;
   for (const bool noisy : {false, true}) {
     planner::MappingParams params;

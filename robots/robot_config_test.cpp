@@ -33,7 +33,7 @@ std::vector<std::string> errorsOf(const std::string& settings) {
 
 }  // namespace
 
-TEST_CASE("robot settings set the fleet's parameters; none keep the defaults") {
+TEST_CASE("robot settings set the fleet's parameters, and none keep the defaults") {
   const robots::FleetParams defaults;
   const robots::FleetParams plain = robots::readFleetParams(world::parseScene(
       "name: plain\nworld: {size: [10, 8]}\nrobots: [{name: u, type: ugv, pose: [1, 1, 0]}]\n",

@@ -32,7 +32,7 @@ struct Setup {
 
 }  // namespace
 
-TEST_CASE("a UGV drives to a reachable goal; its distance is within 5 % of the straight line") {
+TEST_CASE("a UGV drives to a reachable goal, its distance within 5 % of the straight line") {
   Setup setup(room());
   const auto result = robots::driveUgv(setup.world, setup.bodies, 0, {{1, 1}, {6, 3}},
                                        robots::FollowerParams{}, 60.0);

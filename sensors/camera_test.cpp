@@ -83,7 +83,7 @@ TEST_CASE("camera mounts", "[camera]") {
   CHECK(kinect.linear().col(2).z() == Approx(std::sin(marker.tilt)));
 }
 
-TEST_CASE("pixel noise is drawn from the camera's stream; motion blur averages the exposure",
+TEST_CASE("pixel noise is drawn from the camera's stream, and motion blur averages the exposure",
           "[camera]") {
   const world::Scene scene = world::parseScene(kRoom, "room.yaml", ".");
   world::Renderer renderer(scene);

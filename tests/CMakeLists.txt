@@ -65,3 +65,9 @@ catch_discover_tests(mutation_test TEST_PREFIX "mutation_test." WORKING_DIRECTOR
 add_test(NAME golden_test COMMAND ${PROJECT_SOURCE_DIR}/tools/golden check --binary $<TARGET_FILE:ugvmav>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(golden_test PROPERTIES TIMEOUT 1800 LABELS long)
+
+# catch_discover_tests cuts a test name at ';' into two ctest tests that each match no test case
+# and pass without running anything: no TEST_CASE name may contain one.
+add_test(NAME test_names_test
+         COMMAND bash -c "! grep -rn --include='*_test.cpp' 'TEST_CASE(\"[^\"]*;' world sensors robots planner tools tests"
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

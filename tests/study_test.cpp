@@ -90,7 +90,7 @@ std::vector<std::string> jobIds(const fs::path& jobs) {
 
 }  // namespace
 
-TEST_CASE("a tiny study writes results.csv and report.md; jobs through parallel collect alike") {
+TEST_CASE("a tiny study writes results.csv and report.md, and jobs through parallel collect alike") {
   TemporaryDirectory directory;
   const fs::path plan = writePlan(directory.path);
   const fs::path out = directory.path / "local";
