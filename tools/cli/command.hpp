@@ -1,4 +1,4 @@
-// How the `ugvmav` commands register themselves: each command's registerXxx(app, commands)
+// How the `ugvmav` commands register themselves: each command's register<Name>(app, commands)
 // adds its CLI11 subcommand with its options and help texts and appends what runs it; main()
 // parses the command line and runs the one command whose subcommand was given.
 #pragma once
