@@ -100,6 +100,10 @@ struct AgentState {
   double flight_time = 0.0;     ///< s airborne (MAVs)
   double waiting_since = -1.0;  ///< s when it began to yield to another robot, -1 when not
   double waited = 0.0;          ///< s spent yielding in all
+  /// Safety-layer interventions: times its safety layer stopped it short of an obstacle or a
+  /// robot it sensed, times it began to yield to another robot, and times a blocked path made it
+  /// give up its goal so that the planner re-routes it.
+  int safety_stops = 0, yields = 0, reroutes = 0;
 };
 
 /// One robot in the fleet: its spec, its body, its mounted sensors with their random streams,
