@@ -317,7 +317,10 @@ void Fleet::step() {
                           : !state.flight_path.empty() || state.role == MavRole::Passive;
     const bool yielding = busy && mustYield(i);
     if (yielding) {
-      if (state.waiting_since < 0.0) state.waiting_since = time();
+      if (state.waiting_since < 0.0) {
+        state.waiting_since = time();
+        ++state.yields;
+      }
       state.waited += dt;
       if (time() - state.waiting_since > params_.wait_limit) {
         if (agent->kind() == RobotKind::Ugv) agent->follower_->giveUp();
