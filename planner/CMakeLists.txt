@@ -10,6 +10,7 @@ add_library(ugvmav_planner
   allocation.cpp
   allocation_ip.cpp
   distance_field.cpp
+  clear_path.cpp
   planning.cpp
   planner_config.cpp
   iteration.cpp
@@ -30,6 +31,7 @@ if(BUILD_TESTING)
   ugvmav_add_unit_test(mapping_test ugvmav_planner)
   ugvmav_add_unit_test(allocation_test ugvmav_planner)
   ugvmav_add_unit_test(planning_test ugvmav_planner)
+  ugvmav_add_unit_test(clear_path_test ugvmav_planner)
   ugvmav_add_unit_test(planner_config_test ugvmav_planner)
   ugvmav_add_unit_test(exploration_test ugvmav_planner)
   ugvmav_add_unit_test(teams_test ugvmav_planner)

@@ -8,14 +8,7 @@ namespace ugvmav::planner {
 
 std::vector<Eigen::Vector2d> pathWithMargin(const PlanningGrid& grid, const Eigen::Vector2d& from,
                                             const Eigen::Vector2d& to) {
-  const PlanningGrid one = erode(grid);
-  const PlanningGrid two = erode(one);
-  for (const PlanningGrid* space : {&two, &one, &grid}) {
-    std::vector<Eigen::Vector2d> path =
-        simplifyPath(*space, DistanceField(*space, from, {to}).pathTo(to));
-    if (!path.empty()) return path;
-  }
-  return {};
+  return clearPath(grid, from, to);
 }
 
 void closeDisc(PlanningGrid& grid, const Eigen::Vector2d& centre, double radius) {

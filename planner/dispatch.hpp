@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "planner/allocation.hpp"
+#include "planner/clear_path.hpp"
 #include "planner/distance_field.hpp"
 #include "planner/planning.hpp"
 #include "planner/task.hpp"
@@ -21,8 +22,9 @@ namespace ugvmav::planner {
 /// margin).
 inline constexpr double kUgvKeepOut = 0.6;
 
-/// A short path from `from` to `to` over `grid` (world, m; simplified): with two cells of margin
-/// from closed cells where there is one, else one, else none; empty when `to` is unreachable.
+/// A path from `from` to `to` over `grid` (world, m; simplified) that keeps clear of closed cells
+/// where space allows (planner::clearPath with its default settings); empty when `to` is
+/// unreachable.
 std::vector<Eigen::Vector2d> pathWithMargin(const PlanningGrid& grid, const Eigen::Vector2d& from,
                                             const Eigen::Vector2d& to);
 

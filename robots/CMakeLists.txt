@@ -7,6 +7,7 @@ add_library(ugvmav_robots
   drive.cpp
   mav.cpp
   fleet.cpp
+  safety.cpp
   pose_estimate.cpp
   robot_config.cpp
 )
@@ -17,6 +18,8 @@ if(BUILD_TESTING)
   ugvmav_add_unit_test(ugv_test ugvmav_robots)
   ugvmav_add_unit_test(mav_test ugvmav_robots)
   ugvmav_add_unit_test(fleet_test ugvmav_robots)
+  ugvmav_add_unit_test(safety_test ugvmav_robots)
+  ugvmav_add_unit_test(encounter_test ugvmav_robots)
   ugvmav_add_unit_test(pose_estimate_test ugvmav_robots)
   ugvmav_add_unit_test(robot_config_test ugvmav_robots)
 endif()

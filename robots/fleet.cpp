@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -28,6 +29,15 @@ long periodSteps(double physics_rate, double rate, const std::string& what) {
 }
 
 using world::yawOf;
+
+// How long a UGV's safety layer remembers its scans (its LRF sees only ahead: the memory covers
+// its sides and back when it turns or reverses), s, and how far round it, m.
+constexpr double kScanMemory = 1.5, kScanReach = 2.0;
+// A yielding UGV backs away from the robot it yields to while that one heads for it this close,
+// m (its safety layer stops it about 0.8 m short).
+constexpr double kMakeRoomDistance = 1.3;
+// A UGV its safety layer stops this close to its goal, m, has arrived.
+constexpr double kArrivalReach = 0.4;
 
 // The part of a robot the other kind has not: its name in the message.
 template <typename Part>
@@ -114,6 +124,7 @@ void FleetParams::validate(double physics_rate, const sensors::SensorConfig& sen
   mav.validate();
   drift.validate();
   follower.validate();
+  safety.validate();
   world::checkKeyRanges(fleetKeys(), *this, "robots");
   for (const world::RobotSpec& robot : scene.robots) {
     const sensors::SensorSet& set = sensors.forRobot(robot.name);
@@ -280,7 +291,7 @@ Eigen::Vector3d Fleet::trailTarget(const Agent& mav) const {
   return Eigen::Vector3d(last.x(), last.y(), altitude);
 }
 
-bool Fleet::mustYield(std::size_t i) const {
+int Fleet::mustYield(std::size_t i) const {
   const Agent& agent = *agents_[i];
   const Eigen::Vector3d here = agent.pose().translation();
   for (std::size_t j = 0; j < i; ++j) {
@@ -293,17 +304,17 @@ bool Fleet::mustYield(std::size_t i) const {
       const bool moving = other.follower_->status() == FollowStatus::Following ||
                           other.follower_->status() == FollowStatus::BackingOff;
       if (moving && offset.norm() < params_.yield_distance && offset.dot(heading) > 0.0)
-        return true;
+        return static_cast<int>(j);
     } else if (agent.kind() == RobotKind::Mav && (there - here).norm() < params_.mav_separation) {
       // A MAV holds while a MAV of higher priority is close and ahead on its way (an active one
       // towards its next waypoint, a passive one towards its trail point).
       const Eigen::Vector3d goal =
           !agent.state_.flight_path.empty() ? agent.state_.flight_path.front() : trailTarget(agent);
       const Eigen::Vector2d way = (goal - here).head<2>();
-      if (way.norm() > 0.05 && way.dot((there - here).head<2>()) > 0.0) return true;
+      if (way.norm() > 0.05 && way.dot((there - here).head<2>()) > 0.0) return static_cast<int>(j);
     }
   }
-  return false;
+  return -1;
 }
 
 void Fleet::step() {
@@ -315,7 +326,9 @@ void Fleet::step() {
     const bool busy = agent->kind() == RobotKind::Ugv
                           ? agent->follower_->status() == FollowStatus::Following
                           : !state.flight_path.empty() || state.role == MavRole::Passive;
-    const bool yielding = busy && mustYield(i);
+    const int yield_to = busy ? mustYield(i) : -1;
+    const bool yielding = yield_to >= 0;
+    agent->yielding_to_ = yield_to;
     if (yielding) {
       if (state.waiting_since < 0.0) {
         state.waiting_since = time();
@@ -334,13 +347,28 @@ void Fleet::step() {
       DriveCommand command;
       if (yielding) {
         agent->follower_->hold(time());
+        // Yielding in the way of the robot it yields to (close by and coming on, e.g. head-on
+        // in a doorway): back away to make room, as far as its own safety layer lets it.
+        const Agent& other = *agents_[static_cast<std::size_t>(yield_to)];
+        const Eigen::Vector2d offset =
+            (other.pose().translation() - agent->pose().translation()).head<2>();
+        const Eigen::Vector2d heading(std::cos(other.ugv_->yaw()), std::sin(other.ugv_->yaw()));
+        if (offset.norm() < kMakeRoomDistance && heading.dot(offset) < 0.0)
+          command = safeCommand(i, DriveCommand{-params_.follower.backoff_speed, 0.0});
       } else {
-        command = agent->follower_->update(agent->ugv_->position(), agent->ugv_->yaw(), time());
+        command = safeCommand(
+            i, agent->follower_->update(agent->ugv_->position(), agent->ugv_->yaw(), time()));
       }
+      // A path given up (no progress, blocked, waited too long): the planner re-routes it.
+      const FollowStatus status = agent->follower_->status();
+      if (status == FollowStatus::Stuck && agent->last_status_ != FollowStatus::Stuck)
+        ++state.reroutes;
+      agent->last_status_ = status;
       agent->ugv_->command(command.speed, command.turn_rate);
       agent->ugv_->applyControl(dt);
       continue;
     }
+    limitMav(i);
     if (yielding) {
       state.flight_best_time = time();  // waiting on purpose is not a lack of progress
       agent->mav_->setTarget(agent->pose().translation(), yawOf(agent->pose()));
@@ -372,6 +400,7 @@ void Fleet::step() {
         state.flight_path.clear();
         state.flight_left = 0;
         mav.stop();
+        ++state.reroutes;
       }
     }
     if (!state.flight_path.empty()) {
@@ -380,6 +409,7 @@ void Fleet::step() {
       mav.setTarget(trailTarget(*agent), yawOf(mav.pose()));
     }
     mav.applyControl(dt);
+    noteHeldBack(*agent, mav.heldBack());
   }
   world_.step(1);
   // The ray caster's robot bodies only matter when a sensor casts: they are moved then (each
@@ -415,6 +445,112 @@ void Fleet::step() {
   for (std::size_t i = 0; i < agents_.size(); ++i) fireSensors(*agents_[i], static_cast<int>(i));
 }
 
+
+void Fleet::rememberScan(Agent& agent, const sensors::LaserScan& scan,
+                         const Eigen::Isometry3d& X_WS, double stamp) {
+  // Echoes of static geometry only (other robots are known by their positions), no misses.
+  std::vector<Eigen::Vector2d> points;
+  for (std::size_t k = 0; k < scan.ranges.size(); ++k) {
+    const double range = scan.ranges[k];
+    if (range >= scan.range_max || range > kScanReach ||
+        (k < scan.robot_hit.size() && scan.robot_hit[k] >= 0))
+      continue;
+    const double angle = scan.angle_min + static_cast<double>(k) * scan.angle_increment;
+    const Eigen::Vector3d point =
+        X_WS * Eigen::Vector3d(range * std::cos(angle), range * std::sin(angle), 0.0);
+    points.push_back(point.head<2>());
+  }
+  auto& memory = agent.recent_scans_;
+  memory.erase(std::remove_if(memory.begin(), memory.end(),
+                              [&](const auto& entry) { return stamp - entry.first > kScanMemory; }),
+               memory.end());
+  memory.emplace_back(stamp, std::move(points));
+}
+
+std::vector<Obstacle> Fleet::safetyObstacles(std::size_t i, bool with_points) const {
+  const Agent& agent = *agents_[i];
+  std::vector<Obstacle> obstacles;
+  const Eigen::Vector3d here = agent.pose().translation();
+  for (std::size_t j = 0; j < agents_.size(); ++j) {
+    if (j == i) continue;
+    const Agent& other = *agents_[j];
+    const Eigen::Vector3d there = other.pose().translation();
+    // Robots that share a height band: UGVs with UGVs and landed MAVs; MAVs in the air with MAVs.
+    const bool ugv_band = agent.kind() == RobotKind::Ugv
+                              ? (other.kind() == RobotKind::Ugv || there.z() < 0.8)
+                              : (other.kind() == RobotKind::Mav && std::abs(there.z() - here.z()) < 0.35);
+    if (!ugv_band) continue;
+    obstacles.push_back({there.head<2>(), other.spec().dimensions.radius + params_.safety.robot_margin});
+  }
+  if (with_points) {
+    for (const auto& scan : agent.recent_scans_) {
+      for (const Eigen::Vector2d& point : scan.second) obstacles.push_back({point, 0.0});
+    }
+  }
+  return obstacles;
+}
+
+void Fleet::noteHeldBack(Agent& agent, bool held) {
+  // One stop is one episode: holds less than a second apart (a robot edging past a door frame
+  // is stopped and let go many times a second) count once.
+  if (held && time() - agent.last_held_ > 1.0) ++agent.state_.safety_stops;
+  if (held && agent.held_since_ < 0.0) agent.held_since_ = time();
+  if (!held) agent.held_since_ = -1.0;
+  if (held) agent.last_held_ = time();
+  agent.held_back_ = held;
+}
+
+DriveCommand Fleet::safeCommand(std::size_t i, const DriveCommand& wanted) {
+  Agent& agent = *agents_[i];
+  const SafeDrive safe = safeUgvCommand(
+      wanted.speed, wanted.turn_rate, agent.ugv_->position(), agent.ugv_->yaw(),
+      agent.spec().dimensions.radius, safetyObstacles(i, true), params_.safety);
+  noteHeldBack(agent, safe.stopped);
+  // Stopped short of an obstacle next to its goal (a frontier target close to a wall): it has
+  // arrived as far as it safely can.
+  PathFollower& follower = *agent.follower_;
+  if (safe.stopped && wanted.speed > 0.0 && follower.status() == FollowStatus::Following &&
+      (follower.goal() - agent.ugv_->position()).norm() < kArrivalReach)
+    follower.acceptArrival();
+  // Held too long: its path is blocked; it gives the path up and the planner re-routes it. Not
+  // while a robot yields to it: that one is making room.
+  const bool made_room = std::any_of(agents_.begin(), agents_.end(), [&](const auto& other) {
+    return other->yielding_to_ == static_cast<int>(i);
+  });
+  if (made_room && agent.held_since_ >= 0.0) agent.held_since_ = time();
+  if (safe.stopped && follower.status() == FollowStatus::Following &&
+      time() - agent.held_since_ >= params_.safety.blocked_time)
+    follower.giveUp();
+  return DriveCommand{safe.speed, safe.turn_rate};
+}
+
+void Fleet::limitMav(std::size_t i) {
+  Agent& agent = *agents_[i];
+  MavBody& mav = *agent.mav_;
+  if (!params_.safety.enabled) return;
+  const Eigen::Vector3d here = mav.pose().translation();
+  std::vector<double> ranges, bearings;
+  double range_max = 0.0;
+  if (agent.last_sonar_) {
+    ranges = agent.last_sonar_->ranges;
+    bearings = agent.last_sonar_->angles;
+    range_max = agent.last_sonar_->range_max;
+  }
+  const double uncertainty = params_.drift.enabled
+                                 ? params_.drift.position_walk *
+                                       std::sqrt(agent.estimate_->distanceSinceFix())
+                                 : 0.0;
+  // Landed or taking off, the MAV leaves the ground straight up: no caps.
+  if (here.z() < 0.5 * mav.params().flight_altitude) {
+    mav.setVelocityLimits({});
+    return;
+  }
+  mav.setVelocityLimits(mavVelocityLimits(ranges, bearings, range_max, safetyObstacles(i, false),
+                                          here.head<2>(), mav.velocity().head<2>(),
+                                          agent.spec().dimensions.radius, uncertainty,
+                                          params_.safety));
+}
+
 void Fleet::fireSensors(Agent& agent, int index) {
   const long step = world_.stepCount();
   const long* periods = &sensor_period_steps_[static_cast<std::size_t>(index) * kSlots];
@@ -429,8 +565,11 @@ void Fleet::fireSensors(Agent& agent, int index) {
   };
   if (agent.kind() == RobotKind::Ugv) {
     if (step % periods[kLrf] == 0) {
-      publish(agent.lrf_->measure(*caster_, sensors::lrfPose(X_WB, agent.lrf_->params()),
-                                  agent.spec_.robot_index, agent.streams_[kLrf]));
+      const Eigen::Isometry3d X_WS = sensors::lrfPose(X_WB, agent.lrf_->params());
+      sensors::LaserScan scan =
+          agent.lrf_->measure(*caster_, X_WS, agent.spec_.robot_index, agent.streams_[kLrf]);
+      rememberScan(agent, scan, X_WS, stamp);
+      publish(std::move(scan));
     }
     if (step % periods[kMarker] == 0) {
       int marker_id = 0;
@@ -451,8 +590,9 @@ void Fleet::fireSensors(Agent& agent, int index) {
     return;
   }
   if (step % periods[kSonar] == 0) {
-    publish(agent.sonar_->measure(*caster_, sensors::sonarPose(X_WB), agent.spec_.robot_index,
-                                  agent.streams_[kSonar]));
+    agent.last_sonar_ = agent.sonar_->measure(*caster_, sensors::sonarPose(X_WB),
+                                              agent.spec_.robot_index, agent.streams_[kSonar]);
+    publish(*agent.last_sonar_);
   }
   const long depth_period =
       agent.state_.role == MavRole::Active ? periods[kDepthActive] : periods[kDepthPassive];

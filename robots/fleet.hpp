@@ -14,6 +14,7 @@
 #include "robots/mav.hpp"
 #include "robots/path_follower.hpp"
 #include "robots/pose_estimate.hpp"
+#include "robots/safety.hpp"
 #include "robots/ugv.hpp"
 #include "sensors/sensor_config.hpp"
 #include "world/ray_caster.hpp"
@@ -59,6 +60,7 @@ struct FleetParams {
   double mav_separation = 1.0;
   /// A robot that has yielded this long, s, gives up and reports stuck.
   double wait_limit = 15.0;
+  SafetyParams safety;  ///< every robot's safety layer
   /// Throws std::invalid_argument (also when a sensor rate does not divide the physics rate:
   /// sample times must be exact multiples of their periods).
   void validate(double physics_rate, const sensors::SensorConfig& sensors,
@@ -149,6 +151,15 @@ class Agent {
   std::unique_ptr<PathFollower> follower_;
   std::optional<MavPoseEstimate> estimate_;
   AgentState state_;
+  /// The safety layer's view: a UGV's LRF points of its last scans (world, m) with their scan
+  /// times (s); a MAV's last sonar reading; whether the layer holds it back now.
+  std::vector<std::pair<double, std::vector<Eigen::Vector2d>>> recent_scans_;
+  std::optional<sensors::SonarReading> last_sonar_;
+  bool held_back_ = false;
+  double last_held_ = -1e9;  ///< s, the last step the safety layer held it back
+  double held_since_ = -1.0;  ///< s, since when it has been held back without a break; -1: not
+  int yielding_to_ = -1;      ///< the agent it yields to now, -1 none
+  FollowStatus last_status_ = FollowStatus::Idle;
 };
 
 /// Every robot of the scene, stepped together.
@@ -187,9 +198,21 @@ class Fleet {
  private:
   void updateRayCasterBodies();
   void fireSensors(Agent& agent, int index);
+  /// Keeps a UGV's scan (taken from sensor pose X_WS at `stamp` s) for its safety layer.
+  void rememberScan(Agent& agent, const sensors::LaserScan& scan, const Eigen::Isometry3d& X_WS,
+                    double stamp);
   Eigen::Vector3d trailTarget(const Agent& mav) const;
-  /// Whether agent i must yield to one of higher priority now.
-  bool mustYield(std::size_t i) const;
+  /// The agent of higher priority agent i must yield to now, or -1.
+  int mustYield(std::size_t i) const;
+  /// The safety layer's obstacles for agent i: sensed points (UGVs) and the other robots' hulls
+  /// it shares a height with, grown by the robot margin.
+  std::vector<Obstacle> safetyObstacles(std::size_t i, bool with_points) const;
+  /// The UGV command after agent i's safety layer; counts its stops.
+  DriveCommand safeCommand(std::size_t i, const DriveCommand& wanted);
+  /// Records whether the safety layer holds `agent` back this step (and counts its stops).
+  void noteHeldBack(Agent& agent, bool held);
+  /// Sets MAV agent i's velocity caps from its sonar and its team mates.
+  void limitMav(std::size_t i);
 
   world::World& world_;
   FleetParams params_;

@@ -110,9 +110,16 @@ void MavBody::applyControl(double /*dt*/) {
   const Eigen::Isometry3d X_WB = pose();
   const Eigen::Matrix3d R = X_WB.linear();
   // Position -> velocity -> acceleration; the thrust vector also carries weight and drag.
-  const Eigen::Vector3d wanted_velocity =
+  Eigen::Vector3d wanted_velocity =
       clampVelocity(params_.position_gain * (target_ - X_WB.translation()), params_.max_speed,
                     params_.max_vertical_speed);
+  held_back_ = false;
+  if (!limits_.empty()) {
+    const Eigen::Vector2d wanted = wanted_velocity.head<2>();
+    const Eigen::Vector2d safe = applyVelocityLimits(wanted, limits_);
+    held_back_ = wanted.norm() > 0.1 && safe.dot(wanted) < 0.5 * wanted.squaredNorm();
+    wanted_velocity.head<2>() = safe;
+  }
   const Eigen::Vector3d wanted_acceleration = params_.velocity_gain * (wanted_velocity - velocity);
   Eigen::Vector3d thrust =
       dimensions().mass * (wanted_acceleration + Eigen::Vector3d(0, 0, gravity)) +

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "robots/cylinder_body.hpp"
+#include "robots/safety.hpp"
 #include "world/random.hpp"
 #include "world/robot_dimensions.hpp"
 #include "world/settings.hpp"
@@ -54,6 +55,12 @@ class MavBody {
   void setTarget(const Eigen::Vector3d& position, double yaw);
   /// Stops where it is (after a collision): hovers at the current position.
   void stop();
+  /// Caps on the horizontal velocity its position controller may ask for (the safety layer's),
+  /// kept until replaced; empty: none.
+  void setVelocityLimits(std::vector<VelocityLimit> limits) { limits_ = std::move(limits); }
+  /// Whether the caps held back more than half of the horizontal velocity wanted in the last
+  /// control step (the safety layer stopped it short).
+  bool heldBack() const { return held_back_; }
   /// Before each physics step of `dt` s: runs the controller and applies thrust, torques, drag.
   void applyControl(double dt);
   /// Body pose X_WB: the body centre.
@@ -70,6 +77,8 @@ class MavBody {
   Eigen::Vector3d target_ = Eigen::Vector3d::Zero();
   double target_yaw_ = 0.0;
   Eigen::Vector3d inertia_;  // principal moments, kg m²
+  std::vector<VelocityLimit> limits_;
+  bool held_back_ = false;
 };
 
 }  // namespace ugvmav::robots

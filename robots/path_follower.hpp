@@ -45,6 +45,11 @@ class PathFollower {
   void hold(double now) { last_progress_time_ = now; }
   /// Gives up (e.g. waited too long for another robot): the status becomes Stuck.
   void giveUp() { status_ = FollowStatus::Stuck; }
+  /// Takes the robot as arrived where it is (its safety layer stopped it within reach of the
+  /// goal: what it came to see is in view).
+  void acceptArrival() { status_ = FollowStatus::Arrived; }
+  /// The last waypoint (world, m); the origin while there is no path.
+  Eigen::Vector2d goal() const { return path_.empty() ? Eigen::Vector2d::Zero() : path_.back(); }
   FollowStatus status() const { return status_; }
 
  private:

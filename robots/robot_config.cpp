@@ -33,6 +33,8 @@ const world::KeyTable<FleetParams>& fleetKeys() {
         [](auto& s) -> auto& { return s.mav_separation; }));
     world::appendKeys(table, "follower", followerKeys(),
                       [](auto& s) -> auto& { return s.follower; });
+    world::appendKeys(table, "safety", safetyKeys(),
+                      [](auto& s) -> auto& { return s.safety; });
     table.push_back(K::number("wait_limit", Range::openClosed(0, 3600), "s",
                               "a robot that has yielded this long gives up and reports stuck",
                               [](auto& s) -> auto& { return s.wait_limit; }));
@@ -53,6 +55,7 @@ FleetParams readFleetParams(const world::Scene& scene, const FleetParams& defaul
       params.mav.validate();
       params.drift.validate();
       params.follower.validate();
+      params.safety.validate();
       world::checkKeyRanges(fleetKeys(), params, "robots");
     } catch (const std::invalid_argument& invalid) {
       diagnostics.error(root.line, invalid.what());

@@ -1,0 +1,174 @@
+// Scripted encounters the safety layer must end without contact (issue 19): two UGVs head-on in
+// a doorway, a UGV overtaking a slower one, two MAVs crossing, a MAV with a drifted estimate
+// along a wall, a UGV past a table's legs.
+#include <catch2/catch.hpp>
+#include <algorithm>
+#include <cmath>
+
+#include "robots/fleet.hpp"
+
+namespace world = ugvmav::world;
+namespace robots = ugvmav::robots;
+namespace sensors = ugvmav::sensors;
+
+namespace {
+
+struct Encounter {
+  explicit Encounter(const std::string& text, const robots::FleetParams& params = {})
+      : scene(world::parseScene(text, "encounter.yaml", ".")),
+        config(sensors::readSensorConfig(scene)),
+        world(scene),
+        fleet(world, config, world::defaultRayCasterBackend(), params) {}
+  world::Scene scene;
+  sensors::SensorConfig config;
+  world::World world;
+  robots::Fleet fleet;
+};
+
+std::string describe(const robots::Fleet& fleet) {
+  std::string text;
+  for (const robots::CollisionEvent& event : fleet.collisions())
+    text += "collision at " + std::to_string(event.time) + " s of " +
+            fleet.agents()[static_cast<std::size_t>(event.robot)]->name() + " with " +
+            (event.other_robot >= 0 ? "robot " + std::to_string(event.other_robot)
+                                    : "solid " + std::to_string(event.solid)) +
+            "\n";
+  return text;
+}
+
+}  // namespace
+
+TEST_CASE("two UGVs meeting head-on in a doorway pass without contact") {
+  Encounter encounter(R"(name: doorway
+world:
+  size: [4, 8]
+  walls:
+    - [[0.0, 4.0], [1.55, 4.0]]
+    - [[2.45, 4.0], [4.0, 4.0]]
+robots:
+  - {name: a, type: ugv, pose: [2.0, 2.0, 90]}
+  - {name: b, type: ugv, pose: [2.0, 6.0, -90]}
+)");
+  robots::Fleet& fleet = encounter.fleet;
+  // Straight through the 0.9 m door, each towards where the other starts, then aside.
+  fleet.driveTo(0, {{2.0, 2.0}, {2.0, 5.5}, {1.0, 7.0}});
+  fleet.driveTo(1, {{2.0, 6.0}, {2.0, 2.5}, {3.0, 1.0}});
+  fleet.run(60.0);
+  INFO(describe(fleet));
+  CHECK(fleet.collisions().empty());
+  // The first (priority) gets through; the second yielded, backed off for it, then went on.
+  CHECK(fleet.agents()[0]->follower().status() == robots::FollowStatus::Arrived);
+  CHECK(fleet.agents()[1]->follower().status() == robots::FollowStatus::Arrived);
+  CHECK(fleet.agents()[1]->state().yields >= 1);
+}
+
+TEST_CASE("a UGV catching up with a slower one keeps its distance") {
+  Encounter encounter(R"(name: corridor
+world: {size: [12, 2]}
+robots:
+  - {name: slow, type: ugv, pose: [3.0, 1.0, 0]}
+  - {name: fast, type: ugv, pose: [1.0, 1.0, 0]}
+)");
+  robots::Fleet& fleet = encounter.fleet;
+  // The one in front stops halfway and stays; the one behind is sent right through it.
+  fleet.driveTo(0, {{3.0, 1.0}, {6.0, 1.0}});
+  fleet.driveTo(1, {{1.0, 1.0}, {11.0, 1.0}});
+  fleet.run(30.0);
+  INFO(describe(fleet));
+  CHECK(fleet.collisions().empty());
+  const double gap = (fleet.agents()[0]->pose().translation() -
+                      fleet.agents()[1]->pose().translation())
+                         .head<2>()
+                         .norm();
+  CHECK(gap > 0.5);
+  // The blocked one stopped and gave its path up (the planner re-routes it).
+  CHECK(fleet.agents()[1]->state().safety_stops >= 1);
+  CHECK(fleet.agents()[1]->follower().status() == robots::FollowStatus::Stuck);
+}
+
+TEST_CASE("two MAVs whose flights cross do not touch") {
+  Encounter encounter(R"(name: crossing
+world: {size: [8, 8]}
+robots:
+  - {name: g1, type: ugv, pose: [0.6, 0.6, 0]}
+  - {name: q1, type: mav, pose: [1.0, 4.0, 0], partner: g1}
+  - {name: g2, type: ugv, pose: [7.4, 0.6, 0]}
+  - {name: q2, type: mav, pose: [4.0, 1.0, 0], partner: g2}
+)");
+  robots::Fleet& fleet = encounter.fleet;
+  fleet.run(4.0);  // take off
+  fleet.flyTo(1, {{1.0, 4.0, 1.5}, {7.0, 4.0, 1.5}});
+  fleet.flyTo(3, {{4.0, 1.0, 1.5}, {4.0, 7.0, 1.5}});
+  fleet.run(25.0);
+  INFO(describe(fleet));
+  CHECK(fleet.collisions().empty());
+  CHECK(fleet.agents()[1]->pose().translation().x() > 6.0);
+  CHECK(fleet.agents()[3]->pose().translation().y() > 6.0);
+}
+
+TEST_CASE("a MAV with a drifted estimate flying along a wall keeps off it") {
+  robots::FleetParams params;
+  params.drift.position_walk = 0.06;  // twice the default: it drifts quickly
+  Encounter encounter(R"(name: wall
+world: {size: [12, 4]}
+robots:
+  - {name: g, type: ugv, pose: [0.6, 0.6, 0]}
+  - {name: q, type: mav, pose: [1.0, 2.0, 0], partner: g}
+)",
+                      params);
+  robots::Fleet& fleet = encounter.fleet;
+  fleet.run(4.0);
+  // Along the wall at y = 4 (inner face at 3.95), waypoints 0.28 m from it: the hull (0.26 m)
+  // would graze it; the path is off by the estimate's error as a planner's would be.
+  const robots::Agent& mav = *fleet.agents()[1];
+  fleet.flyTo(1, {{1.0, 3.67, 1.5}, {11.0, 3.67, 1.5}, {11.0, 2.0, 1.5}, {1.0, 2.0, 1.5},
+                  {1.0, 3.67, 1.5}, {11.0, 3.67, 1.5}});
+  double highest = 0.0;  // the largest y the body centre reached
+  for (int k = 0; k < 600; ++k) {
+    fleet.run(0.1);
+    highest = std::max(highest, mav.pose().translation().y());
+  }
+  INFO(describe(fleet));
+  CHECK(mav.estimate().distanceSinceFix() > 10.0);
+  CHECK(fleet.collisions().empty());
+  // Held off the wall by more than its margin (0.12 m) beyond the hull, less a sonar noise.
+  CHECK(highest < 3.95 - 0.26 - 0.08);
+  CHECK(mav.state().safety_stops >= 1);
+}
+
+TEST_CASE("a UGV sent between a table's legs that leave no room stops short of them") {
+  Encounter encounter(R"(name: table
+world:
+  size: [6, 4]
+  objects:
+    - {type: desk, center: [3.0, 2.0], size: [1.2, 0.55], height: 0.72, legs: true}
+robots:
+  - {name: g, type: ugv, pose: [1.0, 2.0, 0]}
+)");
+  robots::Fleet& fleet = encounter.fleet;
+  // Under the table lengthwise: its legs stand 0.5 m apart across it, the body is 0.5 m wide.
+  fleet.driveTo(0, {{1.0, 2.0}, {5.0, 2.0}});
+  fleet.run(20.0);
+  INFO(describe(fleet));
+  CHECK(fleet.collisions().empty());
+  CHECK(fleet.agents()[0]->state().safety_stops >= 1);
+  CHECK(fleet.agents()[0]->pose().translation().x() < 3.0 - 0.6 + 0.05);
+}
+
+TEST_CASE("a UGV passing beside a table's leg with room to spare goes on") {
+  Encounter encounter(R"(name: table
+world:
+  size: [6, 4]
+  objects:
+    - {type: desk, center: [3.0, 2.6], size: [1.2, 0.7], height: 0.72, legs: true}
+robots:
+  - {name: g, type: ugv, pose: [1.0, 1.6, 0]}
+)");
+  robots::Fleet& fleet = encounter.fleet;
+  // Along the table's side: the legs' line is at y = 2.25, the body's edge at 1.85.
+  fleet.driveTo(0, {{1.0, 1.6}, {5.0, 1.6}});
+  fleet.run(20.0);
+  INFO(describe(fleet));
+  CHECK(fleet.collisions().empty());
+  CHECK(fleet.agents()[0]->follower().status() == robots::FollowStatus::Arrived);
+}

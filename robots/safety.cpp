@@ -1,0 +1,158 @@
+#include "robots/safety.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace ugvmav::robots {
+
+const world::KeyTable<SafetyParams>& safetyKeys() {
+  using K = world::KeyMaker<SafetyParams>;
+  using world::Range;
+  static const world::KeyTable<SafetyParams> keys = {
+      K::flag("enabled",
+              "every robot keeps clear of what its own sensors see and of its team mates "
+              "(false: robots go where they are told and may touch)",
+              [](auto& s) -> auto& { return s.enabled; }),
+      K::number("ugv_margin", Range::closedOpen(0, 1), "m",
+                "clearance a UGV keeps beyond its hull to the points of its LRF",
+                [](auto& s) -> auto& { return s.ugv_margin; }),
+      K::number("mav_margin", Range::closedOpen(0, 1), "m",
+                "clearance a MAV keeps beyond its hull to its sonar echoes",
+                [](auto& s) -> auto& { return s.mav_margin; }),
+      K::number("robot_margin", Range::closedOpen(0, 2), "m",
+                "extra clearance a robot keeps to another robot's hull",
+                [](auto& s) -> auto& { return s.robot_margin; }),
+      K::number("uncertainty_sigmas", Range::closedOpen(0, 10), "",
+                "a MAV's margin grows by this many standard deviations of its position "
+                "uncertainty since its last marker fix",
+                [](auto& s) -> auto& { return s.uncertainty_sigmas; }),
+      K::number("max_uncertainty_margin", Range::closedOpen(0, 1), "m",
+                "the growth of a MAV's margin is capped here",
+                [](auto& s) -> auto& { return s.max_uncertainty_margin; }),
+      K::number("reaction_time", Range::closedOpen(0, 5), "s",
+                "delay (sensor period and control) covered before braking starts",
+                [](auto& s) -> auto& { return s.reaction_time; }),
+      K::number("ugv_deceleration", Range::open(0, 20), "m/s^2",
+                "braking a UGV's stopping distance assumes",
+                [](auto& s) -> auto& { return s.ugv_deceleration; }),
+      K::number("mav_approach_rate", Range::open(0, 20), "1/s",
+                "a MAV approaches an obstacle at most at this rate times the gap left",
+                [](auto& s) -> auto& { return s.mav_approach_rate; }),
+      K::number("blocked_time", Range::open(0, 3600), "s",
+                "a UGV its safety layer has held this long gives its path up and is re-routed",
+                [](auto& s) -> auto& { return s.blocked_time; }),
+  };
+  return keys;
+}
+
+void SafetyParams::validate() const { world::checkKeyRanges(safetyKeys(), *this, "robots.safety"); }
+
+namespace {
+
+// Clearance of a hull of `radius` at `point` to the nearest obstacle, m (negative: overlapping).
+double clearance(const Eigen::Vector2d& point, double radius,
+                 const std::vector<const Obstacle*>& obstacles) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const Obstacle* obstacle : obstacles)
+    best = std::min(best, (point - obstacle->centre).norm() - obstacle->radius - radius);
+  return best;
+}
+
+}  // namespace
+
+SafeDrive safeUgvCommand(double speed, double turn_rate, const Eigen::Vector2d& position,
+                         double yaw, double radius, const std::vector<Obstacle>& obstacles,
+                         const SafetyParams& params) {
+  SafeDrive drive{speed, turn_rate, false};
+  if (!params.enabled || speed == 0.0) return drive;
+  const double full = std::abs(speed);
+  const double reach = full * params.reaction_time +
+                       full * full / (2.0 * params.ugv_deceleration) + radius +
+                       params.ugv_margin + 0.1;
+  std::vector<const Obstacle*> near;
+  for (const Obstacle& obstacle : obstacles) {
+    if ((obstacle.centre - position).norm() - obstacle.radius <= reach) near.push_back(&obstacle);
+  }
+  if (near.empty()) return drive;
+  const double now = clearance(position, radius, near);
+  // The admissible speeds of the window, fastest first: a stopping arc must keep the margin, or,
+  // for a robot already inside it (a door frame passed closely), must not get any closer.
+  for (const double fraction : {1.0, 0.7, 0.45, 0.25, 0.12}) {
+    const double v = speed * fraction;
+    const double stop = std::abs(v) * params.reaction_time +
+                        v * v / (2.0 * params.ugv_deceleration) + 0.02;
+    const double step_length = 0.025;
+    const int steps = std::max(1, static_cast<int>(std::ceil(stop / step_length)));
+    const double dt = stop / steps / std::abs(v);
+    Eigen::Vector2d point = position;
+    double heading = yaw;
+    bool admissible = true;
+    for (int k = 0; k < steps && admissible; ++k) {
+      point += v * dt * Eigen::Vector2d(std::cos(heading), std::sin(heading));
+      heading += turn_rate * dt;
+      const double c = clearance(point, radius, near);
+      if (c < params.ugv_margin && c < now - 1e-3) admissible = false;
+    }
+    if (admissible) {
+      drive.speed = v;
+      return drive;
+    }
+  }
+  drive.speed = 0.0;
+  drive.stopped = true;
+  return drive;
+}
+
+std::vector<VelocityLimit> mavVelocityLimits(const std::vector<double>& ranges,
+                                             const std::vector<double>& bearings, double range_max,
+                                             const std::vector<Obstacle>& robots,
+                                             const Eigen::Vector2d& position,
+                                             const Eigen::Vector2d& velocity, double radius,
+                                             double uncertainty, const SafetyParams& params) {
+  std::vector<VelocityLimit> limits;
+  if (!params.enabled) return limits;
+  const double margin =
+      params.mav_margin +
+      std::min(params.max_uncertainty_margin, params.uncertainty_sigmas * uncertainty);
+  // A gap (m) along a direction: the cap lets the MAV brake within what is left after the
+  // reaction time; a negative gap asks it to back away at the same rate.
+  // (Only static geometry pushes: two MAVs too close just may not close in, so that one pushed
+  // by a team mate passing over it is never pushed into a wall.)
+  auto add = [&](const Eigen::Vector2d& direction, double gap, bool may_push) {
+    const double approach = std::max(0.0, velocity.dot(direction));
+    double left = gap > 0.0 ? std::max(0.0, gap - approach * params.reaction_time) : gap;
+    if (!may_push) left = std::max(0.0, left);
+    limits.push_back({direction, params.mav_approach_rate * left});
+  };
+  const std::size_t beams = std::min(ranges.size(), bearings.size());
+  for (std::size_t k = 0; k < beams; ++k) {
+    if (!(ranges[k] < range_max)) continue;  // no echo
+    add(Eigen::Vector2d(std::cos(bearings[k]), std::sin(bearings[k])), ranges[k] - radius - margin,
+        true);
+  }
+  for (const Obstacle& robot : robots) {
+    const Eigen::Vector2d offset = robot.centre - position;
+    const double distance = offset.norm();
+    if (distance < 1e-6) continue;
+    const double gap = distance - robot.radius - radius - margin - params.robot_margin;
+    if (gap > 3.0) continue;
+    add(offset / distance, gap, false);
+  }
+  return limits;
+}
+
+Eigen::Vector2d applyVelocityLimits(Eigen::Vector2d velocity,
+                                    const std::vector<VelocityLimit>& limits) {
+  // The caps that push away (negative) go last: backing out of a too-close spot wins.
+  for (const bool pushing : {false, true}) {
+    for (const VelocityLimit& limit : limits) {
+      if ((limit.max_speed < 0.0) != pushing) continue;
+      const double along = velocity.dot(limit.direction);
+      if (along > limit.max_speed) velocity -= (along - limit.max_speed) * limit.direction;
+    }
+  }
+  return velocity;
+}
+
+}  // namespace ugvmav::robots

@@ -1,0 +1,90 @@
+// The robots' safety layer: what keeps each robot out of contact with what its own sensors see
+// and with the team mates whose positions it is told, whatever the planner asks of it.
+//
+// UGV: a dynamic window reduced to the commanded arc (Fox, Burgard, Thrun 1997): the follower's
+// turn rate is kept and the largest forward speed, out of a few fractions of the command, is
+// taken whose stopping arc (reaction time plus braking) keeps the hull `ugv_margin` clear of the
+// last LRF scan's points and of the other robots' hulls; when no forward speed is admissible the
+// robot stops (and may still turn on the spot: its footprint is a disc).
+//
+// MAV: range-based velocity limiting, as in PX4's collision prevention: for each sonar beam (and
+// each nearby MAV of the team, whose position it is told), the component of the velocity the
+// position controller wants towards it is capped so that the MAV can brake within the gap left
+// after its hull, its margin, and a margin for its own pose uncertainty. Motion along a wall or
+// away from it stays free.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "world/settings.hpp"
+
+namespace ugvmav::robots {
+
+/// Safety-layer settings. Lengths in m, times in s, decelerations in m/s².
+struct SafetyParams {
+  bool enabled = true;             ///< false: robots go where they are told (the old behaviour)
+  double ugv_margin = 0.06;        ///< clearance a UGV keeps beyond its hull to what it senses
+  double mav_margin = 0.12;        ///< clearance a MAV keeps beyond its hull to what it senses
+  double robot_margin = 0.20;      ///< extra clearance kept to other robots
+  /// A MAV's margin grows by this many standard deviations of its own position uncertainty
+  /// (position_walk x sqrt(metres flown since its last marker fix)).
+  double uncertainty_sigmas = 1.0;
+  double max_uncertainty_margin = 0.15;  ///< the growth is capped here
+  double reaction_time = 0.15;     ///< sensor period and control delay covered before braking
+  double ugv_deceleration = 0.8;   ///< braking a UGV's stopping arc assumes
+  /// A MAV may approach an obstacle at most at this many 1/s times the gap left (its velocity
+  /// loop brakes exponentially, with time constant 1 / velocity_gain).
+  double mav_approach_rate = 1.2;
+  /// A UGV its safety layer has held this long gives its path up (the planner re-routes it), s.
+  double blocked_time = 2.0;
+  void validate() const;
+};
+
+/// The scene keys of the safety layer (robots.safety).
+const world::KeyTable<SafetyParams>& safetyKeys();
+
+/// A disc the safety layer keeps clear of: a sensed point (radius 0) or another robot's hull.
+struct Obstacle {
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();  ///< world, m
+  double radius = 0.0;                                ///< m
+};
+
+/// What the UGV safety layer makes of a command.
+struct SafeDrive {
+  double speed = 0.0;      ///< m/s, the admissible forward speed (<= the command's)
+  double turn_rate = 0.0;  ///< rad/s, the command's
+  bool stopped = false;    ///< the command asked to move and no motion was admissible
+};
+
+/// The UGV's safe command: `speed` (m/s, negative: reversing) and `turn_rate` (rad/s) wanted at
+/// `position` (world, m) with heading `yaw` (rad), hull `radius` (m), against `obstacles`.
+SafeDrive safeUgvCommand(double speed, double turn_rate, const Eigen::Vector2d& position,
+                         double yaw, double radius, const std::vector<Obstacle>& obstacles,
+                         const SafetyParams& params);
+
+/// A cap on a MAV's velocity: its component along `direction` (unit, horizontal, world) at most
+/// `max_speed` m/s (may be 0: no approach at all).
+struct VelocityLimit {
+  Eigen::Vector2d direction = Eigen::Vector2d::UnitX();
+  double max_speed = 0.0;
+};
+
+/// The MAV's velocity caps from its obstacles: `ranges` (m) along horizontal `bearings` (rad,
+/// world yaw) from its centre (a sonar reading; ranges at or beyond `range_max` are no echo),
+/// and other robots' hulls, for a MAV at `position` (world, m) with hull `radius` (m), moving at
+/// `velocity` (m/s) with position uncertainty `uncertainty` (m, one standard deviation). A MAV
+/// already inside its margin of an echo is asked to back away; of a robot, only not to close in.
+std::vector<VelocityLimit> mavVelocityLimits(const std::vector<double>& ranges,
+                                             const std::vector<double>& bearings, double range_max,
+                                             const std::vector<Obstacle>& robots,
+                                             const Eigen::Vector2d& position,
+                                             const Eigen::Vector2d& velocity, double radius,
+                                             double uncertainty, const SafetyParams& params);
+
+/// `velocity` (m/s) with every cap of `limits` applied (each removes the excess along its
+/// direction).
+Eigen::Vector2d applyVelocityLimits(Eigen::Vector2d velocity,
+                                    const std::vector<VelocityLimit>& limits);
+
+}  // namespace ugvmav::robots
