@@ -39,6 +39,8 @@ const char* toString(StopReason reason) {
   switch (reason) {
     case StopReason::Completed:
       return "completed";
+    case StopReason::Exhausted:
+      return "exhausted";
     case StopReason::TimeLimit:
       return "time_limit";
     case StopReason::Interrupted:
@@ -152,12 +154,11 @@ void Exploration::fail(int agent, const std::string& reason) {
 
 void Exploration::arrived(int agent) {
   Task& task = tasks_[static_cast<std::size_t>(agent)];
-  // Reaching a target normally takes it away (the frontier is seen); one that is still offered
-  // near there after max_failures visits is dropped (a top too close to the depth sensor, a
-  // frontier the LRF cannot close from there).
+  // Reaching a target normally takes it away (the frontier is seen); one that the team's next
+  // iteration still finds offered near there is dropped for good at once (a top too close to the
+  // depth sensor, a frontier the LRF cannot close from there: another visit would see the same).
   Team& team = teams_->teamOf(agent);
-  if (task.target.frontier != kViewpoint)
-    team.map->recordFailure(task.target, "reached, but it stayed a frontier");
+  if (task.target.frontier != kViewpoint) team.map->noteReached(task.target);
   task.kind = Task::Kind::None;
   team.someone_freed = true;
 }
@@ -348,7 +349,12 @@ StopReason Exploration::run(const std::function<bool()>& should_stop,
       for (std::size_t t = 0; t < teams.size(); ++t) {
         if (planningDue(teams[t])) plan(teams[t]);
       }
-      if (completed_) return stop_reason_ = StopReason::Completed;
+      if (completed_) {
+        // Nothing left worth exploring: explored only when the truth's F is covered.
+        return stop_reason_ = coverageF() >= config_.exploration.explored_coverage
+                                  ? StopReason::Completed
+                                  : StopReason::Exhausted;
+      }
     }
     if (step >= last_step) return stop_reason_ = StopReason::TimeLimit;
     fleet_->step();
@@ -369,7 +375,7 @@ void Exploration::recordStep(long step, long sample_steps, long coverage_steps) 
 
 ExplorationMetrics Exploration::metrics() {
   ExplorationMetrics metrics;
-  metrics.completed = completed_;
+  metrics.completed = stop_reason_ == StopReason::Completed;
   metrics.reason = stop_reason_;
   metrics.sim_time = fleet_->time();
   metrics.iterations = static_cast<int>(recorder_->iterations().size());

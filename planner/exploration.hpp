@@ -44,15 +44,17 @@ struct LeftoverTarget {
   std::string reason;
 };
 
-/// Why a run ended.
-enum class StopReason { Completed, TimeLimit, Interrupted };
+/// Why a run ended: completed (nothing left worth exploring, and the coverage of F reached
+/// explored_coverage), exhausted (nothing left worth exploring, but the coverage of F is below
+/// it: a failure to explore), at the time limit, or interrupted.
+enum class StopReason { Completed, Exhausted, TimeLimit, Interrupted };
 
-/// "completed", "time_limit", "interrupted".
+/// "completed", "exhausted", "time_limit", "interrupted".
 const char* toString(StopReason reason);
 
 /// The metrics of a run (the summary's figures). Fractions in [0, 1], m, s.
 struct ExplorationMetrics {
-  bool completed = false;
+  bool completed = false;  ///< stopped as StopReason::Completed: explored
   StopReason reason = StopReason::TimeLimit;
   double sim_time = 0.0;
   int iterations = 0;
@@ -95,8 +97,8 @@ class Exploration {
   ~Exploration();
 
   void onIteration(IterationObserver observer) { observers_.push_back(std::move(observer)); }
-  /// Runs until exploration is complete, max_sim_time or `should_stop()` (checked every physics
-  /// step); `progress` (optional) is called every simulated second, `after_step` (optional) after
+  /// Runs until no candidate is left (completed or exhausted), max_sim_time or `should_stop()`
+  /// (checked every physics step); `progress` (optional) is called every simulated second, `after_step` (optional) after
   /// every physics step (a camera recorder renders from there).
   StopReason run(const std::function<bool()>& should_stop = {},
                  const std::function<void()>& progress = {},
@@ -159,7 +161,7 @@ class Exploration {
   std::vector<Task> tasks_;  ///< per agent
   std::vector<IterationObserver> observers_;
   FrontierSet last_frontiers_;
-  bool completed_ = false;
+  bool completed_ = false;  ///< no team has a candidate left
   StopReason stop_reason_ = StopReason::TimeLimit;
   double mapping_ms_ = 0.0;  ///< measurement integration since the last iteration
   long next_sample_step_ = 0, next_coverage_step_ = 0;

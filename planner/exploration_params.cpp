@@ -24,6 +24,10 @@ const world::KeyTable<ExplorationParams>& explorationKeys() {
                 "a MAV's sonar readings and passive depth frames join the maps only while it has "
                 "flown at most this far since its last marker fix",
                 [](auto& s) -> auto& { return s.fresh_fix_distance; }),
+      K::number("explored_coverage", Range::closed(0, 1), "",
+                "a run that finds nothing left worth exploring has completed only with at least "
+                "this coverage of F (ground truth); below, it stops as exhausted",
+                [](auto& s) -> auto& { return s.explored_coverage; }),
       K::flag("check_allocations",
               "check every allocation of a run against every constraint; the count is the "
               "summary's constraint_violations",

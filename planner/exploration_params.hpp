@@ -1,5 +1,6 @@
 // Settings of the exploration loop (the scene's `planner:` keys replan, iteration_timeout,
-// stuck_cooldown, idle_wait; the run command's --allocator and --max-sim-time).
+// stuck_cooldown, idle_wait, explored_coverage; the run command's --allocator and
+// --max-sim-time).
 #pragma once
 
 #include "world/settings.hpp"
@@ -33,6 +34,10 @@ struct ExplorationParams {
   double trajectory_period = 0.1;
   /// Coverage sampled every this many s for t90/t99.
   double coverage_period = 1.0;
+  /// A run whose teams find nothing left worth exploring has completed only when the ground
+  /// truth's coverage of F is at least this (fraction); below, it stops as exhausted, not
+  /// completed (the planner never sees the truth: this only names how the run ended).
+  double explored_coverage = 0.99;
   /// Every allocation is checked against the constraints (planner.check_allocations; off by
   /// default, the same in every build type).
   bool check_allocations = false;

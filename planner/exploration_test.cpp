@@ -258,3 +258,34 @@ TEST_CASE("distributed runs are deterministic too") {
     CHECK(events[i].cut == again[i].cut);
   }
 }
+
+TEST_CASE("a room scanned by a very noisy LRF is explored to completion") {
+  // LRF range noise of 0.1 m (ten times the default) leaves single unknown cells and cells that
+  // flip between free and unknown all over the map; they must not keep the team busy.
+  const std::string noisy =
+      std::string(kRoom) + "sensors:\n  lrf:\n    noise: {stddev: 0.1}\n";
+  Run run(world::parseScene(noisy, "noisy.yaml", "."), 600.0);
+  const planner::StopReason reason = run.exploration->run();
+  const planner::ExplorationMetrics metrics = run.exploration->metrics();
+  INFO("sim time " << metrics.sim_time << " iterations " << metrics.iterations << " F "
+                   << metrics.quality.coverage_F << " leftover " << metrics.leftover.size());
+  CHECK(reason == planner::StopReason::Completed);
+  CHECK(metrics.completed);
+  CHECK(metrics.quality.coverage_F >= 0.99);
+  CHECK(metrics.sim_time < 600.0);
+}
+
+TEST_CASE("a run that runs out of candidates below the coverage it needs is exhausted, not completed") {
+  // The same room, with explored_coverage above what any map reaches (the grid's outer wall
+  // cells are never free floor): the team runs out of candidates and the run says so.
+  Run run(world::parseScene(kRoom, "small.yaml", "."), 600.0,
+          [](planner::PlannerConfig& config) { config.exploration.explored_coverage = 1.0; });
+  const planner::StopReason reason = run.exploration->run();
+  const planner::ExplorationMetrics metrics = run.exploration->metrics();
+  INFO("sim time " << metrics.sim_time << " F " << metrics.quality.coverage_F);
+  REQUIRE(metrics.quality.coverage_F < 1.0);
+  CHECK(reason == planner::StopReason::Exhausted);
+  CHECK_FALSE(metrics.completed);
+  CHECK(metrics.sim_time < 600.0);
+  CHECK(std::string(planner::toString(reason)) == "exhausted");
+}

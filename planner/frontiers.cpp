@@ -62,6 +62,57 @@ std::vector<Frontier> groupSeeded(const std::vector<char>& mask, const std::vect
   return groups;
 }
 
+// Whether unknown cells' 4-connected regions are large (at least `min_cells` cells), measured
+// on demand: a flood from a cell stops as soon as it has seen min_cells cells or a cell already
+// known to lie in a large region, and every cell it visited gets the answer. Each cell is
+// visited at most once, so a call costs at most the small regions plus min_cells per query.
+class UnknownRegions {
+ public:
+  UnknownRegions(const std::vector<CellState>& states, int width, int height, std::size_t min_cells)
+      : states_(states), width_(width), height_(height), min_cells_(min_cells),
+        answer_(states.size(), 0) {}
+
+  bool large(int start) {
+    char& known = answer_[static_cast<std::size_t>(start)];
+    if (known != 0) return known == kLarge;
+    visited_.assign(1, start);
+    known = kVisiting;
+    bool is_large = min_cells_ <= 1;
+    for (std::size_t head = 0; head < visited_.size() && !is_large; ++head) {
+      const int i = visited_[head];
+      const int column = i % width_, row = i / width_;
+      for (const auto& n : kNeighbours4) {
+        const int c = column + n[0], r = row + n[1];
+        if (c < 0 || r < 0 || c >= width_ || r >= height_) continue;
+        const int next = r * width_ + c;
+        if (states_[static_cast<std::size_t>(next)] != CellState::Unknown) continue;
+        char& mark = answer_[static_cast<std::size_t>(next)];
+        if (mark == kLarge) {
+          is_large = true;
+          break;
+        }
+        if (mark != 0) continue;  // visiting (a small region is never reached again)
+        mark = kVisiting;
+        visited_.push_back(next);
+        if (visited_.size() >= min_cells_) {
+          is_large = true;
+          break;
+        }
+      }
+    }
+    for (const int i : visited_) answer_[static_cast<std::size_t>(i)] = is_large ? kLarge : kSmall;
+    return is_large;
+  }
+
+ private:
+  static constexpr char kLarge = 1, kSmall = 2, kVisiting = 3;
+  const std::vector<CellState>& states_;
+  int width_, height_;
+  std::size_t min_cells_;
+  std::vector<char> answer_;
+  std::vector<int> visited_;
+};
+
 }  // namespace
 
 const char* toString(CandidateKind kind) {
@@ -86,6 +137,10 @@ const world::KeyTable<FrontierParams>& frontierKeys() {
       K::count("min_frontier_cells", Range::closedOpen(1, 100000),
                "UGV frontiers of fewer cells are dropped",
                [](auto& s) -> auto& { return s.min_size; }),
+      K::number("min_unknown_area", Range::closedOpen(0, 1000), "m^2",
+                "a UGV frontier cell must border a 4-connected unknown region at least this "
+                "large; smaller pockets enclosed by known cells are not explored (0: any)",
+                [](auto& s) -> auto& { return s.min_unknown_area; }),
   };
   return keys;
 }
@@ -145,7 +200,8 @@ void InflatedObstacles::update(OccupancyGrid& grid) {
 std::vector<Frontier> ugvFrontiers(const OccupancyGrid& grid,
                                    const std::vector<Eigen::Vector2d>& robots,
                                    const FrontierParams& params,
-                                   const InflatedObstacles* inflated) {
+                                   const InflatedObstacles* inflated,
+                                   const std::vector<char>* closed) {
   params.validate();
   // Traversable: known free and no occupied cell within the robot radius (from the kept
   // inflation counts, or inflated here). Border cells count as closed, so that a traversable
@@ -214,6 +270,25 @@ std::vector<Frontier> ugvFrontiers(const OccupancyGrid& grid,
       }
     }
   }
+  // A frontier cell must border an unknown region worth exploring (at least min_unknown_area)
+  // and lie outside the closed cells.
+  const double cell_area = grid.resolution() * grid.resolution();
+  UnknownRegions regions(states, width, height,
+                         static_cast<std::size_t>(std::ceil(params.min_unknown_area / cell_area - 1e-9)));
+  auto worth = [&](int i) {
+    if (closed != nullptr && (*closed)[static_cast<std::size_t>(i)]) return false;
+    for (const int next : {i + 1, i - 1, i + width, i - width}) {
+      if (state[next] == CellState::Unknown && regions.large(next)) return true;
+    }
+    return false;
+  };
+  frontier_cells.erase(std::remove_if(frontier_cells.begin(), frontier_cells.end(),
+                                      [&](int i) {
+                                        if (worth(i)) return false;
+                                        frontier[static_cast<std::size_t>(i)] = 0;
+                                        return true;
+                                      }),
+                       frontier_cells.end());
   // Grouping seeded in row-major order: the same groups as groupCells(frontier, ...), without
   // scanning the whole grid.
   std::sort(frontier_cells.begin(), frontier_cells.end());

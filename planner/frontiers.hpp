@@ -19,6 +19,10 @@ struct FrontierParams {
   double robot_radius =
       0.25;          ///< free cells closer than this to an occupied cell are not traversable
   int min_size = 8;  ///< frontiers of fewer cells are dropped (specks)
+  /// A frontier cell must border a 4-connected region of unknown cells of at least this area,
+  /// m²: smaller pockets enclosed by known cells (unswept cells between beams, noise-made
+  /// holes) are not worth exploring. 0 keeps every unknown neighbour.
+  double min_unknown_area = 0.1;
   double cluster_length =
       1.0;  ///< a frontier is cut into pieces of about this length, one target each
   double sensor_range = 8.0;  ///< LRF range for the visibility gain
@@ -27,7 +31,8 @@ struct FrontierParams {
   void validate() const;
 };
 
-/// The scene keys of the frontier settings (planner.cluster_length, planner.min_frontier_cells).
+/// The scene keys of the frontier settings (planner.cluster_length, planner.min_frontier_cells,
+/// planner.min_unknown_area).
 const world::KeyTable<FrontierParams>& frontierKeys();
 
 /// A grid cell (column, row).
@@ -86,13 +91,17 @@ class InflatedObstacles {
   std::vector<std::pair<int, int>> disc_;
 };
 
-/// Frontiers reachable from the robots (world positions, m), at least min_size cells each.
-/// `inflated` (radius params.robot_radius, up to date with `grid`) saves inflating the
-/// obstacles again.
+/// Frontiers reachable from the robots (world positions, m), at least min_size cells each:
+/// reached traversable cells with a 4-neighbour in an unknown region (4-connected) of at least
+/// min_unknown_area. `inflated` (radius params.robot_radius, up to date with `grid`) saves
+/// inflating the obstacles again; cells set in `closed` (row by row, when given) are never
+/// frontier cells (the places of targets dropped for good).
 std::vector<Frontier> ugvFrontiers(const OccupancyGrid& grid,
                                    const std::vector<Eigen::Vector2d>& robots,
                                    const FrontierParams& params,
-                                   const InflatedObstacles* inflated = nullptr);
+                                   const InflatedObstacles* inflated = nullptr,
+                                   const std::vector<char>* closed = nullptr);
+
 
 /// Candidates: each frontier cut into pieces of cluster_length, one pose per piece; gains from
 /// `cache` when given.

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -288,6 +289,45 @@ bool TeamMap::nearDropped(const Candidate& candidate) const {
   return false;
 }
 
+std::vector<char> TeamMap::closedCells() const {
+  std::vector<char> closed;
+  const int reach = static_cast<int>(std::ceil(params_.failure_radius / grid_.resolution()));
+  for (const DroppedTarget& target : dropped_) {
+    if (target.kind != CandidateKind::Ugv) continue;
+    if (closed.empty()) closed.assign(static_cast<std::size_t>(grid_.width()) * grid_.height(), 0);
+    int column = 0, row = 0;
+    grid_.cellOf(target.position, column, row);
+    for (int r = std::max(0, row - reach); r <= std::min(grid_.height() - 1, row + reach); ++r) {
+      for (int c = std::max(0, column - reach); c <= std::min(grid_.width() - 1, column + reach);
+           ++c) {
+        const Eigen::Vector2d centre =
+            grid_.origin() + grid_.resolution() * Eigen::Vector2d(c + 0.5, r + 0.5);
+        if ((centre - target.position).norm() <= params_.failure_radius)
+          closed[static_cast<std::size_t>(r) * grid_.width() + c] = 1;
+      }
+    }
+  }
+  return closed;
+}
+
+void TeamMap::dropStayedTargets(FrontierSet& set) {
+  const std::vector<Candidate> reached = std::move(reached_);
+  reached_.clear();
+  for (const Candidate& target : reached) {
+    auto near = [&](const Candidate& candidate) {
+      return candidate.kind == target.kind &&
+             (candidate.position - target.position).norm() <= params_.failure_radius;
+    };
+    std::vector<Candidate>& list = target.kind == CandidateKind::Ugv           ? set.ugv
+                                   : target.kind == CandidateKind::PassiveMav ? set.passive_mav
+                                                                               : set.mav;
+    if (std::none_of(list.begin(), list.end(), near)) continue;
+    dropped_.push_back(DroppedTarget{target.kind, target.position,
+                                     "reached, but it stayed a frontier"});
+    list.erase(std::remove_if(list.begin(), list.end(), near), list.end());
+  }
+}
+
 FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
                                const std::vector<Eigen::Vector2d>& mavs) {
   using Clock = world::WallClock;
@@ -298,8 +338,10 @@ FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
     return candidate.gain >= params_.min_gain && !nearDropped(candidate);
   };
   if (incremental_) inflated_.update(grid_);
+  const std::vector<char> closed = closedCells();
   const std::vector<Frontier> ground =
-      ugvFrontiers(grid_, ugvs, params_.frontiers, incremental_ ? &inflated_ : nullptr);
+      ugvFrontiers(grid_, ugvs, params_.frontiers, incremental_ ? &inflated_ : nullptr,
+                   closed.empty() ? nullptr : &closed);
   set.ugv_detection_ms = since(start);
   for (const Candidate& candidate :
        ugvCandidates(grid_, ground, params_.frontiers, incremental_ ? &gains_ : nullptr)) {
@@ -364,6 +406,7 @@ FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
     (candidate.kind == CandidateKind::Mav ? set.mav : set.passive_mav).push_back(candidate);
   }
   set.aerial_ms = since(start);
+  dropStayedTargets(set);
   return set;
 }
 
@@ -387,6 +430,7 @@ void TeamMap::mergeFrom(const TeamMap& other) {
     });
     if (!known) dropped_.push_back(theirs);
   }
+  reached_.insert(reached_.end(), other.reached_.begin(), other.reached_.end());
 }
 
 bool TeamMap::recordFailure(const Candidate& target, const std::string& reason) {

@@ -127,13 +127,21 @@ class TeamMap {
 
   /// All candidates for the robots at these positions (world, m): UGV frontiers reachable from
   /// the UGVs; passive MAV and MAV frontiers reachable in the MAV traversable space from the
-  /// MAVs; gain at least min_gain; none near a dropped target of the same kind.
+  /// MAVs; gain at least min_gain; none near a dropped target of the same kind (UGV frontier
+  /// cells within failure_radius of a dropped UGV target are no frontier cells). Checks the
+  /// targets noted reached since the last call first (noteReached).
   FrontierSet frontiers(const std::vector<Eigen::Vector2d>& ugvs,
                         const std::vector<Eigen::Vector2d>& mavs);
 
   /// An allotted target failed (stuck, unreachable): after max_failures failures near the same
   /// place it is dropped for good with this reason. Returns true when it was dropped now.
   bool recordFailure(const Candidate& target, const std::string& reason);
+  /// An agent reached `target`. The next frontiers() call checks it: when a candidate of its
+  /// kind is still offered within failure_radius of it, what is left there cannot be seen from
+  /// there (a pocket the LRF cannot close, a top too close to the depth sensor), and the target
+  /// is dropped for good ("reached, but it stayed a frontier") with those candidates; otherwise
+  /// nothing is remembered of it.
+  void noteReached(const Candidate& target) { reached_.push_back(target); }
   const std::vector<DroppedTarget>& dropped() const { return dropped_; }
   /// Merges another team's maps of the same scene into this one (distributed exploration: teams
   /// that meet again): grid, elevated marks and aerial map as their mergeFrom say; failure counts
@@ -160,6 +168,10 @@ class TeamMap {
     int count;
   };
   bool nearDropped(const Candidate& candidate) const;
+  /// The grid cells within failure_radius of a dropped UGV target (row by row).
+  std::vector<char> closedCells() const;
+  /// Drops the targets noted reached that `set` still offers near (with those candidates).
+  void dropStayedTargets(FrontierSet& set);
   std::vector<char> mavTraversable(const std::vector<char>& region) const;
 
   MappingParams params_;
@@ -172,6 +184,7 @@ class TeamMap {
   InflatedObstacles inflated_;
   bool incremental_ = true;
   std::vector<DroppedTarget> dropped_;
+  std::vector<Candidate> reached_;  ///< noted reached, checked by the next frontiers()
 };
 
 /// Cells reachable, 4-connected, over `open` (row by row) from the cells of `starts` (world,

@@ -343,3 +343,54 @@ TEST_CASE("team maps merge: each one's knowledge joins, a copy merged back chang
   planner::TeamMap other(smaller, planner::MappingParams{}, world::Rng(3));
   CHECK_THROWS_AS(merged.mergeFrom(other), std::invalid_argument);
 }
+
+TEST_CASE("a reached target that stays a frontier is dropped at once, and its place stays closed") {
+  // One LRF scan from the room's west end, facing east: frontiers where its view ends.
+  const world::Scene scene = world::parseScene(kRoom, "room.yaml", ".");
+  const auto caster = world::makeRayCaster(world::defaultRayCasterBackend(), scene);
+  planner::TeamMap map(scene, planner::MappingParams{}, world::Rng(3));
+  world::Rng rng(7);
+  sensors::LrfParams lrf_params;
+  lrf_params.noise.enabled = false;
+  const sensors::Lrf lrf(lrf_params, rng);
+  const Eigen::Isometry3d X_WS =
+      sensors::lrfPose(sensors::planarPose(1.0, 3.0, 0.0, 0.0), lrf.params());
+  map.addScan(lrf.measure(*caster, X_WS, -1, rng), X_WS);
+  const std::vector<Eigen::Vector2d> ugvs = {{1.0, 3.0}};
+  const planner::FrontierSet before = map.frontiers(ugvs, {});
+  REQUIRE(before.ugv.size() >= 2);
+  // A target reached whose frontier went away (nothing offered near it): nothing remembered.
+  planner::Candidate gone;
+  gone.kind = planner::CandidateKind::Ugv;
+  gone.position = {-1.0, -1.0};
+  for (double x = 0.5; x < 8.0 && gone.position.x() < 0.0; x += 0.5) {
+    for (double y = 0.5; y < 6.0; y += 0.5) {
+      if (near(before.ugv, {x, y}, 1.0) > 0) continue;
+      gone.position = {x, y};
+      break;
+    }
+  }
+  REQUIRE(gone.position.x() > 0.0);
+  map.noteReached(gone);
+  CHECK(map.frontiers(ugvs, {}).ugv.size() == before.ugv.size());
+  CHECK(map.dropped().empty());
+  // A target reached that the next call still offers: dropped with its reason, at once.
+  const planner::Candidate stayed = before.ugv.front();
+  map.noteReached(stayed);
+  const planner::FrontierSet after = map.frontiers(ugvs, {});
+  REQUIRE(map.dropped().size() == 1);
+  CHECK(map.dropped()[0].reason == "reached, but it stayed a frontier");
+  CHECK(near(after.ugv, stayed.position, map.params().failure_radius) == 0);
+  CHECK(!after.ugv.empty());  // the other places stay
+  // Its frontier cells are closed for good: no later call offers a candidate near it, however
+  // the frontier is cut into pieces (a smaller cluster length moves every piece's target).
+  CHECK(near(map.frontiers(ugvs, {}).ugv, stayed.position, map.params().failure_radius) == 0);
+  planner::MappingParams finer;
+  finer.frontiers.cluster_length = 0.3;
+  planner::TeamMap fine(scene, finer, world::Rng(3));
+  fine.addScan(lrf.measure(*caster, X_WS, -1, rng), X_WS);
+  fine.noteReached(stayed);
+  fine.frontiers(ugvs, {});
+  for (const planner::Candidate& candidate : fine.frontiers(ugvs, {}).ugv)
+    CHECK((candidate.position - stayed.position).norm() > 0.45);
+}
