@@ -143,6 +143,9 @@ TEST_CASE("exploration settings are checked") {
   params = {};
   params.idle_wait = 0.0;
   CHECK_THROWS_AS(params.validate(), std::invalid_argument);
+  params = {};
+  params.explored_coverage = 1.01;
+  CHECK_THROWS_AS(params.validate(), std::invalid_argument);
 }
 
 TEST_CASE("distributed: two far-apart pairs split into two teams that keep their maps apart") {
@@ -276,8 +279,9 @@ TEST_CASE("a room scanned by a very noisy LRF is explored to completion") {
 }
 
 TEST_CASE("a run that runs out of candidates below the coverage it needs is exhausted, not completed") {
-  // The same room, with explored_coverage above what any map reaches (the grid's outer wall
-  // cells are never free floor): the team runs out of candidates and the run says so.
+  // The same room, asking for all of F: a few cells of it always stay unknown (beside table
+  // legs, in the corners of the robots' start footprints), so the team runs out of candidates
+  // below that coverage, and the run says so.
   Run run(world::parseScene(kRoom, "small.yaml", "."), 600.0,
           [](planner::PlannerConfig& config) { config.exploration.explored_coverage = 1.0; });
   const planner::StopReason reason = run.exploration->run();
