@@ -155,8 +155,8 @@ void Exploration::fail(int agent, const std::string& reason) {
 void Exploration::arrived(int agent) {
   Task& task = tasks_[static_cast<std::size_t>(agent)];
   // Reaching a target normally takes it away (the frontier is seen); one that the team's next
-  // iteration still finds offered near there is dropped for good at once (a top too close to the
-  // depth sensor, a frontier the LRF cannot close from there: another visit would see the same).
+  // iteration still finds offered near there counts a failure (a top too close to the depth
+  // sensor, a frontier the LRF cannot close from there) and is dropped after max_failures.
   Team& team = teams_->teamOf(agent);
   if (task.target.frontier != kViewpoint) team.map->noteReached(task.target);
   task.kind = Task::Kind::None;

@@ -310,7 +310,7 @@ std::vector<char> TeamMap::closedCells() const {
   return closed;
 }
 
-void TeamMap::dropStayedTargets(FrontierSet& set) {
+void TeamMap::checkReachedTargets(FrontierSet& set) {
   const std::vector<Candidate> reached = std::move(reached_);
   reached_.clear();
   for (const Candidate& target : reached) {
@@ -321,10 +321,9 @@ void TeamMap::dropStayedTargets(FrontierSet& set) {
     std::vector<Candidate>& list = target.kind == CandidateKind::Ugv           ? set.ugv
                                    : target.kind == CandidateKind::PassiveMav ? set.passive_mav
                                                                                : set.mav;
-    if (std::none_of(list.begin(), list.end(), near)) continue;
-    dropped_.push_back(DroppedTarget{target.kind, target.position,
-                                     "reached, but it stayed a frontier"});
-    list.erase(std::remove_if(list.begin(), list.end(), near), list.end());
+    if (std::none_of(list.begin(), list.end(), near)) continue;  // seen: gone
+    if (recordFailure(target, "reached, but it stayed a frontier"))
+      list.erase(std::remove_if(list.begin(), list.end(), near), list.end());
   }
 }
 
@@ -406,7 +405,7 @@ FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
     (candidate.kind == CandidateKind::Mav ? set.mav : set.passive_mav).push_back(candidate);
   }
   set.aerial_ms = since(start);
-  dropStayedTargets(set);
+  checkReachedTargets(set);
   return set;
 }
 

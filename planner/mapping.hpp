@@ -137,10 +137,10 @@ class TeamMap {
   /// place it is dropped for good with this reason. Returns true when it was dropped now.
   bool recordFailure(const Candidate& target, const std::string& reason);
   /// An agent reached `target`. The next frontiers() call checks it: when a candidate of its
-  /// kind is still offered within failure_radius of it, what is left there cannot be seen from
-  /// there (a pocket the LRF cannot close, a top too close to the depth sensor), and the target
-  /// is dropped for good ("reached, but it stayed a frontier") with those candidates; otherwise
-  /// nothing is remembered of it.
+  /// kind is still offered within failure_radius of it, the visit did not resolve it (a pocket
+  /// the LRF cannot close, a top too close to the depth sensor) and counts a failure there
+  /// ("reached, but it stayed a frontier"; dropped for good after max_failures, with those
+  /// candidates); otherwise nothing is remembered of it.
   void noteReached(const Candidate& target) { reached_.push_back(target); }
   const std::vector<DroppedTarget>& dropped() const { return dropped_; }
   /// Merges another team's maps of the same scene into this one (distributed exploration: teams
@@ -170,8 +170,9 @@ class TeamMap {
   bool nearDropped(const Candidate& candidate) const;
   /// The grid cells within failure_radius of a dropped UGV target (row by row).
   std::vector<char> closedCells() const;
-  /// Drops the targets noted reached that `set` still offers near (with those candidates).
-  void dropStayedTargets(FrontierSet& set);
+  /// Counts a failure for each target noted reached that `set` still offers near; removes the
+  /// candidates near those dropped now.
+  void checkReachedTargets(FrontierSet& set);
   std::vector<char> mavTraversable(const std::vector<char>& region) const;
 
   MappingParams params_;

@@ -344,7 +344,7 @@ TEST_CASE("team maps merge: each one's knowledge joins, a copy merged back chang
   CHECK_THROWS_AS(merged.mergeFrom(other), std::invalid_argument);
 }
 
-TEST_CASE("a reached target that stays a frontier is dropped at once, and its place stays closed") {
+TEST_CASE("a reached target that stays a frontier is dropped after max_failures visits, and its place stays closed") {
   // One LRF scan from the room's west end, facing east: frontiers where its view ends.
   const world::Scene scene = world::parseScene(kRoom, "room.yaml", ".");
   const auto caster = world::makeRayCaster(world::defaultRayCasterBackend(), scene);
@@ -374,8 +374,12 @@ TEST_CASE("a reached target that stays a frontier is dropped at once, and its pl
   map.noteReached(gone);
   CHECK(map.frontiers(ugvs, {}).ugv.size() == before.ugv.size());
   CHECK(map.dropped().empty());
-  // A target reached that the next call still offers: dropped with its reason, at once.
+  // A target reached that the next call still offers: a failure; reached and still offered
+  // max_failures (2) times, dropped with its reason.
   const planner::Candidate stayed = before.ugv.front();
+  map.noteReached(stayed);
+  CHECK(near(map.frontiers(ugvs, {}).ugv, stayed.position, 0.01) == 1);
+  CHECK(map.dropped().empty());
   map.noteReached(stayed);
   const planner::FrontierSet after = map.frontiers(ugvs, {});
   REQUIRE(map.dropped().size() == 1);
@@ -389,8 +393,11 @@ TEST_CASE("a reached target that stays a frontier is dropped at once, and its pl
   finer.frontiers.cluster_length = 0.3;
   planner::TeamMap fine(scene, finer, world::Rng(3));
   fine.addScan(lrf.measure(*caster, X_WS, -1, rng), X_WS);
-  fine.noteReached(stayed);
-  fine.frontiers(ugvs, {});
+  for (int visit = 0; visit < 2; ++visit) {
+    fine.noteReached(stayed);
+    fine.frontiers(ugvs, {});
+  }
+  REQUIRE(fine.dropped().size() == 1);
   for (const planner::Candidate& candidate : fine.frontiers(ugvs, {}).ugv)
     CHECK((candidate.position - stayed.position).norm() > 0.45);
 }
