@@ -98,8 +98,8 @@ class Exploration {
 
   void onIteration(IterationObserver observer) { observers_.push_back(std::move(observer)); }
   /// Runs until no candidate is left (completed or exhausted), max_sim_time or `should_stop()`
-  /// (checked every physics step); `progress` (optional) is called every simulated second, `after_step` (optional) after
-  /// every physics step (a camera recorder renders from there).
+  /// (checked every physics step); `progress` (optional) is called every simulated second,
+  /// `after_step` (optional) after every physics step (a camera recorder renders from there).
   StopReason run(const std::function<bool()>& should_stop = {},
                  const std::function<void()>& progress = {},
                  const std::function<void()>& after_step = {});

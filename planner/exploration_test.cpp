@@ -278,7 +278,7 @@ TEST_CASE("a room scanned by a very noisy LRF is explored to completion") {
   CHECK(metrics.sim_time < 600.0);
 }
 
-TEST_CASE("a run that runs out of candidates below the coverage it needs is exhausted, not completed") {
+TEST_CASE("a run out of candidates below the coverage it needs is exhausted, not completed") {
   // The same room, asking for all of F: a few cells of it always stay unknown (beside table
   // legs, in the corners of the robots' start footprints), so the team runs out of candidates
   // below that coverage, and the run says so.

@@ -68,8 +68,12 @@ std::vector<Frontier> groupSeeded(const std::vector<char>& mask, const std::vect
 // visited at most once, so a call costs at most the small regions plus min_cells per query.
 class UnknownRegions {
  public:
-  UnknownRegions(const std::vector<CellState>& states, int width, int height, std::size_t min_cells)
-      : states_(states), width_(width), height_(height), min_cells_(min_cells),
+  UnknownRegions(const std::vector<CellState>& states, int width, int height,
+                 std::size_t min_cells)
+      : states_(states),
+        width_(width),
+        height_(height),
+        min_cells_(min_cells),
         answer_(states.size(), 0) {}
 
   bool large(int start) {
@@ -273,8 +277,9 @@ std::vector<Frontier> ugvFrontiers(const OccupancyGrid& grid,
   // A frontier cell must border an unknown region worth exploring (at least min_unknown_area)
   // and lie outside the closed cells.
   const double cell_area = grid.resolution() * grid.resolution();
-  UnknownRegions regions(states, width, height,
-                         static_cast<std::size_t>(std::ceil(params.min_unknown_area / cell_area - 1e-9)));
+  const auto min_cells =
+      static_cast<std::size_t>(std::ceil(params.min_unknown_area / cell_area - 1e-9));
+  UnknownRegions regions(states, width, height, min_cells);
   auto worth = [&](int i) {
     if (closed != nullptr && (*closed)[static_cast<std::size_t>(i)]) return false;
     for (const int next : {i + 1, i - 1, i + width, i - width}) {

@@ -344,7 +344,7 @@ TEST_CASE("team maps merge: each one's knowledge joins, a copy merged back chang
   CHECK_THROWS_AS(merged.mergeFrom(other), std::invalid_argument);
 }
 
-TEST_CASE("a reached target that stays a frontier is dropped after max_failures visits, and its place stays closed") {
+TEST_CASE("a reached target that stays a frontier is dropped after max_failures visits, then closed") {
   // One LRF scan from the room's west end, facing east: frontiers where its view ends.
   const world::Scene scene = world::parseScene(kRoom, "room.yaml", ".");
   const auto caster = world::makeRayCaster(world::defaultRayCasterBackend(), scene);
