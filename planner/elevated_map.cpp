@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -15,54 +16,189 @@ void ElevatedParams::validate() const {
   checkRange("planner.elevated.footprint", footprint, Range::open(0, 10));
   checkRange("planner.elevated.min_size", min_size, Range::closedOpen(1, 100000));
   checkRange("planner.elevated.max_pocket_area", max_pocket_area, Range::open(0, 1e4));
+  checkRange("planner.elevated.min_pass_weight", min_pass_weight, Range::open(0, 1e6));
+  checkRange("planner.elevated.pass_ratio", pass_ratio, Range::closedOpen(0, 1e6));
+  checkRange("planner.elevated.max_position_stddev", max_position_stddev, Range::open(0, 10));
+  checkRange("planner.elevated.incidence_margin", incidence_margin, Range::closedOpen(0, M_PI / 2));
+  checkRange("planner.elevated.robot_radius", robot_radius, Range::closedOpen(0, 10));
   checkRange("planner.elevated.max_leg_size", max_leg_size, Range::closedOpen(0, 1));
   checkRange("planner.elevated.max_table_span", max_table_span, Range::open(0, 20));
   checkRange("planner.elevated.min_table_width", min_table_width, Range::closedOpen(0, 20));
   checkRange("planner.elevated.max_table_area", max_table_area, Range::open(0, 400));
+  checkRange("planner.elevated.max_corner_error", max_corner_error, Range::closedOpen(0, M_PI / 4));
 }
 
-ElevatedMap::ElevatedMap(const OccupancyGrid& grid)
-    : width_(grid.width()),
+ElevatedMap::ElevatedMap(const OccupancyGrid& grid, const ElevatedParams& params)
+    : params_(params),
+      width_(grid.width()),
       height_(grid.height()),
-      passed_(static_cast<std::size_t>(grid.width()) * grid.height(), 0),
-      hit_(passed_.size(), 0) {}
+      passed_(static_cast<std::size_t>(grid.width()) * grid.height(), 0.0f),
+      hit_(passed_.size(), 0.0f),
+      pass_beam_(passed_.size(), -1),
+      hit_beam_(passed_.size(), -1) {
+  params_.validate();
+}
+
+namespace {
+
+// What one traced ray found: the first occupied cell g along it (distance, m, and index; -1:
+// none within range) and what the echo makes of it.
+enum class RayEvidence { None, Pass, Hit };
+
+// What the occupied cells within 3 cells of occupied cell (column, row) make of it: a small
+// obstacle in open floor (fewer than 5 of them, at most 4 unknown cells within 2: a leg), which
+// has no one face; a face (they form
+// a line: a wall, thin or up to four cells thick, a desk's side), with its unit normal (cells'
+// frame) across the line; or neither (a corner, a junction of walls, a thick block), where no
+// one normal tells a grazing ray from a square one.
+enum class Surroundings { Small, Face, Neither };
+
+Surroundings surroundings(const OccupancyGrid& grid, int column, int row, Eigen::Vector2d& normal) {
+  constexpr int kReach = 3;
+  Eigen::Vector2d occupied_sum = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d occupied_moment = Eigen::Matrix2d::Zero();
+  int occupied = 0;
+  for (int r = std::max(0, row - kReach); r <= std::min(grid.height() - 1, row + kReach); ++r) {
+    for (int c = std::max(0, column - kReach); c <= std::min(grid.width() - 1, column + kReach);
+         ++c) {
+      if (grid.state(c, r) != CellState::Occupied) continue;
+      const Eigen::Vector2d offset(c - column, r - row);
+      ++occupied;
+      occupied_sum += offset;
+      occupied_moment += offset * offset.transpose();
+    }
+  }
+  if (occupied < 5) {
+    // Small only when little around it is unknown: at most 4 of the 25 cells within 2 cells
+    // (a leg's own shadow from one side; a pillar seen from one side shows an arc of a few
+    // cells with its inside and back unknown).
+    int unknown = 0;
+    for (int r = std::max(0, row - 2); r <= std::min(grid.height() - 1, row + 2); ++r)
+      for (int c = std::max(0, column - 2); c <= std::min(grid.width() - 1, column + 2); ++c)
+        unknown += grid.state(c, r) == CellState::Unknown;
+    return unknown <= 4 ? Surroundings::Small : Surroundings::Neither;
+  }
+  const Eigen::Vector2d mean = occupied_sum / occupied;
+  const Eigen::Matrix2d covariance = occupied_moment / occupied - mean * mean.transpose();
+  // Eigenvalues of the symmetric 2x2 covariance, closed form.
+  const double half_trace = 0.5 * covariance.trace();
+  const double spread = std::hypot(0.5 * (covariance(0, 0) - covariance(1, 1)), covariance(0, 1));
+  const double largest = half_trace + spread, smallest = half_trace - spread;
+  if (!(largest > 0.0) || smallest > 0.35 * largest) return Surroundings::Neither;
+  const double axis =
+      0.5 * std::atan2(2.0 * covariance(0, 1), covariance(0, 0) - covariance(1, 1));
+  normal = Eigen::Vector2d(-std::sin(axis), std::cos(axis));
+  return Surroundings::Face;
+}
+
+}  // namespace
 
 void ElevatedMap::integrateSonar(const OccupancyGrid& grid, const sensors::SonarReading& reading,
                                  const sensors::SonarParams& sonar, const Eigen::Vector2d& position,
-                                 const ElevatedParams& params) {
-  params.validate();
+                                 double position_stddev, double yaw_stddev,
+                                 const std::vector<Eigen::Vector2d>& robots) {
   if (!(reading.range_max > 0.0) || reading.ranges.empty()) return;  // nothing to trace
+  // A reading from an estimate too uncertain for the grid is held back; the others weigh less
+  // the more uncertain their estimate.
+  if (!(position_stddev >= 0.0) || position_stddev >= params_.max_position_stddev) return;
+  const float weight = static_cast<float>(1.0 - position_stddev / params_.max_position_stddev);
+  constexpr double kSigmas = 2.0;  // the uncertainty a margin allows for, standard deviations
+  // The error of a point at `distance` from the estimated position, m.
+  auto uncertainty = [&](double distance) {
+    return kSigmas * std::hypot(position_stddev, yaw_stddev * distance);
+  };
   const double step = 0.5 * grid.resolution();
-  // Rays dense enough to meet every cell the beam covers (a table leg is one cell). The sensor
-  // samples its beam with a fan of its own; a thin full-height edge (a wall end) between the
-  // fan's rays gives a pass that no echo contradicts, which the majority of hits outvotes.
+  // Rays dense enough to meet every cell the beam covers (a table leg is one cell).
   const int rays = std::max(
       2, 1 + static_cast<int>(std::ceil(sonar.beam_width * reading.range_max / grid.resolution())));
+  const double ray_pitch = sonar.beam_width / (rays - 1);
+  // The sensor's own sampling of its beam: the angle between its fan's rays.
+  const double fan_pitch =
+      sonar.fan_horizontal > 1 ? sonar.beam_width / (sonar.fan_horizontal - 1) : sonar.beam_width;
+  const double grazing = std::cos(std::max(0.0, sonar.incidence_limit - params_.incidence_margin));
+  struct Ray {
+    Eigen::Vector2d direction;
+    double first = -1.0;  // distance to the first occupied cell, m; -1: none
+    RayEvidence evidence = RayEvidence::None;
+    bool face = false;  // the first occupied cell is part of a face (a wall, a desk's side)
+  };
+  std::vector<Ray> traced(static_cast<std::size_t>(rays));
   for (std::size_t k = 0; k < reading.ranges.size(); ++k) {
     const double range = reading.ranges[k];
-    for (int ray = 0; ray < rays; ++ray) {
-      const double offset = sensors::sonarFanOffset(ray, rays, sonar.beam_width);
-      const Eigen::Vector2d direction(std::cos(reading.angles[k] + offset),
-                                      std::sin(reading.angles[k] + offset));
-      // The first occupied cell g along the ray, and the occupied run that starts there.
+    const int beam = beams_++;
+    // Another MAV in the beam's sector, not beyond the echo: the echo may be that MAV's.
+    bool robot_echo = false;
+    for (const Eigen::Vector2d& robot : robots) {
+      const Eigen::Vector2d towards = robot - position;
+      const double distance = towards.norm();
+      if (distance - params_.robot_radius > range + params_.tolerance) continue;
+      const double off_axis =
+          std::abs(std::remainder(std::atan2(towards.y(), towards.x()) - reading.angles[k],
+                                  2.0 * M_PI));
+      const double reach =
+          distance <= params_.robot_radius ? M_PI : std::asin(params_.robot_radius / distance);
+      robot_echo = robot_echo || off_axis <= 0.5 * sonar.beam_width + reach;
+    }
+    // Each ray: the first occupied cell g along it, a hit when the echo is there, one that the
+    // echo lies beyond (by more than the tolerance and the uncertainty) otherwise.
+    for (int index_of_ray = 0; index_of_ray < rays; ++index_of_ray) {
+      Ray& ray = traced[static_cast<std::size_t>(index_of_ray)];
+      const double offset = sensors::sonarFanOffset(index_of_ray, rays, sonar.beam_width);
+      ray = Ray{Eigen::Vector2d(std::cos(reading.angles[k] + offset),
+                                std::sin(reading.angles[k] + offset))};
       for (double distance = 0.0; distance <= reading.range_max; distance += step) {
         int column = 0, row = 0;
-        if (!grid.cellOf(position + distance * direction, column, row)) break;
+        if (!grid.cellOf(position + distance * ray.direction, column, row)) break;
         if (grid.state(column, row) != CellState::Occupied) continue;
-        if (range > distance + params.tolerance) {
-          // The echo came from beyond: the beam passed over this obstacle. Mark its cells
-          // along the ray (up to the echo) as elevated.
-          for (double d = distance; d < range - params.tolerance; d += step) {
-            int c = 0, r = 0;
-            if (!grid.cellOf(position + d * direction, c, r) ||
-                grid.state(c, r) != CellState::Occupied)
-              break;
-            ++passed_[index(c, r)];
+        ray.first = distance;
+        if (std::abs(range - distance) <= params_.tolerance) {
+          ray.evidence = RayEvidence::Hit;
+          const std::size_t i = index(column, row);
+          if (!robot_echo && hit_beam_[i] != beam) {
+            hit_beam_[i] = beam;
+            hit_[i] += weight;
           }
-        } else if (std::abs(range - distance) <= params.tolerance) {
-          ++hit_[index(column, row)];
+        } else if (range > distance + params_.tolerance + uncertainty(distance)) {
+          Eigen::Vector2d normal;
+          const Surroundings around = surroundings(grid, column, row, normal);
+          ray.face = around == Surroundings::Face;
+          // A grazing ray says nothing: a full-height face there would have lost it too; at a
+          // corner or junction no one face tells grazing from square, and nothing counts.
+          if (around == Surroundings::Small ||
+              (ray.face && std::abs(normal.dot(ray.direction)) >= grazing))
+            ray.evidence = RayEvidence::Pass;
         }
         break;
+      }
+    }
+    // The passes, each over the occupied run it meets. Over a face, only where the rays within
+    // the margin on both sides (the estimate's lateral uncertainty and half the sensor's fan
+    // pitch: the beam's own footprint) passed over something too: a ray near the edge of a
+    // wall (a door frame) may have gone past it.
+    for (int index_of_ray = 0; index_of_ray < rays; ++index_of_ray) {
+      const Ray& ray = traced[static_cast<std::size_t>(index_of_ray)];
+      if (ray.evidence != RayEvidence::Pass) continue;
+      if (ray.face) {
+        const double margin = uncertainty(ray.first) + 0.5 * fan_pitch * ray.first;
+        const int reach = static_cast<int>(
+            std::ceil(std::atan2(margin, std::max(ray.first, step)) / ray_pitch));
+        bool inside = true;
+        for (int other = index_of_ray - reach; other <= index_of_ray + reach && inside; ++other) {
+          inside = other >= 0 && other < rays &&
+                   traced[static_cast<std::size_t>(other)].evidence == RayEvidence::Pass;
+        }
+        if (!inside) continue;
+      }
+      // Up to the echo, less its tolerance and the uncertainty.
+      for (double d = ray.first; d < range - params_.tolerance - uncertainty(d); d += step) {
+        int c = 0, r = 0;
+        if (!grid.cellOf(position + d * ray.direction, c, r) ||
+            grid.state(c, r) != CellState::Occupied)
+          break;
+        const std::size_t i = index(c, r);
+        if (pass_beam_[i] == beam) continue;
+        pass_beam_[i] = beam;
+        passed_[i] += weight;
       }
     }
   }
@@ -79,14 +215,14 @@ void ElevatedMap::mergeFrom(const ElevatedMap& other) {
 
 std::size_t ElevatedMap::elevatedCount() const {
   std::size_t count = 0;
-  for (std::size_t i = 0; i < passed_.size(); ++i) count += passed_[i] > hit_[i];
+  for (std::size_t i = 0; i < passed_.size(); ++i) count += elevatedAt(i);
   return count;
 }
 
-std::vector<char> ElevatedMap::region(const OccupancyGrid& grid,
-                                      const ElevatedParams& params) const {
+std::vector<char> ElevatedMap::region(const OccupancyGrid& grid) const {
+  const ElevatedParams& params = params_;
   std::vector<char> result(passed_.size(), 0);
-  for (std::size_t i = 0; i < passed_.size(); ++i) result[i] = passed_[i] > hit_[i];
+  for (std::size_t i = 0; i < passed_.size(); ++i) result[i] = elevatedAt(i);
   // Unknown pockets next to elevated marks, each 4-connected unknown component flooded once;
   // a flood that grows past max_pocket_area is no pocket (and marks its cells open, so that a
   // later flood into the same component knows at once).
@@ -98,7 +234,7 @@ std::vector<char> ElevatedMap::region(const OccupancyGrid& grid,
   std::vector<int> component, stack;
   constexpr int kSteps[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
   auto unknownCell = [&](std::size_t i) {
-    return states[i] == CellState::Unknown && passed_[i] <= hit_[i];
+    return states[i] == CellState::Unknown && !elevatedAt(i);
   };
   for (int row = 0; row < height_; ++row) {
     for (int column = 0; column < width_; ++column) {
@@ -140,7 +276,7 @@ std::vector<char> ElevatedMap::region(const OccupancyGrid& grid,
               continue;
             }
             ++bordering;
-            bordering_elevated += passed_[i] > hit_[i];
+            bordering_elevated += elevatedAt(i);
           }
         }
         // Enclosed: at least half of what borders it is elevated marks (the rest: the LRF's
@@ -150,104 +286,180 @@ std::vector<char> ElevatedMap::region(const OccupancyGrid& grid,
       }
     }
   }
-  addTables(grid, params, result);
+  addTables(grid, result);
   return result;
 }
 
-void ElevatedMap::addTables(const OccupancyGrid& grid, const ElevatedParams& params,
-                            std::vector<char>& region) const {
-  // Leg-sized groups of elevated marks (8-connected, at most max_leg_cells cells), by centre.
-  const int max_leg_cells = std::max(
-      1, static_cast<int>(std::lround(std::pow(params.max_leg_size / grid.resolution(), 2))));
+void ElevatedMap::addTables(const OccupancyGrid& grid, std::vector<char>& region) const {
+  const ElevatedParams& params = params_;
+  const double resolution = grid.resolution();
+  // Leg candidates: 8-connected groups of occupied or elevated cells at most max_leg_size
+  // across (plus a cell for the rasterisation), standing in open floor: at least three quarters
+  // of the cells around them known free (a stray mark on a wall or in clutter touches more).
+  const int max_leg_cells = std::max(1, static_cast<int>(std::floor(params.max_leg_size /
+                                                                     resolution + 1e-9)) + 1);
+  struct Leg {
+    Eigen::Vector2d centre;  // world, m
+    bool marked = false;     // one of its cells is elevated: the sonar passed over it
+    std::vector<int> cells;
+  };
+  std::vector<Leg> legs;
   std::vector<char> visited(passed_.size(), 0);
-  std::vector<Eigen::Vector2d> legs;
-  std::vector<int> stack, group;
+  std::vector<char> in_leg(passed_.size(), 0);
+  auto solid = [&](int c, int r) {
+    return grid.state(c, r) == CellState::Occupied || elevated(c, r);
+  };
+  std::vector<int> stack;
   for (int row = 0; row < height_; ++row) {
     for (int column = 0; column < width_; ++column) {
       const std::size_t start = index(column, row);
-      if (visited[start] || !elevated(column, row)) continue;
+      if (visited[start] || !solid(column, row)) continue;
       visited[start] = 1;
       stack.assign(1, static_cast<int>(start));
-      group.clear();
+      Leg leg;
+      int low_c = column, high_c = column, low_r = row, high_r = row;
+      bool small = true;
       while (!stack.empty()) {
         const int cell = stack.back();
         stack.pop_back();
-        group.push_back(cell);
+        const int cell_column = cell % width_, cell_row = cell / width_;
+        leg.cells.push_back(cell);
+        leg.marked = leg.marked || elevated(cell_column, cell_row);
+        low_c = std::min(low_c, cell_column);
+        high_c = std::max(high_c, cell_column);
+        low_r = std::min(low_r, cell_row);
+        high_r = std::max(high_r, cell_row);
+        small = small && high_c - low_c < max_leg_cells && high_r - low_r < max_leg_cells;
         for (int dy = -1; dy <= 1; ++dy) {
           for (int dx = -1; dx <= 1; ++dx) {
-            const int c = cell % width_ + dx, r = cell / width_ + dy;
+            const int c = cell_column + dx, r = cell_row + dy;
             if (c < 0 || r < 0 || c >= width_ || r >= height_) continue;
             const std::size_t i = index(c, r);
-            if (visited[i] || !elevated(c, r)) continue;
+            if (visited[i] || !solid(c, r)) continue;
             visited[i] = 1;
             stack.push_back(static_cast<int>(i));
           }
         }
       }
-      if (static_cast<int>(group.size()) > max_leg_cells) continue;
-      // A leg stands in open floor: every cell around the group is known free (stray marks on
-      // a wall or in a corner touch other obstacles or the unknown).
-      bool isolated = true;
-      for (const int cell : group) {
-        for (int dy = -1; dy <= 1 && isolated; ++dy) {
-          for (int dx = -1; dx <= 1 && isolated; ++dx) {
-            const int c = cell % width_ + dx, r = cell / width_ + dy;
-            if (c < 0 || r < 0 || c >= width_ || r >= height_) {
-              isolated = false;
-              continue;
-            }
-            const std::size_t i = index(c, r);
-            if (!elevated(c, r) && grid.states()[i] != CellState::Free) isolated = false;
+      if (!small) continue;
+      // The ring around the group: the cells next to it that are not in it.
+      int ring = 0, ring_free = 0;
+      bool inside_grid = true;
+      for (const int cell : leg.cells) in_leg[static_cast<std::size_t>(cell)] = 1;
+      for (int r = low_r - 1; r <= high_r + 1; ++r) {
+        for (int c = low_c - 1; c <= high_c + 1; ++c) {
+          if (c < 0 || r < 0 || c >= width_ || r >= height_) {
+            inside_grid = false;
+            continue;
           }
+          if (in_leg[index(c, r)]) continue;
+          ++ring;
+          ring_free += grid.state(c, r) == CellState::Free;
         }
       }
-      if (!isolated) continue;
-      Eigen::Vector2d centre = Eigen::Vector2d::Zero();
-      for (const int cell : group)
-        centre += grid.origin() +
-                  grid.resolution() * Eigen::Vector2d(cell % width_ + 0.5, cell / width_ + 0.5);
-      legs.push_back(centre / static_cast<double>(group.size()));
+      for (const int cell : leg.cells) in_leg[static_cast<std::size_t>(cell)] = 0;
+      if (!inside_grid || 4 * ring_free < 3 * ring) continue;
+      leg.centre = Eigen::Vector2d::Zero();
+      for (const int cell : leg.cells)
+        leg.centre += grid.origin() +
+                      resolution * Eigen::Vector2d(cell % width_ + 0.5, cell / width_ + 0.5);
+      leg.centre /= static_cast<double>(leg.cells.size());
+      legs.push_back(std::move(leg));
     }
   }
   if (legs.size() < 3) return;
-  // Legs within a table's span of each other (single linkage) form one table; three or more
-  // legs whose hull is wide in both directions give its top.
-  std::vector<int> table(legs.size(), -1);
-  int tables = 0;
-  for (std::size_t first = 0; first < legs.size(); ++first) {
-    if (table[first] >= 0) continue;
-    table[first] = tables;
-    std::vector<std::size_t> queue{first};
-    for (std::size_t k = 0; k < queue.size(); ++k) {
-      for (std::size_t other = 0; other < legs.size(); ++other) {
-        if (table[other] >= 0 || (legs[other] - legs[queue[k]]).norm() > params.max_table_span)
-          continue;
-        table[other] = tables;
-        queue.push_back(other);
+  // Candidate tops: rectangles with a leg at three corners or four (a right angle within
+  // max_corner_error at the corner leg, sides min_table_width to max_table_span, area at most
+  // max_table_area), at least two of the legs marked, the fourth corner a leg when one stands
+  // within a leg's size of it.
+  struct Top {
+    Eigen::Vector2d corner, first, second;  // the corner leg and the sides from it, m
+    std::vector<std::size_t> legs;
+    int conflicts = 0;
+  };
+  std::vector<Top> tops;
+  const double corner_tolerance = std::max(params.max_leg_size, 2.0 * resolution);
+  auto legNear = [&](const Eigen::Vector2d& point) -> int {
+    for (std::size_t k = 0; k < legs.size(); ++k)
+      if ((legs[k].centre - point).norm() <= corner_tolerance) return static_cast<int>(k);
+    return -1;
+  };
+  const double max_cosine = std::sin(params.max_corner_error);
+  for (std::size_t a = 0; a < legs.size(); ++a) {
+    for (std::size_t b = 0; b < legs.size(); ++b) {
+      if (b == a) continue;
+      const Eigen::Vector2d ab = legs[b].centre - legs[a].centre;
+      if (ab.norm() < params.min_table_width || ab.norm() > params.max_table_span) continue;
+      for (std::size_t c = b + 1; c < legs.size(); ++c) {
+        if (c == a) continue;
+        const Eigen::Vector2d ac = legs[c].centre - legs[a].centre;
+        if (ac.norm() < params.min_table_width || ac.norm() > params.max_table_span) continue;
+        if (std::abs(ab.dot(ac)) > max_cosine * ab.norm() * ac.norm()) continue;  // no right angle
+        if (std::abs(ab.x() * ac.y() - ab.y() * ac.x()) > params.max_table_area) continue;
+        const int fourth = legNear(legs[a].centre + ab + ac);
+        Top top{legs[a].centre, ab, ac, {a, b, c}};
+        if (fourth >= 0) {
+          // A four-legged top is found from each of its corners: keep it once, from its lowest.
+          if (static_cast<std::size_t>(fourth) < a || b < a || c < a) continue;
+          top.legs.push_back(static_cast<std::size_t>(fourth));
+        }
+        int marked = 0;
+        for (const std::size_t k : top.legs) marked += legs[k].marked;
+        if (marked < 2) continue;
+        // Under a top lies open floor: no obstacle but its legs inside the rectangle.
+        bool open = true;
+        const Eigen::Vector2d centre = top.corner + 0.5 * (ab + ac);
+        const Eigen::Vector2d u = ab.normalized(), v = ac.normalized();
+        const double half_u = 0.5 * ab.norm() - corner_tolerance;
+        const double half_v = 0.5 * ac.norm() - corner_tolerance;
+        for (double x = -half_u; x <= half_u && open; x += 0.5 * resolution) {
+          for (double y = -half_v; y <= half_v && open; y += 0.5 * resolution) {
+            int column = 0, row = 0;
+            if (grid.cellOf(centre + x * u + y * v, column, row) &&
+                grid.state(column, row) == CellState::Occupied)
+              open = false;
+          }
+        }
+        if (open) tops.push_back(std::move(top));
       }
     }
-    ++tables;
   }
-  for (int t = 0; t < tables; ++t) {
-    std::vector<cv::Point2f> corners;
-    for (std::size_t k = 0; k < legs.size(); ++k) {
-      if (table[k] != t) continue;
-      const Eigen::Vector2d local = (legs[k] - grid.origin()) / grid.resolution();
-      corners.emplace_back(static_cast<float>(local.x()), static_cast<float>(local.y()));
+  // Each leg carries one top. Tops that share legs conflict (two tables side by side also make
+  // the rectangle of the gap between them, or one around both): four-legged tops first, then
+  // the ones with the fewest conflicts, then the smallest.
+  for (Top& top : tops) {
+    for (const Top& other : tops) {
+      if (&other == &top) continue;
+      bool shared = false;
+      for (const std::size_t k : top.legs)
+        shared = shared || std::find(other.legs.begin(), other.legs.end(), k) != other.legs.end();
+      top.conflicts += shared;
     }
-    if (corners.size() < 3) continue;
-    const cv::RotatedRect box = cv::minAreaRect(corners);
-    const double narrow = std::min(box.size.width, box.size.height) * grid.resolution();
-    if (narrow < params.min_table_width) continue;  // legs in a line: no table
-    if (box.size.area() * grid.resolution() * grid.resolution() > params.max_table_area) continue;
-    std::vector<cv::Point2f> hull_float;
-    cv::convexHull(corners, hull_float);
-    std::vector<cv::Point> hull;
-    for (const cv::Point2f& point : hull_float)
-      hull.emplace_back(static_cast<int>(std::lround(point.x)),
-                        static_cast<int>(std::lround(point.y)));
+  }
+  std::stable_sort(tops.begin(), tops.end(), [](const Top& x, const Top& y) {
+    if (x.legs.size() != y.legs.size()) return x.legs.size() > y.legs.size();
+    if (x.conflicts != y.conflicts) return x.conflicts < y.conflicts;
+    return std::abs(x.first.x() * x.second.y() - x.first.y() * x.second.x()) <
+           std::abs(y.first.x() * y.second.y() - y.first.y() * y.second.x());
+  });
+  std::vector<char> claimed(legs.size(), 0);
+  for (const Top& top : tops) {
+    bool free_legs = true;
+    for (const std::size_t k : top.legs) free_legs = free_legs && !claimed[k];
+    if (!free_legs) continue;
+    for (const std::size_t k : top.legs) claimed[k] = 1;
+    // The rectangle's cells (centres inside it, the legs' centres its corners) join the region.
+    std::vector<cv::Point> corners;
+    for (const Eigen::Vector2d& point :
+         {top.corner, Eigen::Vector2d(top.corner + top.first),
+          Eigen::Vector2d(top.corner + top.first + top.second),
+          Eigen::Vector2d(top.corner + top.second)}) {
+      const Eigen::Vector2d local = (point - grid.origin()) / resolution;
+      corners.emplace_back(static_cast<int>(std::lround(local.x() - 0.5)),
+                           static_cast<int>(std::lround(local.y() - 0.5)));
+    }
     cv::Mat mask = cv::Mat::zeros(height_, width_, CV_8U);
-    cv::fillConvexPoly(mask, hull, cv::Scalar(1));
+    cv::fillConvexPoly(mask, corners, cv::Scalar(1));
     for (int row = 0; row < height_; ++row) {
       const uchar* line = mask.ptr<uchar>(row);
       for (int column = 0; column < width_; ++column) {

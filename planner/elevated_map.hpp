@@ -19,35 +19,63 @@ struct ElevatedParams {
   double footprint = 0.4;   ///< m: radius of the area a MAV maps below it (for the gain)
   int min_size = 1;  ///< boundary groups of fewer cells are dropped (a table leg is one cell)
   double max_pocket_area = 8.0;  ///< m²: larger unknown pockets are not a desk's inside
-  /// Tables on legs (beyond the paper: the LRF sees only their legs): elevated mark groups at
-  /// most max_leg_size across, all around them known free floor, are legs; legs within
-  /// max_table_span of one another form a table and, three or more of them spanning at least
-  /// min_table_width in both directions and at most max_table_area (m²), the cells of their
-  /// hull join the region (the top). m.
-  double max_leg_size = 0.1;
+  /// The evidence rule (see ElevatedMap): a cell is elevated once the weight of the readings
+  /// that passed over it is at least min_pass_weight and at least pass_ratio times the weight
+  /// of those that hit it. Each reading weighs 1 - s / max_position_stddev for the standard
+  /// deviation s (m) of its MAV's position estimate; readings with s >= max_position_stddev
+  /// are held back (a 0.05 m grid: two cells).
+  double min_pass_weight = 1.0;
+  double pass_ratio = 3.0;
+  double max_position_stddev = 0.1;
+  /// A pass over a cell whose face the ray meets more than the sonar's incidence limit minus
+  /// this (rad) from its normal is no evidence: a full-height face there would not have
+  /// echoed either (a specular loss), as along a wall.
+  double incidence_margin = 10.0 * M_PI / 180.0;
+  /// m: a beam whose sector holds another MAV (its position within this of the sector, its
+  /// distance at most the echo's) may have heard that MAV: its hits are not counted.
+  double robot_radius = 0.4;
+  /// Tables on legs (beyond the paper: the LRF sees only their legs): small obstacles (an
+  /// occupied group at most max_leg_size across, in open floor) with an elevated mark are legs;
+  /// three legs at the corners of a rectangle (a right angle within max_corner_error rad,
+  /// sides at most max_table_span, at least min_table_width wide, at most max_table_area m²)
+  /// give a table, and the cells of the rectangle join the region (the top). m.
+  double max_leg_size = 0.15;
   double max_table_span = 2.6;
   double min_table_width = 0.4;
   double max_table_area = 4.0;
+  double max_corner_error = 12.0 * M_PI / 180.0;
   void validate() const;
 };
 
-/// Per grid cell, the sonar evidence: passed over (a low obstacle: elevated) or hit (full height).
-/// A cell is elevated while it was passed over more often than hit: a beam that slips past a
-/// door frame or a drifting MAV's reading seldom outvotes the echoes of a wall.
+/// Per grid cell, the weighed sonar evidence: readings that passed over it (a low obstacle:
+/// elevated) and readings that hit it (full height). A cell is elevated when the passes clearly
+/// outweigh the hits (ElevatedParams::min_pass_weight, pass_ratio). Each reading weighs by its
+/// MAV's pose uncertainty; within one reading a cell counts once per beam. A ray's pass counts
+/// only (1) when its echo lies beyond the cell by the tolerance plus the uncertainty of the
+/// estimate (2 standard deviations of the lateral error at that distance), (2) when no ray of
+/// the same beam within that lateral uncertainty hit something (a pass that could be the
+/// hitting ray placed askew is no evidence) and (3) when it meets the obstacle's face within
+/// the sonar's incidence limit (a grazing ray is lost on a full-height wall too).
 class ElevatedMap {
  public:
-  explicit ElevatedMap(const OccupancyGrid& grid);
-  /// Traces one reading of a sonar ring at `position` (world, m) through `grid`.
+  explicit ElevatedMap(const OccupancyGrid& grid, const ElevatedParams& params = {});
+  /// Traces one reading of a sonar ring at `position` (world, m: the MAV's estimate) through
+  /// `grid`; `position_stddev` (m) and `yaw_stddev` (rad) are the estimate's uncertainty (see
+  /// robots::MavPoseEstimate::positionStddev); `robots` (world, m) are the other MAVs, whose
+  /// echoes are no hits on the map.
   void integrateSonar(const OccupancyGrid& grid, const sensors::SonarReading& reading,
                       const sensors::SonarParams& sonar, const Eigen::Vector2d& position,
-                      const ElevatedParams& params);
-  /// Marks a cell elevated from other evidence (a passive MAV's depth frame showing a flat top).
-  void markElevated(int column, int row) { ++passed_[index(column, row)]; }
-  bool elevated(int column, int row) const {
-    return passed_[index(column, row)] > hit_[index(column, row)];
-  }
+                      double position_stddev = 0.0, double yaw_stddev = 0.0,
+                      const std::vector<Eigen::Vector2d>& robots = {});
+  /// Marks a cell elevated from other evidence (a passive MAV's depth frame showing a flat top):
+  /// a pass of weight min_pass_weight, which hits on the cell can still outweigh.
+  void markElevated(int column, int row) { passed_[index(column, row)] += params_.min_pass_weight; }
+  bool elevated(int column, int row) const { return elevatedAt(index(column, row)); }
+  /// The weight of the passes over and of the hits on a cell.
+  double passWeight(int column, int row) const { return passed_[index(column, row)]; }
+  double hitWeight(int column, int row) const { return hit_[index(column, row)]; }
   std::size_t elevatedCount() const;
-  /// Merges another team's marks over the same grid: per cell the larger of each count (passed,
+  /// Merges another team's marks over the same grid: per cell the larger of each weight (passed,
   /// hit), so a copy merged back changes nothing. Throws std::invalid_argument for another size.
   void mergeFrom(const ElevatedMap& other);
   /// The elevated region, per cell of `grid` (row by row): the elevated marks and the unknown
@@ -55,17 +83,23 @@ class ElevatedMap {
   /// pockets next to an elevated mark, of at most params.max_pocket_area, not touching the grid
   /// border, at least half of whose bordering known cells are elevated (the rest are gaps in the
   /// outline: LRF beams grazing a face free some of its cells).
-  std::vector<char> region(const OccupancyGrid& grid, const ElevatedParams& params = {}) const;
+  std::vector<char> region(const OccupancyGrid& grid) const;
   /// Adds to `region` the tops of tables inferred from their legs (see ElevatedParams).
-  void addTables(const OccupancyGrid& grid, const ElevatedParams& params,
-                 std::vector<char>& region) const;
+  void addTables(const OccupancyGrid& grid, std::vector<char>& region) const;
 
  private:
   std::size_t index(int column, int row) const {
     return static_cast<std::size_t>(row) * width_ + column;
   }
+  bool elevatedAt(std::size_t i) const {
+    return passed_[i] >= params_.min_pass_weight && passed_[i] >= params_.pass_ratio * hit_[i];
+  }
+  ElevatedParams params_;
   int width_, height_;
-  std::vector<int> passed_, hit_;
+  std::vector<float> passed_, hit_;
+  /// Per cell the last beam that counted a pass / a hit on it (a cell counts once per beam).
+  std::vector<int> pass_beam_, hit_beam_;
+  int beams_ = 0;
 };
 
 /// The elevated region's cells (`region`, from ElevatedMap::region) not yet mapped from above:

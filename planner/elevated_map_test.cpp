@@ -2,12 +2,15 @@
 
 #include <catch2/catch.hpp>
 
+#include "planner/mapping.hpp"
+#include "robots/pose_estimate.hpp"
 #include "sensors/frames.hpp"
 #include "sensors/mounts.hpp"
 
 namespace world = ugvmav::world;
 namespace sensors = ugvmav::sensors;
 namespace planner = ugvmav::planner;
+namespace robots = ugvmav::robots;
 
 namespace {
 
@@ -42,8 +45,7 @@ struct Mapped {
     for (const Eigen::Vector2d& at :
          {Eigen::Vector2d(1.0, 3.0), Eigen::Vector2d(1.5, 2.0), Eigen::Vector2d(1.5, 4.0)}) {
       const Eigen::Isometry3d X_WS = sensors::planarPose(at.x(), at.y(), 1.5, 0.0);
-      elevated.integrateSonar(grid, sonar.measure(*caster, X_WS, -1, rng), sonar_params, at,
-                              planner::ElevatedParams{});
+      elevated.integrateSonar(grid, sonar.measure(*caster, X_WS, -1, rng), sonar_params, at);
     }
   }
   bool elevatedAt(const Eigen::Vector2d& point) const {
@@ -87,4 +89,169 @@ TEST_CASE("passive MAV frontiers lie around the desk and the table, none around 
   }
   CHECK(near_desk);
   CHECK(near_table);
+}
+
+namespace {
+
+// A room with an inner wall (a door in it at y 3.6-4.5) and, east of the wall, two tables on
+// legs side by side with a 0.5 m gap: mapped by the LRF from both sides.
+const std::string kWalls = R"(name: wall_room
+world:
+  size: [10, 6]
+  wall_thickness: 0.1
+  walls:
+    - [[5.0, 0.0], [5.0, 3.6]]
+    - [[5.0, 4.5], [5.0, 6.0]]
+  objects:
+    - {type: desk, center: [6.8, 1.5], size: [1.2, 0.7], height: 0.72, legs: true}
+    - {type: desk, center: [8.5, 1.5], size: [1.2, 0.7], height: 0.72, legs: true}
+robots: [{name: u, type: ugv, pose: [2, 3, 0]}]
+)";
+
+struct WallRoom {
+  world::Scene scene = world::parseScene(kWalls, "walls.yaml", ".");
+  std::unique_ptr<world::RayCaster> caster =
+      world::makeRayCaster(world::defaultRayCasterBackend(), scene);
+  planner::OccupancyGrid grid = planner::OccupancyGrid::forScene(scene, planner::OccupancyParams{});
+  planner::ElevatedMap elevated{grid};
+  world::Rng rng{5};
+  sensors::SonarParams sonar_params;
+  double mapping_incidence = -1.0;  ///< rad: > 0, the incidence limit the mapping assumes
+
+  WallRoom() {
+    sensors::LrfParams lrf_params;
+    lrf_params.noise.enabled = false;
+    const sensors::Lrf lrf(lrf_params, rng);
+    for (const Eigen::Vector2d& at : {Eigen::Vector2d(2.5, 1.5), Eigen::Vector2d(2.5, 4.5),
+                                      Eigen::Vector2d(7.5, 0.5), Eigen::Vector2d(7.5, 3.0),
+                                      Eigen::Vector2d(7.5, 5.0), Eigen::Vector2d(9.5, 1.5)}) {
+      for (const double yaw : {0.0, M_PI / 2, M_PI, -M_PI / 2}) {
+        const Eigen::Isometry3d X_WS =
+            sensors::lrfPose(sensors::planarPose(at.x(), at.y(), 0.0, yaw), lrf.params());
+        grid.integrateScan(lrf.measure(*caster, X_WS, -1, rng), X_WS);
+      }
+    }
+  }
+
+  // A MAV flying at 1.5 m along a line from `from` to `to` (a reading every 0.1 m), its
+  // estimate off by `offset` (m) with the uncertainty the drift model gives after `flown` m
+  // without a fix.
+  void fly(const Eigen::Vector2d& from, const Eigen::Vector2d& to, const Eigen::Vector2d& offset,
+           double flown, bool noise) {
+    sonar_params.noise.enabled = noise;
+    const sensors::Sonar sonar(sonar_params, rng);
+    robots::MavPoseEstimate estimate(robots::DriftParams{}, Eigen::Isometry3d::Identity(),
+                                     world::Rng(9));
+    estimate.update(sensors::planarPose(flown, 0.0, 1.5, 0.0));
+    const int steps = static_cast<int>(std::ceil((to - from).norm() / 0.1));
+    for (int k = 0; k <= steps; ++k) {
+      const Eigen::Vector2d at = from + (to - from) * (static_cast<double>(k) / steps);
+      for (const double yaw : {0.0, 0.4}) {  // the ring turned too: beams at other angles
+        const Eigen::Isometry3d X_WS = sensors::planarPose(at.x(), at.y(), 1.5, yaw);
+        sensors::SonarParams mapping = sonar_params;
+        if (mapping_incidence > 0) mapping.incidence_limit = mapping_incidence;
+        elevated.integrateSonar(grid, sonar.measure(*caster, X_WS, -1, rng), mapping,
+                                at + offset, estimate.positionStddev(), estimate.yawStddev());
+      }
+    }
+  }
+
+  world::GroundTruth truth() const {
+    return planner::TeamMap::truthFor(scene, grid, world::GroundTruthParams{});
+  }
+
+  bool inRegion(const std::vector<char>& region, const Eigen::Vector2d& point) const {
+    int column = 0, row = 0;
+    return grid.cellOf(point, column, row) &&
+           region[static_cast<std::size_t>(row) * grid.width() + column];
+  }
+};
+
+// Cells of full-height obstacles (walls) in the elevated region.
+int fullHeightCells(const WallRoom& room, const std::vector<char>& region) {
+  const world::GroundTruth truth = room.truth();
+  int count = 0;
+  for (int row = 0; row < room.grid.height(); ++row) {
+    for (int column = 0; column < room.grid.width(); ++column) {
+      count += region[static_cast<std::size_t>(row) * room.grid.width() + column] &&
+               truth.surface(column, row) == world::Surface::TallObstacle;
+    }
+  }
+  return count;
+}
+
+}  // namespace
+
+TEST_CASE("a wall never becomes elevated under sonar passes from a drifted MAV") {
+  for (const Eigen::Vector2d& offset :
+       {Eigen::Vector2d(0.1, 0.0), Eigen::Vector2d(-0.1, 0.0), Eigen::Vector2d(0.07, 0.07),
+        Eigen::Vector2d(0.0, 0.1), Eigen::Vector2d(-0.07, -0.07)}) {
+    WallRoom room;
+    // Short stretches along the inner wall on both sides and along the outer walls (the walls
+    // ahead are seen at grazing angles only, never square on), and through the door.
+    room.fly({4.4, 0.4}, {4.4, 1.6}, offset, 2.0, true);
+    room.fly({5.6, 5.6}, {5.6, 4.9}, offset, 2.0, true);
+    room.fly({3.0, 4.05}, {7.0, 4.05}, offset, 2.0, true);
+    room.fly({0.5, 0.5}, {1.5, 0.5}, offset, 2.0, true);
+    room.fly({6.0, 5.5}, {7.0, 5.5}, offset, 2.0, true);
+    INFO("offset " << offset.transpose());
+    CHECK(fullHeightCells(room, room.elevated.region(room.grid)) == 0);
+  }
+}
+
+TEST_CASE("the same flights with a fresh estimate keep the walls out and find the tables") {
+  WallRoom room;
+  room.fly({5.6, 5.6}, {5.6, 0.4}, Eigen::Vector2d::Zero(), 0.0, false);
+  room.fly({6.0, 3.0}, {9.5, 3.0}, Eigen::Vector2d::Zero(), 0.0, false);
+  room.fly({9.6, 0.4}, {9.6, 2.8}, Eigen::Vector2d::Zero(), 0.0, false);
+  const std::vector<char> region = room.elevated.region(room.grid);
+  CHECK(fullHeightCells(room, region) == 0);
+  // Both tables' tops, from their legs; not the floor in the gap between them.
+  CHECK(room.inRegion(region, {6.8, 1.5}));
+  CHECK(room.inRegion(region, {8.5, 1.5}));
+  CHECK_FALSE(room.inRegion(region, {7.65, 1.5}));
+}
+
+TEST_CASE("a reading from an estimate too uncertain for the grid is held back") {
+  WallRoom room;
+  const sensors::Sonar sonar(room.sonar_params, room.rng);
+  const Eigen::Vector2d at(6.0, 3.0);
+  const Eigen::Isometry3d X_WS = sensors::planarPose(at.x(), at.y(), 1.5, 0.0);
+  const sensors::SonarReading reading = sonar.measure(*room.caster, X_WS, -1, room.rng);
+  const planner::ElevatedParams params;
+  room.elevated.integrateSonar(room.grid, reading, room.sonar_params, at,
+                               params.max_position_stddev, 0.0);
+  double weight = 0.0;
+  for (int row = 0; row < room.grid.height(); ++row)
+    for (int column = 0; column < room.grid.width(); ++column)
+      weight += room.elevated.passWeight(column, row) + room.elevated.hitWeight(column, row);
+  CHECK(weight == 0.0);
+  room.elevated.integrateSonar(room.grid, reading, room.sonar_params, at,
+                               0.5 * params.max_position_stddev, 0.0);
+  double half = 0.0, most = 0.0;
+  for (int row = 0; row < room.grid.height(); ++row) {
+    for (int column = 0; column < room.grid.width(); ++column) {
+      half += room.elevated.hitWeight(column, row);
+      most = std::max(most, room.elevated.hitWeight(column, row));
+    }
+  }
+  CHECK(half > 0.0);
+  CHECK(most == Approx(0.5));  // half the weight, once per beam
+}
+
+TEST_CASE("the same flights, grazing rays taken for passes, would mark the walls") {
+  // What the test above guards against: a mapping that ignores the sonar's loss of echoes from
+  // faces met at a slant (as if its incidence limit were 89 degrees) marks wall cells elevated.
+  WallRoom room;
+  room.mapping_incidence = 89.0 * M_PI / 180.0;
+  planner::ElevatedParams params;
+  params.incidence_margin = 0.0;
+  room.elevated = planner::ElevatedMap(room.grid, params);
+  const Eigen::Vector2d offset(0.1, 0.0);
+  room.fly({4.4, 0.4}, {4.4, 1.6}, offset, 0.0, true);
+  room.fly({5.6, 5.6}, {5.6, 4.9}, offset, 0.0, true);
+  room.fly({3.0, 4.05}, {7.0, 4.05}, offset, 0.0, true);
+  room.fly({0.5, 0.5}, {1.5, 0.5}, offset, 0.0, true);
+  room.fly({6.0, 5.5}, {7.0, 5.5}, offset, 0.0, true);
+  CHECK(fullHeightCells(room, room.elevated.region(room.grid)) > 0);
 }

@@ -101,9 +101,19 @@ void Exploration::observe(const robots::Measurement& measurement) {
     map.addScan(*scan, sensors::lrfPose(agent.pose(), agent.lrf().params()), &observed);
   } else if (const auto* sonar = std::get_if<sensors::SonarReading>(&measurement.data)) {
     // Sonar ranges are compared with the ground map cell by cell: only while the MAV's position
-    // is fresh from a marker fix (a drifted position would show walls being passed over).
-    if (agent.estimate().distanceSinceFix() <= config_.exploration.fresh_fix_distance)
-      map.addSonar(*sonar, agent.sonar().params(), agent.estimate().pose().translation().head<2>());
+    // is fresh from a marker fix (a drifted position would show walls being passed over), each
+    // reading weighed by the estimate's uncertainty.
+    // The other MAVs' estimates: their echoes are no hits on the map.
+    if (agent.estimate().distanceSinceFix() <= config_.exploration.fresh_fix_distance) {
+      std::vector<Eigen::Vector2d> mavs;
+      const auto& agents = fleet_->agents();
+      for (std::size_t i = 0; i < agents.size(); ++i) {
+        if (static_cast<int>(i) != measurement.agent && agents[i]->kind() == robots::RobotKind::Mav)
+          mavs.push_back(agents[i]->estimate().pose().translation().head<2>());
+      }
+      map.addSonar(*sonar, agent.sonar().params(), agent.estimate().pose().translation().head<2>(),
+                   agent.estimate().positionStddev(), agent.estimate().yawStddev(), mavs);
+    }
   } else if (const auto* cloud = std::get_if<sensors::DepthCloud>(&measurement.data)) {
     // A MAV places its frames with its own (drifting) pose estimate.
     const Eigen::Isometry3d X_WC = sensors::depthOpticalPose(agent.estimate().pose());

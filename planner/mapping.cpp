@@ -86,7 +86,7 @@ TeamMap::TeamMap(const world::Scene& scene, const MappingParams& params, world::
     : params_(params),
       rng_(pose_noise_rng),
       grid_(OccupancyGrid::forScene(scene, params.occupancy)),
-      elevated_(grid_),
+      elevated_(grid_, params_.elevated),
       aerial_(grid_, params.aerial),
       inflated_(params.frontiers.robot_radius) {
   params_.validate();
@@ -109,8 +109,9 @@ void TeamMap::addScan(const sensors::LaserScan& scan, const Eigen::Isometry3d& X
 }
 
 void TeamMap::addSonar(const sensors::SonarReading& reading, const sensors::SonarParams& sonar,
-                       const Eigen::Vector2d& position) {
-  elevated_.integrateSonar(grid_, reading, sonar, position, params_.elevated);
+                       const Eigen::Vector2d& position, double position_stddev,
+                       double yaw_stddev, const std::vector<Eigen::Vector2d>& robots) {
+  elevated_.integrateSonar(grid_, reading, sonar, position, position_stddev, yaw_stddev, robots);
 }
 
 namespace {
@@ -215,11 +216,11 @@ std::size_t TeamMap::addActiveDepth(const sensors::DepthCloud& cloud,
 }
 
 std::vector<char> TeamMap::unmappedElevated() const {
-  return planner::unmappedElevated(elevated_.region(grid_, params_.elevated), aerial_.seenMask());
+  return planner::unmappedElevated(elevated_.region(grid_), aerial_.seenMask());
 }
 
 std::vector<char> TeamMap::mavTraversable() const {
-  return mavTraversable(elevated_.region(grid_, params_.elevated));
+  return mavTraversable(elevated_.region(grid_));
 }
 
 std::vector<char> TeamMap::mavTraversable(const std::vector<char>& region) const {
@@ -352,7 +353,7 @@ FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
   set.cloud_ms = since(start);
   start = Clock::now();
   const std::vector<char> seen = aerial_.seenMask();
-  const std::vector<char> region = elevated_.region(grid_, params_.elevated);
+  const std::vector<char> region = elevated_.region(grid_);
   const std::vector<char> unexplored = unexploredFromAbove(grid_, region, seen);
   std::vector<Candidate> aerial_candidates =
       passiveMavCandidates(grid_, region, seen, params_.elevated, params_.frontiers);
@@ -495,7 +496,55 @@ MapQuality TeamMap::quality(const world::GroundTruth& truth,
   }
   quality.cloud_points = points.size();
   quality.aerial_rms_m = points.empty() ? 0.0 : std::sqrt(sum / points.size());
+  const std::size_t cells = static_cast<std::size_t>(grid_.width()) * grid_.height();
+  std::vector<char> area(cells, 0), full_height(cells, 0);
+  for (int row = 0; row < grid_.height(); ++row) {
+    for (int column = 0; column < grid_.width(); ++column) {
+      const std::size_t i = static_cast<std::size_t>(row) * grid_.width() + column;
+      area[i] = truth.elevated(column, row);
+      full_height[i] = truth.surface(column, row) == world::Surface::TallObstacle;
+    }
+  }
+  const ElevatedAgreement agreement =
+      elevatedAgreement(elevated_.region(grid_), area, full_height,
+                        grid_.width(), grid_.height());
+  quality.elevated_precision = agreement.precision;
+  quality.elevated_recall = agreement.recall;
+  quality.elevated_cells = agreement.marked;
+  quality.elevated_full_height_cells = agreement.full_height;
   return quality;
+}
+
+ElevatedAgreement elevatedAgreement(const std::vector<char>& marked, const std::vector<char>& area,
+                                    const std::vector<char>& full_height, int width, int height) {
+  const std::size_t cells = static_cast<std::size_t>(std::max(0, width)) * std::max(0, height);
+  if (marked.size() != cells || area.size() != cells || full_height.size() != cells)
+    throw std::invalid_argument("elevatedAgreement: masks of another size than the grid");
+  ElevatedAgreement agreement;
+  std::size_t near_area = 0, area_cells = 0, area_marked = 0;
+  for (int row = 0; row < height; ++row) {
+    for (int column = 0; column < width; ++column) {
+      const std::size_t i = static_cast<std::size_t>(row) * width + column;
+      if (area[i]) {
+        ++area_cells;
+        area_marked += marked[i] != 0;
+      }
+      if (!marked[i]) continue;
+      ++agreement.marked;
+      agreement.full_height += full_height[i] != 0;
+      bool near = false;
+      for (int r = std::max(0, row - 1); r <= std::min(height - 1, row + 1) && !near; ++r) {
+        for (int c = std::max(0, column - 1); c <= std::min(width - 1, column + 1) && !near; ++c)
+          near = area[static_cast<std::size_t>(r) * width + c] != 0;
+      }
+      near_area += near;
+    }
+  }
+  if (agreement.marked > 0)
+    agreement.precision = static_cast<double>(near_area) / static_cast<double>(agreement.marked);
+  if (area_cells > 0)
+    agreement.recall = static_cast<double>(area_marked) / static_cast<double>(area_cells);
+  return agreement;
 }
 
 }  // namespace ugvmav::planner

@@ -85,7 +85,28 @@ struct MapQuality {
   double aerial_rms_m = 0.0;  ///< RMS distance of cloud points to the true surfaces
   std::size_t known_cells = 0;
   std::size_t cloud_points = 0;
+  /// The elevated region (ElevatedMap::region) against A: see ElevatedAgreement.
+  double elevated_precision = 1.0, elevated_recall = 1.0;
+  std::size_t elevated_cells = 0;              ///< cells in the elevated region
+  std::size_t elevated_full_height_cells = 0;  ///< of them, cells of full-height obstacles
 };
+
+/// How a marked elevated region agrees with the ground truth's A.
+struct ElevatedAgreement {
+  /// Marked cells in A or next to it (8-neighbourhood: one cell of tolerance at A's border)
+  /// over the marked cells; 1 when nothing is marked.
+  double precision = 1.0;
+  double recall = 1.0;  ///< A cells marked over A cells; 1 when A is empty
+  std::size_t marked = 0;
+  /// Marked cells whose truth is a full-height obstacle (a top at or above flight altitude:
+  /// walls, map-image walls, tall cabinets). Counted without tolerance; it should be 0.
+  std::size_t full_height = 0;
+};
+
+/// Compares `marked` with the truth masks `area` (A) and `full_height`, all row by row over the
+/// same `width` x `height` cells. Throws std::invalid_argument for masks of other sizes.
+ElevatedAgreement elevatedAgreement(const std::vector<char>& marked, const std::vector<char>& area,
+                                    const std::vector<char>& full_height, int width, int height);
 
 /// The maps of one team (all robots share them).
 class TeamMap {
@@ -103,9 +124,12 @@ class TeamMap {
   /// (optional, one char per grid cell) gets the cells the scan updated set.
   void addScan(const sensors::LaserScan& scan, const Eigen::Isometry3d& X_WS,
                std::vector<char>* observed = nullptr);
-  /// A MAV's sonar reading taken at `position` (world, m: the MAV's estimate).
+  /// A MAV's sonar reading taken at `position` (world, m: the MAV's estimate, whose position
+  /// and heading uncertainty are `position_stddev` m and `yaw_stddev` rad; `robots`: the other
+  /// MAVs' positions, world m; see ElevatedMap::integrateSonar).
   void addSonar(const sensors::SonarReading& reading, const sensors::SonarParams& sonar,
-                const Eigen::Vector2d& position);
+                const Eigen::Vector2d& position, double position_stddev = 0.0,
+                double yaw_stddev = 0.0, const std::vector<Eigen::Vector2d>& robots = {});
   /// A passive MAV's depth frame from optical pose X_WC (its estimate): flat tops well above
   /// the floor become elevated marks when passive_depth_detection is on. Returns the marks made.
   std::size_t addPassiveDepth(const sensors::DepthCloud& cloud, const Eigen::Isometry3d& X_WC);

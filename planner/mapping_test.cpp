@@ -51,8 +51,10 @@ struct Room {
       }
     }
     for (const Eigen::Vector2d& at : places) {
-      const Eigen::Isometry3d X_WS = sensors::planarPose(at.x(), at.y(), 1.5, 0.0);
-      map.addSonar(sonar.measure(*caster, X_WS, -1, rng), sonar_params, at);
+      for (const double yaw : {0.0, 0.2, 0.4, 0.6}) {  // the ring turning as the MAV hovers
+        const Eigen::Isometry3d X_WS = sensors::planarPose(at.x(), at.y(), 1.5, yaw);
+        map.addSonar(sonar.measure(*caster, X_WS, -1, rng), sonar_params, at);
+      }
     }
     depth_params.noise_enabled = true;
   }
@@ -400,4 +402,34 @@ TEST_CASE("a reached target that stays a frontier is dropped after max_failures 
   REQUIRE(fine.dropped().size() == 1);
   for (const planner::Candidate& candidate : fine.frontiers(ugvs, {}).ugv)
     CHECK((candidate.position - stayed.position).norm() > 0.45);
+}
+
+TEST_CASE("elevated precision allows one cell at the border of A, recall and full-height are exact") {
+  // 6 x 4 cells: A is the block of columns 1-2, rows 1-2; a wall fills column 5.
+  const int width = 6, height = 4;
+  std::vector<char> area(width * height, 0), wall(width * height, 0), marked(width * height, 0);
+  auto at = [&](int column, int row) { return static_cast<std::size_t>(row * width + column); };
+  for (int row = 1; row <= 2; ++row)
+    for (int column = 1; column <= 2; ++column) area[at(column, row)] = 1;
+  for (int row = 0; row < height; ++row) wall[at(5, row)] = 1;
+
+  const planner::ElevatedAgreement none = planner::elevatedAgreement(marked, area, wall, width, height);
+  CHECK(none.precision == 1.0);  // nothing marked: nothing wrong
+  CHECK(none.recall == 0.0);
+  CHECK(none.marked == 0u);
+
+  marked[at(1, 1)] = marked[at(2, 1)] = marked[at(1, 2)] = 1;  // three of A's four cells
+  marked[at(3, 2)] = 1;                                          // next to A: within tolerance
+  marked[at(4, 0)] = 1;                                          // two cells off: wrong
+  marked[at(5, 3)] = 1;                                          // on the wall: wrong, counted
+  const planner::ElevatedAgreement some = planner::elevatedAgreement(marked, area, wall, width, height);
+  CHECK(some.marked == 6u);
+  CHECK(some.precision == Approx(4.0 / 6.0));
+  CHECK(some.recall == Approx(3.0 / 4.0));
+  CHECK(some.full_height == 1u);
+
+  const std::vector<char> empty(width * height, 0);
+  CHECK(planner::elevatedAgreement(empty, empty, empty, width, height).recall == 1.0);  // no A
+  CHECK_THROWS_AS(planner::elevatedAgreement(marked, area, wall, width, height + 1),
+                  std::invalid_argument);
 }

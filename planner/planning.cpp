@@ -49,7 +49,7 @@ VisibilityModel::VisibilityModel(const TeamMap& map, const sensors::MarkerParams
       tracker_(marker),
       marker_height_(flight_altitude - 0.5 * mav_body_height),
       assumed_height_(assumed_elevated_height),
-      region_(map.elevated().region(map.grid(), map.params().elevated)) {}
+      region_(map.elevated().region(map.grid())) {}
 
 bool VisibilityModel::visible(const Eigen::Vector2d& ugv, const Eigen::Vector2d& mav) const {
   const Eigen::Vector3d marker(mav.x(), mav.y(), marker_height_);

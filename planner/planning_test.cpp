@@ -30,7 +30,7 @@ world:
 robots: [{name: u, type: ugv, pose: [1, 3, 0]}]
 )";
 
-// The room mapped by LRF scans from a few places (exact sensors), and sonar over them.
+// The room mapped by LRF scans from a few places (exact sensors), and sonar round the desk.
 struct Mapped {
   world::Scene scene = world::parseScene(kRoom, "room.yaml", ".");
   planner::TeamMap map{scene, planner::MappingParams{}, world::Rng(1)};
@@ -51,8 +51,19 @@ struct Mapped {
             sensors::lrfPose(sensors::planarPose(at.x(), at.y(), 0.0, yaw), lrf.params());
         map.addScan(lrf.measure(*caster, X_WS, -1, rng), X_WS);
       }
-      map.addSonar(sonar.measure(*caster, sensors::planarPose(at.x(), at.y(), 1.5, 0.0), -1, rng),
-                   sonar_params, at);
+    }
+    // A MAV flies round the desk (a reading every 0.2 m), as it does in a run.
+    for (double x = 1.4; x <= 4.6 + 1e-9; x += 0.2) {
+      for (const double y : {0.8, 3.2}) {
+        map.addSonar(sonar.measure(*caster, sensors::planarPose(x, y, 1.5, 0.0), -1, rng),
+                     sonar_params, {x, y});
+      }
+    }
+    for (double y = 1.0; y <= 3.0 + 1e-9; y += 0.2) {
+      for (const double x : {1.4, 4.6}) {
+        map.addSonar(sonar.measure(*caster, sensors::planarPose(x, y, 1.5, 0.0), -1, rng),
+                     sonar_params, {x, y});
+      }
     }
   }
 };

@@ -158,6 +158,9 @@ const IterationRecord& RunRecorder::addIteration(IterationRecord record, const r
   int mavs = 0;
   for (std::size_t i = 0; i < agents.size(); ++i) {
     distance += agents[i]->state().distance.total();
+    record.safety_stops += agents[i]->state().safety_stops;
+    record.yields += agents[i]->state().yields;
+    record.reroutes += agents[i]->state().reroutes;
     if (agents[i]->kind() == robots::RobotKind::Mav) {
       pose_error += (estimatedPosition(*agents[i]) - agents[i]->pose().translation()).norm();
       ++mavs;

@@ -40,6 +40,8 @@ struct IterationRecord {
   double coverage_F = 0.0, coverage_A = 0.0, map_error_F = 0.0;
   double distance_total = 0.0;
   int collisions = 0, role_transitions = 0, ip_fallbacks = 0;
+  /// The fleet's safety-layer interventions so far (AgentState's, summed over the agents).
+  int safety_stops = 0, yields = 0, reroutes = 0;
   double mav_pose_error = 0.0;  ///< mean over the MAVs now, m
   IterationTimes times;
   /// The parts of times.frontiers: UGV frontiers and gains, cloud clustering, aerial candidates.
@@ -123,7 +125,7 @@ class RunRecorder {
   int violations() const { return violations_; }
 
   /// Completes an iteration's record with the run's state now (map quality, distance, MAV pose
-  /// error, collisions, role transitions, IP fallbacks so far) and keeps it; returns the kept one.
+  /// error, collisions, safety-layer interventions, role transitions, IP fallbacks so far) and keeps it; returns the kept one.
   const IterationRecord& addIteration(IterationRecord record, const robots::Fleet& fleet,
                                       const MapQuality& quality);
   /// Every iteration's record so far, in order.

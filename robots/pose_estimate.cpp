@@ -86,6 +86,18 @@ void MavPoseEstimate::correct(const Eigen::Isometry3d& measured_pose) {
   since_fix_ = 0.0;
 }
 
+double MavPoseEstimate::positionStddev() const {
+  if (!params_.enabled) return 0.0;
+  const double walk = params_.position_walk * std::sqrt(since_fix_);
+  const double path = (2.0 / 3.0) * std::pow(since_fix_, 1.5);
+  const double heading = params_.yaw_walk * path, scale = params_.scale_walk * path;
+  return std::sqrt(walk * walk + heading * heading + scale * scale);
+}
+
+double MavPoseEstimate::yawStddev() const {
+  return params_.enabled ? params_.yaw_walk * std::sqrt(since_fix_) : 0.0;
+}
+
 Eigen::Isometry3d bodyPoseFromMarker(const sensors::MarkerDetection& detection,
                                      double body_height) {
   Eigen::Isometry3d X_CM = Eigen::Isometry3d::Identity();

@@ -39,6 +39,13 @@ class MavPoseEstimate {
   const Eigen::Isometry3d& pose() const { return estimate_; }
   /// Metres flown since the last fix (or the start).
   double distanceSinceFix() const { return since_fix_; }
+  /// What the drift model predicts for the error now, from the distance d flown since the last
+  /// fix: the standard deviation of the horizontal position error along one axis, m (the
+  /// position walk's sqrt(d) with the shares of the heading and scale walks, integrated over
+  /// the path: (2/3) d^1.5 each), and of the heading error, rad (yaw walk * sqrt(d)). Both 0
+  /// when drift is off.
+  double positionStddev() const;
+  double yawStddev() const;
 
  private:
   DriftParams params_;

@@ -79,3 +79,35 @@ TEST_CASE("Eq. 12 recovers the MAV's body pose from an ideal marker detection") 
   CHECK((recovered.translation() - body.translation()).norm() < 1e-9);
   CHECK(recovered.linear().isApprox(body.linear(), 1e-9));
 }
+
+TEST_CASE("the predicted position uncertainty follows the drift's spread, and a fix resets it") {
+  // 200 seeds flying 3 m: the RMS of the error along each horizontal axis against the
+  // predicted standard deviation.
+  double squares = 0.0, predicted = 0.0;
+  const int seeds = 200;
+  for (int seed = 0; seed < seeds; ++seed) {
+    Eigen::Isometry3d pose = sensors::planarPose(0, 0, 1.5, 0);
+    robots::MavPoseEstimate estimate(robots::DriftParams{}, pose,
+                                     world::Rng(static_cast<std::uint64_t>(seed) + 1000));
+    CHECK(estimate.positionStddev() == 0.0);
+    for (int step = 0; step < 300; ++step) {
+      pose.translation().x() += 0.01;
+      estimate.update(pose);
+    }
+    const Eigen::Vector3d error = estimate.pose().translation() - pose.translation();
+    squares += 0.5 * (error.x() * error.x() + error.y() * error.y());
+    predicted = estimate.positionStddev();
+    CHECK(estimate.yawStddev() == Approx(0.01 * std::sqrt(3.0)).epsilon(1e-6));
+    estimate.correct(pose);
+    CHECK(estimate.positionStddev() == 0.0);
+  }
+  const double observed = std::sqrt(squares / seeds);
+  INFO("observed " << observed << ", predicted " << predicted);
+  CHECK(observed > 0.6 * predicted);
+  CHECK(observed < 1.5 * predicted);
+  robots::DriftParams off;
+  off.enabled = false;
+  robots::MavPoseEstimate still(off, sensors::planarPose(0, 0, 1.5, 0), world::Rng(1));
+  still.update(sensors::planarPose(5, 0, 1.5, 0));
+  CHECK(still.positionStddev() == 0.0);
+}

@@ -53,6 +53,17 @@ void checkSummaryKeys(const nlohmann::json& summary) {
                           "distance_m",
                           "mean_distance_per_agent_m",
                           "collisions",
+                          "collisions_static",
+                          "collisions_robot",
+                          "collision_events",
+                          "safety_stops",
+                          "yields",
+                          "reroutes",
+                          "interventions_by_agent",
+                          "elevated_precision",
+                          "elevated_recall",
+                          "elevated_cells",
+                          "elevated_full_height_cells",
                           "role_transitions",
                           "t90_s",
                           "t99_s",
@@ -77,6 +88,25 @@ void checkSummaryKeys(const nlohmann::json& summary) {
   }
   CHECK(summary["timing"].contains("wall_s"));
   CHECK(summary["timing"].contains("real_time_factor"));
+  // The contacts split into static and robot ones, one per event; the interventions add up.
+  CHECK(summary["collisions_static"].get<int>() + summary["collisions_robot"].get<int>() ==
+        summary["collisions"].get<int>());
+  CHECK(summary["collision_events"].size() == summary["collisions"].get<std::size_t>());
+  int stops = 0, yields = 0, reroutes = 0;
+  for (const auto& [agent, counts] : summary["interventions_by_agent"].items()) {
+    INFO(agent);
+    stops += counts["stops"].get<int>();
+    yields += counts["yields"].get<int>();
+    reroutes += counts["reroutes"].get<int>();
+  }
+  CHECK(stops == summary["safety_stops"].get<int>());
+  CHECK(yields == summary["yields"].get<int>());
+  CHECK(reroutes == summary["reroutes"].get<int>());
+  for (const char* fraction : {"elevated_precision", "elevated_recall"}) {
+    INFO(fraction);
+    CHECK(summary[fraction].get<double>() >= 0.0);
+    CHECK(summary[fraction].get<double>() <= 1.0);
+  }
 }
 
 }  // namespace
@@ -100,6 +130,9 @@ TEST_CASE(
   CHECK(summary["sim_time_s"].get<double>() <= 1800.0);
   CHECK(summary["constraint_violations"] == 0);
   CHECK(summary["role_transitions"].get<int>() > 0);
+  // No wall cell in the elevated region; most of it is A.
+  CHECK(summary["elevated_full_height_cells"] == 0);
+  CHECK(summary["elevated_precision"].get<double>() >= 0.95);
   const int iterations = summary["iterations"].get<int>();
   CHECK(lines(readFile(out.path / "iterations.csv")) == static_cast<std::size_t>(iterations) + 1);
   const std::string trajectories = readFile(out.path / "trajectories.csv");
@@ -290,8 +323,8 @@ TEST_CASE("a distributed run of office_2 splits into teams and completes") {
   // compute-time split.
   const std::string iterations = readFile(out.path / "iterations.csv");
   const std::string header = iterations.substr(0, iterations.find('\n'));
-  for (const char* column :
-       {",team,", ",ugv_spread_m,", ",partition_events,", ",merge_events,", ",partitioning_ms,"}) {
+  for (const char* column : {",team,", ",ugv_spread_m,", ",partition_events,", ",merge_events,",
+                             ",partitioning_ms,", ",safety_stops,yields,reroutes,"}) {
     INFO(column);
     CHECK(header.find(column) != std::string::npos);
   }

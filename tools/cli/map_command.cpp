@@ -144,6 +144,16 @@ std::string mapPicturePng(const planner::TeamMap& map, const planner::FrontierSe
       cv::circle(image, toPixel(robot.position), radius_pixels + 2, fill, cv::FILLED, cv::LINE_AA);
     }
     cv::circle(image, toPixel(robot.position), radius_pixels, colour, 2, cv::LINE_AA);
+    if (robot.yielding) {
+      cv::circle(image, toPixel(robot.position), radius_pixels + 5, cv::Scalar(0, 165, 255), 2,
+                 cv::LINE_AA);
+    }
+    if (robot.stopped) {
+      const cv::Point2d centre = toPixel(robot.position);
+      const double half = radius_pixels + 8;
+      cv::rectangle(image, centre - cv::Point2d(half, half), centre + cv::Point2d(half, half), red,
+                    2, cv::LINE_AA);
+    }
     const Eigen::Vector2d tip =
         robot.position + 1.5 * radius * Eigen::Vector2d(std::cos(robot.yaw), std::sin(robot.yaw));
     cv::line(image, toPixel(robot.position), toPixel(tip), colour, 2, cv::LINE_AA);

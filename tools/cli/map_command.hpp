@@ -35,6 +35,9 @@ struct PictureRobot {
   /// Distributed exploration: the robot's team id, drawn as a filled disc of the team's colour
   /// (six colours, by id); -1 draws none.
   int team = -1;
+  bool yielding = false;  ///< yielding to another robot now: drawn inside an orange ring
+  /// Stopped by its safety layer since the previous snapshot: drawn inside a red square.
+  bool stopped = false;
 };
 
 /// PNG bytes of the team's maps seen from above, north up: free, occupied and unknown cells,

@@ -84,6 +84,7 @@ class IterationOutputs {
         snapshots_(out / "snapshots"),
         instances_(out / "instances") {
     if (options.snapshots > 0 || options.video) fs::create_directories(snapshots_);
+    stops_.assign(exploration.fleet().agents().size(), 0);
     if (options.dump_instances) fs::create_directories(instances_);
   }
 
@@ -94,8 +95,11 @@ class IterationOutputs {
     if ((options_.snapshots > 0 || options_.video) && record.index % every == 0) {
       const fs::path frame = snapshots_ / (number + ".png");
       world::writeFileAtomically(frame, snapshotPng(exploration_, frontiers, instance, allocation,
-                                                    config_.teams.distributed));
+                                                    config_.teams.distributed, stops_));
       frames_.push_back(frame);
+      stops_.clear();
+      for (const auto& agent : exploration_.fleet().agents())
+        stops_.push_back(agent->state().safety_stops);
     }
     if (options_.dump_instances && !instance.targets.empty()) {
       world::writeFileAtomically(instances_ / (number + ".json"),
@@ -110,6 +114,7 @@ class IterationOutputs {
 
   /// The snapshot pictures written so far, in order.
   const std::vector<fs::path>& frames() const { return frames_; }
+  const std::vector<int>& stops() const { return stops_; }
 
  private:
   const RunOptions& options_;
@@ -117,6 +122,8 @@ class IterationOutputs {
   const planner::Exploration& exploration_;
   fs::path snapshots_, instances_;
   std::vector<fs::path> frames_;
+  /// Each agent's safety stops at the previous snapshot (robots stopped since are marked).
+  std::vector<int> stops_;
 };
 
 // The progress line on stderr: rewritten in place on a terminal, else every 60 s of simulation.
@@ -175,7 +182,8 @@ void writeRunOutputs(const RunOptions& options, const planner::Exploration& expl
   world::writeFileAtomically(out / "trajectories.csv", trajectoriesCsv(exploration));
   world::writeFileAtomically(
       out / "final.png", snapshotPng(exploration, exploration.lastFrontiers(),
-                                     planner::AllocationInstance{}, {}, config.teams.distributed));
+                                     planner::AllocationInstance{}, {}, config.teams.distributed,
+                                     iteration_outputs.stops()));
   if (options.video && !iteration_outputs.frames().empty())
     writeSnapshotVideo(iteration_outputs.frames(), out / "video.avi");
   if (recorder != nullptr) summary["camera_recording"] = recorder->finish();

@@ -170,13 +170,19 @@ nlohmann::json timingJson(const planner::Exploration& exploration,
 std::string snapshotPng(const planner::Exploration& exploration,
                         const planner::FrontierSet& frontiers,
                         const planner::AllocationInstance& instance,
-                        const planner::Allocation& allocation, bool distributed) {
+                        const planner::Allocation& allocation, bool distributed,
+                        const std::vector<int>& stops_before) {
   std::vector<PictureRobot> robots;
-  for (const auto& agent : exploration.fleet().agents()) {
-    const Eigen::Isometry3d pose = agent->pose();
-    robots.push_back(PictureRobot{
-        pose.translation().head<2>(), world::yawOf(pose), agent->kind() == robots::RobotKind::Mav,
-        agent->kind() == robots::RobotKind::Mav && agent->state().role == robots::MavRole::Active});
+  const auto& agents = exploration.fleet().agents();
+  for (std::size_t i = 0; i < agents.size(); ++i) {
+    const robots::Agent& agent = *agents[i];
+    const Eigen::Isometry3d pose = agent.pose();
+    PictureRobot robot{
+        pose.translation().head<2>(), world::yawOf(pose), agent.kind() == robots::RobotKind::Mav,
+        agent.kind() == robots::RobotKind::Mav && agent.state().role == robots::MavRole::Active};
+    robot.yielding = agent.state().waiting_since >= 0.0;
+    robot.stopped = i < stops_before.size() && agent.state().safety_stops > stops_before[i];
+    robots.push_back(robot);
   }
   if (distributed) {
     for (const planner::TeamView& team : exploration.teams()) {
@@ -204,19 +210,19 @@ std::string iterationsCsv(const planner::Exploration& exploration) {
   std::string csv =
       "iteration,sim_time_s,ugv_candidates,passive_mav_candidates,mav_candidates,unreachable,"
       "viewpoints,agents,sent,joins,status,objective,nodes,violations,coverage_F,coverage_A,"
-      "map_error_F,distance_total_m,collisions,role_transitions,ip_fallbacks,mav_pose_error_m,"
+      "map_error_F,distance_total_m,collisions,safety_stops,yields,reroutes,role_transitions,ip_fallbacks,mav_pose_error_m,"
       "mapping_ms,frontiers_ms,distances_ms,visibility_ms,allocation_ms,partitioning_ms,frontiers_"
       "ugv_ms,frontiers_cloud_ms,"
       "frontiers_aerial_ms,team,ugv_spread_m,partition_events,merge_events,teams\n";
   for (const planner::IterationRecord& r : records) {
     csv += fmt::format(
-        "{},{:.3f},{},{},{},{},{},{},{},{},{},{:.6g},{},{},{:.5f},{:.5f},{:.5f},{:.3f},{},{},{},"
+        "{},{:.3f},{},{},{},{},{},{},{},{},{},{:.6g},{},{},{:.5f},{:.5f},{:.5f},{:.3f},{},{},{},{},{},{},"
         "{:.4f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{},{:.3f},{},{},"
         "{}\n",
         r.index, r.sim_time, r.ugv_candidates, r.passive_mav_candidates, r.mav_candidates,
         r.unreachable, r.viewpoints, r.agents, r.sent, r.joins, r.status, r.objective, r.nodes,
         r.violations, r.coverage_F, r.coverage_A, r.map_error_F, r.distance_total, r.collisions,
-        r.role_transitions, r.ip_fallbacks, r.mav_pose_error, r.times.mapping, r.times.frontiers,
+        r.safety_stops, r.yields, r.reroutes, r.role_transitions, r.ip_fallbacks, r.mav_pose_error, r.times.mapping, r.times.frontiers,
         r.times.distances, r.times.visibility, r.times.allocation, r.times.partitioning,
         r.frontiers_ugv_ms, r.frontiers_cloud_ms, r.frontiers_aerial_ms, r.team, r.ugv_spread,
         r.partition_events, r.merge_events, teamsField(exploration, r.agent_teams));
@@ -246,6 +252,22 @@ nlohmann::json runSummary(const planner::Exploration& exploration,
   const auto& agents = exploration.fleet().agents();
   nlohmann::json collisions_by_agent = nlohmann::json::object();
   for (const auto& agent : agents) collisions_by_agent[agent->name()] = agent->state().collisions;
+  // Contacts with another robot and with static geometry, one per event (a robot-robot contact
+  // is an event of each robot, as in `collisions`).
+  int collisions_robot = 0;
+  for (const robots::CollisionEvent& event : exploration.fleet().collisions())
+    collisions_robot += event.other_robot >= 0;
+  // Safety-layer interventions per agent and over the fleet.
+  nlohmann::json interventions_by_agent = nlohmann::json::object();
+  int safety_stops = 0, yields = 0, reroutes = 0;
+  for (const auto& agent : agents) {
+    const robots::AgentState& state = agent->state();
+    interventions_by_agent[agent->name()] = {
+        {"stops", state.safety_stops}, {"yields", state.yields}, {"reroutes", state.reroutes}};
+    safety_stops += state.safety_stops;
+    yields += state.yields;
+    reroutes += state.reroutes;
+  }
   nlohmann::json teams = nlohmann::json::object();
   for (std::size_t i = 0; i < metrics.teams.size(); ++i)
     teams[agents[i]->name()] = metrics.teams[i];
@@ -267,14 +289,24 @@ nlohmann::json runSummary(const planner::Exploration& exploration,
           {"map_error_F", metrics.quality.map_error_F},
           {"aerial_rms_m", metrics.quality.aerial_rms_m},
           {"aerial_points", metrics.quality.cloud_points},
+          {"elevated_precision", metrics.quality.elevated_precision},
+          {"elevated_recall", metrics.quality.elevated_recall},
+          {"elevated_cells", metrics.quality.elevated_cells},
+          {"elevated_full_height_cells", metrics.quality.elevated_full_height_cells},
           {"mav_pose_error_m",
            {{"mean", metrics.mav_pose_error_mean}, {"max", metrics.mav_pose_error_max}}},
           {"distance_m", distanceJson(metrics)},
           {"mean_distance_per_agent_m", metrics.mean_distance_per_agent},
           {"collisions", metrics.collisions},
+          {"collisions_static", metrics.collisions - collisions_robot},
+          {"collisions_robot", collisions_robot},
           {"collisions_by_agent", collisions_by_agent},
           {"collision_events", collisionEventsJson(exploration, scene)},
           {"target_failures", targetFailuresJson(exploration)},
+          {"safety_stops", safety_stops},
+          {"yields", yields},
+          {"reroutes", reroutes},
+          {"interventions_by_agent", interventions_by_agent},
           {"role_transitions", metrics.role_transitions},
           {"t90_s", optionalValue(metrics.t90)},
           {"t99_s", optionalValue(metrics.t99)},

@@ -22,14 +22,18 @@
 namespace ugvmav::tools {
 
 /// PNG bytes of the team's map with the frontiers, the robots (with their teams when
-/// `distributed`) and the visibility pairs the allocation allotted (thin lines).
+/// `distributed`) and the visibility pairs the allocation allotted (thin lines). Robots
+/// yielding now are ringed; `stops_before` (optional: each agent's AgentState::safety_stops at
+/// the previous snapshot, scene order) marks those whose safety layer stopped them since.
 std::string snapshotPng(const planner::Exploration& exploration,
                         const planner::FrontierSet& frontiers,
                         const planner::AllocationInstance& instance,
-                        const planner::Allocation& allocation, bool distributed);
+                        const planner::Allocation& allocation, bool distributed,
+                        const std::vector<int>& stops_before = {});
 
 /// iterations.csv: one row per planning iteration (sim time s, candidate counts, allocation,
-/// coverage fractions, distance m, the parts' times ms, teams).
+/// coverage fractions, distance m, collisions and the fleet's safety-layer interventions so
+/// far, the parts' times ms, teams).
 std::string iterationsCsv(const planner::Exploration& exploration);
 
 /// trajectories.csv: every recorded agent sample (t s, position m, yaw rad, role; a MAV's

@@ -68,7 +68,8 @@ std::string reportHeader(const Plan& plan, const std::vector<RunSpec>& runs,
         "Compared: `{}`; reference arm A = `{}` (the plan's first arm or value). Pairs share the "
         "scene, the other overrides, the fleet size, the start configuration and the seed. "
         "Ratios are B / A per pair; a pair's win goes to the better value (the higher for "
-        "coverage, the lower for everything else: distance, time, map error, collisions). "
+        "coverage and the elevated map's precision and recall, the lower for everything else: "
+        "distance, time, map error, collisions, safety stops). "
         "p: two-sided "
         "Wilcoxon signed-rank. Pairs needed: for a paired test at alpha 0.05 with power 0.8 "
         "to detect a difference of the observed mean size.\n\n",
@@ -137,8 +138,7 @@ std::string pairedTable(const std::map<std::string, std::size_t>& reference,
     if (first.empty()) continue;
     try {
       const PairedComparison comparison = comparePaired(first, second);
-      // Coverage: the higher value wins; everything else: the lower.
-      const bool higher_is_better = name.rfind("coverage", 0) == 0;
+      const bool higher_is_better = higherIsBetter(name);
       const Summary spread = summarize(differences);
       const int needed = pairsNeeded(spread.mean, spread.standard_deviation);
       report += fmt::format(
@@ -191,8 +191,18 @@ const std::vector<std::string>& reportMetrics() {
                                                    "coverage_F",
                                                    "coverage_A",
                                                    "map_error_F",
-                                                   "collisions"};
+                                                   "elevated_precision",
+                                                   "elevated_recall",
+                                                   "collisions",
+                                                   "collisions_static",
+                                                   "collisions_robot",
+                                                   "safety_stops"};
   return metrics;
+}
+
+bool higherIsBetter(const std::string& metric) {
+  return metric.rfind("coverage", 0) == 0 || metric == "elevated_precision" ||
+         metric == "elevated_recall";
 }
 
 std::string reportNumber(double value) {

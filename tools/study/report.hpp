@@ -11,9 +11,14 @@
 
 namespace ugvmav::tools::study {
 
-/// The metrics report.md summarises, in table order (coverage: higher is better; the others,
-/// distances in m and times in s, collisions, map error: lower is better).
+/// The metrics report.md summarises, in table order (coverage and the elevated map's precision
+/// and recall: higher is better; the others, distances in m and times in s, collisions, safety
+/// stops, map error: lower is better).
 const std::vector<std::string>& reportMetrics();
+
+/// Whether a higher value of this metric is the better one (coverage, elevated precision and
+/// recall); for every other metric the lower is.
+bool higherIsBetter(const std::string& metric);
 
 /// A figure in report.md: 4 significant digits, "n/a" for NaN.
 std::string reportNumber(double value);

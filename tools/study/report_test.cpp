@@ -42,7 +42,17 @@ TEST_CASE("report numbers have four significant digits") {
   CHECK(reportNumber(0.000123456) == "0.0001235");
   CHECK(reportNumber(2.0) == "2");
   CHECK(reportMetrics().front() == "distance_per_agent_at_99_m");
-  CHECK(reportMetrics().size() == 11u);
+  CHECK(reportMetrics().size() == 16u);
+}
+
+TEST_CASE("coverage and the elevated map's precision and recall are better higher") {
+  CHECK(higherIsBetter("coverage_F"));
+  CHECK(higherIsBetter("coverage_A"));
+  CHECK(higherIsBetter("elevated_precision"));
+  CHECK(higherIsBetter("elevated_recall"));
+  CHECK_FALSE(higherIsBetter("collisions_static"));
+  CHECK_FALSE(higherIsBetter("safety_stops"));
+  CHECK_FALSE(higherIsBetter("distance_m.total"));
 }
 
 TEST_CASE("a comparison reports each arm and the pairs of B against A") {
