@@ -26,6 +26,8 @@ void ElevatedParams::validate() const {
   checkRange("planner.elevated.min_table_width", min_table_width, Range::closedOpen(0, 20));
   checkRange("planner.elevated.max_table_area", max_table_area, Range::open(0, 400));
   checkRange("planner.elevated.max_corner_error", max_corner_error, Range::closedOpen(0, M_PI / 4));
+  checkRange("planner.elevated.outline_fraction", outline_fraction, Range::openClosed(0, 1));
+  checkRange("planner.elevated.max_heard_fraction", max_heard_fraction, Range::closed(0, 1));
 }
 
 ElevatedMap::ElevatedMap(const OccupancyGrid& grid, const ElevatedParams& params)
@@ -223,6 +225,9 @@ std::vector<char> ElevatedMap::region(const OccupancyGrid& grid) const {
   const ElevatedParams& params = params_;
   std::vector<char> result(passed_.size(), 0);
   for (std::size_t i = 0; i < passed_.size(); ++i) result[i] = elevatedAt(i);
+  completeOutlines(grid, result);
+  const std::vector<char> marks = result;  // the marks and completed outlines
+  auto marked = [&marks](std::size_t i) { return marks[i] != 0; };
   // Unknown pockets next to elevated marks, each 4-connected unknown component flooded once;
   // a flood that grows past max_pocket_area is no pocket (and marks its cells open, so that a
   // later flood into the same component knows at once).
@@ -234,11 +239,11 @@ std::vector<char> ElevatedMap::region(const OccupancyGrid& grid) const {
   std::vector<int> component, stack;
   constexpr int kSteps[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
   auto unknownCell = [&](std::size_t i) {
-    return states[i] == CellState::Unknown && !elevatedAt(i);
+    return states[i] == CellState::Unknown && !marked(i);
   };
   for (int row = 0; row < height_; ++row) {
     for (int column = 0; column < width_; ++column) {
-      if (!elevated(column, row)) continue;
+      if (!marks[index(column, row)]) continue;
       for (const auto& seed_step : kSteps) {
         const int seed_column = column + seed_step[0], seed_row = row + seed_step[1];
         if (seed_column < 0 || seed_row < 0 || seed_column >= width_ || seed_row >= height_)
@@ -276,7 +281,7 @@ std::vector<char> ElevatedMap::region(const OccupancyGrid& grid) const {
               continue;
             }
             ++bordering;
-            bordering_elevated += elevatedAt(i);
+            bordering_elevated += marked(i);
           }
         }
         // Enclosed: at least half of what borders it is elevated marks (the rest: the LRF's
@@ -288,6 +293,43 @@ std::vector<char> ElevatedMap::region(const OccupancyGrid& grid) const {
   }
   addTables(grid, result);
   return result;
+}
+
+void ElevatedMap::completeOutlines(const OccupancyGrid& grid, std::vector<char>& marks) const {
+  const std::vector<CellState>& states = grid.states();
+  std::vector<char> seen(marks.size(), 0);
+  std::vector<int> group, stack;
+  for (std::size_t seed = 0; seed < marks.size(); ++seed) {
+    if (seen[seed] || !marks[seed] || states[seed] != CellState::Occupied) continue;
+    // The 8-connected group of occupied cells around a mark.
+    group.clear();
+    stack.assign(1, static_cast<int>(seed));
+    seen[seed] = 1;
+    std::size_t marked = 0, heard = 0;
+    while (!stack.empty()) {
+      const int cell = stack.back();
+      stack.pop_back();
+      group.push_back(cell);
+      marked += marks[static_cast<std::size_t>(cell)] != 0;
+      heard += hit_[static_cast<std::size_t>(cell)] >= params_.min_pass_weight;
+      const int column = cell % width_, row = cell / width_;
+      for (int dr = -1; dr <= 1; ++dr) {
+        for (int dc = -1; dc <= 1; ++dc) {
+          const int c = column + dc, r = row + dr;
+          if (c < 0 || r < 0 || c >= width_ || r >= height_) continue;
+          const std::size_t i = index(c, r);
+          if (seen[i] || states[i] != CellState::Occupied) continue;
+          seen[i] = 1;
+          stack.push_back(static_cast<int>(i));
+        }
+      }
+    }
+    const double size = static_cast<double>(group.size());
+    if (static_cast<double>(marked) < params_.outline_fraction * size ||
+        static_cast<double>(heard) > params_.max_heard_fraction * size)
+      continue;
+    for (const int cell : group) marks[static_cast<std::size_t>(cell)] = 1;
+  }
 }
 
 void ElevatedMap::addTables(const OccupancyGrid& grid, std::vector<char>& region) const {

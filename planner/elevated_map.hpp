@@ -44,6 +44,13 @@ struct ElevatedParams {
   double min_table_width = 0.4;
   double max_table_area = 4.0;
   double max_corner_error = 12.0 * M_PI / 180.0;
+  /// A low obstacle's outline: an 8-connected group of occupied cells at least outline_fraction
+  /// of which are elevated marks, and at most max_heard_fraction of which the sonar heard as full
+  /// height (hit weight of a reading or more), joins the region whole: the marks a face's edges
+  /// lose (no pass counts within the uncertainty of a face's end) would otherwise block a MAV
+  /// within its radius of them. A wall's group is long and heard, and stays out.
+  double outline_fraction = 0.5;
+  double max_heard_fraction = 0.1;
   void validate() const;
 };
 
@@ -86,6 +93,9 @@ class ElevatedMap {
   std::vector<char> region(const OccupancyGrid& grid) const;
   /// Adds to `region` the tops of tables inferred from their legs (see ElevatedParams).
   void addTables(const OccupancyGrid& grid, std::vector<char>& region) const;
+  /// Adds to `marks` (row by row, the elevated marks) the whole outline of each low obstacle
+  /// (see ElevatedParams::outline_fraction).
+  void completeOutlines(const OccupancyGrid& grid, std::vector<char>& marks) const;
 
  private:
   std::size_t index(int column, int row) const {

@@ -1,6 +1,6 @@
 // Scripted encounters the safety layer must end without contact (issue 19): two UGVs head-on in
 // a doorway, a UGV overtaking a slower one, two MAVs crossing, a MAV with a drifted estimate
-// along a wall, a UGV past a table's legs.
+// along a wall, a UGV past a table's legs, a UGV backing off towards a wall's end it no longer sees.
 #include <catch2/catch.hpp>
 #include <algorithm>
 #include <cmath>
@@ -171,4 +171,30 @@ robots:
   INFO(describe(fleet));
   CHECK(fleet.collisions().empty());
   CHECK(fleet.agents()[0]->follower().status() == robots::FollowStatus::Arrived);
+}
+
+TEST_CASE("a UGV backing off to make room does not reverse into a wall's end it saw earlier") {
+  Encounter encounter(R"(name: wall_end
+world:
+  size: [5, 4]
+  walls:
+    - [[1.0, 1.6], [1.0, 4.0]]
+robots:
+  - {name: a, type: ugv, pose: [4.4, 1.5, 180]}
+  - {name: b, type: ugv, pose: [0.9, 0.6, 56]}
+)");
+  robots::Fleet& fleet = encounter.fleet;
+  // b drives past the wall's end (ahead of it on the way) and stops with the end behind it.
+  fleet.driveTo(1, {{0.9, 0.6}, {1.5, 1.5}});
+  fleet.run(8.0);
+  REQUIRE(fleet.agents()[1]->follower().status() == robots::FollowStatus::Arrived);
+  // Then b turns east, its LRF away from the wall, and a (first in priority) comes head-on: b
+  // yields and backs away west, towards the wall's end 0.5 m behind it, seconds after its LRF
+  // last saw it.
+  fleet.driveTo(1, {{1.5, 1.5}, {3.5, 1.5}});
+  fleet.driveTo(0, {{4.4, 1.5}, {0.6, 1.5}});
+  fleet.run(20.0);
+  INFO(describe(fleet));
+  CHECK(fleet.collisions().empty());
+  CHECK(fleet.agents()[1]->state().yields >= 1);
 }

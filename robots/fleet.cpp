@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 #include <stdexcept>
 
 #include "robots/robot_config.hpp"
@@ -33,6 +34,10 @@ using world::yawOf;
 // How long a UGV's safety layer remembers its scans (its LRF sees only ahead: the memory covers
 // its sides and back when it turns or reverses), s, and how far round it, m.
 constexpr double kScanMemory = 1.5, kScanReach = 2.0;
+// The rear memory (used while reversing): one point per cell of this size, m, kept while within
+// kScanReach + kRearSlack m of the robot (the world's geometry does not move; other robots are
+// not in it).
+constexpr double kRearCell = 0.05, kRearSlack = 1.0;
 // A yielding UGV backs away from the robot it yields to while that one heads for it this close,
 // m (its safety layer stops it about 0.8 m short).
 constexpr double kMakeRoomDistance = 1.3;
@@ -464,10 +469,28 @@ void Fleet::rememberScan(Agent& agent, const sensors::LaserScan& scan,
   memory.erase(std::remove_if(memory.begin(), memory.end(),
                               [&](const auto& entry) { return stamp - entry.first > kScanMemory; }),
                memory.end());
+  // The rear memory: the points within reach of the robot, the first one seen in each cell.
+  const Eigen::Vector2d here = X_WS.translation().head<2>();
+  auto& rear = agent.rear_points_;
+  rear.erase(std::remove_if(rear.begin(), rear.end(),
+                            [&](const Eigen::Vector2d& point) {
+                              return (point - here).norm() > kScanReach + kRearSlack;
+                            }),
+             rear.end());
+  auto cellOf = [](const Eigen::Vector2d& point) {
+    return std::make_pair(static_cast<long>(std::floor(point.x() / kRearCell)),
+                          static_cast<long>(std::floor(point.y() / kRearCell)));
+  };
+  std::set<std::pair<long, long>> cells;
+  for (const Eigen::Vector2d& point : rear) cells.insert(cellOf(point));
+  for (const Eigen::Vector2d& point : points) {
+    if (cells.insert(cellOf(point)).second) rear.push_back(point);
+  }
   memory.emplace_back(stamp, std::move(points));
 }
 
-std::vector<Obstacle> Fleet::safetyObstacles(std::size_t i, bool with_points) const {
+std::vector<Obstacle> Fleet::safetyObstacles(std::size_t i, bool with_points,
+                                             bool with_rear_points) const {
   const Agent& agent = *agents_[i];
   std::vector<Obstacle> obstacles;
   const Eigen::Vector3d here = agent.pose().translation();
@@ -487,6 +510,9 @@ std::vector<Obstacle> Fleet::safetyObstacles(std::size_t i, bool with_points) co
       for (const Eigen::Vector2d& point : scan.second) obstacles.push_back({point, 0.0});
     }
   }
+  if (with_rear_points) {
+    for (const Eigen::Vector2d& point : agent.rear_points_) obstacles.push_back({point, 0.0});
+  }
   return obstacles;
 }
 
@@ -504,7 +530,8 @@ DriveCommand Fleet::safeCommand(std::size_t i, const DriveCommand& wanted) {
   Agent& agent = *agents_[i];
   const SafeDrive safe = safeUgvCommand(
       wanted.speed, wanted.turn_rate, agent.ugv_->position(), agent.ugv_->yaw(),
-      agent.spec().dimensions.radius, safetyObstacles(i, true), params_.safety);
+      agent.spec().dimensions.radius, safetyObstacles(i, true, wanted.speed < 0.0),
+      params_.safety, agent.ugv_->params().max_turn_rate);
   noteHeldBack(agent, safe.stopped);
   // Stopped short of an obstacle next to its goal (a frontier target close to a wall): it has
   // arrived as far as it safely can.

@@ -154,6 +154,9 @@ class Agent {
   /// The safety layer's view: a UGV's LRF points of its last scans (world, m) with their scan
   /// times (s); a MAV's last sonar reading; whether the layer holds it back now.
   std::vector<std::pair<double, std::vector<Eigen::Vector2d>>> recent_scans_;
+  /// A UGV's longer memory of LRF points round it (world, m), for reversing into what its
+  /// forward-looking LRF no longer sees: one point per 5 cm cell, kept while near the robot.
+  std::vector<Eigen::Vector2d> rear_points_;
   std::optional<sensors::SonarReading> last_sonar_;
   bool held_back_ = false;
   double last_held_ = -1e9;  ///< s, the last step the safety layer held it back
@@ -206,7 +209,8 @@ class Fleet {
   int mustYield(std::size_t i) const;
   /// The safety layer's obstacles for agent i: sensed points (UGVs) and the other robots' hulls
   /// it shares a height with, grown by the robot margin.
-  std::vector<Obstacle> safetyObstacles(std::size_t i, bool with_points) const;
+  std::vector<Obstacle> safetyObstacles(std::size_t i, bool with_points,
+                                        bool with_rear_points = false) const;
   /// The UGV command after agent i's safety layer; counts its stops.
   DriveCommand safeCommand(std::size_t i, const DriveCommand& wanted);
   /// Records whether the safety layer holds `agent` back this step (and counts its stops).

@@ -63,7 +63,7 @@ double clearance(const Eigen::Vector2d& point, double radius,
 
 SafeDrive safeUgvCommand(double speed, double turn_rate, const Eigen::Vector2d& position,
                          double yaw, double radius, const std::vector<Obstacle>& obstacles,
-                         const SafetyParams& params) {
+                         const SafetyParams& params, double max_turn_rate) {
   SafeDrive drive{speed, turn_rate, false};
   if (!params.enabled || speed == 0.0) return drive;
   const double full = std::abs(speed);
@@ -76,10 +76,9 @@ SafeDrive safeUgvCommand(double speed, double turn_rate, const Eigen::Vector2d& 
   }
   if (near.empty()) return drive;
   const double now = clearance(position, radius, near);
-  // The admissible speeds of the window, fastest first: a stopping arc must keep the margin, or,
-  // for a robot already inside it (a door frame passed closely), must not get any closer.
-  for (const double fraction : {1.0, 0.7, 0.45, 0.25, 0.12}) {
-    const double v = speed * fraction;
+  // Whether the stopping arc of speed v and turn rate w keeps the margin, or, for a robot
+  // already inside it (a door frame passed closely), does not get any closer.
+  auto admissible = [&](double v, double w) {
     const double stop = std::abs(v) * params.reaction_time +
                         v * v / (2.0 * params.ugv_deceleration) + 0.02;
     const double step_length = 0.025;
@@ -87,17 +86,41 @@ SafeDrive safeUgvCommand(double speed, double turn_rate, const Eigen::Vector2d& 
     const double dt = stop / steps / std::abs(v);
     Eigen::Vector2d point = position;
     double heading = yaw;
-    bool admissible = true;
-    for (int k = 0; k < steps && admissible; ++k) {
+    for (int k = 0; k < steps; ++k) {
       point += v * dt * Eigen::Vector2d(std::cos(heading), std::sin(heading));
-      heading += turn_rate * dt;
+      heading += w * dt;
       const double c = clearance(point, radius, near);
-      if (c < params.ugv_margin && c < now - 1e-3) admissible = false;
+      if (c < params.ugv_margin && c < now - 1e-3) return false;
     }
-    if (admissible) {
-      drive.speed = v;
+    return true;
+  };
+  // The dynamic window, searched in order of preference: the commanded arc at falling speeds;
+  // then (moving forward) arcs turning up to 0.9 rad/s more or less than commanded, nearest
+  // first, at reduced speeds (round a door frame or a wall's end the pure-pursuit arc cuts);
+  // then the commanded arc at a crawl. None admissible: stop (turning on the spot stays safe
+  // for a round hull).
+  for (const double fraction : {1.0, 0.7, 0.45, 0.25}) {
+    if (admissible(speed * fraction, turn_rate)) {
+      drive.speed = speed * fraction;
       return drive;
     }
+  }
+  if (speed > 0.0) {
+    for (const double offset : {0.3, -0.3, 0.6, -0.6, 0.9, -0.9}) {
+      const double w = std::clamp(turn_rate + offset, -max_turn_rate, max_turn_rate);
+      if (w == turn_rate) continue;
+      for (const double fraction : {0.7, 0.45, 0.25}) {
+        if (admissible(speed * fraction, w)) {
+          drive.speed = speed * fraction;
+          drive.turn_rate = w;
+          return drive;
+        }
+      }
+    }
+  }
+  if (admissible(speed * 0.12, turn_rate)) {
+    drive.speed = speed * 0.12;
+    return drive;
   }
   drive.speed = 0.0;
   drive.stopped = true;

@@ -53,15 +53,17 @@ struct Obstacle {
 /// What the UGV safety layer makes of a command.
 struct SafeDrive {
   double speed = 0.0;      ///< m/s, the admissible forward speed (<= the command's)
-  double turn_rate = 0.0;  ///< rad/s, the command's
+  double turn_rate = 0.0;  ///< rad/s, the command's unless the window turned it aside
   bool stopped = false;    ///< the command asked to move and no motion was admissible
 };
 
 /// The UGV's safe command: `speed` (m/s, negative: reversing) and `turn_rate` (rad/s) wanted at
-/// `position` (world, m) with heading `yaw` (rad), hull `radius` (m), against `obstacles`.
+/// `position` (world, m) with heading `yaw` (rad), hull `radius` (m), against `obstacles`. A
+/// dynamic window: the commanded arc at the fastest admissible speed, else (moving forward) the
+/// nearest admissible arc within `max_turn_rate` (rad/s), else a stop.
 SafeDrive safeUgvCommand(double speed, double turn_rate, const Eigen::Vector2d& position,
                          double yaw, double radius, const std::vector<Obstacle>& obstacles,
-                         const SafetyParams& params);
+                         const SafetyParams& params, double max_turn_rate = 1.5);
 
 /// A cap on a MAV's velocity: its component along `direction` (unit, horizontal, world) at most
 /// `max_speed` m/s (may be 0: no approach at all).
