@@ -35,9 +35,9 @@ using world::yawOf;
 // its sides and back when it turns or reverses), s, and how far round it, m.
 constexpr double kScanMemory = 1.5, kScanReach = 2.0;
 // The rear memory (used while reversing): one point per cell of this size, m, kept while within
-// kScanReach + kRearSlack m of the robot (the world's geometry does not move; other robots are
-// not in it).
-constexpr double kRearCell = 0.05, kRearSlack = 1.0;
+// kRearReach + kRearSlack m of the robot, from echoes within kRearReach m (the world's geometry
+// does not move; other robots are not in it).
+constexpr double kRearCell = 0.05, kRearReach = 4.0, kRearSlack = 1.0;
 // A yielding UGV backs away from the robot it yields to while that one heads for it this close,
 // m (its safety layer stops it about 0.8 m short).
 constexpr double kMakeRoomDistance = 1.3;
@@ -453,17 +453,18 @@ void Fleet::step() {
 
 void Fleet::rememberScan(Agent& agent, const sensors::LaserScan& scan,
                          const Eigen::Isometry3d& X_WS, double stamp) {
-  // Echoes of static geometry only (other robots are known by their positions), no misses.
-  std::vector<Eigen::Vector2d> points;
+  // Echoes of static geometry only (other robots are known by their positions), no misses:
+  // those within kScanReach for the recent scans, within kRearReach for the rear memory.
+  std::vector<Eigen::Vector2d> points, far_points;
   for (std::size_t k = 0; k < scan.ranges.size(); ++k) {
     const double range = scan.ranges[k];
-    if (range >= scan.range_max || range > kScanReach ||
+    if (range >= scan.range_max || range > kRearReach ||
         (k < scan.robot_hit.size() && scan.robot_hit[k] >= 0))
       continue;
     const double angle = scan.angle_min + static_cast<double>(k) * scan.angle_increment;
     const Eigen::Vector3d point =
         X_WS * Eigen::Vector3d(range * std::cos(angle), range * std::sin(angle), 0.0);
-    points.push_back(point.head<2>());
+    (range <= kScanReach ? points : far_points).push_back(point.head<2>());
   }
   auto& memory = agent.recent_scans_;
   memory.erase(std::remove_if(memory.begin(), memory.end(),
@@ -474,7 +475,7 @@ void Fleet::rememberScan(Agent& agent, const sensors::LaserScan& scan,
   auto& rear = agent.rear_points_;
   rear.erase(std::remove_if(rear.begin(), rear.end(),
                             [&](const Eigen::Vector2d& point) {
-                              return (point - here).norm() > kScanReach + kRearSlack;
+                              return (point - here).norm() > kRearReach + kRearSlack;
                             }),
              rear.end());
   auto cellOf = [](const Eigen::Vector2d& point) {
@@ -483,8 +484,10 @@ void Fleet::rememberScan(Agent& agent, const sensors::LaserScan& scan,
   };
   std::set<std::pair<long, long>> cells;
   for (const Eigen::Vector2d& point : rear) cells.insert(cellOf(point));
-  for (const Eigen::Vector2d& point : points) {
-    if (cells.insert(cellOf(point)).second) rear.push_back(point);
+  for (const auto* list : {&points, &far_points}) {
+    for (const Eigen::Vector2d& point : *list) {
+      if (cells.insert(cellOf(point)).second) rear.push_back(point);
+    }
   }
   memory.emplace_back(stamp, std::move(points));
 }

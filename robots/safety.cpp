@@ -95,19 +95,29 @@ SafeDrive safeUgvCommand(double speed, double turn_rate, const Eigen::Vector2d& 
     return true;
   };
   // The dynamic window, searched in order of preference: the commanded arc at falling speeds;
-  // then (moving forward) arcs turning up to 0.9 rad/s more or less than commanded, nearest
-  // first, at reduced speeds (round a door frame or a wall's end the pure-pursuit arc cuts);
-  // then the commanded arc at a crawl. None admissible: stop (turning on the spot stays safe
-  // for a round hull).
+  // then (moving forward) arcs turning up to 0.9 rad/s more than commanded away from the nearest
+  // obstacle, nearest first, at reduced speeds (round a door frame or a wall's end the
+  // pure-pursuit arc cuts);
+  // then the commanded arc at a crawl. None admissible: stop (and turn away, below).
   for (const double fraction : {1.0, 0.7, 0.45, 0.25}) {
     if (admissible(speed * fraction, turn_rate)) {
       drive.speed = speed * fraction;
       return drive;
     }
   }
+  // Only arcs turning away from the nearest obstacle (by the side of the heading it lies on).
+  const Obstacle* nearest = near.front();
+  for (const Obstacle* obstacle : near) {
+    if ((obstacle->centre - position).norm() - obstacle->radius <
+        (nearest->centre - position).norm() - nearest->radius)
+      nearest = obstacle;
+  }
+  const Eigen::Vector2d offset_to = nearest->centre - position;
+  const double side = std::cos(yaw) * offset_to.y() - std::sin(yaw) * offset_to.x();
+  const double away = side > 0.0 ? -1.0 : 1.0;  // obstacle on the left: turn right
   if (speed > 0.0) {
-    for (const double offset : {0.3, -0.3, 0.6, -0.6, 0.9, -0.9}) {
-      const double w = std::clamp(turn_rate + offset, -max_turn_rate, max_turn_rate);
+    for (const double magnitude : {0.3, 0.6, 0.9}) {
+      const double w = std::clamp(turn_rate + away * magnitude, -max_turn_rate, max_turn_rate);
       if (w == turn_rate) continue;
       for (const double fraction : {0.7, 0.45, 0.25}) {
         if (admissible(speed * fraction, w)) {
@@ -122,7 +132,11 @@ SafeDrive safeUgvCommand(double speed, double turn_rate, const Eigen::Vector2d& 
     drive.speed = speed * 0.12;
     return drive;
   }
+  // Held: moving forward, it turns on the spot away from the obstacle (safe for a round hull),
+  // so that a heading the window cannot leave along any arc (too close to a door frame, its
+  // nose at it) opens up again.
   drive.speed = 0.0;
+  drive.turn_rate = speed > 0.0 ? away * 0.5 * max_turn_rate : 0.0;
   drive.stopped = true;
   return drive;
 }
