@@ -5,6 +5,10 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
+#include <vector>
+
+#include "world/geometry.hpp"
+#include "world/scene.hpp"
 
 namespace {
 
@@ -141,7 +145,43 @@ TEST_CASE("a configuration is drawn pair by pair, again from its first pair when
       return false;
     });
     CHECK_FALSE(robots);
-    CHECK(calls == 20 * 500);
+    // Every try that kept clear of the world's outer walls was offered (the others are not).
+    CHECK(calls > 0);
+    CHECK(calls <= 20 * 500);
+  }
+}
+
+TEST_CASE("drawn robots keep their clearance from the scene's solids") {
+  const world::Scene scene = world::parseScene(R"(name: narrow
+world:
+  size: [6, 4]
+  walls:
+    - [[2.0, 0.0], [2.0, 3.0]]
+  objects:
+    - {type: desk, center: [4.0, 2.0], size: [1.6, 0.8], height: 0.75}
+robots:
+  - {name: u, type: ugv, pose: [1.0, 2.0, 0]}
+)",
+                                               "narrow.yaml", ".");
+  const std::vector<world::Solid> solids = world::sceneSolids(scene);
+  for (int start = 0; start < 20; ++start) {
+    world::Rng rng = startsStream("narrow.yaml", "close", 2, start);
+    const auto robots =
+        drawStartConfiguration(scene, "close", 2, rng, [](const std::string&) { return true; });
+    REQUIRE(robots);
+    const std::string list = robots->substr(1, robots->size() - 2);
+    for (int number = 1; number <= 2; ++number) {
+      const std::size_t at = list.find("{name: ugv" + std::to_string(number));
+      REQUIRE(at != std::string::npos);
+      const Pair pair = parsePair(list.substr(at), number);
+      for (const world::Solid& solid : solids) {
+        // Positions are rounded to 0.01 m.
+        CHECK_FALSE(solid.footprintOverlapsDisc({pair.ugv_x, pair.ugv_y},
+                                                0.25 + kStartClearance - 0.01));
+        CHECK_FALSE(solid.footprintOverlapsDisc({pair.mav_x, pair.mav_y},
+                                                0.26 + kStartClearance - 0.01));
+      }
+    }
   }
 }
 
