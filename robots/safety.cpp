@@ -97,8 +97,8 @@ SafeDrive safeUgvCommand(double speed, double turn_rate, const Eigen::Vector2d& 
   // The dynamic window, searched in order of preference: the commanded arc at falling speeds;
   // then (moving forward) arcs turning up to 0.9 rad/s more than commanded away from the nearest
   // obstacle, nearest first, at reduced speeds (round a door frame or a wall's end the
-  // pure-pursuit arc cuts);
-  // then the commanded arc at a crawl. None admissible: stop (and turn away, below).
+  // pure-pursuit arc cuts); then the commanded arc at a crawl. None admissible: stop (and turn
+  // away, below).
   for (const double fraction : {1.0, 0.7, 0.45, 0.25}) {
     if (admissible(speed * fraction, turn_rate)) {
       drive.speed = speed * fraction;
