@@ -118,7 +118,7 @@ TEST_CASE("the same scene and seed give the same run, step for step") {
   CHECK(differs);
 }
 
-TEST_CASE("an elevated area no MAV can reach is left over, and the run still completes") {
+TEST_CASE("an alcove no MAV fits in stays unmapped from above, and the run still completes") {
   Run run(world::loadScene(std::string(UGVMAV_SOURCE_DIR) + "/tests/scenes/alcove.yaml"));
   const planner::StopReason reason = run.exploration->run();
   const planner::ExplorationMetrics metrics = run.exploration->metrics();
@@ -127,17 +127,14 @@ TEST_CASE("an elevated area no MAV can reach is left over, and the run still com
   // The open desk is mapped, the alcove's desk (0.48 of the 1.76 m² of A) is not.
   CHECK(metrics.quality.coverage_A > 0.6);
   CHECK(metrics.quality.coverage_A < 0.8);
-  std::size_t unreachable = 0;
+  // Since the wall-safe sonar rule (issue 19) the alcove desk, between walls and with its far
+  // side at the world's border, is seldom marked at all (none here): when it is, its targets are
+  // unreachable MAV targets at the desk.
   for (const planner::LeftoverTarget& target : metrics.leftover) {
     if (target.reason.find("unreachable") == std::string::npos) continue;
-    ++unreachable;
     CHECK(target.kind != planner::CandidateKind::Ugv);
     CHECK((target.position - Eigen::Vector2d(6.35, 4.5)).norm() < 1.0);  // at the alcove's desk
   }
-  // Since the wall-safe sonar rule (issue 19) the alcove desk, between walls and with its far
-  // side at the world's border, is seldom marked at all (none here): when it is, its targets are
-  // the unreachable ones checked above.
-  (void)unreachable;
 }
 
 TEST_CASE("exploration settings are checked") {
