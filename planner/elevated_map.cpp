@@ -238,8 +238,58 @@ std::vector<char> ElevatedMap::region(const OccupancyGrid& grid) const {
   const std::vector<CellState>& states = grid.states();
   std::vector<int> component, stack;
   constexpr int kSteps[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+  // Full-height faces: occupied cells the sonar heard (hit weight of a reading or more) and did
+  // not mark elevated.
+  auto heardFace = [&](std::size_t i) {
+    return states[i] == CellState::Occupied && !marked(i) && hit_[i] >= params.min_pass_weight;
+  };
+  // The hidden inside of a full-height face (a wall's half, or its stretch, that the LRF never
+  // saw because a desk stands against it, its other face seen from the next room): the unknown
+  // cells beside a heard face, and the unknown runs along a row or column of at most
+  // max_table_span between two heard faces that go on along that line (a wall's run on both
+  // sides of the desk; a cabinet's side face across the line does not go on). No pocket reaches
+  // them, and they count for neither side of a pocket's border.
+  std::vector<char> tall(passed_.size(), 0);
+  for (int row = 0; row < height_; ++row) {
+    for (int column = 0; column < width_; ++column) {
+      const std::size_t i = index(column, row);
+      if (states[i] != CellState::Unknown || marked(i)) continue;
+      for (const auto& step : kSteps) {
+        const int c = column + step[0], r = row + step[1];
+        if (c >= 0 && r >= 0 && c < width_ && r < height_ && heardFace(index(c, r))) tall[i] = 1;
+      }
+    }
+  }
+  const int max_run = static_cast<int>(std::floor(params.max_table_span / grid.resolution()));
+  for (const bool along_rows : {true, false}) {
+    const int lines = along_rows ? height_ : width_, length = along_rows ? width_ : height_;
+    auto at = [&](int line, int k) { return along_rows ? index(k, line) : index(line, k); };
+    for (int line = 0; line < lines; ++line) {
+      for (int k = 1; k + 1 < length; ++k) {
+        // A heard face at k that goes on at k - 1, then unknown cells (and heard faces among
+        // them) up to the last heard face `last`, which goes on at last + 1.
+        if (!heardFace(at(line, k)) || states[at(line, k - 1)] != CellState::Occupied) continue;
+        int last = k;
+        for (int end = k + 1; end < length && end - k <= max_run + 1; ++end) {
+          const std::size_t i = at(line, end);
+          if (heardFace(i))
+            last = end;
+          else if (states[i] != CellState::Unknown || marked(i))
+            break;
+        }
+        if (last == k || last + 1 >= length ||
+            states[at(line, last + 1)] != CellState::Occupied)
+          continue;
+        for (int m = k + 1; m < last; ++m) {
+          const std::size_t i = at(line, m);
+          if (states[i] == CellState::Unknown) tall[i] = 1;
+        }
+        k = last - 1;
+      }
+    }
+  }
   auto unknownCell = [&](std::size_t i) {
-    return states[i] == CellState::Unknown && !marked(i);
+    return states[i] == CellState::Unknown && !marked(i) && !tall[i];
   };
   for (int row = 0; row < height_; ++row) {
     for (int column = 0; column < width_; ++column) {
@@ -257,7 +307,7 @@ std::vector<char> ElevatedMap::region(const OccupancyGrid& grid) const {
         // Open: touches the border or a cell an earlier (open) flood reached, or grows too big.
         // An earlier flood that closed a pocket labelled its whole component.
         bool open = false;
-        std::size_t bordering = 0, bordering_elevated = 0;
+        std::size_t bordering = 0, bordering_elevated = 0, bordering_tall = 0;
         while (!stack.empty() && !open) {
           const int cell = stack.back();
           stack.pop_back();
@@ -282,11 +332,16 @@ std::vector<char> ElevatedMap::region(const OccupancyGrid& grid) const {
             }
             ++bordering;
             bordering_elevated += marked(i);
+            bordering_tall += tall[i] || heardFace(i);
           }
         }
-        // Enclosed: at least half of what borders it is elevated marks (the rest: the LRF's
-        // gaps in a desk's outline, where beams grazing a face freed its cells, and corners).
-        if (open || bordering == 0 || 2 * bordering_elevated < bordering) continue;
+        // Enclosed: at least half of what borders it, full-height faces aside, is elevated marks
+        // (the rest: the LRF's gaps in a desk's outline, where beams grazing a face freed its
+        // cells, and corners), and at least a quarter of all of it (a desk against a wall or in a
+        // corner is a pocket; a cabinet's inside with a stray mark is none).
+        if (open || bordering_elevated == 0 ||
+            2 * bordering_elevated < bordering - bordering_tall || 4 * bordering_elevated < bordering)
+          continue;
         for (const int cell : component) result[static_cast<std::size_t>(cell)] = 1;
       }
     }

@@ -89,7 +89,10 @@ class ElevatedMap {
   /// cells they enclose (a solid desk's inside, which the LRF never sees): 4-connected unknown
   /// pockets next to an elevated mark, of at most params.max_pocket_area, not touching the grid
   /// border, at least half of whose bordering known cells are elevated (the rest are gaps in the
-  /// outline: LRF beams grazing a face free some of its cells).
+  /// outline: LRF beams grazing a face free some of its cells). Faces the sonar heard as full
+  /// height and their hidden inside (unknown cells beside them, unknown runs along a row or
+  /// column between two of them) are no pocket and count for neither side of its border; a
+  /// pocket then needs marks for at least a quarter of all its border (docs/mapping.md).
   std::vector<char> region(const OccupancyGrid& grid) const;
   /// Adds to `region` the tops of tables inferred from their legs (see ElevatedParams).
   void addTables(const OccupancyGrid& grid, std::vector<char>& region) const;

@@ -93,9 +93,10 @@ TEST_CASE("passive MAV frontiers lie around the desk and the table, none around 
 
 namespace {
 
-// A room with an inner wall (a door in it at y 3.6-4.5) and, east of the wall, two tables on
-// legs side by side with a 0.5 m gap: mapped by the LRF from both sides.
-const std::string kWalls = R"(name: wall_room
+// A 10 m x 6 m room with an inner wall at x 5 (0.1 m thick, a door in it at y 3.6-4.5) and the
+// scene objects `objects` (YAML list items, each a line of its own).
+std::string innerWallRoom(const std::string& name, const std::string& objects) {
+  return "name: " + name + R"(
 world:
   size: [10, 6]
   wall_thickness: 0.1
@@ -103,28 +104,50 @@ world:
     - [[5.0, 0.0], [5.0, 3.6]]
     - [[5.0, 4.5], [5.0, 6.0]]
   objects:
-    - {type: desk, center: [6.8, 1.5], size: [1.2, 0.7], height: 0.72, legs: true}
-    - {type: desk, center: [8.5, 1.5], size: [1.2, 0.7], height: 0.72, legs: true}
+)" + objects +
+         "robots: [{name: u, type: ugv, pose: [2, 3, 0]}]\n";
+}
+
+// East of the inner wall, two tables on legs side by side with a 0.5 m gap: mapped by the LRF
+// from both sides.
+const std::string kWalls = innerWallRoom(
+    "wall_room",
+    "    - {type: desk, center: [6.8, 1.5], size: [1.2, 0.7], height: 0.72, legs: true}\n"
+    "    - {type: desk, center: [8.5, 1.5], size: [1.2, 0.7], height: 0.72, legs: true}\n");
+
+// A desk standing against the inner wall's west face (x 4.15-4.95, the wall 4.95-5.05): the LRF
+// sees the wall's east face only, its west half stays unknown behind the desk.
+const std::string kDeskAgainstWall = innerWallRoom(
+    "desk_wall_room", "    - {type: desk, center: [4.55, 1.6], size: [0.8, 1.6], height: 0.75}\n");
+
+// A desk against the room's south wall (y 0.05-0.85, the wall -0.05-0.05 at the scene's edge):
+// the wall's stretch behind the desk is never seen, and beyond it lies the grid's border.
+const std::string kDeskAgainstOuterWall = R"(name: desk_outer_wall_room
+world:
+  size: [10, 6]
+  wall_thickness: 0.1
+  objects:
+    - {type: desk, center: [3.0, 0.45], size: [1.6, 0.8], height: 0.75}
 robots: [{name: u, type: ugv, pose: [2, 3, 0]}]
 )";
 
 struct WallRoom {
-  world::Scene scene = world::parseScene(kWalls, "walls.yaml", ".");
-  std::unique_ptr<world::RayCaster> caster =
-      world::makeRayCaster(world::defaultRayCasterBackend(), scene);
-  planner::OccupancyGrid grid = planner::OccupancyGrid::forScene(scene, planner::OccupancyParams{});
-  planner::ElevatedMap elevated{grid};
+  explicit WallRoom(const std::string& text = kWalls);
+  world::Scene scene;
+  std::unique_ptr<world::RayCaster> caster;
+  planner::OccupancyGrid grid;
+  planner::ElevatedMap elevated;
   world::Rng rng{5};
   sensors::SonarParams sonar_params;
   double mapping_incidence = -1.0;  ///< rad: > 0, the incidence limit the mapping assumes
 
-  WallRoom() {
+  // LRF scans (no noise) from `positions` (m) looking four ways.
+  void mapFloor(const std::vector<Eigen::Vector2d>& positions = {
+                    {2.5, 1.5}, {2.5, 4.5}, {7.5, 0.5}, {7.5, 3.0}, {7.5, 5.0}, {9.5, 1.5}}) {
     sensors::LrfParams lrf_params;
     lrf_params.noise.enabled = false;
     const sensors::Lrf lrf(lrf_params, rng);
-    for (const Eigen::Vector2d& at : {Eigen::Vector2d(2.5, 1.5), Eigen::Vector2d(2.5, 4.5),
-                                      Eigen::Vector2d(7.5, 0.5), Eigen::Vector2d(7.5, 3.0),
-                                      Eigen::Vector2d(7.5, 5.0), Eigen::Vector2d(9.5, 1.5)}) {
+    for (const Eigen::Vector2d& at : positions) {
       for (const double yaw : {0.0, M_PI / 2, M_PI, -M_PI / 2}) {
         const Eigen::Isometry3d X_WS =
             sensors::lrfPose(sensors::planarPose(at.x(), at.y(), 0.0, yaw), lrf.params());
@@ -150,8 +173,8 @@ struct WallRoom {
         const Eigen::Isometry3d X_WS = sensors::planarPose(at.x(), at.y(), 1.5, yaw);
         sensors::SonarParams mapping = sonar_params;
         if (mapping_incidence > 0) mapping.incidence_limit = mapping_incidence;
-        elevated.integrateSonar(grid, sonar.measure(*caster, X_WS, -1, rng), mapping,
-                                at + offset, estimate.positionStddev(), estimate.yawStddev());
+        elevated.integrateSonar(grid, sonar.measure(*caster, X_WS, -1, rng), mapping, at + offset,
+                                estimate.positionStddev(), estimate.yawStddev());
       }
     }
   }
@@ -166,6 +189,14 @@ struct WallRoom {
            region[static_cast<std::size_t>(row) * grid.width() + column];
   }
 };
+
+WallRoom::WallRoom(const std::string& text)
+    : scene(world::parseScene(text, "walls.yaml", ".")),
+      caster(world::makeRayCaster(world::defaultRayCasterBackend(), scene)),
+      grid(planner::OccupancyGrid::forScene(scene, planner::OccupancyParams{})),
+      elevated(grid) {
+  mapFloor();
+}
 
 // Cells of full-height obstacles (walls) in the elevated region.
 int fullHeightCells(const WallRoom& room, const std::vector<char>& region) {
@@ -254,4 +285,36 @@ TEST_CASE("the same flights, grazing rays taken for passes, would mark the walls
   room.fly({0.5, 0.5}, {1.5, 0.5}, offset, 0.0, true);
   room.fly({6.0, 5.5}, {7.0, 5.5}, offset, 0.0, true);
   CHECK(fullHeightCells(room, room.elevated.region(room.grid)) > 0);
+}
+
+TEST_CASE("the unknown half of a wall behind a desk standing against it stays out of the region") {
+  WallRoom room(kDeskAgainstWall);
+  room.mapFloor({{3.0, 0.4}, {4.5, 0.4}, {4.5, 3.0}});  // the desk's south and north faces
+  // Along the desk's free sides and over it, and along the wall's east face (whose echoes make
+  // that face a heard, full-height one).
+  room.fly({3.6, 0.4}, {3.6, 2.8}, Eigen::Vector2d::Zero(), 0.0, true);
+  room.fly({3.9, 2.9}, {4.7, 2.9}, Eigen::Vector2d::Zero(), 0.0, true);
+  room.fly({4.3, 0.9}, {4.7, 2.3}, Eigen::Vector2d::Zero(), 0.0, true);
+  room.fly({5.6, 0.4}, {5.6, 3.0}, Eigen::Vector2d::Zero(), 0.0, true);
+  const std::vector<char> region = room.elevated.region(room.grid);
+  // The desk's inside is a pocket (without the wall's unknown half it is closed: with it, the
+  // flood met the wall's unmarked face and free floor past the desk's corners, and failed).
+  CHECK(room.inRegion(region, {4.55, 1.6}));
+  CHECK(fullHeightCells(room, region) == 0);
+}
+
+TEST_CASE(
+    "a desk against an outer wall is a pocket: the wall's unseen stretch behind it closes it") {
+  WallRoom room(kDeskAgainstOuterWall);
+  room.mapFloor({{1.5, 0.5}, {4.5, 0.5}, {3.0, 2.0}});
+  // Along the desk's free sides and over it, and along the wall on both sides of the desk.
+  room.fly({1.7, 0.3}, {1.7, 1.3}, Eigen::Vector2d::Zero(), 0.0, true);
+  room.fly({4.3, 0.3}, {4.3, 1.3}, Eigen::Vector2d::Zero(), 0.0, true);
+  room.fly({2.2, 1.3}, {3.8, 1.3}, Eigen::Vector2d::Zero(), 0.0, true);
+  room.fly({2.6, 0.6}, {3.4, 0.6}, Eigen::Vector2d::Zero(), 0.0, true);
+  room.fly({0.4, 0.5}, {1.0, 0.5}, Eigen::Vector2d::Zero(), 0.0, true);
+  room.fly({5.0, 0.5}, {6.0, 0.5}, Eigen::Vector2d::Zero(), 0.0, true);
+  const std::vector<char> region = room.elevated.region(room.grid);
+  CHECK(room.inRegion(region, {3.0, 0.45}));
+  CHECK(fullHeightCells(room, region) == 0);
 }

@@ -473,17 +473,18 @@ void Fleet::rememberScan(Agent& agent, const sensors::LaserScan& scan,
   // The rear memory: the points within reach of the robot, the first one seen in each cell.
   const Eigen::Vector2d here = X_WS.translation().head<2>();
   auto& rear = agent.rear_points_;
-  rear.erase(std::remove_if(rear.begin(), rear.end(),
-                            [&](const Eigen::Vector2d& point) {
-                              return (point - here).norm() > kRearReach + kRearSlack;
-                            }),
-             rear.end());
+  auto& cells = agent.rear_cells_;
   auto cellOf = [](const Eigen::Vector2d& point) {
     return std::make_pair(static_cast<long>(std::floor(point.x() / kRearCell)),
                           static_cast<long>(std::floor(point.y() / kRearCell)));
   };
-  std::set<std::pair<long, long>> cells;
-  for (const Eigen::Vector2d& point : rear) cells.insert(cellOf(point));
+  rear.erase(std::remove_if(rear.begin(), rear.end(),
+                            [&](const Eigen::Vector2d& point) {
+                              if ((point - here).norm() <= kRearReach + kRearSlack) return false;
+                              cells.erase(cellOf(point));
+                              return true;
+                            }),
+             rear.end());
   for (const auto* list : {&points, &far_points}) {
     for (const Eigen::Vector2d& point : *list) {
       if (cells.insert(cellOf(point)).second) rear.push_back(point);
@@ -570,12 +571,19 @@ void Fleet::limitMav(std::size_t i) {
                                  ? params_.drift.position_walk *
                                        std::sqrt(agent.estimate_->distanceSinceFix())
                                  : 0.0;
-  // Landed or taking off, the MAV leaves the ground straight up: no caps.
+  // Landed or taking off, the MAV climbs straight up: no horizontal motion until it is at half
+  // its flight altitude, where its sonar ring sees what stands round it (a passive MAV set off
+  // towards its UGV's trail while climbing touched door frames it could not yet hear).
   if (here.z() < 0.5 * mav.params().flight_altitude) {
-    mav.setVelocityLimits({});
+    mav.setVelocityLimits({{Eigen::Vector2d::UnitX(), 0.0},
+                           {-Eigen::Vector2d::UnitX(), 0.0},
+                           {Eigen::Vector2d::UnitY(), 0.0},
+                           {-Eigen::Vector2d::UnitY(), 0.0}});
     return;
   }
-  mav.setVelocityLimits(mavVelocityLimits(ranges, bearings, range_max, safetyObstacles(i, false),
+  mav.setVelocityLimits(mavVelocityLimits(ranges, bearings, range_max,
+                                          agent.sonar_ ? agent.sonar_->params().beam_width : 0.0,
+                                          safetyObstacles(i, false),
                                           here.head<2>(), mav.velocity().head<2>(),
                                           agent.spec().dimensions.radius, uncertainty,
                                           params_.safety));

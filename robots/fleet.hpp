@@ -6,7 +6,9 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -157,6 +159,8 @@ class Agent {
   /// A UGV's longer memory of LRF points round it (world, m), for reversing into what its
   /// forward-looking LRF no longer sees: one point per 5 cm cell, kept while near the robot.
   std::vector<Eigen::Vector2d> rear_points_;
+  /// The 5 cm cells (integer coordinates) of rear_points_, one point each.
+  std::set<std::pair<long, long>> rear_cells_;
   std::optional<sensors::SonarReading> last_sonar_;
   bool held_back_ = false;
   double last_held_ = -1e9;  ///< s, the last step the safety layer held it back

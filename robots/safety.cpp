@@ -143,6 +143,7 @@ SafeDrive safeUgvCommand(double speed, double turn_rate, const Eigen::Vector2d& 
 
 std::vector<VelocityLimit> mavVelocityLimits(const std::vector<double>& ranges,
                                              const std::vector<double>& bearings, double range_max,
+                                             double beam_width,
                                              const std::vector<Obstacle>& robots,
                                              const Eigen::Vector2d& position,
                                              const Eigen::Vector2d& velocity, double radius,
@@ -165,8 +166,11 @@ std::vector<VelocityLimit> mavVelocityLimits(const std::vector<double>& ranges,
   const std::size_t beams = std::min(ranges.size(), bearings.size());
   for (std::size_t k = 0; k < beams; ++k) {
     if (!(ranges[k] < range_max)) continue;  // no echo
-    add(Eigen::Vector2d(std::cos(bearings[k]), std::sin(bearings[k])), ranges[k] - radius - margin,
-        true);
+    // The echo's obstacle lies somewhere in the beam: every direction across it is capped.
+    for (const double across : {0.0, -0.5, 0.5, -0.25, 0.25}) {
+      const double bearing = bearings[k] + across * beam_width;
+      add(Eigen::Vector2d(std::cos(bearing), std::sin(bearing)), ranges[k] - radius - margin, true);
+    }
   }
   for (const Obstacle& robot : robots) {
     const Eigen::Vector2d offset = robot.centre - position;

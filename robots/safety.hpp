@@ -73,12 +73,16 @@ struct VelocityLimit {
 };
 
 /// The MAV's velocity caps from its obstacles: `ranges` (m) along horizontal `bearings` (rad,
-/// world yaw) from its centre (a sonar reading; ranges at or beyond `range_max` are no echo),
-/// and other robots' hulls, for a MAV at `position` (world, m) with hull `radius` (m), moving at
+/// world yaw) from its centre (a sonar reading; ranges at or beyond `range_max` are no echo;
+/// each echo may come from anywhere in its beam, `beam_width` rad wide, so it caps the velocity
+/// along its axis and along four more directions across the beam, out to its edges, as PX4's
+/// collision prevention fills every distance bin a sensor's field of view covers), and other
+/// robots' hulls, for a MAV at `position` (world, m) with hull `radius` (m), moving at
 /// `velocity` (m/s) with position uncertainty `uncertainty` (m, one standard deviation). A MAV
 /// already inside its margin of an echo is asked to back away; of a robot, only not to close in.
 std::vector<VelocityLimit> mavVelocityLimits(const std::vector<double>& ranges,
                                              const std::vector<double>& bearings, double range_max,
+                                             double beam_width,
                                              const std::vector<Obstacle>& robots,
                                              const Eigen::Vector2d& position,
                                              const Eigen::Vector2d& velocity, double radius,

@@ -66,29 +66,42 @@ TEST_CASE("a MAV's velocity towards a sonar echo is capped by the gap, along the
   const robots::SafetyParams params;
   const std::vector<double> ranges{0.5, 5.0, 5.0, 5.0};
   const std::vector<double> bearings{0.0, M_PI / 2, M_PI, -M_PI / 2};
-  const auto limits = robots::mavVelocityLimits(ranges, bearings, 5.0, {}, Eigen::Vector2d::Zero(),
-                                                Eigen::Vector2d::Zero(), 0.26, 0.0, params);
-  REQUIRE(limits.size() == 1);
+  const double width = 30.0 * M_PI / 180.0;
+  const auto limits = robots::mavVelocityLimits(ranges, bearings, 5.0, width, {},
+                                                Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(),
+                                                0.26, 0.0, params);
+  // One echo caps five directions across its 30 degree beam: the axis, the edges, between.
+  REQUIRE(limits.size() == 5);
   // gap 0.5 - 0.26 - 0.12 = 0.12 m; at 1.2/s: 0.144 m/s towards the wall at most.
-  CHECK(limits[0].max_speed == Approx(0.144));
-  const Eigen::Vector2d capped = robots::applyVelocityLimits(Eigen::Vector2d(1.0, 1.0), limits);
-  CHECK(capped.x() == Approx(0.144));
-  CHECK(capped.y() == Approx(1.0));
+  for (const auto& limit : limits) CHECK(limit.max_speed == Approx(0.144));
+  const Eigen::Vector2d capped = robots::applyVelocityLimits(Eigen::Vector2d(1.0, 0.0), limits);
+  CHECK(capped.x() <= 0.144 + 1e-9);
+  for (const auto& limit : limits) CHECK(capped.dot(limit.direction) <= 0.144 + 1e-9);
+  // Along the wall at 0.5 m/s: its component towards the beam's edge (15 degrees) is 0.13 m/s,
+  // within the cap: free.
+  const Eigen::Vector2d along = robots::applyVelocityLimits(Eigen::Vector2d(0.0, 0.5), limits);
+  CHECK(along.x() == Approx(0.0));
+  CHECK(along.y() == Approx(0.5));
+  // An obstacle at the beam's edge: flying straight at it (15 degrees off the axis) is capped
+  // as hard as flying along the axis.
+  const Eigen::Vector2d edge(std::cos(width / 2), std::sin(width / 2));
+  CHECK(robots::applyVelocityLimits(edge, limits).dot(edge) <= 0.144 + 1e-9);
   // Uncertainty grows the margin: a MAV that has flown far since its fix stays further off.
-  const auto uncertain =
-      robots::mavVelocityLimits(ranges, bearings, 5.0, {}, Eigen::Vector2d::Zero(),
-                                Eigen::Vector2d::Zero(), 0.26, 0.1, params);
+  const auto uncertain = robots::mavVelocityLimits(ranges, bearings, 5.0, width, {},
+                                                   Eigen::Vector2d::Zero(),
+                                                   Eigen::Vector2d::Zero(), 0.26, 0.1, params);
   CHECK(uncertain[0].max_speed < limits[0].max_speed);
   // Too close: it is asked to back away.
-  const auto close = robots::mavVelocityLimits({0.3}, {0.0}, 5.0, {}, Eigen::Vector2d::Zero(),
-                                               Eigen::Vector2d::Zero(), 0.26, 0.0, params);
+  const auto close = robots::mavVelocityLimits({0.3}, {0.0}, 5.0, width, {},
+                                               Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(),
+                                               0.26, 0.0, params);
   CHECK(robots::applyVelocityLimits(Eigen::Vector2d::Zero(), close).x() < 0.0);
 }
 
 TEST_CASE("two MAVs flying at each other are capped towards each other") {
   const robots::SafetyParams params;
   const std::vector<robots::Obstacle> other{{Eigen::Vector2d(1.2, 0.0), 0.26}};
-  const auto limits = robots::mavVelocityLimits({}, {}, 5.0, other, Eigen::Vector2d::Zero(),
+  const auto limits = robots::mavVelocityLimits({}, {}, 5.0, 0.0, other, Eigen::Vector2d::Zero(),
                                                 Eigen::Vector2d(1.0, 0.0), 0.26, 0.0, params);
   REQUIRE(limits.size() == 1);
   const Eigen::Vector2d capped = robots::applyVelocityLimits(Eigen::Vector2d(1.0, 0.0), limits);

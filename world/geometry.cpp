@@ -191,4 +191,14 @@ double distanceToSurfaces(const std::vector<Solid>& solids, const Eigen::Vector3
   return best;
 }
 
+const Solid* solidAtStart(const std::vector<Solid>& solids, const Eigen::Vector2d& position,
+                          RobotType type, double clearance) {
+  const double radius = defaultFootprintRadius(type) + clearance;
+  const double body_top = defaultBodyHeight(type);
+  for (const Solid& solid : solids) {
+    if (solid.z_min < body_top && solid.footprintOverlapsDisc(position, radius)) return &solid;
+  }
+  return nullptr;
+}
+
 }  // namespace ugvmav::world

@@ -52,4 +52,11 @@ std::vector<Solid> sceneSolids(const Scene& scene);
 /// The solids of one scene object (what sceneSolids gives for it).
 std::vector<Solid> objectSolids(const SceneObject& object, int object_index);
 
+/// The first of `solids` that a robot of `type` standing at `position` (world, m) would touch
+/// with its footprint grown by `clearance` (m): a solid below the top of its body whose
+/// footprint overlaps the disc. nullptr when it stands clear (a table top above it does not
+/// count).
+const Solid* solidAtStart(const std::vector<Solid>& solids, const Eigen::Vector2d& position,
+                          RobotType type, double clearance = 0.0);
+
 }  // namespace ugvmav::world

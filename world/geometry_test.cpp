@@ -29,3 +29,26 @@ TEST_CASE("distance to a solid's surface from outside, inside and above, box and
   CHECK(world::distanceToSurfaces({box, cylinder}, {5.0, 5.0, 0.02}) == Approx(0.02));
   CHECK(world::distanceToSurfaces({box, cylinder}, {1.0, 2.0, 0.9}) == Approx(0.15));
 }
+
+TEST_CASE("a start is blocked by a solid below the robot's body top within its grown footprint") {
+  // Robots start on the floor: a MAV too, so a table top above it does not block it either.
+  world::Solid wall;
+  wall.center = {0.0, 0.0};
+  wall.half_size = {2.0, 0.05};  // along x, its face at y = 0.05
+  wall.z_max = 2.5;
+  world::Solid top = wall;  // a table top above a UGV's body
+  top.center = {0.0, 5.0};
+  top.half_size = {1.0, 0.5};
+  top.z_min = 0.7;
+  top.z_max = 0.74;
+  const std::vector<world::Solid> solids = {wall, top};
+  const double radius = world::defaultFootprintRadius(world::RobotType::Ugv);
+  const Eigen::Vector2d beside(0.0, 0.05 + radius + 0.05);  // 5 cm clear of the wall
+  CHECK(world::solidAtStart(solids, beside, world::RobotType::Ugv) == nullptr);
+  CHECK(world::solidAtStart(solids, beside, world::RobotType::Ugv, 0.1) == &solids[0]);
+  CHECK(world::solidAtStart(solids, {0.0, 0.05 + radius - 0.01}, world::RobotType::Ugv) ==
+        &solids[0]);
+  CHECK(world::solidAtStart(solids, {0.0, 5.0}, world::RobotType::Ugv) == nullptr);
+  CHECK(world::solidAtStart(solids, {0.0, 5.0}, world::RobotType::Mav) == nullptr);
+  CHECK(world::solidAtStart(solids, {1.0, 0.1}, world::RobotType::Mav) == &solids[0]);
+}

@@ -423,15 +423,11 @@ void Parser::checkPlacement(const Scene& scene) {
     }
     const double radius = defaultFootprintRadius(robot.type);
     // Robots start on the floor; a table top above a robot's body does not block it.
-    const double body_top = defaultBodyHeight(robot.type);
-    for (const Solid& solid : solids) {
-      if (solid.z_min < body_top && solid.footprintOverlapsDisc(robot.position, radius)) {
-        error(line,
-              fmt::format(
-                  "robot '{}': start ({}) with footprint radius {:g} m is inside an obstacle: {}",
-                  robot.name, fmt_point(robot.position), radius, describe_solid(solid)));
-        break;
-      }
+    if (const Solid* solid = solidAtStart(solids, robot.position, robot.type)) {
+      error(line,
+            fmt::format(
+                "robot '{}': start ({}) with footprint radius {:g} m is inside an obstacle: {}",
+                robot.name, fmt_point(robot.position), radius, describe_solid(*solid)));
     }
     for (std::size_t j = 0; j < i; ++j) {
       const RobotSpec& other = scene.robots[j];

@@ -54,13 +54,7 @@ std::optional<std::string> drawStartConfiguration(
   // is a contact at once): kStartClearance beyond its footprint from every solid below its top.
   const std::vector<world::Solid> solids = world::sceneSolids(scene);
   auto clear = [&](const Eigen::Vector2d& position, world::RobotType type) {
-    const double radius = world::defaultFootprintRadius(type) + kStartClearance;
-    for (const world::Solid& solid : solids) {
-      if (solid.z_min < world::defaultBodyHeight(type) &&
-          solid.footprintOverlapsDisc(position, radius))
-        return false;
-    }
-    return true;
+    return world::solidAtStart(solids, position, type, kStartClearance) == nullptr;
   };
   for (int restart = 0; restart < 20; ++restart) {
     std::string placed;
