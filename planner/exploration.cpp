@@ -85,6 +85,14 @@ Exploration::Exploration(world::Scene scene, const sensors::SensorConfig& sensor
   recorder_ = std::make_unique<RunRecorder>(std::move(free_floor), std::move(elevated), agents);
   teams_ = std::make_unique<TeamManager>(std::move(map), partners);
   fleet_->onMeasurement([this](const robots::Measurement& measurement) { observe(measurement); });
+  // A reversing UGV's safety layer also keeps clear of what its team has mapped behind it.
+  fleet_->setMappedObstacles([this](int agent, const Eigen::Vector2d& centre, double reach) {
+    const OccupancyGrid& grid = teams_->teamOf(agent).map->grid();
+    std::vector<robots::Obstacle> obstacles;
+    for (const Eigen::Vector2d& cell : grid.occupiedWithin(centre, reach))
+      obstacles.push_back({cell, 0.5 * grid.resolution()});
+    return obstacles;
+  });
 }
 
 Exploration::~Exploration() = default;

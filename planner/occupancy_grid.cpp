@@ -119,6 +119,27 @@ bool OccupancyGrid::cellOf(const Eigen::Vector2d& point, int& column, int& row) 
   return column >= 0 && row >= 0 && column < width_ && row < height_;
 }
 
+std::vector<Eigen::Vector2d> OccupancyGrid::occupiedWithin(const Eigen::Vector2d& centre,
+                                                            double reach) const {
+  std::vector<Eigen::Vector2d> centres;
+  const double r = params_.resolution;
+  const auto clampedCell = [&](double value, double origin, int size) {
+    return std::clamp(static_cast<int>(std::floor((value - origin) / r)), 0, size - 1);
+  };
+  const int column_begin = clampedCell(centre.x() - reach, origin_.x(), width_);
+  const int column_end = clampedCell(centre.x() + reach, origin_.x(), width_);
+  const int row_begin = clampedCell(centre.y() - reach, origin_.y(), height_);
+  const int row_end = clampedCell(centre.y() + reach, origin_.y(), height_);
+  for (int row = row_begin; row <= row_end; ++row) {
+    for (int column = column_begin; column <= column_end; ++column) {
+      if (states_[index(column, row)] != CellState::Occupied) continue;
+      const Eigen::Vector2d cell = origin_ + r * Eigen::Vector2d(column + 0.5, row + 0.5);
+      if ((cell - centre).norm() <= reach) centres.push_back(cell);
+    }
+  }
+  return centres;
+}
+
 void OccupancyGrid::add(int column, int row, double amount) {
   if (observed_) (*observed_)[index(column, row)] = 1;
   const float value = log_odds_[index(column, row)];

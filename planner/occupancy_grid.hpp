@@ -69,6 +69,9 @@ class OccupancyGrid {
   void set(int column, int row, CellState state);
   /// The cell holding a world point; false outside the grid.
   bool cellOf(const Eigen::Vector2d& point, int& column, int& row) const;
+  /// The centres (world, m) of the occupied cells whose centre lies within `reach` (m) of
+  /// `centre` (world, m), row by row.
+  std::vector<Eigen::Vector2d> occupiedWithin(const Eigen::Vector2d& centre, double reach) const;
 
   /// Integrates one LRF scan taken at sensor pose X_WS: the cells each beam passes become more
   /// free, the cell it ends in more occupied; a beam that reads range_max (a miss) frees its

@@ -139,3 +139,28 @@ TEST_CASE("the grid exports as a map_server map that the importer reads back") {
   }
   std::filesystem::remove_all(directory);
 }
+
+TEST_CASE("occupiedWithin lists the occupied cells' centres within a reach, and only those") {
+  const world::Scene scene = world::parseScene(kRoom, "room.yaml", ".");
+  planner::OccupancyGrid grid = planner::OccupancyGrid::forScene(scene, planner::OccupancyParams{});
+  int column = 0, row = 0;
+  REQUIRE(grid.cellOf({2.02, 1.52}, column, row));
+  grid.set(column, row, planner::CellState::Occupied);
+  grid.set(column + 1, row, planner::CellState::Free);
+  REQUIRE(grid.cellOf({3.0, 1.5}, column, row));
+  grid.set(column, row, planner::CellState::Occupied);
+  REQUIRE(grid.cellOf({0.01, 0.01}, column, row));  // a corner cell: the search clamps at the edge
+  grid.set(column, row, planner::CellState::Occupied);
+  const double r = grid.resolution();
+  const auto centreOf = [&](const Eigen::Vector2d& point) {
+    int c = 0, w = 0;
+    grid.cellOf(point, c, w);
+    return Eigen::Vector2d(grid.origin() + r * Eigen::Vector2d(c + 0.5, w + 0.5));
+  };
+  const std::vector<Eigen::Vector2d> near = grid.occupiedWithin({2.0, 1.5}, 0.5);
+  REQUIRE(near.size() == 1);
+  CHECK((near[0] - centreOf({2.02, 1.52})).norm() < 1e-9);
+  CHECK(grid.occupiedWithin({2.0, 1.5}, 1.2).size() == 2);
+  CHECK(grid.occupiedWithin({-0.5, -0.5}, 1.0).size() == 1);
+  CHECK(grid.occupiedWithin({5.0, 1.0}, 0.5).empty());
+}

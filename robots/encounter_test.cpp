@@ -1,6 +1,7 @@
 // Scripted encounters the safety layer must end without contact (issue 19): two UGVs head-on in
 // a doorway, a UGV overtaking a slower one, two MAVs crossing, a MAV with a drifted estimate
-// along a wall, a UGV past a table's legs, a UGV backing off towards a wall's end it no longer sees.
+// along a wall, a UGV past a table's legs, a UGV backing off towards a wall's end it no longer sees
+// and towards a table leg only its team has mapped.
 #include <catch2/catch.hpp>
 #include <algorithm>
 #include <cmath>
@@ -197,4 +198,50 @@ robots:
   INFO(describe(fleet));
   CHECK(fleet.collisions().empty());
   CHECK(fleet.agents()[1]->state().yields >= 1);
+}
+
+TEST_CASE("a UGV backing off to make room keeps clear of a table leg only its team has mapped") {
+  // b faces east with a table leg 0.55 m behind it, outside its 180-degree LRF: it never saw it
+  // (it drove there in reverse), but a team mate mapped it.
+  const std::string scene = R"(name: leg_behind
+world:
+  size: [6, 3]
+  objects:
+    - {type: cylinder, center: [1.75, 1.5], radius: 0.025, height: 0.72}
+robots:
+  - {name: a, type: ugv, pose: [3.9, 1.5, 180]}
+  - {name: b, type: ugv, pose: [2.3, 1.5, 0]}
+)";
+  const auto meet = [](robots::Fleet& fleet) {
+    // b sets off east, a (first in priority) comes head-on: b yields and backs away west.
+    fleet.driveTo(1, {{2.3, 1.5}, {5.0, 1.5}});
+    fleet.driveTo(0, {{3.9, 1.5}, {1.0, 1.5}});
+    fleet.run(15.0);
+  };
+  SECTION("with the team's map it stops short of the leg") {
+    Encounter encounter(scene);
+    robots::Fleet& fleet = encounter.fleet;
+    int calls = 0;
+    fleet.setMappedObstacles([&](int agent, const Eigen::Vector2d& centre, double reach) {
+      if (agent == 1) ++calls;
+      std::vector<robots::Obstacle> mapped;
+      const Eigen::Vector2d leg(1.75, 1.5);
+      if ((leg - centre).norm() <= reach) mapped.push_back({leg, 0.025});
+      return mapped;
+    });
+    meet(fleet);
+    INFO(describe(fleet));
+    CHECK(fleet.collisions().empty());
+    CHECK(fleet.agents()[1]->state().yields >= 1);
+    CHECK(calls > 0);
+  }
+  SECTION("without it, the same encounter ends with b reversing into the leg") {
+    // The control: shows the scene does put the leg in b's way (the test above can fail).
+    Encounter encounter(scene);
+    meet(encounter.fleet);
+    const auto& events = encounter.fleet.collisions();
+    CHECK(std::any_of(events.begin(), events.end(), [](const robots::CollisionEvent& event) {
+      return event.robot == 1 && event.other_robot < 0;
+    }));
+  }
 }

@@ -41,6 +41,9 @@ constexpr double kRearCell = 0.05, kRearReach = 4.0, kRearSlack = 1.0;
 // A yielding UGV backs away from the robot it yields to while that one heads for it this close,
 // m (its safety layer stops it about 0.8 m short).
 constexpr double kMakeRoomDistance = 1.3;
+// m: how far round a reversing UGV its team's map is searched for obstacles (it reverses at
+// 0.2 m/s; this is several seconds of reversing and more than the dynamic window looks ahead).
+constexpr double kMappedReach = 1.5;
 // A UGV its safety layer stops this close to its goal, m, has arrived.
 constexpr double kArrivalReach = 0.4;
 
@@ -238,6 +241,8 @@ void Fleet::joinPartner(int mav_index, int ugv_index,
 void Fleet::onMeasurement(std::function<void(const Measurement&)> observer) {
   observers_.push_back(std::move(observer));
 }
+
+void Fleet::setMappedObstacles(MappedObstacles source) { mapped_obstacles_ = std::move(source); }
 
 double Fleet::time() const { return world_.simTime(); }
 
@@ -516,6 +521,11 @@ std::vector<Obstacle> Fleet::safetyObstacles(std::size_t i, bool with_points,
   }
   if (with_rear_points) {
     for (const Eigen::Vector2d& point : agent.rear_points_) obstacles.push_back({point, 0.0});
+    if (mapped_obstacles_) {
+      const std::vector<Obstacle> mapped =
+          mapped_obstacles_(static_cast<int>(i), here.head<2>(), kMappedReach);
+      obstacles.insert(obstacles.end(), mapped.begin(), mapped.end());
+    }
   }
   return obstacles;
 }

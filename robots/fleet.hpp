@@ -192,6 +192,16 @@ class Fleet {
   void joinPartner(int mav, int ugv, const std::vector<Eigen::Vector3d>& approach = {});
   /// Called with every measurement as it is taken.
   void onMeasurement(std::function<void(const Measurement&)> observer);
+  /// What a team's map knows round a point: the occupied cells within `reach` (m) of `centre`
+  /// (world, m) in the map agent `agent` plans with, each as an obstacle (cell centre, radius
+  /// covering the cell).
+  using MappedObstacles = std::function<std::vector<Obstacle>(int agent,
+                                                              const Eigen::Vector2d& centre,
+                                                              double reach)>;
+  /// Gives a reversing UGV's safety layer its team's map besides its own LRF memory: what it
+  /// backs towards may never have been in its forward-looking LRF's view (it drove there in
+  /// reverse) although a team mate mapped it. Without a source it uses its own memory only.
+  void setMappedObstacles(MappedObstacles source);
   /// One physics step: controllers, Bullet, ray-cast bodies, contacts, distances, due sensors.
   void step();
   /// Steps until `seconds` of simulation have passed.
@@ -212,7 +222,8 @@ class Fleet {
   /// The agent of higher priority agent i must yield to now, or -1.
   int mustYield(std::size_t i) const;
   /// The safety layer's obstacles for agent i: sensed points (UGVs) and the other robots' hulls
-  /// it shares a height with, grown by the robot margin.
+  /// it shares a height with, grown by the robot margin; reversing (with_rear_points) also its
+  /// rear memory and its team's mapped obstacles nearby.
   std::vector<Obstacle> safetyObstacles(std::size_t i, bool with_points,
                                         bool with_rear_points = false) const;
   /// The UGV command after agent i's safety layer; counts its stops.
@@ -230,6 +241,7 @@ class Fleet {
       trails_;  ///< per agent: a UGV's path so far (every 5 cm)
   std::vector<CollisionMonitor> monitors_;
   std::vector<std::function<void(const Measurement&)>> observers_;
+  MappedObstacles mapped_obstacles_;
   std::vector<RoleTransition> transitions_;
   std::vector<CollisionEvent> collisions_;
   std::vector<long> sensor_period_steps_;  ///< per agent and sensor slot: physics steps per sample
