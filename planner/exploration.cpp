@@ -90,7 +90,7 @@ Exploration::Exploration(world::Scene scene, const sensors::SensorConfig& sensor
     const OccupancyGrid& grid = teams_->teamOf(agent).map->grid();
     std::vector<robots::Obstacle> obstacles;
     for (const Eigen::Vector2d& cell : grid.occupiedWithin(centre, reach))
-      obstacles.push_back({cell, 0.5 * grid.resolution()});
+      obstacles.push_back({cell, 0.0});
     return obstacles;
   });
 }

@@ -545,9 +545,19 @@ std::vector<Obstacle> Fleet::safetyObstacles(std::size_t i, bool with_points,
   if (with_rear_points) {
     for (const Eigen::Vector2d& point : agent.rear_points_) obstacles.push_back({point, 0.0});
     if (mapped_obstacles_) {
-      const std::vector<Obstacle> mapped =
-          mapped_obstacles_(static_cast<int>(i), here.head<2>(), kMappedReach);
-      obstacles.insert(obstacles.end(), mapped.begin(), mapped.end());
+      // Only what its own memory has no echo of (within two of its cells): where it has one, the
+      // echo is the surface (the map's cells are coarser and would stop it short of it).
+      for (const Obstacle& cell :
+           mapped_obstacles_(static_cast<int>(i), here.head<2>(), kMappedReach)) {
+        const long column = static_cast<long>(std::floor(cell.centre.x() / kRearCell));
+        const long row = static_cast<long>(std::floor(cell.centre.y() / kRearCell));
+        bool echoed = false;
+        for (long dy = -2; dy <= 2 && !echoed; ++dy) {
+          for (long dx = -2; dx <= 2 && !echoed; ++dx)
+            echoed = agent.rear_cells_.count({column + dx, row + dy}) > 0;
+        }
+        if (!echoed) obstacles.push_back(cell);
+      }
     }
   }
   return obstacles;

@@ -196,14 +196,15 @@ class Fleet {
   /// Called with every measurement as it is taken.
   void onMeasurement(std::function<void(const Measurement&)> observer);
   /// What a team's map knows round a point: the occupied cells within `reach` (m) of `centre`
-  /// (world, m) in the map agent `agent` plans with, each as an obstacle (cell centre, radius
-  /// covering the cell).
+  /// (world, m) in the map agent `agent` plans with, each as an obstacle (e.g. the cell's
+  /// centre, radius 0).
   using MappedObstacles = std::function<std::vector<Obstacle>(int agent,
                                                               const Eigen::Vector2d& centre,
                                                               double reach)>;
   /// Gives a reversing UGV's safety layer its team's map besides its own LRF memory: what it
   /// backs towards may never have been in its forward-looking LRF's view (it drove there in
-  /// reverse) although a team mate mapped it. Without a source it uses its own memory only.
+  /// reverse) although a team mate mapped it. It uses those of the source's obstacles its own
+  /// rear memory has no echo of within 0.1 m. Without a source it uses its own memory only.
   void setMappedObstacles(MappedObstacles source);
   /// One physics step: controllers, Bullet, ray-cast bodies, contacts, distances, due sensors.
   void step();
