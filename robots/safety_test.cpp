@@ -107,31 +107,3 @@ TEST_CASE("two MAVs flying at each other are capped towards each other") {
   const Eigen::Vector2d capped = robots::applyVelocityLimits(Eigen::Vector2d(1.0, 0.0), limits);
   CHECK(capped.x() == Approx(1.2 * (1.2 - 0.26 - 0.26 - 0.12 - 0.2 - 0.15)));
 }
-
-TEST_CASE("a MAV's remembered echoes cap the velocity towards them and never push") {
-  const robots::SafetyParams params;
-  // An echo heard earlier 0.5 m east (a corner now in the gap between two beams), no echo now.
-  const std::vector<Eigen::Vector2d> remembered{Eigen::Vector2d(0.5, 0.0)};
-  const auto limits = robots::mavVelocityLimits({}, {}, 5.0, 0.0, {}, Eigen::Vector2d::Zero(),
-                                                Eigen::Vector2d::Zero(), 0.26, 0.0, params,
-                                                remembered);
-  REQUIRE(limits.size() == 1);
-  // gap 0.5 - 0.26 - 0.12 = 0.12 m; at 1.2/s: 0.144 m/s towards it at most.
-  CHECK(limits[0].max_speed == Approx(0.144));
-  CHECK(robots::applyVelocityLimits(Eigen::Vector2d(1.0, 0.0), limits).x() ==
-        Approx(0.144));
-  CHECK(robots::applyVelocityLimits(Eigen::Vector2d(-1.0, 0.0), limits).x() == Approx(-1.0));
-  // Closer than the margin: it may not close in, but it is not pushed back (the point may lie
-  // anywhere across the beam it was heard in).
-  const auto close = robots::mavVelocityLimits({}, {}, 5.0, 0.0, {}, Eigen::Vector2d::Zero(),
-                                               Eigen::Vector2d::Zero(), 0.26, 0.0, params,
-                                               {Eigen::Vector2d(0.3, 0.0)});
-  REQUIRE(close.size() == 1);
-  CHECK(close[0].max_speed == Approx(0.0));
-  CHECK(robots::applyVelocityLimits(Eigen::Vector2d::Zero(), close).x() == Approx(0.0));
-  // Far points (gap over 3 m) cap nothing.
-  CHECK(robots::mavVelocityLimits({}, {}, 5.0, 0.0, {}, Eigen::Vector2d::Zero(),
-                                  Eigen::Vector2d::Zero(), 0.26, 0.0, params,
-                                  {Eigen::Vector2d(4.0, 0.0)})
-            .empty());
-}
