@@ -44,9 +44,6 @@ constexpr double kMakeRoomDistance = 1.3;
 // m: how far round a reversing UGV its team's map is searched for obstacles (it reverses at
 // 0.2 m/s; this is several seconds of reversing and more than the dynamic window looks ahead).
 constexpr double kMappedReach = 1.5;
-// s: how long a MAV's safety layer keeps its sonar echoes (10 readings at 10 Hz): a corner it
-// heard slips into the gap between two beams as it flies past (the ring hears 240 of 360 degrees).
-constexpr double kEchoMemory = 1.0;
 // A UGV its safety layer stops this close to its goal, m, has arrived.
 constexpr double kArrivalReach = 0.4;
 
@@ -501,26 +498,6 @@ void Fleet::rememberScan(Agent& agent, const sensors::LaserScan& scan,
   memory.emplace_back(stamp, std::move(points));
 }
 
-void Fleet::rememberEchoes(Agent& agent, const sensors::SonarReading& reading,
-                           const Eigen::Vector2d& position, double stamp) {
-  auto& memory = agent.recent_echoes_;
-  memory.erase(std::remove_if(memory.begin(), memory.end(),
-                              [&](const auto& entry) { return stamp - entry.first > kEchoMemory; }),
-               memory.end());
-  const double width = agent.sonar_->params().beam_width;
-  std::vector<Eigen::Vector2d> points;
-  const std::size_t beams = std::min(reading.ranges.size(), reading.angles.size());
-  for (std::size_t k = 0; k < beams; ++k) {
-    if (!(reading.ranges[k] < reading.range_max)) continue;  // no echo
-    for (const double across : {0.0, -0.5, 0.5, -0.25, 0.25}) {
-      const double bearing = reading.angles[k] + across * width;
-      points.push_back(position +
-                       reading.ranges[k] * Eigen::Vector2d(std::cos(bearing), std::sin(bearing)));
-    }
-  }
-  memory.emplace_back(stamp, std::move(points));
-}
-
 std::vector<Obstacle> Fleet::safetyObstacles(std::size_t i, bool with_points,
                                              bool with_rear_points) const {
   const Agent& agent = *agents_[i];
@@ -624,18 +601,12 @@ void Fleet::limitMav(std::size_t i) {
                            {-Eigen::Vector2d::UnitY(), 0.0}});
     return;
   }
-  // The earlier readings' echoes (the latest one caps through its ranges above).
-  std::vector<Eigen::Vector2d> remembered;
-  for (const auto& [stamp, points] : agent.recent_echoes_) {
-    if (&points == &agent.recent_echoes_.back().second) break;
-    remembered.insert(remembered.end(), points.begin(), points.end());
-  }
   mav.setVelocityLimits(mavVelocityLimits(ranges, bearings, range_max,
                                           agent.sonar_ ? agent.sonar_->params().beam_width : 0.0,
                                           safetyObstacles(i, false),
                                           here.head<2>(), mav.velocity().head<2>(),
                                           agent.spec().dimensions.radius, uncertainty,
-                                          params_.safety, remembered));
+                                          params_.safety));
 }
 
 void Fleet::fireSensors(Agent& agent, int index) {
@@ -679,7 +650,6 @@ void Fleet::fireSensors(Agent& agent, int index) {
   if (step % periods[kSonar] == 0) {
     agent.last_sonar_ = agent.sonar_->measure(*caster_, sensors::sonarPose(X_WB),
                                               agent.spec_.robot_index, agent.streams_[kSonar]);
-    rememberEchoes(agent, *agent.last_sonar_, X_WB.translation().head<2>(), stamp);
     publish(*agent.last_sonar_);
   }
   const long depth_period =

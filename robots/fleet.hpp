@@ -162,9 +162,6 @@ class Agent {
   /// The 5 cm cells (integer coordinates) of rear_points_, one point each.
   std::set<std::pair<long, long>> rear_cells_;
   std::optional<sensors::SonarReading> last_sonar_;
-  /// A MAV's echoes of its last sonar readings, as points across each echoing beam (world, m,
-  /// from where it was when it heard them), with their reading times (s).
-  std::vector<std::pair<double, std::vector<Eigen::Vector2d>>> recent_echoes_;
   bool held_back_ = false;
   double last_held_ = -1e9;  ///< s, the last step the safety layer held it back
   double held_since_ = -1.0;  ///< s, since when it has been held back without a break; -1: not
@@ -222,10 +219,6 @@ class Fleet {
   /// Keeps a UGV's scan (taken from sensor pose X_WS at `stamp` s) for its safety layer.
   void rememberScan(Agent& agent, const sensors::LaserScan& scan, const Eigen::Isometry3d& X_WS,
                     double stamp);
-  /// Keeps a MAV's sonar echoes (heard at `position`, world, m, at `stamp` s) for its safety
-  /// layer.
-  void rememberEchoes(Agent& agent, const sensors::SonarReading& reading,
-                      const Eigen::Vector2d& position, double stamp);
   Eigen::Vector3d trailTarget(const Agent& mav) const;
   /// The agent of higher priority agent i must yield to now, or -1.
   int mustYield(std::size_t i) const;

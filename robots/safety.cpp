@@ -147,8 +147,7 @@ std::vector<VelocityLimit> mavVelocityLimits(const std::vector<double>& ranges,
                                              const std::vector<Obstacle>& robots,
                                              const Eigen::Vector2d& position,
                                              const Eigen::Vector2d& velocity, double radius,
-                                             double uncertainty, const SafetyParams& params,
-                                             const std::vector<Eigen::Vector2d>& remembered) {
+                                             double uncertainty, const SafetyParams& params) {
   std::vector<VelocityLimit> limits;
   if (!params.enabled) return limits;
   const double margin =
@@ -178,14 +177,6 @@ std::vector<VelocityLimit> mavVelocityLimits(const std::vector<double>& ranges,
     const double distance = offset.norm();
     if (distance < 1e-6) continue;
     const double gap = distance - robot.radius - radius - margin - params.robot_margin;
-    if (gap > 3.0) continue;
-    add(offset / distance, gap, false);
-  }
-  for (const Eigen::Vector2d& point : remembered) {
-    const Eigen::Vector2d offset = point - position;
-    const double distance = offset.norm();
-    if (distance < 1e-6) continue;
-    const double gap = distance - radius - margin;
     if (gap > 3.0) continue;
     add(offset / distance, gap, false);
   }

@@ -80,17 +80,13 @@ struct VelocityLimit {
 /// robots' hulls, for a MAV at `position` (world, m) with hull `radius` (m), moving at
 /// `velocity` (m/s) with position uncertainty `uncertainty` (m, one standard deviation). A MAV
 /// already inside its margin of an echo is asked to back away; of a robot, only not to close in.
-/// `remembered` (world, m): points of the MAV's earlier echoes (across their beams, where they
-/// were heard); each caps the direction towards it by its distance less hull and margin, never
-/// pushing (the ring's 8 beams of 30 degrees leave 15-degree gaps a corner can slip into).
 std::vector<VelocityLimit> mavVelocityLimits(const std::vector<double>& ranges,
                                              const std::vector<double>& bearings, double range_max,
                                              double beam_width,
                                              const std::vector<Obstacle>& robots,
                                              const Eigen::Vector2d& position,
                                              const Eigen::Vector2d& velocity, double radius,
-                                             double uncertainty, const SafetyParams& params,
-                                             const std::vector<Eigen::Vector2d>& remembered = {});
+                                             double uncertainty, const SafetyParams& params);
 
 /// `velocity` (m/s) with every cap of `limits` applied (each removes the excess along its
 /// direction).
