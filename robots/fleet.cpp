@@ -47,6 +47,12 @@ constexpr double kMappedReach = 1.5;
 // A UGV its safety layer stops this close to its goal, m, has arrived.
 constexpr double kArrivalReach = 0.4;
 
+// The rear memory's cell (integer coordinates, kRearCell m cells) holding a world point (m).
+std::pair<long, long> rearCellOf(const Eigen::Vector2d& point) {
+  return {static_cast<long>(std::floor(point.x() / kRearCell)),
+          static_cast<long>(std::floor(point.y() / kRearCell))};
+}
+
 // The part of a robot the other kind has not: its name in the message.
 template <typename Part>
 const Part& partOf(const Part* part, const AgentSpec& spec, const char* what) {
@@ -479,20 +485,16 @@ void Fleet::rememberScan(Agent& agent, const sensors::LaserScan& scan,
   const Eigen::Vector2d here = X_WS.translation().head<2>();
   auto& rear = agent.rear_points_;
   auto& cells = agent.rear_cells_;
-  auto cellOf = [](const Eigen::Vector2d& point) {
-    return std::make_pair(static_cast<long>(std::floor(point.x() / kRearCell)),
-                          static_cast<long>(std::floor(point.y() / kRearCell)));
-  };
   rear.erase(std::remove_if(rear.begin(), rear.end(),
                             [&](const Eigen::Vector2d& point) {
                               if ((point - here).norm() <= kRearReach + kRearSlack) return false;
-                              cells.erase(cellOf(point));
+                              cells.erase(rearCellOf(point));
                               return true;
                             }),
              rear.end());
   for (const auto* list : {&points, &far_points}) {
     for (const Eigen::Vector2d& point : *list) {
-      if (cells.insert(cellOf(point)).second) rear.push_back(point);
+      if (cells.insert(rearCellOf(point)).second) rear.push_back(point);
     }
   }
   memory.emplace_back(stamp, std::move(points));
@@ -526,8 +528,7 @@ std::vector<Obstacle> Fleet::safetyObstacles(std::size_t i, bool with_points,
       // echo is the surface (the map's cells are coarser and would stop it short of it).
       for (const Obstacle& cell :
            mapped_obstacles_(static_cast<int>(i), here.head<2>(), kMappedReach)) {
-        const long column = static_cast<long>(std::floor(cell.centre.x() / kRearCell));
-        const long row = static_cast<long>(std::floor(cell.centre.y() / kRearCell));
+        const auto [column, row] = rearCellOf(cell.centre);
         bool echoed = false;
         for (long dy = -2; dy <= 2 && !echoed; ++dy) {
           for (long dx = -2; dx <= 2 && !echoed; ++dx)
