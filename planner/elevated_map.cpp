@@ -388,7 +388,13 @@ void ElevatedMap::completeOutlines(const OccupancyGrid& grid, std::vector<char>&
 }
 
 void ElevatedMap::addTables(const OccupancyGrid& grid, std::vector<char>& region) const {
+  tables(grid, region, nullptr);
+}
+
+void ElevatedMap::tables(const OccupancyGrid& grid, std::vector<char>& region,
+                         std::vector<char>* suspected) const {
   const ElevatedParams& params = params_;
+  if (suspected != nullptr) suspected->assign(passed_.size(), 0);
   const double resolution = grid.resolution();
   // Leg candidates: 8-connected groups of occupied or elevated cells at most max_leg_size
   // across (plus a cell for the rasterisation), standing in open floor: at least three quarters
@@ -474,7 +480,7 @@ void ElevatedMap::addTables(const OccupancyGrid& grid, std::vector<char>& region
     std::vector<std::size_t> legs;
     int conflicts = 0;
   };
-  std::vector<Top> tops;
+  std::vector<Top> tops, weak;  // weak: fewer than two legs marked (suspected tables)
   const double corner_tolerance = std::max(params.max_leg_size, 2.0 * resolution);
   auto legNear = [&](const Eigen::Vector2d& point) -> int {
     for (std::size_t k = 0; k < legs.size(); ++k)
@@ -502,7 +508,7 @@ void ElevatedMap::addTables(const OccupancyGrid& grid, std::vector<char>& region
         }
         int marked = 0;
         for (const std::size_t k : top.legs) marked += legs[k].marked;
-        if (marked < 2) continue;
+        if (marked < 2 && suspected == nullptr) continue;
         // Under a top lies open floor: no obstacle but its legs inside the rectangle.
         bool open = true;
         const Eigen::Vector2d centre = top.corner + 0.5 * (ab + ac);
@@ -517,53 +523,64 @@ void ElevatedMap::addTables(const OccupancyGrid& grid, std::vector<char>& region
               open = false;
           }
         }
-        if (open) tops.push_back(std::move(top));
+        if (open) (marked >= 2 ? tops : weak).push_back(std::move(top));
       }
     }
   }
   // Each leg carries one top. Tops that share legs conflict (two tables side by side also make
   // the rectangle of the gap between them, or one around both): four-legged tops first, then
   // the ones with the fewest conflicts, then the smallest.
-  for (Top& top : tops) {
-    for (const Top& other : tops) {
-      if (&other == &top) continue;
-      bool shared = false;
-      for (const std::size_t k : top.legs)
-        shared = shared || std::find(other.legs.begin(), other.legs.end(), k) != other.legs.end();
-      top.conflicts += shared;
-    }
-  }
-  std::stable_sort(tops.begin(), tops.end(), [](const Top& x, const Top& y) {
-    if (x.legs.size() != y.legs.size()) return x.legs.size() > y.legs.size();
-    if (x.conflicts != y.conflicts) return x.conflicts < y.conflicts;
-    return std::abs(x.first.x() * x.second.y() - x.first.y() * x.second.x()) <
-           std::abs(y.first.x() * y.second.y() - y.first.y() * y.second.x());
-  });
-  std::vector<char> claimed(legs.size(), 0);
-  for (const Top& top : tops) {
-    bool free_legs = true;
-    for (const std::size_t k : top.legs) free_legs = free_legs && !claimed[k];
-    if (!free_legs) continue;
-    for (const std::size_t k : top.legs) claimed[k] = 1;
-    // The rectangle's cells (centres inside it, the legs' centres its corners) join the region.
-    std::vector<cv::Point> corners;
-    for (const Eigen::Vector2d& point :
-         {top.corner, Eigen::Vector2d(top.corner + top.first),
-          Eigen::Vector2d(top.corner + top.first + top.second),
-          Eigen::Vector2d(top.corner + top.second)}) {
-      const Eigen::Vector2d local = (point - grid.origin()) / resolution;
-      corners.emplace_back(static_cast<int>(std::lround(local.x() - 0.5)),
-                           static_cast<int>(std::lround(local.y() - 0.5)));
-    }
-    cv::Mat mask = cv::Mat::zeros(height_, width_, CV_8U);
-    cv::fillConvexPoly(mask, corners, cv::Scalar(1));
-    for (int row = 0; row < height_; ++row) {
-      const uchar* line = mask.ptr<uchar>(row);
-      for (int column = 0; column < width_; ++column) {
-        if (line[column] && grid.state(column, row) != CellState::Occupied)
-          region[index(column, row)] = 1;
+  auto order = [](std::vector<Top>& list) {
+    for (Top& top : list) {
+      for (const Top& other : list) {
+        if (&other == &top) continue;
+        bool shared = false;
+        for (const std::size_t k : top.legs)
+          shared = shared || std::find(other.legs.begin(), other.legs.end(), k) != other.legs.end();
+        top.conflicts += shared;
       }
     }
+    std::stable_sort(list.begin(), list.end(), [](const Top& x, const Top& y) {
+      if (x.legs.size() != y.legs.size()) return x.legs.size() > y.legs.size();
+      if (x.conflicts != y.conflicts) return x.conflicts < y.conflicts;
+      return std::abs(x.first.x() * x.second.y() - x.first.y() * x.second.x()) <
+             std::abs(y.first.x() * y.second.y() - y.first.y() * y.second.x());
+    });
+  };
+  order(tops);
+  std::vector<char> claimed(legs.size(), 0);
+  auto claim = [&](const std::vector<Top>& list, std::vector<char>& out) {
+    for (const Top& top : list) {
+      bool free_legs = true;
+      for (const std::size_t k : top.legs) free_legs = free_legs && !claimed[k];
+      if (!free_legs) continue;
+      for (const std::size_t k : top.legs) claimed[k] = 1;
+      // The rectangle's cells (centres inside it, the legs' centres its corners).
+      std::vector<cv::Point> corners;
+      for (const Eigen::Vector2d& point :
+           {top.corner, Eigen::Vector2d(top.corner + top.first),
+            Eigen::Vector2d(top.corner + top.first + top.second),
+            Eigen::Vector2d(top.corner + top.second)}) {
+        const Eigen::Vector2d local = (point - grid.origin()) / resolution;
+        corners.emplace_back(static_cast<int>(std::lround(local.x() - 0.5)),
+                             static_cast<int>(std::lround(local.y() - 0.5)));
+      }
+      cv::Mat mask = cv::Mat::zeros(height_, width_, CV_8U);
+      cv::fillConvexPoly(mask, corners, cv::Scalar(1));
+      for (int row = 0; row < height_; ++row) {
+        const uchar* line = mask.ptr<uchar>(row);
+        for (int column = 0; column < width_; ++column) {
+          if (line[column] && grid.state(column, row) != CellState::Occupied)
+            out[index(column, row)] = 1;
+        }
+      }
+    }
+  };
+  claim(tops, region);  // the tables join the region
+  if (suspected != nullptr) {
+    // The suspected tables whose legs no table took: only their tops, for a look from above.
+    order(weak);
+    claim(weak, *suspected);
   }
 }
 
@@ -625,6 +642,166 @@ double directionTo(const OccupancyGrid& grid, const std::vector<char>& cells,
   Eigen::Vector2d sum = Eigen::Vector2d::Zero();
   forCellsWithin(grid, cells, point, radius, [&](const Eigen::Vector2d& offset) { sum += offset; });
   return sum.norm() > 1e-12 ? std::atan2(sum.y(), sum.x()) : 0.0;
+}
+
+std::vector<Candidate> ElevatedMap::lookCandidates(const OccupancyGrid& grid,
+                                                   const std::vector<char>& region,
+                                                   const std::vector<char>& seen,
+                                                   const FrontierParams& frontier_params,
+                                                   std::vector<char>& look) const {
+  const ElevatedParams& params = params_;
+  const std::vector<CellState>& states = grid.states();
+  const std::size_t cells = states.size();
+  auto seenAt = [&](std::size_t i) { return !seen.empty() && seen[i] != 0; };
+  auto occupied = [&](std::size_t i) { return states[i] == CellState::Occupied; };
+  // A wall's stretch the LRF never saw because something stands against it: unknown runs along
+  // a row or column, at most max_table_span long, between two occupied cells that go on along
+  // that line. They close a pocket against the wall (an outer wall's far side is unknown too).
+  std::vector<char> hidden_wall(cells, 0);
+  const int max_run = static_cast<int>(std::floor(params.max_table_span / grid.resolution()));
+  for (const bool along_rows : {true, false}) {
+    const int lines = along_rows ? height_ : width_, length = along_rows ? width_ : height_;
+    auto at = [&](int line, int k) { return along_rows ? index(k, line) : index(line, k); };
+    for (int line = 0; line < lines; ++line) {
+      for (int k = 1; k + 2 < length; ++k) {
+        // An occupied cell at k that goes on at k - 1, then unknown cells (occupied ones among
+        // them) up to the last occupied cell `last`, which goes on at last + 1.
+        if (!occupied(at(line, k)) || !occupied(at(line, k - 1)) ||
+            states[at(line, k + 1)] != CellState::Unknown)
+          continue;
+        int last = k;
+        for (int end = k + 1; end < length && end - k <= max_run + 1; ++end) {
+          const std::size_t i = at(line, end);
+          if (occupied(i))
+            last = end;
+          else if (states[i] != CellState::Unknown)
+            break;
+        }
+        if (last == k || last + 1 >= length || !occupied(at(line, last + 1))) continue;
+        for (int m = k + 1; m < last; ++m) {
+          if (states[at(line, m)] == CellState::Unknown) hidden_wall[at(line, m)] = 1;
+        }
+        k = last - 1;
+      }
+    }
+  }
+  // Unknown pockets: 4-connected components of unknown cells outside the region, not seen from
+  // above and not a wall's hidden stretch, of at least min_unknown_area, not touching the grid's
+  // border (the outside of the building), and as wide as a table somewhere (a 7 x 7 block of
+  // 0.05 m cells at min_table_width 0.4 m: no wall's inside).
+  auto hidden = [&](std::size_t i) {
+    return states[i] == CellState::Unknown && !region[i] && !seenAt(i) && !hidden_wall[i];
+  };
+  cv::Mat hidden_mask(height_, width_, CV_8U);
+  for (int row = 0; row < height_; ++row) {
+    uchar* line = hidden_mask.ptr<uchar>(row);
+    for (int column = 0; column < width_; ++column) line[column] = hidden(index(column, row));
+  }
+  const int half_width = std::max(
+      0, static_cast<int>(std::floor(0.5 * params.min_table_width / grid.resolution() + 1e-9)) - 1);
+  cv::Mat wide;
+  cv::erode(hidden_mask, wide,
+            cv::getStructuringElement(cv::MORPH_RECT,
+                                      cv::Size(2 * half_width + 1, 2 * half_width + 1)),
+            cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  const std::size_t min_cells = static_cast<std::size_t>(std::ceil(
+      frontier_params.min_unknown_area / (grid.resolution() * grid.resolution()) - 1e-9));
+  look.assign(cells, 0);
+  std::vector<char> visited(cells, 0);
+  std::vector<int> component;
+  constexpr int kSteps[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+  for (std::size_t start = 0; start < cells; ++start) {
+    if (visited[start] || !hidden(start)) continue;
+    visited[start] = 1;
+    component.assign(1, static_cast<int>(start));
+    bool border = false, is_wide = false;
+    for (std::size_t head = 0; head < component.size(); ++head) {
+      const int cell = component[head];
+      const int column = cell % width_, row = cell / width_;
+      is_wide = is_wide || wide.at<uchar>(row, column) != 0;
+      for (const auto& step : kSteps) {
+        const int c = column + step[0], r = row + step[1];
+        if (c < 0 || r < 0 || c >= width_ || r >= height_) {
+          border = true;
+          continue;
+        }
+        const std::size_t i = index(c, r);
+        if (visited[i] || !hidden(i)) continue;
+        visited[i] = 1;
+        component.push_back(static_cast<int>(i));
+      }
+    }
+    if (border || !is_wide || component.size() < std::max<std::size_t>(1, min_cells)) continue;
+    for (const int cell : component) look[static_cast<std::size_t>(cell)] = 1;
+  }
+  // Their rim: free cells outside the region with a pocket cell within two cells (through its
+  // outline, or beside it where the LRF only grazed its face).
+  std::vector<char> edge(cells, 0);
+  for (int row = 0; row < height_; ++row) {
+    for (int column = 0; column < width_; ++column) {
+      const std::size_t i = index(column, row);
+      if (states[i] != CellState::Free || region[i]) continue;
+      for (int r = std::max(0, row - 2); r <= std::min(height_ - 1, row + 2) && !edge[i]; ++r) {
+        for (int c = std::max(0, column - 2); c <= std::min(width_ - 1, column + 2); ++c) {
+          if (look[index(c, r)]) {
+            edge[i] = 1;
+            break;
+          }
+        }
+      }
+    }
+  }
+  std::vector<char> suspected;
+  std::vector<char> unused(cells, 0);
+  tables(grid, unused, &suspected);
+  for (std::size_t i = 0; i < cells; ++i) {
+    if (suspected[i] && !region[i] && !seenAt(i)) look[i] = 1;
+  }
+  // A full-height face the sonar heard within the footprint, and no elevated mark there: a
+  // cabinet or a wall looked at already.
+  const int reach = static_cast<int>(std::ceil(params.footprint / grid.resolution()));
+  auto heardOnly = [&](const Eigen::Vector2d& point) {
+    int column = 0, row = 0;
+    grid.cellOf(point, column, row);
+    bool heard = false;
+    for (int r = std::max(0, row - reach); r <= std::min(height_ - 1, row + reach); ++r) {
+      for (int c = std::max(0, column - reach); c <= std::min(width_ - 1, column + reach); ++c) {
+        const std::size_t i = index(c, r);
+        if (elevatedAt(i) || region[i]) return false;
+        heard = heard || (states[i] == CellState::Occupied && hit_[i] >= params.min_pass_weight);
+      }
+    }
+    return heard;
+  };
+  std::vector<Candidate> candidates;
+  auto add = [&](const Eigen::Vector2d& position) {
+    Candidate candidate;
+    candidate.kind = CandidateKind::PassiveMav;
+    candidate.position = position;
+    candidate.gain = unmappedArea(grid, look, position, params.footprint);
+    candidate.yaw = directionTo(grid, look, position, params.footprint);
+    candidate.look = true;
+    if (!heardOnly(position)) candidates.push_back(candidate);
+  };
+  const std::size_t piece = std::max<std::size_t>(
+      1, static_cast<std::size_t>(std::lround(frontier_params.cluster_length / grid.resolution())));
+  for (const Frontier& group : groupCells(edge, width_, height_, frontier_params.min_size)) {
+    for (std::size_t first = 0; first < group.cells.size(); first += piece) {
+      const Cell middle = group.cells[std::min(group.cells.size() - 1, first + piece / 2)];
+      add(grid.origin() +
+          grid.resolution() * Eigen::Vector2d(middle.column + 0.5, middle.row + 0.5));
+    }
+  }
+  // One look at the centre of each suspected top not seen yet.
+  std::vector<char> top(cells, 0);
+  for (std::size_t i = 0; i < cells; ++i) top[i] = suspected[i] && !region[i] && !seenAt(i);
+  for (const Frontier& group : groupCells(top, width_, height_, 1)) {
+    Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+    for (const Cell& cell : group.cells)
+      centre += grid.origin() + grid.resolution() * Eigen::Vector2d(cell.column + 0.5, cell.row + 0.5);
+    add(centre / static_cast<double>(group.cells.size()));
+  }
+  return candidates;
 }
 
 std::vector<Candidate> passiveMavCandidates(const OccupancyGrid& grid,

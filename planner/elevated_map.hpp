@@ -99,8 +99,31 @@ class ElevatedMap {
   /// Adds to `marks` (row by row, the elevated marks) the whole outline of each low obstacle
   /// (see ElevatedParams::outline_fraction).
   void completeOutlines(const OccupancyGrid& grid, std::vector<char>& marks) const;
+  /// Places worth a look from above before a team calls its map explored (beyond the paper,
+  /// docs/mapping.md "Looks from above"): (1) unknown pockets the LRF could not map — 4-connected
+  /// unknown cells outside `region`, not seen from above, of at least
+  /// frontier_params.min_unknown_area, as wide as min_table_width somewhere, not touching the
+  /// grid's border once a wall's stretch hidden behind something (an unknown run along a row or
+  /// column of at most max_table_span between two occupied cells that go on along it) closes
+  /// them: a solid desk's or a cabinet's inside, a desk against an outer wall — looked at from
+  /// the free cells within two cells of them, in groups of at least min_size, one candidate per
+  /// piece of cluster_length; (2) the tops of suspected tables (legs at a rectangle's corners
+  /// that the table rule would take but for the sonar's passes), one candidate at each top's
+  /// centre. Passive MAV candidates with `look` set, none where the sonar heard a full-height
+  /// face within the footprint's square and marked nothing there (a cabinet looked at already);
+  /// the gain is the area of those cells within the footprint, m². `region`: region(grid);
+  /// `seen`: the aerial map's seen cells (row by row; empty: none). `look` gets the cells the
+  /// gains count (row by row).
+  std::vector<Candidate> lookCandidates(const OccupancyGrid& grid, const std::vector<char>& region,
+                                        const std::vector<char>& seen,
+                                        const FrontierParams& frontier_params,
+                                        std::vector<char>& look) const;
 
  private:
+  /// addTables, and into `suspected` (when given: resized, row by row) the tops of the
+  /// rectangles that fail the table rule only for fewer than two legs marked.
+  void tables(const OccupancyGrid& grid, std::vector<char>& region,
+              std::vector<char>* suspected) const;
   std::size_t index(int column, int row) const {
     return static_cast<std::size_t>(row) * width_ + column;
   }

@@ -1,6 +1,7 @@
 #include "planner/elevated_map.hpp"
 
 #include <catch2/catch.hpp>
+#include <limits>
 
 #include "planner/mapping.hpp"
 #include "robots/pose_estimate.hpp"
@@ -317,4 +318,68 @@ TEST_CASE(
   const std::vector<char> region = room.elevated.region(room.grid);
   CHECK(room.inRegion(region, {3.0, 0.45}));
   CHECK(fullHeightCells(room, region) == 0);
+}
+
+namespace {
+
+// A room whose floor a UGV mapped from its middle only: a desk against the outer wall (its
+// sides grazed), a table on legs and a cabinet, no MAV flown yet.
+const std::string kUnlookedRoom = R"(name: unlooked_room
+world:
+  size: [8, 6]
+  wall_thickness: 0.1
+  objects:
+    - {type: desk, center: [2.5, 5.55], size: [1.6, 0.8], height: 0.72}
+    - {type: desk, center: [5.5, 2.5], size: [1.8, 0.9], height: 0.72, legs: true}
+    - {type: box, center: [1.5, 1.0], size: [0.6, 0.5], height: 1.9}
+robots: [{name: u, type: ugv, pose: [3, 3, 0]}]
+)";
+
+// The candidate nearest `point` and its distance (m); infinity when there is none.
+double nearestCandidate(const std::vector<planner::Candidate>& candidates,
+                        const Eigen::Vector2d& point) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const planner::Candidate& candidate : candidates)
+    best = std::min(best, (candidate.position - point).norm());
+  return best;
+}
+
+}  // namespace
+
+TEST_CASE("unknown pockets and suspected tables no MAV has flown near are worth a look") {
+  WallRoom room(kUnlookedRoom);
+  room.mapFloor({{2.5, 3.0}, {4.0, 2.8}, {0.4, 2.5}, {4.5, 4.4}});
+  const std::vector<char> region = room.elevated.region(room.grid);
+  const planner::FrontierParams frontier_params;
+  std::vector<char> look;
+  const auto candidates =
+      room.elevated.lookCandidates(room.grid, region, {}, frontier_params, look);
+  // Beside the desk (whose inside the LRF never saw) and at the table's centre.
+  CHECK(nearestCandidate(candidates, {2.5, 5.55}) < 1.3);
+  CHECK(nearestCandidate(candidates, {5.5, 2.5}) < 0.15);
+  // Not along the outer walls, whose far side (outside the building) is unknown too.
+  CHECK(nearestCandidate(candidates, {6.5, 5.9}) > 0.8);
+  CHECK(nearestCandidate(candidates, {7.9, 4.5}) > 0.8);
+  CHECK(nearestCandidate(candidates, {4.0, 0.1}) > 0.8);
+  for (const planner::Candidate& candidate : candidates) {
+    CHECK(candidate.kind == planner::CandidateKind::PassiveMav);
+    CHECK(candidate.gain > 0.0);
+  }
+  // Seen from above everywhere: nothing left to look at.
+  const std::vector<char> seen(look.size(), 1);
+  CHECK(room.elevated.lookCandidates(room.grid, region, seen, frontier_params, look).empty());
+  // A MAV that flew past the cabinet heard it full height: no look at it is left.
+  room.fly({0.5, 1.9}, {2.5, 1.9}, Eigen::Vector2d::Zero(), 0.0, false);
+  const std::vector<char> heard = room.elevated.region(room.grid);
+  const auto after_cabinet =
+      room.elevated.lookCandidates(room.grid, heard, {}, frontier_params, look);
+  CHECK(nearestCandidate(after_cabinet, {1.5, 1.0}) > 0.8);
+  CHECK(nearestCandidate(after_cabinet, {2.5, 5.55}) < 1.3);
+  // A table whose legs the sonar passed over is in the region, no longer a suspected one.
+  room.fly({4.2, 1.6}, {4.2, 3.4}, Eigen::Vector2d::Zero(), 0.0, false);
+  room.fly({6.8, 1.6}, {6.8, 3.4}, Eigen::Vector2d::Zero(), 0.0, false);
+  const std::vector<char> after = room.elevated.region(room.grid);
+  CHECK(room.inRegion(after, {5.5, 2.5}));
+  CHECK(nearestCandidate(room.elevated.lookCandidates(room.grid, after, {}, frontier_params, look),
+                         {5.5, 2.5}) > 0.5);
 }

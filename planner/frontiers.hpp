@@ -60,6 +60,9 @@ struct Candidate {
   double yaw = 0.0;                                    ///< rad, towards the unknown
   double gain = 0.0;                                   ///< m² of unknown the LRF would see
   int frontier = -1;                                   ///< index into the frontiers
+  /// A look from above (ElevatedMap::lookCandidates): its gain stays the area at its place when
+  /// it moves to where a MAV can fly (it is met by the sonar and the depth frame's edge there).
+  bool look = false;
 };
 
 class GainCache;

@@ -43,6 +43,11 @@ const world::KeyTable<MappingParams>& mappingKeys() {
                 "passive MAVs' depth frames also mark elevated area (flat tops >= 0.2 m above the "
                 "floor); false: the paper's sonar method alone",
                 [](auto& s) -> auto& { return s.passive_depth_detection; }),
+        K::flag("look_from_above",
+                "once no UGV frontier is left, MAVs look from above at the unknown pockets the "
+                "LRF could not map and at suspected tables on legs before the map counts as "
+                "explored; false: only the sonar's elevated region",
+                [](auto& s) -> auto& { return s.look_from_above; }),
         K::number("min_gain", Range::closedOpen(0, 1000), "m^2",
                   "candidates with less gain are dropped",
                   [](auto& s) -> auto& { return s.min_gain; }),
@@ -357,6 +362,14 @@ FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
   const std::vector<char> unexplored = unexploredFromAbove(grid_, region, seen);
   std::vector<Candidate> aerial_candidates =
       passiveMavCandidates(grid_, region, seen, params_.elevated, params_.frontiers);
+  // Once no UGV frontier is left: the pockets the LRF could not map and the suspected tables,
+  // each worth a look from above before the map counts as explored.
+  if (params_.look_from_above && set.ugv.empty()) {
+    std::vector<char> look_cells;
+    const std::vector<Candidate> looks =
+        elevated_.lookCandidates(grid_, region, seen, params_.frontiers, look_cells);
+    aerial_candidates.insert(aerial_candidates.end(), looks.begin(), looks.end());
+  }
   // A blob's outline is complete once every cell next to it has been seen from above (the
   // floor beyond a top's edge, or more of the top); cells of full-height obstacles never are.
   // So a table on legs, whose top the ground map holds as free floor, is mapped to its edges.
@@ -398,10 +411,12 @@ FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
     }
     if (best > 0.5 * grid_.resolution()) {
       candidate.position = best_position;
-      candidate.gain =
-          unmappedArea(grid_, candidate.kind == CandidateKind::Mav ? unseen : unexplored,
-                       candidate.position, footprint);
-      if (candidate.gain < params_.min_gain) continue;
+      if (!candidate.look) {
+        candidate.gain =
+            unmappedArea(grid_, candidate.kind == CandidateKind::Mav ? unseen : unexplored,
+                         candidate.position, footprint);
+        if (candidate.gain < params_.min_gain) continue;
+      }
     }
     (candidate.kind == CandidateKind::Mav ? set.mav : set.passive_mav).push_back(candidate);
   }

@@ -43,6 +43,10 @@ struct MappingParams {
   /// Passive MAVs' depth points well above the floor also mark elevated area (beyond the
   /// paper; false = the paper's sonar method alone).
   bool passive_depth_detection = true;
+  /// Once no UGV frontier is left, the unknown pockets the LRF could not map and suspected
+  /// tables on legs become passive MAV candidates (ElevatedMap::lookCandidates; beyond the
+  /// paper; false: only the sonar's elevated region gives them).
+  bool look_from_above = true;
   double min_gain = 0.1;        ///< candidates with less gain are dropped
   int max_failures = 2;         ///< an allotted target that failed this often is dropped
   double failure_radius = 0.5;  ///< failures within it count for the same target
