@@ -523,6 +523,15 @@ void ElevatedMap::tables(const OccupancyGrid& grid, std::vector<char>& region,
               open = false;
           }
         }
+        // Nor another leg inside or on its sides (two tables in a row make the rectangle around
+        // both, whose sides pass through their inner legs).
+        for (std::size_t k = 0; k < legs.size() && open; ++k) {
+          if (std::find(top.legs.begin(), top.legs.end(), k) != top.legs.end()) continue;
+          const Eigen::Vector2d offset = legs[k].centre - top.corner;
+          const double along = offset.dot(u), across = offset.dot(v);
+          open = along < -resolution || along > ab.norm() + resolution || across < -resolution ||
+                 across > ac.norm() + resolution;
+        }
         if (open) (marked >= 2 ? tops : weak).push_back(std::move(top));
       }
     }

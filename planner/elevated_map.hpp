@@ -37,12 +37,13 @@ struct ElevatedParams {
   /// Tables on legs (beyond the paper: the LRF sees only their legs): small obstacles (an
   /// occupied group at most max_leg_size across, in open floor) with an elevated mark are legs;
   /// three legs at the corners of a rectangle (a right angle within max_corner_error rad,
-  /// sides at most max_table_span, at least min_table_width wide, at most max_table_area m²)
-  /// give a table, and the cells of the rectangle join the region (the top). m.
+  /// sides at most max_table_span, at least min_table_width wide, at most max_table_area m²,
+  /// no other leg inside or on its sides) give a table, and the cells of the rectangle join the
+  /// region (the top). m (a conference table of 3.0 m x 1.4 m fits).
   double max_leg_size = 0.15;
-  double max_table_span = 2.6;
+  double max_table_span = 3.2;
   double min_table_width = 0.4;
-  double max_table_area = 4.0;
+  double max_table_area = 5.0;
   double max_corner_error = 12.0 * M_PI / 180.0;
   /// A low obstacle's outline: an 8-connected group of occupied cells at least outline_fraction
   /// of which are elevated marks, and at most max_heard_fraction of which the sonar heard as full

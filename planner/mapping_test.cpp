@@ -433,3 +433,44 @@ TEST_CASE("elevated precision allows one cell at the border of A, recall and ful
   CHECK_THROWS_AS(planner::elevatedAgreement(marked, area, wall, width, height + 1),
                   std::invalid_argument);
 }
+
+TEST_CASE("once no UGV frontier is left, the pockets no MAV has looked at become passive MAV targets") {
+  for (const bool look : {true, false}) {
+    planner::MappingParams params;
+    params.look_from_above = look;
+    const world::Scene scene = world::parseScene(kRoom, "room.yaml", ".");
+    const auto caster = world::makeRayCaster(world::defaultRayCasterBackend(), scene);
+    planner::TeamMap map(scene, params, world::Rng(3));
+    world::Rng rng(7);
+    sensors::LrfParams lrf_params;
+    lrf_params.noise.enabled = false;
+    const sensors::Lrf lrf(lrf_params, rng);
+    auto scanFrom = [&](const Eigen::Vector2d& at) {
+      for (const double yaw : {0.0, M_PI / 2, M_PI, -M_PI / 2}) {
+        const Eigen::Isometry3d X_WS =
+            sensors::lrfPose(sensors::planarPose(at.x(), at.y(), 0.0, yaw), lrf.params());
+        map.addScan(lrf.measure(*caster, X_WS, -1, rng), X_WS);
+      }
+    };
+    const std::vector<Eigen::Vector2d> ugvs = {{1.0, 3.0}}, mavs = {{1.0, 3.4}};
+    // A UGV that has seen the room from one place only: its frontiers come first.
+    scanFrom({1.0, 3.0});
+    const planner::FrontierSet partial = map.frontiers(ugvs, mavs);
+    REQUIRE_FALSE(partial.ugv.empty());
+    CHECK(partial.passive_mav.empty());
+    // The whole room mapped by the LRF, no sonar reading: the desk's inside is unknown.
+    for (const Eigen::Vector2d& at :
+         {Eigen::Vector2d(3.0, 0.7), Eigen::Vector2d(5.2, 2.0), Eigen::Vector2d(3.0, 3.3),
+          Eigen::Vector2d(6.5, 4.5), Eigen::Vector2d(6.5, 1.0), Eigen::Vector2d(1.0, 5.3),
+          Eigen::Vector2d(5.0, 5.3)})
+      scanFrom(at);
+    const planner::FrontierSet mapped = map.frontiers(ugvs, mavs);
+    REQUIRE(mapped.ugv.empty());
+    if (look) {
+      REQUIRE(near(mapped.passive_mav, kDesk, 1.3) > 0);
+      for (const planner::Candidate& candidate : mapped.passive_mav) CHECK(candidate.look);
+    } else {
+      CHECK(mapped.empty());
+    }
+  }
+}
