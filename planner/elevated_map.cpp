@@ -404,6 +404,7 @@ void ElevatedMap::tables(const OccupancyGrid& grid, std::vector<char>& region,
   struct Leg {
     Eigen::Vector2d centre;  // world, m
     bool marked = false;     // one of its cells is elevated: the sonar passed over it
+    bool occupied = false;   // one of its cells is occupied: the LRF saw an obstacle
     std::vector<int> cells;
   };
   std::vector<Leg> legs;
@@ -428,6 +429,7 @@ void ElevatedMap::tables(const OccupancyGrid& grid, std::vector<char>& region,
         const int cell_column = cell % width_, cell_row = cell / width_;
         leg.cells.push_back(cell);
         leg.marked = leg.marked || elevated(cell_column, cell_row);
+        leg.occupied = leg.occupied || grid.state(cell_column, cell_row) == CellState::Occupied;
         low_c = std::min(low_c, cell_column);
         high_c = std::max(high_c, cell_column);
         low_r = std::min(low_r, cell_row);
@@ -527,8 +529,12 @@ void ElevatedMap::tables(const OccupancyGrid& grid, std::vector<char>& region,
         // both, whose sides pass through their inner legs).
         for (std::size_t k = 0; k < legs.size() && open; ++k) {
           if (std::find(top.legs.begin(), top.legs.end(), k) != top.legs.end()) continue;
+          if (!legs[k].occupied) continue;  // depth marks on a top, no obstacle
+          // The leg's place in the rectangle's own (oblique) coordinates, m along each side.
           const Eigen::Vector2d offset = legs[k].centre - top.corner;
-          const double along = offset.dot(u), across = offset.dot(v);
+          const double area = ab.x() * ac.y() - ab.y() * ac.x();
+          const double along = (offset.x() * ac.y() - offset.y() * ac.x()) / area * ab.norm();
+          const double across = (ab.x() * offset.y() - ab.y() * offset.x()) / area * ac.norm();
           open = along < -resolution || along > ab.norm() + resolution || across < -resolution ||
                  across > ac.norm() + resolution;
         }
@@ -679,14 +685,16 @@ std::vector<Candidate> ElevatedMap::lookCandidates(const OccupancyGrid& grid,
             states[at(line, k + 1)] != CellState::Unknown)
           continue;
         int last = k;
-        for (int end = k + 1; end < length && end - k <= max_run + 1; ++end) {
+        for (int end = k + 1; end + 1 < length && end - k <= max_run + 1; ++end) {
           const std::size_t i = at(line, end);
-          if (occupied(i))
+          if (occupied(i)) {
+            if (!occupied(at(line, end + 1))) continue;  // a stray hit within the stretch
             last = end;
-          else if (states[i] != CellState::Unknown)
             break;
+          }
+          if (states[i] != CellState::Unknown) break;
         }
-        if (last == k || last + 1 >= length || !occupied(at(line, last + 1))) continue;
+        if (last == k) continue;
         for (int m = k + 1; m < last; ++m) {
           if (states[at(line, m)] == CellState::Unknown) hidden_wall[at(line, m)] = 1;
         }
@@ -787,10 +795,11 @@ std::vector<Candidate> ElevatedMap::lookCandidates(const OccupancyGrid& grid,
     Candidate candidate;
     candidate.kind = CandidateKind::PassiveMav;
     candidate.position = position;
+    if (heardOnly(position)) return;
     candidate.gain = unmappedArea(grid, look, position, params.footprint);
     candidate.yaw = directionTo(grid, look, position, params.footprint);
     candidate.look = true;
-    if (!heardOnly(position)) candidates.push_back(candidate);
+    candidates.push_back(candidate);
   };
   const std::size_t piece = std::max<std::size_t>(
       1, static_cast<std::size_t>(std::lround(frontier_params.cluster_length / grid.resolution())));

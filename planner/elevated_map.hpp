@@ -103,15 +103,17 @@ class ElevatedMap {
   /// Places worth a look from above before a team calls its map explored (beyond the paper,
   /// docs/mapping.md "Looks from above"): (1) unknown pockets the LRF could not map — 4-connected
   /// unknown cells outside `region`, not seen from above, of at least
-  /// frontier_params.min_unknown_area, as wide as min_table_width somewhere, not touching the
-  /// grid's border once a wall's stretch hidden behind something (an unknown run along a row or
-  /// column of at most max_table_span between two occupied cells that go on along it) closes
-  /// them: a solid desk's or a cabinet's inside, a desk against an outer wall — looked at from
-  /// the free cells within two cells of them, in groups of at least min_size, one candidate per
-  /// piece of cluster_length; (2) the tops of suspected tables (legs at a rectangle's corners
-  /// that the table rule would take but for the sonar's passes), one candidate at each top's
-  /// centre. Passive MAV candidates with `look` set, none where the sonar heard a full-height
-  /// face within the footprint's square and marked nothing there (a cabinet looked at already);
+  /// frontier_params.min_unknown_area, with a square block of cells min_table_width less one
+  /// cell across in them somewhere (0.35 m), not touching the grid's border once a wall's
+  /// stretch hidden behind something (an unknown run along a row or column of at most
+  /// max_table_span between two occupied cells that go on along it, stray occupied cells
+  /// within it allowed) closes them: a solid desk's or a cabinet's inside, a desk against an
+  /// outer wall — looked at from the free cells within two cells of them, in groups of at least
+  /// frontier_params.min_size, one candidate per piece of cluster_length; (2) the tops of
+  /// suspected tables (legs at a rectangle's corners that the table rule would take but for the
+  /// sonar's passes), one candidate at each top's centre. Passive MAV candidates with `look`
+  /// set, none where the sonar heard a full-height face within the footprint's square and
+  /// nothing there is elevated or in the region (a cabinet looked at already);
   /// the gain is the area of those cells within the footprint, m². `region`: region(grid);
   /// `seen`: the aerial map's seen cells (row by row; empty: none). `look` gets the cells the
   /// gains count (row by row).

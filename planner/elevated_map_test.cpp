@@ -383,3 +383,21 @@ TEST_CASE("unknown pockets and suspected tables no MAV has flown near are worth 
   CHECK(nearestCandidate(room.elevated.lookCandidates(room.grid, after, {}, frontier_params, look),
                          {5.5, 2.5}) > 0.5);
 }
+
+TEST_CASE("a desk against an outer wall near the room's corner is a pocket worth a look") {
+  // The wall goes on for 0.7 m past the desk, then meets the east wall and the outside.
+  WallRoom room(R"(name: corner_desk_room
+world:
+  size: [4, 6]
+  wall_thickness: 0.1
+  objects:
+    - {type: desk, center: [2.5, 5.55], size: [1.6, 0.8], height: 0.72}
+robots: [{name: u, type: ugv, pose: [2, 3, 0]}]
+)");
+  room.mapFloor({{2.0, 3.0}, {0.4, 2.5}, {3.6, 2.5}, {2.0, 4.4}});
+  std::vector<char> look;
+  const auto candidates = room.elevated.lookCandidates(
+      room.grid, room.elevated.region(room.grid), {}, planner::FrontierParams{}, look);
+  CHECK(nearestCandidate(candidates, {2.5, 5.55}) < 1.3);
+  CHECK(nearestCandidate(candidates, {0.5, 0.5}) > 0.8);
+}

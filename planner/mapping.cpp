@@ -386,7 +386,8 @@ FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
   for (Candidate candidate : aerial_candidates) {
     if (!keep(candidate)) continue;
     // A MAV maps what lies within its footprint: a target whose own cell it cannot reach moves
-    // to the nearest reachable cell within the footprint, its gain taken again there.
+    // to the nearest reachable cell within the footprint, its gain taken again there (a look
+    // keeps its own: the sonar and the depth frame's edge make it from there).
     int column = 0, row = 0;
     grid_.cellOf(candidate.position, column, row);
     double best = std::numeric_limits<double>::infinity();
