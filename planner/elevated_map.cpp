@@ -221,7 +221,8 @@ std::size_t ElevatedMap::elevatedCount() const {
   return count;
 }
 
-std::vector<char> ElevatedMap::region(const OccupancyGrid& grid) const {
+std::vector<char> ElevatedMap::region(const OccupancyGrid& grid,
+                                      std::vector<char>* suspected) const {
   const ElevatedParams& params = params_;
   std::vector<char> result(passed_.size(), 0);
   for (std::size_t i = 0; i < passed_.size(); ++i) result[i] = elevatedAt(i);
@@ -346,7 +347,7 @@ std::vector<char> ElevatedMap::region(const OccupancyGrid& grid) const {
       }
     }
   }
-  addTables(grid, result);
+  addTables(grid, result, suspected);
   return result;
 }
 
@@ -387,12 +388,8 @@ void ElevatedMap::completeOutlines(const OccupancyGrid& grid, std::vector<char>&
   }
 }
 
-void ElevatedMap::addTables(const OccupancyGrid& grid, std::vector<char>& region) const {
-  tables(grid, region, nullptr);
-}
-
-void ElevatedMap::tables(const OccupancyGrid& grid, std::vector<char>& region,
-                         std::vector<char>* suspected) const {
+void ElevatedMap::addTables(const OccupancyGrid& grid, std::vector<char>& region,
+                            std::vector<char>* suspected) const {
   const ElevatedParams& params = params_;
   if (suspected != nullptr) suspected->assign(passed_.size(), 0);
   const double resolution = grid.resolution();
@@ -661,6 +658,7 @@ double directionTo(const OccupancyGrid& grid, const std::vector<char>& cells,
 
 std::vector<Candidate> ElevatedMap::lookCandidates(const OccupancyGrid& grid,
                                                    const std::vector<char>& region,
+                                                   const std::vector<char>& suspected,
                                                    const std::vector<char>& seen,
                                                    const FrontierParams& frontier_params,
                                                    std::vector<char>& look) const {
@@ -723,56 +721,52 @@ std::vector<Candidate> ElevatedMap::lookCandidates(const OccupancyGrid& grid,
             cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
   const std::size_t min_cells = static_cast<std::size_t>(std::ceil(
       frontier_params.min_unknown_area / (grid.resolution() * grid.resolution()) - 1e-9));
-  look.assign(cells, 0);
-  std::vector<char> visited(cells, 0);
-  std::vector<int> component;
-  constexpr int kSteps[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
-  for (std::size_t start = 0; start < cells; ++start) {
-    if (visited[start] || !hidden(start)) continue;
-    visited[start] = 1;
-    component.assign(1, static_cast<int>(start));
-    bool border = false, is_wide = false;
-    for (std::size_t head = 0; head < component.size(); ++head) {
-      const int cell = component[head];
-      const int column = cell % width_, row = cell / width_;
-      is_wide = is_wide || wide.at<uchar>(row, column) != 0;
-      for (const auto& step : kSteps) {
-        const int c = column + step[0], r = row + step[1];
-        if (c < 0 || r < 0 || c >= width_ || r >= height_) {
-          border = true;
-          continue;
-        }
-        const std::size_t i = index(c, r);
-        if (visited[i] || !hidden(i)) continue;
-        visited[i] = 1;
-        component.push_back(static_cast<int>(i));
-      }
+  cv::Mat labels, stats, centroids;
+  const int count = cv::connectedComponentsWithStats(hidden_mask, labels, stats, centroids, 4,
+                                                     CV_32S);
+  std::vector<char> pocket(static_cast<std::size_t>(count), 0);  // per label: a pocket
+  for (int label = 1; label < count; ++label) {
+    const int left = stats.at<int>(label, cv::CC_STAT_LEFT);
+    const int top = stats.at<int>(label, cv::CC_STAT_TOP);
+    const bool border = left == 0 || top == 0 ||
+                        left + stats.at<int>(label, cv::CC_STAT_WIDTH) == width_ ||
+                        top + stats.at<int>(label, cv::CC_STAT_HEIGHT) == height_;
+    const auto area = static_cast<std::size_t>(stats.at<int>(label, cv::CC_STAT_AREA));
+    pocket[static_cast<std::size_t>(label)] = !border && area >= std::max<std::size_t>(1, min_cells);
+  }
+  std::vector<char> is_wide(static_cast<std::size_t>(count), 0);
+  for (int row = 0; row < height_; ++row) {
+    for (int column = 0; column < width_; ++column) {
+      if (wide.at<uchar>(row, column)) is_wide[static_cast<std::size_t>(labels.at<int>(row, column))] = 1;
     }
-    if (border || !is_wide || component.size() < std::max<std::size_t>(1, min_cells)) continue;
-    for (const int cell : component) look[static_cast<std::size_t>(cell)] = 1;
+  }
+  look.assign(cells, 0);
+  cv::Mat pockets = cv::Mat::zeros(height_, width_, CV_8U);
+  for (int row = 0; row < height_; ++row) {
+    for (int column = 0; column < width_; ++column) {
+      const auto label = static_cast<std::size_t>(labels.at<int>(row, column));
+      if (label == 0 || !pocket[label] || !is_wide[label]) continue;
+      look[index(column, row)] = 1;
+      pockets.at<uchar>(row, column) = 1;
+    }
   }
   // Their rim: free cells outside the region with a pocket cell within two cells (through its
   // outline, or beside it where the LRF only grazed its face).
+  cv::Mat near_pocket;
+  cv::dilate(pockets, near_pocket, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5)),
+             cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
   std::vector<char> edge(cells, 0);
   for (int row = 0; row < height_; ++row) {
     for (int column = 0; column < width_; ++column) {
       const std::size_t i = index(column, row);
-      if (states[i] != CellState::Free || region[i]) continue;
-      for (int r = std::max(0, row - 2); r <= std::min(height_ - 1, row + 2) && !edge[i]; ++r) {
-        for (int c = std::max(0, column - 2); c <= std::min(width_ - 1, column + 2); ++c) {
-          if (look[index(c, r)]) {
-            edge[i] = 1;
-            break;
-          }
-        }
-      }
+      edge[i] = states[i] == CellState::Free && !region[i] && near_pocket.at<uchar>(row, column);
     }
   }
-  std::vector<char> suspected;
-  std::vector<char> unused(cells, 0);
-  tables(grid, unused, &suspected);
+  // The suspected tops not seen from above yet.
+  std::vector<char> top(cells, 0);
   for (std::size_t i = 0; i < cells; ++i) {
-    if (suspected[i] && !region[i] && !seenAt(i)) look[i] = 1;
+    top[i] = !suspected.empty() && suspected[i] && !region[i] && !seenAt(i);
+    if (top[i]) look[i] = 1;
   }
   // A full-height face the sonar heard within the footprint, and no elevated mark there: a
   // cabinet or a wall looked at already.
@@ -792,10 +786,10 @@ std::vector<Candidate> ElevatedMap::lookCandidates(const OccupancyGrid& grid,
   };
   std::vector<Candidate> candidates;
   auto add = [&](const Eigen::Vector2d& position) {
+    if (heardOnly(position)) return;
     Candidate candidate;
     candidate.kind = CandidateKind::PassiveMav;
     candidate.position = position;
-    if (heardOnly(position)) return;
     candidate.gain = unmappedArea(grid, look, position, params.footprint);
     candidate.yaw = directionTo(grid, look, position, params.footprint);
     candidate.look = true;
@@ -811,8 +805,6 @@ std::vector<Candidate> ElevatedMap::lookCandidates(const OccupancyGrid& grid,
     }
   }
   // One look at the centre of each suspected top not seen yet.
-  std::vector<char> top(cells, 0);
-  for (std::size_t i = 0; i < cells; ++i) top[i] = suspected[i] && !region[i] && !seenAt(i);
   for (const Frontier& group : groupCells(top, width_, height_, 1)) {
     Eigen::Vector2d centre = Eigen::Vector2d::Zero();
     for (const Cell& cell : group.cells)

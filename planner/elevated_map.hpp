@@ -94,9 +94,14 @@ class ElevatedMap {
   /// height and their hidden inside (unknown cells beside them, unknown runs along a row or
   /// column between two of them) are no pocket and count for neither side of its border; a
   /// pocket then needs marks for at least a quarter of all its border (docs/mapping.md).
-  std::vector<char> region(const OccupancyGrid& grid) const;
-  /// Adds to `region` the tops of tables inferred from their legs (see ElevatedParams).
-  void addTables(const OccupancyGrid& grid, std::vector<char>& region) const;
+  /// `suspected` (when given: resized, row by row) gets the tops of the suspected tables
+  /// (see lookCandidates), found with the region's tables in one pass.
+  std::vector<char> region(const OccupancyGrid& grid, std::vector<char>* suspected = nullptr) const;
+  /// Adds to `region` the tops of tables inferred from their legs (see ElevatedParams), and
+  /// into `suspected` (when given: resized, row by row) the tops of the rectangles that fail the
+  /// table rule only for fewer than two legs marked.
+  void addTables(const OccupancyGrid& grid, std::vector<char>& region,
+                 std::vector<char>* suspected = nullptr) const;
   /// Adds to `marks` (row by row, the elevated marks) the whole outline of each low obstacle
   /// (see ElevatedParams::outline_fraction).
   void completeOutlines(const OccupancyGrid& grid, std::vector<char>& marks) const;
@@ -115,18 +120,16 @@ class ElevatedMap {
   /// set, none where the sonar heard a full-height face within the footprint's square and
   /// nothing there is elevated or in the region (a cabinet looked at already);
   /// the gain is the area of those cells within the footprint, m². `region`: region(grid);
-  /// `seen`: the aerial map's seen cells (row by row; empty: none). `look` gets the cells the
-  /// gains count (row by row).
+  /// `suspected`: the suspected tops region() gave with it (empty: none); `seen`: the aerial
+  /// map's seen cells (row by row; empty: none). `look` gets the cells the gains count (row by
+  /// row).
   std::vector<Candidate> lookCandidates(const OccupancyGrid& grid, const std::vector<char>& region,
+                                        const std::vector<char>& suspected,
                                         const std::vector<char>& seen,
                                         const FrontierParams& frontier_params,
                                         std::vector<char>& look) const;
 
  private:
-  /// addTables, and into `suspected` (when given: resized, row by row) the tops of the
-  /// rectangles that fail the table rule only for fewer than two legs marked.
-  void tables(const OccupancyGrid& grid, std::vector<char>& region,
-              std::vector<char>* suspected) const;
   std::size_t index(int column, int row) const {
     return static_cast<std::size_t>(row) * width_ + column;
   }

@@ -349,11 +349,12 @@ double nearestCandidate(const std::vector<planner::Candidate>& candidates,
 TEST_CASE("unknown pockets and suspected tables no MAV has flown near are worth a look") {
   WallRoom room(kUnlookedRoom);
   room.mapFloor({{2.5, 3.0}, {4.0, 2.8}, {0.4, 2.5}, {4.5, 4.4}});
-  const std::vector<char> region = room.elevated.region(room.grid);
+  std::vector<char> suspected;
+  const std::vector<char> region = room.elevated.region(room.grid, &suspected);
   const planner::FrontierParams frontier_params;
   std::vector<char> look;
   const auto candidates =
-      room.elevated.lookCandidates(room.grid, region, {}, frontier_params, look);
+      room.elevated.lookCandidates(room.grid, region, suspected, {}, frontier_params, look);
   // Beside the desk (whose inside the LRF never saw) and at the table's centre.
   CHECK(nearestCandidate(candidates, {2.5, 5.55}) < 1.3);
   CHECK(nearestCandidate(candidates, {5.5, 2.5}) < 0.15);
@@ -367,21 +368,23 @@ TEST_CASE("unknown pockets and suspected tables no MAV has flown near are worth 
   }
   // Seen from above everywhere: nothing left to look at.
   const std::vector<char> seen(look.size(), 1);
-  CHECK(room.elevated.lookCandidates(room.grid, region, seen, frontier_params, look).empty());
+  CHECK(room.elevated.lookCandidates(room.grid, region, suspected, seen, frontier_params, look)
+            .empty());
   // A MAV that flew past the cabinet heard it full height: no look at it is left.
   room.fly({0.5, 1.9}, {2.5, 1.9}, Eigen::Vector2d::Zero(), 0.0, false);
-  const std::vector<char> heard = room.elevated.region(room.grid);
+  const std::vector<char> heard = room.elevated.region(room.grid, &suspected);
   const auto after_cabinet =
-      room.elevated.lookCandidates(room.grid, heard, {}, frontier_params, look);
+      room.elevated.lookCandidates(room.grid, heard, suspected, {}, frontier_params, look);
   CHECK(nearestCandidate(after_cabinet, {1.5, 1.0}) > 0.8);
   CHECK(nearestCandidate(after_cabinet, {2.5, 5.55}) < 1.3);
   // A table whose legs the sonar passed over is in the region, no longer a suspected one.
   room.fly({4.2, 1.6}, {4.2, 3.4}, Eigen::Vector2d::Zero(), 0.0, false);
   room.fly({6.8, 1.6}, {6.8, 3.4}, Eigen::Vector2d::Zero(), 0.0, false);
-  const std::vector<char> after = room.elevated.region(room.grid);
+  const std::vector<char> after = room.elevated.region(room.grid, &suspected);
   CHECK(room.inRegion(after, {5.5, 2.5}));
-  CHECK(nearestCandidate(room.elevated.lookCandidates(room.grid, after, {}, frontier_params, look),
-                         {5.5, 2.5}) > 0.5);
+  CHECK(nearestCandidate(
+            room.elevated.lookCandidates(room.grid, after, suspected, {}, frontier_params, look),
+            {5.5, 2.5}) > 0.5);
 }
 
 TEST_CASE("a desk against an outer wall near the room's corner is a pocket worth a look") {
@@ -395,9 +398,10 @@ world:
 robots: [{name: u, type: ugv, pose: [2, 3, 0]}]
 )");
   room.mapFloor({{2.0, 3.0}, {0.4, 2.5}, {3.6, 2.5}, {2.0, 4.4}});
-  std::vector<char> look;
-  const auto candidates = room.elevated.lookCandidates(
-      room.grid, room.elevated.region(room.grid), {}, planner::FrontierParams{}, look);
+  std::vector<char> look, suspected;
+  const std::vector<char> region = room.elevated.region(room.grid, &suspected);
+  const auto candidates = room.elevated.lookCandidates(room.grid, region, suspected, {},
+                                                       planner::FrontierParams{}, look);
   CHECK(nearestCandidate(candidates, {2.5, 5.55}) < 1.3);
   CHECK(nearestCandidate(candidates, {0.5, 0.5}) > 0.8);
 }

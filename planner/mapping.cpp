@@ -358,16 +358,18 @@ FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
   set.cloud_ms = since(start);
   start = Clock::now();
   const std::vector<char> seen = aerial_.seenMask();
-  const std::vector<char> region = elevated_.region(grid_);
+  // Once no UGV frontier is left: the pockets the LRF could not map and the suspected tables,
+  // each worth a look from above before the map counts as explored.
+  const bool looking = params_.look_from_above && set.ugv.empty();
+  std::vector<char> suspected;
+  const std::vector<char> region = elevated_.region(grid_, looking ? &suspected : nullptr);
   const std::vector<char> unexplored = unexploredFromAbove(grid_, region, seen);
   std::vector<Candidate> aerial_candidates =
       passiveMavCandidates(grid_, region, seen, params_.elevated, params_.frontiers);
-  // Once no UGV frontier is left: the pockets the LRF could not map and the suspected tables,
-  // each worth a look from above before the map counts as explored.
-  if (params_.look_from_above && set.ugv.empty()) {
+  if (looking) {
     std::vector<char> look_cells;
-    const std::vector<Candidate> looks =
-        elevated_.lookCandidates(grid_, region, seen, params_.frontiers, look_cells);
+    const std::vector<Candidate> looks = elevated_.lookCandidates(grid_, region, suspected, seen,
+                                                                  params_.frontiers, look_cells);
     aerial_candidates.insert(aerial_candidates.end(), looks.begin(), looks.end());
   }
   // A blob's outline is complete once every cell next to it has been seen from above (the
