@@ -633,8 +633,7 @@ void forCellsWithin(const OccupancyGrid& grid, const std::vector<char>& cells,
     for (int column = std::max(0, centre_column - reach);
          column <= std::min(grid.width() - 1, centre_column + reach); ++column) {
       if (!cells[static_cast<std::size_t>(row) * grid.width() + column]) continue;
-      const Eigen::Vector2d offset =
-          grid.origin() + grid.resolution() * Eigen::Vector2d(column + 0.5, row + 0.5) - point;
+      const Eigen::Vector2d offset = grid.centre(column, row) - point;
       if (offset.norm() <= radius) visit(offset);
     }
   }
@@ -800,15 +799,13 @@ std::vector<Candidate> ElevatedMap::lookCandidates(const OccupancyGrid& grid,
   for (const Frontier& group : groupCells(edge, width_, height_, frontier_params.min_size)) {
     for (std::size_t first = 0; first < group.cells.size(); first += piece) {
       const Cell middle = group.cells[std::min(group.cells.size() - 1, first + piece / 2)];
-      add(grid.origin() +
-          grid.resolution() * Eigen::Vector2d(middle.column + 0.5, middle.row + 0.5));
+      add(grid.centre(middle.column, middle.row));
     }
   }
   // One look at the centre of each suspected top not seen yet.
   for (const Frontier& group : groupCells(top, width_, height_, 1)) {
     Eigen::Vector2d centre = Eigen::Vector2d::Zero();
-    for (const Cell& cell : group.cells)
-      centre += grid.origin() + grid.resolution() * Eigen::Vector2d(cell.column + 0.5, cell.row + 0.5);
+    for (const Cell& cell : group.cells) centre += grid.centre(cell.column, cell.row);
     add(centre / static_cast<double>(group.cells.size()));
   }
   return candidates;
@@ -850,8 +847,7 @@ std::vector<Candidate> passiveMavCandidates(const OccupancyGrid& grid,
       const Cell middle = cells[std::min(cells.size() - 1, first + piece / 2)];
       Candidate candidate;
       candidate.kind = CandidateKind::PassiveMav;
-      candidate.position = grid.origin() + grid.resolution() * Eigen::Vector2d(middle.column + 0.5,
-                                                                               middle.row + 0.5);
+      candidate.position = grid.centre(middle.column, middle.row);
       candidate.frontier = static_cast<int>(g);
       candidate.gain = unmappedArea(grid, unexplored, candidate.position, params.footprint);
       candidate.yaw = directionTo(grid, unexplored, candidate.position, params.footprint);

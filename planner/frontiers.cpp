@@ -316,7 +316,7 @@ std::vector<Candidate> ugvCandidates(const OccupancyGrid& grid,
   const std::size_t piece = std::max<std::size_t>(
       1, static_cast<std::size_t>(std::lround(params.cluster_length / grid.resolution())));
   auto centre = [&](const Cell& cell) -> Eigen::Vector2d {
-    return grid.origin() + grid.resolution() * Eigen::Vector2d(cell.column + 0.5, cell.row + 0.5);
+    return grid.centre(cell.column, cell.row);
   };
   for (std::size_t f = 0; f < frontiers.size(); ++f) {
     const std::vector<Cell>& cells = frontiers[f].cells;  // in wavefront order along the frontier

@@ -28,8 +28,7 @@ Eigen::Vector2d nearestOpen(const OccupancyGrid& grid, const std::vector<char>& 
     for (int c = std::max(0, column - reach); c <= std::min(grid.width() - 1, column + reach);
          ++c) {
       if (!open[static_cast<std::size_t>(r) * grid.width() + c]) continue;
-      const Eigen::Vector2d centre =
-          grid.origin() + grid.resolution() * Eigen::Vector2d(c + 0.5, r + 0.5);
+      const Eigen::Vector2d centre = grid.centre(c, r);
       const double distance = (centre - point).norm();
       if (distance <= radius && distance < best) {
         best = distance;

@@ -211,8 +211,7 @@ std::size_t TeamMap::addActiveDepth(const sensors::DepthCloud& cloud,
     for (int r = std::max(0, row - cells); r <= std::min(grid_.height() - 1, row + cells); ++r) {
       for (int c = std::max(0, column - cells); c <= std::min(grid_.width() - 1, column + cells);
            ++c) {
-        const Eigen::Vector2d centre =
-            grid_.origin() + grid_.resolution() * Eigen::Vector2d(c + 0.5, r + 0.5);
+        const Eigen::Vector2d centre = grid_.centre(c, r);
         if ((centre - nadir).norm() <= kNadirRadius) aerial_.markSeen(c, r);
       }
     }
@@ -306,8 +305,7 @@ std::vector<char> TeamMap::closedCells() const {
     for (int r = std::max(0, row - reach); r <= std::min(grid_.height() - 1, row + reach); ++r) {
       for (int c = std::max(0, column - reach); c <= std::min(grid_.width() - 1, column + reach);
            ++c) {
-        const Eigen::Vector2d centre =
-            grid_.origin() + grid_.resolution() * Eigen::Vector2d(c + 0.5, r + 0.5);
+        const Eigen::Vector2d centre = grid_.centre(c, r);
         if ((centre - target.position).norm() <= params_.failure_radius)
           closed[static_cast<std::size_t>(r) * grid_.width() + c] = 1;
       }
@@ -398,8 +396,7 @@ FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
       for (int c = std::max(0, column - reach); c <= std::min(grid_.width() - 1, column + reach);
            ++c) {
         if (!reachable[static_cast<std::size_t>(r) * grid_.width() + c]) continue;
-        const Eigen::Vector2d centre =
-            grid_.origin() + grid_.resolution() * Eigen::Vector2d(c + 0.5, r + 0.5);
+        const Eigen::Vector2d centre = grid_.centre(c, r);
         const double distance = (centre - candidate.position).norm();
         if (distance < best && distance <= footprint) {
           best = distance;

@@ -133,7 +133,7 @@ std::vector<Eigen::Vector2d> OccupancyGrid::occupiedWithin(const Eigen::Vector2d
   for (int row = row_begin; row <= row_end; ++row) {
     for (int column = column_begin; column <= column_end; ++column) {
       if (states_[index(column, row)] != CellState::Occupied) continue;
-      const Eigen::Vector2d cell = origin_ + r * Eigen::Vector2d(column + 0.5, row + 0.5);
+      const Eigen::Vector2d cell = OccupancyGrid::centre(column, row);
       if ((cell - centre).norm() <= reach) centres.push_back(cell);
     }
   }

@@ -67,6 +67,10 @@ class OccupancyGrid {
   /// Sets a cell to a state (log-odds at the clamp for free and occupied, 0 for unknown): for
   /// maps that come from elsewhere (a map file, a real robot).
   void set(int column, int row, CellState state);
+  /// The centre of a cell, world, m.
+  Eigen::Vector2d centre(int column, int row) const {
+    return origin_ + params_.resolution * Eigen::Vector2d(column + 0.5, row + 0.5);
+  }
   /// The cell holding a world point; false outside the grid.
   bool cellOf(const Eigen::Vector2d& point, int& column, int& row) const;
   /// The centres (world, m) of the occupied cells whose centre lies within `reach` (m) of
