@@ -290,6 +290,9 @@ std::vector<Cell> passiveDepthMarks(const OccupancyGrid& grid, const sensors::De
     float low = std::numeric_limits<float>::infinity();
     float high = -std::numeric_limits<float>::infinity();
     int count = 0;
+    // The points' extent within the cell, world, m.
+    Eigen::Vector2d lower = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+    Eigen::Vector2d upper = Eigen::Vector2d::Constant(-std::numeric_limits<double>::infinity());
   };
   std::map<std::pair<int, int>, Heights> cells;  // (row, column): ordered, deterministic
   for (std::size_t i = 0; i < cloud.points.size(); ++i) {
@@ -300,11 +303,20 @@ std::vector<Cell> passiveDepthMarks(const OccupancyGrid& grid, const sensors::De
     Heights& heights = cells[{row, column}];
     heights.low = std::min(heights.low, static_cast<float>(point.z()));
     heights.high = std::max(heights.high, static_cast<float>(point.z()));
+    heights.lower = heights.lower.cwiseMin(point.head<2>());
+    heights.upper = heights.upper.cwiseMax(point.head<2>());
     ++heights.count;
   }
   std::vector<Cell> marks;
   for (const auto& [key, heights] : cells) {
-    if (heights.count >= params.passive_min_points && heights.low >= params.passive_height &&
+    // The top must reach over the cell's centre, where the ground truth decides what a cell is:
+    // a cell half under a desk's edge and half in the wall behind it gets the top's points on
+    // one side only, and is left out (it would put a wall cell in the elevated region).
+    const Eigen::Vector2d centre = grid.centre(key.second, key.first);
+    const bool over_centre = (heights.lower.array() <= centre.array()).all() &&
+                             (heights.upper.array() >= centre.array()).all();
+    if (over_centre && heights.count >= params.passive_min_points &&
+        heights.low >= params.passive_height &&
         heights.high - heights.low <= params.passive_flatness) {
       marks.push_back(Cell{key.second, key.first});
     }

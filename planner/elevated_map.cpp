@@ -15,6 +15,7 @@ void ElevatedParams::validate() const {
   checkRange("planner.elevated.tolerance", tolerance, Range::open(0, 2));
   checkRange("planner.elevated.footprint", footprint, Range::open(0, 10));
   checkRange("planner.elevated.min_size", min_size, Range::closedOpen(1, 100000));
+  checkRange("planner.elevated.look_min_size", look_min_size, Range::closedOpen(1, 100000));
   checkRange("planner.elevated.max_pocket_area", max_pocket_area, Range::open(0, 1e4));
   checkRange("planner.elevated.min_pass_weight", min_pass_weight, Range::open(0, 1e6));
   checkRange("planner.elevated.pass_ratio", pass_ratio, Range::closedOpen(0, 1e6));
@@ -796,7 +797,7 @@ std::vector<Candidate> ElevatedMap::lookCandidates(const OccupancyGrid& grid,
   };
   const std::size_t piece = std::max<std::size_t>(
       1, static_cast<std::size_t>(std::lround(frontier_params.cluster_length / grid.resolution())));
-  for (const Frontier& group : groupCells(edge, width_, height_, frontier_params.min_size)) {
+  for (const Frontier& group : groupCells(edge, width_, height_, params.look_min_size)) {
     for (std::size_t first = 0; first < group.cells.size(); first += piece) {
       const Cell middle = group.cells[std::min(group.cells.size() - 1, first + piece / 2)];
       add(grid.centre(middle.column, middle.row));

@@ -52,6 +52,8 @@ struct ElevatedParams {
   /// within its radius of them. A wall's group is long and heard, and stays out.
   double outline_fraction = 0.5;
   double max_heard_fraction = 0.1;
+  /// Looks from above (lookCandidates): rims of fewer free cells around a pocket are dropped.
+  int look_min_size = 8;
   void validate() const;
 };
 
@@ -114,7 +116,7 @@ class ElevatedMap {
   /// max_table_span between two occupied cells that go on along it, stray occupied cells
   /// within it allowed) closes them: a solid desk's or a cabinet's inside, a desk against an
   /// outer wall — looked at from the free cells within two cells of them, in groups of at least
-  /// frontier_params.min_size, one candidate per piece of cluster_length; (2) the tops of
+  /// look_min_size, one candidate per piece of cluster_length; (2) the tops of
   /// suspected tables (legs at a rectangle's corners that the table rule would take but for the
   /// sonar's passes), one candidate at each top's centre. Passive MAV candidates with `look`
   /// set, none where the sonar heard a full-height face within the footprint's square and

@@ -247,8 +247,8 @@ void Exploration::plan(Team& team) {
   IterationRecord record = startRecord(team, now);
   TeamMap& map = *team.map;
 
-  // Candidates from the team's positions (UGVs: true; MAVs: their estimates, moved into the MAV
-  // traversable space when they hover within its margin of a wall).
+  // Candidates from the team's positions (UGVs: true; MAVs: their estimates; each moved into its
+  // traversable space when it stands within its margin of an obstacle).
   const auto start = world::WallClock::now();
   const PlanningPositions positions = planningPositions(map, *fleet_, team.members);
   const FrontierSet frontiers = map.frontiers(positions.ugvs, positions.mavs);

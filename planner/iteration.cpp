@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
+#include <utility>
+#include <vector>
 
 #include "world/numeric.hpp"
 
@@ -39,17 +42,106 @@ Eigen::Vector2d nearestOpen(const OccupancyGrid& grid, const std::vector<char>& 
   return found;
 }
 
-PlanningPositions planningPositions(const TeamMap& map, const robots::Fleet& fleet,
+namespace {
+
+// Whether the 4-connected component of `open` holding cell `start` has at least `wanted` cells
+// (the flood stops there). `visited` (grid-sized, all 0) is left all 0.
+bool largeComponent(const OccupancyGrid& grid, const std::vector<char>& open, int start,
+                    std::size_t wanted, std::vector<char>& visited) {
+  const int width = grid.width(), height = grid.height();
+  std::vector<int> cells{start}, stack{start};
+  visited[static_cast<std::size_t>(start)] = 1;
+  while (!stack.empty() && cells.size() < wanted) {
+    const int cell = stack.back();
+    stack.pop_back();
+    const int column = cell % width, row = cell / width;
+    constexpr int kSteps[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+    for (const auto& step : kSteps) {
+      const int c = column + step[0], r = row + step[1];
+      if (c < 0 || r < 0 || c >= width || r >= height) continue;
+      const int next = r * width + c;
+      if (visited[static_cast<std::size_t>(next)] || !open[static_cast<std::size_t>(next)])
+        continue;
+      visited[static_cast<std::size_t>(next)] = 1;
+      cells.push_back(next);
+      stack.push_back(next);
+    }
+  }
+  for (const int cell : cells) visited[static_cast<std::size_t>(cell)] = 0;
+  return cells.size() >= wanted;
+}
+
+}  // namespace
+
+Eigen::Vector2d ugvPlanningPosition(const OccupancyGrid& grid, const std::vector<char>& open,
+                                    const Eigen::Vector2d& position, double radius) {
+  const Eigen::Vector2d snapped = nearestOpen(grid, open, position, kUgvSnapRadii * radius);
+  int column = 0, row = 0;
+  if (!grid.cellOf(snapped, column, row) ||
+      !open[static_cast<std::size_t>(row) * grid.width() + column])
+    return snapped;
+  const auto wanted = static_cast<std::size_t>(
+      std::ceil(kUgvMinIslandArea / (grid.resolution() * grid.resolution())));
+  std::vector<char> visited(open.size(), 0);
+  if (largeComponent(grid, open, row * grid.width() + column, wanted, visited)) return snapped;
+  // In a small island: the nearest cell of a large one within the escape radius (nearest first,
+  // ties in row order).
+  const double escape = kUgvEscapeRadii * radius;
+  const int reach = static_cast<int>(std::ceil(escape / grid.resolution()));
+  if (!grid.cellOf(position, column, row)) return snapped;
+  std::vector<std::pair<double, int>> around;
+  for (int r = std::max(0, row - reach); r <= std::min(grid.height() - 1, row + reach); ++r) {
+    for (int c = std::max(0, column - reach); c <= std::min(grid.width() - 1, column + reach);
+         ++c) {
+      const int i = r * grid.width() + c;
+      if (!open[static_cast<std::size_t>(i)]) continue;
+      const double distance = (grid.centre(c, r) - position).norm();
+      if (distance <= escape) around.emplace_back(distance, i);
+    }
+  }
+  std::sort(around.begin(), around.end());
+  std::vector<char> small(open.size(), 0);  // cells known to lie in a small island
+  for (const auto& [distance, i] : around) {
+    if (small[static_cast<std::size_t>(i)]) continue;
+    if (largeComponent(grid, open, i, wanted, visited))
+      return grid.centre(i % grid.width(), i / grid.width());
+    // Its island is small: mark it all so that no other cell of it is flooded again.
+    std::vector<int> stack{i};
+    small[static_cast<std::size_t>(i)] = 1;
+    while (!stack.empty()) {
+      const int cell = stack.back();
+      stack.pop_back();
+      for (const int next : {cell + 1, cell - 1, cell + grid.width(), cell - grid.width()}) {
+        if (next < 0 || next >= static_cast<int>(open.size()) ||
+            std::abs(next % grid.width() - cell % grid.width()) > 1)
+          continue;
+        if (small[static_cast<std::size_t>(next)] || !open[static_cast<std::size_t>(next)])
+          continue;
+        small[static_cast<std::size_t>(next)] = 1;
+        stack.push_back(next);
+      }
+    }
+  }
+  return snapped;
+}
+
+PlanningPositions planningPositions(TeamMap& map, const robots::Fleet& fleet,
                                     const std::vector<int>& members) {
   const auto& agents = fleet.agents();
   PlanningPositions positions;
   positions.of.assign(agents.size(), Eigen::Vector2d::Zero());
   const std::vector<char> mav_space = map.mavTraversable();
+  std::vector<char> ugv_space;  // made when a UGV needs it
+  const double ugv_radius = map.params().frontiers.robot_radius;
   for (const int i : members) {
     const robots::Agent& agent = *agents[static_cast<std::size_t>(i)];
     Eigen::Vector2d position = estimatedPosition(agent).head<2>();
-    if (agent.kind() == robots::RobotKind::Mav)
+    if (agent.kind() == robots::RobotKind::Mav) {
       position = nearestOpen(map.grid(), mav_space, position, kMavSnapRadius);
+    } else {
+      if (ugv_space.empty()) ugv_space = map.ugvTraversable();
+      position = ugvPlanningPosition(map.grid(), ugv_space, position, ugv_radius);
+    }
     positions.of[static_cast<std::size_t>(i)] = position;
     (agent.kind() == robots::RobotKind::Mav ? positions.mavs : positions.ugvs).push_back(position);
   }

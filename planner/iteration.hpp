@@ -32,13 +32,32 @@ inline constexpr double kMavSnapRadius = 0.6;
 Eigen::Vector2d nearestOpen(const OccupancyGrid& grid, const std::vector<char>& open,
                             const Eigen::Vector2d& point, double radius);
 
-/// Where a team's agents plan from (world, m): a UGV its true position, a MAV its estimate moved
-/// into the MAV traversable space when it hovers within kMavSnapRadius of it.
+/// How far a UGV's planning position may be moved into its traversable space, in UGV radii
+/// (frontiers.robot_radius): a UGV that squeezed through a gap narrower than its inflated
+/// footprint, or was pushed near a wall, stands on an inflated cell, from which the frontier wave
+/// and the distance fields would reach nothing (and the team would find nothing left to explore).
+inline constexpr double kUgvSnapRadii = 2.0;
+/// A UGV whose traversable cell lies in an island smaller than kUgvMinIslandArea (m²: a wedge
+/// or a recess it entered through a strip that later mapping closed) plans from the nearest
+/// traversable cell of a larger island within kUgvEscapeRadii of its radius: the way it came in.
+inline constexpr double kUgvEscapeRadii = 6.0;
+inline constexpr double kUgvMinIslandArea = 1.0;
+
+/// Where a UGV at `position` (world, m) plans from, in `open` (its traversable cells, row by row
+/// over `grid`) for a UGV of `radius` m: see kUgvSnapRadii and kUgvEscapeRadii; `position`
+/// itself when none of those applies.
+Eigen::Vector2d ugvPlanningPosition(const OccupancyGrid& grid, const std::vector<char>& open,
+                                    const Eigen::Vector2d& position, double radius);
+
+/// Where a team's agents plan from (world, m): a UGV its true position, moved into the UGV
+/// traversable space when it stands within kUgvSnapRadii of its radius of it, and out of a small
+/// island of it (ugvPlanningPosition); a MAV its estimate
+/// moved into the MAV traversable space when it hovers within kMavSnapRadius of it.
 struct PlanningPositions {
   std::vector<Eigen::Vector2d> of;          ///< per fleet index (zero outside the team)
   std::vector<Eigen::Vector2d> ugvs, mavs;  ///< the members' (scene order), for the frontiers
 };
-PlanningPositions planningPositions(const TeamMap& map, const robots::Fleet& fleet,
+PlanningPositions planningPositions(TeamMap& map, const robots::Fleet& fleet,
                                     const std::vector<int>& members);
 
 /// The candidates an iteration leaves out: within `failure_radius` m of a cool-down of their

@@ -2,6 +2,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "sensors/frames.hpp"
 #include "sensors/sensor_config.hpp"
 #include "world/scene.hpp"
 #include "world/world.hpp"
@@ -168,4 +169,68 @@ TEST_CASE("MAVs plan from their estimates, UGVs from where they are") {
   const Eigen::Vector2d estimate =
       planner::estimatedPosition(*room.fleet.agents()[1]).head<2>();
   CHECK(positions.of[1] == estimate);
+}
+
+TEST_CASE("a UGV on an inflated cell plans from the nearest traversable cell within two radii") {
+  Room room;
+  planner::MappingParams params;
+  params.pose_noise.enabled = false;
+  planner::TeamMap map(room.scene, params, world::Rng(3));
+  // A scan from ugv1 (1.0, 1.0): an obstacle 0.15 m east of it, open floor 2 m around otherwise.
+  sensors::LaserScan scan;
+  scan.angle_min = -M_PI;
+  scan.angle_increment = 2.0 * M_PI / 720.0;
+  scan.angle_max = scan.angle_min + 719 * scan.angle_increment;
+  scan.range_min = 0.05;
+  scan.range_max = 8.0;
+  for (int k = 0; k < 720; ++k) {
+    const double angle = scan.angle_min + k * scan.angle_increment;
+    scan.ranges.push_back(std::abs(angle) < 0.05 ? 0.15 : 2.0);
+    scan.robot_hit.push_back(-1);
+  }
+  const Eigen::Isometry3d X_WS = sensors::planarPose(1.0, 1.0, 0.3, 0.0);
+  for (int repeat = 0; repeat < 5; ++repeat) map.addScan(scan, X_WS);
+  const std::vector<char> open = map.ugvTraversable();
+  int column = 0, row = 0;
+  REQUIRE(map.grid().cellOf({1.0, 1.0}, column, row));
+  REQUIRE(!open[static_cast<std::size_t>(row) * map.grid().width() + column]);  // inflated
+  const planner::PlanningPositions positions = planner::planningPositions(map, room.fleet, {0});
+  REQUIRE(positions.ugvs.size() == 1);
+  const Eigen::Vector2d moved = positions.ugvs[0];
+  REQUIRE(map.grid().cellOf(moved, column, row));
+  CHECK(open[static_cast<std::size_t>(row) * map.grid().width() + column]);
+  CHECK((moved - Eigen::Vector2d(1.0, 1.0)).norm() <=
+        planner::kUgvSnapRadii * params.frontiers.robot_radius + 1e-9);
+  CHECK(moved.x() < 1.0);  // away from the obstacle
+  // From there the frontier wave reaches the open floor: the unknown beyond the scan's reach.
+  CHECK(!map.frontiers(positions.ugvs, positions.mavs).ugv.empty());
+}
+
+TEST_CASE("a UGV in a small island of traversable cells plans from the large one it came from") {
+  // 0.05 m cells, 80 x 60: a large open area (columns 0..79, rows 0..39) and, beyond a closed
+  // strip (rows 40..41: the inflation of a gap's sides that closed behind the UGV), a small
+  // island of 10 x 10 cells (0.25 m², columns 30..39, rows 42..51).
+  planner::OccupancyParams grid_params;
+  grid_params.resolution = 0.05;
+  const planner::OccupancyGrid grid(Eigen::Vector2d::Zero(), 80, 60, grid_params);
+  std::vector<char> open(80 * 60, 0);
+  for (int row = 0; row < 60; ++row) {
+    for (int column = 0; column < 80; ++column) {
+      const bool large = row < 40;
+      const bool island = row >= 42 && row <= 51 && column >= 30 && column <= 39;
+      open[static_cast<std::size_t>(row) * 80 + column] = large || island;
+    }
+  }
+  const double radius = 0.25;
+  // In the island, 0.3 m from the large area: it plans from the large area's nearest cell.
+  const Eigen::Vector2d in_island = grid.centre(35, 45);
+  const Eigen::Vector2d moved = planner::ugvPlanningPosition(grid, open, in_island, radius);
+  CHECK((moved - grid.centre(35, 39)).norm() < 1e-9);
+  // In the large area it stays where it is; an island beyond the escape radius keeps it there.
+  const Eigen::Vector2d in_large = grid.centre(10, 10);
+  CHECK(planner::ugvPlanningPosition(grid, open, in_large, radius) == in_large);
+  std::vector<char> far = open;
+  for (int row = 0; row < 40; ++row)
+    for (int column = 0; column < 80; ++column) far[static_cast<std::size_t>(row) * 80 + column] = 0;
+  CHECK(planner::ugvPlanningPosition(grid, far, in_island, radius) == in_island);
 }

@@ -231,6 +231,37 @@ TEST_CASE("a passive MAV's depth frame marks a flat desk top elevated, not a cab
   }
 }
 
+TEST_CASE("a passive depth mark needs the top over the cell's centre (a desk's edge at a wall)") {
+  // A desk top at 0.75 m from x = 0.5 m to its edge; 0.05 m cells. The cell [1.00, 1.05) has its
+  // centre at x = 1.025: with the top's points up to 1.02 m (a desk ending there, the wall behind
+  // it) that cell is no mark; with points up to 1.04 m (the desk reaching over its centre) it is.
+  planner::OccupancyParams grid_params;
+  grid_params.resolution = 0.05;
+  const planner::OccupancyGrid grid(Eigen::Vector2d::Zero(), 40, 40, grid_params);
+  const planner::AerialParams params;
+  for (const double edge : {1.02, 1.04}) {
+    sensors::DepthCloud cloud;
+    for (double x = 0.504; x <= edge + 1e-9; x += 0.008) {
+      for (double y = 0.504; y < 1.0; y += 0.008) {
+        cloud.points.emplace_back(x, y, 0.75);
+        cloud.robot_hit.push_back(-1);
+      }
+    }
+    const std::vector<planner::Cell> marks =
+        planner::passiveDepthMarks(grid, cloud, Eigen::Isometry3d::Identity(), params);
+    bool edge_cell = false;
+    for (const planner::Cell& cell : marks) {
+      CHECK(cell.column >= 10);
+      CHECK(cell.column <= 20);
+      CHECK(cell.row >= 10);
+      CHECK(cell.row <= 19);
+      edge_cell = edge_cell || cell.column == 20;
+    }
+    CHECK(marks.size() == (edge < 1.025 ? 100u : 110u));
+    CHECK(edge_cell == (edge > 1.025));
+  }
+}
+
 TEST_CASE("a target that failed max_failures times is dropped with its reason") {
   Room room;
   planner::Candidate target;
