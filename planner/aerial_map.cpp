@@ -236,9 +236,7 @@ std::vector<Candidate> mavCandidates(const OccupancyGrid& grid,
         for (int dy = -reach_cells; dy <= reach_cells; ++dy) {
           for (int dx = -reach_cells; dx <= reach_cells; ++dx) {
             if (!unmappedAt(column + dx, row + dy)) continue;
-            const Eigen::Vector2d centre =
-                grid.origin() +
-                grid.resolution() * Eigen::Vector2d(column + dx + 0.5, row + dy + 0.5);
+            const Eigen::Vector2d centre = grid.centre(column + dx, row + dy);
             const Eigen::Vector2d offset = centre - contour[k];
             if (offset.cwiseAbs().maxCoeff() > reach) continue;
             frontier[k] = 1;
@@ -309,9 +307,11 @@ std::vector<Cell> passiveDepthMarks(const OccupancyGrid& grid, const sensors::De
   }
   std::vector<Cell> marks;
   for (const auto& [key, heights] : cells) {
-    // The top must reach over the cell's centre, where the ground truth decides what a cell is:
-    // a cell half under a desk's edge and half in the wall behind it gets the top's points on
-    // one side only, and is left out (it would put a wall cell in the elevated region).
+    // The top's points must span the cell's centre on both axes (their bounding box holds it),
+    // where the ground truth decides what a cell is: a cell half under a desk's straight edge
+    // and half in the wall behind it gets the top's points on one side only, and is left out (it
+    // would put a wall cell in the elevated region). A top cut diagonally across the cell can
+    // still span its centre with the centre outside it.
     const Eigen::Vector2d centre = grid.centre(key.second, key.first);
     const bool over_centre = (heights.lower.array() <= centre.array()).all() &&
                              (heights.upper.array() >= centre.array()).all();

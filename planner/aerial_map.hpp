@@ -25,7 +25,8 @@ struct AerialParams {
   double contour_cell = 0.2;       ///< cell of the binary blob grid whose contour is traced
   /// Passive MAVs' depth detection: a cell counts as an elevated mark when one frame puts at
   /// least passive_min_points points in it, all within passive_flatness of each other in
-  /// height and at least passive_height above the floor (a flat top, not a wall face).
+  /// height and at least passive_height above the floor (a flat top, not a wall face), and
+  /// spanning the cell's centre on both axes (a cell half in the wall behind a desk is none).
   double passive_height = 0.2;
   double passive_flatness = 0.05;
   int passive_min_points = 3;

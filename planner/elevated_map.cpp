@@ -463,9 +463,7 @@ void ElevatedMap::addTables(const OccupancyGrid& grid, std::vector<char>& region
       for (const int cell : leg.cells) in_leg[static_cast<std::size_t>(cell)] = 0;
       if (!inside_grid || 4 * ring_free < 3 * ring) continue;
       leg.centre = Eigen::Vector2d::Zero();
-      for (const int cell : leg.cells)
-        leg.centre += grid.origin() +
-                      resolution * Eigen::Vector2d(cell % width_ + 0.5, cell / width_ + 0.5);
+      for (const int cell : leg.cells) leg.centre += grid.centre(cell % width_, cell / width_);
       leg.centre /= static_cast<double>(leg.cells.size());
       legs.push_back(std::move(leg));
     }

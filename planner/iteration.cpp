@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
 #include <utility>
 #include <vector>
@@ -44,18 +43,21 @@ Eigen::Vector2d nearestOpen(const OccupancyGrid& grid, const std::vector<char>& 
 
 namespace {
 
+constexpr int kSteps[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+
 // Whether the 4-connected component of `open` holding cell `start` has at least `wanted` cells
-// (the flood stops there). `visited` (grid-sized, all 0) is left all 0.
+// (the flood stops there). `visited` (grid-sized, all 0) is left all 0; `cells` gets the cells
+// flooded (the whole component when it is smaller).
 bool largeComponent(const OccupancyGrid& grid, const std::vector<char>& open, int start,
-                    std::size_t wanted, std::vector<char>& visited) {
+                    std::size_t wanted, std::vector<char>& visited, std::vector<int>& cells) {
   const int width = grid.width(), height = grid.height();
-  std::vector<int> cells{start}, stack{start};
+  cells.assign(1, start);
+  std::vector<int> stack{start};
   visited[static_cast<std::size_t>(start)] = 1;
   while (!stack.empty() && cells.size() < wanted) {
     const int cell = stack.back();
     stack.pop_back();
     const int column = cell % width, row = cell / width;
-    constexpr int kSteps[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
     for (const auto& step : kSteps) {
       const int c = column + step[0], r = row + step[1];
       if (c < 0 || r < 0 || c >= width || r >= height) continue;
@@ -83,44 +85,47 @@ Eigen::Vector2d ugvPlanningPosition(const OccupancyGrid& grid, const std::vector
   const auto wanted = static_cast<std::size_t>(
       std::ceil(kUgvMinIslandArea / (grid.resolution() * grid.resolution())));
   std::vector<char> visited(open.size(), 0);
-  if (largeComponent(grid, open, row * grid.width() + column, wanted, visited)) return snapped;
-  // In a small island: the nearest cell of a large one within the escape radius (nearest first,
-  // ties in row order).
+  std::vector<int> island;
+  if (largeComponent(grid, open, row * grid.width() + column, wanted, visited, island))
+    return snapped;
+  // In a small island: the nearest cell of a large one within the escape radius that the UGV
+  // can get to over free cells (the inflated strip it came in by; never through a wall or
+  // unknown space), nearest first, ties in row order.
   const double escape = kUgvEscapeRadii * radius;
-  const int reach = static_cast<int>(std::ceil(escape / grid.resolution()));
   if (!grid.cellOf(position, column, row)) return snapped;
+  const int width = grid.width(), height = grid.height();
+  const std::vector<CellState>& states = grid.states();
+  std::vector<char> reached(open.size(), 0);
   std::vector<std::pair<double, int>> around;
-  for (int r = std::max(0, row - reach); r <= std::min(grid.height() - 1, row + reach); ++r) {
-    for (int c = std::max(0, column - reach); c <= std::min(grid.width() - 1, column + reach);
-         ++c) {
-      const int i = r * grid.width() + c;
-      if (!open[static_cast<std::size_t>(i)]) continue;
-      const double distance = (grid.centre(c, r) - position).norm();
-      if (distance <= escape) around.emplace_back(distance, i);
+  std::vector<int> stack{row * width + column};
+  reached[static_cast<std::size_t>(stack.front())] = 1;
+  while (!stack.empty()) {
+    const int cell = stack.back();
+    stack.pop_back();
+    const int cell_column = cell % width, cell_row = cell / width;
+    if (open[static_cast<std::size_t>(cell)])
+      around.emplace_back((grid.centre(cell_column, cell_row) - position).norm(), cell);
+    for (const auto& step : kSteps) {
+      const int c = cell_column + step[0], r = cell_row + step[1];
+      if (c < 0 || r < 0 || c >= width || r >= height) continue;
+      const int next = r * width + c;
+      if (reached[static_cast<std::size_t>(next)] ||
+          states[static_cast<std::size_t>(next)] != CellState::Free ||
+          (grid.centre(c, r) - position).norm() > escape)
+        continue;
+      reached[static_cast<std::size_t>(next)] = 1;
+      stack.push_back(next);
     }
   }
   std::sort(around.begin(), around.end());
   std::vector<char> small(open.size(), 0);  // cells known to lie in a small island
+  for (const int cell : island) small[static_cast<std::size_t>(cell)] = 1;
+  std::vector<int> cells;
   for (const auto& [distance, i] : around) {
     if (small[static_cast<std::size_t>(i)]) continue;
-    if (largeComponent(grid, open, i, wanted, visited))
-      return grid.centre(i % grid.width(), i / grid.width());
-    // Its island is small: mark it all so that no other cell of it is flooded again.
-    std::vector<int> stack{i};
-    small[static_cast<std::size_t>(i)] = 1;
-    while (!stack.empty()) {
-      const int cell = stack.back();
-      stack.pop_back();
-      for (const int next : {cell + 1, cell - 1, cell + grid.width(), cell - grid.width()}) {
-        if (next < 0 || next >= static_cast<int>(open.size()) ||
-            std::abs(next % grid.width() - cell % grid.width()) > 1)
-          continue;
-        if (small[static_cast<std::size_t>(next)] || !open[static_cast<std::size_t>(next)])
-          continue;
-        small[static_cast<std::size_t>(next)] = 1;
-        stack.push_back(next);
-      }
-    }
+    if (largeComponent(grid, open, i, wanted, visited, cells))
+      return grid.centre(i % width, i / width);
+    for (const int cell : cells) small[static_cast<std::size_t>(cell)] = 1;  // flooded once
   }
   return snapped;
 }

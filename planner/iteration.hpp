@@ -39,7 +39,8 @@ Eigen::Vector2d nearestOpen(const OccupancyGrid& grid, const std::vector<char>& 
 inline constexpr double kUgvSnapRadii = 2.0;
 /// A UGV whose traversable cell lies in an island smaller than kUgvMinIslandArea (m²: a wedge
 /// or a recess it entered through a strip that later mapping closed) plans from the nearest
-/// traversable cell of a larger island within kUgvEscapeRadii of its radius: the way it came in.
+/// traversable cell of a larger island within kUgvEscapeRadii of its radius that it reaches
+/// over free cells (the way it came in; never through a wall or unknown space).
 inline constexpr double kUgvEscapeRadii = 6.0;
 inline constexpr double kUgvMinIslandArea = 1.0;
 

@@ -207,30 +207,45 @@ TEST_CASE("a UGV on an inflated cell plans from the nearest traversable cell wit
 }
 
 TEST_CASE("a UGV in a small island of traversable cells plans from the large one it came from") {
-  // 0.05 m cells, 80 x 60: a large open area (columns 0..79, rows 0..39) and, beyond a closed
-  // strip (rows 40..41: the inflation of a gap's sides that closed behind the UGV), a small
-  // island of 10 x 10 cells (0.25 m², columns 30..39, rows 42..51).
+  // 0.05 m cells, 80 x 60: a large open area (columns 0..79, rows 0..39) and a small island of
+  // 10 x 10 cells (0.25 m², columns 30..39, rows 42..51) beyond a strip (rows 40..41) that is
+  // free where the UGV came in (columns 30..39: the inflation of a gap's sides closed it behind
+  // the UGV) and occupied elsewhere.
   planner::OccupancyParams grid_params;
   grid_params.resolution = 0.05;
-  const planner::OccupancyGrid grid(Eigen::Vector2d::Zero(), 80, 60, grid_params);
+  planner::OccupancyGrid grid(Eigen::Vector2d::Zero(), 80, 60, grid_params);
   std::vector<char> open(80 * 60, 0);
-  for (int row = 0; row < 60; ++row) {
-    for (int column = 0; column < 80; ++column) {
-      const bool large = row < 40;
-      const bool island = row >= 42 && row <= 51 && column >= 30 && column <= 39;
-      open[static_cast<std::size_t>(row) * 80 + column] = large || island;
+  auto build = [&](bool entry_free) {
+    for (int row = 0; row < 60; ++row) {
+      for (int column = 0; column < 80; ++column) {
+        const bool large = row < 40;
+        const bool island = row >= 42 && row <= 51 && column >= 30 && column <= 39;
+        const bool entry = row >= 40 && row <= 41 && column >= 30 && column <= 39 && entry_free;
+        open[static_cast<std::size_t>(row) * 80 + column] = large || island;
+        grid.set(
+            column, row,
+            large || island || entry ? planner::CellState::Free : planner::CellState::Occupied);
+      }
     }
-  }
+  };
   const double radius = 0.25;
-  // In the island, 0.3 m from the large area: it plans from the large area's nearest cell.
   const Eigen::Vector2d in_island = grid.centre(35, 45);
-  const Eigen::Vector2d moved = planner::ugvPlanningPosition(grid, open, in_island, radius);
-  CHECK((moved - grid.centre(35, 39)).norm() < 1e-9);
-  // In the large area it stays where it is; an island beyond the escape radius keeps it there.
+  build(true);
+  // In the island, 0.3 m from the large area: it plans from the large area's nearest cell.
+  CHECK((planner::ugvPlanningPosition(grid, open, in_island, radius) - grid.centre(35, 39)).norm() <
+        1e-9);
+  // In the large area it stays where it is.
   const Eigen::Vector2d in_large = grid.centre(10, 10);
   CHECK(planner::ugvPlanningPosition(grid, open, in_large, radius) == in_large);
-  std::vector<char> far = open;
-  for (int row = 0; row < 40; ++row)
-    for (int column = 0; column < 80; ++column) far[static_cast<std::size_t>(row) * 80 + column] = 0;
-  CHECK(planner::ugvPlanningPosition(grid, far, in_island, radius) == in_island);
+  // Never through a wall: with the strip occupied all along, the large area is out of its way.
+  build(false);
+  CHECK(planner::ugvPlanningPosition(grid, open, in_island, radius) == in_island);
+  // A large open area beyond the escape radius (rows 0..11, 1.7 m away; rows 12..39 free but
+  // inflated): it stays too.
+  build(true);
+  for (int row = 12; row < 40; ++row)
+    for (int column = 0; column < 80; ++column) {
+      open[static_cast<std::size_t>(row) * 80 + column] = 0;
+    }
+  CHECK(planner::ugvPlanningPosition(grid, open, in_island, radius) == in_island);
 }

@@ -220,8 +220,7 @@ TEST_CASE("a passive MAV's depth frame marks a flat desk top elevated, not a cab
     for (int row = 0; row < grid.height(); ++row) {
       for (int column = 0; column < grid.width(); ++column) {
         if (!room.map.elevated().elevated(column, row)) continue;
-        const Eigen::Vector2d centre =
-            grid.origin() + grid.resolution() * Eigen::Vector2d(column + 0.5, row + 0.5);
+        const Eigen::Vector2d centre = grid.centre(column, row);
         // Elevated marks lie on the desk (its faces included), never on the cabinet.
         CHECK((centre - kCabinet).cwiseAbs().maxCoeff() > 0.3);
       }
