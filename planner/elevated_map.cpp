@@ -720,8 +720,8 @@ std::vector<Candidate> ElevatedMap::lookCandidates(const OccupancyGrid& grid,
   const std::size_t min_cells = static_cast<std::size_t>(std::ceil(
       frontier_params.min_unknown_area / (grid.resolution() * grid.resolution()) - 1e-9));
   cv::Mat labels, stats, centroids;
-  const int count = cv::connectedComponentsWithStats(hidden_mask, labels, stats, centroids, 4,
-                                                     CV_32S);
+  const int count =
+      cv::connectedComponentsWithStats(hidden_mask, labels, stats, centroids, 4, CV_32S);
   std::vector<char> pocket(static_cast<std::size_t>(count), 0);  // per label: a pocket
   for (int label = 1; label < count; ++label) {
     const int left = stats.at<int>(label, cv::CC_STAT_LEFT);
@@ -730,12 +730,14 @@ std::vector<Candidate> ElevatedMap::lookCandidates(const OccupancyGrid& grid,
                         left + stats.at<int>(label, cv::CC_STAT_WIDTH) == width_ ||
                         top + stats.at<int>(label, cv::CC_STAT_HEIGHT) == height_;
     const auto area = static_cast<std::size_t>(stats.at<int>(label, cv::CC_STAT_AREA));
-    pocket[static_cast<std::size_t>(label)] = !border && area >= std::max<std::size_t>(1, min_cells);
+    pocket[static_cast<std::size_t>(label)] =
+        !border && area >= std::max<std::size_t>(1, min_cells);
   }
   std::vector<char> is_wide(static_cast<std::size_t>(count), 0);
   for (int row = 0; row < height_; ++row) {
     for (int column = 0; column < width_; ++column) {
-      if (wide.at<uchar>(row, column)) is_wide[static_cast<std::size_t>(labels.at<int>(row, column))] = 1;
+      if (wide.at<uchar>(row, column))
+        is_wide[static_cast<std::size_t>(labels.at<int>(row, column))] = 1;
     }
   }
   look.assign(cells, 0);

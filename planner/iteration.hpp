@@ -52,8 +52,8 @@ Eigen::Vector2d ugvPlanningPosition(const OccupancyGrid& grid, const std::vector
 
 /// Where a team's agents plan from (world, m): a UGV its true position, moved into the UGV
 /// traversable space when it stands within kUgvSnapRadii of its radius of it, and out of a small
-/// island of it (ugvPlanningPosition); a MAV its estimate
-/// moved into the MAV traversable space when it hovers within kMavSnapRadius of it.
+/// island of it (ugvPlanningPosition); a MAV its estimate, moved into the MAV traversable space
+/// when it hovers within kMavSnapRadius of it.
 struct PlanningPositions {
   std::vector<Eigen::Vector2d> of;          ///< per fleet index (zero outside the team)
   std::vector<Eigen::Vector2d> ugvs, mavs;  ///< the members' (scene order), for the frontiers

@@ -366,8 +366,8 @@ FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
       passiveMavCandidates(grid_, region, seen, params_.elevated, params_.frontiers);
   if (looking) {
     std::vector<char> look_cells;
-    const std::vector<Candidate> looks = elevated_.lookCandidates(grid_, region, suspected, seen,
-                                                                  params_.frontiers, look_cells);
+    const std::vector<Candidate> looks =
+        elevated_.lookCandidates(grid_, region, suspected, seen, params_.frontiers, look_cells);
     aerial_candidates.insert(aerial_candidates.end(), looks.begin(), looks.end());
   }
   // A blob's outline is complete once every cell next to it has been seen from above (the
