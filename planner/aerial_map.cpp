@@ -86,6 +86,7 @@ void AerialMap::mergeFrom(const AerialMap& other) {
     throw std::invalid_argument("AerialMap::mergeFrom: maps of another geometry");
   for (std::size_t i = 0; i < seen_.size(); ++i) {
     seen_[i] = seen_[i] || other.seen_[i];
+    too_close_[i] = too_close_[i] || other.too_close_[i];
     top_[i] = std::max(top_[i], other.top_[i]);
   }
   // The other's leaves in the order of its cloud, so that the merged cloud's order does not
@@ -114,6 +115,7 @@ AerialMap::AerialMap(const OccupancyGrid& grid, const AerialParams& params)
       width_(grid.width()),
       height_(grid.height()),
       seen_(static_cast<std::size_t>(grid.width()) * grid.height(), 0),
+      too_close_(seen_.size(), 0),
       top_(seen_.size(), -std::numeric_limits<float>::infinity()) {
   params_.validate();
 }

@@ -62,6 +62,14 @@ class AerialMap {
   /// Marks a cell seen from above without a point: something lies below the MAV closer than
   /// the depth sensor's minimum range (too high to map from flight altitude).
   void markSeen(int column, int row) { seen_[index(column, row)] = 1; }
+  /// Marks a cell seen from above and found too close to measure: a frame showed nothing
+  /// straight below the MAV there (a top closer than the depth sensor's minimum range).
+  void markTooClose(int column, int row) {
+    seen_[index(column, row)] = 1;
+    too_close_[index(column, row)] = 1;
+  }
+  /// True when a frame found the cell's top too close to measure (markTooClose).
+  bool tooClose(int column, int row) const { return too_close_[index(column, row)] != 0; }
   /// Highest cloud point over the cell, m; -infinity when none.
   float top(int column, int row) const { return top_[index(column, row)]; }
   /// True when a cloud point (above the floor margin) lies over the cell.
@@ -76,8 +84,8 @@ class AerialMap {
   /// The seen cells as a row-by-row mask.
   std::vector<char> seenMask() const { return std::vector<char>(seen_.begin(), seen_.end()); }
 
-  /// Merges another team's aerial map over the same grid: seen cells united, per cell the
-  /// higher top; per voxel leaf the other's point where this map has none, and where both have
+  /// Merges another team's aerial map over the same grid: seen and too-close cells united, per cell
+  /// the higher top; per voxel leaf the other's point where this map has none, and where both have
   /// one the point made from more frames (a copy merged back changes nothing). The blobs are
   /// clustered again on the next blobs(). Throws std::invalid_argument for another geometry.
   void mergeFrom(const AerialMap& other);
@@ -99,7 +107,7 @@ class AerialMap {
   };
   std::vector<Eigen::Vector3f> cloud_;  // down-sampled
   std::unordered_map<std::int64_t, Leaf> leaves_;
-  std::vector<std::uint8_t> seen_;
+  std::vector<std::uint8_t> seen_, too_close_;
   std::vector<float> top_;
   std::vector<AerialBlob> blobs_;
   bool blobs_valid_ = false;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
@@ -16,6 +17,8 @@ void ElevatedParams::validate() const {
   checkRange("planner.elevated.footprint", footprint, Range::open(0, 10));
   checkRange("planner.elevated.min_size", min_size, Range::closedOpen(1, 100000));
   checkRange("planner.elevated.look_min_size", look_min_size, Range::closedOpen(1, 100000));
+  checkRange("planner.elevated.low_min_too_close", low_min_too_close, Range::closedOpen(1, 100000));
+  checkRange("planner.elevated.low_max_top_fraction", low_max_top_fraction, Range::closed(0, 1));
   checkRange("planner.elevated.max_pocket_area", max_pocket_area, Range::open(0, 1e4));
   checkRange("planner.elevated.min_pass_weight", min_pass_weight, Range::open(0, 1e6));
   checkRange("planner.elevated.pass_ratio", pass_ratio, Range::closedOpen(0, 1e6));
@@ -603,6 +606,24 @@ std::vector<char> unmappedElevated(const std::vector<char>& region, const std::v
   return result;
 }
 
+std::vector<char> lowObstacleCells(const OccupancyGrid& grid, const std::vector<char>& region,
+                                   const AerialMap& aerial, const ElevatedParams& params) {
+  std::vector<char> low(region.size(), 0);
+  for (const Frontier& group : groupCells(region, grid.width(), grid.height(), 1)) {
+    std::size_t too_close = 0, tops = 0;
+    for (const Cell& cell : group.cells) {
+      too_close += aerial.tooClose(cell.column, cell.row);
+      tops += aerial.hasTop(cell.column, cell.row);
+    }
+    if (too_close < static_cast<std::size_t>(params.low_min_too_close) ||
+        static_cast<double>(tops) > params.low_max_top_fraction * group.cells.size())
+      continue;
+    for (const Cell& cell : group.cells)
+      low[static_cast<std::size_t>(cell.row) * grid.width() + cell.column] = 1;
+  }
+  return low;
+}
+
 std::vector<char> unexploredFromAbove(const OccupancyGrid& grid, const std::vector<char>& region,
                                       const std::vector<char>& seen) {
   std::vector<char> result = region;
@@ -854,6 +875,47 @@ std::vector<Candidate> passiveMavCandidates(const OccupancyGrid& grid,
       candidate.yaw = directionTo(grid, unexplored, candidate.position, params.footprint);
       candidates.push_back(candidate);
     }
+  }
+  return candidates;
+}
+
+std::vector<Candidate> holeCandidates(const OccupancyGrid& grid, const std::vector<char>& region,
+                                      const std::vector<char>& seen, const ElevatedParams& params) {
+  params.validate();
+  const int width = grid.width(), height = grid.height();
+  const std::vector<char> unmapped = unmappedElevated(region, seen);
+  const std::vector<char> unexplored = unexploredFromAbove(grid, region, seen);
+  auto inRegion = [&](int column, int row) {
+    return column >= 0 && row >= 0 && column < width && row < height &&
+           region[static_cast<std::size_t>(row) * width + column];
+  };
+  std::vector<Candidate> candidates;
+  const std::vector<Frontier> groups = groupCells(unmapped, width, height, 1);
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    const std::vector<Cell>& cells = groups[g].cells;
+    const bool enclosed = std::all_of(cells.begin(), cells.end(), [&](const Cell& cell) {
+      return inRegion(cell.column + 1, cell.row) && inRegion(cell.column - 1, cell.row) &&
+             inRegion(cell.column, cell.row + 1) && inRegion(cell.column, cell.row - 1);
+    });
+    if (!enclosed) continue;
+    Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+    for (const Cell& cell : cells) centroid += grid.centre(cell.column, cell.row);
+    centroid /= static_cast<double>(cells.size());
+    Candidate candidate;
+    candidate.kind = CandidateKind::Mav;
+    candidate.hole = true;
+    candidate.frontier = static_cast<int>(g);
+    double best = std::numeric_limits<double>::infinity();
+    for (const Cell& cell : cells) {
+      const double distance = (grid.centre(cell.column, cell.row) - centroid).norm();
+      if (distance < best) {
+        best = distance;
+        candidate.position = grid.centre(cell.column, cell.row);
+      }
+    }
+    candidate.gain = unmappedArea(grid, unexplored, candidate.position, params.footprint);
+    candidate.yaw = directionTo(grid, unexplored, candidate.position, params.footprint);
+    candidates.push_back(candidate);
   }
   return candidates;
 }

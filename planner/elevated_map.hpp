@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "planner/aerial_map.hpp"
 #include "planner/frontiers.hpp"
 #include "planner/occupancy_grid.hpp"
 #include "sensors/sonar.hpp"
@@ -54,6 +55,11 @@ struct ElevatedParams {
   double max_heard_fraction = 0.1;
   /// Looks from above (lookCandidates): rims of fewer free cells around a pocket are dropped.
   int look_min_size = 8;
+  /// Low obstacles (lowObstacleCells): a group of the region with at least this many cells
+  /// found too close to measure from above, and tops on at most low_max_top_fraction of its
+  /// cells, is too high to map from flight altitude (a sideboard): not part of the area to map.
+  int low_min_too_close = 10;
+  double low_max_top_fraction = 0.05;
   void validate() const;
 };
 
@@ -146,6 +152,13 @@ class ElevatedMap {
   int beams_ = 0;
 };
 
+/// The cells of `region` (row by row over `grid`) in 8-connected groups that the aerial map
+/// shows too high to map from flight altitude: at least params.low_min_too_close cells of the
+/// group found too close to measure (AerialMap::tooClose) and tops (AerialMap::hasTop) on at
+/// most params.low_max_top_fraction of its cells.
+std::vector<char> lowObstacleCells(const OccupancyGrid& grid, const std::vector<char>& region,
+                                   const AerialMap& aerial, const ElevatedParams& params);
+
 /// The elevated region's cells (`region`, from ElevatedMap::region) not yet mapped from above:
 /// minus the cells set in `seen` (row by row, the aerial map's seen cells; empty: none).
 std::vector<char> unmappedElevated(const std::vector<char>& region, const std::vector<char>& seen);
@@ -163,6 +176,15 @@ std::vector<Candidate> passiveMavCandidates(const OccupancyGrid& grid,
                                             const std::vector<char>& seen,
                                             const ElevatedParams& params,
                                             const FrontierParams& frontier_params);
+
+/// Holes from above: the 8-connected groups of cells of `region` not yet seen from above whose
+/// cells all have their four neighbours in the region, so cells seen from above enclose them (a
+/// stripe between a MAV's passes over a desk). No passive MAV frontier (the region's boundary)
+/// and no MAV frontier (a blob's outer contour) reaches them. One MAV candidate per hole, at its
+/// cell nearest the hole's centroid, flagged `hole`; gain = the area not yet explored from above
+/// within params.footprint (unexploredFromAbove), m².
+std::vector<Candidate> holeCandidates(const OccupancyGrid& grid, const std::vector<char>& region,
+                                      const std::vector<char>& seen, const ElevatedParams& params);
 
 /// Direction (rad) from a point to the mean of the cells set in `cells` within `radius` m of
 /// it; 0 when there are none.

@@ -405,3 +405,65 @@ robots: [{name: u, type: ugv, pose: [2, 3, 0]}]
   CHECK(nearestCandidate(candidates, {2.5, 5.55}) < 1.3);
   CHECK(nearestCandidate(candidates, {0.5, 0.5}) > 0.8);
 }
+
+TEST_CASE(
+    "a group of the region is a low obstacle when found too close from above and without tops") {
+  planner::OccupancyParams grid_params;
+  grid_params.resolution = 0.1;
+  const planner::OccupancyGrid grid(Eigen::Vector2d::Zero(), 20, 10, grid_params);
+  planner::AerialMap aerial(grid, planner::AerialParams{});
+  // Three 4 x 4 groups: columns 1-4, 8-11 and 15-18, rows 2-5.
+  std::vector<char> region(200, 0);
+  for (int row = 2; row <= 5; ++row)
+    for (const int first : {1, 8, 15})
+      for (int column = first; column < first + 4; ++column) region[row * 20 + column] = 1;
+  // Group 1: 12 cells too close, no top. Group 2: the same and one top (1 of 16 cells, above
+  // 5 %). Group 3: 9 cells too close (below the 10 needed).
+  for (int i = 0; i < 12; ++i) {
+    aerial.markTooClose(1 + i % 4, 2 + i / 4);
+    aerial.markTooClose(8 + i % 4, 2 + i / 4);
+    if (i < 9) aerial.markTooClose(15 + i % 4, 2 + i / 4);
+  }
+  sensors::DepthCloud top;
+  top.points = {Eigen::Vector3d(1.05, 0.25, 0.8)};  // over cell (10, 2), identity camera pose
+  REQUIRE(aerial.addFrame(top, Eigen::Isometry3d::Identity()) == 1);
+  REQUIRE(aerial.hasTop(10, 2));
+
+  planner::ElevatedParams params;
+  const std::vector<char> low = planner::lowObstacleCells(grid, region, aerial, params);
+  for (int row = 2; row <= 5; ++row) {
+    for (int column = 1; column <= 4; ++column) CHECK(low[row * 20 + column]);
+    for (int column = 8; column <= 11; ++column) CHECK_FALSE(low[row * 20 + column]);
+    for (int column = 15; column <= 18; ++column) CHECK_FALSE(low[row * 20 + column]);
+  }
+  CHECK(std::count(low.begin(), low.end(), 1) == 16);
+  params.low_max_top_fraction = 0.1;  // one top of 16 cells allowed now
+  params.low_min_too_close = 9;
+  const std::vector<char> looser = planner::lowObstacleCells(grid, region, aerial, params);
+  CHECK(std::count(looser.begin(), looser.end(), 1) == 48);
+}
+
+TEST_CASE("a hole from above is a group of unseen region cells that seen region cells enclose") {
+  planner::OccupancyParams grid_params;
+  grid_params.resolution = 0.05;
+  const planner::OccupancyGrid grid(Eigen::Vector2d::Zero(), 40, 20, grid_params);
+  // The region: columns 5-30, rows 4-15. Everything seen from above except a 3 x 3 hole
+  // (columns 10-12, rows 8-10) and a notch open to the region's edge (columns 20-22, rows 4-6).
+  std::vector<char> region(800, 0), seen(800, 1);
+  for (int row = 4; row <= 15; ++row)
+    for (int column = 5; column <= 30; ++column) region[row * 40 + column] = 1;
+  for (int row = 8; row <= 10; ++row)
+    for (int column = 10; column <= 12; ++column) seen[row * 40 + column] = 0;
+  for (int row = 4; row <= 6; ++row)
+    for (int column = 20; column <= 22; ++column) seen[row * 40 + column] = 0;
+  const std::vector<planner::Candidate> holes =
+      planner::holeCandidates(grid, region, seen, planner::ElevatedParams{});
+  REQUIRE(holes.size() == 1);  // the notch is a passive MAV frontier's, not a hole
+  CHECK(holes[0].kind == planner::CandidateKind::Mav);
+  CHECK(holes[0].hole);
+  CHECK((holes[0].position - grid.centre(11, 9)).norm() < 1e-9);
+  CHECK(holes[0].gain == Approx(9 * 0.05 * 0.05));  // the hole's 9 cells lie in the footprint
+  // Seen all over: no hole.
+  const std::vector<char> all_seen(800, 1);
+  CHECK(planner::holeCandidates(grid, region, all_seen, planner::ElevatedParams{}).empty());
+}

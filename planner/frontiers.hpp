@@ -63,6 +63,8 @@ struct Candidate {
   /// A look from above (ElevatedMap::lookCandidates): its gain stays the area at its place when
   /// it moves to where a MAV can fly (it is met by the sonar and the depth frame's edge there).
   bool look = false;
+  /// A hole from above (holeCandidates): kept down to MappingParams::min_hole_gain.
+  bool hole = false;
 };
 
 class GainCache;

@@ -39,24 +39,34 @@ const world::KeyTable<MappingParams>& mappingKeys() {
   using world::Range;
   static const world::KeyTable<MappingParams> keys = [] {
     world::KeyTable<MappingParams> table = {
-        K::flag("passive_depth_detection",
-                "passive MAVs' depth frames also mark elevated area (flat tops >= 0.2 m above the "
-                "floor); false: the paper's sonar method alone",
-                [](auto& s) -> auto& { return s.passive_depth_detection; }),
-        K::flag("look_from_above",
-                "once no UGV frontier is left, MAVs look from above at the unknown pockets the "
-                "LRF could not map and at suspected tables on legs before the map counts as "
-                "explored; false: only the sonar's elevated region",
-                [](auto& s) -> auto& { return s.look_from_above; }),
-        K::number("min_gain", Range::closedOpen(0, 1000), "m^2",
-                  "candidates with less gain are dropped",
-                  [](auto& s) -> auto& { return s.min_gain; }),
-        K::count("max_failures", Range::closedOpen(1, 1000),
-                 "an allotted target that failed this often is dropped for good",
-                 [](auto& s) -> auto& { return s.max_failures; }),
-        K::number("failure_radius", Range::closedOpen(0, 100), "m",
-                  "failures within it count for the same target",
-                  [](auto& s) -> auto& { return s.failure_radius; }),
+        K::flag(
+            "passive_depth_detection",
+            "passive MAVs' depth frames also mark elevated area (flat tops >= 0.2 m above the "
+            "floor); false: the paper's sonar method alone",
+            [](auto& s) -> auto& { return s.passive_depth_detection; }),
+        K::flag(
+            "look_from_above",
+            "once no UGV frontier is left, MAVs look from above at the unknown pockets the "
+            "LRF could not map and at suspected tables on legs before the map counts as "
+            "explored; false: only the sonar's elevated region",
+            [](auto& s) -> auto& { return s.look_from_above; }),
+        K::number(
+            "min_gain", Range::closedOpen(0, 1000), "m^2", "candidates with less gain are dropped",
+            [](auto& s) -> auto& { return s.min_gain; }),
+        K::number(
+            "min_hole_gain", Range::closedOpen(0, 1000), "m^2",
+            "a hole in the elevated area not yet seen from above, enclosed by cells that "
+            "were, is a MAV target down to this gain (below min_gain), once no other "
+            "target is left",
+            [](auto& s) -> auto& { return s.min_hole_gain; }),
+        K::count(
+            "max_failures", Range::closedOpen(1, 1000),
+            "an allotted target that failed this often is dropped for good",
+            [](auto& s) -> auto& { return s.max_failures; }),
+        K::number(
+            "failure_radius", Range::closedOpen(0, 100), "m",
+            "failures within it count for the same target",
+            [](auto& s) -> auto& { return s.failure_radius; }),
     };
     world::appendKeys(table, "", frontierKeys(), [](auto& s) -> auto& { return s.frontiers; });
     world::appendKeys(table, "pose_noise", poseNoiseKeys(),
@@ -212,15 +222,25 @@ std::size_t TeamMap::addActiveDepth(const sensors::DepthCloud& cloud,
       for (int c = std::max(0, column - cells); c <= std::min(grid_.width() - 1, column + cells);
            ++c) {
         const Eigen::Vector2d centre = grid_.centre(c, r);
-        if ((centre - nadir).norm() <= kNadirRadius) aerial_.markSeen(c, r);
+        if ((centre - nadir).norm() <= kNadirRadius) aerial_.markTooClose(c, r);
       }
     }
   }
   return aerial_.addFrame(tops, X_WC);
 }
 
+std::vector<char> TeamMap::elevatedArea(std::vector<char>* suspected) const {
+  return withoutLowObstacles(elevated_.region(grid_, suspected));
+}
+
+std::vector<char> TeamMap::withoutLowObstacles(std::vector<char> region) const {
+  const std::vector<char> low = lowObstacleCells(grid_, region, aerial_, params_.elevated);
+  for (std::size_t i = 0; i < region.size(); ++i) region[i] = region[i] && !low[i];
+  return region;
+}
+
 std::vector<char> TeamMap::unmappedElevated() const {
-  return planner::unmappedElevated(elevated_.region(grid_), aerial_.seenMask());
+  return planner::unmappedElevated(elevatedArea(), aerial_.seenMask());
 }
 
 std::vector<char> TeamMap::mavTraversable() const {
@@ -314,7 +334,7 @@ std::vector<char> TeamMap::closedCells() const {
   return closed;
 }
 
-void TeamMap::checkReachedTargets(FrontierSet& set) {
+void TeamMap::checkReachedTargets(FrontierSet& set, std::vector<Candidate>& held) {
   const std::vector<Candidate> reached = std::move(reached_);
   reached_.clear();
   for (const Candidate& target : reached) {
@@ -325,9 +345,13 @@ void TeamMap::checkReachedTargets(FrontierSet& set) {
     std::vector<Candidate>& list = target.kind == CandidateKind::Ugv           ? set.ugv
                                    : target.kind == CandidateKind::PassiveMav ? set.passive_mav
                                                                                : set.mav;
-    if (std::none_of(list.begin(), list.end(), near)) continue;  // seen: gone
-    if (recordFailure(target, "reached, but it stayed a frontier"))
+    if (std::none_of(list.begin(), list.end(), near) &&
+        std::none_of(held.begin(), held.end(), near))
+      continue;  // seen: gone
+    if (recordFailure(target, "reached, but it stayed a frontier")) {
       list.erase(std::remove_if(list.begin(), list.end(), near), list.end());
+      held.erase(std::remove_if(held.begin(), held.end(), near), held.end());
+    }
   }
 }
 
@@ -337,8 +361,11 @@ FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
   auto since = world::millisecondsSince;
   auto start = Clock::now();
   FrontierSet set;
+  auto threshold = [&](const Candidate& candidate) {
+    return candidate.hole ? params_.min_hole_gain : params_.min_gain;
+  };
   auto keep = [&](const Candidate& candidate) {
-    return candidate.gain >= params_.min_gain && !nearDropped(candidate);
+    return candidate.gain >= threshold(candidate) && !nearDropped(candidate);
   };
   if (incremental_) inflated_.update(grid_);
   const std::vector<char> closed = closedCells();
@@ -361,13 +388,15 @@ FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
   const bool looking = params_.look_from_above && set.ugv.empty();
   std::vector<char> suspected;
   const std::vector<char> region = elevated_.region(grid_, looking ? &suspected : nullptr);
-  const std::vector<char> unexplored = unexploredFromAbove(grid_, region, seen);
+  // What is left to map from above: the region less what is too high to map (a sideboard).
+  const std::vector<char> area = withoutLowObstacles(region);
+  const std::vector<char> unexplored = unexploredFromAbove(grid_, area, seen);
   std::vector<Candidate> aerial_candidates =
-      passiveMavCandidates(grid_, region, seen, params_.elevated, params_.frontiers);
+      passiveMavCandidates(grid_, area, seen, params_.elevated, params_.frontiers);
   if (looking) {
     std::vector<char> look_cells;
     const std::vector<Candidate> looks =
-        elevated_.lookCandidates(grid_, region, suspected, seen, params_.frontiers, look_cells);
+        elevated_.lookCandidates(grid_, area, suspected, seen, params_.frontiers, look_cells);
     aerial_candidates.insert(aerial_candidates.end(), looks.begin(), looks.end());
   }
   // A blob's outline is complete once every cell next to it has been seen from above (the
@@ -375,7 +404,7 @@ FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
   // So a table on legs, whose top the ground map holds as free floor, is mapped to its edges.
   std::vector<char> unseen(seen.size(), 0);
   for (std::size_t i = 0; i < seen.size(); ++i)
-    unseen[i] = !seen[i] && !(grid_.states()[i] == CellState::Occupied && !region[i]);
+    unseen[i] = !seen[i] && !(grid_.states()[i] == CellState::Occupied && !area[i]);
   const std::vector<Candidate> contour =
       mavCandidates(grid_, blobs, unseen, params_.aerial.contour_cell, params_.elevated.footprint,
                     params_.frontiers.cluster_length);
@@ -383,8 +412,8 @@ FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
   const std::vector<char> reachable = reachableCells(grid_, mavTraversable(region), mavs);
   const double footprint = params_.elevated.footprint;
   const int reach = static_cast<int>(std::ceil(footprint / grid_.resolution()));
-  for (Candidate candidate : aerial_candidates) {
-    if (!keep(candidate)) continue;
+  auto place = [&](Candidate candidate, std::vector<Candidate>& mav_list) {
+    if (!keep(candidate)) return;
     // A MAV maps what lies within its footprint: a target whose own cell it cannot reach moves
     // to the nearest reachable cell within the footprint, its gain taken again there (a look
     // keeps its own: the sonar and the depth frame's edge make it from there).
@@ -407,7 +436,7 @@ FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
     if (!std::isfinite(best)) {
       ++set.unreachable;
       set.unreachable_targets.push_back(candidate);
-      continue;
+      return;
     }
     if (best > 0.5 * grid_.resolution()) {
       candidate.position = best_position;
@@ -415,13 +444,34 @@ FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
         candidate.gain =
             unmappedArea(grid_, candidate.kind == CandidateKind::Mav ? unseen : unexplored,
                          candidate.position, footprint);
-        if (candidate.gain < params_.min_gain) continue;
+        if (candidate.gain < threshold(candidate)) return;
       }
     }
-    (candidate.kind == CandidateKind::Mav ? set.mav : set.passive_mav).push_back(candidate);
+    (candidate.kind == CandidateKind::Mav ? mav_list : set.passive_mav).push_back(candidate);
+  };
+  for (const Candidate& candidate : aerial_candidates) place(candidate, set.mav);
+  // The holes from above that the MAVs' passes left in the tops they mapped: held back until
+  // nothing else is left (small, they would draw MAVs away from larger gains), but a reached
+  // one that stayed counts its failure like any target.
+  FrontierSet hole_set;
+  for (const Candidate& candidate : holeCandidates(grid_, area, seen, params_.elevated)) {
+    const std::size_t unreachable = set.unreachable;
+    place(candidate, hole_set.mav);
+    if (set.unreachable > unreachable) {  // counted only when offered
+      --set.unreachable;
+      hole_set.unreachable_targets.push_back(set.unreachable_targets.back());
+      set.unreachable_targets.pop_back();
+    }
   }
   set.aerial_ms = since(start);
-  checkReachedTargets(set);
+  checkReachedTargets(set, hole_set.mav);
+  if (set.ugv.empty() && set.passive_mav.empty() && set.mav.empty()) {
+    set.mav = std::move(hole_set.mav);
+    set.unreachable += hole_set.unreachable_targets.size();
+    set.unreachable_targets.insert(set.unreachable_targets.end(),
+                                   hole_set.unreachable_targets.begin(),
+                                   hole_set.unreachable_targets.end());
+  }
   return set;
 }
 
@@ -521,8 +571,7 @@ MapQuality TeamMap::quality(const world::GroundTruth& truth,
     }
   }
   const ElevatedAgreement agreement =
-      elevatedAgreement(elevated_.region(grid_), area, full_height,
-                        grid_.width(), grid_.height());
+      elevatedAgreement(elevatedArea(), area, full_height, grid_.width(), grid_.height());
   quality.elevated_precision = agreement.precision;
   quality.elevated_recall = agreement.recall;
   quality.elevated_cells = agreement.marked;

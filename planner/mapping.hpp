@@ -48,6 +48,9 @@ struct MappingParams {
   /// paper; false: only the sonar's elevated region gives them).
   bool look_from_above = true;
   double min_gain = 0.1;        ///< candidates with less gain are dropped
+  /// m²: a hole from above (holeCandidates) with less gain is dropped; below min_gain, as a MAV
+  /// over the top around it fills a hole on its way.
+  double min_hole_gain = 0.02;
   int max_failures = 2;         ///< an allotted target that failed this often is dropped
   double failure_radius = 0.5;  ///< failures within it count for the same target
   double flight_altitude = 1.5;
@@ -143,7 +146,11 @@ class TeamMap {
   /// below marks the cells there seen (a top closer than the sensor's minimum range).
   std::size_t addActiveDepth(const sensors::DepthCloud& cloud, const Eigen::Isometry3d& X_WC);
 
-  /// The elevated region's cells not yet mapped from above (row by row).
+  /// The team's estimate of the elevated area A (row by row): the elevated region
+  /// (ElevatedMap::region, with `suspected` as there) minus its groups that the aerial map shows
+  /// too high to map (lowObstacleCells).
+  std::vector<char> elevatedArea(std::vector<char>* suspected = nullptr) const;
+  /// The cells of elevatedArea() not yet mapped from above (row by row).
   std::vector<char> unmappedElevated() const;
   /// MAV traversable space at flight altitude (row by row): known free ∪ elevated region ∪ cells
   /// whose cloud top lies below altitude − clearance, minus everything within mav_radius of a
@@ -198,10 +205,12 @@ class TeamMap {
   bool nearDropped(const Candidate& candidate) const;
   /// The grid cells within failure_radius of a dropped UGV target (row by row).
   std::vector<char> closedCells() const;
-  /// Counts a failure for each target noted reached that `set` still offers near; removes the
-  /// candidates near those dropped now.
-  void checkReachedTargets(FrontierSet& set);
+  /// Counts a failure for each target noted reached that `set` or `held` (candidates held back:
+  /// the holes from above) still offers near; removes the candidates near those dropped now.
+  void checkReachedTargets(FrontierSet& set, std::vector<Candidate>& held);
   std::vector<char> mavTraversable(const std::vector<char>& region) const;
+  /// `region` less its groups too high to map (lowObstacleCells).
+  std::vector<char> withoutLowObstacles(std::vector<char> region) const;
 
   MappingParams params_;
   world::Rng rng_;

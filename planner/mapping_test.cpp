@@ -504,3 +504,163 @@ TEST_CASE("once no UGV frontier is left, the pockets no MAV has looked at become
     }
   }
 }
+
+TEST_CASE(
+    "a sideboard too high to map from flight altitude leaves the elevated area once flown over") {
+  // The desk room with a 1.2 m sideboard: the sonar at 1.5 m passes over it, so it joins the
+  // elevated region, but its top is closer to a MAV above it than the depth sensor's minimum
+  // range (ground truth: a low obstacle, not A).
+  const std::string scene_text = R"(name: sideboard_room
+world:
+  size: [8, 6]
+  objects:
+    - {type: desk, center: [3.0, 2.0], size: [1.6, 0.8], height: 0.75}
+    - {type: box, center: [6.0, 4.0], size: [0.5, 1.6], height: 1.2}
+robots: [{name: u, type: ugv, pose: [1, 3, 0]}]
+)";
+  const world::Scene scene = world::parseScene(scene_text, "sideboard.yaml", ".");
+  const auto caster = world::makeRayCaster(world::defaultRayCasterBackend(), scene);
+  planner::TeamMap map(scene, planner::MappingParams{}, world::Rng(3));
+  world::Rng rng(7);
+  sensors::LrfParams lrf_params;
+  lrf_params.noise.enabled = false;
+  const sensors::Lrf lrf(lrf_params, rng);
+  sensors::SonarParams sonar_params;
+  sonar_params.noise.enabled = false;
+  const sensors::Sonar sonar(sonar_params, rng);
+  const std::vector<Eigen::Vector2d> places = {{1.0, 3.0}, {3.0, 0.7}, {5.2, 2.0}, {3.0, 3.3},
+                                               {4.8, 4.0}, {7.2, 4.0}, {6.0, 2.5}, {6.0, 5.5}};
+  for (const Eigen::Vector2d& at : places) {
+    for (const double yaw : {0.0, M_PI / 2, M_PI, -M_PI / 2}) {
+      const Eigen::Isometry3d X_WS =
+          sensors::lrfPose(sensors::planarPose(at.x(), at.y(), 0.0, yaw), lrf.params());
+      map.addScan(lrf.measure(*caster, X_WS, -1, rng), X_WS);
+    }
+    for (const double yaw : {0.0, 0.2, 0.4, 0.6}) {
+      const Eigen::Isometry3d X_WS = sensors::planarPose(at.x(), at.y(), 1.5, yaw);
+      map.addSonar(sonar.measure(*caster, X_WS, -1, rng), sonar_params, at);
+    }
+  }
+  const Eigen::Vector2d sideboard(6.0, 4.0);
+  auto inMask = [&](const std::vector<char>& mask, const Eigen::Vector2d& point) {
+    int column = 0, row = 0;
+    return map.grid().cellOf(point, column, row) &&
+           mask[static_cast<std::size_t>(row) * map.grid().width() + column] != 0;
+  };
+  const std::vector<Eigen::Vector2d> ugvs = {{1.0, 3.0}}, mavs = {{1.0, 3.5}};
+  REQUIRE(inMask(map.elevated().region(map.grid()), sideboard));
+  CHECK(inMask(map.elevatedArea(), sideboard));  // nothing seen from above yet
+  CHECK(near(map.frontiers(ugvs, mavs).passive_mav, sideboard, 1.2) > 0);
+
+  // An active MAV flies along the sideboard, a little off its middle line and turned so that the
+  // frame's wide side lies across it (each frame sees the floor beside it), and over the desk:
+  // below it the sideboard's top is too close to measure, the desk's top is mapped.
+  sensors::DepthParams depth_params;
+  const sensors::DepthSensor depth(depth_params);
+  auto frameAt = [&](double x, double y, double yaw) {
+    const Eigen::Isometry3d X_WB = sensors::planarPose(x, y, 1.5, yaw);
+    const Eigen::Isometry3d X_WC = sensors::depthOpticalPose(X_WB);
+    map.addActiveDepth(depth.measure(*caster, X_WC, -1, rng), X_WC);
+  };
+  for (double y = 3.4; y <= 4.61; y += 0.2) frameAt(5.91, y, M_PI / 2);
+  for (double x = 2.4; x <= 3.61; x += 0.3) frameAt(x, 2.0, 0.0);
+  const std::vector<char> area = map.elevatedArea();
+  CHECK(map.elevated().region(map.grid()) != area);
+  CHECK_FALSE(inMask(area, sideboard));
+  CHECK_FALSE(inMask(area, {6.0, 3.35}));  // the sideboard's unvisited ends go with it
+  CHECK_FALSE(inMask(area, {6.0, 4.65}));
+  CHECK(inMask(area, {3.0, 2.0}));  // the desk stays
+  CHECK(near(map.frontiers(ugvs, mavs).passive_mav, sideboard, 1.2) == 0);
+
+  const world::GroundTruth truth =
+      planner::TeamMap::truthFor(scene, map.grid(), world::GroundTruthParams{});
+  CHECK(map.quality(truth, world::sceneSolids(scene)).elevated_precision > 0.98);
+
+  // The rule itself: too few too-close cells, or tops on the group, keep it in.
+  planner::ElevatedParams strict;
+  strict.low_min_too_close = 100000 - 1;
+  CHECK(planner::lowObstacleCells(map.grid(), map.elevated().region(map.grid()), map.aerial(),
+                                  strict) == std::vector<char>(area.size(), 0));
+}
+
+TEST_CASE("a hole left in a mapped top is offered last, and dropped when a visit leaves it") {
+  // A small room with a desk, mapped whole by the LRF and the sonar; then depth points (a cloud
+  // made by hand, no pixels: every point is a top) over the floor and the desk but for a 0.2 m
+  // square in the desk's middle. Variants: visits that leave the hole; a later frame that fills
+  // it; the usual minimum gain for holes too.
+  const std::string scene_text = R"(name: hole_room
+world:
+  size: [3, 3]
+  objects:
+    - {type: desk, center: [1.5, 1.5], size: [1.2, 0.8], height: 0.75}
+robots: [{name: u, type: ugv, pose: [0.4, 0.4, 0]}]
+)";
+  const world::Scene scene = world::parseScene(scene_text, "hole.yaml", ".");
+  const auto caster = world::makeRayCaster(world::defaultRayCasterBackend(), scene);
+  for (const std::string variant : {"left", "filled", "usual minimum"}) {
+    INFO(variant);
+    planner::MappingParams params;
+    if (variant == "usual minimum") params.min_hole_gain = params.min_gain;
+    planner::TeamMap map(scene, params, world::Rng(3));
+    world::Rng rng(7);
+    sensors::LrfParams lrf_params;
+    lrf_params.noise.enabled = false;
+    const sensors::Lrf lrf(lrf_params, rng);
+    sensors::SonarParams sonar_params;
+    sonar_params.noise.enabled = false;
+    const sensors::Sonar sonar(sonar_params, rng);
+    for (const Eigen::Vector2d& at : {Eigen::Vector2d(0.4, 0.4), Eigen::Vector2d(2.6, 0.4),
+                                      Eigen::Vector2d(2.6, 2.6), Eigen::Vector2d(0.4, 2.6)}) {
+      for (const double yaw : {0.0, M_PI / 2, M_PI, -M_PI / 2}) {
+        const Eigen::Isometry3d X_WS =
+            sensors::lrfPose(sensors::planarPose(at.x(), at.y(), 0.0, yaw), lrf.params());
+        map.addScan(lrf.measure(*caster, X_WS, -1, rng), X_WS);
+      }
+      for (const double yaw : {0.0, 0.2, 0.4, 0.6}) {
+        const Eigen::Isometry3d X_WS = sensors::planarPose(at.x(), at.y(), 1.5, yaw);
+        map.addSonar(sonar.measure(*caster, X_WS, -1, rng), sonar_params, at);
+      }
+    }
+    const std::vector<Eigen::Vector2d> ugvs = {{0.4, 0.4}}, mavs = {{0.4, 0.9}};
+    const Eigen::Vector2d hole(1.5, 1.5);
+    auto cloudOver = [&](bool with_hole) {
+      sensors::DepthCloud cloud;
+      for (double x = 0.01; x < 3.0; x += 0.02) {
+        for (double y = 0.01; y < 3.0; y += 0.02) {
+          const bool on_desk = std::abs(x - 1.5) < 0.6 && std::abs(y - 1.5) < 0.4;
+          if (with_hole && std::abs(x - hole.x()) < 0.1 && std::abs(y - hole.y()) < 0.1) continue;
+          cloud.points.emplace_back(x, y, on_desk ? 0.75 : 0.0);
+          cloud.robot_hit.push_back(-1);
+        }
+      }
+      return cloud;
+    };
+    const planner::FrontierSet before = map.frontiers(ugvs, mavs);
+    REQUIRE(before.ugv.empty());
+    REQUIRE(near(before.passive_mav, hole, 1.0) > 0);  // the desk, not yet seen from above
+    map.addActiveDepth(cloudOver(true), Eigen::Isometry3d::Identity());
+    const planner::FrontierSet holed = map.frontiers(ugvs, mavs);
+    CHECK(holed.passive_mav.empty());
+    if (variant == "usual minimum") {
+      CHECK(holed.empty());  // too small a gain for any other target
+      continue;
+    }
+    REQUIRE(holed.mav.size() == 1);  // nothing else left: the hole
+    CHECK(holed.mav[0].hole);
+    CHECK((holed.mav[0].position - hole).norm() < 0.05);
+    CHECK(holed.mav[0].gain < map.params().min_gain);
+    map.noteReached(holed.mav[0]);
+    if (variant == "filled") {
+      map.addActiveDepth(cloudOver(false), Eigen::Isometry3d::Identity());
+      CHECK(map.frontiers(ugvs, mavs).empty());
+      CHECK(map.dropped().empty());
+      continue;
+    }
+    // Visited twice without filling it (a top the sensor never returns from): dropped.
+    CHECK(map.frontiers(ugvs, mavs).mav.size() == 1);
+    map.noteReached(holed.mav[0]);
+    CHECK(map.frontiers(ugvs, mavs).empty());
+    REQUIRE(map.dropped().size() == 1);
+    CHECK(map.dropped()[0].reason == "reached, but it stayed a frontier");
+  }
+}

@@ -96,7 +96,7 @@ std::string mapPicturePng(const planner::TeamMap& map, const planner::FrontierSe
   const int scale = std::max(1, std::min(8, 1000 / std::max(grid.width(), grid.height())));
   const int width = grid.width() * scale, height = grid.height() * scale;
   cv::Mat image(height, width, CV_8UC3);
-  const std::vector<char> region = map.elevated().region(grid);
+  const std::vector<char> region = map.elevatedArea();
   // BGR colours.
   const cv::Vec3b unknown(160, 160, 160), free_cell(250, 250, 250), occupied(30, 30, 30),
       elevated(80, 190, 250);
