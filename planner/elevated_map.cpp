@@ -241,7 +241,7 @@ std::vector<char> ElevatedMap::region(const OccupancyGrid& grid,
   std::vector<int> flood(passed_.size(), 0);  // which flood reached a cell (0: none)
   int current = 0;
   const std::vector<CellState>& states = grid.states();
-  std::vector<int> component, stack;
+  std::vector<int> component, stack, border, outline_seeds;
   constexpr int kSteps[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
   // Full-height faces: occupied cells the sonar heard (hit weight of a reading or more) and did
   // not mark elevated.
@@ -313,6 +313,7 @@ std::vector<char> ElevatedMap::region(const OccupancyGrid& grid,
         // An earlier flood that closed a pocket labelled its whole component.
         bool open = false;
         std::size_t bordering = 0, bordering_elevated = 0, bordering_tall = 0;
+        border.clear();
         while (!stack.empty() && !open) {
           const int cell = stack.back();
           stack.pop_back();
@@ -338,6 +339,8 @@ std::vector<char> ElevatedMap::region(const OccupancyGrid& grid,
             ++bordering;
             bordering_elevated += marked(i);
             bordering_tall += tall[i] || heardFace(i);
+            if (states[i] == CellState::Occupied && !marked(i))
+              border.push_back(static_cast<int>(i));
           }
         }
         // Enclosed: at least half of what borders it, full-height faces aside, is elevated marks
@@ -348,11 +351,56 @@ std::vector<char> ElevatedMap::region(const OccupancyGrid& grid,
             2 * bordering_elevated < bordering - bordering_tall || 4 * bordering_elevated < bordering)
           continue;
         for (const int cell : component) result[static_cast<std::size_t>(cell)] = 1;
+        outline_seeds.insert(outline_seeds.end(), border.begin(), border.end());
       }
     }
   }
+  joinPocketOutlines(grid, outline_seeds, result);
   addTables(grid, result, suspected);
   return result;
+}
+
+void ElevatedMap::joinPocketOutlines(const OccupancyGrid& grid, const std::vector<int>& seeds,
+                                     std::vector<char>& region) const {
+  const std::vector<CellState>& states = grid.states();
+  const int max_span = static_cast<int>(std::floor(params_.max_table_span / grid.resolution()));
+  std::vector<char> seen(region.size(), 0);
+  std::vector<int> group, stack;
+  for (const int seed : seeds) {
+    if (seen[static_cast<std::size_t>(seed)] || region[static_cast<std::size_t>(seed)]) continue;
+    // The 8-connected group of occupied cells outside the region around the seed.
+    group.clear();
+    stack.assign(1, seed);
+    seen[static_cast<std::size_t>(seed)] = 1;
+    std::size_t heard = 0;
+    int min_column = width_, max_column = -1, min_row = height_, max_row = -1;
+    while (!stack.empty()) {
+      const int cell = stack.back();
+      stack.pop_back();
+      group.push_back(cell);
+      heard += hit_[static_cast<std::size_t>(cell)] >= params_.min_pass_weight;
+      const int column = cell % width_, row = cell / width_;
+      min_column = std::min(min_column, column);
+      max_column = std::max(max_column, column);
+      min_row = std::min(min_row, row);
+      max_row = std::max(max_row, row);
+      for (int dr = -1; dr <= 1; ++dr) {
+        for (int dc = -1; dc <= 1; ++dc) {
+          const int c = column + dc, r = row + dr;
+          if (c < 0 || r < 0 || c >= width_ || r >= height_) continue;
+          const std::size_t i = index(c, r);
+          if (seen[i] || region[i] || states[i] != CellState::Occupied) continue;
+          seen[i] = 1;
+          stack.push_back(static_cast<int>(i));
+        }
+      }
+    }
+    const double size = static_cast<double>(group.size());
+    if (max_column - min_column > max_span || max_row - min_row > max_span ||
+        static_cast<double>(heard) > params_.max_heard_fraction * size)
+      continue;
+    for (const int cell : group) region[static_cast<std::size_t>(cell)] = 1;
+  }
 }
 
 void ElevatedMap::completeOutlines(const OccupancyGrid& grid, std::vector<char>& marks) const {

@@ -113,6 +113,13 @@ class ElevatedMap {
   /// Adds to `marks` (row by row, the elevated marks) the whole outline of each low obstacle
   /// (see ElevatedParams::outline_fraction).
   void completeOutlines(const OccupancyGrid& grid, std::vector<char>& marks) const;
+  /// Adds to `region` the outline of each pocket that joined it: from each of `seeds` (occupied
+  /// cells outside the region beside such a pocket, row-major indices) the 8-connected group of
+  /// occupied cells outside the region, when it spans at most max_table_span on both axes and
+  /// the sonar heard at most max_heard_fraction of it as full height (a desk's faces the sonar
+  /// never marked; a wall is longer, a cabinet heard).
+  void joinPocketOutlines(const OccupancyGrid& grid, const std::vector<int>& seeds,
+                          std::vector<char>& region) const;
   /// Places worth a look from above before a team calls its map explored (beyond the paper,
   /// docs/mapping.md "Looks from above"): (1) unknown pockets the LRF could not map — 4-connected
   /// unknown cells outside `region`, not seen from above, of at least

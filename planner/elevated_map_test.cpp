@@ -467,3 +467,48 @@ TEST_CASE("a hole from above is a group of unseen region cells that seen region 
   const std::vector<char> all_seen(800, 1);
   CHECK(planner::holeCandidates(grid, region, all_seen, planner::ElevatedParams{}).empty());
 }
+
+TEST_CASE("the faces around a pocket that joined the region join it too, a wall's do not") {
+  // A desk seen by the LRF as a ring of occupied cells two cells thick around an unknown
+  // inside (columns 20-51, rows 12-27 of 0.05 m cells), the sonar's marks on the inner ring's
+  // south and east sides only: the pocket joins (half of what borders it is marked), the ring as
+  // a whole is less than half marked, so only the rule for a pocket's outline brings the rest.
+  for (const bool wall : {false, true}) {
+    INFO("against a 4 m wall: " << wall);
+    planner::OccupancyParams grid_params;
+    grid_params.resolution = 0.05;
+    planner::OccupancyGrid grid(Eigen::Vector2d::Zero(), 120, 40, grid_params);
+    for (int row = 0; row < 40; ++row)
+      for (int column = 0; column < 120; ++column) grid.set(column, row, planner::CellState::Free);
+    auto ring = [](int column, int row, int thickness) {
+      const bool outer = column >= 20 && column <= 51 && row >= 12 && row <= 27;
+      const bool inner = column >= 20 + thickness && column <= 51 - thickness &&
+                         row >= 12 + thickness && row <= 27 - thickness;
+      return outer && !inner;
+    };
+    for (int row = 12; row <= 27; ++row) {
+      for (int column = 20; column <= 51; ++column)
+        grid.set(column, row,
+                 ring(column, row, 2) ? planner::CellState::Occupied : planner::CellState::Unknown);
+    }
+    if (wall) {
+      for (int column = 10; column <= 100; ++column)
+        grid.set(column, 28, planner::CellState::Occupied);
+    }
+    planner::ElevatedMap elevated(grid);
+    // Inner ring (columns 21-50, rows 13-26): its south row and east column.
+    for (int column = 21; column <= 50; ++column) elevated.markElevated(column, 13);
+    for (int row = 13; row <= 26; ++row) elevated.markElevated(50, row);
+    const std::vector<char> region = elevated.region(grid);
+    auto in = [&](int column, int row) {
+      return region[static_cast<std::size_t>(row) * 120 + column] != 0;
+    };
+    CHECK(in(35, 20));  // the pocket
+    CHECK(in(35, 13));  // a mark
+    // The unmarked faces: the outer ring's west and north sides, the inner ring's west side.
+    CHECK(in(20, 20) != wall);
+    CHECK(in(21, 20) != wall);
+    CHECK(in(35, 27) != wall);
+    CHECK_FALSE(in(60, 28));  // the wall itself never
+  }
+}
