@@ -881,6 +881,21 @@ std::vector<Candidate> ElevatedMap::lookCandidates(const OccupancyGrid& grid,
   return candidates;
 }
 
+namespace {
+
+// True when all four neighbours of cell (column, row) lie in `region` (row by row, width x
+// height; outside the grid is outside the region).
+bool neighboursInRegion(const std::vector<char>& region, int width, int height, int column,
+                        int row) {
+  auto in = [&](int c, int r) {
+    return c >= 0 && r >= 0 && c < width && r < height &&
+           region[static_cast<std::size_t>(r) * width + c];
+  };
+  return in(column + 1, row) && in(column - 1, row) && in(column, row + 1) && in(column, row - 1);
+}
+
+}  // namespace
+
 std::vector<Candidate> passiveMavCandidates(const OccupancyGrid& grid,
                                             const std::vector<char>& region,
                                             const std::vector<char>& seen,
@@ -890,20 +905,12 @@ std::vector<Candidate> passiveMavCandidates(const OccupancyGrid& grid,
   const int width = grid.width(), height = grid.height();
   const std::vector<char> unmapped = unmappedElevated(region, seen);
   const std::vector<char> unexplored = unexploredFromAbove(grid, region, seen);
-  auto inRegion = [&](int column, int row) {
-    return column >= 0 && row >= 0 && column < width && row < height &&
-           region[static_cast<std::size_t>(row) * width + column];
-  };
   // Boundary cells: unmapped region cells with a 4-neighbour outside the region.
   std::vector<char> boundary(region.size(), 0);
   for (int row = 0; row < height; ++row) {
     for (int column = 0; column < width; ++column) {
       const std::size_t i = static_cast<std::size_t>(row) * width + column;
-      if (!unmapped[i]) continue;
-      if (!inRegion(column + 1, row) || !inRegion(column - 1, row) || !inRegion(column, row + 1) ||
-          !inRegion(column, row - 1)) {
-        boundary[i] = 1;
-      }
+      if (unmapped[i] && !neighboursInRegion(region, width, height, column, row)) boundary[i] = 1;
     }
   }
   const std::vector<Frontier> groups = groupCells(boundary, width, height, params.min_size);
@@ -933,17 +940,12 @@ std::vector<Candidate> holeCandidates(const OccupancyGrid& grid, const std::vect
   const int width = grid.width(), height = grid.height();
   const std::vector<char> unmapped = unmappedElevated(region, seen);
   const std::vector<char> unexplored = unexploredFromAbove(grid, region, seen);
-  auto inRegion = [&](int column, int row) {
-    return column >= 0 && row >= 0 && column < width && row < height &&
-           region[static_cast<std::size_t>(row) * width + column];
-  };
   std::vector<Candidate> candidates;
   const std::vector<Frontier> groups = groupCells(unmapped, width, height, 1);
   for (std::size_t g = 0; g < groups.size(); ++g) {
     const std::vector<Cell>& cells = groups[g].cells;
     const bool enclosed = std::all_of(cells.begin(), cells.end(), [&](const Cell& cell) {
-      return inRegion(cell.column + 1, cell.row) && inRegion(cell.column - 1, cell.row) &&
-             inRegion(cell.column, cell.row + 1) && inRegion(cell.column, cell.row - 1);
+      return neighboursInRegion(region, width, height, cell.column, cell.row);
     });
     if (!enclosed) continue;
     Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
