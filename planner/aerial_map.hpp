@@ -59,8 +59,7 @@ class AerialMap {
 
   /// True when a depth point (floor or above) has fallen in the cell: mapped from above.
   bool seen(int column, int row) const { return seen_[index(column, row)] != 0; }
-  /// Marks a cell seen from above without a point: something lies below the MAV closer than
-  /// the depth sensor's minimum range (too high to map from flight altitude).
+  /// Marks a cell seen from above: a depth return fell in it (floor, top or face).
   void markSeen(int column, int row) { seen_[index(column, row)] = 1; }
   /// Marks a cell seen from above and found too close to measure: a frame showed nothing
   /// straight below the MAV there (a top closer than the depth sensor's minimum range).

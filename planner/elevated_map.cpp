@@ -360,40 +360,56 @@ std::vector<char> ElevatedMap::region(const OccupancyGrid& grid,
   return result;
 }
 
+namespace {
+
+// Floods from cell `seed` (row-major index) the 8-connected occupied cells not yet set in `seen`
+// and not set in `outside` (when given) into `group`, setting them in `seen`.
+void occupiedGroup(const std::vector<CellState>& states, int width, int height, int seed,
+                   const std::vector<char>* outside, std::vector<char>& seen,
+                   std::vector<int>& group) {
+  group.clear();
+  std::vector<int> stack{seed};
+  seen[static_cast<std::size_t>(seed)] = 1;
+  while (!stack.empty()) {
+    const int cell = stack.back();
+    stack.pop_back();
+    group.push_back(cell);
+    const int column = cell % width, row = cell / width;
+    for (int dr = -1; dr <= 1; ++dr) {
+      for (int dc = -1; dc <= 1; ++dc) {
+        const int c = column + dc, r = row + dr;
+        if (c < 0 || r < 0 || c >= width || r >= height) continue;
+        const std::size_t i = static_cast<std::size_t>(r) * width + c;
+        if (seen[i] || states[i] != CellState::Occupied || (outside != nullptr && (*outside)[i]))
+          continue;
+        seen[i] = 1;
+        stack.push_back(static_cast<int>(i));
+      }
+    }
+  }
+}
+
+}  // namespace
+
 void ElevatedMap::joinPocketOutlines(const OccupancyGrid& grid, const std::vector<int>& seeds,
                                      std::vector<char>& region) const {
   const std::vector<CellState>& states = grid.states();
   const int max_span = static_cast<int>(std::floor(params_.max_table_span / grid.resolution()));
   std::vector<char> seen(region.size(), 0);
-  std::vector<int> group, stack;
+  std::vector<int> group;
   for (const int seed : seeds) {
     if (seen[static_cast<std::size_t>(seed)] || region[static_cast<std::size_t>(seed)]) continue;
     // The 8-connected group of occupied cells outside the region around the seed.
-    group.clear();
-    stack.assign(1, seed);
-    seen[static_cast<std::size_t>(seed)] = 1;
+    occupiedGroup(states, width_, height_, seed, &region, seen, group);
     std::size_t heard = 0;
     int min_column = width_, max_column = -1, min_row = height_, max_row = -1;
-    while (!stack.empty()) {
-      const int cell = stack.back();
-      stack.pop_back();
-      group.push_back(cell);
+    for (const int cell : group) {
       heard += hit_[static_cast<std::size_t>(cell)] >= params_.min_pass_weight;
       const int column = cell % width_, row = cell / width_;
       min_column = std::min(min_column, column);
       max_column = std::max(max_column, column);
       min_row = std::min(min_row, row);
       max_row = std::max(max_row, row);
-      for (int dr = -1; dr <= 1; ++dr) {
-        for (int dc = -1; dc <= 1; ++dc) {
-          const int c = column + dc, r = row + dr;
-          if (c < 0 || r < 0 || c >= width_ || r >= height_) continue;
-          const std::size_t i = index(c, r);
-          if (seen[i] || region[i] || states[i] != CellState::Occupied) continue;
-          seen[i] = 1;
-          stack.push_back(static_cast<int>(i));
-        }
-      }
     }
     const double size = static_cast<double>(group.size());
     if (max_column - min_column > max_span || max_row - min_row > max_span ||
@@ -406,31 +422,15 @@ void ElevatedMap::joinPocketOutlines(const OccupancyGrid& grid, const std::vecto
 void ElevatedMap::completeOutlines(const OccupancyGrid& grid, std::vector<char>& marks) const {
   const std::vector<CellState>& states = grid.states();
   std::vector<char> seen(marks.size(), 0);
-  std::vector<int> group, stack;
+  std::vector<int> group;
   for (std::size_t seed = 0; seed < marks.size(); ++seed) {
     if (seen[seed] || !marks[seed] || states[seed] != CellState::Occupied) continue;
     // The 8-connected group of occupied cells around a mark.
-    group.clear();
-    stack.assign(1, static_cast<int>(seed));
-    seen[seed] = 1;
+    occupiedGroup(states, width_, height_, static_cast<int>(seed), nullptr, seen, group);
     std::size_t marked = 0, heard = 0;
-    while (!stack.empty()) {
-      const int cell = stack.back();
-      stack.pop_back();
-      group.push_back(cell);
+    for (const int cell : group) {
       marked += marks[static_cast<std::size_t>(cell)] != 0;
       heard += hit_[static_cast<std::size_t>(cell)] >= params_.min_pass_weight;
-      const int column = cell % width_, row = cell / width_;
-      for (int dr = -1; dr <= 1; ++dr) {
-        for (int dc = -1; dc <= 1; ++dc) {
-          const int c = column + dc, r = row + dr;
-          if (c < 0 || r < 0 || c >= width_ || r >= height_) continue;
-          const std::size_t i = index(c, r);
-          if (seen[i] || states[i] != CellState::Occupied) continue;
-          seen[i] = 1;
-          stack.push_back(static_cast<int>(i));
-        }
-      }
     }
     const double size = static_cast<double>(group.size());
     if (static_cast<double>(marked) < params_.outline_fraction * size ||

@@ -202,7 +202,7 @@ std::size_t TeamMap::addActiveDepth(const sensors::DepthCloud& cloud,
                                     const Eigen::Isometry3d& X_WC) {
   // Faces of walls and furniture are not tops; nothing measured straight below the MAV is a top
   // closer than the depth's minimum range (a sideboard a little below flight altitude): those
-  // cells are seen from above, without a top.
+  // cells are seen from above and too close, without a top.
   std::size_t below = 0;
   const sensors::DepthCloud tops = upwardPoints(cloud, X_WC, below);
   // Every return shows its cell from above, faces too (the floor at a desk's edge returns
@@ -412,7 +412,8 @@ FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
   const std::vector<char> reachable = reachableCells(grid_, mavTraversable(region), mavs);
   const double footprint = params_.elevated.footprint;
   const int reach = static_cast<int>(std::ceil(footprint / grid_.resolution()));
-  auto place = [&](Candidate candidate, std::vector<Candidate>& mav_list) {
+  // Into `into`: the candidate, or the count of those no MAV can reach.
+  auto place = [&](Candidate candidate, FrontierSet& into) {
     if (!keep(candidate)) return;
     // A MAV maps what lies within its footprint: a target whose own cell it cannot reach moves
     // to the nearest reachable cell within the footprint, its gain taken again there (a look
@@ -434,8 +435,8 @@ FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
       }
     }
     if (!std::isfinite(best)) {
-      ++set.unreachable;
-      set.unreachable_targets.push_back(candidate);
+      ++into.unreachable;
+      into.unreachable_targets.push_back(candidate);
       return;
     }
     if (best > 0.5 * grid_.resolution()) {
@@ -447,27 +448,20 @@ FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
         if (candidate.gain < threshold(candidate)) return;
       }
     }
-    (candidate.kind == CandidateKind::Mav ? mav_list : set.passive_mav).push_back(candidate);
+    (candidate.kind == CandidateKind::Mav ? into.mav : into.passive_mav).push_back(candidate);
   };
-  for (const Candidate& candidate : aerial_candidates) place(candidate, set.mav);
+  for (const Candidate& candidate : aerial_candidates) place(candidate, set);
   // The holes from above that the MAVs' passes left in the tops they mapped: held back until
   // nothing else is left (small, they would draw MAVs away from larger gains), but a reached
   // one that stayed counts its failure like any target.
   FrontierSet hole_set;
-  for (const Candidate& candidate : holeCandidates(grid_, area, seen, params_.elevated)) {
-    const std::size_t unreachable = set.unreachable;
-    place(candidate, hole_set.mav);
-    if (set.unreachable > unreachable) {  // counted only when offered
-      --set.unreachable;
-      hole_set.unreachable_targets.push_back(set.unreachable_targets.back());
-      set.unreachable_targets.pop_back();
-    }
-  }
+  for (const Candidate& candidate : holeCandidates(grid_, area, seen, params_.elevated))
+    place(candidate, hole_set);
   set.aerial_ms = since(start);
   checkReachedTargets(set, hole_set.mav);
-  if (set.ugv.empty() && set.passive_mav.empty() && set.mav.empty()) {
+  if (set.empty()) {  // the holes, and those no MAV can reach, only when offered
     set.mav = std::move(hole_set.mav);
-    set.unreachable += hole_set.unreachable_targets.size();
+    set.unreachable += hole_set.unreachable;
     set.unreachable_targets.insert(set.unreachable_targets.end(),
                                    hole_set.unreachable_targets.begin(),
                                    hole_set.unreachable_targets.end());

@@ -143,7 +143,8 @@ class TeamMap {
   /// An active MAV's depth frame from optical pose X_WC (its estimate): joins the aerial map,
   /// except points on surfaces facing sideways (wall and furniture faces are not tops; normals
   /// from the organized frame's neighbouring pixels). A frame with nothing measured straight
-  /// below marks the cells there seen (a top closer than the sensor's minimum range).
+  /// below marks the cells there seen and too close (a top closer than the sensor's minimum
+  /// range; AerialMap::markTooClose).
   std::size_t addActiveDepth(const sensors::DepthCloud& cloud, const Eigen::Isometry3d& X_WC);
 
   /// The team's estimate of the elevated area A (row by row): the elevated region
