@@ -51,6 +51,10 @@ namespace {
 // none within range) and what the echo makes of it.
 enum class RayEvidence { None, Pass, Hit };
 
+// A face whose normal lies within asin(kAxisFaceSine) (30 deg) of an axis counts as an
+// axis-aligned plane; one farther from both axes may be a staircase of axis-aligned facets.
+constexpr double kAxisFaceSine = 0.5;
+
 // What the occupied cells within 3 cells of occupied cell (column, row) make of it: a small
 // obstacle in open floor (fewer than 5 of them, at most 4 unknown cells within 2: a leg), which
 // has no one face; a face (they form
@@ -170,8 +174,16 @@ void ElevatedMap::integrateSonar(const OccupancyGrid& grid, const sensors::Sonar
           ray.face = around == Surroundings::Face;
           // A grazing ray says nothing: a full-height face there would have lost it too; at a
           // corner or junction no one face tells grazing from square, and nothing counts.
+          // A face between the axes may be a staircase of axis-aligned facets (a map image's
+          // diagonal wall is one of pixel boxes): the echo is lost on whichever kind of facet the
+          // ray meets at more than the limit, so the ray must be steep enough to both kinds.
+          const bool between_axes =
+              ray.face && std::min(std::abs(normal.x()), std::abs(normal.y())) > kAxisFaceSine;
+          const bool steep_to_facets =
+              !between_axes ||
+              std::min(std::abs(ray.direction.x()), std::abs(ray.direction.y())) >= grazing;
           if (around == Surroundings::Small ||
-              (ray.face && std::abs(normal.dot(ray.direction)) >= grazing))
+              (ray.face && std::abs(normal.dot(ray.direction)) >= grazing && steep_to_facets))
             ray.evidence = RayEvidence::Pass;
         }
         break;

@@ -134,6 +134,7 @@ robots: [{name: u, type: ugv, pose: [2, 3, 0]}]
 
 struct WallRoom {
   explicit WallRoom(const std::string& text = kWalls);
+  explicit WallRoom(world::Scene loaded);
   world::Scene scene;
   std::unique_ptr<world::RayCaster> caster;
   planner::OccupancyGrid grid;
@@ -198,6 +199,13 @@ WallRoom::WallRoom(const std::string& text)
       elevated(grid) {
   mapFloor();
 }
+
+// A loaded scene, nothing mapped yet.
+WallRoom::WallRoom(world::Scene loaded)
+    : scene(std::move(loaded)),
+      caster(world::makeRayCaster(world::defaultRayCasterBackend(), scene)),
+      grid(planner::OccupancyGrid::forScene(scene, planner::OccupancyParams{})),
+      elevated(grid) {}
 
 // Cells of full-height obstacles (walls) in the elevated region.
 int fullHeightCells(const WallRoom& room, const std::vector<char>& region) {
@@ -286,6 +294,36 @@ TEST_CASE("the same flights, grazing rays taken for passes, would mark the walls
   room.fly({0.5, 0.5}, {1.5, 0.5}, offset, 0.0, true);
   room.fly({6.0, 5.5}, {7.0, 5.5}, offset, 0.0, true);
   CHECK(fullHeightCells(room, room.elevated.region(room.grid)) > 0);
+}
+
+TEST_CASE("a map image's diagonal wall never becomes elevated under sonar passes") {
+  // eb_room_with_corner's diagonal walls are staircases of 0.1 m pixel boxes. The sonar loses its
+  // echo on the facets it meets at more than its incidence limit, so a beam slanting across one
+  // can read the wall 0.3-0.4 m farther than the grid's face (seen in a run: a MAV at
+  // (0.37, 8.43) with the ring at 102.85 deg read 3.25 m where the grid's wall lay at 2.8-3.0 m).
+  WallRoom room(
+      world::loadScene(std::string(UGVMAV_SOURCE_DIR) + "/assets/scenes/eb_room_with_corner.yaml"));
+  room.mapFloor({{0.4, 8.4}, {-0.5, 8.0}, {0.5, 7.0}, {-1.5, 6.5}});
+  room.sonar_params.noise.enabled = false;
+  const sensors::Sonar sonar(room.sonar_params, room.rng);
+  const world::GroundTruth truth = room.truth();
+  int passed = 0;
+  for (double x = 0.3; x <= 0.5 + 1e-9; x += 0.05) {
+    for (double y = 8.3; y <= 8.9 + 1e-9; y += 0.1) {
+      for (const double yaw_deg : {100.0, 102.85, 105.0}) {
+        const Eigen::Isometry3d X_WS = sensors::planarPose(x, y, 1.5, yaw_deg * M_PI / 180.0);
+        room.elevated.integrateSonar(room.grid, sonar.measure(*room.caster, X_WS, -1, room.rng),
+                                     room.sonar_params, Eigen::Vector2d(x, y));
+      }
+    }
+  }
+  for (int row = 0; row < room.grid.height(); ++row) {
+    for (int column = 0; column < room.grid.width(); ++column) {
+      passed += truth.surface(column, row) == world::Surface::TallObstacle &&
+                room.elevated.passWeight(column, row) > 0.0;
+    }
+  }
+  CHECK(passed == 0);
 }
 
 TEST_CASE("the unknown half of a wall behind a desk standing against it stays out of the region") {

@@ -129,13 +129,15 @@ TEST_CASE("an alcove no MAV fits in stays unmapped from above, and the run still
   // The open desk is mapped, the alcove's desk (0.48 of the 1.76 m² of A) is not.
   CHECK(metrics.quality.coverage_A > 0.6);
   CHECK(metrics.quality.coverage_A < 0.8);
-  // Since the wall-safe sonar rule (issue 19) the alcove desk, between walls and with its far
-  // side at the world's border, is seldom marked at all (none here): when it is, its targets are
-  // unreachable MAV targets at the desk.
+  // The targets no MAV can reach are MAV targets in the alcove (between its walls, x 5.95-6.75,
+  // from its mouth at y 2.6): at its desk, or the aerial cloud's edge at its mouth (which of them
+  // depends on the paths flown: the mouth's since UGV frontiers are sized by their opening).
   for (const planner::LeftoverTarget& target : metrics.leftover) {
     if (target.reason.find("unreachable") == std::string::npos) continue;
     CHECK(target.kind != planner::CandidateKind::Ugv);
-    CHECK((target.position - Eigen::Vector2d(6.35, 4.5)).norm() < 1.0);  // at the alcove's desk
+    CHECK(target.position.x() > 5.9);
+    CHECK(target.position.x() < 6.8);
+    CHECK(target.position.y() > 2.5);
   }
 }
 

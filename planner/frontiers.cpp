@@ -139,7 +139,8 @@ const world::KeyTable<FrontierParams>& frontierKeys() {
                 "frontiers are cut into pieces this long, one target each (the clustering knob)",
                 [](auto& s) -> auto& { return s.cluster_length; }),
       K::count("min_frontier_cells", Range::closedOpen(1, 100000),
-               "UGV frontiers of fewer cells are dropped",
+               "UGV frontiers whose opening (free cells next to the same unknown, reached or "
+               "not) has fewer cells are dropped",
                [](auto& s) -> auto& { return s.min_size; }),
       K::number("min_unknown_area", Range::closedOpen(0, 1000), "m^2",
                 "a UGV frontier cell must border a 4-connected unknown region at least this "
@@ -297,7 +298,47 @@ std::vector<Frontier> ugvFrontiers(const OccupancyGrid& grid,
   // Grouping seeded in row-major order: the same groups as groupCells(frontier, ...), without
   // scanning the whole grid.
   std::sort(frontier_cells.begin(), frontier_cells.end());
-  return groupSeeded(frontier, frontier_cells, width, height, params.min_size);
+  std::vector<Frontier> groups = groupSeeded(frontier, frontier_cells, width, height, 1);
+  // The size filter is on the opening, not on its reached part: a group of fewer than min_size
+  // cells stays when the free cells that border the same unknown (its 8-connected run of free
+  // cells next to a large unknown region, reached or not) number min_size or more, as where a
+  // doorway or a gap narrower than the inflated footprint leaves only a few traversable cells
+  // at its mouth. A speck's opening is as small as its reached part.
+  const auto min_size = static_cast<std::size_t>(params.min_size);
+  std::vector<char> in_opening(states.size(), 0);
+  std::vector<int> opening;
+  auto opening_cell = [&](int c, int r) {
+    if (c <= 0 || r <= 0 || c >= width - 1 || r >= height - 1) return false;
+    const int i = r * width + c;
+    return state[i] == CellState::Free && worth(i);
+  };
+  auto wide_opening = [&](const Frontier& group) {
+    opening.clear();
+    for (const Cell& cell : group.cells) {
+      const int i = cell.row * width + cell.column;
+      in_opening[static_cast<std::size_t>(i)] = 1;
+      opening.push_back(i);
+    }
+    for (std::size_t head = 0; head < opening.size() && opening.size() < min_size; ++head) {
+      const int column = opening[head] % width, row = opening[head] / width;
+      for (const auto& n : kNeighbours8) {
+        const int c = column + n[0], r = row + n[1];
+        const std::size_t i = static_cast<std::size_t>(r) * width + c;
+        if (!opening_cell(c, r) || in_opening[i]) continue;
+        in_opening[i] = 1;
+        opening.push_back(static_cast<int>(i));
+      }
+    }
+    const bool wide = opening.size() >= min_size;
+    for (const int i : opening) in_opening[static_cast<std::size_t>(i)] = 0;
+    return wide;
+  };
+  groups.erase(std::remove_if(groups.begin(), groups.end(),
+                              [&](const Frontier& group) {
+                                return group.cells.size() < min_size && !wide_opening(group);
+                              }),
+               groups.end());
+  return groups;
 }
 
 std::vector<Frontier> groupCells(const std::vector<char>& mask, int width, int height,

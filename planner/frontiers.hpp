@@ -18,7 +18,9 @@ namespace ugvmav::planner {
 struct FrontierParams {
   double robot_radius =
       0.25;          ///< free cells closer than this to an occupied cell are not traversable
-  int min_size = 8;  ///< frontiers of fewer cells are dropped (specks)
+  /// Frontiers whose opening (their run of free cells next to the same unknown, reached or not)
+  /// has fewer cells are dropped (specks).
+  int min_size = 8;
   /// A frontier cell must border a 4-connected region of unknown cells of at least this area,
   /// m²: smaller pockets enclosed by known cells (unswept cells between beams, noise-made
   /// holes) are not worth exploring. 0 keeps every unknown neighbour.
@@ -96,11 +98,12 @@ class InflatedObstacles {
   std::vector<std::pair<int, int>> disc_;
 };
 
-/// Frontiers reachable from the robots (world positions, m), at least min_size cells each:
-/// reached traversable cells with a 4-neighbour in an unknown region (4-connected) of at least
-/// min_unknown_area. `inflated` (radius params.robot_radius, up to date with `grid`) saves
-/// inflating the obstacles again; cells set in `closed` (row by row, when given) are never
-/// frontier cells (the places of targets dropped for good).
+/// Frontiers reachable from the robots (world positions, m): reached traversable cells with a
+/// 4-neighbour in an unknown region (4-connected) of at least min_unknown_area, grouped
+/// 8-connected; a group stays when its opening (the free cells next to such a region 8-connected
+/// to it, reached or not) has at least min_size cells. `inflated` (radius params.robot_radius, up
+/// to date with `grid`) saves inflating the obstacles again; cells set in `closed` (row by row,
+/// when given) are never frontier cells (the places of targets dropped for good).
 std::vector<Frontier> ugvFrontiers(const OccupancyGrid& grid,
                                    const std::vector<Eigen::Vector2d>& robots,
                                    const FrontierParams& params,

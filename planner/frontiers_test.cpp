@@ -190,3 +190,40 @@ TEST_CASE("closed cells are never frontier cells") {
   std::fill(closed.begin(), closed.end(), 1);
   CHECK(planner::ugvFrontiers(g, {{0.5, 0.5}}, params(), nullptr, &closed).empty());
 }
+
+TEST_CASE(
+    "a gap narrower than the inflated footprint keeps its frontier: the size is the opening's") {
+  // The room (columns 2..20, rows 2..20) and a wall along column 21 with a gap of rows 10..15
+  // (0.6 m); unknown beyond it (columns 22..30). With the 0.2 m radius only rows 12..13 of the
+  // gap are traversable: the wave reaches 2 of its 6 frontier cells.
+  planner::OccupancyGrid g = grid(2, 20, 2, 20);
+  for (int row = 10; row <= 15; ++row) g.set(21, row, planner::CellState::Free);
+  for (int row = 2; row <= 20; ++row) {
+    for (int column = 22; column <= 30; ++column) g.set(column, row, planner::CellState::Unknown);
+  }
+  planner::FrontierParams p = params();
+  p.min_size = 5;  // more than the 2 reached cells, less than the 6 of the opening
+  const auto frontiers = planner::ugvFrontiers(g, {{1.0, 1.0}}, p);
+  REQUIRE(frontiers.size() == 1);
+  auto cells = frontiers[0].cells;
+  std::sort(cells.begin(), cells.end(),
+            [](const planner::Cell& a, const planner::Cell& b) { return a.row < b.row; });
+  CHECK(cells == std::vector<planner::Cell>{{21, 12}, {21, 13}});  // targets only where it gets
+  // An opening smaller than min_size is a speck, however it is reached.
+  p.min_size = 7;
+  CHECK(planner::ugvFrontiers(g, {{1.0, 1.0}}, p).empty());
+  // The opening counts only free cells next to a large unknown region: with the unknown beyond
+  // the gap cut down to two columns (0.38 m²) it stays; to a pocket of the gap's six cells
+  // (0.06 m² < min_unknown_area) closed by free cells, nothing is left.
+  p.min_size = 5;
+  for (int row = 2; row <= 20; ++row) {
+    for (int column = 24; column <= 30; ++column) g.set(column, row, planner::CellState::Occupied);
+  }
+  CHECK(planner::ugvFrontiers(g, {{1.0, 1.0}}, p).size() == 1);
+  for (int row = 2; row <= 20; ++row) {
+    const bool gap = row >= 10 && row <= 15;
+    g.set(22, row, gap ? planner::CellState::Unknown : planner::CellState::Occupied);
+    g.set(23, row, gap ? planner::CellState::Free : planner::CellState::Occupied);
+  }
+  CHECK(planner::ugvFrontiers(g, {{1.0, 1.0}}, p).empty());  // 0.06 m²
+}
