@@ -52,8 +52,12 @@ namespace {
 enum class RayEvidence { None, Pass, Hit };
 
 // A face whose normal lies within asin(kAxisFaceSine) (30 deg) of an axis counts as an
-// axis-aligned plane; one farther from both axes may be a staircase of axis-aligned facets.
+// axis-aligned plane; a thin one (the spread of its cells across the line at most
+// kStaircaseThinness of that along it, as variances) farther from both axes may be a staircase
+// of axis-aligned facets. A thicker one is the end of a face turning a corner (an axis-aligned
+// desk's corner seen along both sides), where the normal is the face's up to the corner.
 constexpr double kAxisFaceSine = 0.5;
+constexpr double kStaircaseThinness = 0.15;
 
 // What the occupied cells within 3 cells of occupied cell (column, row) make of it: a small
 // obstacle in open floor (fewer than 5 of them, at most 4 unknown cells within 2: a leg), which
@@ -63,7 +67,8 @@ constexpr double kAxisFaceSine = 0.5;
 // one normal tells a grazing ray from a square one.
 enum class Surroundings { Small, Face, Neither };
 
-Surroundings surroundings(const OccupancyGrid& grid, int column, int row, Eigen::Vector2d& normal) {
+Surroundings surroundings(const OccupancyGrid& grid, int column, int row, Eigen::Vector2d& normal,
+                          double& thinness) {
   constexpr int kReach = 3;
   Eigen::Vector2d occupied_sum = Eigen::Vector2d::Zero();
   Eigen::Matrix2d occupied_moment = Eigen::Matrix2d::Zero();
@@ -95,6 +100,7 @@ Surroundings surroundings(const OccupancyGrid& grid, int column, int row, Eigen:
   const double spread = std::hypot(0.5 * (covariance(0, 0) - covariance(1, 1)), covariance(0, 1));
   const double largest = half_trace + spread, smallest = half_trace - spread;
   if (!(largest > 0.0) || smallest > 0.35 * largest) return Surroundings::Neither;
+  thinness = smallest / largest;
   const double axis =
       0.5 * std::atan2(2.0 * covariance(0, 1), covariance(0, 0) - covariance(1, 1));
   normal = Eigen::Vector2d(-std::sin(axis), std::cos(axis));
@@ -170,7 +176,8 @@ void ElevatedMap::integrateSonar(const OccupancyGrid& grid, const sensors::Sonar
           }
         } else if (range > distance + params_.tolerance + uncertainty(distance)) {
           Eigen::Vector2d normal;
-          const Surroundings around = surroundings(grid, column, row, normal);
+          double thinness = 1.0;
+          const Surroundings around = surroundings(grid, column, row, normal, thinness);
           ray.face = around == Surroundings::Face;
           // A grazing ray says nothing: a full-height face there would have lost it too; at a
           // corner or junction no one face tells grazing from square, and nothing counts.
@@ -178,7 +185,8 @@ void ElevatedMap::integrateSonar(const OccupancyGrid& grid, const sensors::Sonar
           // diagonal wall is one of pixel boxes): the echo is lost on whichever kind of facet the
           // ray meets at more than the limit, so the ray must be steep enough to both kinds.
           const bool between_axes =
-              ray.face && std::min(std::abs(normal.x()), std::abs(normal.y())) > kAxisFaceSine;
+              ray.face && thinness <= kStaircaseThinness &&
+              std::min(std::abs(normal.x()), std::abs(normal.y())) > kAxisFaceSine;
           const bool steep_to_facets =
               !between_axes ||
               std::min(std::abs(ray.direction.x()), std::abs(ray.direction.y())) >= grazing;

@@ -616,13 +616,6 @@ robots: [{name: u, type: ugv, pose: [0.4, 0.4, 0]}]
             sensors::lrfPose(sensors::planarPose(at.x(), at.y(), 0.0, yaw), lrf.params());
         map.addScan(lrf.measure(*caster, X_WS, -1, rng), X_WS);
       }
-    }
-    // Sonar readings from the corners and the middles of the sides: from the corners alone the
-    // desk's corners (two faces, one of them met at a slant) would say nothing.
-    for (const Eigen::Vector2d& at :
-         {Eigen::Vector2d(0.4, 0.4), Eigen::Vector2d(2.6, 0.4), Eigen::Vector2d(2.6, 2.6),
-          Eigen::Vector2d(0.4, 2.6), Eigen::Vector2d(1.5, 0.4), Eigen::Vector2d(2.6, 1.5),
-          Eigen::Vector2d(1.5, 2.6), Eigen::Vector2d(0.4, 1.5)}) {
       for (const double yaw : {0.0, 0.2, 0.4, 0.6}) {
         const Eigen::Isometry3d X_WS = sensors::planarPose(at.x(), at.y(), 1.5, yaw);
         map.addSonar(sonar.measure(*caster, X_WS, -1, rng), sonar_params, at);
