@@ -192,11 +192,7 @@ struct WallRoom {
   }
 };
 
-WallRoom::WallRoom(const std::string& text)
-    : scene(world::parseScene(text, "walls.yaml", ".")),
-      caster(world::makeRayCaster(world::defaultRayCasterBackend(), scene)),
-      grid(planner::OccupancyGrid::forScene(scene, planner::OccupancyParams{})),
-      elevated(grid) {
+WallRoom::WallRoom(const std::string& text) : WallRoom(world::parseScene(text, "walls.yaml", ".")) {
   mapFloor();
 }
 

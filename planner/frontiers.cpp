@@ -305,7 +305,7 @@ std::vector<Frontier> ugvFrontiers(const OccupancyGrid& grid,
   // doorway or a gap narrower than the inflated footprint leaves only a few traversable cells
   // at its mouth. A speck's opening is as small as its reached part.
   const auto min_size = static_cast<std::size_t>(params.min_size);
-  std::vector<char> in_opening(states.size(), 0);
+  std::vector<char> in_opening;  // grid-sized once a small group needs it
   std::vector<int> opening;
   auto opening_cell = [&](int c, int r) {
     if (c <= 0 || r <= 0 || c >= width - 1 || r >= height - 1) return false;
@@ -313,6 +313,7 @@ std::vector<Frontier> ugvFrontiers(const OccupancyGrid& grid,
     return state[i] == CellState::Free && worth(i);
   };
   auto wide_opening = [&](const Frontier& group) {
+    if (in_opening.empty()) in_opening.assign(states.size(), 0);
     opening.clear();
     for (const Cell& cell : group.cells) {
       const int i = cell.row * width + cell.column;
