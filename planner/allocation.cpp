@@ -272,12 +272,20 @@ void AllocationInstance::validate() const {
     throw std::invalid_argument("min_distance: must be finite and >= 0");
   if (!(distance_floor > 0.0) || !std::isfinite(distance_floor))
     throw std::invalid_argument("distance_floor: must be finite and > 0");
+  if (!(join_gain > 0.0) || !std::isfinite(join_gain))
+    throw std::invalid_argument("join_gain: must be finite and > 0");
 }
 
 double AllocationInstance::clampedDistance(int agent, int target) const {
   const double d = distance[static_cast<std::size_t>(agent)][static_cast<std::size_t>(target)];
   if (!std::isfinite(d)) return kUnreachable;
   return std::max(d, distance_floor);
+}
+
+double AllocationInstance::joinUtility(int mav, int ugv) const {
+  const double d = agent_distance[static_cast<std::size_t>(mav)][static_cast<std::size_t>(ugv)];
+  if (!std::isfinite(d)) return 0.0;
+  return join_gain / std::max(d, distance_floor);
 }
 
 Allocation emptyAllocation(const AllocationInstance& instance) {
@@ -296,9 +304,7 @@ double objective(const AllocationInstance& instance, const Allocation& allocatio
       value += instance.targets[static_cast<std::size_t>(j)].gain /
                instance.clampedDistance(static_cast<int>(a), j);
     } else if (instance.agents[a].role == AgentRole::ActiveMav && allocation.helper[a] >= 0) {
-      value +=
-          1.0 / std::max(instance.agent_distance[a][static_cast<std::size_t>(allocation.helper[a])],
-                         instance.distance_floor);
+      value += instance.joinUtility(static_cast<int>(a), allocation.helper[a]);
     }
   }
   return value;
@@ -357,7 +363,7 @@ Allocation solveGreedy(const AllocationInstance& instance) {
         if (instance.agents[static_cast<std::size_t>(u)].role != AgentRole::Ugv ||
             !std::isfinite(d) || structure.has_follower[static_cast<std::size_t>(u)])
           continue;
-        moves.push_back(Move{1.0 / std::max(d, instance.distance_floor), a, -1, u});
+        moves.push_back(Move{instance.joinUtility(a, u), a, -1, u});
       }
     }
   }

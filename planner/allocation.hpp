@@ -54,6 +54,9 @@ struct AllocationInstance {
   double min_distance_ugv = 1.0;  ///< C_G: allotted UGV targets at least this far apart, m
   double min_distance_mav = 1.0;  ///< C_Q: allotted MAV targets at least this far apart, m
   double distance_floor = 0.5;    ///< D is clamped below to this, m
+  /// The gain of an active MAV's joining a UGV (the ha term is join_gain / D(u, m)), m²; the
+  /// paper's objective has 1.
+  double join_gain = 1.0;
   /// Relaxed (the paper's Fig. 4h-i): no heterogeneous couplings (no visibility constraints, no
   /// role changes), at most one target per agent, one agent per target, minimum distances.
   bool relaxed = false;
@@ -64,6 +67,9 @@ struct AllocationInstance {
   void validate() const;
   /// D(a, j) clamped below to distance_floor; infinity when unreachable.
   double clampedDistance(int agent, int target) const;
+  /// The ha term's utility of active MAV `mav` joining UGV `ugv`: join_gain over their clamped
+  /// path length, 1/m times m²; 0 when unreachable.
+  double joinUtility(int mav, int ugv) const;
 };
 
 /// What each agent does this iteration.

@@ -140,9 +140,8 @@ bool buildModel(const AllocationInstance& instance, Model& model) {
           const double d =
               instance.agent_distance[static_cast<std::size_t>(m)][static_cast<std::size_t>(u)];
           if (!std::isfinite(d) || has_follower[static_cast<std::size_t>(u)]) continue;
-          ha[static_cast<std::size_t>(m)][static_cast<std::size_t>(u)] =
-              model.addColumn(Family::Ha, m, u, 1.0 / std::max(d, instance.distance_floor),
-                              fmt::format("ha_u{}_m{}", u, m));
+          ha[static_cast<std::size_t>(m)][static_cast<std::size_t>(u)] = model.addColumn(
+              Family::Ha, m, u, instance.joinUtility(m, u), fmt::format("ha_u{}_m{}", u, m));
         } else if (role(m) == AgentRole::PassiveMav) {
           hp[static_cast<std::size_t>(m)][static_cast<std::size_t>(u)] =
               model.addColumn(Family::Hp, m, u, 0.0, fmt::format("hp_u{}_m{}", u, m));

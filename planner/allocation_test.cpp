@@ -211,6 +211,34 @@ TEST_CASE("active MAV outcome and one transition per UGV bind") {
   CHECK(ip.helper == std::vector<int>{-1, -1});
 }
 
+TEST_CASE("join_gain scales the ha term: a small one makes joining the last resort") {
+  // An active MAV 0.6 m from u0, a small MAV target (0.3 m², 2 m away) seen from where u0 stands.
+  auto instance =
+      make({agent("u0", AgentRole::Ugv, 0, 0), agent("m0", AgentRole::ActiveMav, 0.6, 0)},
+           {target(true, 0.6, 2.0, 0.3)});
+  instance.cf = {{0, 0}};
+  // The paper's gain: joining (1/0.6) outweighs mapping (0.3/2), in both allocators.
+  for (const auto& allocation : {planner::solveIp(instance), planner::solveGreedy(instance)}) {
+    CHECK(allocation.target == std::vector<int>{-1, -1});
+    CHECK(allocation.helper == std::vector<int>{-1, 0});
+  }
+  CHECK(planner::objective(instance, planner::solveIp(instance)) == Approx(1.0 / 0.6));
+  // A gain of 0.001 m²: the MAV maps the target; u0 stays to watch it.
+  instance.join_gain = 0.001;
+  for (const auto& allocation : {planner::solveIp(instance), planner::solveGreedy(instance)}) {
+    CHECK(allocation.target == std::vector<int>{-1, 0});
+    CHECK(allocation.helper == std::vector<int>{-1, -1});
+  }
+  // With nothing it could map it still joins rather than hover, worth 0.001/0.6.
+  instance.cf.clear();
+  const planner::Allocation ip = planner::solveIp(instance);
+  CHECK(ip.helper == std::vector<int>{-1, 0});
+  CHECK(planner::objective(instance, ip) == Approx(0.001 / 0.6));
+  CHECK(planner::objective(instance, planner::solveBrute(instance)) == Approx(0.001 / 0.6));
+  instance.join_gain = 0.0;
+  CHECK_THROWS_AS(instance.validate(), std::invalid_argument);
+}
+
 TEST_CASE("a passive MAV becomes active only with a helper that sees its target") {
   auto instance = make({agent("u0", AgentRole::Ugv, 0, 0), agent("u1", AgentRole::Ugv, 5, 0),
                         agent("m0", AgentRole::PassiveMav, 0, 0.5, 0)},

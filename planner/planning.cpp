@@ -32,6 +32,10 @@ const world::KeyTable<PlanningParams>& planningKeys() {
       K::number("distance_floor", Range::closedOpen(0.01, 100), "m",
                 "path lengths are clamped below to this",
                 [](auto& s) -> auto& { return s.distance_floor; }),
+      K::number("join_gain", Range::openClosed(0, 1000), "m²",
+                "the gain of an active MAV's joining a UGV (the ha term is join_gain over the "
+                "MAV's path to it; the paper's objective has 1)",
+                [](auto& s) -> auto& { return s.join_gain; }),
   };
   return keys;
 }
@@ -94,6 +98,7 @@ AllocationInstance buildInstance(TeamMap& map, const std::vector<AllocationAgent
   instance.min_distance_ugv = params.min_distance_ugv;
   instance.min_distance_mav = params.min_distance_mav;
   instance.distance_floor = params.distance_floor;
+  instance.join_gain = params.join_gain;
   instance.relaxed = params.relaxed;
   for (const Candidate& candidate : frontiers.ugv)
     instance.targets.push_back(AllocationTarget{false, candidate.position, candidate.gain});

@@ -369,6 +369,16 @@ TEST_CASE("allocate solves an instance file with each allocator and writes the L
   CHECK(nlohmann::json::parse(greedy.out)["objective"].get<double>() <=
         solved["objective"].get<double>() + 1e-9);
   CHECK(nlohmann::json::parse(greedy.out)["status"] == "greedy");
+  // A small join gain: mav1 maps the target ugv1 will see it at instead of joining ugv1.
+  nlohmann::json instance = nlohmann::json::parse(readFile("tests/instances/small.json"));
+  instance["join_gain"] = 0.001;
+  const fs::path small_gain = directory.path / "small_gain.json";
+  std::ofstream(small_gain) << instance.dump();
+  const Result mapping = ugvmav("allocate '" + small_gain.string() + "' --allocator ip");
+  REQUIRE(mapping.exit_code == 0);
+  const nlohmann::json chosen = nlohmann::json::parse(mapping.out);
+  CHECK(chosen["assignment"][2]["action"] == "goto");
+  CHECK(chosen["assignment"][2]["target"] == 3);
 }
 
 TEST_CASE("allocate rejects bad instance files and options with one message") {
@@ -380,6 +390,7 @@ TEST_CASE("allocate rejects bad instance files and options with one message") {
       {"allocate tests/instances/bad/key.json", "key.json: gains: unknown key"},
       {"allocate tests/instances/bad/ff.json", "ff.json: ff[0][1]: index 5 out of range"},
       {"allocate tests/instances/bad/partner.json", "partner.json: agent 0 (m): a passive MAV"},
+      {"allocate tests/instances/bad/join_gain.json", "join_gain.json: join_gain: must lie in"},
       {"allocate tests/instances/none.json", "none.json: cannot read"},
       {"allocate tests/instances/small.json --allocator lp", "--allocator"},
       {"allocate tests/instances/small.json --node-limit 0", "--node-limit"},

@@ -165,9 +165,10 @@ std::vector<planner::AllocationTarget> targetsFrom(const json& document, const R
 planner::AllocationInstance instanceFrom(const json& document, const Reader& reader,
                                          const std::string& file) {
   if (!document.is_object()) reader.fail("(top level)", "must be an object");
-  reader.onlyKeys(document, "",
-                  {"agents", "targets", "distance", "agent_distance", "ff", "cf",
-                   "min_distance_ugv", "min_distance_mav", "distance_floor", "constraints"});
+  reader.onlyKeys(
+      document, "",
+      {"agents", "targets", "distance", "agent_distance", "ff", "cf", "min_distance_ugv",
+       "min_distance_mav", "distance_floor", "join_gain", "constraints"});
   planner::AllocationInstance instance;
   instance.agents = agentsFrom(document, reader);
   instance.targets = targetsFrom(document, reader);
@@ -229,6 +230,7 @@ planner::AllocationInstance instanceFrom(const json& document, const Reader& rea
   instance.min_distance_ugv = optional("min_distance_ugv", instance.min_distance_ugv, 0.0, 1e3);
   instance.min_distance_mav = optional("min_distance_mav", instance.min_distance_mav, 0.0, 1e3);
   instance.distance_floor = optional("distance_floor", instance.distance_floor, 1e-6, 1e3);
+  instance.join_gain = optional("join_gain", instance.join_gain, 1e-9, 1e3);
   const json& constraints = reader.member(document, "", "constraints", false);
   if (!constraints.is_null()) {
     const std::string text = constraints.is_string() ? constraints.get<std::string>() : "";
@@ -281,6 +283,7 @@ nlohmann::json instanceJson(const planner::AllocationInstance& instance) {
           {"min_distance_ugv", instance.min_distance_ugv},
           {"min_distance_mav", instance.min_distance_mav},
           {"distance_floor", instance.distance_floor},
+          {"join_gain", instance.join_gain},
           {"constraints", instance.relaxed ? "relaxed" : "full"}};
 }
 
