@@ -674,6 +674,27 @@ std::vector<char> unmappedElevated(const std::vector<char>& region, const std::v
   return result;
 }
 
+std::vector<char> mappedFromAbove(const OccupancyGrid& grid, const std::vector<char>& area,
+                                  const AerialMap& aerial) {
+  const int width = grid.width(), height = grid.height();
+  std::vector<char> mapped = aerial.seenMask();
+  const int inset = kToplessInset;
+  for (int row = inset; row < height - inset; ++row) {
+    for (int column = inset; column < width - inset; ++column) {
+      const std::size_t i = static_cast<std::size_t>(row) * width + column;
+      if (!mapped[i] || !area[i] || aerial.hasTop(column, row) || aerial.tooClose(column, row))
+        continue;
+      bool inside = true;
+      for (int r = row - inset; r <= row + inset && inside; ++r) {
+        for (int c = column - inset; c <= column + inset && inside; ++c)
+          inside = area[static_cast<std::size_t>(r) * width + c] != 0;
+      }
+      if (inside) mapped[i] = 0;
+    }
+  }
+  return mapped;
+}
+
 std::vector<char> lowObstacleCells(const OccupancyGrid& grid, const std::vector<char>& region,
                                    const AerialMap& aerial, const ElevatedParams& params) {
   std::vector<char> low(region.size(), 0);

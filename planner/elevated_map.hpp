@@ -170,6 +170,18 @@ std::vector<char> lowObstacleCells(const OccupancyGrid& grid, const std::vector<
 /// minus the cells set in `seen` (row by row, the aerial map's seen cells; empty: none).
 std::vector<char> unmappedElevated(const std::vector<char>& region, const std::vector<char>& seen);
 
+/// The cells mapped from above (row by row): the aerial map's seen cells, less the cells of
+/// `area` (the team's estimate of A) lying at least kToplessInset cells inside it that a frame
+/// showed without a top and not too close. A return fell in such a cell but no top did (floor
+/// points placed on a desk by a drifted estimate, face points): that part of the top is not
+/// mapped yet, and is left as a hole to look at again. The cells along A's edge keep their seen
+/// mark (a desk's edge loses its tops to the depth sensor's edge dropouts).
+std::vector<char> mappedFromAbove(const OccupancyGrid& grid, const std::vector<char>& area,
+                                  const AerialMap& aerial);
+
+/// How far inside A (cells, Chebyshev) a cell seen without a top counts as not mapped.
+inline constexpr int kToplessInset = 2;
+
 /// Cells not yet explored from above (row by row): the elevated region and the unknown cells of
 /// the ground map (a desk's inside is unknown to the LRF), minus the cells set in `seen`.
 std::vector<char> unexploredFromAbove(const OccupancyGrid& grid, const std::vector<char>& region,

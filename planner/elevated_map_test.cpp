@@ -477,6 +477,49 @@ TEST_CASE(
   CHECK(std::count(looser.begin(), looser.end(), 1) == 48);
 }
 
+TEST_CASE("a cell of A seen without a top is not mapped from above unless it lies at A's edge") {
+  planner::OccupancyParams grid_params;
+  grid_params.resolution = 0.1;
+  const planner::OccupancyGrid grid(Eigen::Vector2d::Zero(), 20, 10, grid_params);
+  planner::AerialMap aerial(grid, planner::AerialParams{});
+  // A desk of 10 x 6 cells: columns 5-14, rows 2-7. Every cell of the grid was seen.
+  std::vector<char> area(200, 0);
+  for (int row = 2; row <= 7; ++row)
+    for (int column = 5; column <= 14; ++column) area[row * 20 + column] = 1;
+  for (int row = 0; row < 10; ++row)
+    for (int column = 0; column < 20; ++column) aerial.markSeen(column, row);
+  // Tops on all of it but four cells: (9, 4) and (10, 4) inside, (5, 4) on the edge, (6, 3)
+  // one cell in; and (12, 5) inside, found too close.
+  sensors::DepthCloud tops;
+  for (int row = 2; row <= 7; ++row) {
+    for (int column = 5; column <= 14; ++column) {
+      const bool bare = (row == 4 && (column == 9 || column == 10 || column == 5)) ||
+                        (row == 3 && column == 6) || (row == 5 && column == 12);
+      if (!bare)
+        tops.points.push_back(Eigen::Vector3d(0.1 * column + 0.05, 0.1 * row + 0.05, 0.75));
+    }
+  }
+  REQUIRE(aerial.addFrame(tops, Eigen::Isometry3d::Identity()) == 55);
+  aerial.markTooClose(12, 5);
+
+  const std::vector<char> mapped = planner::mappedFromAbove(grid, area, aerial);
+  CHECK_FALSE(mapped[4 * 20 + 9]);
+  CHECK_FALSE(mapped[4 * 20 + 10]);
+  CHECK(mapped[4 * 20 + 5]);   // on A's edge: its top is lost to edge dropouts
+  CHECK(mapped[3 * 20 + 6]);   // within kToplessInset of the edge
+  CHECK(mapped[5 * 20 + 12]);  // too close: mapped, without a top
+  CHECK(std::count(mapped.begin(), mapped.end(), 1) == 198);  // the floor around stays seen
+  // The two cells are a hole to visit, and unmapped A.
+  CHECK(std::count(mapped.begin(), mapped.end(), 0) == 2);
+  const std::vector<char> unmapped = planner::unmappedElevated(area, mapped);
+  CHECK(std::count(unmapped.begin(), unmapped.end(), 1) == 2);
+  const std::vector<planner::Candidate> holes =
+      planner::holeCandidates(grid, area, mapped, planner::ElevatedParams{});
+  REQUIRE(holes.size() == 1);
+  CHECK(holes[0].hole);
+  CHECK(holes[0].position.y() == Approx(0.45));
+}
+
 TEST_CASE("a hole from above is a group of unseen region cells that seen region cells enclose") {
   planner::OccupancyParams grid_params;
   grid_params.resolution = 0.05;

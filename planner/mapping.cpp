@@ -240,7 +240,8 @@ std::vector<char> TeamMap::withoutLowObstacles(std::vector<char> region) const {
 }
 
 std::vector<char> TeamMap::unmappedElevated() const {
-  return planner::unmappedElevated(elevatedArea(), aerial_.seenMask());
+  const std::vector<char> area = elevatedArea();
+  return planner::unmappedElevated(area, mappedFromAbove(grid_, area, aerial_));
 }
 
 std::vector<char> TeamMap::mavTraversable() const {
@@ -382,7 +383,6 @@ FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
   const std::vector<AerialBlob>& blobs = aerial_.blobs();
   set.cloud_ms = since(start);
   start = Clock::now();
-  const std::vector<char> seen = aerial_.seenMask();
   // Once no UGV frontier is left: the pockets the LRF could not map and the suspected tables,
   // each worth a look from above before the map counts as explored.
   const bool looking = params_.look_from_above && set.ugv.empty();
@@ -390,6 +390,7 @@ FrontierSet TeamMap::frontiers(const std::vector<Eigen::Vector2d>& ugvs,
   const std::vector<char> region = elevated_.region(grid_, looking ? &suspected : nullptr);
   // What is left to map from above: the region less what is too high to map (a sideboard).
   const std::vector<char> area = withoutLowObstacles(region);
+  const std::vector<char> seen = mappedFromAbove(grid_, area, aerial_);
   const std::vector<char> unexplored = unexploredFromAbove(grid_, area, seen);
   std::vector<Candidate> aerial_candidates =
       passiveMavCandidates(grid_, area, seen, params_.elevated, params_.frontiers);
