@@ -68,7 +68,7 @@ struct AllocationInstance {
   /// D(a, j) clamped below to distance_floor; infinity when unreachable.
   double clampedDistance(int agent, int target) const;
   /// The ha term's utility of active MAV `mav` joining UGV `ugv`: join_gain over their clamped
-  /// path length, 1/m times m²; 0 when unreachable.
+  /// path length, m² / m; 0 when unreachable.
   double joinUtility(int mav, int ugv) const;
 };
 

@@ -677,19 +677,20 @@ std::vector<char> unmappedElevated(const std::vector<char>& region, const std::v
 std::vector<char> mappedFromAbove(const OccupancyGrid& grid, const std::vector<char>& area,
                                   const AerialMap& aerial) {
   const int width = grid.width(), height = grid.height();
+  // The cells of `area` with all of it within kToplessInset cells (square; off the grid: not A).
+  const cv::Mat area_mask(height, width, CV_8U, const_cast<char*>(area.data()));
+  cv::Mat inner;
+  cv::erode(area_mask, inner,
+            cv::getStructuringElement(cv::MORPH_RECT,
+                                      cv::Size(2 * kToplessInset + 1, 2 * kToplessInset + 1)),
+            cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
   std::vector<char> mapped = aerial.seenMask();
-  const int inset = kToplessInset;
-  for (int row = inset; row < height - inset; ++row) {
-    for (int column = inset; column < width - inset; ++column) {
+  for (int row = 0; row < height; ++row) {
+    const uchar* line = inner.ptr<uchar>(row);
+    for (int column = 0; column < width; ++column) {
       const std::size_t i = static_cast<std::size_t>(row) * width + column;
-      if (!mapped[i] || !area[i] || aerial.hasTop(column, row) || aerial.tooClose(column, row))
-        continue;
-      bool inside = true;
-      for (int r = row - inset; r <= row + inset && inside; ++r) {
-        for (int c = column - inset; c <= column + inset && inside; ++c)
-          inside = area[static_cast<std::size_t>(r) * width + c] != 0;
-      }
-      if (inside) mapped[i] = 0;
+      if (mapped[i] && line[column] && !aerial.hasTop(column, row) && !aerial.tooClose(column, row))
+        mapped[i] = 0;
     }
   }
   return mapped;
