@@ -21,7 +21,7 @@ struct PlanningParams {
   double min_distance_ugv = 1.0;  ///< C_G
   double min_distance_mav = 1.0;  ///< C_Q
   double distance_floor = 0.5;    ///< D is clamped below to this
-  double join_gain = 1.0;         ///< the ha term's gain, m² (the paper: 1)
+  double join_gain = 0.001;       ///< the ha term's gain, m² (the paper: 1; see formulation.md)
   bool relaxed = false;           ///< planner.constraints = relaxed
   /// Height assumed for an elevated cell that no cloud point has measured yet (the line of
   /// sight passes over it only above this): office desks and tables are 0.72-0.75 m.
