@@ -306,7 +306,7 @@ void Exploration::noteCandidates(Team& team, const FrontierSet& frontiers,
   record.mav_candidates = frontiers.mav.size();
   record.unreachable = frontiers.unreachable;
   team.last_frontiers = frontiers;
-  team.done = frontiers.empty();
+  team.done = nothingLeft(frontiers, *fleet_, team.members);
   completed_ = teams_->allDone();
   last_frontiers_ = teams_->lastFrontiers();
   if (team.done) record.status = completed_ ? "complete" : "team done";

@@ -153,6 +153,17 @@ PlanningPositions planningPositions(TeamMap& map, const robots::Fleet& fleet,
   return positions;
 }
 
+bool nothingLeft(const FrontierSet& frontiers, const robots::Fleet& fleet,
+                 const std::vector<int>& members) {
+  if (!frontiers.empty()) return false;
+  if (frontiers.unreachable == 0) return true;
+  return std::none_of(members.begin(), members.end(), [&](int i) {
+    const robots::Agent& agent = *fleet.agents()[static_cast<std::size_t>(i)];
+    return agent.kind() == robots::RobotKind::Mav &&
+           agent.state().role == robots::MavRole::Active;
+  });
+}
+
 bool Exclusion::excludes(const Candidate& candidate) const {
   for (const Cooldown& c : cooldowns) {
     if (c.kind == candidate.kind && (c.position - candidate.position).norm() <= failure_radius)

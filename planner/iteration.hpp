@@ -78,6 +78,14 @@ std::vector<Candidate> heldTargets(const std::vector<Task>& tasks, const std::ve
 /// `frontiers` without the candidates `exclusion` leaves out (order kept).
 FrontierSet withoutExcluded(const FrontierSet& frontiers, const Exclusion& exclusion);
 
+/// Whether a team whose iteration found `frontiers` has nothing left to explore: no candidate
+/// any of its agents can reach, and either none that no agent can reach or no active MAV among
+/// `members` (fleet indices). What a MAV can reach follows from where it hovers, so an active MAV
+/// in a pocket that its team's map closed finds nothing for a while; a passive one rides with
+/// its UGV, and then unreachable candidates are the map's, not a moment's.
+bool nothingLeft(const FrontierSet& frontiers, const robots::Fleet& fleet,
+                 const std::vector<int>& members);
+
 /// The members (fleet indices, scene order) free to take part in an instance: those without a
 /// task, but not a passive MAV whose UGV is busy (it follows that UGV) or that has no UGV.
 std::vector<int> freeAgents(const robots::Fleet& fleet, const std::vector<Task>& tasks,

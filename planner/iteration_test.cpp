@@ -130,6 +130,22 @@ TEST_CASE("free agents: no task, and a passive MAV only while its UGV is free") 
   CHECK(planner::freeAgents(room.fleet, room.tasks, everyone) == std::vector<int>{2});
 }
 
+TEST_CASE("nothing is left when nothing is reachable, unless an active MAV may be in a pocket") {
+  Room room;
+  const std::vector<int> everyone = {0, 1, 2};
+  planner::FrontierSet frontiers;
+  CHECK(planner::nothingLeft(frontiers, room.fleet, everyone));
+  frontiers.unreachable = 3;  // the passive MAV rides with its UGV: the map's, not a moment's
+  CHECK(planner::nothingLeft(frontiers, room.fleet, everyone));
+  room.fleet.flyTo(1, {{3.0, 3.0, 1.5}});  // active: what it reaches follows where it hovers
+  CHECK_FALSE(planner::nothingLeft(frontiers, room.fleet, everyone));
+  CHECK(planner::nothingLeft(frontiers, room.fleet, {0, 2}));  // a team without it
+  frontiers.unreachable = 0;
+  CHECK(planner::nothingLeft(frontiers, room.fleet, everyone));
+  frontiers.mav.push_back(candidate(planner::CandidateKind::Mav, 3.0, 3.0));
+  CHECK_FALSE(planner::nothingLeft(frontiers, room.fleet, everyone));
+}
+
 TEST_CASE("the instance's agents: roles, partners as instance indices, planning positions") {
   Room room;
   const std::vector<Eigen::Vector2d> positions = {{1.0, 1.0}, {1.1, 2.4}, {4.0, 1.0}};

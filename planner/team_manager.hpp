@@ -39,7 +39,7 @@ struct Team {
   std::unique_ptr<TeamMap> map;
   std::vector<Cooldown> cooldowns;  ///< the targets it leaves out for a while
   FrontierSet last_frontiers;       ///< the candidates of its last iteration
-  bool done = false;                ///< its last iteration found no candidate
+  bool done = false;                ///< its last iteration found nothing left (nothingLeft)
   double next_plan_time = 0.5;      ///< its next iteration not before (the first scans first)
   double last_iteration_time = -1.0;
   bool someone_freed = true;  ///< an agent became free since its last iteration
