@@ -308,7 +308,11 @@ TeamAllocation allocate(TeamMap& map, FrontierSet& offered,
                         IterationRecord& record) {
   TeamAllocation result;
   record.agents = static_cast<int>(agents.size());
-  if (agents.empty() || offered.empty()) {
+  // With no candidate left an active MAV still has a choice: to join a UGV (the ha term).
+  const bool active_mav = std::any_of(agents.begin(), agents.end(), [](const AllocationAgent& a) {
+    return a.role == AgentRole::ActiveMav;
+  });
+  if (agents.empty() || (offered.empty() && !active_mav)) {
     result.instance.agents = agents;
     result.allocation = emptyAllocation(result.instance);
     if (record.status.empty()) record.status = agents.empty() ? "busy" : "nothing";
