@@ -34,6 +34,18 @@ std::vector<Eigen::Vector3d> flightWaypoints(const std::vector<Eigen::Vector2d>&
   return flight;
 }
 
+namespace {
+
+// The length of a polyline, m.
+template <typename Point>
+double polylineLength(const std::vector<Point>& path) {
+  double length = 0.0;
+  for (std::size_t k = 1; k < path.size(); ++k) length += (path[k] - path[k - 1]).norm();
+  return length;
+}
+
+}  // namespace
+
 Dispatcher::Dispatcher(robots::Fleet& fleet, std::vector<Task>& tasks, double flight_altitude,
                        double now)
     : fleet_(fleet), tasks_(tasks), altitude_(flight_altitude), now_(now) {}
@@ -84,6 +96,8 @@ bool Dispatcher::drive(int f, const Eigen::Vector2d& from, const PlanningGrid& s
   if (path.empty()) path = pathWithMargin(space, from, to);
   if (path.empty()) return false;
   path.front() = agents[static_cast<std::size_t>(f)]->pose().translation().head<2>();
+  tasks_[static_cast<std::size_t>(f)].travel_time =
+      polylineLength(path) / agents[static_cast<std::size_t>(f)]->ugvBody().params().max_speed;
   fleet_.driveTo(f, path);
   return true;
 }
@@ -97,6 +111,10 @@ bool Dispatcher::fly(int f, const Eigen::Vector2d& from, const PlanningGrid& spa
   std::vector<Eigen::Vector3d> flight = flightWaypoints(path, altitude_, offset);
   if (flight.empty()) flight.push_back(Eigen::Vector3d(from.x(), from.y(), altitude_) + offset);
   task.goal = flight.back();
+  const robots::Agent& agent = *fleet_.agents()[static_cast<std::size_t>(f)];
+  std::vector<Eigen::Vector3d> legs = {agent.pose().translation()};
+  legs.insert(legs.end(), flight.begin(), flight.end());
+  task.travel_time = polylineLength(legs) / agent.mavBody().params().max_speed;
   fleet_.flyTo(f, flight);
   return true;
 }
@@ -122,10 +140,23 @@ int Dispatcher::joins(const std::vector<int>& fleet_of, const std::vector<Alloca
     Task& task = tasks_[static_cast<std::size_t>(f)];
     task.kind = Task::Kind::Join;
     task.sent = now_;
+    task.travel_time = 0.0;
     task.collisions = agent.state().collisions;
     ++joins;
   }
   return joins;
+}
+
+bool Dispatcher::rejoin(int agent, const Eigen::Vector2d& from, const PlanningGrid& space) {
+  const robots::Agent& mav = *fleet_.agents()[static_cast<std::size_t>(agent)];
+  const int ugv = mav.state().partner;
+  if (ugv < 0) return false;
+  const Eigen::Vector2d to =
+      fleet_.agents()[static_cast<std::size_t>(ugv)]->pose().translation().head<2>();
+  const std::vector<Eigen::Vector2d> path = pathWithMargin(space, from, to);
+  if (path.empty()) return false;
+  fleet_.rejoinPartner(agent, flightWaypoints(path, altitude_, estimateOffset(agent)));
+  return true;
 }
 
 }  // namespace ugvmav::planner

@@ -58,6 +58,10 @@ class Dispatcher {
   /// stays active. Returns how many were sent.
   int joins(const std::vector<int>& fleet_of, const std::vector<AllocationAgent>& agents,
             const Allocation& allocation, const PlanningSpaces& spaces);
+  /// Sends passive MAV `agent`, which lost its UGV, back to where that UGV is now on a path over
+  /// `space` from `from` (its planning position, world, m); it trails the UGV from there
+  /// (robots::Fleet::rejoinPartner). Its task is left as it is. False when there is no path.
+  bool rejoin(int agent, const Eigen::Vector2d& from, const PlanningGrid& space);
 
  private:
   /// Drives UGV `agent` from `from` to its task's target; false when there is no path.

@@ -205,6 +205,34 @@ TEST_CASE("the allocated agents are sent: the UGV drives, the MAV flies, and lat
   CHECK(room.tasks[1].kind == planner::Task::Kind::None);
 }
 
+TEST_CASE("a passive MAV that lost its UGV is sent back round the wall between them") {
+  Room room;
+  // A wall at x = 3 m with a gap at y 3.2-4 m; the UGV at (1, 1), the MAV planning from (5, 1)
+  // beyond the wall.
+  for (int r = 0; r < 32; ++r) room.spaces.mav.open[static_cast<std::size_t>(r) * 60 + 30] = 0;
+  const robots::Agent& mav = *room.fleet.agents()[1];
+  planner::Dispatcher dispatch(room.fleet, room.tasks, 1.5, 3.0);
+  REQUIRE(mav.state().role == robots::MavRole::Passive);
+  CHECK(dispatch.rejoin(1, {5.0, 1.0}, room.spaces.mav));
+  CHECK(mav.state().rejoins == 1);
+  CHECK(mav.state().role == robots::MavRole::Passive);
+  CHECK(mav.state().partner == 0);
+  CHECK(room.tasks[1].kind == planner::Task::Kind::None);
+  const std::vector<Eigen::Vector3d>& flight = mav.state().flight_path;
+  REQUIRE(!flight.empty());
+  CHECK((flight.back().head<2>() - Eigen::Vector2d(1.0, 1.0)).norm() < 1e-9);  // the UGV
+  bool through_gap = false;
+  for (const Eigen::Vector3d& waypoint : flight) {
+    CHECK(waypoint.z() == 1.5);
+    through_gap = through_gap || waypoint.y() > 3.2;
+  }
+  CHECK(through_gap);
+  // The gap closed: no path, nothing sent.
+  closeColumn(room.spaces.mav, 30);
+  CHECK(!dispatch.rejoin(1, {5.0, 1.0}, room.spaces.mav));
+  CHECK(mav.state().rejoins == 1);
+}
+
 TEST_CASE("an allocated agent without a path is failed with its task set") {
   Room room;
   closeColumn(room.spaces.ugv, 30);  // a wall at x = 3 m for the UGV only

@@ -4,11 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "planner/dispatch.hpp"
-#include "world/numeric.hpp"
 #include "sensors/mounts.hpp"
+#include "world/numeric.hpp"
 
 namespace ugvmav::planner {
 namespace {
@@ -68,6 +69,7 @@ Exploration::Exploration(world::Scene scene, const sensors::SensorConfig& sensor
   std::vector<int> partners;
   for (std::size_t i = 0; i < agents; ++i) partners.push_back(fleet_->agents()[i]->state().partner);
   tasks_.resize(agents);
+  rejoin_tried_.assign(agents, -std::numeric_limits<double>::infinity());
   // The truth F and A over the map's cells.
   const OccupancyGrid& grid = map->grid();
   const world::GroundTruth truth =
@@ -189,7 +191,7 @@ void Exploration::updateTasks() {
     Task& task = tasks_[i];
     if (task.kind == Task::Kind::None) continue;
     const int index = static_cast<int>(i);
-    const bool late = now - task.sent > config_.exploration.iteration_timeout;
+    const bool late = now - task.sent > config_.exploration.iteration_timeout + task.travel_time;
     if (task.kind == Task::Kind::Drive) {
       const robots::FollowStatus status = agent.follower().status();
       if (status == robots::FollowStatus::Arrived) {
@@ -224,6 +226,31 @@ void Exploration::updateTasks() {
       task.kind = Task::Kind::None;
       teams_->teamOf(index).someone_freed = true;
     }
+  }
+}
+
+void Exploration::rejoinLostFollowers() {
+  const double now = fleet_->time();
+  const auto& agents = fleet_->agents();
+  for (std::size_t i = 0; i < agents.size(); ++i) {
+    const robots::Agent& mav = *agents[i];
+    if (mav.kind() != robots::RobotKind::Mav || mav.state().role != robots::MavRole::Passive ||
+        mav.state().partner < 0 || !mav.state().flight_path.empty() ||
+        tasks_[i].kind != Task::Kind::None || now - rejoin_tried_[i] < kRejoinRetry)
+      continue;
+    // Taking off (below flight altitude) it cannot hear what stands round it yet.
+    if (mav.pose().translation().z() < config_.mapping.flight_altitude - kRejoinHeightMargin)
+      continue;
+    const Eigen::Vector2d estimate = estimatedPosition(mav).head<2>();
+    const Eigen::Vector2d ugv =
+        agents[static_cast<std::size_t>(mav.state().partner)]->pose().translation().head<2>();
+    if ((estimate - ugv).norm() <= config_.exploration.rejoin_distance) continue;
+    rejoin_tried_[i] = now;
+    const TeamMap& map = *teams_->teamOf(static_cast<int>(i)).map;
+    const std::vector<char> space = map.mavTraversable();
+    Dispatcher dispatch(*fleet_, tasks_, config_.mapping.flight_altitude, now);
+    dispatch.rejoin(static_cast<int>(i), nearestOpen(map.grid(), space, estimate, kMavSnapRadius),
+                    coarsen(map.grid(), space, config_.planning.resolution));
   }
 }
 
@@ -267,8 +294,12 @@ void Exploration::plan(Team& team) {
   const std::vector<int> fleet_of =
       team.done ? std::vector<int>{} : freeAgents(*fleet_, tasks_, team.members);
   const std::vector<AllocationAgent> agents = allocationAgents(*fleet_, fleet_of, positions.of);
-  const TeamAllocation allocated = allocate(map, offered, agents, config_, sensors_.defaults.marker,
-                                            world::kMavDimensions.height, record);
+  TeamAllocation allocated = allocate(map, offered, agents, config_, sensors_.defaults.marker,
+                                      world::kMavDimensions.height, record);
+  if (config_.exploration.replan == ReplanPolicy::AllArrived)
+    record.held_back =
+        holdBackLongTrips(allocated.instance, allocated.allocation, config_.exploration.long_trip,
+                          config_.exploration.long_trip_ratio);
   recorder_->countAllocation(allocated.allocation.status, record.violations);
 
   // Send the goals: first the agents sent to targets (MAVs leave their UGVs), then the joins.
@@ -306,7 +337,17 @@ void Exploration::noteCandidates(Team& team, const FrontierSet& frontiers,
   record.mav_candidates = frontiers.mav.size();
   record.unreachable = frontiers.unreachable;
   team.last_frontiers = frontiers;
-  team.done = nothingLeft(frontiers, *fleet_, team.members);
+  // Nothing reachable: done unless an active MAV may leave a pocket (nothingLeft), and then once
+  // that has lasted planner.unreachable_wait (it may never leave it).
+  const double now = fleet_->time();
+  if (!frontiers.empty()) {
+    team.nothing_reachable_since = -1.0;
+  } else if (team.nothing_reachable_since < 0.0) {
+    team.nothing_reachable_since = now;
+  }
+  team.done = nothingLeft(frontiers, *fleet_, team.members) ||
+              (frontiers.empty() &&
+               now - team.nothing_reachable_since >= config_.exploration.unreachable_wait - 1e-9);
   completed_ = teams_->allDone();
   last_frontiers_ = teams_->lastFrontiers();
   if (team.done) record.status = completed_ ? "complete" : "team done";
@@ -360,6 +401,7 @@ StopReason Exploration::run(const std::function<bool()>& should_stop,
     if (progress && step % progress_steps == 0 && step > 0) progress();
     if (should_stop && should_stop()) return stop_reason_ = StopReason::Interrupted;
     updateTasks();
+    if (step % progress_steps == 0) rejoinLostFollowers();
     std::vector<Team>& teams = teams_->teams();
     if (std::any_of(teams.begin(), teams.end(), due)) {
       if (config_.teams.distributed)

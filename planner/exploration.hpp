@@ -85,6 +85,11 @@ struct TeamView {
 };
 
 /// One exploration run over a scene.
+/// Seconds between two attempts to send a passive MAV back to the UGV it lost.
+inline constexpr double kRejoinRetry = 5.0;
+/// How far below flight altitude a passive MAV may be and still be sent back to its UGV, m.
+inline constexpr double kRejoinHeightMargin = 0.2;
+
 class Exploration {
  public:
   /// Called after every planning iteration with what it allocated.
@@ -147,6 +152,11 @@ class Exploration {
   bool planningDue(const Team& team) const;
   /// Frees the agents that arrived, got stuck or ran out of time (every physics step).
   void updateTasks();
+  /// Sends each passive MAV at flight altitude that lost its UGV (farther than
+  /// planner.rejoin_distance from it, no approach being flown, not tried in the last
+  /// kRejoinRetry s) back to it on a path over its team's MAV traversable space (from its
+  /// estimate; none when there is no path).
+  void rejoinLostFollowers();
   void fail(int agent, const std::string& reason);
   void arrived(int agent);
 
@@ -159,6 +169,7 @@ class Exploration {
   std::unique_ptr<TeamManager> teams_;
   std::unique_ptr<RunRecorder> recorder_;
   std::vector<Task> tasks_;  ///< per agent
+  std::vector<double> rejoin_tried_;  ///< per agent: s of its last rejoin attempt (-inf: none)
   std::vector<IterationObserver> observers_;
   FrontierSet last_frontiers_;
   bool completed_ = false;  ///< no team has a candidate left

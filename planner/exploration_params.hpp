@@ -19,12 +19,24 @@ struct ExplorationParams {
   ReplanPolicy replan = ReplanPolicy::AllArrived;
   AllocatorKind allocator = AllocatorKind::Ip;
   double max_sim_time = 1800.0;
-  /// An agent that has not reached its target this long after it was sent counts as stuck.
+  /// An agent that has not reached its target this long after its path would take at its top
+  /// speed counts as stuck (timed out).
   double iteration_timeout = 60.0;
   /// A target that got an agent stuck is not offered again for this long.
   double stuck_cooldown = 60.0;
   /// Simulation run between iterations that sent nobody anywhere.
   double idle_wait = 2.0;
+  /// A team whose iterations found no reachable candidate for this long, s, is done even while
+  /// an active MAV of it might still find one (nothingLeft): it may be stranded for good.
+  double unreachable_wait = 60.0;
+  /// all_arrived: an agent's trip longer than this, m, and than long_trip_ratio times every other
+  /// agent's trip of the iteration waits for the next one (holdBackLongTrips).
+  double long_trip = 10.0;
+  double long_trip_ratio = 3.0;
+  /// A passive MAV at flight altitude further than this from its UGV, m, has lost it: it flies a
+  /// planned path back to it (Exploration::rejoinLostFollowers). Beyond the 6.8 m of the UGV's
+  /// trail it looks along; a MAV merely lagging is nearer.
+  double rejoin_distance = 6.0;
   /// A MAV has arrived within this of its target (horizontally and vertically).
   double mav_arrival_tolerance = 0.35;
   /// A MAV's sonar readings and passive depth frames join the maps only while it has flown at

@@ -153,6 +153,66 @@ PlanningPositions planningPositions(TeamMap& map, const robots::Fleet& fleet,
   return positions;
 }
 
+int holdBackLongTrips(const AllocationInstance& instance, Allocation& allocation, double long_trip,
+                      double ratio) {
+  const std::size_t n = instance.agents.size();
+  // Each agent's trip this iteration, m (negative: sent nowhere).
+  std::vector<double> trip(n, -1.0);
+  for (std::size_t a = 0; a < n; ++a) {
+    const int target = allocation.target[a], helper = allocation.helper[a];
+    if (target >= 0) {
+      trip[a] = instance.distance[a][static_cast<std::size_t>(target)];
+    } else if (helper >= 0 && instance.agents[a].role == AgentRole::ActiveMav) {
+      trip[a] = instance.agent_distance[a][static_cast<std::size_t>(helper)];
+    }
+  }
+  const Allocation allotted = allocation;
+  int held = 0;
+  auto holdBack = [&](std::size_t a) {
+    allocation.target[a] = -1;
+    allocation.helper[a] = -1;
+    ++held;
+  };
+  for (std::size_t a = 0; a < n; ++a) {
+    if (allotted.target[a] < 0 || !(trip[a] > long_trip)) continue;
+    double others = -1.0;
+    for (std::size_t b = 0; b < n; ++b) {
+      if (b != a) others = std::max(others, trip[b]);
+    }
+    if (others >= 0.0 && trip[a] > ratio * others) holdBack(a);
+  }
+  if (held == 0) return 0;
+  // A MAV whose target a held UGV was to watch from its own target is held too (one at a time,
+  // in agent order, while that removes a violation; a held UGV stays, which may let it watch
+  // from where it stands instead).
+  std::size_t left = violations(instance, allocation).size();
+  for (std::size_t a = 0; a < n && left > 0; ++a) {
+    if (instance.agents[a].role == AgentRole::Ugv || allocation.target[a] < 0) continue;
+    const int target = allocation.target[a], helper = allocation.helper[a];
+    allocation.target[a] = -1;
+    allocation.helper[a] = -1;
+    const std::size_t now_left = violations(instance, allocation).size();
+    if (now_left < left) {
+      left = now_left;
+      ++held;
+    } else {
+      allocation.target[a] = target;
+      allocation.helper[a] = helper;
+    }
+  }
+  // Keep the solver's allocation if a row is still violated (fewer y and z never break one) or
+  // nobody would be sent anywhere (the iteration would count every target a failure).
+  bool sent = false;
+  for (std::size_t a = 0; a < n; ++a)
+    sent = sent || allocation.target[a] >= 0 ||
+           (allocation.helper[a] >= 0 && instance.agents[a].role == AgentRole::ActiveMav);
+  if (left > 0 || !sent) {
+    allocation = allotted;
+    return 0;
+  }
+  return held;
+}
+
 bool nothingLeft(const FrontierSet& frontiers, const robots::Fleet& fleet,
                  const std::vector<int>& members) {
   if (!frontiers.empty()) return false;

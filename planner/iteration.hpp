@@ -86,6 +86,16 @@ FrontierSet withoutExcluded(const FrontierSet& frontiers, const Exclusion& exclu
 bool nothingLeft(const FrontierSet& frontiers, const robots::Fleet& fleet,
                  const std::vector<int>& members);
 
+/// Under the all_arrived policy the team waits for its slowest agent, so an agent sent to a
+/// target farther than `long_trip` (its path length D, m) and more than `ratio` times the longest
+/// trip of any other agent sent this iteration (to a target, or an active MAV to a UGV it joins)
+/// is held back: it stays (a UGV waits, an active MAV hovers, a passive one keeps following; its
+/// helper is dropped with it), and the next iteration, when the others have arrived, allots it
+/// again. A MAV whose visibility needed a held UGV at its target is held with it. Nothing is held
+/// back when no other agent is sent. Returns how many were; the allocation stays feasible.
+int holdBackLongTrips(const AllocationInstance& instance, Allocation& allocation, double long_trip,
+                      double ratio);
+
 /// The members (fleet indices, scene order) free to take part in an instance: those without a
 /// task, but not a passive MAV whose UGV is busy (it follows that UGV) or that has no UGV.
 std::vector<int> freeAgents(const robots::Fleet& fleet, const std::vector<Task>& tasks,

@@ -146,6 +146,87 @@ TEST_CASE("nothing is left when nothing is reachable, unless an active MAV may b
   CHECK_FALSE(planner::nothingLeft(frontiers, room.fleet, everyone));
 }
 
+TEST_CASE("a long trip waits while the others' are short, not when it is the only one") {
+  // ugv0 stays where it watches m1's target 0 (1 m away); ugv2 drives 1 m to target 2, from
+  // where m3's target 1, 35 m from m3, is seen.
+  planner::AllocationInstance instance;
+  instance.agents = {{"ugv0", planner::AgentRole::Ugv, {0, 0}, -1},
+                     {"m1", planner::AgentRole::ActiveMav, {1, 0}, -1},
+                     {"ugv2", planner::AgentRole::Ugv, {30, 0}, -1},
+                     {"m3", planner::AgentRole::ActiveMav, {0, 1}, -1}};
+  instance.targets = {{true, {2, 0}, 0.4},
+                      {true, {35, 0}, 0.2},
+                      {false, {31, 0}, 0.01},
+                      {false, {0, 3}, 0.01}};
+  const double inf = planner::AllocationInstance::kUnreachable;
+  instance.distance = {{inf, inf, inf, 3.0},
+                       {1.0, 34.0, inf, inf},
+                       {inf, inf, 1.0, inf},
+                       {2.0, 35.0, inf, inf}};
+  instance.agent_distance.assign(4, std::vector<double>(4, inf));
+  instance.cf = {{0, 0}};
+  instance.ff = {{2, 1}};
+  planner::Allocation allocation;
+  allocation.target = {-1, 0, 2, 1};
+  allocation.helper = {-1, -1, -1, -1};
+  REQUIRE(planner::violations(instance, allocation).empty());
+  planner::Allocation held = allocation;
+  CHECK(planner::holdBackLongTrips(instance, held, 10.0, 3.0) == 1);
+  CHECK(held.target == std::vector<int>{-1, 0, 2, -1});
+  // Not when its trip is within the ratio of another's (ugv2 drives 31 m) ...
+  instance.distance[2][2] = 31.0;
+  held = allocation;
+  CHECK(planner::holdBackLongTrips(instance, held, 10.0, 3.0) == 0);
+  // ... nor within long_trip, nor when nobody else is sent anywhere.
+  instance.distance[2][2] = 1.0;
+  held = allocation;
+  CHECK(planner::holdBackLongTrips(instance, held, 40.0, 3.0) == 0);
+  planner::Allocation alone = allocation;
+  alone.target = {-1, -1, -1, 1};
+  alone.helper = {-1, -1, -1, -1};
+  instance.ff.push_back({2, 1});
+  instance.cf.push_back({2, 1});  // ugv2 sees m3's target from where it stands
+  REQUIRE(planner::violations(instance, alone).empty());
+  held = alone;
+  CHECK(planner::holdBackLongTrips(instance, held, 10.0, 3.0) == 0);
+  // A UGV's long trip waits too, and with it the MAV it was to watch from there: ugv2 drives
+  // 31 m while ugv0 drives 3 m and m1 flies 1 m.
+  instance.distance[2][2] = 31.0;
+  instance.distance[3][1] = 2.0;
+  instance.cf = {{2, 0}};  // m1's target is seen by ugv2 where it stands, or ...
+  instance.ff = {{2, 1}};  // ... m3's from ugv2's target
+  allocation.target = {3, 0, 2, 1};
+  REQUIRE(planner::violations(instance, allocation).size() == 1);  // m1 unseen: ugv2 leaves
+  allocation.target = {3, -1, 2, 1};
+  REQUIRE(planner::violations(instance, allocation).empty());
+  held = allocation;
+  CHECK(planner::holdBackLongTrips(instance, held, 10.0, 3.0) == 2);
+  CHECK(held.target == std::vector<int>{3, -1, -1, -1});
+  // A held UGV stays, and where it stands it sees m1's target: m1 keeps it.
+  allocation.target = {3, -1, 2, -1};
+  planner::Allocation with_m1 = allocation;
+  with_m1.target = {3, 0, -1, -1};
+  REQUIRE(planner::violations(instance, with_m1).empty());
+  held = allocation;
+  CHECK(planner::holdBackLongTrips(instance, held, 10.0, 3.0) == 1);
+  CHECK(held.target == std::vector<int>{3, -1, -1, -1});
+  // A passive MAV's long trip waits with its helper; a join counts as the other's trip.
+  instance.distance[2][2] = 1.0;
+  instance.distance[3][1] = 35.0;
+  instance.cf = {{0, 1}};
+  instance.ff.clear();
+  instance.agents[3].role = planner::AgentRole::PassiveMav;
+  instance.agents[3].partner = 0;
+  instance.agent_distance[1][2] = 2.0;
+  allocation.target = {-1, -1, -1, 1};
+  allocation.helper = {-1, 2, -1, 0};
+  REQUIRE(planner::violations(instance, allocation).empty());
+  held = allocation;
+  CHECK(planner::holdBackLongTrips(instance, held, 10.0, 3.0) == 1);
+  CHECK(held.target == std::vector<int>{-1, -1, -1, -1});
+  CHECK(held.helper == std::vector<int>{-1, 2, -1, -1});
+}
+
 TEST_CASE("the instance's agents: roles, partners as instance indices, planning positions") {
   Room room;
   const std::vector<Eigen::Vector2d> positions = {{1.0, 1.0}, {1.1, 2.4}, {4.0, 1.0}};

@@ -18,6 +18,9 @@ struct Task {
   Eigen::Vector3d goal = Eigen::Vector3d::Zero();  ///< Fly: the true-frame end of its path, m
   double sent = 0.0;                               ///< when it was sent, s of simulation
   int collisions = 0;                              ///< the agent's collisions when it was sent
+  /// Drive, Fly: the length of the path it was given over its top speed, s (it times out
+  /// planner.iteration_timeout after that).
+  double travel_time = 0.0;
   /// Drive or Fly: it holds a target (the team's other agents keep away from it).
   bool toTarget() const { return kind == Kind::Drive || kind == Kind::Fly; }
 };

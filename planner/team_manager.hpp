@@ -40,6 +40,8 @@ struct Team {
   std::vector<Cooldown> cooldowns;  ///< the targets it leaves out for a while
   FrontierSet last_frontiers;       ///< the candidates of its last iteration
   bool done = false;                ///< its last iteration found nothing left (nothingLeft)
+  /// s of simulation since which its iterations found no reachable candidate, -1 while they do
+  double nothing_reachable_since = -1.0;
   double next_plan_time = 0.5;      ///< its next iteration not before (the first scans first)
   double last_iteration_time = -1.0;
   bool someone_freed = true;  ///< an agent became free since its last iteration

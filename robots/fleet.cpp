@@ -244,6 +244,17 @@ void Fleet::joinPartner(int mav_index, int ugv_index,
   transitions_.push_back({time(), mav.name(), before, MavRole::Passive, ugv.name()});
 }
 
+void Fleet::rejoinPartner(int mav_index, const std::vector<Eigen::Vector3d>& approach) {
+  Agent& mav = *agents_.at(static_cast<std::size_t>(mav_index));
+  if (mav.kind() != RobotKind::Mav || mav.state_.role != MavRole::Passive || mav.state_.partner < 0)
+    throw std::invalid_argument(mav.name() + " is not a passive MAV with a UGV to rejoin");
+  const Agent& ugv = *agents_[static_cast<std::size_t>(mav.state_.partner)];
+  mav.state_.flight_path = approach;
+  mav.state_.flight_left = 0;
+  ++mav.state_.rejoins;
+  trails_[static_cast<std::size_t>(mav.state_.partner)] = {ugv.ugv_->position()};
+}
+
 void Fleet::onMeasurement(std::function<void(const Measurement&)> observer) {
   observers_.push_back(std::move(observer));
 }

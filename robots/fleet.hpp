@@ -108,6 +108,7 @@ struct AgentState {
   /// robot it sensed, times it began to yield to another robot, and times a blocked path made it
   /// give up its goal so that the planner re-routes it.
   int safety_stops = 0, yields = 0, reroutes = 0;
+  int rejoins = 0;  ///< passive MAVs: times it lost its UGV and was sent back to it on a path
 };
 
 /// One robot in the fleet: its spec, its body, its mounted sensors with their random streams,
@@ -190,6 +191,11 @@ class Fleet {
   /// followed by another passive MAV is refused (std::invalid_argument). The MAV first flies
   /// `approach` (3D waypoints, world, m; e.g. a path to where the UGV is), then trails the UGV.
   void joinPartner(int mav, int ugv, const std::vector<Eigen::Vector3d>& approach = {});
+  /// Sends a passive MAV that lost its UGV back to it: it flies `approach` (3D waypoints, world,
+  /// m; a path to where the UGV is now), then trails the UGV from there (the trail restarts at
+  /// the UGV's position). Counted in its state's `rejoins`. Anything but a passive MAV with a
+  /// partner is refused (std::invalid_argument).
+  void rejoinPartner(int mav, const std::vector<Eigen::Vector3d>& approach);
   /// Called with every measurement as it is taken.
   void onMeasurement(std::function<void(const Measurement&)> observer);
   /// What a team's map knows round a point: the occupied cells within `reach` (m) of `centre`

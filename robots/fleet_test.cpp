@@ -124,6 +124,14 @@ TEST_CASE("role changes happen on command, are recorded, and a UGV takes one pas
   CHECK(setup.fleet.transitions()[0].to == robots::MavRole::Active);
   CHECK(setup.fleet.transitions()[1].partner == "ugv1");
   CHECK(setup.fleet.agents()[mav1]->state().role == robots::MavRole::Passive);
+  // Sent back to it on a path: the approach is set, counted, and no role changes.
+  setup.fleet.rejoinPartner(mav1, {{5.0, 7.0, 2.0}});
+  CHECK(setup.fleet.agents()[mav1]->state().rejoins == 1);
+  CHECK(setup.fleet.agents()[mav1]->state().flight_path.size() == 1);
+  CHECK(setup.fleet.transitions().size() == 2);
+  CHECK_THROWS_WITH(setup.fleet.rejoinPartner(ugv1, {}), Catch::Contains("not a passive MAV"));
+  setup.fleet.flyTo(mav1, {{6.0, 7.0, 2.0}});
+  CHECK_THROWS_WITH(setup.fleet.rejoinPartner(mav1, {}), Catch::Contains("not a passive MAV"));
 }
 
 TEST_CASE("the same scene and commands give the same trajectories") {

@@ -161,6 +161,7 @@ TEST_CASE(
         nlohmann::json::parse(readFile(stem.string() + ".solution.json"));
     CHECK(solution.contains("objective"));
     CHECK(solution.contains("status"));
+    CHECK(solution.contains("held_back"));
   }
   CHECK(instances > 5);
 }

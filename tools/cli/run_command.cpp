@@ -108,6 +108,7 @@ class IterationOutputs {
       nlohmann::json solution = allocationJson(instance, allocation);
       solution["objective"] = planner::objective(instance, allocation);
       solution["status"] = allocation.status;
+      solution["held_back"] = record.held_back;
       world::writeFileAtomically(instances_ / (number + ".solution.json"), solution.dump(2) + "\n");
     }
   }

@@ -209,20 +209,23 @@ std::string iterationsCsv(const planner::Exploration& exploration) {
   const std::vector<planner::IterationRecord>& records = exploration.iterations();
   std::string csv =
       "iteration,sim_time_s,ugv_candidates,passive_mav_candidates,mav_candidates,unreachable,"
-      "viewpoints,agents,sent,joins,status,objective,nodes,violations,coverage_F,coverage_A,"
-      "map_error_F,distance_total_m,collisions,safety_stops,yields,reroutes,role_transitions,ip_fallbacks,mav_pose_error_m,"
+      "viewpoints,agents,sent,joins,held_back,status,objective,nodes,violations,coverage_F,"
+      "coverage_A,map_error_F,distance_total_m,collisions,safety_stops,yields,reroutes,"
+      "role_transitions,ip_fallbacks,mav_pose_error_m,"
       "mapping_ms,frontiers_ms,distances_ms,visibility_ms,allocation_ms,partitioning_ms,frontiers_"
       "ugv_ms,frontiers_cloud_ms,"
       "frontiers_aerial_ms,team,ugv_spread_m,partition_events,merge_events,teams\n";
   for (const planner::IterationRecord& r : records) {
     csv += fmt::format(
-        "{},{:.3f},{},{},{},{},{},{},{},{},{},{:.6g},{},{},{:.5f},{:.5f},{:.5f},{:.3f},{},{},{},{},{},{},"
+        "{},{:.3f},{},{},{},{},{},{},{},{},{},{},{:.6g},{},{},{:.5f},{:.5f},{:.5f},{:.3f},{},"
+        "{},{},{},{},{},"
         "{:.4f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{},{:.3f},{},{},"
         "{}\n",
         r.index, r.sim_time, r.ugv_candidates, r.passive_mav_candidates, r.mav_candidates,
-        r.unreachable, r.viewpoints, r.agents, r.sent, r.joins, r.status, r.objective, r.nodes,
-        r.violations, r.coverage_F, r.coverage_A, r.map_error_F, r.distance_total, r.collisions,
-        r.safety_stops, r.yields, r.reroutes, r.role_transitions, r.ip_fallbacks, r.mav_pose_error, r.times.mapping, r.times.frontiers,
+        r.unreachable, r.viewpoints, r.agents, r.sent, r.joins, r.held_back, r.status,
+        r.objective, r.nodes, r.violations, r.coverage_F, r.coverage_A, r.map_error_F,
+        r.distance_total, r.collisions, r.safety_stops, r.yields, r.reroutes, r.role_transitions,
+        r.ip_fallbacks, r.mav_pose_error, r.times.mapping, r.times.frontiers,
         r.times.distances, r.times.visibility, r.times.allocation, r.times.partitioning,
         r.frontiers_ugv_ms, r.frontiers_cloud_ms, r.frontiers_aerial_ms, r.team, r.ugv_spread,
         r.partition_events, r.merge_events, teamsField(exploration, r.agent_teams));
@@ -259,14 +262,17 @@ nlohmann::json runSummary(const planner::Exploration& exploration,
     collisions_robot += event.other_robot >= 0;
   // Safety-layer interventions per agent and over the fleet.
   nlohmann::json interventions_by_agent = nlohmann::json::object();
-  int safety_stops = 0, yields = 0, reroutes = 0;
+  int safety_stops = 0, yields = 0, reroutes = 0, rejoins = 0;
   for (const auto& agent : agents) {
     const robots::AgentState& state = agent->state();
-    interventions_by_agent[agent->name()] = {
-        {"stops", state.safety_stops}, {"yields", state.yields}, {"reroutes", state.reroutes}};
+    interventions_by_agent[agent->name()] = {{"stops", state.safety_stops},
+                                             {"yields", state.yields},
+                                             {"reroutes", state.reroutes},
+                                             {"rejoins", state.rejoins}};
     safety_stops += state.safety_stops;
     yields += state.yields;
     reroutes += state.reroutes;
+    rejoins += state.rejoins;
   }
   nlohmann::json teams = nlohmann::json::object();
   for (std::size_t i = 0; i < metrics.teams.size(); ++i)
@@ -306,6 +312,7 @@ nlohmann::json runSummary(const planner::Exploration& exploration,
           {"safety_stops", safety_stops},
           {"yields", yields},
           {"reroutes", reroutes},
+          {"rejoins", rejoins},
           {"interventions_by_agent", interventions_by_agent},
           {"role_transitions", metrics.role_transitions},
           {"t90_s", optionalValue(metrics.t90)},
