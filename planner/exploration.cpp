@@ -131,7 +131,9 @@ void Exploration::observe(const robots::Measurement& measurement) {
       if (agent.estimate().distanceSinceFix() <= config_.exploration.fresh_fix_distance)
         map.addPassiveDepth(*cloud, X_WC);
     } else {
-      map.addActiveDepth(*cloud, X_WC);
+      map.addActiveDepth(
+          *cloud, X_WC,
+          agent.estimate().distanceSinceFix() <= config_.exploration.fresh_fix_distance);
       const OccupancyGrid& grid = map.grid();
       const double floor_margin = config_.mapping.aerial.floor_margin;
       for (std::size_t i = 0; i < cloud->points.size(); ++i) {

@@ -45,6 +45,13 @@ const world::KeyTable<MappingParams>& mappingKeys() {
             "floor); false: the paper's sonar method alone",
             [](auto& s) -> auto& { return s.passive_depth_detection; }),
         K::flag(
+            "active_depth_detection",
+            "active MAVs' depth frames mark elevated area the same way while their pose is "
+            "fresh from a marker fix (a table on legs whose top they map joins the team's "
+            "estimate of A without sonar passes over its legs); false: only their sonar "
+            "marks it",
+            [](auto& s) -> auto& { return s.active_depth_detection; }),
+        K::flag(
             "look_from_above",
             "once no UGV frontier is left, MAVs look from above at the unknown pockets the "
             "LRF could not map and at suspected tables on legs before the map counts as "
@@ -198,13 +205,17 @@ std::size_t TeamMap::addPassiveDepth(const sensors::DepthCloud& cloud,
   return marks.size();
 }
 
-std::size_t TeamMap::addActiveDepth(const sensors::DepthCloud& cloud,
-                                    const Eigen::Isometry3d& X_WC) {
+std::size_t TeamMap::addActiveDepth(const sensors::DepthCloud& cloud, const Eigen::Isometry3d& X_WC,
+                                    bool fresh) {
   // Faces of walls and furniture are not tops; nothing measured straight below the MAV is a top
   // closer than the depth's minimum range (a sideboard a little below flight altitude): those
   // cells are seen from above and too close, without a top.
   std::size_t below = 0;
   const sensors::DepthCloud tops = upwardPoints(cloud, X_WC, below);
+  if (params_.active_depth_detection && fresh) {
+    for (const Cell& cell : passiveDepthMarks(grid_, tops, X_WC, params_.aerial))
+      elevated_.markElevated(cell.column, cell.row);
+  }
   // Every return shows its cell from above, faces too (the floor at a desk's edge returns
   // points whose neighbours lie on the edge, so their normals are no use).
   for (std::size_t i = 0; i < cloud.points.size(); ++i) {

@@ -43,6 +43,9 @@ struct MappingParams {
   /// Passive MAVs' depth points well above the floor also mark elevated area (beyond the
   /// paper; false = the paper's sonar method alone).
   bool passive_depth_detection = true;
+  /// Active MAVs' depth frames mark elevated area the same way while their pose is fresh from a
+  /// marker fix (beyond the paper).
+  bool active_depth_detection = true;
   /// Once no UGV frontier is left, the unknown pockets the LRF could not map and suspected
   /// tables on legs become passive MAV candidates (ElevatedMap::lookCandidates; beyond the
   /// paper; false: only the sonar's elevated region gives them).
@@ -144,8 +147,10 @@ class TeamMap {
   /// except points on surfaces facing sideways (wall and furniture faces are not tops; normals
   /// from the organized frame's neighbouring pixels). A frame with nothing measured straight
   /// below marks the cells there seen and too close (a top closer than the sensor's minimum
-  /// range; AerialMap::markTooClose).
-  std::size_t addActiveDepth(const sensors::DepthCloud& cloud, const Eigen::Isometry3d& X_WC);
+  /// range; AerialMap::markTooClose). With `fresh` (its pose fresh from a marker fix) and
+  /// active_depth_detection on, its flat tops also become elevated marks as a passive MAV's do.
+  std::size_t addActiveDepth(const sensors::DepthCloud& cloud, const Eigen::Isometry3d& X_WC,
+                             bool fresh = true);
 
   /// The team's estimate of the elevated area A (row by row): the elevated region
   /// (ElevatedMap::region, with `suspected` as there) minus its groups that the aerial map shows

@@ -230,6 +230,30 @@ TEST_CASE("a passive MAV's depth frame marks a flat desk top elevated, not a cab
   }
 }
 
+TEST_CASE("an active MAV's depth frame marks a desk top elevated too, unless switched off") {
+  for (const bool detection : {true, false}) {
+    planner::MappingParams params;
+    params.active_depth_detection = detection;
+    Room room(params);
+    const std::size_t marks_before = room.map.elevated().elevatedCount();
+    const Eigen::Isometry3d over_desk = sensors::planarPose(3.0, 2.0, 1.5, 0.0);
+    room.map.addActiveDepth(room.depthAt(over_desk), sensors::depthOpticalPose(over_desk));
+    CHECK(room.map.aerial().size() > 0);  // the cloud either way
+    if (!detection) {
+      CHECK(room.map.elevated().elevatedCount() == marks_before);
+      continue;
+    }
+    CHECK(room.map.elevated().elevatedCount() > marks_before + 100);
+    const auto& grid = room.map.grid();
+    for (int row = 0; row < grid.height(); ++row) {
+      for (int column = 0; column < grid.width(); ++column) {
+        if (!room.map.elevated().elevated(column, row)) continue;
+        CHECK((grid.centre(column, row) - kCabinet).cwiseAbs().maxCoeff() > 0.3);
+      }
+    }
+  }
+}
+
 TEST_CASE("a passive depth mark needs the top over the cell's centre (a desk's edge at a wall)") {
   // A desk top at 0.75 m from x = 0.5 m to its edge; 0.05 m cells. The cell [1.00, 1.05) has its
   // centre at x = 1.025: with the top's points up to 1.02 m (a desk ending there, the wall behind
@@ -344,11 +368,20 @@ TEST_CASE("team maps merge: each one's knowledge joins, a copy merged back chang
   cloud_copy.mergeFrom(flown.map);
   CHECK(cloud_copy.aerial().points() == flown.map.aerial().points());
 
-  // Merged: the grid and the elevated marks of the one, the cloud and the seen cells of the other.
+  // Merged: the grid of the one, the cloud and the seen cells of the other, and the elevated
+  // marks of both (the one's sonar's, the other's depth frames' over the desk).
   planner::TeamMap merged = mapped.map;
   merged.mergeFrom(flown.map);
   CHECK(merged.grid().states() == mapped.map.grid().states());
-  CHECK(merged.elevated().elevatedCount() == mapped.map.elevated().elevatedCount());
+  REQUIRE(flown.map.elevated().elevatedCount() > 0);
+  const auto& grid = merged.grid();
+  for (int row = 0; row < grid.height(); ++row) {
+    for (int column = 0; column < grid.width(); ++column) {
+      CHECK(merged.elevated().elevated(column, row) ==
+            (mapped.map.elevated().elevated(column, row) ||
+             flown.map.elevated().elevated(column, row)));
+    }
+  }
   CHECK(merged.aerial().size() == flown.map.aerial().size());
   CHECK(merged.aerial().seenMask() == flown.map.aerial().seenMask());
   // The merged map plans as both: the desk's frontiers are gone.
