@@ -55,6 +55,13 @@ Eigen::Vector3d Dispatcher::estimateOffset(int agent) const {
   return a.pose().translation() - estimatedPosition(a);
 }
 
+std::vector<Eigen::Vector2d> Dispatcher::pathToUgv(int ugv, const Eigen::Vector2d& from,
+                                                   const PlanningGrid& space) const {
+  const Eigen::Vector2d to =
+      fleet_.agents()[static_cast<std::size_t>(ugv)]->pose().translation().head<2>();
+  return pathWithMargin(space, from, to);
+}
+
 int Dispatcher::toTargets(const std::vector<int>& fleet_of,
                           const std::vector<AllocationAgent>& agents, const Allocation& allocation,
                           const std::vector<Candidate>& candidates, const PlanningSpaces& spaces,
@@ -129,9 +136,7 @@ int Dispatcher::joins(const std::vector<int>& fleet_of, const std::vector<Alloca
         allocation.target[a] >= 0 || allocation.helper[a] < 0)
       continue;
     const int ugv = fleet_of[static_cast<std::size_t>(allocation.helper[a])];
-    const Eigen::Vector2d to =
-        fleet_.agents()[static_cast<std::size_t>(ugv)]->pose().translation().head<2>();
-    const std::vector<Eigen::Vector2d> path = pathWithMargin(spaces.mav, agents[a].position, to);
+    const std::vector<Eigen::Vector2d> path = pathToUgv(ugv, agents[a].position, spaces.mav);
     try {
       fleet_.joinPartner(f, ugv, flightWaypoints(path, altitude_, estimateOffset(f)));
     } catch (const std::invalid_argument&) {
@@ -151,9 +156,7 @@ bool Dispatcher::rejoin(int agent, const Eigen::Vector2d& from, const PlanningGr
   const robots::Agent& mav = *fleet_.agents()[static_cast<std::size_t>(agent)];
   const int ugv = mav.state().partner;
   if (ugv < 0) return false;
-  const Eigen::Vector2d to =
-      fleet_.agents()[static_cast<std::size_t>(ugv)]->pose().translation().head<2>();
-  const std::vector<Eigen::Vector2d> path = pathWithMargin(space, from, to);
+  const std::vector<Eigen::Vector2d> path = pathToUgv(ugv, from, space);
   if (path.empty()) return false;
   fleet_.rejoinPartner(agent, flightWaypoints(path, altitude_, estimateOffset(agent)));
   return true;

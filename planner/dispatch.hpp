@@ -70,6 +70,10 @@ class Dispatcher {
   bool fly(int agent, const Eigen::Vector2d& from, const PlanningGrid& space);
   /// The agent's true minus estimated position, m.
   Eigen::Vector3d estimateOffset(int agent) const;
+  /// A path over `space` from `from` (world, m) to where UGV `ugv` (fleet index) is now; empty
+  /// when there is none.
+  std::vector<Eigen::Vector2d> pathToUgv(int ugv, const Eigen::Vector2d& from,
+                                         const PlanningGrid& space) const;
 
   robots::Fleet& fleet_;
   std::vector<Task>& tasks_;

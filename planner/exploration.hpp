@@ -84,12 +84,12 @@ struct TeamView {
   const TeamMap* map = nullptr;
 };
 
-/// One exploration run over a scene.
 /// Seconds between two attempts to send a passive MAV back to the UGV it lost.
 inline constexpr double kRejoinRetry = 5.0;
 /// How far below flight altitude a passive MAV may be and still be sent back to its UGV, m.
 inline constexpr double kRejoinHeightMargin = 0.2;
 
+/// One exploration run over a scene.
 class Exploration {
  public:
   /// Called after every planning iteration with what it allocated.

@@ -123,7 +123,8 @@ struct TeamAllocation {
 /// Allocates `offered` (viewpoints added first) to `agents` over the team's map with the
 /// configured allocator, checking the constraints when config.exploration.check_allocations;
 /// with no agent, or no target and no active MAV (one may still join a UGV), the empty
-/// allocation (status "busy" or "nothing" unless the record has one). Fills the record's viewpoints, times, objective, status, nodes, violations, agents.
+/// allocation (status "busy" or "nothing" unless the record has one). Fills the record's
+/// viewpoints, times, objective, status, nodes, violations, agents.
 /// `marker` is the UGVs' tracker, `mav_body_height` m.
 TeamAllocation allocate(TeamMap& map, FrontierSet& offered,
                         const std::vector<AllocationAgent>& agents, const PlannerConfig& config,

@@ -32,7 +32,7 @@ struct IterationRecord {
   int agents = 0;               ///< agents in the instance (the free ones)
   int sent = 0;                 ///< agents sent to a target
   int joins = 0;                ///< active MAVs sent to join a UGV
-  int held_back = 0;            ///< MAVs whose long trip waits (holdBackLongTrips)
+  int held_back = 0;            ///< agents whose long trip waits (holdBackLongTrips)
   std::size_t viewpoints = 0;   ///< UGV targets added to watch MAV targets (beyond the paper)
   double objective = 0.0;
   std::string status;   ///< the allocator's status ("optimal", "fallback", "greedy", ...)
