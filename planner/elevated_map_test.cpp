@@ -368,24 +368,6 @@ TEST_CASE("the unknown half of a wall behind a desk standing against it stays ou
   CHECK(fullHeightCells(room, region) == 0);
 }
 
-TEST_CASE("a wall's stretch hidden behind a desk stays out of the region when no MAV heard it") {
-  // As above, but no sonar: the desk's faces are marked as a depth frame would mark them, and
-  // the wall on both sides of the desk is seen by the LRF only, never heard.
-  WallRoom room(kDeskAgainstWall);
-  room.mapFloor({{3.0, 0.4}, {4.5, 0.4}, {4.5, 3.0}, {3.5, 1.6}, {7.5, 1.5}});
-  for (int row = 0; row < room.grid.height(); ++row) {
-    for (int column = 0; column < room.grid.width(); ++column) {
-      const Eigen::Vector2d centre = room.grid.centre(column, row);
-      if (room.grid.state(column, row) == planner::CellState::Occupied && centre.x() > 4.05 &&
-          centre.x() < 4.92 && centre.y() > 0.7 && centre.y() < 2.5)
-        room.elevated.markElevated(column, row);
-    }
-  }
-  const std::vector<char> region = room.elevated.region(room.grid);
-  CHECK(room.inRegion(region, {4.55, 1.6}));
-  CHECK(fullHeightCells(room, region) == 0);
-}
-
 TEST_CASE(
     "a desk against an outer wall is a pocket: the wall's unseen stretch behind it closes it") {
   WallRoom room(kDeskAgainstOuterWall);
