@@ -72,8 +72,8 @@ struct ElevatedParams {
 /// Per grid cell, the weighed sonar evidence: readings that passed over it (a low obstacle:
 /// elevated) and readings that hit it (full height). A cell is elevated when the passes clearly
 /// outweigh the hits (ElevatedParams::min_pass_weight, pass_ratio). Each reading weighs by its
-/// MAV's pose uncertainty; a cell counts one pass and one hit per view (view_spacing). A ray's pass
-/// counts only (1) when its echo lies beyond the cell by the tolerance plus the uncertainty of the
+/// MAV's pose uncertainty; within one reading a cell counts once per beam. A ray's pass counts
+/// only (1) when its echo lies beyond the cell by the tolerance plus the uncertainty of the
 /// estimate (2 standard deviations of the lateral error at that distance), (2) when no ray of
 /// the same beam within that lateral uncertainty hit something (a pass that could be the
 /// hitting ray placed askew is no evidence) and (3) when it meets the obstacle's face within

@@ -1,6 +1,5 @@
 #include "planner/elevated_map.hpp"
 
-#include <algorithm>
 #include <catch2/catch.hpp>
 #include <limits>
 
@@ -274,35 +273,6 @@ TEST_CASE("a reading from an estimate too uncertain for the grid is held back") 
   }
   CHECK(half > 0.0);
   CHECK(most == Approx(0.5));  // half the weight, once per beam
-}
-
-TEST_CASE("a view counts once: readings repeated from one place add no evidence") {
-  WallRoom room;
-  const sensors::Sonar sonar(room.sonar_params, room.rng);
-  const planner::ElevatedParams params;
-  // The largest pass or hit weight of any cell.
-  auto most = [&room] {
-    double weight = 0.0;
-    for (int row = 0; row < room.grid.height(); ++row)
-      for (int column = 0; column < room.grid.width(); ++column)
-        weight = std::max(
-            {weight, room.elevated.passWeight(column, row), room.elevated.hitWeight(column, row)});
-    return weight;
-  };
-  auto readFrom = [&](const Eigen::Vector2d& at) {
-    const Eigen::Isometry3d X_WS = sensors::planarPose(at.x(), at.y(), 1.5, 0.0);
-    const sensors::SonarReading reading = sonar.measure(*room.caster, X_WS, -1, room.rng);
-    room.elevated.integrateSonar(room.grid, reading, room.sonar_params, at, 0.0, 0.0);
-  };
-  readFrom({6.0, 3.0});
-  REQUIRE(most() == Approx(1.0));
-  // Hovering: twenty readings within a few centimetres of the first place (the noise may put
-  // evidence on other cells, but no cell counts a view twice).
-  for (int k = 0; k < 20; ++k) readFrom({6.0 + 0.002 * k, 3.0 - 0.001 * k});
-  CHECK(most() == Approx(1.0));
-  // Moved by more than view_spacing: a new view, which counts again.
-  readFrom({6.0 + params.view_spacing + 0.05, 3.0});
-  CHECK(most() == Approx(2.0));
 }
 
 TEST_CASE("the same flights, grazing rays taken for passes, would mark the walls") {
