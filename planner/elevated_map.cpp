@@ -23,7 +23,6 @@ void ElevatedParams::validate() const {
   checkRange("planner.elevated.min_pass_weight", min_pass_weight, Range::open(0, 1e6));
   checkRange("planner.elevated.pass_ratio", pass_ratio, Range::closedOpen(0, 1e6));
   checkRange("planner.elevated.max_position_stddev", max_position_stddev, Range::open(0, 10));
-  checkRange("planner.elevated.view_spacing", view_spacing, Range::closedOpen(0, 10));
   checkRange("planner.elevated.incidence_margin", incidence_margin, Range::closedOpen(0, M_PI / 2));
   checkRange("planner.elevated.robot_radius", robot_radius, Range::closedOpen(0, 10));
   checkRange("planner.elevated.max_leg_size", max_leg_size, Range::closedOpen(0, 1));
@@ -41,8 +40,8 @@ ElevatedMap::ElevatedMap(const OccupancyGrid& grid, const ElevatedParams& params
       height_(grid.height()),
       passed_(static_cast<std::size_t>(grid.width()) * grid.height(), 0.0f),
       hit_(passed_.size(), 0.0f),
-      pass_view_(passed_.size()),
-      hit_view_(passed_.size()) {
+      pass_beam_(passed_.size(), -1),
+      hit_beam_(passed_.size(), -1) {
   params_.validate();
 }
 
@@ -59,9 +58,6 @@ enum class RayEvidence { None, Pass, Hit };
 // desk's corner seen along both sides), where the normal is the face's up to the corner.
 constexpr double kAxisFaceSine = 0.5;
 constexpr double kStaircaseThinness = 0.15;
-// m: occupied cells going on this far along a grid line are a wall's stretch seen by the LRF
-// (a desk's or cabinet's face is at most two cells thick across its line).
-constexpr double kWallStretch = 0.3;
 
 // What the occupied cells within 3 cells of occupied cell (column, row) make of it: a small
 // obstacle in open floor (fewer than 5 of them, at most 4 unknown cells within 2: a leg), which
@@ -113,14 +109,6 @@ Surroundings surroundings(const OccupancyGrid& grid, int column, int row, Eigen:
 
 }  // namespace
 
-bool ElevatedMap::newView(View& last, const View& view, double beam_width) const {
-  if (last.set && std::hypot(view.x - last.x, view.y - last.y) < params_.view_spacing &&
-      std::abs(std::remainder(view.angle - last.angle, 2.0 * M_PI)) < 0.5 * beam_width)
-    return false;
-  last = view;
-  return true;
-}
-
 void ElevatedMap::integrateSonar(const OccupancyGrid& grid, const sensors::SonarReading& reading,
                                  const sensors::SonarParams& sonar, const Eigen::Vector2d& position,
                                  double position_stddev, double yaw_stddev,
@@ -153,8 +141,7 @@ void ElevatedMap::integrateSonar(const OccupancyGrid& grid, const sensors::Sonar
   std::vector<Ray> traced(static_cast<std::size_t>(rays));
   for (std::size_t k = 0; k < reading.ranges.size(); ++k) {
     const double range = reading.ranges[k];
-    const View view{static_cast<float>(position.x()), static_cast<float>(position.y()),
-                    static_cast<float>(reading.angles[k]), true};
+    const int beam = beams_++;
     // Another MAV in the beam's sector, not beyond the echo: the echo may be that MAV's.
     bool robot_echo = false;
     for (const Eigen::Vector2d& robot : robots) {
@@ -183,7 +170,10 @@ void ElevatedMap::integrateSonar(const OccupancyGrid& grid, const sensors::Sonar
         if (std::abs(range - distance) <= params_.tolerance) {
           ray.evidence = RayEvidence::Hit;
           const std::size_t i = index(column, row);
-          if (!robot_echo && newView(hit_view_[i], view, sonar.beam_width)) hit_[i] += weight;
+          if (!robot_echo && hit_beam_[i] != beam) {
+            hit_beam_[i] = beam;
+            hit_[i] += weight;
+          }
         } else if (range > distance + params_.tolerance + uncertainty(distance)) {
           Eigen::Vector2d normal;
           double thinness = 1.0;
@@ -232,7 +222,9 @@ void ElevatedMap::integrateSonar(const OccupancyGrid& grid, const sensors::Sonar
             grid.state(c, r) != CellState::Occupied)
           break;
         const std::size_t i = index(c, r);
-        if (newView(pass_view_[i], view, sonar.beam_width)) passed_[i] += weight;
+        if (pass_beam_[i] == beam) continue;
+        pass_beam_[i] = beam;
+        passed_[i] += weight;
       }
     }
   }
@@ -294,50 +286,25 @@ std::vector<char> ElevatedMap::region(const OccupancyGrid& grid,
     }
   }
   const int max_run = static_cast<int>(std::floor(params.max_table_span / grid.resolution()));
-  const int wall_run = static_cast<int>(std::ceil(kWallStretch / grid.resolution()));
   for (const bool along_rows : {true, false}) {
     const int lines = along_rows ? height_ : width_, length = along_rows ? width_ : height_;
     auto at = [&](int line, int k) { return along_rows ? index(k, line) : index(line, k); };
-    // Whether the unmarked occupied cell at k goes on along the line (towards `step`) for a
-    // wall's stretch: wall_run occupied cells, k's own included, none of them marked. No face
-    // of a desk or cabinet is that thick across its line.
-    auto goesOn = [&](int line, int k, int step) {
-      for (int m = 0; m < wall_run; ++m) {
-        const int j = k + m * step;
-        if (j < 0 || j >= length) return false;
-        const std::size_t i = at(line, j);
-        if (states[i] != CellState::Occupied || marked(i)) return false;
-      }
-      return true;
-    };
-    // An end of a hidden stretch: a heard face that goes on at the next cell, or any unmarked
-    // occupied cell that goes on for a wall's stretch (the wall seen on both sides of what hides
-    // it, whether or not a MAV heard it).
-    auto stretchEnd = [&](int line, int k, int step) {
-      const int next = k + step;
-      if (next < 0 || next >= length) return false;
-      return (heardFace(at(line, k)) && states[at(line, next)] == CellState::Occupied) ||
-             goesOn(line, k, step);
-    };
     for (int line = 0; line < lines; ++line) {
       for (int k = 1; k + 1 < length; ++k) {
-        // An end at k that goes on at k - 1, then unknown cells (and heard faces among them)
-        // up to the last end `last`, which goes on at last + 1.
-        if (!stretchEnd(line, k, -1)) continue;
+        // A heard face at k that goes on at k - 1, then unknown cells (and heard faces among
+        // them) up to the last heard face `last`, which goes on at last + 1.
+        if (!heardFace(at(line, k)) || states[at(line, k - 1)] != CellState::Occupied) continue;
         int last = k;
         for (int end = k + 1; end < length && end - k <= max_run + 1; ++end) {
           const std::size_t i = at(line, end);
-          if (heardFace(i)) {
+          if (heardFace(i))
             last = end;
-          } else if (states[i] == CellState::Occupied && !marked(i) && end > k + 1 &&
-                     goesOn(line, end, 1)) {
-            last = end;
+          else if (states[i] != CellState::Unknown || marked(i))
             break;
-          } else if (states[i] != CellState::Unknown || marked(i)) {
-            break;
-          }
         }
-        if (last == k || !stretchEnd(line, last, 1)) continue;
+        if (last == k || last + 1 >= length ||
+            states[at(line, last + 1)] != CellState::Occupied)
+          continue;
         for (int m = k + 1; m < last; ++m) {
           const std::size_t i = at(line, m);
           if (states[i] == CellState::Unknown) tall[i] = 1;

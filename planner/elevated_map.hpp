@@ -28,12 +28,6 @@ struct ElevatedParams {
   double min_pass_weight = 1.0;
   double pass_ratio = 3.0;
   double max_position_stddev = 0.1;
-  /// m: one view counts once. A cell's pass (hit) counts only when the sonar has moved at least
-  /// this far from where the last pass (hit) on it counted, or turned its beam by half the beam
-  /// width or more: a MAV hovering in one place repeats the same view and the same ambiguity
-  /// (a wide beam's echo from one cell read as a hit on every cell at that range), which is no
-  /// new evidence.
-  double view_spacing = 0.25;
   /// A pass over a cell whose face the ray meets more than the sonar's incidence limit minus
   /// this (rad) from its normal is no evidence: a full-height face there would not have
   /// echoed either (a specular loss), as along a wall.
@@ -160,16 +154,9 @@ class ElevatedMap {
   ElevatedParams params_;
   int width_, height_;
   std::vector<float> passed_, hit_;
-  /// Where a reading was taken from: the sonar's position (m) and its beam's axis (rad).
-  struct View {
-    float x = 0.0f, y = 0.0f, angle = 0.0f;
-    bool set = false;
-  };
-  /// Whether a pass or hit on a cell from `view` is a new one (see view_spacing), and if so
-  /// records it as the cell's last.
-  bool newView(View& last, const View& view, double beam_width) const;
-  /// Per cell the view that last counted a pass / a hit on it.
-  std::vector<View> pass_view_, hit_view_;
+  /// Per cell the last beam that counted a pass / a hit on it (a cell counts once per beam).
+  std::vector<int> pass_beam_, hit_beam_;
+  int beams_ = 0;
 };
 
 /// The cells of `region` (row by row over `grid`) in 8-connected groups that the aerial map
