@@ -106,6 +106,10 @@ void Exploration::observe(const robots::Measurement& measurement) {
   const robots::Agent& agent = *fleet_->agents()[static_cast<std::size_t>(measurement.agent)];
   std::vector<char>& observed = recorder_->observed(measurement.agent);
   TeamMap& map = *teams_->teamOf(measurement.agent).map;
+  // A MAV's pose is fresh from a marker fix: its sonar and depth frames may mark the elevated map.
+  auto freshFix = [&] {
+    return agent.estimate().distanceSinceFix() <= config_.exploration.fresh_fix_distance;
+  };
   if (const auto* scan = std::get_if<sensors::LaserScan>(&measurement.data)) {
     // UGV poses are known (the paper's assumption; planner.pose_noise perturbs them).
     map.addScan(*scan, sensors::lrfPose(agent.pose(), agent.lrf().params()), &observed);
@@ -114,7 +118,7 @@ void Exploration::observe(const robots::Measurement& measurement) {
     // is fresh from a marker fix (a drifted position would show walls being passed over), each
     // reading weighed by the estimate's uncertainty.
     // The other MAVs' estimates: their echoes are no hits on the map.
-    if (agent.estimate().distanceSinceFix() <= config_.exploration.fresh_fix_distance) {
+    if (freshFix()) {
       std::vector<Eigen::Vector2d> mavs;
       const auto& agents = fleet_->agents();
       for (std::size_t i = 0; i < agents.size(); ++i) {
@@ -128,12 +132,9 @@ void Exploration::observe(const robots::Measurement& measurement) {
     // A MAV places its frames with its own (drifting) pose estimate.
     const Eigen::Isometry3d X_WC = sensors::depthOpticalPose(agent.estimate().pose());
     if (agent.state().role == robots::MavRole::Passive) {
-      if (agent.estimate().distanceSinceFix() <= config_.exploration.fresh_fix_distance)
-        map.addPassiveDepth(*cloud, X_WC);
+      if (freshFix()) map.addPassiveDepth(*cloud, X_WC);
     } else {
-      map.addActiveDepth(
-          *cloud, X_WC,
-          agent.estimate().distanceSinceFix() <= config_.exploration.fresh_fix_distance);
+      map.addActiveDepth(*cloud, X_WC, freshFix());
       const OccupancyGrid& grid = map.grid();
       const double floor_margin = config_.mapping.aerial.floor_margin;
       for (std::size_t i = 0; i < cloud->points.size(); ++i) {

@@ -199,8 +199,11 @@ std::size_t TeamMap::addPassiveDepth(const sensors::DepthCloud& cloud,
                                      const Eigen::Isometry3d& X_WC) {
   if (!params_.passive_depth_detection) return 0;
   std::size_t below = 0;
-  const std::vector<Cell> marks =
-      passiveDepthMarks(grid_, upwardPoints(cloud, X_WC, below), X_WC, params_.aerial);
+  return markFlatTops(upwardPoints(cloud, X_WC, below), X_WC);
+}
+
+std::size_t TeamMap::markFlatTops(const sensors::DepthCloud& tops, const Eigen::Isometry3d& X_WC) {
+  const std::vector<Cell> marks = passiveDepthMarks(grid_, tops, X_WC, params_.aerial);
   for (const Cell& cell : marks) elevated_.markElevated(cell.column, cell.row);
   return marks.size();
 }
@@ -212,10 +215,7 @@ std::size_t TeamMap::addActiveDepth(const sensors::DepthCloud& cloud, const Eige
   // cells are seen from above and too close, without a top.
   std::size_t below = 0;
   const sensors::DepthCloud tops = upwardPoints(cloud, X_WC, below);
-  if (params_.active_depth_detection && fresh) {
-    for (const Cell& cell : passiveDepthMarks(grid_, tops, X_WC, params_.aerial))
-      elevated_.markElevated(cell.column, cell.row);
-  }
+  if (params_.active_depth_detection && fresh) markFlatTops(tops, X_WC);
   // Every return shows its cell from above, faces too (the floor at a desk's edge returns
   // points whose neighbours lie on the edge, so their normals are no use).
   for (std::size_t i = 0; i < cloud.points.size(); ++i) {

@@ -209,6 +209,9 @@ class TeamMap {
     int count;
   };
   bool nearDropped(const Candidate& candidate) const;
+  /// Marks elevated the flat tops among `tops` (a frame's upward points, camera frame X_WC):
+  /// passiveDepthMarks' cells. Returns how many cells it marked.
+  std::size_t markFlatTops(const sensors::DepthCloud& tops, const Eigen::Isometry3d& X_WC);
   /// The grid cells within failure_radius of a dropped UGV target (row by row).
   std::vector<char> closedCells() const;
   /// Counts a failure for each target noted reached that `set` or `held` (candidates held back:

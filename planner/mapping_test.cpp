@@ -88,6 +88,20 @@ std::size_t near(const std::vector<planner::Candidate>& candidates, const Eigen:
   return count;
 }
 
+// The map's elevated marks on the cabinet: cells whose centre lies within 0.3 m of its centre
+// on both axes (its 0.6 m square).
+int marksOnCabinet(const planner::TeamMap& map) {
+  const auto& grid = map.grid();
+  int count = 0;
+  for (int row = 0; row < grid.height(); ++row) {
+    for (int column = 0; column < grid.width(); ++column) {
+      count += map.elevated().elevated(column, row) &&
+               (grid.centre(column, row) - kCabinet).cwiseAbs().maxCoeff() <= 0.3;
+    }
+  }
+  return count;
+}
+
 }  // namespace
 
 TEST_CASE("the desk's faces are passed over, its inside is part of the elevated region") {
@@ -216,15 +230,8 @@ TEST_CASE("a passive MAV's depth frame marks a flat desk top elevated, not a cab
       continue;
     }
     CHECK(marks > 100);
-    const auto& grid = room.map.grid();
-    for (int row = 0; row < grid.height(); ++row) {
-      for (int column = 0; column < grid.width(); ++column) {
-        if (!room.map.elevated().elevated(column, row)) continue;
-        const Eigen::Vector2d centre = grid.centre(column, row);
-        // Elevated marks lie on the desk (its faces included), never on the cabinet.
-        CHECK((centre - kCabinet).cwiseAbs().maxCoeff() > 0.3);
-      }
-    }
+    // Elevated marks lie on the desk (its faces included), never on the cabinet.
+    CHECK(marksOnCabinet(room.map) == 0);
     // The aerial cloud is for active MAVs only.
     CHECK(room.map.aerial().size() == 0);
   }
@@ -244,13 +251,7 @@ TEST_CASE("an active MAV's depth frame marks a desk top elevated too, unless swi
       continue;
     }
     CHECK(room.map.elevated().elevatedCount() > marks_before + 100);
-    const auto& grid = room.map.grid();
-    for (int row = 0; row < grid.height(); ++row) {
-      for (int column = 0; column < grid.width(); ++column) {
-        if (!room.map.elevated().elevated(column, row)) continue;
-        CHECK((grid.centre(column, row) - kCabinet).cwiseAbs().maxCoeff() > 0.3);
-      }
-    }
+    CHECK(marksOnCabinet(room.map) == 0);
   }
 }
 
