@@ -294,21 +294,43 @@ std::vector<Cell> passiveDepthMarks(const OccupancyGrid& grid, const sensors::De
     Eigen::Vector2d lower = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
     Eigen::Vector2d upper = Eigen::Vector2d::Constant(-std::numeric_limits<double>::infinity());
   };
-  std::map<std::pair<int, int>, Heights> cells;  // (row, column): ordered, deterministic
+  // The points' cells, then their heights gathered in a dense window over those cells, read
+  // row by row (ordered, deterministic).
+  std::vector<std::pair<int, int>> at(cloud.points.size(), {-1, -1});  // (column, row), -1: none
+  std::vector<Eigen::Vector3d> world_points(cloud.points.size());
+  int first_column = std::numeric_limits<int>::max(), first_row = first_column;
+  int last_column = -1, last_row = -1;
   for (std::size_t i = 0; i < cloud.points.size(); ++i) {
     if (i < cloud.robot_hit.size() && cloud.robot_hit[i] >= 0) continue;
-    const Eigen::Vector3d point = X_WC * cloud.points[i];
+    world_points[i] = X_WC * cloud.points[i];
     int column = 0, row = 0;
-    if (!grid.cellOf(point.head<2>(), column, row)) continue;
-    Heights& heights = cells[{row, column}];
+    if (!grid.cellOf(world_points[i].head<2>(), column, row)) continue;
+    at[i] = {column, row};
+    first_column = std::min(first_column, column);
+    last_column = std::max(last_column, column);
+    first_row = std::min(first_row, row);
+    last_row = std::max(last_row, row);
+  }
+  std::vector<Cell> marks;
+  if (last_column < 0) return marks;
+  const std::size_t window_columns = static_cast<std::size_t>(last_column - first_column + 1);
+  std::vector<Heights> cells(window_columns * static_cast<std::size_t>(last_row - first_row + 1));
+  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+    if (at[i].first < 0) continue;
+    const Eigen::Vector3d& point = world_points[i];
+    Heights& heights = cells[static_cast<std::size_t>(at[i].second - first_row) * window_columns +
+                             static_cast<std::size_t>(at[i].first - first_column)];
     heights.low = std::min(heights.low, static_cast<float>(point.z()));
     heights.high = std::max(heights.high, static_cast<float>(point.z()));
     heights.lower = heights.lower.cwiseMin(point.head<2>());
     heights.upper = heights.upper.cwiseMax(point.head<2>());
     ++heights.count;
   }
-  std::vector<Cell> marks;
-  for (const auto& [key, heights] : cells) {
+  for (std::size_t w = 0; w < cells.size(); ++w) {
+    const Heights& heights = cells[w];
+    if (heights.count == 0) continue;
+    const std::pair<int, int> key{first_row + static_cast<int>(w / window_columns),
+                                  first_column + static_cast<int>(w % window_columns)};
     // The top's points must span the cell's centre on both axes (their bounding box holds it),
     // where the ground truth decides what a cell is: a cell half under a desk's straight edge
     // and half in the wall behind it gets the top's points on one side only, and is left out (it

@@ -112,13 +112,6 @@ std::uint64_t OccupancyGrid::latestChangeNear(const Eigen::Vector2d& point, doub
   return latest;
 }
 
-bool OccupancyGrid::cellOf(const Eigen::Vector2d& point, int& column, int& row) const {
-  const Eigen::Vector2d cell = (point - origin_) / params_.resolution;
-  column = static_cast<int>(std::floor(cell.x()));
-  row = static_cast<int>(std::floor(cell.y()));
-  return column >= 0 && row >= 0 && column < width_ && row < height_;
-}
-
 std::vector<Eigen::Vector2d> OccupancyGrid::occupiedWithin(const Eigen::Vector2d& centre,
                                                             double reach) const {
   std::vector<Eigen::Vector2d> centres;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -72,7 +73,12 @@ class OccupancyGrid {
     return origin_ + params_.resolution * Eigen::Vector2d(column + 0.5, row + 0.5);
   }
   /// The cell holding a world point; false outside the grid.
-  bool cellOf(const Eigen::Vector2d& point, int& column, int& row) const;
+  bool cellOf(const Eigen::Vector2d& point, int& column, int& row) const {
+    const Eigen::Vector2d cell = (point - origin_) / params_.resolution;
+    column = static_cast<int>(std::floor(cell.x()));
+    row = static_cast<int>(std::floor(cell.y()));
+    return column >= 0 && row >= 0 && column < width_ && row < height_;
+  }
   /// The centres (world, m) of the occupied cells whose centre lies within `reach` (m) of
   /// `centre` (world, m), row by row.
   std::vector<Eigen::Vector2d> occupiedWithin(const Eigen::Vector2d& centre, double reach) const;

@@ -509,10 +509,14 @@ void Fleet::rememberScan(Agent& agent, const sensors::LaserScan& scan,
     }
   }
   memory.emplace_back(stamp, std::move(points));
+  std::vector<Obstacle> recent;
+  for (const auto& entry : memory) {
+    for (const Eigen::Vector2d& point : entry.second) recent.push_back({point, 0.0});
+  }
+  agent.recent_points_ = ObstacleIndex(std::move(recent));
 }
 
-std::vector<Obstacle> Fleet::safetyObstacles(std::size_t i, bool with_points,
-                                             bool with_rear_points) const {
+std::vector<Obstacle> Fleet::robotObstacles(std::size_t i) const {
   const Agent& agent = *agents_[i];
   std::vector<Obstacle> obstacles;
   const Eigen::Vector3d here = agent.pose().translation();
@@ -527,26 +531,26 @@ std::vector<Obstacle> Fleet::safetyObstacles(std::size_t i, bool with_points,
     if (!ugv_band) continue;
     obstacles.push_back({there.head<2>(), other.spec().dimensions.radius + params_.safety.robot_margin});
   }
-  if (with_points) {
-    for (const auto& scan : agent.recent_scans_) {
-      for (const Eigen::Vector2d& point : scan.second) obstacles.push_back({point, 0.0});
-    }
-  }
-  if (with_rear_points) {
-    for (const Eigen::Vector2d& point : agent.rear_points_) obstacles.push_back({point, 0.0});
-    if (mapped_obstacles_) {
-      // Only what its own memory has no echo of (within two of its cells): where it has one, the
-      // echo is the surface (the map's cells are coarser and would stop it short of it).
-      for (const Obstacle& cell :
-           mapped_obstacles_(static_cast<int>(i), here.head<2>(), kMappedReach)) {
-        const auto [column, row] = rearCellOf(cell.centre);
-        bool echoed = false;
-        for (long dy = -2; dy <= 2 && !echoed; ++dy) {
-          for (long dx = -2; dx <= 2 && !echoed; ++dx)
-            echoed = agent.rear_cells_.count({column + dx, row + dy}) > 0;
-        }
-        if (!echoed) obstacles.push_back(cell);
+  return obstacles;
+}
+
+std::vector<Obstacle> Fleet::rearObstacles(std::size_t i) const {
+  const Agent& agent = *agents_[i];
+  const Eigen::Vector3d here = agent.pose().translation();
+  std::vector<Obstacle> obstacles;
+  for (const Eigen::Vector2d& point : agent.rear_points_) obstacles.push_back({point, 0.0});
+  if (mapped_obstacles_) {
+    // Only what its own memory has no echo of (within two of its cells): where it has one, the
+    // echo is the surface (the map's cells are coarser and would stop it short of it).
+    for (const Obstacle& cell :
+         mapped_obstacles_(static_cast<int>(i), here.head<2>(), kMappedReach)) {
+      const auto [column, row] = rearCellOf(cell.centre);
+      bool echoed = false;
+      for (long dy = -2; dy <= 2 && !echoed; ++dy) {
+        for (long dx = -2; dx <= 2 && !echoed; ++dx)
+          echoed = agent.rear_cells_.count({column + dx, row + dy}) > 0;
       }
+      if (!echoed) obstacles.push_back(cell);
     }
   }
   return obstacles;
@@ -564,10 +568,12 @@ void Fleet::noteHeldBack(Agent& agent, bool held) {
 
 DriveCommand Fleet::safeCommand(std::size_t i, const DriveCommand& wanted) {
   Agent& agent = *agents_[i];
-  const SafeDrive safe = safeUgvCommand(
-      wanted.speed, wanted.turn_rate, agent.ugv_->position(), agent.ugv_->yaw(),
-      agent.spec().dimensions.radius, safetyObstacles(i, true, wanted.speed < 0.0),
-      params_.safety, agent.ugv_->params().max_turn_rate);
+  const ObstacleIndex robots(robotObstacles(i));
+  const ObstacleIndex rear(wanted.speed < 0.0 ? rearObstacles(i) : std::vector<Obstacle>{});
+  const SafeDrive safe =
+      safeUgvCommand(wanted.speed, wanted.turn_rate, agent.ugv_->position(), agent.ugv_->yaw(),
+                     agent.spec().dimensions.radius, {&robots, &agent.recent_points_, &rear},
+                     params_.safety, agent.ugv_->params().max_turn_rate);
   noteHeldBack(agent, safe.stopped);
   // Stopped short of an obstacle next to its goal (a frontier target close to a wall): it has
   // arrived as far as it safely can.
@@ -613,12 +619,10 @@ void Fleet::limitMav(std::size_t i) {
                            {-Eigen::Vector2d::UnitY(), 0.0}});
     return;
   }
-  mav.setVelocityLimits(mavVelocityLimits(ranges, bearings, range_max,
-                                          agent.sonar_ ? agent.sonar_->params().beam_width : 0.0,
-                                          safetyObstacles(i, false),
-                                          here.head<2>(), mav.velocity().head<2>(),
-                                          agent.spec().dimensions.radius, uncertainty,
-                                          params_.safety));
+  mav.setVelocityLimits(mavVelocityLimits(
+      ranges, bearings, range_max, agent.sonar_ ? agent.sonar_->params().beam_width : 0.0,
+      robotObstacles(i), here.head<2>(), mav.velocity().head<2>(), agent.spec().dimensions.radius,
+      uncertainty, params_.safety));
 }
 
 void Fleet::fireSensors(Agent& agent, int index) {

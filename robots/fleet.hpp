@@ -157,6 +157,8 @@ class Agent {
   /// The safety layer's view: a UGV's LRF points of its last scans (world, m) with their scan
   /// times (s); a MAV's last sonar reading; whether the layer holds it back now.
   std::vector<std::pair<double, std::vector<Eigen::Vector2d>>> recent_scans_;
+  /// The points of recent_scans_ in their order, as the safety layer's obstacles (radius 0).
+  ObstacleIndex recent_points_;
   /// A UGV's longer memory of LRF points round it (world, m), for reversing into what its
   /// forward-looking LRF no longer sees: one point per 5 cm cell, kept while near the robot.
   std::vector<Eigen::Vector2d> rear_points_;
@@ -228,11 +230,12 @@ class Fleet {
   Eigen::Vector3d trailTarget(const Agent& mav) const;
   /// The agent of higher priority agent i must yield to now, or -1.
   int mustYield(std::size_t i) const;
-  /// The safety layer's obstacles for agent i: sensed points (UGVs) and the other robots' hulls
-  /// it shares a height with, grown by the robot margin; reversing (with_rear_points) also its
-  /// rear memory and its team's mapped obstacles nearby.
-  std::vector<Obstacle> safetyObstacles(std::size_t i, bool with_points,
-                                        bool with_rear_points = false) const;
+  /// The safety layer's robot obstacles for agent i: the other robots' hulls it shares a height
+  /// with, grown by the robot margin.
+  std::vector<Obstacle> robotObstacles(std::size_t i) const;
+  /// What a reversing UGV i keeps clear of beyond its recent scans: its rear memory and its
+  /// team's mapped obstacles nearby that the memory has no echo of.
+  std::vector<Obstacle> rearObstacles(std::size_t i) const;
   /// The UGV command after agent i's safety layer; counts its stops.
   DriveCommand safeCommand(std::size_t i, const DriveCommand& wanted);
   /// Records whether the safety layer holds `agent` back this step (and counts its stops).

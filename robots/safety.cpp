@@ -48,21 +48,63 @@ const world::KeyTable<SafetyParams>& safetyKeys() {
 
 void SafetyParams::validate() const { world::checkKeyRanges(safetyKeys(), *this, "robots.safety"); }
 
-namespace {
-
-// Clearance of a hull of `radius` at `point` to the nearest obstacle, m (negative: overlapping).
-double clearance(const Eigen::Vector2d& point, double radius,
-                 const std::vector<const Obstacle*>& obstacles) {
-  double best = std::numeric_limits<double>::infinity();
-  for (const Obstacle* obstacle : obstacles)
-    best = std::min(best, (point - obstacle->centre).norm() - obstacle->radius - radius);
-  return best;
+ObstacleIndex::ObstacleIndex(std::vector<Obstacle> obstacles, double cell)
+    : obstacles_(std::move(obstacles)), cell_(cell) {
+  if (obstacles_.empty()) return;
+  Eigen::Vector2d lower = obstacles_.front().centre, upper = lower;
+  for (const Obstacle& obstacle : obstacles_) {
+    lower = lower.cwiseMin(obstacle.centre);
+    upper = upper.cwiseMax(obstacle.centre);
+    max_radius_ = std::max(max_radius_, obstacle.radius);
+  }
+  origin_ = lower;
+  // Obstacles far apart (robots across a large map) get coarser cells: never many more cells
+  // than obstacles.
+  // A few obstacles (the other robots) get one cell.
+  const double limit =
+      obstacles_.size() <= 32 ? 1.0 : 16.0 * static_cast<double>(obstacles_.size()) + 256.0;
+  while ((std::floor((upper.x() - lower.x()) / cell_) + 1.0) *
+             (std::floor((upper.y() - lower.y()) / cell_) + 1.0) >
+         limit)
+    cell_ *= 2.0;
+  columns_ = static_cast<long>(std::floor((upper.x() - lower.x()) / cell_)) + 1;
+  rows_ = static_cast<long>(std::floor((upper.y() - lower.y()) / cell_)) + 1;
+  // A counting sort by cell.
+  std::vector<std::size_t> bucket_of(obstacles_.size());
+  starts_.assign(static_cast<std::size_t>(columns_ * rows_) + 1, 0);
+  for (std::size_t k = 0; k < obstacles_.size(); ++k) {
+    const long column = std::clamp(columnOf(obstacles_[k].centre.x()), 0L, columns_ - 1);
+    const long row = std::clamp(rowOf(obstacles_[k].centre.y()), 0L, rows_ - 1);
+    bucket_of[k] = static_cast<std::size_t>(row * columns_ + column);
+    ++starts_[bucket_of[k] + 1];
+  }
+  for (std::size_t b = 1; b < starts_.size(); ++b) starts_[b] += starts_[b - 1];
+  order_.resize(obstacles_.size());
+  std::vector<std::size_t> fill(starts_.begin(), starts_.end() - 1);
+  for (std::size_t k = 0; k < obstacles_.size(); ++k) order_[fill[bucket_of[k]]++] = k;
 }
 
-}  // namespace
+// A coordinate's cell (monotonic in it, so that a query's box holds the cell of every centre in
+// it).
+long ObstacleIndex::columnOf(double x) const {
+  return static_cast<long>(std::floor((x - origin_.x()) / cell_));
+}
+
+long ObstacleIndex::rowOf(double y) const {
+  return static_cast<long>(std::floor((y - origin_.y()) / cell_));
+}
 
 SafeDrive safeUgvCommand(double speed, double turn_rate, const Eigen::Vector2d& position,
                          double yaw, double radius, const std::vector<Obstacle>& obstacles,
+                         const SafetyParams& params, double max_turn_rate) {
+  const ObstacleIndex index(obstacles);
+  return safeUgvCommand(speed, turn_rate, position, yaw, radius,
+                        std::vector<const ObstacleIndex*>{&index}, params, max_turn_rate);
+}
+
+SafeDrive safeUgvCommand(double speed, double turn_rate, const Eigen::Vector2d& position,
+                         double yaw, double radius,
+                         const std::vector<const ObstacleIndex*>& obstacle_sets,
                          const SafetyParams& params, double max_turn_rate) {
   SafeDrive drive{speed, turn_rate, false};
   if (!params.enabled || speed == 0.0) return drive;
@@ -70,27 +112,78 @@ SafeDrive safeUgvCommand(double speed, double turn_rate, const Eigen::Vector2d& 
   const double reach = full * params.reaction_time +
                        full * full / (2.0 * params.ugv_deceleration) + radius +
                        params.ugv_margin + 0.1;
+  // Bounds below use the triangle inequality; this slack (m) covers their rounding, so that
+  // what they leave out could never have decided anything.
+  constexpr double kSlack = 1e-9;
+  // The obstacles within reach, with their distances from the robot's centre to their discs (m)
+  // and their places in the concatenated list (which one is the nearest, of equals, is the
+  // first there).
   std::vector<const Obstacle*> near;
-  for (const Obstacle& obstacle : obstacles) {
-    if ((obstacle.centre - position).norm() - obstacle.radius <= reach) near.push_back(&obstacle);
+  std::vector<double> near_distance;
+  std::vector<std::size_t> near_place;
+  std::size_t offset_of_set = 0;
+  for (const ObstacleIndex* set : obstacle_sets) {
+    const std::vector<Obstacle>& list = set->obstacles();
+    set->forEachNear(position, reach + kSlack, [&](std::size_t k) {
+      const Obstacle& obstacle = list[k];
+      const Eigen::Vector2d offset = obstacle.centre - position;
+      if (std::abs(offset.x()) - obstacle.radius > reach + kSlack ||
+          std::abs(offset.y()) - obstacle.radius > reach + kSlack)
+        return;
+      const double distance = offset.norm() - obstacle.radius;
+      if (distance > reach) return;
+      near.push_back(&obstacle);
+      near_distance.push_back(distance);
+      near_place.push_back(offset_of_set + k);
+    });
+    offset_of_set += list.size();
   }
   if (near.empty()) return drive;
-  const double now = clearance(position, radius, near);
+  double now = std::numeric_limits<double>::infinity();  // the hull's clearance now, m
+  for (const double distance : near_distance) now = std::min(now, distance - radius);
+  const double threshold = std::min(params.ugv_margin, now - 1e-3);  // see admissible below
+  // The near obstacles in 1 cm bands of distance, nearest band first (a counting sort): a point
+  // of the stopping arc at most `travelled` from the robot is at least (distance - travelled -
+  // radius) clear of each, so the search ends at the first band that bound clears.
+  constexpr double kBand = 0.01;
+  const double lowest = now + radius;
+  const std::size_t bands = static_cast<std::size_t>((reach - lowest) / kBand) + 2;
+  std::vector<std::size_t> band_start(bands + 1, 0), band_of(near.size());
+  for (std::size_t k = 0; k < near.size(); ++k) {
+    band_of[k] = std::min(
+        bands - 1, static_cast<std::size_t>(std::max(0.0, (near_distance[k] - lowest) / kBand)));
+    ++band_start[band_of[k] + 1];
+  }
+  for (std::size_t b = 1; b <= bands; ++b) band_start[b] += band_start[b - 1];
+  std::vector<std::size_t> by_band(near.size());
+  {
+    std::vector<std::size_t> fill(band_start.begin(), band_start.end() - 1);
+    for (std::size_t k = 0; k < near.size(); ++k) by_band[fill[band_of[k]]++] = k;
+  }
   // Whether the stopping arc of speed v and turn rate w keeps the margin, or, for a robot
-  // already inside it (a door frame passed closely), does not get any closer.
+  // already inside it (a door frame passed closely), does not get any closer: no point of the
+  // arc has a clearance below both the margin and the clearance now (less 1 mm).
   auto admissible = [&](double v, double w) {
     const double stop = std::abs(v) * params.reaction_time +
                         v * v / (2.0 * params.ugv_deceleration) + 0.02;
     const double step_length = 0.025;
     const int steps = std::max(1, static_cast<int>(std::ceil(stop / step_length)));
     const double dt = stop / steps / std::abs(v);
+    const double advance = std::abs(v) * dt;  // m per step along the arc
     Eigen::Vector2d point = position;
     double heading = yaw;
     for (int k = 0; k < steps; ++k) {
       point += v * dt * Eigen::Vector2d(std::cos(heading), std::sin(heading));
       heading += w * dt;
-      const double c = clearance(point, radius, near);
-      if (c < params.ugv_margin && c < now - 1e-3) return false;
+      const double travelled = (k + 1) * advance * (1.0 + 1e-12) + kSlack;
+      for (std::size_t band = 0; band < bands; ++band) {
+        const double band_low = lowest + static_cast<double>(band) * kBand - kSlack;
+        if (band_low - travelled - radius > threshold + kSlack) break;
+        for (std::size_t e = band_start[band]; e < band_start[band + 1]; ++e) {
+          const Obstacle& obstacle = *near[by_band[e]];
+          if ((point - obstacle.centre).norm() - obstacle.radius - radius < threshold) return false;
+        }
+      }
     }
     return true;
   };
@@ -106,12 +199,14 @@ SafeDrive safeUgvCommand(double speed, double turn_rate, const Eigen::Vector2d& 
     }
   }
   // Only arcs turning away from the nearest obstacle (by the side of the heading it lies on).
-  const Obstacle* nearest = near.front();
-  for (const Obstacle* obstacle : near) {
-    if ((obstacle->centre - position).norm() - obstacle->radius <
-        (nearest->centre - position).norm() - nearest->radius)
-      nearest = obstacle;
+  std::size_t nearest_index = 0;
+  for (std::size_t k = 1; k < near.size(); ++k) {
+    if (near_distance[k] < near_distance[nearest_index] ||
+        (near_distance[k] == near_distance[nearest_index] &&
+         near_place[k] < near_place[nearest_index]))
+      nearest_index = k;
   }
+  const Obstacle* nearest = near[nearest_index];
   const Eigen::Vector2d offset_to = nearest->centre - position;
   const double side = std::cos(yaw) * offset_to.y() - std::sin(yaw) * offset_to.x();
   const double away = side > 0.0 ? -1.0 : 1.0;  // obstacle on the left: turn right

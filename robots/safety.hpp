@@ -15,6 +15,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <vector>
 
 #include "world/settings.hpp"
@@ -63,6 +64,54 @@ struct SafeDrive {
 /// nearest admissible arc within `max_turn_rate` (rad/s), else a stop.
 SafeDrive safeUgvCommand(double speed, double turn_rate, const Eigen::Vector2d& position,
                          double yaw, double radius, const std::vector<Obstacle>& obstacles,
+                         const SafetyParams& params, double max_turn_rate = 1.5);
+
+/// Obstacles bucketed by square cells of their centres, for the many queries round a moving
+/// robot between two scans (the safety layer asks 200 times a second, a scan comes 10 times).
+class ObstacleIndex {
+ public:
+  /// Indexes `obstacles` (kept in the order given) in cells `cell` m wide.
+  explicit ObstacleIndex(std::vector<Obstacle> obstacles = {}, double cell = 0.5);
+  /// The obstacles, in the order given.
+  const std::vector<Obstacle>& obstacles() const { return obstacles_; }
+  /// Calls visit(k) with the position k in obstacles() of every obstacle whose disc may come
+  /// within `reach` m of `centre` on either axis (every obstacle of the cells that box touches:
+  /// a superset, in no particular order).
+  template <class Visit>
+  void forEachNear(const Eigen::Vector2d& centre, double reach, Visit&& visit) const {
+    if (obstacles_.empty()) return;
+    const double grown = reach + max_radius_ + 1e-6;  // a hair more: rounding of the box
+    const long first_column = std::max(0L, columnOf(centre.x() - grown));
+    const long last_column = std::min(columns_ - 1, columnOf(centre.x() + grown));
+    const long first_row = std::max(0L, rowOf(centre.y() - grown));
+    const long last_row = std::min(rows_ - 1, rowOf(centre.y() + grown));
+    for (long row = first_row; row <= last_row; ++row) {
+      for (long column = first_column; column <= last_column; ++column) {
+        const std::size_t bucket = static_cast<std::size_t>(row * columns_ + column);
+        for (std::size_t k = starts_[bucket]; k < starts_[bucket + 1]; ++k) visit(order_[k]);
+      }
+    }
+  }
+
+ private:
+  long columnOf(double x) const;
+  long rowOf(double y) const;
+
+  std::vector<Obstacle> obstacles_;
+  double cell_ = 0.5;
+  double max_radius_ = 0.0;
+  Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();
+  long columns_ = 0, rows_ = 0;
+  std::vector<std::size_t> starts_;  ///< per cell, row-major, its first entry in order_; + end
+  std::vector<std::size_t> order_;   ///< positions in obstacles_, grouped by cell
+};
+
+/// The same, against the obstacles of several indexes taken in order as one list (the fleet
+/// keeps its robots' hulls and each UGV's recent LRF points apart, so that none is rebuilt or
+/// copied per step). Gives exactly the result of the list version on the concatenation.
+SafeDrive safeUgvCommand(double speed, double turn_rate, const Eigen::Vector2d& position,
+                         double yaw, double radius,
+                         const std::vector<const ObstacleIndex*>& obstacle_sets,
                          const SafetyParams& params, double max_turn_rate = 1.5);
 
 /// A cap on a MAV's velocity: its component along `direction` (unit, horizontal, world) at most

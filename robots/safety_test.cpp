@@ -1,7 +1,10 @@
 #include "robots/safety.hpp"
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <limits>
+#include <random>
 
 namespace robots = ugvmav::robots;
 
@@ -106,4 +109,139 @@ TEST_CASE("two MAVs flying at each other are capped towards each other") {
   REQUIRE(limits.size() == 1);
   const Eigen::Vector2d capped = robots::applyVelocityLimits(Eigen::Vector2d(1.0, 0.0), limits);
   CHECK(capped.x() == Approx(1.2 * (1.2 - 0.26 - 0.26 - 0.12 - 0.2 - 0.15)));
+}
+
+namespace {
+
+// The dynamic window written plainly (every obstacle, every step, no index or bounds): what the
+// indexed safeUgvCommand must reproduce exactly.
+robots::SafeDrive plainSafeUgvCommand(double speed, double turn_rate,
+                                      const Eigen::Vector2d& position, double yaw, double radius,
+                                      const std::vector<robots::Obstacle>& obstacles,
+                                      const robots::SafetyParams& params, double max_turn_rate) {
+  robots::SafeDrive drive{speed, turn_rate, false};
+  if (!params.enabled || speed == 0.0) return drive;
+  const double full = std::abs(speed);
+  const double reach = full * params.reaction_time + full * full / (2.0 * params.ugv_deceleration) +
+                       radius + params.ugv_margin + 0.1;
+  std::vector<const robots::Obstacle*> near;
+  for (const robots::Obstacle& obstacle : obstacles) {
+    if ((obstacle.centre - position).norm() - obstacle.radius <= reach) near.push_back(&obstacle);
+  }
+  if (near.empty()) return drive;
+  auto clearance = [&](const Eigen::Vector2d& point) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const robots::Obstacle* obstacle : near)
+      best = std::min(best, (point - obstacle->centre).norm() - obstacle->radius - radius);
+    return best;
+  };
+  const double now = clearance(position);
+  auto admissible = [&](double v, double w) {
+    const double stop =
+        std::abs(v) * params.reaction_time + v * v / (2.0 * params.ugv_deceleration) + 0.02;
+    const int steps = std::max(1, static_cast<int>(std::ceil(stop / 0.025)));
+    const double dt = stop / steps / std::abs(v);
+    Eigen::Vector2d point = position;
+    double heading = yaw;
+    for (int k = 0; k < steps; ++k) {
+      point += v * dt * Eigen::Vector2d(std::cos(heading), std::sin(heading));
+      heading += w * dt;
+      const double c = clearance(point);
+      if (c < params.ugv_margin && c < now - 1e-3) return false;
+    }
+    return true;
+  };
+  for (const double fraction : {1.0, 0.7, 0.45, 0.25}) {
+    if (admissible(speed * fraction, turn_rate)) {
+      drive.speed = speed * fraction;
+      return drive;
+    }
+  }
+  const robots::Obstacle* nearest = near.front();
+  for (const robots::Obstacle* obstacle : near) {
+    if ((obstacle->centre - position).norm() - obstacle->radius <
+        (nearest->centre - position).norm() - nearest->radius)
+      nearest = obstacle;
+  }
+  const Eigen::Vector2d offset_to = nearest->centre - position;
+  const double side = std::cos(yaw) * offset_to.y() - std::sin(yaw) * offset_to.x();
+  const double away = side > 0.0 ? -1.0 : 1.0;
+  if (speed > 0.0) {
+    for (const double magnitude : {0.3, 0.6, 0.9}) {
+      const double w = std::clamp(turn_rate + away * magnitude, -max_turn_rate, max_turn_rate);
+      if (w == turn_rate) continue;
+      for (const double fraction : {0.7, 0.45, 0.25}) {
+        if (admissible(speed * fraction, w)) {
+          drive.speed = speed * fraction;
+          drive.turn_rate = w;
+          return drive;
+        }
+      }
+    }
+  }
+  if (admissible(speed * 0.12, turn_rate)) {
+    drive.speed = speed * 0.12;
+    return drive;
+  }
+  drive.speed = 0.0;
+  drive.turn_rate = speed > 0.0 ? away * 0.5 * max_turn_rate : 0.0;
+  drive.stopped = true;
+  return drive;
+}
+
+}  // namespace
+
+TEST_CASE("the indexed dynamic window decides exactly as the plain one over every obstacle") {
+  std::mt19937 engine(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const robots::SafetyParams params;
+  int held = 0, turned = 0, slowed = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    // Walls of noisy points at random places round the robot (some within its margin), repeated
+    // as a robot's recent scans repeat them, some exactly; and a few robot hulls.
+    std::vector<std::vector<robots::Obstacle>> lists(1 + trial % 3);
+    const Eigen::Vector2d position(20.0 * unit(engine) - 10.0, 20.0 * unit(engine) - 10.0);
+    for (int wall = 0; wall < 3; ++wall) {
+      const double angle = 2.0 * M_PI * unit(engine), distance = 0.2 + 1.2 * unit(engine);
+      const Eigen::Vector2d normal(std::cos(angle), std::sin(angle)),
+          along(-normal.y(), normal.x());
+      for (int scan = 0; scan < 4; ++scan) {
+        auto& list = lists[static_cast<std::size_t>(scan) % lists.size()];
+        for (double s = -1.5; s <= 1.5; s += 0.03) {
+          const double noise = scan == 3 ? 0.0 : 0.01 * (unit(engine) - 0.5);
+          list.push_back({position + (distance + noise) * normal + s * along, 0.0});
+        }
+      }
+    }
+    for (int robot = 0; robot < 2; ++robot) {
+      const double angle = 2.0 * M_PI * unit(engine);
+      lists.front().push_back(
+          {position + (0.4 + unit(engine)) * Eigen::Vector2d(std::cos(angle), std::sin(angle)),
+           0.25 + 0.2 * unit(engine)});
+    }
+    std::vector<robots::Obstacle> all;
+    std::vector<robots::ObstacleIndex> indexes;
+    for (const auto& list : lists) {
+      all.insert(all.end(), list.begin(), list.end());
+      indexes.emplace_back(list);
+    }
+    std::vector<const robots::ObstacleIndex*> sets;
+    for (const auto& index : indexes) sets.push_back(&index);
+    const double speed = unit(engine) < 0.2 ? -0.2 : 0.1 + 0.5 * unit(engine);
+    const double turn_rate = 3.0 * unit(engine) - 1.5, yaw = 2.0 * M_PI * unit(engine);
+    const robots::SafeDrive plain =
+        plainSafeUgvCommand(speed, turn_rate, position, yaw, 0.25, all, params, 1.5);
+    const robots::SafeDrive indexed =
+        robots::safeUgvCommand(speed, turn_rate, position, yaw, 0.25, sets, params, 1.5);
+    REQUIRE(indexed.speed == plain.speed);
+    REQUIRE(indexed.turn_rate == plain.turn_rate);
+    REQUIRE(indexed.stopped == plain.stopped);
+    held += plain.stopped;
+    turned += !plain.stopped && plain.turn_rate != turn_rate;
+    slowed += !plain.stopped && plain.speed != speed;
+  }
+  // The trials reach every branch of the window.
+  CHECK(held > 50);
+  CHECK(turned > 8);
+  CHECK(slowed > 50);
 }
