@@ -75,8 +75,9 @@ class OccupancyGrid {
   /// The cell holding a world point; false outside the grid.
   bool cellOf(const Eigen::Vector2d& point, int& column, int& row) const {
     const Eigen::Vector2d cell = (point - origin_) / params_.resolution;
-    column = static_cast<int>(std::floor(cell.x()));
-    row = static_cast<int>(std::floor(cell.y()));
+    // floor: truncation where that is the same (not negative), which is cheaper on x86-64.
+    column = cell.x() >= 0.0 ? static_cast<int>(cell.x()) : static_cast<int>(std::floor(cell.x()));
+    row = cell.y() >= 0.0 ? static_cast<int>(cell.y()) : static_cast<int>(std::floor(cell.y()));
     return column >= 0 && row >= 0 && column < width_ && row < height_;
   }
   /// The centres (world, m) of the occupied cells whose centre lies within `reach` (m) of

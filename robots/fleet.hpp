@@ -8,6 +8,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <unordered_set>
 #include <utility>
 #include <variant>
 #include <vector>
@@ -163,7 +164,12 @@ class Agent {
   /// forward-looking LRF no longer sees: one point per 5 cm cell, kept while near the robot.
   std::vector<Eigen::Vector2d> rear_points_;
   /// The 5 cm cells (integer coordinates) of rear_points_, one point each.
-  std::set<std::pair<long, long>> rear_cells_;
+  struct CellHash {
+    std::size_t operator()(const std::pair<long, long>& cell) const {
+      return std::hash<long>()(cell.first * 1000003L + cell.second);
+    }
+  };
+  std::unordered_set<std::pair<long, long>, CellHash> rear_cells_;
   std::optional<sensors::SonarReading> last_sonar_;
   bool held_back_ = false;
   double last_held_ = -1e9;  ///< s, the last step the safety layer held it back

@@ -58,11 +58,15 @@ ObstacleIndex::ObstacleIndex(std::vector<Obstacle> obstacles, double cell)
     max_radius_ = std::max(max_radius_, obstacle.radius);
   }
   origin_ = lower;
-  // Obstacles far apart (robots across a large map) get coarser cells: never many more cells
-  // than obstacles.
-  // A few obstacles (the other robots) get one cell.
-  const double limit =
-      obstacles_.size() <= 32 ? 1.0 : 16.0 * static_cast<double>(obstacles_.size()) + 256.0;
+  if (obstacles_.size() <= 32) {  // a few obstacles (the other robots): one cell
+    columns_ = rows_ = 1;
+    starts_ = {0, obstacles_.size()};
+    order_.resize(obstacles_.size());
+    for (std::size_t k = 0; k < order_.size(); ++k) order_[k] = k;
+    return;
+  }
+  // Obstacles far apart get coarser cells: never many more cells than obstacles.
+  const double limit = 16.0 * static_cast<double>(obstacles_.size()) + 256.0;
   while ((std::floor((upper.x() - lower.x()) / cell_) + 1.0) *
              (std::floor((upper.y() - lower.y()) / cell_) + 1.0) >
          limit)

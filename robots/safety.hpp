@@ -81,10 +81,11 @@ class ObstacleIndex {
   void forEachNear(const Eigen::Vector2d& centre, double reach, Visit&& visit) const {
     if (obstacles_.empty()) return;
     const double grown = reach + max_radius_ + 1e-6;  // a hair more: rounding of the box
-    const long first_column = std::max(0L, columnOf(centre.x() - grown));
-    const long last_column = std::min(columns_ - 1, columnOf(centre.x() + grown));
-    const long first_row = std::max(0L, rowOf(centre.y() - grown));
-    const long last_row = std::min(rows_ - 1, rowOf(centre.y() + grown));
+    // Clamped into the grid both ways (centres are, clamped, in its border cells).
+    const long first_column = std::clamp(columnOf(centre.x() - grown), 0L, columns_ - 1);
+    const long last_column = std::clamp(columnOf(centre.x() + grown), 0L, columns_ - 1);
+    const long first_row = std::clamp(rowOf(centre.y() - grown), 0L, rows_ - 1);
+    const long last_row = std::clamp(rowOf(centre.y() + grown), 0L, rows_ - 1);
     for (long row = first_row; row <= last_row; ++row) {
       for (long column = first_column; column <= last_column; ++column) {
         const std::size_t bucket = static_cast<std::size_t>(row * columns_ + column);
