@@ -111,6 +111,9 @@ class Exploration {
 
   const world::Scene& scene() const { return scene_; }
   const robots::Fleet& fleet() const { return *fleet_; }
+  /// Measures the robots' sensors on `threads` threads (>= 1); the results are the same on any
+  /// number.
+  void setThreads(int threads) { fleet_->setThreads(threads); }
   /// The fleet's map: the one team's map, or in distributed mode all teams' maps merged (made on
   /// each call then; valid until the next call or step).
   const TeamMap& map() const;

@@ -133,13 +133,6 @@ std::vector<Eigen::Vector2d> OccupancyGrid::occupiedWithin(const Eigen::Vector2d
   return centres;
 }
 
-void OccupancyGrid::add(int column, int row, double amount) {
-  if (observed_) (*observed_)[index(column, row)] = 1;
-  const float value = log_odds_[index(column, row)];
-  store(column, row,
-        static_cast<float>(std::clamp(value + amount, params_.clamp_min, params_.clamp_max)));
-}
-
 // Amanatides-Woo traversal of the cells from `from` to `to` (world, m): every cell the segment
 // passes gets a miss; the last cell too when `include_end`.
 void OccupancyGrid::traceFree(const Eigen::Vector2d& from, const Eigen::Vector2d& to,

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -112,7 +113,15 @@ class OccupancyGrid {
   std::size_t index(int column, int row) const {
     return static_cast<std::size_t>(row) * width_ + column;
   }
-  void add(int column, int row, double amount);
+  void add(int column, int row, double amount) {
+    if (observed_) (*observed_)[index(column, row)] = 1;
+    const float value = log_odds_[index(column, row)];
+    const float updated =
+        static_cast<float>(std::clamp(value + amount, params_.clamp_min, params_.clamp_max));
+    // At a clamp already (most cells a scan passes): nothing changes.
+    if (updated == value && std::signbit(updated) == std::signbit(value)) return;
+    store(column, row, updated);
+  }
   void store(int column, int row, float value);
   CellState classify(float value) const;
   std::vector<char>* observed_ = nullptr;  ///< set during integrateScan

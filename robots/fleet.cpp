@@ -469,7 +469,7 @@ void Fleet::step() {
       }
     }
   }
-  for (std::size_t i = 0; i < agents_.size(); ++i) fireSensors(*agents_[i], static_cast<int>(i));
+  fireSensors();
 }
 
 
@@ -625,11 +625,48 @@ void Fleet::limitMav(std::size_t i) {
       uncertainty, params_.safety));
 }
 
-void Fleet::fireSensors(Agent& agent, int index) {
+Fleet::SensorOutput Fleet::measureSensors(Agent& agent, int index) const {
+  // Only what the agent's own sensors see of the world as it is now, drawn from its own streams:
+  // agents measure independently of each other (and may do so at once).
   const long step = world_.stepCount();
   const long* periods = &sensor_period_steps_[static_cast<std::size_t>(index) * kSlots];
-  const double stamp = time();
   const Eigen::Isometry3d X_WB = agent.pose();
+  SensorOutput output;
+  if (agent.kind() == RobotKind::Ugv) {
+    if (step % periods[kLrf] == 0) {
+      output.X_WS = sensors::lrfPose(X_WB, agent.lrf_->params());
+      output.scan =
+          agent.lrf_->measure(*caster_, output.X_WS, agent.spec_.robot_index, agent.streams_[kLrf]);
+    }
+    if (step % periods[kMarker] == 0) {
+      int marker_id = 0;
+      for (std::size_t j = 0; j < agents_.size(); ++j) {
+        const Agent& other = *agents_[j];
+        if (other.kind() != RobotKind::Mav) continue;
+        const Eigen::Isometry3d X_WM = other.pose();
+        output.detections.emplace_back(
+            j, agent.marker_->measure(*caster_, X_WB.translation().head<2>(),
+                                      agent.spec_.robot_index, sensors::markerCenter(X_WM),
+                                      yawOf(X_WM), marker_id++, agent.streams_[kMarker]));
+      }
+    }
+    return output;
+  }
+  if (step % periods[kSonar] == 0) {
+    output.sonar = agent.sonar_->measure(*caster_, sensors::sonarPose(X_WB),
+                                         agent.spec_.robot_index, agent.streams_[kSonar]);
+  }
+  const long depth_period =
+      agent.state_.role == MavRole::Active ? periods[kDepthActive] : periods[kDepthPassive];
+  if (step % depth_period == 0) {
+    output.depth = agent.depth_->measure(*caster_, sensors::depthOpticalPose(X_WB),
+                                         agent.spec_.robot_index, agent.streams_[kDepthActive]);
+  }
+  return output;
+}
+
+void Fleet::publishSensors(Agent& agent, int index, SensorOutput output) {
+  const double stamp = time();
   auto publish = [&](auto data) {
     Measurement measurement;
     measurement.stamp = stamp;
@@ -637,44 +674,62 @@ void Fleet::fireSensors(Agent& agent, int index) {
     measurement.data = std::move(data);
     for (const auto& observer : observers_) observer(measurement);
   };
-  if (agent.kind() == RobotKind::Ugv) {
-    if (step % periods[kLrf] == 0) {
-      const Eigen::Isometry3d X_WS = sensors::lrfPose(X_WB, agent.lrf_->params());
-      sensors::LaserScan scan =
-          agent.lrf_->measure(*caster_, X_WS, agent.spec_.robot_index, agent.streams_[kLrf]);
-      rememberScan(agent, scan, X_WS, stamp);
-      publish(std::move(scan));
-    }
-    if (step % periods[kMarker] == 0) {
-      int marker_id = 0;
-      for (const auto& other : agents_) {
-        if (other->kind() != RobotKind::Mav) continue;
-        const Eigen::Isometry3d X_WM = other->pose();
-        const sensors::MarkerDetection detection = agent.marker_->measure(
-            *caster_, X_WB.translation().head<2>(), agent.spec_.robot_index,
-            sensors::markerCenter(X_WM), yawOf(X_WM), marker_id++, agent.streams_[kMarker]);
-        // A detection fixes the MAV's own pose estimate through Eq. 12.
-        if (detection.detected) {
-          other->estimate_->correct(bodyPoseFromMarker(detection, other->spec().dimensions.height));
-          ++other->state_.marker_fixes;
-        }
-        publish(detection);
-      }
-    }
-    return;
+  if (output.scan) {
+    rememberScan(agent, *output.scan, output.X_WS, stamp);
+    publish(std::move(*output.scan));
   }
-  if (step % periods[kSonar] == 0) {
-    agent.last_sonar_ = agent.sonar_->measure(*caster_, sensors::sonarPose(X_WB),
-                                              agent.spec_.robot_index, agent.streams_[kSonar]);
+  for (auto& [j, detection] : output.detections) {
+    // A detection fixes the MAV's own pose estimate through Eq. 12.
+    Agent& other = *agents_[j];
+    if (detection.detected) {
+      other.estimate_->correct(bodyPoseFromMarker(detection, other.spec().dimensions.height));
+      ++other.state_.marker_fixes;
+    }
+    publish(detection);
+  }
+  if (output.sonar) {
+    agent.last_sonar_ = std::move(output.sonar);
     publish(*agent.last_sonar_);
   }
-  const long depth_period =
-      agent.state_.role == MavRole::Active ? periods[kDepthActive] : periods[kDepthPassive];
-  if (step % depth_period == 0) {
-    publish(agent.depth_->measure(*caster_, sensors::depthOpticalPose(X_WB),
-                                  agent.spec_.robot_index, agent.streams_[kDepthActive]));
+  if (output.depth) publish(std::move(*output.depth));
+}
+
+void Fleet::fireSensors() {
+  // The agents' sensors measure in parallel; what they measured is then used and published in
+  // agent order, as if each had measured in turn (the same results on any number of threads).
+  std::vector<SensorOutput> outputs(agents_.size());
+  std::vector<std::size_t> due;  // agents with a sensor due this step
+  const long step = world_.stepCount();
+  for (std::size_t i = 0; i < agents_.size(); ++i) {
+    const long* periods = &sensor_period_steps_[i * kSlots];
+    bool any = false;
+    for (int slot = 0; slot < kSlots && !any; ++slot)
+      any = periods[slot] > 0 && step % periods[slot] == 0;
+    if (any) due.push_back(i);
+  }
+  auto measure = [&](std::size_t k) {
+    const std::size_t i = due[k];
+    outputs[i] = measureSensors(*agents_[i], static_cast<int>(i));
+  };
+  if (pool_ && due.size() > 1) {
+    pool_->parallelFor(due.size(), measure);
+  } else {
+    for (std::size_t k = 0; k < due.size(); ++k) measure(k);
+  }
+  for (const std::size_t i : due)
+    publishSensors(*agents_[i], static_cast<int>(i), std::move(outputs[i]));
+}
+
+void Fleet::setThreads(int threads) {
+  if (threads < 1) throw std::invalid_argument("Fleet::setThreads: threads must be at least 1");
+  if (threads == 1) {
+    pool_.reset();
+  } else if (!pool_ || pool_->threads() != threads) {
+    pool_ = std::make_unique<world::ThreadPool>(threads);
   }
 }
+
+int Fleet::threads() const { return pool_ ? pool_->threads() : 1; }
 
 void Fleet::run(double seconds) {
   const long steps = std::lround(seconds * world_.params().physics_rate);

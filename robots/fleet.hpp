@@ -22,6 +22,7 @@
 #include "sensors/sensor_config.hpp"
 #include "world/ray_caster.hpp"
 #include "world/robot_dimensions.hpp"
+#include "world/thread_pool.hpp"
 #include "world/world.hpp"
 
 namespace ugvmav::robots {
@@ -186,6 +187,11 @@ class Fleet {
   ~Fleet();
 
   const std::vector<std::unique_ptr<Agent>>& agents() const { return agents_; }
+  /// Measures the sensors of different agents on `threads` threads (>= 1; the results are the
+  /// same on any number).
+  void setThreads(int threads);
+  /// The threads the sensors measure on.
+  int threads() const;
   /// The agent of this name, or -1.
   int find(const std::string& name) const;
   /// Sends a UGV along a path (world, m); its follower reports arrival and stuck.
@@ -229,7 +235,23 @@ class Fleet {
 
  private:
   void updateRayCasterBodies();
-  void fireSensors(Agent& agent, int index);
+  /// What one agent's sensors measured in a step: an LRF scan (taken from sensor pose X_WS)
+  /// and marker detections (per MAV agent index) of a UGV, a sonar reading and a depth frame of
+  /// a MAV; each only when due.
+  struct SensorOutput {
+    std::optional<sensors::LaserScan> scan;
+    Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();
+    std::vector<std::pair<std::size_t, sensors::MarkerDetection>> detections;
+    std::optional<sensors::SonarReading> sonar;
+    std::optional<sensors::DepthCloud> depth;
+  };
+  /// Every agent's sensors that are due this step: measured (in parallel on the pool), then used
+  /// and published in agent order.
+  void fireSensors();
+  /// Agent `index`'s sensors due this step, measured (touches only the agent's own streams).
+  SensorOutput measureSensors(Agent& agent, int index) const;
+  /// Uses and publishes what agent `index` measured: its scan memory, the MAVs' marker fixes.
+  void publishSensors(Agent& agent, int index, SensorOutput output);
   /// Keeps a UGV's scan (taken from sensor pose X_WS at `stamp` s) for its safety layer.
   void rememberScan(Agent& agent, const sensors::LaserScan& scan, const Eigen::Isometry3d& X_WS,
                     double stamp);
@@ -261,6 +283,7 @@ class Fleet {
   std::vector<RoleTransition> transitions_;
   std::vector<CollisionEvent> collisions_;
   std::vector<long> sensor_period_steps_;  ///< per agent and sensor slot: physics steps per sample
+  std::unique_ptr<world::ThreadPool> pool_;  ///< the sensors' threads; none: one thread
 };
 
 }  // namespace ugvmav::robots

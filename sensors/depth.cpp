@@ -102,6 +102,9 @@ DepthCloud DepthSensor::measure(const world::RayCaster& caster, const Eigen::Iso
   DepthCloud cloud;
   const int columns = params_.columns, rows = params_.rows;
   cloud.columns = columns;
+  cloud.points.reserve(hits.size());
+  cloud.robot_hit.reserve(hits.size());
+  cloud.pixel.reserve(hits.size());
   for (int v = 0; v < rows; ++v) {
     for (int u = 0; u < columns; ++u) {
       const std::size_t i = static_cast<std::size_t>(v * columns + u);

@@ -224,6 +224,19 @@ TEST_CASE("the same scene, seed and options give the same summary and trajectori
   CHECK(c["seed"] == 2);
 }
 
+TEST_CASE("a run gives the same summary and trajectories on one sensor thread and on several") {
+  TemporaryDirectory one, several;
+  const std::string options = "assets/scenes/office_1.yaml --quiet --max-sim-time 120 --out ";
+  CHECK(run(options + "'" + one.path.string() + "' --threads 1") == 0);
+  CHECK(run(options + "'" + several.path.string() + "' --threads 3") == 0);
+  nlohmann::json a = summaryOf(one.path), b = summaryOf(several.path);
+  CHECK(a["iterations"].get<int>() > 3);
+  a.erase("timing");
+  b.erase("timing");
+  CHECK(a.dump() == b.dump());
+  CHECK(readFile(one.path / "trajectories.csv") == readFile(several.path / "trajectories.csv"));
+}
+
 TEST_CASE(
     "with pose drift, the visibility constraints keep the MAVs' poses and cloud better than "
     "the relaxed program") {
@@ -248,6 +261,10 @@ TEST_CASE("run rejects bad options and bad --set values with exit 2 and writes n
   CHECK(err.find("--allocator") != std::string::npos);
   CHECK(run(scene + "--max-sim-time -5", &err) == 2);
   CHECK(err.find("--max-sim-time") != std::string::npos);
+  CHECK(run(scene + "--threads -1", &err) == 2);
+  CHECK(err.find("--threads") != std::string::npos);
+  CHECK(run(scene + "--threads many", &err) == 2);
+  CHECK(err.find("--threads") != std::string::npos);
   CHECK(run(scene + "--set planner.replan=sideways", &err) == 2);
   CHECK(err.find("--set planner.replan=sideways") != std::string::npos);
   CHECK(run(scene + "--set planner.nonsense=1", &err) == 2);

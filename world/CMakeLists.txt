@@ -16,6 +16,7 @@ add_library(ugvmav_world
   random.cpp
   numeric.cpp
   camera_intrinsics.cpp
+  thread_pool.cpp
 )
 # Embree 3 is the fast ray-casting backend where it is installed (x86-64 Debian: libembree-dev).
 find_package(embree 3 QUIET)
@@ -57,6 +58,7 @@ if(BUILD_TESTING)
   ugvmav_add_unit_test(world_test ugvmav_world)
   ugvmav_add_unit_test(ray_caster_test ugvmav_world)
   ugvmav_add_unit_test(random_test ugvmav_world)
+  ugvmav_add_unit_test(thread_pool_test ugvmav_world)
   ugvmav_add_unit_test(atomic_file_test ugvmav_world)
   ugvmav_add_unit_test(geometry_test ugvmav_world)
   ugvmav_add_unit_test(textures_test ugvmav_render)

@@ -54,7 +54,10 @@ void fillGeometry(RTCGeometry geometry, const TriangleMesh& mesh, Place place) {
 class EmbreeRayCaster final : public RayCaster {
  public:
   explicit EmbreeRayCaster(const TriangleMesh& mesh) : static_source_(mesh.source) {
-    device_ = rtcNewDevice(nullptr);
+    // One build thread: the scenes are small (the top level holds one instance per robot and is
+    // rebuilt whenever a sensor casts), and TBB's hand-offs between threads cost more than the
+    // build (two threads made whole runs slower than one). Casts run on the callers' threads.
+    device_ = rtcNewDevice("threads=1");
     if (device_ == nullptr) {
       throw std::runtime_error("Embree: cannot create a device (error " +
                                std::to_string(static_cast<int>(rtcGetDeviceError(nullptr))) + ")");

@@ -26,8 +26,9 @@ struct Figures {
   double computePerIteration() const { return iterations ? compute_ms / iterations : 0.0; }
 };
 
-// One exploration with the IP allocator, centralized or distributed.
-Figures explore(const LoadedScene& loaded, double max_sim_time, bool distributed) {
+// One exploration with the IP allocator, centralized or distributed, its sensors measuring on
+// `threads` threads.
+Figures explore(const LoadedScene& loaded, double max_sim_time, bool distributed, int threads) {
   planner::PlannerConfig config = loaded.planner;
   config.exploration.max_sim_time = max_sim_time;
   config.teams.distributed = distributed;
@@ -36,12 +37,12 @@ Figures explore(const LoadedScene& loaded, double max_sim_time, bool distributed
   std::unique_ptr<planner::Exploration> built;
   try {
     built = std::make_unique<planner::Exploration>(loaded.scene, loaded.sensors, config,
-                                                   robots::FleetParams{},
-                                                   world::defaultRayCasterBackend());
+                                                   loaded.fleet, world::defaultRayCasterBackend());
   } catch (const std::invalid_argument& invalid) {
     throw InputError(loaded.scene.source_file.string() + ": " + invalid.what());
   }
   planner::Exploration& exploration = *built;
+  exploration.setThreads(threads);
   Figures figures;
   figures.completed = exploration.run() == planner::StopReason::Completed;
   figures.sim_time = exploration.simTime();
@@ -78,14 +79,17 @@ int runBenchRun(const BenchRunOptions& options) {
   CPU_SET(first, &one);
   nlohmann::json json = nlohmann::json::object();
   for (const LoadedScene& loaded : scenes) {
-    // All cores first: thread pools (TBB under Embree) size themselves from the affinity mask
-    // the first time they are used.
-    const Figures many = explore(loaded, options.max_sim_time, false);
-    const Figures teams = explore(loaded, options.max_sim_time, true);
+    // All cores first (with as many sensor threads), then pinned to one core with one thread.
+    const int cores = CPU_COUNT(&all);
+    const Figures many = explore(loaded, options.max_sim_time, false, cores);
+    const Figures teams = explore(loaded, options.max_sim_time, true, cores);
     if (sched_setaffinity(0, sizeof(one), &one) != 0)
       throw std::runtime_error("cannot pin the process to one core");
-    const Figures single = explore(loaded, options.max_sim_time, false);
+    const Figures single = explore(loaded, options.max_sim_time, false, 1);
     sched_setaffinity(0, sizeof(all), &all);
+    // The same run on any number of threads: the two must agree exactly.
+    const bool identical = single.sim_time == many.sim_time && single.distance == many.distance &&
+                           single.iterations == many.iterations;
     auto ratio = [](double a, double b) { return b > 0.0 ? a / b : 0.0; };
     auto mode = [](const Figures& f) {
       return nlohmann::json{{"completed", f.completed},
@@ -103,7 +107,9 @@ int runBenchRun(const BenchRunOptions& options) {
                                {"sim_time_s", single.sim_time},
                                {"wall_1core_s", single.wall},
                                {"wall_all_s", many.wall},
-                               {"cores", CPU_COUNT(&all)},
+                               {"cores", cores},
+                               {"speedup_all", ratio(single.wall, many.wall)},
+                               {"identical_on_all_cores", identical},
                                {"centralized", mode(many)},
                                {"distributed", mode(teams)},
                                {"distance_ratio", ratio(teams.distance, many.distance)},
@@ -113,9 +119,10 @@ int runBenchRun(const BenchRunOptions& options) {
     if (!options.json) {
       std::cout << fmt::format(
           "{}: {:.0f} s simulated, {}: {:.1f}x real time on one core ({:.1f} s), {:.1f}x on {} "
-          "cores ({:.1f} s)\n",
+          "cores ({:.1f} s, {:.2f}x faster; results {})\n",
           loaded.scene.name, single.sim_time, single.completed ? "completed" : "not completed",
-          single.rtf(), single.wall, many.rtf(), CPU_COUNT(&all), many.wall);
+          single.rtf(), single.wall, many.rtf(), cores, many.wall, ratio(single.wall, many.wall),
+          identical ? "identical" : "DIFFERENT");
       std::cout << fmt::format(
           "{}: distributed vs centralized: distance {:.1f} / {:.1f} m = {:.2f}x, compute {:.0f} / "
           "{:.0f} ms = {:.2f}x ({:.1f} / {:.1f} ms per iteration), {} splits, {} merges, {}\n",

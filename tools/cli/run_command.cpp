@@ -21,6 +21,7 @@
 #include "tools/cli/run_outputs.hpp"
 #include "tools/cli/stop_signal.hpp"
 #include "world/atomic_file.hpp"
+#include "world/thread_pool.hpp"
 
 namespace ugvmav::tools {
 namespace {
@@ -35,6 +36,10 @@ void checkRunOptions(const RunOptions& options) {
       options.max_sim_time > 1e6)
     throw InputError(
         fmt::format("--max-sim-time: must lie in (0, 1e6] s ({})", options.max_sim_time));
+  if (options.threads < 0 || options.threads > 256)
+    throw InputError(
+        fmt::format("--threads: must be 0 (every core) or a number of threads from 1 to 256 ({})",
+                    options.threads));
   if (options.snapshots < 0 || options.snapshots > 1000000)
     throw InputError(fmt::format("--snapshots: must be 0 (none) or a number of iterations ({})",
                                  options.snapshots));
@@ -230,6 +235,7 @@ int runRun(const RunOptions& options) {
     throw InputError(options.scene_file + ": " + invalid.what());
   }
   planner::Exploration& exploration = *built;
+  exploration.setThreads(options.threads > 0 ? options.threads : world::availableCores());
   fs::create_directories(out);
   IterationOutputs iteration_outputs(options, config, exploration, out);
   exploration.onIteration(
@@ -297,6 +303,10 @@ void registerRun(CLI::App& app, Commands& commands) {
   run->add_option("--egl-device", options->egl_device,
                   "EGL device index for --record-camera (default: UGVMAV_EGL_DEVICE, else the "
                   "first GPU, else Mesa llvmpipe)");
+  run->add_option("--threads", options->threads,
+                  "Threads the robots' sensors measure on (0: every core; the results are the "
+                  "same on any number)")
+      ->capture_default_str();
   run->add_option("--raycaster", options->raycaster,
                   "Ray-casting backend: bullet or embree (default: embree where built)");
   commands.push_back({run, [options] { return runRun(*options); }});

@@ -28,6 +28,7 @@ struct RunOptions {
   /// (camera: front or down for a MAV, kinect for a UGV; default front / kinect); "" = none.
   std::string record_camera;
   int egl_device = -1;  ///< EGL device for --record-camera (-1: UGVMAV_EGL_DEVICE, else automatic)
+  int threads = 0;      ///< threads the sensors measure on (0: every core this process may use)
 };
 
 /// Runs the exploration; exit code 0 when it ended normally (complete, time limit or

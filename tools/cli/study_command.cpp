@@ -112,7 +112,7 @@ int emitJobs(const StudyOptions& options, const Study& study) {
 }
 
 // The local pool: every run (with --resume those not complete with this plan's time limit).
-int runLocally(const StudyOptions& options, const Study& study) {
+int runLocally(const StudyOptions& options, Study study) {
   std::vector<std::size_t> pending;
   for (std::size_t i = 0; i < study.runs.size(); ++i)
     if (!options.resume) {
@@ -130,6 +130,8 @@ int runLocally(const StudyOptions& options, const Study& study) {
                              study.runs.size() - pending.size(), study.runs.size(), pending.size());
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   const int workers = options.workers > 0 ? options.workers : static_cast<int>(cores);
+  // Workers x threads per run within the cores: all cores busy, none oversubscribed.
+  study.run_threads = std::max(1, static_cast<int>(cores) / workers);
   int failures = 0;
   bool finished = false;
   {

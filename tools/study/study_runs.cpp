@@ -25,7 +25,9 @@ std::vector<std::string> Study::arguments(const RunSpec& run) const {
                                    "--allocator",
                                    allocatorOf(run),
                                    "--max-sim-time",
-                                   fmt::format("{}", plan.max_sim_time)};
+                                   fmt::format("{}", plan.max_sim_time),
+                                   "--threads",
+                                   std::to_string(run_threads)};
   for (const std::string& set : setOptions(run)) {
     args.push_back("--set");
     args.push_back(set);

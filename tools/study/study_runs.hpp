@@ -19,6 +19,9 @@ struct Study {
   /// robotsKey(run) -> the `robots` override value "[...]" (runs with a fleet size only).
   std::map<std::string, std::string> robots;
   std::filesystem::path out;  ///< study folder, absolute
+  /// `--threads` of every run: the study's workers times this stays within the cores (the study
+  /// command sets it to cores / workers, at least 1).
+  int run_threads = 1;
 
   /// The key of a run's start configuration in `robots`: "scene|fleet size|start".
   std::string robotsKey(const RunSpec& run) const;

@@ -30,8 +30,8 @@ TEST_CASE("a run's arguments are a whole `ugvmav run` with its overrides") {
   CHECK(study.arguments(run) ==
         std::vector<std::string>{"run", (kScenes / "office_1.yaml").string(), "--out",
                                  "/studies/my study/runs/" + run.id, "--quiet", "--seed", "4",
-                                 "--allocator", "greedy", "--max-sim-time", "12.5", "--set",
-                                 "planner.replan=on_arrival"});
+                                 "--allocator", "greedy", "--max-sim-time", "12.5", "--threads",
+                                 "1", "--set", "planner.replan=on_arrival"});
   CHECK(sceneSets(run) == std::vector<std::string>{"planner.replan=on_arrival"});
 }
 
@@ -61,8 +61,8 @@ TEST_CASE("the job list has one quoted shell line per run") {
   const std::string folder = "'/studies/my study/runs/" + study.runs[1].id;
   CHECK(lines[1] == "mkdir -p " + folder + "' && '/opt/ugvmav bin/ugvmav' run " +
                         (kScenes / "office_1.yaml").string() + " --out " + folder +
-                        "' --quiet --seed 2 --allocator ip --max-sim-time 1800 2> " + folder +
-                        "/stderr.txt'; code=$?; echo $code > " + folder +
+                        "' --quiet --seed 2 --allocator ip --max-sim-time 1800 --threads 1 2> " +
+                        folder + "/stderr.txt'; code=$?; echo $code > " + folder +
                         "/exit_code'; exit $code");
   CHECK(jobs.back() == '\n');
 }

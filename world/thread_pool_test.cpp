@@ -1,0 +1,44 @@
+#include "world/thread_pool.hpp"
+
+#include <catch2/catch.hpp>
+#include <stdexcept>
+#include <vector>
+
+namespace world = ugvmav::world;
+
+TEST_CASE("a pool runs every iteration once, on one thread or several, loop after loop") {
+  for (const int threads : {1, 2, 4}) {
+    world::ThreadPool pool(threads);
+    CHECK(pool.threads() == threads);
+    for (int loop = 0; loop < 200; ++loop) {
+      const std::size_t count = static_cast<std::size_t>(loop % 7);
+      std::vector<int> runs(count, 0);
+      pool.parallelFor(count, [&](std::size_t i) { runs[i] += static_cast<int>(i) + 1; });
+      for (std::size_t i = 0; i < count; ++i) REQUIRE(runs[i] == static_cast<int>(i) + 1);
+    }
+  }
+}
+
+TEST_CASE("a pool rethrows the lowest iteration's exception after every iteration has ended") {
+  world::ThreadPool pool(3);
+  std::vector<int> ran(8, 0);
+  try {
+    pool.parallelFor(8, [&](std::size_t i) {
+      ran[i] = 1;
+      if (i == 5 || i == 2) throw std::runtime_error("iteration " + std::to_string(i));
+    });
+    FAIL("no exception");
+  } catch (const std::runtime_error& error) {
+    CHECK(std::string(error.what()) == "iteration 2");
+  }
+  for (const int r : ran) CHECK(r == 1);
+  // The pool still works afterwards.
+  std::vector<int> again(4, 0);
+  pool.parallelFor(4, [&](std::size_t i) { again[i] = 1; });
+  for (const int r : again) CHECK(r == 1);
+}
+
+TEST_CASE("a pool needs at least one thread, and this process has at least one core") {
+  CHECK_THROWS_AS(world::ThreadPool(0), std::invalid_argument);
+  CHECK(world::availableCores() >= 1);
+}
