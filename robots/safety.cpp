@@ -159,10 +159,24 @@ SafeDrive safeUgvCommand(double speed, double turn_rate, const Eigen::Vector2d& 
     ++band_start[band_of[k] + 1];
   }
   for (std::size_t b = 1; b <= bands; ++b) band_start[b] += band_start[b - 1];
-  std::vector<std::size_t> by_band(near.size());
+  // The near obstacles copied in band order, each with the square of the distance from its
+  // centre below which its clearance may fall under the threshold (a test without a square root
+  // first; only what it cannot rule out is measured exactly).
+  struct Banded {
+    Eigen::Vector2d centre;
+    double radius;
+    double squared_reach;
+  };
+  std::vector<Banded> by_band(near.size());
   {
     std::vector<std::size_t> fill(band_start.begin(), band_start.end() - 1);
-    for (std::size_t k = 0; k < near.size(); ++k) by_band[fill[band_of[k]]++] = k;
+    for (std::size_t k = 0; k < near.size(); ++k) {
+      const double reach_of = threshold + near[k]->radius + radius;
+      const double squared_reach =
+          reach_of > 0.0 ? reach_of * reach_of * (1.0 + 1e-9) + 1e-12
+                         : std::numeric_limits<double>::infinity();  // always measured
+      by_band[fill[band_of[k]]++] = Banded{near[k]->centre, near[k]->radius, squared_reach};
+    }
   }
   // Whether the stopping arc of speed v and turn rate w keeps the margin, or, for a robot
   // already inside it (a door frame passed closely), does not get any closer: no point of the
@@ -184,8 +198,10 @@ SafeDrive safeUgvCommand(double speed, double turn_rate, const Eigen::Vector2d& 
         const double band_low = lowest + static_cast<double>(band) * kBand - kSlack;
         if (band_low - travelled - radius > threshold + kSlack) break;
         for (std::size_t e = band_start[band]; e < band_start[band + 1]; ++e) {
-          const Obstacle& obstacle = *near[by_band[e]];
-          if ((point - obstacle.centre).norm() - obstacle.radius - radius < threshold) return false;
+          const Banded& obstacle = by_band[e];
+          const Eigen::Vector2d offset = point - obstacle.centre;
+          if (offset.squaredNorm() > obstacle.squared_reach) continue;
+          if (offset.norm() - obstacle.radius - radius < threshold) return false;
         }
       }
     }
