@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <set>
 #include <stdexcept>
@@ -344,8 +345,21 @@ int Fleet::mustYield(std::size_t i) const {
   return -1;
 }
 
+namespace {
+
+// Seconds since `since`, and `since` moved to now.
+double lap(std::chrono::steady_clock::time_point& since) {
+  const auto now = std::chrono::steady_clock::now();
+  const double seconds = std::chrono::duration<double>(now - since).count();
+  since = now;
+  return seconds;
+}
+
+}  // namespace
+
 void Fleet::step() {
   const double dt = 1.0 / world_.params().physics_rate;
+  auto clock = std::chrono::steady_clock::now();
   for (std::size_t i = 0; i < agents_.size(); ++i) {
     Agent* agent = agents_[i].get();
     AgentState& state = agent->state_;
@@ -438,6 +452,7 @@ void Fleet::step() {
     mav.applyControl(dt);
     noteHeldBack(*agent, mav.heldBack());
   }
+  timing_.control += lap(clock);
   world_.step(1);
   // The ray caster's robot bodies only matter when a sensor casts: they are moved then (each
   // move rebuilds the top-level BVH, and sensors fire at most every 20th step).
@@ -469,6 +484,7 @@ void Fleet::step() {
       }
     }
   }
+  timing_.physics += lap(clock);
   fireSensors();
 }
 
@@ -668,11 +684,13 @@ Fleet::SensorOutput Fleet::measureSensors(Agent& agent, int index) const {
 void Fleet::publishSensors(Agent& agent, int index, SensorOutput output) {
   const double stamp = time();
   auto publish = [&](auto data) {
+    auto clock = std::chrono::steady_clock::now();
     Measurement measurement;
     measurement.stamp = stamp;
     measurement.agent = index;
     measurement.data = std::move(data);
     for (const auto& observer : observers_) observer(measurement);
+    timing_.observers[measurement.data.index()] += lap(clock);
   };
   if (output.scan) {
     rememberScan(agent, *output.scan, output.X_WS, stamp);
@@ -707,6 +725,7 @@ void Fleet::fireSensors() {
       any = periods[slot] > 0 && step % periods[slot] == 0;
     if (any) due.push_back(i);
   }
+  auto clock = std::chrono::steady_clock::now();
   auto measure = [&](std::size_t k) {
     const std::size_t i = due[k];
     outputs[i] = measureSensors(*agents_[i], static_cast<int>(i));
@@ -716,6 +735,7 @@ void Fleet::fireSensors() {
   } else {
     for (std::size_t k = 0; k < due.size(); ++k) measure(k);
   }
+  timing_.sensing += lap(clock);
   for (const std::size_t i : due)
     publishSensors(*agents_[i], static_cast<int>(i), std::move(outputs[i]));
 }

@@ -47,6 +47,16 @@ struct Measurement {
       data;
 };
 
+/// Wall-clock time the fleet's steps spent by phase, s (for `bench run`; not part of any result).
+struct FleetTiming {
+  double control = 0.0;  ///< traffic, followers, safety layers, controllers
+  double physics = 0.0;  ///< Bullet's steps, contacts, the ray caster's robot bodies
+  double sensing = 0.0;  ///< the sensors' measurements (ray casting and noise)
+  /// The measurements' observers (the maps' integration), per sensor: LRF, marker tracker,
+  /// sonar, depth camera (the order of Measurement::data).
+  double observers[4] = {0.0, 0.0, 0.0, 0.0};
+};
+
 /// Fleet settings.
 struct FleetParams {
   UgvParams ugv;
@@ -192,6 +202,8 @@ class Fleet {
   void setThreads(int threads);
   /// The threads the sensors measure on.
   int threads() const;
+  /// Wall-clock time spent so far by phase.
+  const FleetTiming& timing() const { return timing_; }
   /// The agent of this name, or -1.
   int find(const std::string& name) const;
   /// Sends a UGV along a path (world, m); its follower reports arrival and stuck.
@@ -284,6 +296,7 @@ class Fleet {
   std::vector<CollisionEvent> collisions_;
   std::vector<long> sensor_period_steps_;  ///< per agent and sensor slot: physics steps per sample
   std::unique_ptr<world::ThreadPool> pool_;  ///< the sensors' threads; none: one thread
+  FleetTiming timing_;
 };
 
 }  // namespace ugvmav::robots

@@ -8,6 +8,9 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "planner/exploration.hpp"
 #include "tools/cli/bench_command.hpp"
@@ -22,6 +25,8 @@ struct Figures {
   double distance = 0.0;    // m, all agents
   double compute_ms = 0.0;  // Σ of the planning iterations' compute time
   int iterations = 0, partition_events = 0, merge_events = 0;
+  /// Wall-clock s by phase (names as printed), in the order printed; their rest is "other".
+  std::vector<std::pair<std::string, double>> phases;
   double rtf() const { return wall > 0.0 ? sim_time / wall : 0.0; }
   double computePerIteration() const { return iterations ? compute_ms / iterations : 0.0; }
 };
@@ -49,8 +54,31 @@ Figures explore(const LoadedScene& loaded, double max_sim_time, bool distributed
   figures.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   for (const auto& agent : exploration.fleet().agents())
     figures.distance += agent->state().distance.total();
-  for (const planner::IterationRecord& record : exploration.iterations())
+  planner::IterationTimes planning;
+  for (const planner::IterationRecord& record : exploration.iterations()) {
     figures.compute_ms += record.times.total();
+    planning.frontiers += record.times.frontiers;
+    planning.distances += record.times.distances;
+    planning.visibility += record.times.visibility;
+    planning.allocation += record.times.allocation;
+    planning.partitioning += record.times.partitioning;
+  }
+  const robots::FleetTiming& fleet = exploration.fleet().timing();
+  figures.phases = {{"physics", fleet.physics},
+                    {"control and safety", fleet.control},
+                    {"sensors (ray casting, noise)", fleet.sensing},
+                    {"LRF into the grid", fleet.observers[0]},
+                    {"marker fixes", fleet.observers[1]},
+                    {"sonar into the elevated map", fleet.observers[2]},
+                    {"depth into the aerial map", fleet.observers[3]},
+                    {"frontiers", planning.frontiers / 1000.0},
+                    {"distances", planning.distances / 1000.0},
+                    {"visibility", planning.visibility / 1000.0},
+                    {"allocation", planning.allocation / 1000.0},
+                    {"partitioning", planning.partitioning / 1000.0}};
+  double known = 0.0;
+  for (const auto& phase : figures.phases) known += phase.second;
+  figures.phases.emplace_back("other", std::max(0.0, figures.wall - known));
   figures.iterations = static_cast<int>(exploration.iterations().size());
   if (!exploration.iterations().empty()) {
     figures.partition_events = exploration.iterations().back().partition_events;
@@ -91,6 +119,11 @@ int runBenchRun(const BenchRunOptions& options) {
     const bool identical = single.sim_time == many.sim_time && single.distance == many.distance &&
                            single.iterations == many.iterations;
     auto ratio = [](double a, double b) { return b > 0.0 ? a / b : 0.0; };
+    auto phases = [](const Figures& f) {
+      nlohmann::json object = nlohmann::json::object();
+      for (const auto& phase : f.phases) object[phase.first] = phase.second;
+      return object;
+    };
     auto mode = [](const Figures& f) {
       return nlohmann::json{{"completed", f.completed},
                             {"sim_time_s", f.sim_time},
@@ -114,6 +147,7 @@ int runBenchRun(const BenchRunOptions& options) {
                                {"distributed", mode(teams)},
                                {"distance_ratio", ratio(teams.distance, many.distance)},
                                {"compute_ratio", ratio(teams.compute_ms, many.compute_ms)},
+                               {"phases_1core_s", phases(single)},
                                {"compute_per_iteration_ratio",
                                 ratio(teams.computePerIteration(), many.computePerIteration())}};
     if (!options.json) {
@@ -123,6 +157,11 @@ int runBenchRun(const BenchRunOptions& options) {
           loaded.scene.name, single.sim_time, single.completed ? "completed" : "not completed",
           single.rtf(), single.wall, many.rtf(), cores, many.wall, ratio(single.wall, many.wall),
           identical ? "identical" : "DIFFERENT");
+      std::string shares;
+      for (const auto& phase : single.phases)
+        shares += fmt::format("{}{} {:.0f} %", shares.empty() ? "" : ", ", phase.first,
+                              100.0 * ratio(phase.second, single.wall));
+      std::cout << fmt::format("{}: one core's time by phase: {}\n", loaded.scene.name, shares);
       std::cout << fmt::format(
           "{}: distributed vs centralized: distance {:.1f} / {:.1f} m = {:.2f}x, compute {:.0f} / "
           "{:.0f} ms = {:.2f}x ({:.1f} / {:.1f} ms per iteration), {} splits, {} merges, {}\n",
