@@ -614,13 +614,9 @@ void Fleet::limitMav(std::size_t i) {
   MavBody& mav = *agent.mav_;
   if (!params_.safety.enabled) return;
   const Eigen::Vector3d here = mav.pose().translation();
-  std::vector<double> ranges, bearings;
-  double range_max = 0.0;
-  if (agent.last_sonar_) {
-    ranges = agent.last_sonar_->ranges;
-    bearings = agent.last_sonar_->angles;
-    range_max = agent.last_sonar_->range_max;
-  }
+  static const std::vector<double> kNoRanges;
+  const std::vector<double>& ranges = agent.last_sonar_ ? agent.last_sonar_->ranges : kNoRanges;
+  const double range_max = agent.last_sonar_ ? agent.last_sonar_->range_max : 0.0;
   const double uncertainty = params_.drift.enabled
                                  ? params_.drift.position_walk *
                                        std::sqrt(agent.estimate_->distanceSinceFix())
@@ -636,9 +632,8 @@ void Fleet::limitMav(std::size_t i) {
     return;
   }
   mav.setVelocityLimits(mavVelocityLimits(
-      ranges, bearings, range_max, agent.sonar_ ? agent.sonar_->params().beam_width : 0.0,
-      robotObstacles(i), here.head<2>(), mav.velocity().head<2>(), agent.spec().dimensions.radius,
-      uncertainty, params_.safety));
+      ranges, agent.sonar_caps_, range_max, robotObstacles(i), here.head<2>(),
+      mav.velocity().head<2>(), agent.spec().dimensions.radius, uncertainty, params_.safety));
 }
 
 Fleet::SensorOutput Fleet::measureSensors(Agent& agent, int index) const {
@@ -707,6 +702,8 @@ void Fleet::publishSensors(Agent& agent, int index, SensorOutput output) {
   }
   if (output.sonar) {
     agent.last_sonar_ = std::move(output.sonar);
+    agent.sonar_caps_ = sonarCapDirections(agent.last_sonar_->angles,
+                                           agent.sonar_ ? agent.sonar_->params().beam_width : 0.0);
     publish(*agent.last_sonar_);
   }
   if (output.depth) publish(std::move(*output.depth));

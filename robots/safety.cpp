@@ -256,10 +256,33 @@ SafeDrive safeUgvCommand(double speed, double turn_rate, const Eigen::Vector2d& 
   return drive;
 }
 
+std::vector<Eigen::Vector2d> sonarCapDirections(const std::vector<double>& bearings,
+                                                double beam_width) {
+  std::vector<Eigen::Vector2d> directions;
+  directions.reserve(bearings.size() * kCapsPerBeam);
+  for (const double axis : bearings) {
+    for (const double across : {0.0, -0.5, 0.5, -0.25, 0.25}) {
+      const double bearing = axis + across * beam_width;
+      directions.emplace_back(std::cos(bearing), std::sin(bearing));
+    }
+  }
+  return directions;
+}
+
 std::vector<VelocityLimit> mavVelocityLimits(const std::vector<double>& ranges,
                                              const std::vector<double>& bearings, double range_max,
                                              double beam_width,
                                              const std::vector<Obstacle>& robots,
+                                             const Eigen::Vector2d& position,
+                                             const Eigen::Vector2d& velocity, double radius,
+                                             double uncertainty, const SafetyParams& params) {
+  return mavVelocityLimits(ranges, sonarCapDirections(bearings, beam_width), range_max, robots,
+                           position, velocity, radius, uncertainty, params);
+}
+
+std::vector<VelocityLimit> mavVelocityLimits(const std::vector<double>& ranges,
+                                             const std::vector<Eigen::Vector2d>& cap_directions,
+                                             double range_max, const std::vector<Obstacle>& robots,
                                              const Eigen::Vector2d& position,
                                              const Eigen::Vector2d& velocity, double radius,
                                              double uncertainty, const SafetyParams& params) {
@@ -278,14 +301,12 @@ std::vector<VelocityLimit> mavVelocityLimits(const std::vector<double>& ranges,
     if (!may_push) left = std::max(0.0, left);
     limits.push_back({direction, params.mav_approach_rate * left});
   };
-  const std::size_t beams = std::min(ranges.size(), bearings.size());
+  const std::size_t beams = std::min(ranges.size(), cap_directions.size() / kCapsPerBeam);
   for (std::size_t k = 0; k < beams; ++k) {
     if (!(ranges[k] < range_max)) continue;  // no echo
     // The echo's obstacle lies somewhere in the beam: every direction across it is capped.
-    for (const double across : {0.0, -0.5, 0.5, -0.25, 0.25}) {
-      const double bearing = bearings[k] + across * beam_width;
-      add(Eigen::Vector2d(std::cos(bearing), std::sin(bearing)), ranges[k] - radius - margin, true);
-    }
+    for (std::size_t d = 0; d < kCapsPerBeam; ++d)
+      add(cap_directions[k * kCapsPerBeam + d], ranges[k] - radius - margin, true);
   }
   for (const Obstacle& robot : robots) {
     const Eigen::Vector2d offset = robot.centre - position;

@@ -138,6 +138,21 @@ std::vector<VelocityLimit> mavVelocityLimits(const std::vector<double>& ranges,
                                              const Eigen::Vector2d& velocity, double radius,
                                              double uncertainty, const SafetyParams& params);
 
+/// Directions a sonar echo caps per beam: its axis, then across it at -1/2, +1/2, -1/4 and +1/4
+/// of `beam_width` (rad) from `bearings` (rad, world yaw); kCapsPerBeam per beam, in beam order.
+constexpr std::size_t kCapsPerBeam = 5;
+std::vector<Eigen::Vector2d> sonarCapDirections(const std::vector<double>& bearings,
+                                                double beam_width);
+
+/// The same caps from the directions of sonarCapDirections (computed once per reading: the
+/// safety layer asks 200 times a second, the sonar reads 10 times).
+std::vector<VelocityLimit> mavVelocityLimits(const std::vector<double>& ranges,
+                                             const std::vector<Eigen::Vector2d>& cap_directions,
+                                             double range_max, const std::vector<Obstacle>& robots,
+                                             const Eigen::Vector2d& position,
+                                             const Eigen::Vector2d& velocity, double radius,
+                                             double uncertainty, const SafetyParams& params);
+
 /// `velocity` (m/s) with every cap of `limits` applied (each removes the excess along its
 /// direction).
 Eigen::Vector2d applyVelocityLimits(Eigen::Vector2d velocity,
