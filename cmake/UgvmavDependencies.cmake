@@ -10,20 +10,27 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 2 REQUIRED)
 find_package(Threads REQUIRED)
 
-# OpenCV: only the core, imgproc and imgcodecs modules are needed (Debian splits them into
-# small -dev packages; the CMake config file comes only with the full libopencv-dev).
+# OpenCV: the core and imgproc modules (drawing, morphology, contours). Debian splits OpenCV into
+# small -dev packages; the CMake config file comes only with the full libopencv-dev.
 find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
-foreach(module core imgproc imgcodecs)
+foreach(module core imgproc imgcodecs videoio)
   find_library(OPENCV_${module}_LIBRARY opencv_${module} REQUIRED)
-  list(APPEND OPENCV_IMAGE_LIBRARIES ${OPENCV_${module}_LIBRARY})
 endforeach()
-add_library(ugvmav_opencv_images INTERFACE)
-target_include_directories(ugvmav_opencv_images SYSTEM INTERFACE ${OPENCV_INCLUDE_DIR})
-target_link_libraries(ugvmav_opencv_images INTERFACE ${OPENCV_IMAGE_LIBRARIES})
-# Videos of a run's snapshots (cv::VideoWriter; its built-in MJPG AVI writer needs no codec).
-find_library(OPENCV_videoio_LIBRARY opencv_videoio REQUIRED)
+add_library(ugvmav_opencv INTERFACE)
+target_include_directories(ugvmav_opencv SYSTEM INTERFACE ${OPENCV_INCLUDE_DIR})
+target_link_libraries(ugvmav_opencv INTERFACE ${OPENCV_core_LIBRARY} ${OPENCV_imgproc_LIBRARY})
+# OpenCV's image codecs (~140 shared libraries through GDAL): only tests that compare the
+# project's PNG/Netpbm code with OpenCV's link them; the program uses libpng (world/image_io).
+add_library(ugvmav_opencv_codecs INTERFACE)
+target_link_libraries(ugvmav_opencv_codecs INTERFACE ugvmav_opencv ${OPENCV_imgcodecs_LIBRARY})
+# Videos (cv::VideoWriter's built-in MJPG AVI writer; ~240 shared libraries): linked only into
+# the video plugin that `ugvmav` loads when it writes a video (tools/cli/video_writer.cpp).
 add_library(ugvmav_opencv_video INTERFACE)
-target_link_libraries(ugvmav_opencv_video INTERFACE ugvmav_opencv_images ${OPENCV_videoio_LIBRARY})
+target_link_libraries(ugvmav_opencv_video INTERFACE ugvmav_opencv ${OPENCV_videoio_LIBRARY})
+
+# libpng (PNG files) and zlib (its compression settings).
+find_package(PNG REQUIRED)
+find_package(ZLIB REQUIRED)
 
 # PCL (aerial point cloud). Its config always loads VTK, whose targets name MPI::MPI_C; Debian's
 # libpcl-dev does not pull MPI in, so stand in an empty target when MPI is absent.
@@ -33,10 +40,14 @@ endif()
 find_package(PCL 1.13 REQUIRED COMPONENTS common kdtree search filters segmentation io)
 add_library(ugvmav_pcl INTERFACE)
 target_include_directories(ugvmav_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
-# Only the components used (PCL_LIBRARIES would link all of VTK too).
-target_link_libraries(ugvmav_pcl INTERFACE ${PCL_COMMON_LIBRARIES} ${PCL_KDTREE_LIBRARIES}
-  ${PCL_SEARCH_LIBRARIES} ${PCL_FILTERS_LIBRARIES} ${PCL_SEGMENTATION_LIBRARIES} ${PCL_IO_LIBRARIES})
-target_compile_definitions(ugvmav_pcl INTERFACE ${PCL_DEFINITIONS})
+# Only pcl_common is linked: the templates used (voxel grid, k-d tree search, Euclidean
+# clustering, the PCD header) are compiled from PCL's headers (PCL_NO_PRECOMPILE in the file that
+# uses them), so that neither pcl_segmentation/pcl_features (~50 ms of start-up relocations) nor
+# pcl_io (VTK: ~70 shared libraries) is loaded.
+# FLANN (PCL's k-d tree) is header-only but for its index serialization, which needs lz4.
+find_library(LZ4_LIBRARY lz4 REQUIRED)
+target_link_libraries(ugvmav_pcl INTERFACE ${PCL_COMMON_LIBRARIES} ${LZ4_LIBRARY})
+target_compile_definitions(ugvmav_pcl INTERFACE ${PCL_DEFINITIONS} PCL_NO_PRECOMPILE)
 
 # GLPK (the allocation's integer program): no CMake config in Debian.
 find_path(GLPK_INCLUDE_DIR glpk.h REQUIRED)

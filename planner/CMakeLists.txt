@@ -21,7 +21,7 @@ add_library(ugvmav_planner
   exploration_params.cpp
   teams.cpp
 )
-target_link_libraries(ugvmav_planner PUBLIC ugvmav_robots ugvmav_sensors ugvmav_world PRIVATE fmt::fmt yaml-cpp ugvmav_pcl ugvmav_opencv_images ugvmav_glpk ugvmav_metis)
+target_link_libraries(ugvmav_planner PUBLIC ugvmav_robots ugvmav_sensors ugvmav_world PRIVATE fmt::fmt yaml-cpp ugvmav_pcl ugvmav_opencv ugvmav_glpk ugvmav_metis)
 ugvmav_target_defaults(ugvmav_planner)
 
 if(BUILD_TESTING)

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -207,10 +208,18 @@ void AerialMap::writePcd(const std::filesystem::path& path) const {
         "DATA ascii\n");
     return;
   }
-  world::writeFileAtomicallyWith(path, [&](const std::filesystem::path& temporary) {
-    pcl::PCDWriter writer;
-    return writer.writeBinary(temporary.string(), *cloud) == 0;
-  });
+  // PCL's binary PCD layout (pcl::PCDWriter::writeBinary): PCL's own header, then each point's
+  // fields packed. Written here rather than by PCDWriter, whose library (pcl_io) loads VTK.
+  std::string contents = pcl::PCDWriter::generateHeader<pcl::PointXYZ>(*cloud) + "DATA binary\n";
+  const std::size_t header_bytes = contents.size();
+  contents.resize(header_bytes + cloud->size() * 3 * sizeof(float));
+  char* out = contents.data() + header_bytes;
+  for (const pcl::PointXYZ& point : *cloud) {
+    const float fields[3] = {point.x, point.y, point.z};
+    std::memcpy(out, fields, sizeof fields);
+    out += sizeof fields;
+  }
+  world::writeFileAtomically(path, contents);
 }
 
 std::vector<Candidate> mavCandidates(const OccupancyGrid& grid,

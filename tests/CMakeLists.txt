@@ -26,7 +26,7 @@ catch_discover_tests(run_test TEST_PREFIX "run_test." WORKING_DIRECTORY ${PROJEC
 
 add_executable(render_test render_test.cpp)
 target_link_libraries(render_test PRIVATE ugvmav_test_main nlohmann_json::nlohmann_json
-                                          ugvmav_opencv_images)
+                                          ugvmav_opencv_codecs)
 target_include_directories(render_test PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(render_test PRIVATE UGVMAV_BINARY="$<TARGET_FILE:ugvmav>"
                                               UGVMAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

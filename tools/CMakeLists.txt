@@ -24,14 +24,25 @@ add_executable(ugvmav
   cli/study_command.cpp
   cli/stop_signal.cpp
   cli/bench_study.cpp
+  cli/bench_startup.cpp
   cli/keys_command.cpp
+  cli/video_writer.cpp
 )
 target_link_libraries(ugvmav PRIVATE ugvmav_study ugvmav_planner ugvmav_robots ugvmav_camera ugvmav_sensors ugvmav_world CLI11::CLI11 fmt::fmt
-                                     nlohmann_json::nlohmann_json ugvmav_opencv_video Threads::Threads)
+                                     nlohmann_json::nlohmann_json ugvmav_opencv Threads::Threads
+                                     ${CMAKE_DL_LIBS})
 target_compile_definitions(ugvmav PRIVATE
   UGVMAV_DEFAULT_BENCH_SCENE="${PROJECT_SOURCE_DIR}/assets/scenes/office_3.yaml"
-  UGVMAV_SCENE_DIR="${PROJECT_SOURCE_DIR}/assets/scenes")
+  UGVMAV_SCENE_DIR="${PROJECT_SOURCE_DIR}/assets/scenes"
+  UGVMAV_VIDEO_PLUGIN="$<TARGET_FILE:ugvmav_video>")
 ugvmav_target_defaults(ugvmav)
+# The video plugin (OpenCV's video I/O), loaded by `ugvmav` only when it writes a video; built
+# beside the executable, where it is looked for first.
+add_library(ugvmav_video MODULE cli/video_plugin.cpp)
+target_link_libraries(ugvmav_video PRIVATE ugvmav_opencv_video)
+set_target_properties(ugvmav_video PROPERTIES CXX_VISIBILITY_PRESET hidden)
+ugvmav_target_defaults(ugvmav_video)
+add_dependencies(ugvmav ugvmav_video)
 
 if(BUILD_TESTING)
   # Unit test of the commands' shared pieces (scene loading with --set overrides, ...).

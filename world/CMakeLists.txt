@@ -6,6 +6,7 @@ add_library(ugvmav_world
   scene_sections.cpp
   settings.cpp
   map_image.cpp
+  image_io.cpp
   geometry.cpp
   ground_truth.cpp
   world.cpp
@@ -32,7 +33,7 @@ target_include_directories(ugvmav_world PUBLIC ${PROJECT_SOURCE_DIR})
 # Bullet is part of the world's interface for the layers above (robots add bodies to it).
 target_link_libraries(ugvmav_world
   PUBLIC Eigen3::Eigen PkgConfig::BULLET
-  PRIVATE yaml-cpp fmt::fmt ugvmav_opencv_images)
+  PRIVATE yaml-cpp fmt::fmt PNG::PNG ZLIB::ZLIB)
 ugvmav_target_defaults(ugvmav_world)
 
 # The offscreen renderer: EGL + OpenGL 3.3 core (glvnd's libEGL and libOpenGL, whose entry points
@@ -54,6 +55,8 @@ if(BUILD_TESTING)
   ugvmav_add_unit_test(scene_test ugvmav_world)
   ugvmav_add_unit_test(settings_test ugvmav_world)
   ugvmav_add_unit_test(map_image_test ugvmav_world)
+  ugvmav_add_unit_test(image_io_test ugvmav_world)
+  target_link_libraries(image_io_test PRIVATE ugvmav_opencv_codecs)
   ugvmav_add_unit_test(ground_truth_test ugvmav_world)
   ugvmav_add_unit_test(world_test ugvmav_world)
   ugvmav_add_unit_test(ray_caster_test ugvmav_world)

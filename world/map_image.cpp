@@ -8,11 +8,10 @@
 #include <fstream>
 #include <iostream>
 #include <iterator>
-#include <opencv2/core.hpp>
-#include <opencv2/core/utils/logger.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <set>
 #include <sstream>
+
+#include "world/image_io.hpp"
 
 namespace ugvmav::world {
 namespace {
@@ -34,65 +33,6 @@ double mapNumber(const std::string& file, const YAML::Node& key, const YAML::Nod
   if (!std::isfinite(result)) throw MapImageError(lineWhere(file, key), name + " must be finite");
   return result;
 }
-
-// The width and height an image's header declares, for PNG (IHDR) and binary or text PGM
-// (P5, P2); false for other formats or a header too short to say.
-bool declaredSize(const std::vector<unsigned char>& bytes, std::uint64_t& width,
-                  std::uint64_t& height) {
-  static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  if (bytes.size() >= 24 && std::equal(kPng, kPng + 8, bytes.begin())) {
-    auto big_endian = [&](std::size_t at) {
-      return (std::uint64_t{bytes[at]} << 24) | (std::uint64_t{bytes[at + 1]} << 16) |
-             (std::uint64_t{bytes[at + 2]} << 8) | std::uint64_t{bytes[at + 3]};
-    };
-    width = big_endian(16);
-    height = big_endian(20);
-    return true;
-  }
-  if (bytes.size() < 2 || bytes[0] != 'P' || (bytes[1] != '5' && bytes[1] != '2')) return false;
-  // Header: magic, then width and height as decimal text, separated by whitespace and comments.
-  std::size_t at = 2;
-  std::uint64_t values[2] = {0, 0};
-  for (std::uint64_t& value : values) {
-    while (at < bytes.size() && (std::isspace(bytes[at]) || bytes[at] == '#')) {
-      if (bytes[at] == '#') {
-        while (at < bytes.size() && bytes[at] != '\n') ++at;
-      } else {
-        ++at;
-      }
-    }
-    if (at >= bytes.size() || !std::isdigit(bytes[at])) return false;
-    for (; at < bytes.size() && std::isdigit(bytes[at]); ++at) {
-      value = value * 10 + static_cast<std::uint64_t>(bytes[at] - '0');
-      if (value > (std::uint64_t{1} << 40)) return false;
-    }
-  }
-  width = values[0];
-  height = values[1];
-  return true;
-}
-
-// While it lives, OpenCV's decoders are quiet: its log level silent and what it prints to
-// std::cerr on corrupt data kept out of the user's terminal (the one error after says it); both
-// as they were when it goes.
-class QuietDecoding {
- public:
-  QuietDecoding()
-      : previous_level_(
-            cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT)),
-        previous_buffer_(std::cerr.rdbuf(messages_.rdbuf())) {}
-  QuietDecoding(const QuietDecoding&) = delete;
-  QuietDecoding& operator=(const QuietDecoding&) = delete;
-  ~QuietDecoding() {
-    std::cerr.rdbuf(previous_buffer_);
-    cv::utils::logging::setLogLevel(previous_level_);
-  }
-
- private:
-  cv::utils::logging::LogLevel previous_level_;
-  std::ostringstream messages_;
-  std::streambuf* previous_buffer_;
-};
 
 // Reads a whole file; empty optional when it cannot be opened.
 bool readFile(const std::filesystem::path& path, std::vector<unsigned char>& bytes) {
@@ -200,46 +140,33 @@ MapImage loadMapImage(const std::filesystem::path& yaml_file,
   }
   // Images above the limit are refused from their header, before anything is allocated.
   std::uint64_t declared_width = 0, declared_height = 0;
-  if (declaredSize(bytes, declared_width, declared_height) &&
+  if (declaredImageSize(bytes, declared_width, declared_height) &&
       declared_width * declared_height > max_cells) {
     throw MapImageError(file, "map image '" + image_name + "' has too many cells");
   }
-  cv::Mat image;
-  {
-    const QuietDecoding quiet;
-    try {
-      image = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
-    } catch (const cv::Exception&) {
-      image = cv::Mat();
-    }
+  DecodedImage image;
+  try {
+    image = decodeImage(bytes);
+  } catch (const ImageError& error) {
+    throw MapImageError(file, "map image '" + image_name + "' is not a readable PGM/PNG image (" +
+                                  error.what() + ")");
   }
-  if (image.empty() || image.dims != 2) {
-    throw MapImageError(file, "map image '" + image_name + "' is not a readable PGM/PNG image");
-  }
-  if (static_cast<std::uint64_t>(image.cols) * static_cast<std::uint64_t>(image.rows) > max_cells) {
+  if (static_cast<std::uint64_t>(image.width) * static_cast<std::uint64_t>(image.height) >
+      max_cells) {
     throw MapImageError(file, "map image '" + image_name + "' has too many cells");
   }
-  const int channels = image.channels();
-  const double full_scale = image.depth() == CV_16U ? 65535.0 : 255.0;
-  if (image.depth() != CV_8U && image.depth() != CV_16U) {
-    throw MapImageError(file, "map image '" + image_name + "' must have 8 or 16 bits per channel");
-  }
-  const int colour_channels = channels >= 3 ? 3 : 1;
-  map.width = image.cols;
-  map.height = image.rows;
+  const double full_scale = image.max_value;
+  map.width = image.width;
+  map.height = image.height;
   map.cells.resize(static_cast<std::size_t>(map.width) * map.height);
-  for (int image_row = 0; image_row < image.rows; ++image_row) {
-    const int row = image.rows - 1 - image_row;  // image row 0 is the top (largest y)
-    for (int column = 0; column < image.cols; ++column) {
+  for (int image_row = 0; image_row < image.height; ++image_row) {
+    const int row = image.height - 1 - image_row;  // image row 0 is the top (largest y)
+    for (int column = 0; column < image.width; ++column) {
       double sum = 0.0;
-      for (int channel = 0; channel < colour_channels; ++channel) {
-        if (image.depth() == CV_8U) {
-          sum += image.ptr<std::uint8_t>(image_row)[column * channels + channel];
-        } else {
-          sum += image.ptr<std::uint16_t>(image_row)[column * channels + channel];
-        }
+      for (int channel = 0; channel < image.channels; ++channel) {
+        sum += image.at(column, image_row, channel);
       }
-      const double value = sum / colour_channels / full_scale;
+      const double value = sum / image.channels / full_scale;
       const double occupancy = negate ? value : 1.0 - value;
       MapCell cell = MapCell::Unknown;
       if (occupancy > occupied_threshold) {

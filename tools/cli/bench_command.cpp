@@ -238,6 +238,17 @@ void registerBench(CLI::App& app, Commands& commands) {
   bench_study->add_flag("--keep", study->keep, "Keep the temporary study folders");
   bench_study->add_flag("--json", study->json, "Print the figures as JSON");
   commands.push_back({bench_study, [study] { return runBenchStudy(*study); }});
+
+  auto startup = std::make_shared<BenchStartupOptions>();
+  startup->scene_file = UGVMAV_SCENE_DIR "/office_1.yaml";
+  CLI::App* bench_startup = bench->add_subcommand(
+      "startup", "Start-up time of --help, check and a run, against starting /bin/true");
+  bench_startup->add_option("scene", startup->scene_file, "Scene file (YAML)")
+      ->capture_default_str();
+  bench_startup->add_option("--repeats", startup->repeats, "Starts of each command")
+      ->capture_default_str();
+  bench_startup->add_flag("--json", startup->json, "Print the figures as JSON");
+  commands.push_back({bench_startup, [startup] { return runBenchStartup(*startup); }});
 }
 
 }  // namespace ugvmav::tools

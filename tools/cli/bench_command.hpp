@@ -77,11 +77,25 @@ struct BenchStudyOptions {
 /// results (all but timing.*) are identical; exit code 1 when they differ.
 int runBenchStudy(const BenchStudyOptions& options);
 
+/// Options of `ugvmav bench startup`.
+struct BenchStartupOptions {
+  std::string scene_file;  ///< the scene for check and the run
+  int repeats = 20;        ///< starts of each command (after one warm-up start)
+  bool json = false;
+};
+
+/// Starts `ugvmav --help`, `ugvmav check SCENE` and a run of one iteration as fresh processes
+/// `repeats` times each, in shuffled rounds with /bin/true (the floor of starting a process),
+/// measures a run's set-up (scene, world, robots, maps) in this process, and prints the median
+/// wall-clock and CPU times in ms against the floor and the 50 ms goal.
+int runBenchStartup(const BenchStartupOptions& options);
+
 /// Prints, per scene and a synthetic 40 m x 40 m office, the grid update time per scan, the
 /// frontier extraction time per planning iteration and the cloud processing time.
 int runBenchMapping(const BenchMappingOptions& options);
 
-/// Adds `ugvmav bench` and its subcommands (rays, mapping, run, allocate, render, study) with
+/// Adds `ugvmav bench` and its subcommands (rays, mapping, run, allocate, render, study,
+/// startup) with
 /// their options to `app`, and each subcommand to `commands`.
 void registerBench(CLI::App& app, Commands& commands);
 

@@ -8,27 +8,38 @@
 #include <exception>
 #include <iostream>
 #include <mutex>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 #include <thread>
 
 #include "tools/cli/cli_common.hpp"
+#include "tools/cli/video_writer.hpp"
 #include "world/atomic_file.hpp"
+#include "world/image_io.hpp"
 
 namespace ugvmav::tools {
 namespace {
 
-std::string encodePng(const cv::Mat& image) {
-  std::vector<unsigned char> png;
-  // Fast compression (a run may write ten frames a second): Huffman coding only, which on noisy
-  // camera images is also the smallest of zlib's fast settings.
-  if (!cv::imencode(".png", image, png,
-                    {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY,
-                     cv::IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY}))
-    throw std::runtime_error("PNG encoding failed");
-  return std::string(png.begin(), png.end());
+// Fast compression (a run may write ten frames a second): Huffman coding only, which on noisy
+// camera images is also the smallest of zlib's fast settings.
+std::string encodeFramePng(int width, int height, int channels, int bits, const void* data) {
+  world::ImageView view;
+  view.width = width;
+  view.height = height;
+  view.channels = channels;
+  view.bits = bits;
+  view.data = data;
+  view.row_bytes = static_cast<std::size_t>(width) * channels * bits / 8;
+  return world::encodePng(view, world::PngCompression::HuffmanOnly);
+}
+
+// The frame's pixels blue-green-red, as the video writer takes them.
+std::vector<std::uint8_t> blueGreenRed(const world::RenderedFrame& frame) {
+  std::vector<std::uint8_t> pixels(frame.rgb.size());
+  for (std::size_t i = 0; i + 2 < pixels.size(); i += 3) {
+    pixels[i] = frame.rgb[i + 2];
+    pixels[i + 1] = frame.rgb[i + 1];
+    pixels[i + 2] = frame.rgb[i];
+  }
+  return pixels;
 }
 
 }  // namespace
@@ -70,14 +81,13 @@ std::filesystem::path writeCameraFrame(const std::filesystem::path& directory,
                                        const world::CameraIntrinsics& intrinsics,
                                        const CameraFrameInfo& info) {
   const std::string number = fmt::format("{:04d}", info.index);
-  cv::Mat rgb(frame.height, frame.width, CV_8UC3, const_cast<std::uint8_t*>(frame.rgb.data()));
-  cv::Mat bgr;
-  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-  std::vector<std::uint16_t> millimetres = frame.depthMillimetres();
-  const cv::Mat depth(frame.height, frame.width, CV_16UC1, millimetres.data());
+  const std::vector<std::uint16_t> millimetres = frame.depthMillimetres();
   const std::filesystem::path rgb_file = directory / ("rgb_" + number + ".png");
-  world::writeFileAtomically(rgb_file, encodePng(bgr), world::Durability::Unsynced);
-  world::writeFileAtomically(directory / ("depth_" + number + ".png"), encodePng(depth),
+  world::writeFileAtomically(rgb_file,
+                             encodeFramePng(frame.width, frame.height, 3, 8, frame.rgb.data()),
+                             world::Durability::Unsynced);
+  world::writeFileAtomically(directory / ("depth_" + number + ".png"),
+                             encodeFramePng(frame.width, frame.height, 1, 16, millimetres.data()),
                              world::Durability::Unsynced);
   world::writeFileAtomically(directory / ("camera_info_" + number + ".json"),
                              cameraInfoJson(intrinsics, info).dump(2) + "\n",
@@ -93,7 +103,7 @@ struct CameraFrameWriter::State {
   };
   std::filesystem::path directory, video_file, video_partial;
   double video_rate = 10.0;
-  cv::VideoWriter video;
+  std::unique_ptr<VideoWriter> video;
   std::mutex mutex;
   std::condition_variable changed;
   std::deque<Job> queue;
@@ -128,14 +138,14 @@ struct CameraFrameWriter::State {
   void writeOne(Job& job) {
     writeCameraFrame(directory, job.frame, job.intrinsics, job.info);
     if (video_file.empty()) return;
-    cv::Mat rgb(job.frame.height, job.frame.width, CV_8UC3, job.frame.rgb.data());
-    cv::Mat bgr;
-    cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-    if (!video.isOpened() &&
-        !video.open(video_partial.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), video_rate,
-                    bgr.size()))
-      throw std::runtime_error("cannot write the video " + video_partial.string());
-    video.write(bgr);
+    if (!video) {
+      video = std::make_unique<VideoWriter>(video_partial, video_rate, job.frame.width,
+                                            job.frame.height);
+    }
+    if (job.frame.width != video->width() || job.frame.height != video->height()) {
+      throw std::runtime_error("camera frames of different sizes in one video");
+    }
+    video->write(blueGreenRed(job.frame).data());
   }
 };
 
@@ -151,6 +161,7 @@ CameraFrameWriter::CameraFrameWriter(std::filesystem::path directory,
         state_->video_file.parent_path() / ("." + state_->video_file.stem().string() + ".partial" +
                                             state_->video_file.extension().string());
   }
+  if (!state_->video_file.empty()) VideoWriter::requirePlugin();
   std::filesystem::create_directories(state_->directory);
   state_->worker = std::thread([state = state_.get()] { state->run(); });
 }
@@ -188,8 +199,8 @@ void CameraFrameWriter::finish() {
   }
   state_->changed.notify_all();
   state_->worker.join();
-  if (state_->video.isOpened()) {
-    state_->video.release();
+  if (state_->video) {
+    state_->video->close();
     if (state_->error || state_->abandoned) {
       std::error_code ignored;
       std::filesystem::remove(state_->video_partial, ignored);

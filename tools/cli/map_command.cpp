@@ -10,11 +10,11 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "sensors/frames.hpp"
 #include "sensors/mounts.hpp"
+#include "tools/cli/picture_png.hpp"
 #include "world/atomic_file.hpp"
 
 namespace ugvmav::tools {
@@ -171,9 +171,7 @@ std::string mapPicturePng(const planner::TeamMap& map, const planner::FrontierSe
     cv::arrowedLine(image, toPixel(candidate.position), toPixel(tip), colour, 2, cv::LINE_AA, 0,
                     0.3);
   }
-  std::vector<uchar> png;
-  if (!cv::imencode(".png", image, png)) throw std::runtime_error("PNG encoding failed");
-  return std::string(png.begin(), png.end());
+  return encodePicturePng(image);
 }
 
 int runMap(const MapOptions& options) {

@@ -20,6 +20,7 @@
 #include "tools/cli/map_command.hpp"
 #include "tools/cli/run_outputs.hpp"
 #include "tools/cli/stop_signal.hpp"
+#include "tools/cli/video_writer.hpp"
 #include "world/atomic_file.hpp"
 #include "world/thread_pool.hpp"
 
@@ -236,6 +237,9 @@ int runRun(const RunOptions& options) {
   }
   planner::Exploration& exploration = *built;
   exploration.setThreads(options.threads > 0 ? options.threads : world::availableCores());
+  // The video plugin is loaded before anything is written, so that a missing one stops the run
+  // at once.
+  if (options.video) VideoWriter::requirePlugin();
   fs::create_directories(out);
   IterationOutputs iteration_outputs(options, config, exploration, out);
   exploration.onIteration(

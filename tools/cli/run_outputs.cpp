@@ -4,14 +4,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <iostream>
-#include <opencv2/imgcodecs.hpp>
+#include <iterator>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 #include <stdexcept>
 
 #include "tools/cli/map_command.hpp"
+#include "tools/cli/video_writer.hpp"
 #include "world/atomic_file.hpp"
+#include "world/image_io.hpp"
 #include "world/numeric.hpp"
 
 namespace ugvmav::tools {
@@ -348,18 +350,35 @@ void warnWorseMetisSplits(const planner::ExplorationMetrics& metrics) {
 
 void writeSnapshotVideo(const std::vector<std::filesystem::path>& frames,
                         const std::filesystem::path& file) {
+  // A snapshot as the video writer takes it: blue-green-red, the first snapshot's size.
+  auto readFrame = [](const std::filesystem::path& path, cv::Size size) {
+    std::ifstream stream(path, std::ios::binary);
+    const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(stream)),
+                                           std::istreambuf_iterator<char>());
+    const world::DecodedImage decoded = world::decodeImage(bytes);
+    cv::Mat image(decoded.height, decoded.width, CV_8UC3);
+    const double scale = 255.0 / decoded.max_value;
+    for (int row = 0; row < decoded.height; ++row) {
+      for (int column = 0; column < decoded.width; ++column) {
+        cv::Vec3b& pixel = image.at<cv::Vec3b>(row, column);
+        for (int channel = 0; channel < 3; ++channel) {
+          const int from = decoded.channels == 1 ? 0 : channel;
+          pixel[2 - channel] = cv::saturate_cast<uchar>(decoded.at(column, row, from) * scale);
+        }
+      }
+    }
+    if (size.width > 0 && image.size() != size) cv::resize(image, image, size);
+    return image;
+  };
   // MJPG in AVI: OpenCV's own writer, no codec library needed.
   world::writeFileAtomicallyWith(file, [&](const std::filesystem::path& temporary) {
-    const cv::Mat first = cv::imread(frames.front().string());
-    cv::VideoWriter writer(temporary.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 4.0,
-                           first.size());
-    if (!writer.isOpened()) return false;
+    const cv::Mat first = readFrame(frames.front(), cv::Size());
+    VideoWriter writer(temporary, 4.0, first.cols, first.rows);
     for (const std::filesystem::path& frame : frames) {
-      cv::Mat image = cv::imread(frame.string());
-      if (image.size() != first.size()) cv::resize(image, image, first.size());
-      writer.write(image);
+      const cv::Mat image = readFrame(frame, first.size());
+      writer.write(image.ptr<std::uint8_t>());
     }
-    writer.release();
+    writer.close();
     return true;
   });
 }

@@ -3,10 +3,10 @@
 #include <fmt/format.h>
 
 #include <cmath>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "tools/cli/picture_png.hpp"
 #include "tools/cli/scene_summary.hpp"
 
 namespace ugvmav::tools {
@@ -130,9 +130,7 @@ std::string topDownPng(const world::Scene& scene, const world::GroundTruthParams
     cv::putText(image, legend[i].label, cv::Point(origin.x + swatch + 4, origin.y + swatch + 1),
                 font, font_scale, kText, 1, cv::LINE_AA);
   }
-  std::vector<uchar> png;
-  if (!cv::imencode(".png", image, png)) throw std::runtime_error("PNG encoding failed");
-  return std::string(png.begin(), png.end());
+  return encodePicturePng(image);
 }
 
 }  // namespace ugvmav::tools
