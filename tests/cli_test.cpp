@@ -325,6 +325,24 @@ TEST_CASE("map rejects bad options and writes nothing") {
   CHECK(std::distance(fs::directory_iterator(directory.path), fs::directory_iterator()) == 1);
 }
 
+TEST_CASE("bench startup times each start against the process floor and names the libraries") {
+  const Result result = ugvmav("bench startup assets/scenes/office_1.yaml --repeats 1 --json");
+  INFO(result.err);
+  REQUIRE(result.exit_code == 0);
+  const nlohmann::json figures = nlohmann::json::parse(result.out);
+  REQUIRE(figures["cases"].size() == 4);
+  for (const nlohmann::json& start : figures["cases"]) {
+    CHECK(start["wall_s"].get<double>() > 0.0);
+    CHECK(start["ratio_to_goal"].get<double>() > 0.0);
+  }
+  // The start loads only what every command needs: not OpenCV's codecs or video I/O, not VTK.
+  CHECK(figures["shared_libraries"].get<int>() > 10);
+  CHECK(figures["shared_libraries"].get<int>() < 100);
+  CHECK(figures["run_setup_in_process_s"].get<double>() > 0.0);
+  CHECK(ugvmav("bench startup assets/scenes/office_1.yaml --repeats 0").exit_code == 2);
+  CHECK(ugvmav("bench startup no_such_scene.yaml --repeats 1").exit_code == 2);
+}
+
 TEST_CASE("bench mapping prints the update and frontier times and the ratio to its baseline") {
   const Result result =
       ugvmav("bench mapping assets/scenes/office_1.yaml --iterations 2 --no-synthetic --json");

@@ -364,3 +364,48 @@ TEST_CASE("bench study times one worker against two on the same plan") {
   const int status = std::system(bad.c_str());
   CHECK((WIFEXITED(status) ? WEXITSTATUS(status) : -1) == 2);
 }
+
+TEST_CASE("bench study --protocol projects a plan's wall time from one sample run per cell") {
+  TemporaryDirectory folder;
+  const fs::path plan = folder.path / "protocol.yaml";
+  // 2 fleet sizes x 3 starts x 2 arms = 12 runs; 2 cells (4 with --all-arms).
+  std::ofstream(plan) << "name: projected\nscenes: ["
+                      << (kSource / "assets/scenes/office_1.yaml").string()
+                      << "]\nmax_sim_time: 4\nfleet_sizes: [2, 3]\nstarts: close\n"
+                         "start_configurations: 3\nseeds: [1]\narms:\n"
+                         "  ip: {planner.allocator: ip}\n  greedy: {planner.allocator: greedy}\n";
+  const auto project = [&](const std::string& extra, nlohmann::json& result) {
+    const std::string command = "'" UGVMAV_BINARY "' bench study --protocol '" + plan.string() +
+                                "' --workers 2 --json" + extra + " > '" +
+                                (folder.path / "out").string() + "' 2>'" +
+                                (folder.path / "err").string() + "'";
+    const int status = std::system(command.c_str());
+    INFO(readFile(folder.path / "err"));
+    REQUIRE(status == 0);
+    result = nlohmann::json::parse(readFile(folder.path / "out"));
+  };
+  nlohmann::json result;
+  project("", result);
+  CHECK(result.at("runs") == 12);
+  REQUIRE(result.at("cells").size() == 2);
+  double weighted = 0.0;
+  for (const nlohmann::json& cell : result.at("cells")) {
+    CHECK(cell.at("runs") == 6);
+    CHECK(cell.at("arm") == "ip");
+    CHECK(cell.at("sample_sim_time_s").get<double>() == Approx(4.0).margin(0.01));
+    CHECK(cell.at("sample_wall_s").get<double>() > 0.0);
+    weighted += 6 * cell.at("sample_wall_s").get<double>();
+  }
+  CHECK(result.at("projected_core_s").get<double>() == Approx(weighted));
+  // Six times the samples' own cost, shared out by the pool's wall time.
+  CHECK(result.at("projected_wall_s").get<double>() ==
+        Approx(6.0 * result.at("samples_wall_s").get<double>()));
+  project(" --all-arms", result);
+  CHECK(result.at("cells").size() == 4);
+  const std::string bad =
+      "'" UGVMAV_BINARY "' bench study --all-arms >/dev/null 2>&1; test $? -eq 2 && '" UGVMAV_BINARY
+      "' bench study --protocol '" +
+      (folder.path / "missing.yaml").string() + "' >/dev/null 2>&1";
+  const int status = std::system(bad.c_str());
+  CHECK((WIFEXITED(status) ? WEXITSTATUS(status) : -1) == 2);
+}

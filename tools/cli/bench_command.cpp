@@ -236,6 +236,10 @@ void registerBench(CLI::App& app, Commands& commands) {
   bench_study->add_option("--workers", study->workers,
                           "Workers of the parallel pool (default: all cores)");
   bench_study->add_flag("--keep", study->keep, "Keep the temporary study folders");
+  bench_study->add_option("--protocol", study->protocol,
+                          "Project this study plan's wall time from one sample run per cell");
+  bench_study->add_flag("--all-arms", study->all_arms,
+                        "With --protocol: a sample per arm too (default: the first arm's)");
   bench_study->add_flag("--json", study->json, "Print the figures as JSON");
   commands.push_back({bench_study, [study] { return runBenchStudy(*study); }});
 

@@ -70,11 +70,18 @@ struct BenchStudyOptions {
   int workers = 0;             ///< the pool's size (0: all cores)
   bool keep = false;           ///< keep the temporary study folders
   bool json = false;
+  /// A study plan to project instead: one sample run per cell (scene x fleet size, x arm with
+  /// `all_arms`) and the plan's wall time projected from their costs.
+  std::string protocol;
+  bool all_arms = false;
 };
 
 /// Runs a fixed small study (2 x max(workers, 2) seeds of one scene) on one worker, then on
 /// `workers`, in a temporary folder; prints both wall times, the speed-up and whether the
-/// results (all but timing.*) are identical; exit code 1 when they differ.
+/// results (all but timing.*) are identical; exit code 1 when they differ. With `protocol`:
+/// runs the plan's first run of each cell on `workers` (the threads per run as `ugvmav study`
+/// gives them) and prints each sample's cost and the plan's projected wall time: the samples'
+/// pool wall time, shared over the cells by their runs' wall times, times each cell's runs.
 int runBenchStudy(const BenchStudyOptions& options);
 
 /// Options of `ugvmav bench startup`.

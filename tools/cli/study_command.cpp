@@ -161,14 +161,19 @@ void StudyOptions::validate() const {
     throw InputError("--emit-jobs: writes the job list only; --resume does not apply");
 }
 
-int runStudy(const StudyOptions& options) {
-  options.validate();
+Study prepareStudy(const std::string& plan_file) {
   Study study;
-  study.plan = study::loadPlan(options.plan_file);
+  study.plan = study::loadPlan(plan_file);
   study.plan.validate();
   study.runs = study::expandPlan(study.plan);
   checkOverrides(study);
   drawStarts(study);
+  return study;
+}
+
+int runStudy(const StudyOptions& options) {
+  options.validate();
+  Study study = prepareStudy(options.plan_file);
   const std::string folder = !options.collect.empty() ? options.collect
                              : !options.out.empty()
                                  ? options.out

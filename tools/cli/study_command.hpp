@@ -7,6 +7,7 @@
 #include <string>
 
 #include "tools/cli/command.hpp"
+#include "tools/study/study_runs.hpp"
 
 namespace ugvmav::tools {
 
@@ -22,6 +23,11 @@ struct StudyOptions {
   /// Throws InputError for options that contradict each other or are out of range.
   void validate() const;
 };
+
+/// The study of a plan file as `ugvmav study` prepares it: loaded, validated and expanded into
+/// its runs, each run's overrides checked against its scene and each start configuration drawn
+/// (its `out` left empty). Throws world::SceneError / InputError for bad input.
+study::Study prepareStudy(const std::string& plan_file);
 
 /// Runs (or emits, or collects) a study; exit code 0 when every run finished, 1 when some
 /// failed or the study was interrupted; InputError / SceneError for bad input.
