@@ -524,12 +524,10 @@ void Fleet::rememberScan(Agent& agent, const sensors::LaserScan& scan,
       if (cells.insert(rearCellOf(point)).second) rear.push_back(point);
     }
   }
-  memory.emplace_back(stamp, std::move(points));
   std::vector<Obstacle> recent;
-  for (const auto& entry : memory) {
-    for (const Eigen::Vector2d& point : entry.second) recent.push_back({point, 0.0});
-  }
-  agent.recent_points_ = ObstacleIndex(std::move(recent));
+  recent.reserve(points.size());
+  for (const Eigen::Vector2d& point : points) recent.push_back({point, 0.0});
+  memory.emplace_back(stamp, ObstacleIndex(std::move(recent)));
 }
 
 std::vector<Obstacle> Fleet::robotObstacles(std::size_t i) const {
@@ -586,10 +584,15 @@ DriveCommand Fleet::safeCommand(std::size_t i, const DriveCommand& wanted) {
   Agent& agent = *agents_[i];
   const ObstacleIndex robots(robotObstacles(i));
   const ObstacleIndex rear(wanted.speed < 0.0 ? rearObstacles(i) : std::vector<Obstacle>{});
-  const SafeDrive safe =
-      safeUgvCommand(wanted.speed, wanted.turn_rate, agent.ugv_->position(), agent.ugv_->yaw(),
-                     agent.spec().dimensions.radius, {&robots, &agent.recent_points_, &rear},
-                     params_.safety, agent.ugv_->params().max_turn_rate);
+  // The other robots, the recent scans oldest first, the rear memory: one list in this order.
+  std::vector<const ObstacleIndex*> sets;
+  sets.reserve(agent.recent_scans_.size() + 2);
+  sets.push_back(&robots);
+  for (const auto& entry : agent.recent_scans_) sets.push_back(&entry.second);
+  sets.push_back(&rear);
+  const SafeDrive safe = safeUgvCommand(wanted.speed, wanted.turn_rate, agent.ugv_->position(),
+                                        agent.ugv_->yaw(), agent.spec().dimensions.radius, sets,
+                                        params_.safety, agent.ugv_->params().max_turn_rate);
   noteHeldBack(agent, safe.stopped);
   // Stopped short of an obstacle next to its goal (a frontier target close to a wall): it has
   // arrived as far as it safely can.

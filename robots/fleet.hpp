@@ -168,9 +168,9 @@ class Agent {
   AgentState state_;
   /// The safety layer's view: a UGV's LRF points of its last scans (world, m) with their scan
   /// times (s); a MAV's last sonar reading; whether the layer holds it back now.
-  std::vector<std::pair<double, std::vector<Eigen::Vector2d>>> recent_scans_;
-  /// The points of recent_scans_ in their order, as the safety layer's obstacles (radius 0).
-  ObstacleIndex recent_points_;
+  /// Each recent scan's points are indexed once, as obstacles of radius 0; the safety layer reads
+  /// the scans in their order (oldest first), as one list.
+  std::vector<std::pair<double, ObstacleIndex>> recent_scans_;
   /// A UGV's longer memory of LRF points round it (world, m), for reversing into what its
   /// forward-looking LRF no longer sees: one point per 5 cm cell, kept while near the robot.
   std::vector<Eigen::Vector2d> rear_points_;
