@@ -109,6 +109,33 @@ Surroundings surroundings(const OccupancyGrid& grid, int column, int row, Eigen:
 
 }  // namespace
 
+namespace {
+
+// A sample this far (m) inside a block's box, on each axis, surely lies in one of the block's
+// cells: far above the rounding of a sample's position and of its cell, far below a sample step.
+constexpr double kBlockMargin = 1e-6;
+
+// The distance (m) along the ray from `origin` in the unit `direction` up to which its samples
+// lie at least kBlockMargin inside the box of the block of cell (column, row) on the side the
+// ray leaves by (the ray's current sample is in that block; later ones move away from the side
+// it came in by).
+double blockExit(const OccupancyGrid& grid, int column, int row, const Eigen::Vector2d& origin,
+                 const Eigen::Vector2d& direction) {
+  Eigen::Vector2d lower, upper;
+  grid.blockBox(column, row, lower, upper);
+  double exit = std::numeric_limits<double>::infinity();
+  for (int axis = 0; axis < 2; ++axis) {
+    if (direction[axis] > 0.0) {
+      exit = std::min(exit, (upper[axis] - kBlockMargin - origin[axis]) / direction[axis]);
+    } else if (direction[axis] < 0.0) {
+      exit = std::min(exit, (lower[axis] + kBlockMargin - origin[axis]) / direction[axis]);
+    }
+  }
+  return exit;
+}
+
+}  // namespace
+
 void ElevatedMap::integrateSonar(const OccupancyGrid& grid, const sensors::SonarReading& reading,
                                  const sensors::SonarParams& sonar, const Eigen::Vector2d& position,
                                  double position_stddev, double yaw_stddev,
@@ -139,6 +166,10 @@ void ElevatedMap::integrateSonar(const OccupancyGrid& grid, const sensors::Sonar
     bool face = false;  // the first occupied cell is part of a face (a wall, a desk's side)
   };
   std::vector<Ray> traced(static_cast<std::size_t>(rays));
+  // The distances a ray is sampled at, as stepping from 0 by `step` to range_max gives them.
+  std::vector<double> samples;
+  for (double distance = 0.0; distance <= reading.range_max; distance += step)
+    samples.push_back(distance);
   for (std::size_t k = 0; k < reading.ranges.size(); ++k) {
     const double range = reading.ranges[k];
     const int beam = beams_++;
@@ -162,10 +193,24 @@ void ElevatedMap::integrateSonar(const OccupancyGrid& grid, const sensors::Sonar
       const double offset = sensors::sonarFanOffset(index_of_ray, rays, sonar.beam_width);
       ray = Ray{Eigen::Vector2d(std::cos(reading.angles[k] + offset),
                                 std::sin(reading.angles[k] + offset))};
-      for (double distance = 0.0; distance <= reading.range_max; distance += step) {
+      for (std::size_t sample = 0; sample < samples.size(); ++sample) {
+        const double distance = samples[sample];
         int column = 0, row = 0;
         if (!grid.cellOf(position + distance * ray.direction, column, row)) break;
-        if (grid.state(column, row) != CellState::Occupied) continue;
+        if (grid.state(column, row) != CellState::Occupied) {
+          // In a block with no occupied cell: the samples that surely lie in it (a margin far
+          // above rounding inside its box) are not in an occupied cell either, and are stepped
+          // over to the last of them.
+          if (!grid.blockHasOccupied(column, row)) {
+            const double exit = blockExit(grid, column, row, position, ray.direction);
+            std::size_t last = std::clamp<std::size_t>(
+                exit > 0.0 ? static_cast<std::size_t>(exit / step) : 0, sample, samples.size() - 1);
+            while (last + 1 < samples.size() && samples[last + 1] < exit) ++last;
+            while (last > sample && !(samples[last] < exit)) --last;
+            sample = last;
+          }
+          continue;
+        }
         ray.first = distance;
         if (std::abs(range - distance) <= params_.tolerance) {
           ray.evidence = RayEvidence::Hit;

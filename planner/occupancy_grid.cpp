@@ -36,6 +36,14 @@ OccupancyGrid::OccupancyGrid(const Eigen::Vector2d& origin, int width, int heigh
   block_columns_ = (width + kBlockCells - 1) / kBlockCells;
   block_rows_ = (height + kBlockCells - 1) / kBlockCells;
   block_stamps_.assign(static_cast<std::size_t>(block_columns_) * block_rows_, 0);
+  block_occupied_.assign(block_stamps_.size(), 0);
+  if (classify(0.0f) == CellState::Occupied) {
+    for (int row = 0; row < height_; ++row) {
+      for (int column = 0; column < width_; ++column)
+        ++block_occupied_[static_cast<std::size_t>(row / kBlockCells) * block_columns_ +
+                          column / kBlockCells];
+    }
+  }
 }
 
 OccupancyGrid OccupancyGrid::forScene(const world::Scene& scene, const OccupancyParams& params) {
@@ -58,7 +66,14 @@ void OccupancyGrid::store(int column, int row, float value) {
   log_odds_[i] = value;
   const CellState state = classify(value);
   if (state == states_[i]) return;
+  const std::size_t block =
+      static_cast<std::size_t>(row / kBlockCells) * block_columns_ + column / kBlockCells;
   if (state == CellState::Occupied || states_[i] == CellState::Occupied) {
+    if (state == CellState::Occupied) {
+      ++block_occupied_[block];
+    } else {
+      --block_occupied_[block];
+    }
     if (occupied_log_.size() < kOccupiedLogLimit) {
       occupied_log_.push_back(static_cast<std::uint32_t>(i));
     } else {
@@ -67,8 +82,7 @@ void OccupancyGrid::store(int column, int row, float value) {
   }
   states_[i] = state;
   ++change_stamp_;
-  block_stamps_[static_cast<std::size_t>(row / kBlockCells) * block_columns_ +
-                column / kBlockCells] = change_stamp_;
+  block_stamps_[block] = change_stamp_;
 }
 
 void OccupancyGrid::mergeFrom(const OccupancyGrid& other) {

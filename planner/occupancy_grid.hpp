@@ -55,6 +55,22 @@ class OccupancyGrid {
   /// valid while this stays <= S.
   std::uint64_t latestChangeNear(const Eigen::Vector2d& point, double radius) const;
   static constexpr int kBlockCells = 16;
+  /// Whether the block of kBlockCells x kBlockCells cells holding cell (column, row) has an
+  /// occupied cell now (counted with every change of state).
+  bool blockHasOccupied(int column, int row) const {
+    return block_occupied_[static_cast<std::size_t>(row / kBlockCells) * block_columns_ +
+                           column / kBlockCells] > 0;
+  }
+  /// The world box of the block holding cell (column, row), clipped to the grid: its lower and
+  /// upper corners, m (a point inside it lies in one of the block's cells).
+  void blockBox(int column, int row, Eigen::Vector2d& lower, Eigen::Vector2d& upper) const {
+    const int first_column = column / kBlockCells * kBlockCells;
+    const int first_row = row / kBlockCells * kBlockCells;
+    lower = origin_ + params_.resolution * Eigen::Vector2d(first_column, first_row);
+    upper =
+        origin_ + params_.resolution * Eigen::Vector2d(std::min(first_column + kBlockCells, width_),
+                                                       std::min(first_row + kBlockCells, height_));
+  }
 
   /// Cells (row-by-row indices) that became or stopped being occupied since the last
   /// clearOccupiedLog(), possibly repeated; for keeping derived maps (the inflated obstacles) up
@@ -135,6 +151,7 @@ class OccupancyGrid {
   std::uint64_t change_stamp_ = 0;
   int block_columns_ = 0, block_rows_ = 0;
   std::vector<std::uint64_t> block_stamps_;
+  std::vector<std::uint32_t> block_occupied_;  // occupied cells per block
   std::vector<std::uint32_t> occupied_log_;
   bool occupied_log_overflowed_ = false;
 };

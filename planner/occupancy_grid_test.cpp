@@ -164,3 +164,65 @@ TEST_CASE("occupiedWithin lists the occupied cells' centres within a reach, and 
   CHECK(grid.occupiedWithin({-0.5, -0.5}, 1.0).size() == 1);
   CHECK(grid.occupiedWithin({5.0, 1.0}, 0.5).empty());
 }
+
+TEST_CASE("each block knows whether it has an occupied cell, through every kind of change") {
+  const world::Scene scene = world::parseScene(kRoom, "room.yaml", ".");
+  planner::OccupancyGrid grid = planner::OccupancyGrid::forScene(scene, planner::OccupancyParams{});
+  const auto caster = world::makeRayCaster(world::defaultRayCasterBackend(), scene);
+  world::Rng rng(3);
+  const sensors::Lrf lrf(quiet(), rng);
+  // The blocks' flags against a count of the cells' states, and each block's box against the
+  // cells it holds.
+  const auto agrees = [&] {
+    const int block = planner::OccupancyGrid::kBlockCells;
+    for (int row = 0; row < grid.height(); ++row) {
+      for (int column = 0; column < grid.width(); ++column) {
+        bool occupied = false;
+        const int first_column = column / block * block, first_row = row / block * block;
+        for (int r = first_row; r < std::min(first_row + block, grid.height()); ++r) {
+          for (int c = first_column; c < std::min(first_column + block, grid.width()); ++c)
+            occupied = occupied || grid.state(c, r) == planner::CellState::Occupied;
+        }
+        if (grid.blockHasOccupied(column, row) != occupied) return false;
+        Eigen::Vector2d lower, upper;
+        grid.blockBox(column, row, lower, upper);
+        int c = 0, r = 0;
+        if (!grid.cellOf(0.5 * (lower + upper), c, r) || c / block != column / block ||
+            r / block != row / block)
+          return false;
+        if (!grid.cellOf(upper - Eigen::Vector2d::Constant(1e-6), c, r) ||
+            c != std::min(first_column + block, grid.width()) - 1 ||
+            r != std::min(first_row + block, grid.height()) - 1)
+          return false;
+      }
+    }
+    return true;
+  };
+  CHECK(agrees());
+  for (const auto& [x, y, yaw] :
+       {std::tuple{2.0, 1.5, 0.0}, std::tuple{1.0, 1.0, 1.2}, std::tuple{5.0, 1.0, 2.5}}) {
+    const Eigen::Isometry3d X_WS =
+        sensors::lrfPose(sensors::planarPose(x, y, 0.0, yaw), lrf.params());
+    grid.integrateScan(lrf.measure(*caster, X_WS, -1, rng), X_WS);
+    CHECK(agrees());
+  }
+  int column = 0, row = 0;
+  REQUIRE(grid.cellOf({2.0, 3.0}, column, row));
+  grid.set(column, row, planner::CellState::Occupied);
+  CHECK(agrees());
+  // An occupied cell freed again: its block is empty once more where nothing else is occupied.
+  for (int r = 0; r < grid.height(); ++r) {
+    for (int c = 0; c < grid.width(); ++c) {
+      if (grid.state(c, r) == planner::CellState::Occupied)
+        grid.set(c, r, planner::CellState::Free);
+    }
+  }
+  CHECK(agrees());
+  CHECK_FALSE(grid.blockHasOccupied(column, row));
+  planner::OccupancyGrid other =
+      planner::OccupancyGrid::forScene(scene, planner::OccupancyParams{});
+  other.set(column, row, planner::CellState::Occupied);
+  grid.mergeFrom(other);
+  CHECK(grid.blockHasOccupied(column, row));
+  CHECK(agrees());
+}
