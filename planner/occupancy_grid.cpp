@@ -167,17 +167,24 @@ void OccupancyGrid::traceFree(const Eigen::Vector2d& from, const Eigen::Vector2d
   const double t_delta_x = direction.x() != 0.0 ? r / std::abs(direction.x()) : 1e30;
   const double t_delta_y = direction.y() != 0.0 ? r / std::abs(direction.y()) : 1e30;
   const int limit = 2 * (std::abs(end_column - column) + std::abs(end_row - row)) + 2;
+  // The cell's index follows the walk (meaningful only inside the grid, where it is used).
+  long at = static_cast<long>(row) * width_ + column;
+  const long row_step = static_cast<long>(step_y) * width_;
+  const double miss = params_.miss;
   for (int i = 0; i < limit; ++i) {
     const bool at_end = column == end_column && row == end_row;
-    const bool inside = column >= 0 && row >= 0 && column < width_ && row < height_;
-    if (inside && (!at_end || include_end)) add(column, row, params_.miss);
+    const bool inside = static_cast<unsigned>(column) < static_cast<unsigned>(width_) &&
+                        static_cast<unsigned>(row) < static_cast<unsigned>(height_);
+    if (inside && (!at_end || include_end)) addAt(static_cast<std::size_t>(at), column, row, miss);
     if (at_end) break;
     if (t_max_x < t_max_y) {
       t_max_x += t_delta_x;
       column += step_x;
+      at += step_x;
     } else {
       t_max_y += t_delta_y;
       row += step_y;
+      at += row_step;
     }
   }
 }

@@ -129,9 +129,11 @@ class OccupancyGrid {
   std::size_t index(int column, int row) const {
     return static_cast<std::size_t>(row) * width_ + column;
   }
-  void add(int column, int row, double amount) {
-    if (observed_) (*observed_)[index(column, row)] = 1;
-    const float value = log_odds_[index(column, row)];
+  void add(int column, int row, double amount) { addAt(index(column, row), column, row, amount); }
+  /// add() for the cell whose index (index(column, row)) the caller knows.
+  void addAt(std::size_t i, int column, int row, double amount) {
+    if (observed_) (*observed_)[i] = 1;
+    const float value = log_odds_[i];
     const float updated =
         static_cast<float>(std::clamp(value + amount, params_.clamp_min, params_.clamp_max));
     // At a clamp already (most cells a scan passes): nothing changes.
