@@ -107,10 +107,6 @@ Surroundings surroundings(const OccupancyGrid& grid, int column, int row, Eigen:
   return Surroundings::Face;
 }
 
-}  // namespace
-
-namespace {
-
 // A sample this far (m) inside a block's box, on each axis, surely lies in one of the block's
 // cells: far above the rounding of a sample's position and of its cell, far below a sample step.
 constexpr double kBlockMargin = 1e-6;

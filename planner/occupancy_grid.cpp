@@ -39,9 +39,7 @@ OccupancyGrid::OccupancyGrid(const Eigen::Vector2d& origin, int width, int heigh
   block_occupied_.assign(block_stamps_.size(), 0);
   if (classify(0.0f) == CellState::Occupied) {
     for (int row = 0; row < height_; ++row) {
-      for (int column = 0; column < width_; ++column)
-        ++block_occupied_[static_cast<std::size_t>(row / kBlockCells) * block_columns_ +
-                          column / kBlockCells];
+      for (int column = 0; column < width_; ++column) ++block_occupied_[blockOf(column, row)];
     }
   }
 }
@@ -66,8 +64,7 @@ void OccupancyGrid::store(int column, int row, float value) {
   log_odds_[i] = value;
   const CellState state = classify(value);
   if (state == states_[i]) return;
-  const std::size_t block =
-      static_cast<std::size_t>(row / kBlockCells) * block_columns_ + column / kBlockCells;
+  const std::size_t block = blockOf(column, row);
   if (state == CellState::Occupied || states_[i] == CellState::Occupied) {
     if (state == CellState::Occupied) {
       ++block_occupied_[block];

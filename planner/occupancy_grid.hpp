@@ -58,8 +58,7 @@ class OccupancyGrid {
   /// Whether the block of kBlockCells x kBlockCells cells holding cell (column, row) has an
   /// occupied cell now (counted with every change of state).
   bool blockHasOccupied(int column, int row) const {
-    return block_occupied_[static_cast<std::size_t>(row / kBlockCells) * block_columns_ +
-                           column / kBlockCells] > 0;
+    return block_occupied_[blockOf(column, row)] > 0;
   }
   /// The world box of the block holding cell (column, row), clipped to the grid: its lower and
   /// upper corners, m (a point inside it lies in one of the block's cells).
@@ -128,6 +127,10 @@ class OccupancyGrid {
  private:
   std::size_t index(int column, int row) const {
     return static_cast<std::size_t>(row) * width_ + column;
+  }
+  /// The index of the block holding cell (column, row), into block_stamps_ / block_occupied_.
+  std::size_t blockOf(int column, int row) const {
+    return static_cast<std::size_t>(row / kBlockCells) * block_columns_ + column / kBlockCells;
   }
   void add(int column, int row, double amount) { addAt(index(column, row), column, row, amount); }
   /// add() for the cell whose index (index(column, row)) the caller knows.

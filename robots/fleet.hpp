@@ -166,10 +166,9 @@ class Agent {
   std::unique_ptr<PathFollower> follower_;
   std::optional<MavPoseEstimate> estimate_;
   AgentState state_;
-  /// The safety layer's view: a UGV's LRF points of its last scans (world, m) with their scan
-  /// times (s); a MAV's last sonar reading; whether the layer holds it back now.
-  /// Each recent scan's points are indexed once, as obstacles of radius 0; the safety layer reads
-  /// the scans in their order (oldest first), as one list.
+  /// The safety layer's view: a UGV's last scans, each with its time (s) and its LRF points
+  /// (world, m) indexed once as obstacles of radius 0, read oldest first as one list; a MAV's
+  /// last sonar reading; whether the layer holds it back now.
   std::vector<std::pair<double, ObstacleIndex>> recent_scans_;
   /// A UGV's longer memory of LRF points round it (world, m), for reversing into what its
   /// forward-looking LRF no longer sees: one point per 5 cm cell, kept while near the robot.

@@ -405,7 +405,9 @@ TEST_CASE("bench study --protocol projects a plan's wall time from one sample ru
   const std::string bad =
       "'" UGVMAV_BINARY "' bench study --all-arms >/dev/null 2>&1; test $? -eq 2 && '" UGVMAV_BINARY
       "' bench study --protocol '" +
-      (folder.path / "missing.yaml").string() + "' >/dev/null 2>&1";
+      (folder.path / "missing.yaml").string() +
+      "' >/dev/null 2>&1; test $? -eq 2 && '" UGVMAV_BINARY "' bench study --protocol '" +
+      plan.string() + "' --max-sim-time 5 >/dev/null 2>&1";
   const int status = std::system(bad.c_str());
   CHECK((WIFEXITED(status) ? WEXITSTATUS(status) : -1) == 2);
 }

@@ -8,6 +8,8 @@
 #include <csetjmp>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <limits>
 
 namespace ugvmav::world {
@@ -30,18 +32,27 @@ class NetpbmReader {
  public:
   explicit NetpbmReader(const std::vector<unsigned char>& bytes) : bytes_(bytes) {}
 
-  DecodedImage read() {
-    if (bytes_.size() < 2 || bytes_[0] != 'P' || bytes_[1] < '1' || bytes_[1] > '6') {
-      throw ImageError("not a PNG or Netpbm (PGM/PPM/PBM) image");
-    }
-    const int kind = bytes_[1] - '0';
+  /// Whether the bytes start with a Netpbm magic number (P1-P6).
+  bool isNetpbm() const {
+    return bytes_.size() >= 2 && bytes_[0] == 'P' && bytes_[1] >= '1' && bytes_[1] <= '6';
+  }
+
+  /// Reads the magic number, the width and the height; throws ImageError.
+  void size(std::uint64_t& width, std::uint64_t& height) {
+    if (!isNetpbm()) throw ImageError("not a PNG or Netpbm (PGM/PPM/PBM) image");
     at_ = 2;
+    width = number("width");
+    height = number("height");
+  }
+
+  DecodedImage read() {
+    std::uint64_t width = 0, height = 0;
+    size(width, height);
+    const int kind = bytes_[1] - '0';
     const bool bitmap = kind == 1 || kind == 4;
     const bool raw = kind >= 4;
     DecodedImage image;
     image.channels = (kind == 3 || kind == 6) ? 3 : 1;
-    const std::uint64_t width = number("width");
-    const std::uint64_t height = number("height");
     const std::uint64_t max_value = bitmap ? 1 : number("maxval");
     if (width == 0 || height == 0) throw ImageError("Netpbm image with no pixels");
     if (max_value == 0 || max_value > 65535) throw ImageError("Netpbm maxval outside 1-65535");
@@ -257,27 +268,21 @@ bool declaredImageSize(const std::vector<unsigned char>& bytes, std::uint64_t& w
     height = big_endian(20);
     return true;
   }
-  if (bytes.size() < 2 || bytes[0] != 'P' || bytes[1] < '1' || bytes[1] > '6') return false;
-  // Header: magic, then width and height as decimal text, separated by whitespace and comments.
-  std::size_t at = 2;
-  std::uint64_t values[2] = {0, 0};
-  for (std::uint64_t& value : values) {
-    while (at < bytes.size() && (std::isspace(bytes[at]) || bytes[at] == '#')) {
-      if (bytes[at] == '#') {
-        while (at < bytes.size() && bytes[at] != '\n') ++at;
-      } else {
-        ++at;
-      }
-    }
-    if (at >= bytes.size() || !std::isdigit(bytes[at])) return false;
-    for (; at < bytes.size() && std::isdigit(bytes[at]); ++at) {
-      value = value * 10 + static_cast<std::uint64_t>(bytes[at] - '0');
-      if (value > (std::uint64_t{1} << 40)) return false;
-    }
+  NetpbmReader reader(bytes);
+  if (!reader.isNetpbm()) return false;
+  try {
+    reader.size(width, height);
+  } catch (const ImageError&) {
+    return false;
   }
-  width = values[0];
-  height = values[1];
   return true;
+}
+
+bool readImageFile(const std::filesystem::path& path, std::vector<unsigned char>& bytes) {
+  std::ifstream stream(path, std::ios::binary);
+  if (!stream) return false;
+  bytes.assign(std::istreambuf_iterator<char>(stream), std::istreambuf_iterator<char>());
+  return !stream.bad();
 }
 
 DecodedImage decodeImage(const std::vector<unsigned char>& bytes) {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -37,6 +38,9 @@ struct DecodedImage {
 /// without decoding; false for other formats or a header too short to say.
 bool declaredImageSize(const std::vector<unsigned char>& bytes, std::uint64_t& width,
                        std::uint64_t& height);
+
+/// Reads a whole image file into `bytes`; false when it cannot be opened or read.
+bool readImageFile(const std::filesystem::path& path, std::vector<unsigned char>& bytes);
 
 /// Decodes a PNG (any bit depth and colour type; palette and low bit depths expanded, 16-bit
 /// kept) or a Netpbm image (P1-P6). Throws ImageError for other formats and corrupt data.

@@ -5,11 +5,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <fstream>
-#include <iostream>
-#include <iterator>
 #include <set>
-#include <sstream>
 
 #include "world/image_io.hpp"
 
@@ -32,14 +28,6 @@ double mapNumber(const std::string& file, const YAML::Node& key, const YAML::Nod
   }
   if (!std::isfinite(result)) throw MapImageError(lineWhere(file, key), name + " must be finite");
   return result;
-}
-
-// Reads a whole file; empty optional when it cannot be opened.
-bool readFile(const std::filesystem::path& path, std::vector<unsigned char>& bytes) {
-  std::ifstream stream(path, std::ios::binary);
-  if (!stream) return false;
-  bytes.assign(std::istreambuf_iterator<char>(stream), std::istreambuf_iterator<char>());
-  return !stream.bad();
 }
 
 }  // namespace
@@ -134,7 +122,7 @@ MapImage loadMapImage(const std::filesystem::path& yaml_file,
 
   std::vector<unsigned char> bytes;
   if (!std::filesystem::is_regular_file(map.image_path, error) ||
-      !readFile(map.image_path, bytes)) {
+      !readImageFile(map.image_path, bytes)) {
     throw MapImageError(
         file, "map image '" + image_name + "' not found (" + map.image_path.string() + ")");
   }

@@ -231,13 +231,17 @@ void registerBench(CLI::App& app, Commands& commands) {
   CLI::App* bench_study = bench->add_subcommand(
       "study", "Speed-up of the study pool: a fixed small study on 1 worker vs all workers");
   bench_study->add_option("scene", study->scene_file, "Scene file (YAML)")->capture_default_str();
-  bench_study->add_option("--max-sim-time", study->max_sim_time, "Simulated seconds per run")
-      ->capture_default_str();
+  CLI::Option* study_sim_time =
+      bench_study->add_option("--max-sim-time", study->max_sim_time, "Simulated seconds per run")
+          ->capture_default_str();
   bench_study->add_option("--workers", study->workers,
                           "Workers of the parallel pool (default: all cores)");
   bench_study->add_flag("--keep", study->keep, "Keep the temporary study folders");
-  bench_study->add_option("--protocol", study->protocol,
-                          "Project this study plan's wall time from one sample run per cell");
+  // The plan's own max_sim_time holds for its samples.
+  bench_study
+      ->add_option("--protocol", study->protocol,
+                   "Project this study plan's wall time from one sample run per cell")
+      ->excludes(study_sim_time);
   bench_study->add_flag("--all-arms", study->all_arms,
                         "With --protocol: a sample per arm too (default: the first arm's)");
   bench_study->add_flag("--json", study->json, "Print the figures as JSON");

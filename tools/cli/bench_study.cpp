@@ -68,14 +68,33 @@ double timedStudy(const fs::path& plan, const fs::path& out, int workers) {
   return seconds;
 }
 
-// A temporary folder for the benchmark's studies; throws when none can be made.
-fs::path temporaryFolder() {
-  std::string folder_template = (fs::temp_directory_path() / "ugvmav-bench-study-XXXXXX").string();
-  if (!mkdtemp(folder_template.data()))
-    throw std::runtime_error("bench study: cannot make a temporary folder in " +
-                             fs::temp_directory_path().string());
-  return folder_template;
-}
+// The benchmark's temporary folder (mkdtemp's template): made at once, removed when it goes
+// unless kept (--keep), and then named on stderr.
+class ScratchFolder {
+ public:
+  explicit ScratchFolder(bool keep) : keep_(keep) {
+    std::string name = (fs::temp_directory_path() / "ugvmav-bench-study-XXXXXX").string();
+    if (!mkdtemp(name.data()))
+      throw std::runtime_error("bench study: cannot make a temporary folder in " +
+                               fs::temp_directory_path().string());
+    path_ = name;
+  }
+  ScratchFolder(const ScratchFolder&) = delete;
+  ScratchFolder& operator=(const ScratchFolder&) = delete;
+  ~ScratchFolder() {
+    if (keep_) {
+      std::cerr << "bench study: runs kept in " << path_.string() << "\n";
+    } else {
+      std::error_code ignored;
+      fs::remove_all(path_, ignored);
+    }
+  }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+  bool keep_;
+};
 
 // The runs of a protocol that cost alike: one scene, one fleet size (and one arm with
 // --all-arms); the first of them is run as the cell's sample.
@@ -96,27 +115,28 @@ int projectProtocol(const BenchStudyOptions& options, int workers, int cores) {
   std::map<std::string, std::size_t> cell_of;
   for (std::size_t i = 0; i < protocol.runs.size(); ++i) {
     const study::RunSpec& run = protocol.runs[i];
-    const std::string arm = options.all_arms ? study::armOf(protocol.plan, run) : std::string();
-    const std::string key = fmt::format("{}|{}|{}", run.scene_index, run.fleet_size, arm);
+    const std::string arm = study::armOf(protocol.plan, run);
+    const std::string key = fmt::format("{}|{}|{}", run.scene_index, run.fleet_size,
+                                        options.all_arms ? arm : std::string());
     auto [entry, fresh] = cell_of.emplace(key, cells.size());
     if (fresh) {
       ProtocolCell cell;
       cell.sample = i;
       cell.scene = protocol.plan.scenes[run.scene_index].filename().string();
       cell.fleet_size = run.fleet_size;
-      cell.arm = options.all_arms ? arm : study::armOf(protocol.plan, run);
+      cell.arm = arm;  // the cell's first run's: its only arm with --all-arms
       cells.push_back(cell);
     }
     ++cells[entry->second].runs;
   }
-  const fs::path folder = temporaryFolder();
-  protocol.out = folder;
   protocol.run_threads = std::max(1, cores / workers);
   std::vector<std::size_t> pending;
   for (const ProtocolCell& cell : cells) pending.push_back(cell.sample);
   double pool_wall = 0.0;
-  try {
-    fs::create_directories(folder / "runs");
+  {
+    const ScratchFolder folder(options.keep);
+    protocol.out = folder.path();
+    fs::create_directories(folder.path() / "runs");
     int failures = 0;
     const auto start = std::chrono::steady_clock::now();
     bool finished = false;
@@ -130,7 +150,7 @@ int projectProtocol(const BenchStudyOptions& options, int workers, int cores) {
       throw std::runtime_error(
           fmt::format("bench study: {} of the {} sample runs failed or were stopped (run with "
                       "--keep to see {})",
-                      failures, pending.size(), (folder / "runs").string()));
+                      failures, pending.size(), (folder.path() / "runs").string()));
     for (ProtocolCell& cell : cells) {
       const nlohmann::json summary =
           study::completeSummary(protocol.runDirectory(protocol.runs[cell.sample]));
@@ -140,14 +160,7 @@ int projectProtocol(const BenchStudyOptions& options, int workers, int cores) {
       cell.completed = summary.value("completed", false);
       cell.wall = summary.contains("timing") ? summary["timing"].value("wall_s", 0.0) : 0.0;
     }
-  } catch (...) {
-    std::error_code ignored;
-    if (!options.keep) fs::remove_all(folder, ignored);
-    throw;
   }
-  std::error_code ignored;
-  if (!options.keep) fs::remove_all(folder, ignored);
-  if (options.keep) std::cerr << "bench study: sample runs kept in " << folder.string() << "\n";
 
   // The samples' pool wall time, shared out over the cells by their runs' own wall times, and
   // each cell's share multiplied by its number of runs.
@@ -225,7 +238,8 @@ int runBenchStudy(const BenchStudyOptions& options) {
   for (const char c : fs::absolute(options.scene_file).lexically_normal().string())
     scene_text += c == '\'' ? std::string("''") : std::string(1, c);
   scene_text += "'";
-  const fs::path folder = temporaryFolder();
+  const ScratchFolder scratch(options.keep);
+  const fs::path& folder = scratch.path();
   const int runs = 2 * std::max(workers, 2);
   std::string seeds;
   for (int seed = 1; seed <= runs; ++seed) seeds += (seed > 1 ? ", " : "") + std::to_string(seed);
@@ -233,29 +247,20 @@ int runBenchStudy(const BenchStudyOptions& options) {
   world::writeFileAtomically(
       plan, fmt::format("name: bench\nscenes: [{}]\nmax_sim_time: {}\nseeds: [{}]\n", scene_text,
                         options.max_sim_time, seeds));
-  nlohmann::json result;
-  try {
-    const double one = timedStudy(plan, folder / "one", 1);
-    const double all = timedStudy(plan, folder / "all", workers);
-    const bool same = deterministicResults(folder / "one" / "results.csv") ==
-                      deterministicResults(folder / "all" / "results.csv");
-    result = {{"runs", runs},
-              {"cores", cores},
-              {"workers", workers},
-              {"max_sim_time_s", options.max_sim_time},
-              {"scene", fs::path(options.scene_file).filename().string()},
-              {"one_worker_s", one},
-              {"all_workers_s", all},
-              {"speedup", one / all},
-              {"efficiency", one / all / workers},
-              {"results_identical", same}};
-  } catch (...) {
-    std::error_code ignored;
-    if (!options.keep) fs::remove_all(folder, ignored);
-    throw;
-  }
-  std::error_code ignored;
-  if (!options.keep) fs::remove_all(folder, ignored);
+  const double one = timedStudy(plan, folder / "one", 1);
+  const double all = timedStudy(plan, folder / "all", workers);
+  const bool same = deterministicResults(folder / "one" / "results.csv") ==
+                    deterministicResults(folder / "all" / "results.csv");
+  const nlohmann::json result = {{"runs", runs},
+                                 {"cores", cores},
+                                 {"workers", workers},
+                                 {"max_sim_time_s", options.max_sim_time},
+                                 {"scene", fs::path(options.scene_file).filename().string()},
+                                 {"one_worker_s", one},
+                                 {"all_workers_s", all},
+                                 {"speedup", one / all},
+                                 {"efficiency", one / all / workers},
+                                 {"results_identical", same}};
   if (options.json) {
     std::cout << result.dump(2) << "\n";
   } else {
@@ -270,7 +275,6 @@ int runBenchStudy(const BenchStudyOptions& options) {
         result["speedup"].get<double>(), workers, result["efficiency"].get<double>(),
         result["results_identical"].get<bool>() ? "identical" : "DIFFER");
   }
-  if (options.keep) std::cerr << "bench study: runs kept in " << folder.string() << "\n";
   return result["results_identical"].get<bool>() ? kExitOk : kExitFailure;
 }
 

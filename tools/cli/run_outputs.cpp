@@ -4,9 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <iostream>
-#include <iterator>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
@@ -350,12 +348,17 @@ void warnWorseMetisSplits(const planner::ExplorationMetrics& metrics) {
 
 void writeSnapshotVideo(const std::vector<std::filesystem::path>& frames,
                         const std::filesystem::path& file) {
-  // A snapshot as the video writer takes it: blue-green-red, the first snapshot's size.
+  // A snapshot as the video writer takes it: blue-green-red, at `size` when one is given.
   auto readFrame = [](const std::filesystem::path& path, cv::Size size) {
-    std::ifstream stream(path, std::ios::binary);
-    const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(stream)),
-                                           std::istreambuf_iterator<char>());
-    const world::DecodedImage decoded = world::decodeImage(bytes);
+    std::vector<unsigned char> bytes;
+    if (!world::readImageFile(path, bytes))
+      throw std::runtime_error("cannot read the snapshot " + path.string());
+    world::DecodedImage decoded;
+    try {
+      decoded = world::decodeImage(bytes);
+    } catch (const world::ImageError& error) {
+      throw std::runtime_error("snapshot " + path.string() + ": " + error.what());
+    }
     cv::Mat image(decoded.height, decoded.width, CV_8UC3);
     const double scale = 255.0 / decoded.max_value;
     for (int row = 0; row < decoded.height; ++row) {
@@ -370,14 +373,14 @@ void writeSnapshotVideo(const std::vector<std::filesystem::path>& frames,
     if (size.width > 0 && image.size() != size) cv::resize(image, image, size);
     return image;
   };
-  // MJPG in AVI: OpenCV's own writer, no codec library needed.
+  // MJPG in AVI: OpenCV's own writer, no codec library needed. Every snapshot at the first one's
+  // size.
   world::writeFileAtomicallyWith(file, [&](const std::filesystem::path& temporary) {
     const cv::Mat first = readFrame(frames.front(), cv::Size());
     VideoWriter writer(temporary, 4.0, first.cols, first.rows);
-    for (const std::filesystem::path& frame : frames) {
-      const cv::Mat image = readFrame(frame, first.size());
-      writer.write(image.ptr<std::uint8_t>());
-    }
+    writer.write(first.ptr<std::uint8_t>());
+    for (std::size_t i = 1; i < frames.size(); ++i)
+      writer.write(readFrame(frames[i], first.size()).ptr<std::uint8_t>());
     writer.close();
     return true;
   });
