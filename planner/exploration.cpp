@@ -10,6 +10,7 @@
 #include "planner/dispatch.hpp"
 #include "sensors/mounts.hpp"
 #include "world/numeric.hpp"
+#include "world/thread_pool.hpp"
 
 namespace ugvmav::planner {
 namespace {
@@ -89,6 +90,7 @@ Exploration::Exploration(world::Scene scene, const sensors::SensorConfig& sensor
   fleet_->onMeasurement([this](const robots::Measurement& measurement) { observe(measurement); });
   // A reversing UGV's safety layer also keeps clear of what its team has mapped behind it.
   fleet_->setMappedObstacles([this](int agent, const Eigen::Vector2d& centre, double reach) {
+    settle();
     const OccupancyGrid& grid = teams_->teamOf(agent).map->grid();
     std::vector<robots::Obstacle> obstacles;
     for (const Eigen::Vector2d& cell : grid.occupiedWithin(centre, reach))
@@ -101,61 +103,112 @@ Exploration::~Exploration() = default;
 
 double Exploration::simTime() const { return fleet_->time(); }
 
+void Exploration::setThreads(int threads) {
+  fleet_->setThreads(threads);
+  settle();
+  if (threads > 1 && !integrator_) {
+    integrator_ = std::make_unique<world::SerialWorker>();
+  } else if (threads == 1) {
+    integrator_.reset();
+  }
+}
+
+void Exploration::settle() const {
+  if (integrator_) integrator_->wait();
+}
+
 void Exploration::observe(const robots::Measurement& measurement) {
-  const auto start = world::WallClock::now();
+  // What the integration needs of the fleet is taken now, as published (a marker fix published
+  // before a MAV's frame moves the pose the frame is placed with); the integration itself only
+  // touches the team's map and the agent's observed cells, in publishing order.
   const robots::Agent& agent = *fleet_->agents()[static_cast<std::size_t>(measurement.agent)];
-  std::vector<char>& observed = recorder_->observed(measurement.agent);
-  TeamMap& map = *teams_->teamOf(measurement.agent).map;
+  std::vector<char>* observed = &recorder_->observed(measurement.agent);
+  TeamMap* map = teams_->teamOf(measurement.agent).map.get();
   // A MAV's pose is fresh from a marker fix: its sonar and depth frames may mark the elevated map.
-  auto freshFix = [&] {
-    return agent.estimate().distanceSinceFix() <= config_.exploration.fresh_fix_distance;
-  };
+  const bool fresh_fix =
+      agent.kind() == robots::RobotKind::Mav &&
+      agent.estimate().distanceSinceFix() <= config_.exploration.fresh_fix_distance;
+  std::function<void()> integrate;
   if (const auto* scan = std::get_if<sensors::LaserScan>(&measurement.data)) {
     // UGV poses are known (the paper's assumption; planner.pose_noise perturbs them).
-    map.addScan(*scan, sensors::lrfPose(agent.pose(), agent.lrf().params()), &observed);
+    integrate = [map, observed, scan = *scan,
+                 X_WS = sensors::lrfPose(agent.pose(), agent.lrf().params())] {
+      map->addScan(scan, X_WS, observed);
+    };
   } else if (const auto* sonar = std::get_if<sensors::SonarReading>(&measurement.data)) {
     // Sonar ranges are compared with the ground map cell by cell: only while the MAV's position
     // is fresh from a marker fix (a drifted position would show walls being passed over), each
     // reading weighed by the estimate's uncertainty.
+    if (!fresh_fix) return;
     // The other MAVs' estimates: their echoes are no hits on the map.
-    if (freshFix()) {
-      std::vector<Eigen::Vector2d> mavs;
-      const auto& agents = fleet_->agents();
-      for (std::size_t i = 0; i < agents.size(); ++i) {
-        if (static_cast<int>(i) != measurement.agent && agents[i]->kind() == robots::RobotKind::Mav)
-          mavs.push_back(agents[i]->estimate().pose().translation().head<2>());
-      }
-      map.addSonar(*sonar, agent.sonar().params(), agent.estimate().pose().translation().head<2>(),
-                   agent.estimate().positionStddev(), agent.estimate().yawStddev(), mavs);
+    std::vector<Eigen::Vector2d> mavs;
+    const auto& agents = fleet_->agents();
+    for (std::size_t i = 0; i < agents.size(); ++i) {
+      if (static_cast<int>(i) != measurement.agent && agents[i]->kind() == robots::RobotKind::Mav)
+        mavs.push_back(agents[i]->estimate().pose().translation().head<2>());
     }
+    integrate = [map, reading = *sonar, params = &agent.sonar().params(),
+                 position = Eigen::Vector2d(agent.estimate().pose().translation().head<2>()),
+                 position_stddev = agent.estimate().positionStddev(),
+                 yaw_stddev = agent.estimate().yawStddev(), mavs = std::move(mavs)] {
+      map->addSonar(reading, *params, position, position_stddev, yaw_stddev, mavs);
+    };
   } else if (const auto* cloud = std::get_if<sensors::DepthCloud>(&measurement.data)) {
     // A MAV places its frames with its own (drifting) pose estimate.
     const Eigen::Isometry3d X_WC = sensors::depthOpticalPose(agent.estimate().pose());
     if (agent.state().role == robots::MavRole::Passive) {
-      if (freshFix()) map.addPassiveDepth(*cloud, X_WC);
+      if (!fresh_fix) return;
+      integrate = [map, frame = *cloud, X_WC] { map->addPassiveDepth(frame, X_WC); };
     } else {
-      map.addActiveDepth(*cloud, X_WC, freshFix());
-      const OccupancyGrid& grid = map.grid();
-      const double floor_margin = config_.mapping.aerial.floor_margin;
-      for (std::size_t i = 0; i < cloud->points.size(); ++i) {
-        if (i < cloud->robot_hit.size() && cloud->robot_hit[i] >= 0) continue;
-        const Eigen::Vector3d point = X_WC * cloud->points[i];
-        int column = 0, row = 0;
-        if (point.z() > floor_margin && grid.cellOf(point.head<2>(), column, row))
-          observed[static_cast<std::size_t>(row) * grid.width() + column] = 1;
-      }
+      integrate = [map, observed, frame = *cloud, X_WC, fresh_fix,
+                   floor_margin = config_.mapping.aerial.floor_margin] {
+        map->addActiveDepth(frame, X_WC, fresh_fix);
+        const OccupancyGrid& grid = map->grid();
+        for (std::size_t i = 0; i < frame.points.size(); ++i) {
+          if (i < frame.robot_hit.size() && frame.robot_hit[i] >= 0) continue;
+          const Eigen::Vector3d point = X_WC * frame.points[i];
+          int column = 0, row = 0;
+          if (point.z() > floor_margin && grid.cellOf(point.head<2>(), column, row))
+            (*observed)[static_cast<std::size_t>(row) * grid.width() + column] = 1;
+        }
+      };
     }
   }
-  mapping_ms_ += world::millisecondsSince(start);
+  if (!integrate) return;
+  auto timed = [this, integrate = std::move(integrate)] {
+    const auto start = world::WallClock::now();
+    integrate();
+    mapping_ms_ += world::millisecondsSince(start);
+  };
+  if (integrator_) {
+    integrator_->submit(std::move(timed));
+  } else {
+    timed();
+  }
 }
 
-double Exploration::coverageF() const { return recorder_->coverageF(teams_->maps()); }
+const std::vector<char>& Exploration::observedCells(int agent) const {
+  settle();
+  return recorder_->observed(agent);
+}
 
-MapQuality Exploration::quickQuality() const { return recorder_->quickQuality(teams_->maps()); }
+double Exploration::coverageF() const {
+  settle();
+  return recorder_->coverageF(teams_->maps());
+}
 
-const TeamMap& Exploration::map() const { return teams_->map(); }
+MapQuality Exploration::quickQuality() const {
+  settle();
+  return recorder_->quickQuality(teams_->maps());
+}
+
+const TeamMap& Exploration::map() const {
+  settle();
+  return teams_->map();
+}
 
 std::vector<TeamView> Exploration::teams() const {
+  settle();
   std::vector<TeamView> views;
   for (const Team& team : teams_->teams())
     views.push_back(TeamView{team.id, team.members, team.map.get()});
@@ -163,6 +216,7 @@ std::vector<TeamView> Exploration::teams() const {
 }
 
 void Exploration::fail(int agent, const std::string& reason) {
+  settle();
   Task& task = tasks_[static_cast<std::size_t>(agent)];
   Team& team = teams_->teamOf(agent);
   if (task.toTarget()) {
@@ -176,6 +230,7 @@ void Exploration::fail(int agent, const std::string& reason) {
 }
 
 void Exploration::arrived(int agent) {
+  settle();
   Task& task = tasks_[static_cast<std::size_t>(agent)];
   // Reaching a target normally takes it away (the frontier is seen); one that the team's next
   // iteration still finds offered near there counts a failure (a top too close to the depth
@@ -249,6 +304,7 @@ void Exploration::rejoinLostFollowers() {
         agents[static_cast<std::size_t>(mav.state().partner)]->pose().translation().head<2>();
     if ((estimate - ugv).norm() <= config_.exploration.rejoin_distance) continue;
     rejoin_tried_[i] = now;
+    settle();
     const TeamMap& map = *teams_->teamOf(static_cast<int>(i)).map;
     const std::vector<char> space = map.mavTraversable();
     Dispatcher dispatch(*fleet_, tasks_, config_.mapping.flight_altitude, now);
@@ -392,6 +448,14 @@ void Exploration::finishIteration(IterationRecord record, const TeamAllocation& 
 StopReason Exploration::run(const std::function<bool()>& should_stop,
                             const std::function<void()>& progress,
                             const std::function<void()>& after_step) {
+  const StopReason reason = runSteps(should_stop, progress, after_step);
+  settle();
+  return reason;
+}
+
+StopReason Exploration::runSteps(const std::function<bool()>& should_stop,
+                                 const std::function<void()>& progress,
+                                 const std::function<void()>& after_step) {
   const double rate = world_->params().physics_rate;
   const long sample_steps = std::max(1L, std::lround(config_.exploration.trajectory_period * rate));
   const long coverage_steps = std::max(1L, std::lround(config_.exploration.coverage_period * rate));
@@ -401,12 +465,16 @@ StopReason Exploration::run(const std::function<bool()>& should_stop,
   for (;;) {
     const long step = world_->stepCount();
     recordStep(step, sample_steps, coverage_steps);
-    if (progress && step % progress_steps == 0 && step > 0) progress();
+    if (progress && step % progress_steps == 0 && step > 0) {
+      settle();
+      progress();
+    }
     if (should_stop && should_stop()) return stop_reason_ = StopReason::Interrupted;
     updateTasks();
     if (step % progress_steps == 0) rejoinLostFollowers();
     std::vector<Team>& teams = teams_->teams();
     if (std::any_of(teams.begin(), teams.end(), due)) {
+      settle();
       if (config_.teams.distributed)
         teams_->reorganize(*fleet_, config_.teams, config_.planning.resolution, due);
       for (std::size_t t = 0; t < teams.size(); ++t) {
@@ -421,7 +489,10 @@ StopReason Exploration::run(const std::function<bool()>& should_stop,
     }
     if (step >= last_step) return stop_reason_ = StopReason::TimeLimit;
     fleet_->step();
-    if (after_step) after_step();
+    if (after_step) {
+      settle();
+      after_step();
+    }
   }
 }
 
@@ -431,12 +502,14 @@ void Exploration::recordStep(long step, long sample_steps, long coverage_steps) 
     next_sample_step_ = step + sample_steps;
   }
   if (step >= next_coverage_step_) {
+    settle();
     recorder_->recordCoverage(fleet_->time(), coverageF(), meanDistancePerAgent(*fleet_));
     next_coverage_step_ = step + coverage_steps;
   }
 }
 
 ExplorationMetrics Exploration::metrics() {
+  settle();
   ExplorationMetrics metrics;
   metrics.completed = stop_reason_ == StopReason::Completed;
   metrics.reason = stop_reason_;

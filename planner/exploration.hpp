@@ -34,6 +34,10 @@
 #include "world/scene.hpp"
 #include "world/world.hpp"
 
+namespace ugvmav::world {
+class SerialWorker;
+}
+
 namespace ugvmav::planner {
 
 /// A target left at the end: dropped after failures, unreachable, or still open.
@@ -111,9 +115,10 @@ class Exploration {
 
   const world::Scene& scene() const { return scene_; }
   const robots::Fleet& fleet() const { return *fleet_; }
-  /// Measures the robots' sensors on `threads` threads (>= 1); the results are the same on any
-  /// number.
-  void setThreads(int threads) { fleet_->setThreads(threads); }
+  /// Measures the robots' sensors on `threads` threads (>= 1) and, with more than one, integrates
+  /// the measurements into the maps on a thread of their own while the robots move on; the
+  /// results are the same on any number.
+  void setThreads(int threads);
   /// The fleet's map: the one team's map, or in distributed mode all teams' maps merged (made on
   /// each call then; valid until the next call or step).
   const TeamMap& map() const;
@@ -124,7 +129,7 @@ class Exploration {
   const std::vector<TrajectorySample>& trajectories() const { return recorder_->trajectories(); }
   const std::vector<TargetFailure>& failures() const { return recorder_->failures(); }
   /// The grid cells (row by row) the agent's own sensors have updated since the start.
-  const std::vector<char>& observedCells(int agent) const { return recorder_->observed(agent); }
+  const std::vector<char>& observedCells(int agent) const;
   /// The candidates of every team's last iteration (after it ran).
   const FrontierSet& lastFrontiers() const { return last_frontiers_; }
   /// Coverage of F now (the cheap part of the metrics).
@@ -136,6 +141,13 @@ class Exploration {
 
  private:
   void observe(const robots::Measurement& measurement);
+  /// Returns once every measurement published so far is in the maps: called before anything
+  /// reads or changes a team's map (its grid, elevated and aerial maps) or the observed cells.
+  void settle() const;
+  // The loop of run(), without its final settle().
+  StopReason runSteps(const std::function<bool()>& should_stop,
+                      const std::function<void()>& progress,
+                      const std::function<void()>& after_step);
   /// The samples and coverage due at physics step `step` (every `sample_steps` and
   /// `coverage_steps` steps).
   void recordStep(long step, long sample_steps, long coverage_steps);
@@ -179,6 +191,9 @@ class Exploration {
   StopReason stop_reason_ = StopReason::TimeLimit;
   double mapping_ms_ = 0.0;  ///< measurement integration since the last iteration
   long next_sample_step_ = 0, next_coverage_step_ = 0;
+  /// Integrates the measurements in the order they were published, while the main thread steps
+  /// the robots on (none: at once, on the main thread). Last, so that it ends first.
+  std::unique_ptr<world::SerialWorker> integrator_;
 };
 
 }  // namespace ugvmav::planner

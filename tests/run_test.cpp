@@ -224,7 +224,9 @@ TEST_CASE("the same scene, seed and options give the same summary and trajectori
   CHECK(c["seed"] == 2);
 }
 
-TEST_CASE("a run gives the same summary and trajectories on one sensor thread and on several") {
+TEST_CASE(
+    "a run gives the same summary, trajectories and maps on one thread and on several (sensors "
+    "measured at once, maps integrated beside the robots' steps)") {
   TemporaryDirectory one, several;
   const std::string options = "assets/scenes/office_1.yaml --quiet --max-sim-time 120 --out ";
   CHECK(run(options + "'" + one.path.string() + "' --threads 1") == 0);
@@ -235,6 +237,8 @@ TEST_CASE("a run gives the same summary and trajectories on one sensor thread an
   b.erase("timing");
   CHECK(a.dump() == b.dump());
   CHECK(readFile(one.path / "trajectories.csv") == readFile(several.path / "trajectories.csv"));
+  CHECK(readFile(one.path / "map.pgm") == readFile(several.path / "map.pgm"));
+  CHECK(readFile(one.path / "aerial.pcd") == readFile(several.path / "aerial.pcd"));
 }
 
 TEST_CASE(

@@ -4,6 +4,7 @@
 
 #include <condition_variable>
 #include <cstddef>
+#include <deque>
 #include <exception>
 #include <functional>
 #include <mutex>
@@ -42,6 +43,35 @@ class ThreadPool {
   std::size_t generation_ = 0;
   bool stopping_ = false;
   std::vector<std::exception_ptr> errors_;  ///< per iteration of the current loop
+};
+
+/// One worker thread that runs tasks one at a time in the order they were submitted, while the
+/// submitter goes on: each task sees what the ones before it wrote, so what they compute does not
+/// depend on the threads' timing as long as the submitter touches none of it before `wait()`.
+class SerialWorker {
+ public:
+  SerialWorker();
+  /// Waits for the task that is running, drops those not yet started, and ends the thread.
+  ~SerialWorker();
+  SerialWorker(const SerialWorker&) = delete;
+  SerialWorker& operator=(const SerialWorker&) = delete;
+
+  /// Queues `task` to run after every task submitted before it.
+  void submit(std::function<void()> task);
+  /// Returns once every submitted task has run. The first exception a task threw is rethrown here
+  /// (once; the tasks queued after it are dropped).
+  void wait();
+
+ private:
+  void work();
+
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<std::function<void()>> queue_;
+  bool running_ = false;  ///< a task taken from the queue has not ended yet
+  bool stopping_ = false;
+  std::exception_ptr error_;
+  std::thread thread_;  ///< last: started once everything it uses exists
 };
 
 /// The number of cores this process may run on (its affinity mask), at least 1.

@@ -2,6 +2,7 @@
 
 #include <catch2/catch.hpp>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace world = ugvmav::world;
@@ -41,4 +42,53 @@ TEST_CASE("a pool rethrows the lowest iteration's exception after every iteratio
 TEST_CASE("a pool needs at least one thread, and this process has at least one core") {
   CHECK_THROWS_AS(world::ThreadPool(0), std::invalid_argument);
   CHECK(world::availableCores() >= 1);
+}
+
+TEST_CASE("a serial worker runs its tasks in the order they were submitted, each once") {
+  world::SerialWorker worker;
+  std::vector<int> order;
+  for (int round = 0; round < 50; ++round) {
+    for (int k = 0; k < round % 5; ++k) {
+      const int value = round * 10 + k;
+      worker.submit([&order, value] { order.push_back(value); });
+    }
+    worker.wait();
+    std::vector<int> expected;
+    for (int r = 0; r <= round; ++r)
+      for (int k = 0; k < r % 5; ++k) expected.push_back(r * 10 + k);
+    REQUIRE(order == expected);
+  }
+  worker.wait();  // nothing queued: returns at once
+}
+
+TEST_CASE("a serial worker rethrows a task's exception once and drops the tasks after it") {
+  world::SerialWorker worker;
+  std::vector<int> ran;
+  worker.submit([&] { ran.push_back(1); });
+  worker.submit([] { throw std::runtime_error("task 2"); });
+  worker.submit([&] { ran.push_back(3); });
+  try {
+    worker.wait();
+    FAIL("no exception");
+  } catch (const std::runtime_error& error) {
+    CHECK(std::string(error.what()) == "task 2");
+  }
+  CHECK(ran == std::vector<int>{1});
+  worker.submit([&] { ran.push_back(4); });
+  worker.wait();
+  CHECK(ran == std::vector<int>{1, 4});
+}
+
+TEST_CASE("a serial worker destroyed with tasks queued ends without running all of them") {
+  std::vector<int> ran;
+  {
+    world::SerialWorker worker;
+    worker.submit([&] { ran.push_back(1); });
+    worker.wait();
+    for (int k = 0; k < 100; ++k) worker.submit([&ran, k] { ran.push_back(k); });
+  }
+  // The ones that ran before it ended are the first ones, in order.
+  REQUIRE(!ran.empty());
+  CHECK(ran.front() == 1);
+  for (std::size_t i = 1; i < ran.size(); ++i) CHECK(ran[i] == static_cast<int>(i) - 1);
 }
