@@ -191,11 +191,21 @@ void OccupancyGrid::integrateScan(const sensors::LaserScan& scan, const Eigen::I
   if (observed && observed->size() != log_odds_.size())
     throw std::invalid_argument("integrateScan: the observed mask is not over the grid's cells");
   observed_ = observed;
+  // Scans of one layout after another: the beams' directions are computed once.
+  if (beam_directions_.size() != scan.ranges.size() || beams_angle_min_ != scan.angle_min ||
+      beams_angle_increment_ != scan.angle_increment) {
+    beams_angle_min_ = scan.angle_min;
+    beams_angle_increment_ = scan.angle_increment;
+    beam_directions_.clear();
+    for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
+      const double angle = scan.angle_min + static_cast<double>(i) * scan.angle_increment;
+      beam_directions_.emplace_back(std::cos(angle), std::sin(angle), 0.0);
+    }
+  }
   const Eigen::Vector2d origin = X_WS.translation().head<2>();
+  const Eigen::Matrix3d R_WS = X_WS.rotation();
   for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
-    const double angle = scan.angle_min + static_cast<double>(i) * scan.angle_increment;
-    const Eigen::Vector3d direction =
-        X_WS.rotation() * Eigen::Vector3d(std::cos(angle), std::sin(angle), 0.0);
+    const Eigen::Vector3d direction = R_WS * beam_directions_[i];
     const Eigen::Vector2d planar = direction.head<2>().normalized();
     const double range = scan.ranges[i];
     const Eigen::Vector2d end = origin + range * planar;

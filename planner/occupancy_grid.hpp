@@ -146,6 +146,10 @@ class OccupancyGrid {
   void store(int column, int row, float value);
   CellState classify(float value) const;
   std::vector<char>* observed_ = nullptr;  ///< set during integrateScan
+  // The beams' unit directions (sensor frame) of the last scan layout integrated: its first
+  // angle and increment, rad, and one per beam.
+  double beams_angle_min_ = 0.0, beams_angle_increment_ = 0.0;
+  std::vector<Eigen::Vector3d> beam_directions_;
   void traceFree(const Eigen::Vector2d& from, const Eigen::Vector2d& to, bool include_end);
 
   Eigen::Vector2d origin_;

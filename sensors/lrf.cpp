@@ -42,18 +42,21 @@ void LrfParams::validate(const std::string& where) const {
 Lrf::Lrf(const LrfParams& params, world::Rng& rng) : params_(params) {
   params_.validate();
   bias_ = drawBias(params_.noise, rng);
+  const double increment = params_.fov / (params_.beams - 1);
+  for (int i = 0; i < params_.beams; ++i) {
+    const double angle = -0.5 * params_.fov + i * increment;
+    directions_.emplace_back(std::cos(angle), std::sin(angle), 0.0);
+  }
 }
 
 std::vector<world::Ray> Lrf::rays(const Eigen::Isometry3d& X_WS) const {
   std::vector<world::Ray> rays(static_cast<std::size_t>(params_.beams));
-  const double increment = params_.fov / (params_.beams - 1);
   const Eigen::Vector3f origin = X_WS.translation().cast<float>();
+  const Eigen::Matrix3d R_WS = X_WS.rotation();
   for (int i = 0; i < params_.beams; ++i) {
-    const double angle = -0.5 * params_.fov + i * increment;
     world::Ray& ray = rays[static_cast<std::size_t>(i)];
     ray.origin = origin;
-    ray.direction =
-        (X_WS.rotation() * Eigen::Vector3d(std::cos(angle), std::sin(angle), 0.0)).cast<float>();
+    ray.direction = (R_WS * directions_[static_cast<std::size_t>(i)]).cast<float>();
     ray.range_min = 0.0f;
     ray.range_max = static_cast<float>(params_.range_max);
   }

@@ -50,6 +50,7 @@ class Lrf {
  private:
   LrfParams params_;
   double bias_ = 0.0;
+  std::vector<Eigen::Vector3d> directions_;  ///< per beam: its unit direction, sensor frame
 };
 
 }  // namespace ugvmav::sensors

@@ -59,28 +59,32 @@ void SonarParams::validate(const std::string& where) const {
 Sonar::Sonar(const SonarParams& params, world::Rng& rng) : params_(params) {
   params_.validate();
   bias_ = drawBias(params_.noise, rng);
-}
-
-std::vector<world::Ray> Sonar::rays(const Eigen::Isometry3d& X_WS) const {
-  std::vector<world::Ray> rays;
-  rays.reserve(static_cast<std::size_t>(params_.transducers * params_.fan_horizontal *
-                                        params_.fan_vertical));
-  const Eigen::Vector3f origin = X_WS.translation().cast<float>();
+  directions_.reserve(static_cast<std::size_t>(params_.transducers * params_.fan_horizontal *
+                                               params_.fan_vertical));
   for (int k = 0; k < params_.transducers; ++k) {
     const double axis = 2.0 * M_PI * k / params_.transducers;
     for (int h = 0; h < params_.fan_horizontal; ++h) {
       const double yaw = axis + sonarFanOffset(h, params_.fan_horizontal, params_.beam_width);
       for (int v = 0; v < params_.fan_vertical; ++v) {
         const double pitch = sonarFanOffset(v, params_.fan_vertical, params_.beam_height);
-        world::Ray ray;
-        ray.origin = origin;
-        const Eigen::Vector3d direction(std::cos(pitch) * std::cos(yaw),
-                                        std::cos(pitch) * std::sin(yaw), std::sin(pitch));
-        ray.direction = (X_WS.rotation() * direction).cast<float>();
-        ray.range_max = static_cast<float>(params_.range_max);
-        rays.push_back(ray);
+        directions_.emplace_back(std::cos(pitch) * std::cos(yaw), std::cos(pitch) * std::sin(yaw),
+                                 std::sin(pitch));
       }
     }
+  }
+}
+
+std::vector<world::Ray> Sonar::rays(const Eigen::Isometry3d& X_WS) const {
+  std::vector<world::Ray> rays;
+  rays.reserve(directions_.size());
+  const Eigen::Vector3f origin = X_WS.translation().cast<float>();
+  const Eigen::Matrix3d R_WS = X_WS.rotation();
+  for (const Eigen::Vector3d& direction : directions_) {
+    world::Ray ray;
+    ray.origin = origin;
+    ray.direction = (R_WS * direction).cast<float>();
+    ray.range_max = static_cast<float>(params_.range_max);
+    rays.push_back(ray);
   }
   return rays;
 }
