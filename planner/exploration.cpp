@@ -90,7 +90,7 @@ Exploration::Exploration(world::Scene scene, const sensors::SensorConfig& sensor
   fleet_->onMeasurement([this](const robots::Measurement& measurement) { observe(measurement); });
   // A reversing UGV's safety layer also keeps clear of what its team has mapped behind it.
   fleet_->setMappedObstacles([this](int agent, const Eigen::Vector2d& centre, double reach) {
-    settle();
+    settleGrids();
     const OccupancyGrid& grid = teams_->teamOf(agent).map->grid();
     std::vector<robots::Obstacle> obstacles;
     for (const Eigen::Vector2d& cell : grid.occupiedWithin(centre, reach))
@@ -108,13 +108,25 @@ void Exploration::setThreads(int threads) {
   settle();
   if (threads > 1 && !integrator_) {
     integrator_ = std::make_unique<world::SerialWorker>();
+    grid_ticket_ = 0;
   } else if (threads == 1) {
     integrator_.reset();
+    grid_ticket_ = 0;
   }
 }
 
 void Exploration::settle() const {
-  if (integrator_) integrator_->wait();
+  if (!integrator_) return;
+  const auto start = world::WallClock::now();
+  integrator_->wait();
+  integration_wait_ += 1e-3 * world::millisecondsSince(start);
+}
+
+void Exploration::settleGrids() const {
+  if (!integrator_) return;
+  const auto start = world::WallClock::now();
+  integrator_->waitFor(grid_ticket_);
+  integration_wait_ += 1e-3 * world::millisecondsSince(start);
 }
 
 void Exploration::observe(const robots::Measurement& measurement) {
@@ -181,7 +193,8 @@ void Exploration::observe(const robots::Measurement& measurement) {
     mapping_ms_ += world::millisecondsSince(start);
   };
   if (integrator_) {
-    integrator_->submit(std::move(timed));
+    const std::uint64_t ticket = integrator_->submit(std::move(timed));
+    if (std::holds_alternative<sensors::LaserScan>(measurement.data)) grid_ticket_ = ticket;
   } else {
     timed();
   }
@@ -465,10 +478,8 @@ StopReason Exploration::runSteps(const std::function<bool()>& should_stop,
   for (;;) {
     const long step = world_->stepCount();
     recordStep(step, sample_steps, coverage_steps);
-    if (progress && step % progress_steps == 0 && step > 0) {
-      settle();
-      progress();
-    }
+    // (What progress reads of the maps, it reads through the accessors, which settle.)
+    if (progress && step % progress_steps == 0 && step > 0) progress();
     if (should_stop && should_stop()) return stop_reason_ = StopReason::Interrupted;
     updateTasks();
     if (step % progress_steps == 0) rejoinLostFollowers();
@@ -502,8 +513,16 @@ void Exploration::recordStep(long step, long sample_steps, long coverage_steps) 
     next_sample_step_ = step + sample_steps;
   }
   if (step >= next_coverage_step_) {
-    settle();
-    recorder_->recordCoverage(fleet_->time(), coverageF(), meanDistancePerAgent(*fleet_));
+    // Coverage of F as the maps stand after this step's measurements: with an integrator, its
+    // next task in line (the fleet's part taken now), so the robots need not wait for it.
+    auto sample = [this, time = fleet_->time(), distance = meanDistancePerAgent(*fleet_)] {
+      recorder_->recordCoverage(time, recorder_->coverageF(teams_->maps()), distance);
+    };
+    if (integrator_) {
+      integrator_->submit(std::move(sample));
+    } else {
+      sample();
+    }
     next_coverage_step_ = step + coverage_steps;
   }
 }

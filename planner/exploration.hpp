@@ -12,6 +12,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -119,6 +120,9 @@ class Exploration {
   /// the measurements into the maps on a thread of their own while the robots move on; the
   /// results are the same on any number.
   void setThreads(int threads);
+  /// Wall-clock seconds the main thread has waited so far for the maps' integration to catch up
+  /// (0 on one thread).
+  double integrationWait() const { return integration_wait_; }
   /// The fleet's map: the one team's map, or in distributed mode all teams' maps merged (made on
   /// each call then; valid until the next call or step).
   const TeamMap& map() const;
@@ -144,6 +148,9 @@ class Exploration {
   /// Returns once every measurement published so far is in the maps: called before anything
   /// reads or changes a team's map (its grid, elevated and aerial maps) or the observed cells.
   void settle() const;
+  /// Returns once every grid update published so far is in the maps (the integration of other
+  /// measurements, which only read the grids, may go on).
+  void settleGrids() const;
   // The loop of run(), without its final settle().
   StopReason runSteps(const std::function<bool()>& should_stop,
                       const std::function<void()>& progress,
@@ -194,6 +201,8 @@ class Exploration {
   /// Integrates the measurements in the order they were published, while the main thread steps
   /// the robots on (none: at once, on the main thread). Last, so that it ends first.
   std::unique_ptr<world::SerialWorker> integrator_;
+  mutable double integration_wait_ = 0.0;  ///< s, see integrationWait()
+  std::uint64_t grid_ticket_ = 0;          ///< the integrator's ticket of the last scan submitted
 };
 
 }  // namespace ugvmav::planner

@@ -242,10 +242,13 @@ TEST_CASE("centralized runs keep one team") {
   for (const int team : metrics.teams) CHECK(team == 0);
 }
 
-TEST_CASE("distributed runs are deterministic too") {
+TEST_CASE("distributed runs are deterministic too, on one thread and on several") {
   const world::Scene scene = world::parseScene(kHall, "hall.yaml", ".");
   auto distributed = [](planner::PlannerConfig& config) { config.teams.distributed = true; };
   Run first(scene, 60.0, distributed), second(scene, 60.0, distributed);
+  // The second integrates its teams' maps on a thread of its own (its teams split and merge).
+  second.exploration->setThreads(1);
+  second.exploration->setThreads(3);
   first.exploration->run();
   second.exploration->run();
   const auto& a = first.exploration->trajectories();
@@ -266,6 +269,11 @@ TEST_CASE("distributed runs are deterministic too") {
     CHECK(events[i].members == again[i].members);
     CHECK(events[i].cut == again[i].cut);
   }
+  const planner::ExplorationMetrics one = first.exploration->metrics(),
+                                    several = second.exploration->metrics();
+  CHECK(one.quality.coverage_F == several.quality.coverage_F);
+  CHECK(one.quality.coverage_A == several.quality.coverage_A);
+  CHECK(one.t90 == several.t90);
 }
 
 TEST_CASE("a room scanned by a very noisy LRF is explored to completion") {

@@ -91,17 +91,27 @@ SerialWorker::~SerialWorker() {
   thread_.join();
 }
 
-void SerialWorker::submit(std::function<void()> task) {
+std::uint64_t SerialWorker::submit(std::function<void()> task) {
+  std::uint64_t ticket = 0;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     queue_.push_back(std::move(task));
+    ticket = ++submitted_;
   }
   changed_.notify_all();
+  return ticket;
 }
 
 void SerialWorker::wait() {
   std::unique_lock<std::mutex> lock(mutex_);
-  changed_.wait(lock, [&] { return queue_.empty() && !running_; });
+  const std::uint64_t ticket = submitted_;
+  lock.unlock();
+  waitFor(ticket);
+}
+
+void SerialWorker::waitFor(std::uint64_t ticket) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  changed_.wait(lock, [&] { return ended_ >= ticket || error_; });
   if (error_) {
     std::exception_ptr error = error_;
     error_ = nullptr;
@@ -116,7 +126,6 @@ void SerialWorker::work() {
     if (stopping_) return;
     std::function<void()> task = std::move(queue_.front());
     queue_.pop_front();
-    running_ = true;
     lock.unlock();
     std::exception_ptr error;
     try {
@@ -124,13 +133,15 @@ void SerialWorker::work() {
     } catch (...) {
       error = std::current_exception();
     }
+    task = nullptr;  // what it holds goes before the task counts as run
     lock.lock();
-    running_ = false;
+    ++ended_;
     if (error) {
       if (!error_) error_ = error;
+      ended_ += queue_.size();
       queue_.clear();
     }
-    if (queue_.empty()) changed_.notify_all();
+    changed_.notify_all();
   }
 }
 

@@ -4,6 +4,7 @@
 
 #include <condition_variable>
 #include <cstddef>
+#include <cstdint>
 #include <deque>
 #include <exception>
 #include <functional>
@@ -56,11 +57,15 @@ class SerialWorker {
   SerialWorker(const SerialWorker&) = delete;
   SerialWorker& operator=(const SerialWorker&) = delete;
 
-  /// Queues `task` to run after every task submitted before it.
-  void submit(std::function<void()> task);
+  /// Queues `task` to run after every task submitted before it; returns its ticket, the number of
+  /// tasks submitted so far with it (1, 2, ...).
+  std::uint64_t submit(std::function<void()> task);
   /// Returns once every submitted task has run. The first exception a task threw is rethrown here
   /// (once; the tasks queued after it are dropped).
   void wait();
+  /// Returns once the task with `ticket` and those before it have run (the later ones may still
+  /// run meanwhile); rethrows as wait() does.
+  void waitFor(std::uint64_t ticket);
 
  private:
   void work();
@@ -68,7 +73,7 @@ class SerialWorker {
   std::mutex mutex_;
   std::condition_variable changed_;
   std::deque<std::function<void()>> queue_;
-  bool running_ = false;  ///< a task taken from the queue has not ended yet
+  std::uint64_t submitted_ = 0, ended_ = 0;  ///< tasks submitted; tasks run or dropped
   bool stopping_ = false;
   std::exception_ptr error_;
   std::thread thread_;  ///< last: started once everything it uses exists

@@ -1,8 +1,10 @@
 #include "world/thread_pool.hpp"
 
+#include <atomic>
 #include <catch2/catch.hpp>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace world = ugvmav::world;
@@ -91,4 +93,25 @@ TEST_CASE("a serial worker destroyed with tasks queued ends without running all 
   REQUIRE(!ran.empty());
   CHECK(ran.front() == 1);
   for (std::size_t i = 1; i < ran.size(); ++i) CHECK(ran[i] == static_cast<int>(i) - 1);
+}
+
+TEST_CASE(
+    "a serial worker's waitFor returns once a ticket's task has run, the later ones running") {
+  world::SerialWorker worker;
+  std::atomic<bool> release{false}, second_started{false};
+  int first = 0;
+  const std::uint64_t one = worker.submit([&] { first = 1; });
+  const std::uint64_t two = worker.submit([&] {
+    second_started = true;
+    while (!release) std::this_thread::yield();
+  });
+  CHECK(one == 1);
+  CHECK(two == 2);
+  worker.waitFor(one);
+  CHECK(first == 1);
+  while (!second_started) std::this_thread::yield();  // task 2 runs, and holds the worker
+  release = true;
+  worker.wait();
+  CHECK(worker.submit([] {}) == 3);
+  worker.wait();
 }

@@ -25,6 +25,7 @@ struct Figures {
   double distance = 0.0;    // m, all agents
   double compute_ms = 0.0;  // Σ of the planning iterations' compute time
   int iterations = 0, partition_events = 0, merge_events = 0;
+  double integration_wait = 0.0;  // s the main thread waited for the maps (several threads)
   /// Wall-clock s by phase (names as printed), in the order printed; their rest is "other".
   std::vector<std::pair<std::string, double>> phases;
   double rtf() const { return wall > 0.0 ? sim_time / wall : 0.0; }
@@ -52,6 +53,7 @@ Figures explore(const LoadedScene& loaded, double max_sim_time, bool distributed
   figures.completed = exploration.run() == planner::StopReason::Completed;
   figures.sim_time = exploration.simTime();
   figures.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  figures.integration_wait = exploration.integrationWait();
   for (const auto& agent : exploration.fleet().agents())
     figures.distance += agent->state().distance.total();
   planner::IterationTimes planning;
@@ -142,6 +144,7 @@ int runBenchRun(const BenchRunOptions& options) {
                                {"wall_all_s", many.wall},
                                {"cores", cores},
                                {"speedup_all", ratio(single.wall, many.wall)},
+                               {"integration_wait_all_s", many.integration_wait},
                                {"identical_on_all_cores", identical},
                                {"centralized", mode(many)},
                                {"distributed", mode(teams)},
@@ -153,10 +156,11 @@ int runBenchRun(const BenchRunOptions& options) {
     if (!options.json) {
       std::cout << fmt::format(
           "{}: {:.0f} s simulated, {}: {:.1f}x real time on one core ({:.1f} s), {:.1f}x on {} "
-          "cores ({:.1f} s, {:.2f}x faster; results {})\n",
+          "cores ({:.1f} s, {:.2f}x faster, {:.1f} s of it waiting for the maps' integration; "
+          "results {})\n",
           loaded.scene.name, single.sim_time, single.completed ? "completed" : "not completed",
           single.rtf(), single.wall, many.rtf(), cores, many.wall, ratio(single.wall, many.wall),
-          identical ? "identical" : "DIFFERENT");
+          many.integration_wait, identical ? "identical" : "DIFFERENT");
       std::string shares;
       for (const auto& phase : single.phases)
         shares += fmt::format("{}{} {:.0f} %", shares.empty() ? "" : ", ", phase.first,

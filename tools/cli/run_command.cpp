@@ -149,8 +149,8 @@ class Progress {
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
     const int iteration = static_cast<int>(exploration_.iterations().size());
-    const double coverage = exploration_.coverageF();
     if (terminal_) {
+      const double coverage = exploration_.coverageF();
       std::cerr << fmt::format(
                        "\r{:7.1f} s sim  {:6.1f}x real time  coverage F {:5.1f} %  "
                        "iteration {}   ",
@@ -158,6 +158,7 @@ class Progress {
                 << std::flush;
     } else if (sim - last_log_ >= 60.0 - 1e-9) {
       last_log_ = sim;
+      const double coverage = exploration_.coverageF();
       std::cerr << fmt::format(
           "ugvmav run: {:.0f} s sim, {:.1f}x real time, coverage F {:.1f} %, "
           "iteration {}\n",
