@@ -367,7 +367,7 @@ void Exploration::plan(Team& team) {
       team.done ? std::vector<int>{} : freeAgents(*fleet_, tasks_, team.members);
   const std::vector<AllocationAgent> agents = allocationAgents(*fleet_, fleet_of, positions.of);
   TeamAllocation allocated = allocate(map, offered, agents, config_, sensors_.defaults.marker,
-                                      world::kMavDimensions.height, record);
+                                      world::kMavDimensions.height, record, fleet_->threadPool());
   if (config_.exploration.replan == ReplanPolicy::AllArrived)
     record.held_back =
         holdBackLongTrips(allocated.instance, allocated.allocation, config_.exploration.long_trip,

@@ -365,7 +365,7 @@ void addViewpoints(TeamMap& map, FrontierSet& offered, const std::vector<Allocat
 TeamAllocation allocate(TeamMap& map, FrontierSet& offered,
                         const std::vector<AllocationAgent>& agents, const PlannerConfig& config,
                         const sensors::MarkerParams& marker, double mav_body_height,
-                        IterationRecord& record) {
+                        IterationRecord& record, world::ThreadPool* pool) {
   TeamAllocation result;
   record.agents = static_cast<int>(agents.size());
   // With no candidate left an active MAV still has a choice: to join a UGV (the ha term).
@@ -386,8 +386,8 @@ TeamAllocation allocate(TeamMap& map, FrontierSet& offered,
   record.viewpoints = offered.ugv.size() - before;
   const double viewpoint_ms = world::millisecondsSince(start);
   PlanningTimes times;
-  result.instance =
-      buildInstance(map, agents, offered, visibility, config.planning, &times, &result.spaces);
+  result.instance = buildInstance(map, agents, offered, visibility, config.planning, &times,
+                                  &result.spaces, pool);
   record.times.distances = times.distances_ms;
   record.times.visibility = times.visibility_ms + viewpoint_ms;
   start = world::WallClock::now();

@@ -125,10 +125,11 @@ struct TeamAllocation {
 /// with no agent, or no target and no active MAV (one may still join a UGV), the empty
 /// allocation (status "busy" or "nothing" unless the record has one). Fills the record's
 /// viewpoints, times, objective, status, nodes, violations, agents.
-/// `marker` is the UGVs' tracker, `mav_body_height` m.
+/// `marker` is the UGVs' tracker, `mav_body_height` m; `pool` (optional) computes the agents'
+/// distance fields.
 TeamAllocation allocate(TeamMap& map, FrontierSet& offered,
                         const std::vector<AllocationAgent>& agents, const PlannerConfig& config,
                         const sensors::MarkerParams& marker, double mav_body_height,
-                        IterationRecord& record);
+                        IterationRecord& record, world::ThreadPool* pool = nullptr);
 
 }  // namespace ugvmav::planner

@@ -91,7 +91,7 @@ bool VisibilityModel::visible(const Eigen::Vector2d& ugv, const Eigen::Vector2d&
 AllocationInstance buildInstance(TeamMap& map, const std::vector<AllocationAgent>& agents,
                                  const FrontierSet& frontiers, const VisibilityModel& visibility,
                                  const PlanningParams& params, PlanningTimes* times,
-                                 PlanningSpaces* spaces) {
+                                 PlanningSpaces* spaces, world::ThreadPool* pool) {
   params.validate();
   AllocationInstance instance;
   instance.agents = agents;
@@ -119,7 +119,8 @@ AllocationInstance buildInstance(TeamMap& map, const std::vector<AllocationAgent
   instance.distance.assign(
       n, std::vector<double>(instance.targets.size(), AllocationInstance::kUnreachable));
   instance.agent_distance.assign(n, std::vector<double>(n, AllocationInstance::kUnreachable));
-  for (std::size_t a = 0; a < n; ++a) {
+  // Each agent's field fills only its own rows.
+  auto fieldOf = [&](std::size_t a) {
     const bool mav = agents[a].role != AgentRole::Ugv;
     const DistanceField field(mav ? mav_grid : ugv_grid, agents[a].position,
                               mav ? mav_goals : ugv_goals);
@@ -127,11 +128,16 @@ AllocationInstance buildInstance(TeamMap& map, const std::vector<AllocationAgent
       if (instance.targets[j].mav == mav)
         instance.distance[a][j] = field.at(instance.targets[j].position);
     }
-    if (!mav) continue;
+    if (!mav) return;
     for (std::size_t u = 0; u < n; ++u) {
       if (agents[u].role == AgentRole::Ugv)
         instance.agent_distance[a][u] = field.at(agents[u].position);
     }
+  };
+  if (pool) {
+    pool->parallelFor(n, fieldOf);
+  } else {
+    for (std::size_t a = 0; a < n; ++a) fieldOf(a);
   }
   if (times) times->distances_ms = world::millisecondsSince(start);
   start = std::chrono::steady_clock::now();

@@ -12,6 +12,7 @@
 #include "planner/mapping.hpp"
 #include "sensors/marker_tracker.hpp"
 #include "world/settings.hpp"
+#include "world/thread_pool.hpp"
 
 namespace ugvmav::planner {
 
@@ -67,10 +68,12 @@ struct PlanningSpaces {
 /// taken from `agents`) and candidates: D from one distance field per agent (UGVs over the UGV
 /// traversable space, MAVs over the MAV traversable space, both at params.resolution), D(u, m)
 /// from each MAV's field at each UGV, FF over (UGV candidate, MAV candidate) pairs, CF over
-/// (UGV, MAV candidate) pairs.
+/// (UGV, MAV candidate) pairs. With a `pool`, the agents' distance fields are computed on its
+/// threads (the same instance).
 AllocationInstance buildInstance(TeamMap& map, const std::vector<AllocationAgent>& agents,
                                  const FrontierSet& frontiers, const VisibilityModel& visibility,
                                  const PlanningParams& params, PlanningTimes* times = nullptr,
-                                 PlanningSpaces* spaces = nullptr);
+                                 PlanningSpaces* spaces = nullptr,
+                                 world::ThreadPool* pool = nullptr);
 
 }  // namespace ugvmav::planner

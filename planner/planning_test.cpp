@@ -207,6 +207,15 @@ TEST_CASE("an instance built from the maps has path lengths and visibility pairs
   CHECK(instance.distance[2][1] <= 1.08 * std::hypot(1.0, 1.5) + 0.15);
   CHECK(std::isfinite(instance.agent_distance[1][0]));             // the MAV can reach its UGV
   CHECK(instance.ff == std::vector<std::pair<int, int>>{{0, 2}});  // from north of the desk
+  // The agents' fields computed on a pool's threads give the same instance.
+  ugvmav::world::ThreadPool pool(3);
+  const planner::AllocationInstance pooled =
+      planner::buildInstance(mapped.map, agents, frontiers, visibility, planner::PlanningParams{},
+                             nullptr, nullptr, &pool);
+  CHECK(pooled.distance == instance.distance);
+  CHECK(pooled.agent_distance == instance.agent_distance);
+  CHECK(pooled.ff == instance.ff);
+  CHECK(pooled.cf == instance.cf);
   // CF holds exactly the (UGV, MAV target) pairs the model calls visible.
   for (const int u : {0, 2}) {
     for (const int q : {2, 3}) {

@@ -202,6 +202,9 @@ class Fleet {
   void setThreads(int threads);
   /// The threads the sensors measure on.
   int threads() const;
+  /// The sensors' thread pool, idle outside the sensors' phase of a step (for loops of
+  /// independent iterations elsewhere, e.g. the planner's distance fields); null on one thread.
+  world::ThreadPool* threadPool() const { return pool_.get(); }
   /// Wall-clock time spent so far by phase.
   const FleetTiming& timing() const { return timing_; }
   /// The agent of this name, or -1.
