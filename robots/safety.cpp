@@ -122,9 +122,13 @@ SafeDrive safeUgvCommand(double speed, double turn_rate, const Eigen::Vector2d& 
   // The obstacles within reach, with their distances from the robot's centre to their discs (m)
   // and their places in the concatenated list (which one is the nearest, of equals, is the
   // first there).
-  std::vector<const Obstacle*> near;
-  std::vector<double> near_distance;
-  std::vector<std::size_t> near_place;
+  // (Scratch lists kept per thread between calls: a UGV's safety layer runs every physics step.)
+  thread_local std::vector<const Obstacle*> near;
+  thread_local std::vector<double> near_distance;
+  thread_local std::vector<std::size_t> near_place;
+  near.clear();
+  near_distance.clear();
+  near_place.clear();
   std::size_t offset_of_set = 0;
   for (const ObstacleIndex* set : obstacle_sets) {
     const std::vector<Obstacle>& list = set->obstacles();
@@ -152,7 +156,9 @@ SafeDrive safeUgvCommand(double speed, double turn_rate, const Eigen::Vector2d& 
   constexpr double kBand = 0.01;
   const double lowest = now + radius;
   const std::size_t bands = static_cast<std::size_t>((reach - lowest) / kBand) + 2;
-  std::vector<std::size_t> band_start(bands + 1, 0), band_of(near.size());
+  thread_local std::vector<std::size_t> band_start, band_of;
+  band_start.assign(bands + 1, 0);
+  band_of.resize(near.size());
   for (std::size_t k = 0; k < near.size(); ++k) {
     band_of[k] = std::min(
         bands - 1, static_cast<std::size_t>(std::max(0.0, (near_distance[k] - lowest) / kBand)));
@@ -167,9 +173,11 @@ SafeDrive safeUgvCommand(double speed, double turn_rate, const Eigen::Vector2d& 
     double radius;
     double squared_reach;
   };
-  std::vector<Banded> by_band(near.size());
+  thread_local std::vector<Banded> by_band;
+  by_band.resize(near.size());
   {
-    std::vector<std::size_t> fill(band_start.begin(), band_start.end() - 1);
+    thread_local std::vector<std::size_t> fill;
+    fill.assign(band_start.begin(), band_start.end() - 1);
     for (std::size_t k = 0; k < near.size(); ++k) {
       const double reach_of = threshold + near[k]->radius + radius;
       const double squared_reach =
