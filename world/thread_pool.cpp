@@ -87,7 +87,7 @@ SerialWorker::~SerialWorker() {
     stopping_ = true;
     queue_.clear();
   }
-  changed_.notify_all();
+  work_.notify_all();
   thread_.join();
 }
 
@@ -98,7 +98,7 @@ std::uint64_t SerialWorker::submit(std::function<void()> task) {
     queue_.push_back(std::move(task));
     ticket = ++submitted_;
   }
-  changed_.notify_all();
+  work_.notify_one();
   return ticket;
 }
 
@@ -111,7 +111,10 @@ void SerialWorker::wait() {
 
 void SerialWorker::waitFor(std::uint64_t ticket) {
   std::unique_lock<std::mutex> lock(mutex_);
-  changed_.wait(lock, [&] { return ended_ >= ticket || error_; });
+  while (ended_ < ticket && !error_) {
+    wake_at_ = std::min(wake_at_, ticket);
+    done_.wait(lock);
+  }
   if (error_) {
     std::exception_ptr error = error_;
     error_ = nullptr;
@@ -122,7 +125,7 @@ void SerialWorker::waitFor(std::uint64_t ticket) {
 void SerialWorker::work() {
   std::unique_lock<std::mutex> lock(mutex_);
   for (;;) {
-    changed_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+    work_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
     if (stopping_) return;
     std::function<void()> task = std::move(queue_.front());
     queue_.pop_front();
@@ -141,7 +144,11 @@ void SerialWorker::work() {
       ended_ += queue_.size();
       queue_.clear();
     }
-    changed_.notify_all();
+    if (ended_ >= wake_at_ || error_) {
+      // Every waiter looks again; those whose ticket has not run yet set wake_at_ anew.
+      wake_at_ = UINT64_MAX;
+      done_.notify_all();
+    }
   }
 }
 

@@ -71,9 +71,12 @@ class SerialWorker {
   void work();
 
   std::mutex mutex_;
-  std::condition_variable changed_;
+  // The worker waits on `work_`; waiters on `done_`, woken only once the lowest ticket any of
+  // them waits for (`wake_at_`) has run or an error is held (not after every task).
+  std::condition_variable work_, done_;
   std::deque<std::function<void()>> queue_;
   std::uint64_t submitted_ = 0, ended_ = 0;  ///< tasks submitted; tasks run or dropped
+  std::uint64_t wake_at_ = UINT64_MAX;
   bool stopping_ = false;
   std::exception_ptr error_;
   std::thread thread_;  ///< last: started once everything it uses exists
