@@ -192,12 +192,16 @@ void Exploration::observe(const robots::Measurement& measurement) {
     integrate();
     mapping_ms_ += world::millisecondsSince(start);
   };
-  if (integrator_) {
-    const std::uint64_t ticket = integrator_->submit(std::move(timed));
-    if (std::holds_alternative<sensors::LaserScan>(measurement.data)) grid_ticket_ = ticket;
-  } else {
-    timed();
+  const std::uint64_t ticket = inOrder(std::move(timed));
+  if (std::holds_alternative<sensors::LaserScan>(measurement.data)) grid_ticket_ = ticket;
+}
+
+std::uint64_t Exploration::inOrder(std::function<void()> task) {
+  if (!integrator_) {
+    task();
+    return 0;
   }
+  return integrator_->submit(std::move(task));
 }
 
 const std::vector<char>& Exploration::observedCells(int agent) const {
@@ -518,11 +522,7 @@ void Exploration::recordStep(long step, long sample_steps, long coverage_steps) 
     auto sample = [this, time = fleet_->time(), distance = meanDistancePerAgent(*fleet_)] {
       recorder_->recordCoverage(time, recorder_->coverageF(teams_->maps()), distance);
     };
-    if (integrator_) {
-      integrator_->submit(std::move(sample));
-    } else {
-      sample();
-    }
+    inOrder(std::move(sample));
     next_coverage_step_ = step + coverage_steps;
   }
 }

@@ -145,6 +145,9 @@ class Exploration {
 
  private:
   void observe(const robots::Measurement& measurement);
+  /// Runs `task` after every integration submitted so far: queued on the integrator (returns its
+  /// ticket), or at once without one (returns 0).
+  std::uint64_t inOrder(std::function<void()> task);
   /// Returns once every measurement published so far is in the maps: called before anything
   /// reads or changes a team's map (its grid, elevated and aerial maps) or the observed cells.
   void settle() const;

@@ -57,8 +57,8 @@ class Sonar {
  private:
   SonarParams params_;
   double bias_ = 0.0;
-  std::vector<Eigen::Vector3d>
-      directions_;  ///< per ray (as rays() orders them): unit, sensor frame
+  /// Per ray, as rays() orders them: its unit direction, sensor frame.
+  std::vector<Eigen::Vector3d> directions_;
 };
 
 }  // namespace ugvmav::sensors
