@@ -104,15 +104,13 @@ Exploration::~Exploration() = default;
 double Exploration::simTime() const { return fleet_->time(); }
 
 void Exploration::setThreads(int threads) {
-  fleet_->setThreads(threads);
+  // The maps integrate in order on the first worker of the sensors' pool, between the sensors'
+  // loops: `threads` threads in all.
   settle();
-  if (threads > 1 && !integrator_) {
-    integrator_ = std::make_unique<world::SerialWorker>();
-    grid_ticket_ = 0;
-  } else if (threads == 1) {
-    integrator_.reset();
-    grid_ticket_ = 0;
-  }
+  integrator_.reset();
+  grid_ticket_ = 0;
+  fleet_->setThreads(threads);
+  if (threads > 1) integrator_ = std::make_unique<world::SerialWorker>(*fleet_->threadPool());
 }
 
 void Exploration::settle() const {
