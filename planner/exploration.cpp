@@ -104,13 +104,15 @@ Exploration::~Exploration() = default;
 double Exploration::simTime() const { return fleet_->time(); }
 
 void Exploration::setThreads(int threads) {
-  // The maps integrate in order on the first worker of the sensors' pool, between the sensors'
-  // loops: `threads` threads in all.
-  settle();
-  integrator_.reset();
-  grid_ticket_ = 0;
   fleet_->setThreads(threads);
-  if (threads > 1) integrator_ = std::make_unique<world::SerialWorker>(*fleet_->threadPool());
+  settle();
+  if (threads > 1 && !integrator_) {
+    integrator_ = std::make_unique<world::SerialWorker>();
+    grid_ticket_ = 0;
+  } else if (threads == 1) {
+    integrator_.reset();
+    grid_ticket_ = 0;
+  }
 }
 
 void Exploration::settle() const {

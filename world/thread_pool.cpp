@@ -9,18 +9,15 @@ namespace ugvmav::world {
 
 ThreadPool::ThreadPool(int threads) {
   if (threads < 1) throw std::invalid_argument("ThreadPool: threads must be at least 1");
-  for (int k = 1; k < threads; ++k) workers_.emplace_back([this, k] { work(k == 1); });
+  for (int k = 1; k < threads; ++k) workers_.emplace_back([this] { work(); });
 }
 
 ThreadPool::~ThreadPool() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     stopping_ = true;
-    ended_ += queue_.size();
-    queue_.clear();
   }
   start_.notify_all();
-  queue_work_.notify_all();
   for (std::thread& worker : workers_) worker.join();
 }
 
@@ -40,7 +37,6 @@ void ThreadPool::parallelFor(std::size_t count, const std::function<void(std::si
     ++generation_;
   }
   start_.notify_all();
-  queue_work_.notify_one();
   drain();
   std::unique_lock<std::mutex> lock(mutex_);
   done_.wait(lock, [&] { return finished_ == count_; });
@@ -68,105 +64,92 @@ void ThreadPool::drain() {
   }
 }
 
-void ThreadPool::work(bool in_order) {
+void ThreadPool::work() {
   std::size_t seen = 0;
-  std::unique_lock<std::mutex> lock(mutex_);
-  std::condition_variable& wake = in_order ? queue_work_ : start_;
   for (;;) {
-    wake.wait(lock,
-              [&] { return stopping_ || generation_ != seen || (in_order && !queue_.empty()); });
-    if (stopping_) return;
-    if (generation_ != seen) {  // a loop's iterations first
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      start_.wait(lock, [&] { return stopping_ || generation_ != seen; });
+      if (stopping_) return;
       seen = generation_;
-      lock.unlock();
-      drain();
-      lock.lock();
-      continue;
     }
-    runInOrder(lock);
+    drain();
   }
 }
 
-void ThreadPool::runInOrder(std::unique_lock<std::mutex>& lock) {
-  std::function<void()> task = std::move(queue_.front());
-  queue_.pop_front();
-  running_in_order_ = true;
-  lock.unlock();
-  std::exception_ptr error;
-  try {
-    task();
-  } catch (...) {
-    error = std::current_exception();
-  }
-  task = nullptr;  // what it holds goes before the task counts as run
-  lock.lock();
-  running_in_order_ = false;
-  ++ended_;
-  if (error) {
-    if (!queue_error_) queue_error_ = error;
-    ended_ += queue_.size();
+SerialWorker::SerialWorker() {
+  thread_ = std::thread([this] { work(); });
+}
+
+SerialWorker::~SerialWorker() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
     queue_.clear();
   }
-  if (ended_ >= wake_at_ || queue_error_) {
-    // Every waiter looks again; those whose ticket has not run yet set wake_at_ anew.
-    wake_at_ = UINT64_MAX;
-    queue_done_.notify_all();
-  }
+  work_.notify_all();
+  thread_.join();
 }
 
-std::uint64_t ThreadPool::submitInOrder(std::function<void()> task) {
-  if (workers_.empty())
-    throw std::logic_error("ThreadPool::submitInOrder: a pool of one thread has no worker");
+std::uint64_t SerialWorker::submit(std::function<void()> task) {
   std::uint64_t ticket = 0;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     queue_.push_back(std::move(task));
     ticket = ++submitted_;
   }
-  queue_work_.notify_one();
+  work_.notify_one();
   return ticket;
 }
 
-void ThreadPool::waitInOrder() {
+void SerialWorker::wait() {
   std::unique_lock<std::mutex> lock(mutex_);
   const std::uint64_t ticket = submitted_;
   lock.unlock();
-  waitInOrderFor(ticket);
+  waitFor(ticket);
 }
 
-void ThreadPool::waitInOrderFor(std::uint64_t ticket) {
+void SerialWorker::waitFor(std::uint64_t ticket) {
   std::unique_lock<std::mutex> lock(mutex_);
-  while (ended_ < ticket && !queue_error_) {
+  while (ended_ < ticket && !error_) {
     wake_at_ = std::min(wake_at_, ticket);
-    queue_done_.wait(lock);
+    done_.wait(lock);
   }
-  if (queue_error_) {
-    std::exception_ptr error = queue_error_;
-    queue_error_ = nullptr;
+  if (error_) {
+    std::exception_ptr error = error_;
+    error_ = nullptr;
     std::rethrow_exception(error);
   }
 }
 
-void ThreadPool::dropInOrder() {
+void SerialWorker::work() {
   std::unique_lock<std::mutex> lock(mutex_);
-  ended_ += queue_.size();
-  queue_.clear();
-  while (running_in_order_) {
-    wake_at_ = std::min(wake_at_, ended_ + 1);
-    queue_done_.wait(lock);
+  for (;;) {
+    work_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+    if (stopping_) return;
+    std::function<void()> task = std::move(queue_.front());
+    queue_.pop_front();
+    lock.unlock();
+    std::exception_ptr error;
+    try {
+      task();
+    } catch (...) {
+      error = std::current_exception();
+    }
+    task = nullptr;  // what it holds goes before the task counts as run
+    lock.lock();
+    ++ended_;
+    if (error) {
+      if (!error_) error_ = error;
+      ended_ += queue_.size();
+      queue_.clear();
+    }
+    if (ended_ >= wake_at_ || error_) {
+      // Every waiter looks again; those whose ticket has not run yet set wake_at_ anew.
+      wake_at_ = UINT64_MAX;
+      done_.notify_all();
+    }
   }
-  queue_error_ = nullptr;
-}
-
-SerialWorker::SerialWorker() : own_(std::make_unique<ThreadPool>(2)), pool_(own_.get()) {}
-
-SerialWorker::SerialWorker(ThreadPool& host) : pool_(&host) {
-  if (host.threads() < 2)
-    throw std::invalid_argument("SerialWorker: its host pool needs a worker (2 threads or more)");
-}
-
-SerialWorker::~SerialWorker() {
-  if (!own_) pool_->dropInOrder();  // its own pool drops them as it ends
 }
 
 int availableCores() {

@@ -2,7 +2,6 @@
 
 #include <atomic>
 #include <catch2/catch.hpp>
-#include <chrono>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -115,71 +114,4 @@ TEST_CASE(
   worker.wait();
   CHECK(worker.submit([] {}) == 3);
   worker.wait();
-}
-
-TEST_CASE("a serial worker on a pool's first worker keeps its order beside the pool's loops") {
-  for (const int threads : {2, 3}) {
-    world::ThreadPool pool(threads);
-    world::SerialWorker worker(pool);
-    std::vector<int> order;
-    std::vector<int> expected;
-    for (int round = 0; round < 40; ++round) {
-      for (int k = 0; k < 3; ++k) {
-        const int value = round * 10 + k;
-        worker.submit([&order, value] { order.push_back(value); });
-        expected.push_back(value);
-      }
-      // Loops run while tasks are queued; each of their iterations runs once.
-      std::vector<int> done(7, 0);
-      pool.parallelFor(done.size(), [&](std::size_t i) { done[i] += 1; });
-      for (const int d : done) REQUIRE(d == 1);
-    }
-    worker.wait();
-    CHECK(order == expected);
-  }
-}
-
-TEST_CASE("a serial worker on a pool rethrows once, and its end drops what is queued") {
-  world::ThreadPool pool(2);
-  std::vector<int> ran;
-  std::atomic<bool> release{false}, started{false};
-  std::thread releaser;
-  {
-    world::SerialWorker worker(pool);
-    worker.submit([&] { ran.push_back(1); });
-    worker.submit([] { throw std::runtime_error("task 2"); });
-    worker.submit([&] { ran.push_back(3); });
-    CHECK_THROWS_AS(worker.wait(), std::runtime_error);
-    worker.wait();  // rethrown once only
-    CHECK(ran == std::vector<int>{1});
-    worker.submit([&] {
-      started = true;
-      while (!release) std::this_thread::yield();
-      ran.push_back(4);
-    });
-    for (int k = 0; k < 50; ++k) worker.submit([&ran] { ran.push_back(5); });
-    while (!started) std::this_thread::yield();
-    releaser = std::thread([&] {
-      std::this_thread::sleep_for(std::chrono::milliseconds(300));
-      release = true;
-    });
-    // The worker ends here, its task 4 still running: it waits for it and drops the 50 behind.
-  }
-  releaser.join();
-  CHECK(ran == std::vector<int>{1, 4});
-  // The pool goes on: loops, and a new serial worker on it.
-  std::vector<int> done(5, 0);
-  pool.parallelFor(done.size(), [&](std::size_t i) { done[i] = 1; });
-  for (const int d : done) CHECK(d == 1);
-  world::SerialWorker again(pool);
-  int value = 0;
-  again.submit([&] { value = 7; });
-  again.wait();
-  CHECK(value == 7);
-}
-
-TEST_CASE("a serial worker needs a pool with a worker") {
-  world::ThreadPool single(1);
-  CHECK_THROWS_AS(world::SerialWorker(single), std::invalid_argument);
-  CHECK_THROWS_AS(single.submitInOrder([] {}), std::logic_error);
 }

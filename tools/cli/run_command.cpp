@@ -309,9 +309,8 @@ void registerRun(CLI::App& app, Commands& commands) {
                   "EGL device index for --record-camera (default: UGVMAV_EGL_DEVICE, else the "
                   "first GPU, else Mesa llvmpipe)");
   run->add_option("--threads", options->threads,
-                  "Threads in all: the robots' sensors measure on every one, the maps integrate "
-                  "in order on one between the sensors' loops (0: every core; the results are "
-                  "the same on any number)")
+                  "Threads the robots' sensors measure on, the maps integrating on one of "
+                  "their own beside (0: every core; the results are the same on any number)")
       ->capture_default_str();
   run->add_option("--raycaster", options->raycaster,
                   "Ray-casting backend: bullet or embree (default: embree where built)");
