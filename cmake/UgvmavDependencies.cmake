@@ -67,3 +67,16 @@ if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
   find_package(Catch2 2 REQUIRED)
   include(Catch)
 endif()
+
+# ROS 1 (Debian 12's own roscpp and message packages, through pkg-config: no catkin): optional.
+# Found, the ROS bridge `ugvmav_ros` (tools/ros/, the only place with ROS types) is built and
+# tested; not found, the rest builds as before.
+pkg_check_modules(ROS1 QUIET IMPORTED_TARGET roscpp std_msgs rosgraph_msgs sensor_msgs nav_msgs
+                  geometry_msgs visualization_msgs tf2_msgs)
+if(ROS1_FOUND)
+  set(UGVMAV_HAVE_ROS ON)
+  message(STATUS "ROS 1 found (roscpp ${ROS1_roscpp_VERSION}): building the ROS bridge ugvmav_ros")
+else()
+  set(UGVMAV_HAVE_ROS OFF)
+  message(STATUS "ROS 1 not found (roscpp and its message packages): the ROS bridge is not built")
+endif()

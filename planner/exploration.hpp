@@ -107,6 +107,17 @@ class Exploration {
   ~Exploration();
 
   void onIteration(IterationObserver observer) { observers_.push_back(std::move(observer)); }
+  /// Agent `agent` (a UGV) is driven from outside from now on (robots::Fleet::driveExternally).
+  void driveExternally(int agent) { fleet_->driveExternally(static_cast<std::size_t>(agent)); }
+  /// What externally driven agent `agent` is asked from the next step on (m/s, rad/s).
+  void commandExternal(int agent, const robots::DriveCommand& command) {
+    fleet_->commandExternal(static_cast<std::size_t>(agent), command);
+  }
+  /// Calls `observer` with every measurement the fleet publishes, after the exploration's own use
+  /// of it (in publishing order, on the main thread).
+  void onMeasurement(std::function<void(const robots::Measurement&)> observer) {
+    fleet_->onMeasurement(std::move(observer));
+  }
   /// Runs until no candidate is left (completed or exhausted), max_sim_time or `should_stop()`
   /// (checked every physics step); `progress` (optional) is called every simulated second,
   /// `after_step` (optional) after every physics step (a camera recorder renders from there).

@@ -367,7 +367,7 @@ void Fleet::step() {
     const bool busy = agent->kind() == RobotKind::Ugv
                           ? agent->follower_->status() == FollowStatus::Following
                           : !state.flight_path.empty() || state.role == MavRole::Passive;
-    const int yield_to = busy ? mustYield(i) : -1;
+    const int yield_to = busy && !agent->external_ ? mustYield(i) : -1;
     const bool yielding = yield_to >= 0;
     agent->yielding_to_ = yield_to;
     if (yielding) {
@@ -396,6 +396,10 @@ void Fleet::step() {
         const Eigen::Vector2d heading(std::cos(other.ugv_->yaw()), std::sin(other.ugv_->yaw()));
         if (offset.norm() < kMakeRoomDistance && heading.dot(offset) < 0.0)
           command = safeCommand(i, DriveCommand{-params_.follower.backoff_speed, 0.0});
+      } else if (agent->external_) {
+        // The follower keeps track of the planner's path (its command is not used).
+        agent->follower_->update(agent->ugv_->position(), agent->ugv_->yaw(), time());
+        command = safeCommand(i, agent->external_command_);
       } else {
         command = safeCommand(
             i, agent->follower_->update(agent->ugv_->position(), agent->ugv_->yaw(), time()));
@@ -738,6 +742,22 @@ void Fleet::fireSensors() {
   timing_.sensing += lap(clock);
   for (const std::size_t i : due)
     publishSensors(*agents_[i], static_cast<int>(i), std::move(outputs[i]));
+}
+
+void Fleet::driveExternally(std::size_t index) {
+  Agent& agent = *agents_.at(index);
+  if (agent.kind() != RobotKind::Ugv)
+    throw std::invalid_argument(agent.name() +
+                                ": only UGVs can be driven from outside so far (not MAVs)");
+  agent.external_ = true;
+  agent.external_command_ = DriveCommand{};
+}
+
+void Fleet::commandExternal(std::size_t index, const DriveCommand& command) {
+  Agent& agent = *agents_.at(index);
+  if (!agent.external_)
+    throw std::logic_error(agent.name() + ": commandExternal on a robot not driven from outside");
+  agent.external_command_ = command;
 }
 
 void Fleet::setThreads(int threads) {

@@ -151,6 +151,8 @@ class Agent {
   const MavPoseEstimate& estimate() const;
   const sensors::Sonar& sonar() const;
   const sensors::DepthSensor& depth() const;
+  /// Whether it is driven from outside (Fleet::driveExternally).
+  bool external() const { return external_; }
 
  private:
   friend class Fleet;
@@ -187,6 +189,8 @@ class Agent {
   double held_since_ = -1.0;  ///< s, since when it has been held back without a break; -1: not
   int yielding_to_ = -1;      ///< the agent it yields to now, -1 none
   FollowStatus last_status_ = FollowStatus::Idle;
+  bool external_ = false;          ///< driven from outside (Fleet::driveExternally)
+  DriveCommand external_command_;  ///< what it was last asked from outside
 };
 
 /// Every robot of the scene, stepped together.
@@ -197,6 +201,14 @@ class Fleet {
   ~Fleet();
 
   const std::vector<std::unique_ptr<Agent>>& agents() const { return agents_; }
+  /// From now on UGV `index` is driven from outside (a user's navigation stack): its path
+  /// follower still tracks the planner's path (arrival, lack of progress) and its safety layer
+  /// still filters what it is asked, but it is asked the last commandExternal (none yet: stand
+  /// still), and it yields to no one. A MAV: std::invalid_argument (not built yet).
+  void driveExternally(std::size_t index);
+  /// The command (m/s forward, rad/s counter-clockwise) externally driven UGV `index` follows
+  /// from the next step on.
+  void commandExternal(std::size_t index, const DriveCommand& command);
   /// Measures the sensors of different agents on `threads` threads (>= 1; the results are the
   /// same on any number).
   void setThreads(int threads);

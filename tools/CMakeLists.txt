@@ -1,7 +1,7 @@
 # tools/: the `ugvmav` command line (bootstrap scripts live beside it).
 add_subdirectory(study)
-add_executable(ugvmav
-  cli/main.cpp
+# The commands, a library of their own so that the ROS bridge (ros/) builds its front end on them.
+add_library(ugvmav_cli STATIC
   cli/check_command.cpp
   cli/cli_common.cpp
   cli/scene_summary.cpp
@@ -27,14 +27,19 @@ add_executable(ugvmav
   cli/bench_startup.cpp
   cli/keys_command.cpp
   cli/video_writer.cpp
+  cli/ros_command.cpp
 )
-target_link_libraries(ugvmav PRIVATE ugvmav_study ugvmav_planner ugvmav_robots ugvmav_camera ugvmav_sensors ugvmav_world CLI11::CLI11 fmt::fmt
-                                     nlohmann_json::nlohmann_json ugvmav_opencv Threads::Threads
-                                     ${CMAKE_DL_LIBS})
-target_compile_definitions(ugvmav PRIVATE
+target_link_libraries(ugvmav_cli PUBLIC ugvmav_study ugvmav_planner ugvmav_robots ugvmav_camera ugvmav_sensors ugvmav_world CLI11::CLI11 fmt::fmt
+                                        nlohmann_json::nlohmann_json ugvmav_opencv Threads::Threads
+                                        ${CMAKE_DL_LIBS})
+target_compile_definitions(ugvmav_cli PRIVATE
   UGVMAV_DEFAULT_BENCH_SCENE="${PROJECT_SOURCE_DIR}/assets/scenes/office_3.yaml"
   UGVMAV_SCENE_DIR="${PROJECT_SOURCE_DIR}/assets/scenes"
-  UGVMAV_VIDEO_PLUGIN="$<TARGET_FILE:ugvmav_video>")
+  UGVMAV_VIDEO_PLUGIN="$<TARGET_FILE:ugvmav_video>"
+  UGVMAV_ROS_BRIDGE="$<$<BOOL:${UGVMAV_HAVE_ROS}>:$<TARGET_FILE_DIR:ugvmav>/ugvmav_ros>")
+ugvmav_target_defaults(ugvmav_cli)
+add_executable(ugvmav cli/main.cpp)
+target_link_libraries(ugvmav PRIVATE ugvmav_cli)
 ugvmav_target_defaults(ugvmav)
 # The video plugin (OpenCV's video I/O), loaded by `ugvmav` only when it writes a video; built
 # beside the executable, where it is looked for first.
@@ -43,6 +48,10 @@ target_link_libraries(ugvmav_video PRIVATE ugvmav_opencv_video)
 set_target_properties(ugvmav_video PROPERTIES CXX_VISIBILITY_PRESET hidden)
 ugvmav_target_defaults(ugvmav_video)
 add_dependencies(ugvmav ugvmav_video)
+
+if(UGVMAV_HAVE_ROS)
+  add_subdirectory(ros)
+endif()
 
 if(BUILD_TESTING)
   # Unit test of the commands' shared pieces (scene loading with --set overrides, ...).

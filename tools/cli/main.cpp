@@ -14,6 +14,7 @@
 #include "tools/cli/keys_command.hpp"
 #include "tools/cli/map_command.hpp"
 #include "tools/cli/render_command.hpp"
+#include "tools/cli/ros_command.hpp"
 #include "tools/cli/run_command.hpp"
 #include "tools/cli/sense_command.hpp"
 #include "tools/cli/study_command.hpp"
@@ -29,7 +30,7 @@ tools::Commands registerCommands(CLI::App& app) {
   for (void (*add)(CLI::App&, tools::Commands&) :
        {tools::registerCheck, tools::registerTopDown, tools::registerRun, tools::registerStudy,
         tools::registerSense, tools::registerRender, tools::registerBench, tools::registerDrive,
-        tools::registerMap, tools::registerAllocate, tools::registerKeys})
+        tools::registerMap, tools::registerAllocate, tools::registerKeys, tools::registerRos})
     add(app, commands);
   return commands;
 }
@@ -76,7 +77,7 @@ int main(int argc, char** argv) {
           .empty()) {
     std::cerr << "ugvmav: unknown command '" << argv[1]
               << "' (commands: check, topdown, run, study, sense, map, allocate, bench, drive, "
-                 "keys)\n"
+                 "keys, ros)\n"
               << "Run 'ugvmav --help' for usage.\n";
     return tools::kExitBadInput;
   }

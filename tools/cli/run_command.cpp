@@ -200,7 +200,7 @@ void writeRunOutputs(const RunOptions& options, const planner::Exploration& expl
 
 }  // namespace
 
-int runRun(const RunOptions& options) {
+int runRun(const RunOptions& options, RunExtension* extension) {
   checkRunOptions(options);
   const world::RayCasterBackend backend = rayCasterBackend(options.raycaster);
   // From here on SIGINT / SIGTERM end the run with its outputs written (a signal before the
@@ -215,6 +215,7 @@ int runRun(const RunOptions& options) {
           ? fs::path("out") / fmt::format("{}-{}-{}", loaded.scene.name, options.allocator, seed)
           : fs::path(options.out);
   checkOutputDirectory(out);
+  if (extension != nullptr) extension->check(loaded);
   // --record-camera NAME[:camera]: checked, and the renderer opened, before anything is written.
   sensors::CameraKind camera_kind = sensors::CameraKind::Front;
   const world::RobotSpec* camera_robot = recordedCamera(options, loaded.scene, &camera_kind);
@@ -249,11 +250,17 @@ int runRun(const RunOptions& options) {
         iteration_outputs.write(record, instance, allocation, frontiers);
       });
   std::unique_ptr<CameraRecorder> recorder;
-  std::function<void()> after_step;
   if (camera_robot != nullptr) {
     recorder = std::make_unique<CameraRecorder>(loaded, *camera_robot, camera_kind, *renderer,
                                                 exploration, out, options.video, seed);
-    after_step = [&recorder] { recorder->afterStep(); };
+  }
+  if (extension != nullptr) extension->attach(exploration, loaded);
+  std::function<void()> after_step;
+  if (recorder || extension != nullptr) {
+    after_step = [&recorder, extension] {
+      if (recorder) recorder->afterStep();
+      if (extension != nullptr) extension->afterStep();
+    };
   }
   Progress progress(exploration, options.quiet, wall_start);
   const planner::StopReason reason = exploration.run(
@@ -267,6 +274,7 @@ int runRun(const RunOptions& options) {
                                    options.max_sim_time, fleet_params.drift.enabled, reason,
                                    wall_seconds};
   nlohmann::json summary = runSummary(exploration, metrics, loaded.scene, config, description);
+  if (extension != nullptr) extension->finish(summary);
   if (!options.quiet) warnWorseMetisSplits(metrics);
   writeRunOutputs(options, exploration, config, iteration_outputs, recorder.get(),
                   std::move(summary), out);
@@ -282,10 +290,7 @@ int runRun(const RunOptions& options) {
   return kExitOk;
 }
 
-void registerRun(CLI::App& app, Commands& commands) {
-  auto options = std::make_shared<RunOptions>();
-  CLI::App* run = app.add_subcommand(
-      "run", "Explore a scene headlessly with the whole fleet and write the results into a folder");
+void addRunOptions(CLI::App* run, RunOptions* options) {
   run->add_option("scene", options->scene_file, "Scene file (YAML)")->required();
   run->add_option("--allocator", options->allocator, "ip or greedy")->capture_default_str();
   run->add_option("--seed", options->seed, "Master seed (default: the scene's)");
@@ -314,6 +319,13 @@ void registerRun(CLI::App& app, Commands& commands) {
       ->capture_default_str();
   run->add_option("--raycaster", options->raycaster,
                   "Ray-casting backend: bullet or embree (default: embree where built)");
+}
+
+void registerRun(CLI::App& app, Commands& commands) {
+  auto options = std::make_shared<RunOptions>();
+  CLI::App* run = app.add_subcommand(
+      "run", "Explore a scene headlessly with the whole fleet and write the results into a folder");
+  addRunOptions(run, options.get());
   commands.push_back({run, [options] { return runRun(*options); }});
 }
 

@@ -3,11 +3,16 @@
 // allocation instances).
 #pragma once
 
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "tools/cli/command.hpp"
+
+namespace ugvmav::planner {
+class Exploration;
+}  // namespace ugvmav::planner
 
 namespace ugvmav::tools {
 
@@ -31,9 +36,28 @@ struct RunOptions {
   int threads = 0;      ///< threads the sensors measure on (0: every core this process may use)
 };
 
-/// Runs the exploration; exit code 0 when it ended normally (complete, time limit or
-/// interrupted), InputError / SceneError for bad input.
-int runRun(const RunOptions& options);
+struct LoadedScene;
+
+/// What another front end (the ROS bridge) adds to a run of `ugvmav run`.
+class RunExtension {
+ public:
+  virtual ~RunExtension() = default;
+  /// Checks its own options against the scene before anything is written (InputError).
+  virtual void check(const LoadedScene& loaded) = 0;
+  /// Once the exploration is built, before its first step (e.g. to observe its measurements).
+  virtual void attach(planner::Exploration& exploration, const LoadedScene& loaded) = 0;
+  /// After every physics step, the maps up to date.
+  virtual void afterStep() = 0;
+  /// Before summary.json is written: may add its own entries.
+  virtual void finish(nlohmann::json& summary) = 0;
+};
+
+/// Runs the exploration (with `extension`'s additions, if any); exit code 0 when it ended
+/// normally (complete, time limit or interrupted), InputError / SceneError for bad input.
+int runRun(const RunOptions& options, RunExtension* extension = nullptr);
+
+/// Adds the options of `ugvmav run` (its scene among them) to `command`, filling `options`.
+void addRunOptions(CLI::App* command, RunOptions* options);
 
 /// Adds `ugvmav run` with its options to `app` and to `commands`.
 void registerRun(CLI::App& app, Commands& commands);

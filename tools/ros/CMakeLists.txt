@@ -1,0 +1,16 @@
+# tools/ros/: the ROS 1 bridge, ugvmav_ros (built only where ROS 1 is found; the only place in the
+# project with ROS types).
+add_executable(ugvmav_ros main.cpp bridge.cpp)
+target_link_libraries(ugvmav_ros PRIVATE ugvmav_cli PkgConfig::ROS1)
+ugvmav_target_defaults(ugvmav_ros)
+# Beside `ugvmav`, where `ugvmav ros` starts it.
+set_target_properties(ugvmav_ros PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tools)
+
+if(BUILD_TESTING)
+  # Its own roscore on a free loopback port, the bridge on office_1 for a few simulated seconds.
+  add_test(NAME ros_bridge_test
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/ros_bridge_test.py
+                   $<TARGET_FILE:ugvmav_ros> ${PROJECT_SOURCE_DIR}/assets/scenes/office_1.yaml
+                   ${CMAKE_CURRENT_BINARY_DIR}/ros_bridge_test)
+  set_tests_properties(ros_bridge_test PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+endif()

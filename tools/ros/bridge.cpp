@@ -1,0 +1,458 @@
+// The ROS 1 bridge: see bridge.hpp. The only file with ROS types.
+#include "tools/ros/bridge.hpp"
+
+#include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/TransformStamped.h>
+#include <geometry_msgs/Twist.h>
+#include <nav_msgs/OccupancyGrid.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
+#include <sensor_msgs/LaserScan.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <sensor_msgs/Range.h>
+#include <sensor_msgs/point_cloud2_iterator.h>
+#include <std_msgs/String.h>
+#include <tf2_msgs/TFMessage.h>
+
+#include <Eigen/Geometry>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <thread>
+#include <variant>
+#include <vector>
+
+#include "planner/exploration.hpp"
+#include "robots/ugv.hpp"
+#include "sensors/depth.hpp"
+#include "sensors/mounts.hpp"
+#include "tools/cli/cli_common.hpp"
+
+namespace ugvmav::tools::ros_bridge {
+namespace {
+
+geometry_msgs::Pose poseMessage(const Eigen::Isometry3d& pose) {
+  geometry_msgs::Pose message;
+  message.position.x = pose.translation().x();
+  message.position.y = pose.translation().y();
+  message.position.z = pose.translation().z();
+  const Eigen::Quaterniond q(pose.rotation());
+  message.orientation.x = q.x();
+  message.orientation.y = q.y();
+  message.orientation.z = q.z();
+  message.orientation.w = q.w();
+  return message;
+}
+
+geometry_msgs::TransformStamped transformMessage(const Eigen::Isometry3d& pose,
+                                                 const std::string& parent,
+                                                 const std::string& child, const ros::Time& stamp) {
+  geometry_msgs::TransformStamped message;
+  message.header.stamp = stamp;
+  message.header.frame_id = parent;
+  message.child_frame_id = child;
+  message.transform.translation.x = pose.translation().x();
+  message.transform.translation.y = pose.translation().y();
+  message.transform.translation.z = pose.translation().z();
+  const Eigen::Quaterniond q(pose.rotation());
+  message.transform.rotation.x = q.x();
+  message.transform.rotation.y = q.y();
+  message.transform.rotation.z = q.z();
+  message.transform.rotation.w = q.w();
+  return message;
+}
+
+// The publishers of one robot, under /<robot>/.
+struct RobotTopics {
+  std::string name;
+  bool mav = false;
+  ros::Publisher odom, ground_truth, scan, marker_pose, depth_points, role;
+  std::vector<ros::Publisher> sonar;  ///< per transducer
+  int last_role = -1;                 ///< the role last published (MAVs), -1: none yet
+  // Driven from outside: its command subscription, the last command's simulation time (s; -1:
+  // none yet), the goal last published (none: NaN), and the commands turned away.
+  bool external = false;
+  ros::Subscriber command;
+  ros::Publisher goal;
+  double command_time = -1.0;
+  Eigen::Vector2d last_goal = Eigen::Vector2d::Constant(std::nan(""));
+  long rejected_invalid = 0, rejected_oversized = 0;
+  Eigen::Isometry3d last_pose = Eigen::Isometry3d::Identity();
+  double last_pose_time = -1.0;
+};
+
+class Bridge final : public RunExtension {
+ public:
+  explicit Bridge(const BridgeOptions& options) : options_(options) {
+    ros::M_string remappings;
+    ros::init(remappings, options_.node_name, ros::init_options::NoSigintHandler);
+    if (!ros::master::check())
+      throw InputError("no ROS master at " + ros::master::getURI() +
+                       " (start roscore, or set ROS_MASTER_URI)");
+    node_ = std::make_unique<ros::NodeHandle>();
+    clock_ = advertise<rosgraph_msgs::Clock>("/clock", 10);
+    tf_ = advertise<tf2_msgs::TFMessage>("/tf", 100);
+    tf_static_ = advertise<tf2_msgs::TFMessage>("/tf_static", 1, true);
+    map_ = advertise<nav_msgs::OccupancyGrid>("/map", 1, true);
+  }
+
+  ~Bridge() override { shutdown(); }
+
+  void check(const LoadedScene& loaded) override {
+    for (const std::string& name : options_.external) {
+      const world::RobotSpec* robot = loaded.scene.findRobot(name);
+      if (robot == nullptr)
+        throw InputError("--external: '" + name + "' is not a robot of the scene");
+      if (robot->type != world::RobotType::Ugv)
+        throw InputError("--external: " + name +
+                         " is a MAV; only UGVs can be driven from outside so far");
+    }
+  }
+
+  void attach(planner::Exploration& exploration, const LoadedScene&) override {
+    exploration_ = &exploration;
+    const auto& agents = exploration.fleet().agents();
+    tf2_msgs::TFMessage statics;
+    const ros::Time start(0.0);
+    for (const auto& agent : agents) {
+      RobotTopics topics;
+      topics.name = agent->name();
+      topics.mav = agent->kind() == robots::RobotKind::Mav;
+      const std::string ns = "/" + topics.name + "/";
+      const std::string base = topics.name + "/base_link";
+      const sensors::SensorSet& set = agent->spec().sensors;
+      topics.odom = advertise<nav_msgs::Odometry>(ns + "odom", 50);
+      if (!topics.mav) {
+        topics.scan = advertise<sensors_msgs_scan>(ns + "scan", 10);
+        topics.marker_pose = advertise<geometry_msgs::PoseStamped>(ns + "marker_pose", 10);
+        statics.transforms.push_back(
+            transformMessage(sensors::lrfPose(Eigen::Isometry3d::Identity(), set.lrf), base,
+                             topics.name + "/laser", start));
+      } else {
+        topics.ground_truth = advertise<nav_msgs::Odometry>(ns + "ground_truth/odom", 50);
+        topics.depth_points = advertise<sensor_msgs::PointCloud2>(ns + "depth/points", 5);
+        topics.role = advertise<std_msgs::String>(ns + "role", 1, true);
+        for (int k = 0; k < set.sonar.transducers; ++k) {
+          topics.sonar.push_back(
+              advertise<sensor_msgs::Range>(ns + "sonar/" + std::to_string(k), 10));
+          Eigen::Isometry3d mount = sensors::sonarPose(Eigen::Isometry3d::Identity());
+          mount.rotate(
+              Eigen::AngleAxisd(2.0 * M_PI * k / set.sonar.transducers, Eigen::Vector3d::UnitZ()));
+          statics.transforms.push_back(
+              transformMessage(mount, base, topics.name + "/sonar_" + std::to_string(k), start));
+        }
+        statics.transforms.push_back(
+            transformMessage(sensors::depthOpticalPose(Eigen::Isometry3d::Identity()), base,
+                             topics.name + "/depth_optical", start));
+      }
+      // The world's map frame is each robot's odom frame: the odometry is the robot's own
+      // estimate (a MAV's drifts; ground_truth/odom is where it is).
+      statics.transforms.push_back(
+          transformMessage(Eigen::Isometry3d::Identity(), "map", topics.name + "/odom", start));
+      robots_.push_back(std::move(topics));
+    }
+    for (const std::string& name : options_.external) {
+      for (std::size_t i = 0; i < agents.size(); ++i) {
+        if (agents[i]->name() != name || robots_[i].external) continue;
+        RobotTopics& topics = robots_[i];
+        topics.external = true;
+        exploration.driveExternally(static_cast<int>(i));
+        topics.goal = advertise<geometry_msgs::PoseStamped>("/" + name + "/goal", 1, true);
+        topics.command = node_->subscribe<geometry_msgs::Twist>(
+            "/" + name + "/cmd_vel", 10,
+            [this, i](const geometry_msgs::Twist::ConstPtr& twist) { onCommand(i, *twist); });
+      }
+    }
+    publish(tf_static_, "/tf_static", statics);
+    exploration.onMeasurement(
+        [this](const robots::Measurement& measurement) { onMeasurement(measurement); });
+    wall_start_ = std::chrono::steady_clock::now();
+  }
+
+  void afterStep() override {
+    const double now = exploration_->simTime();
+    // Commands that came in since the last step take effect from the next one on.
+    ros::spinOnce();
+    for (std::size_t i = 0; i < robots_.size(); ++i) {
+      RobotTopics& topics = robots_[i];
+      if (!topics.external) continue;
+      if (topics.command_time >= 0.0 && now - topics.command_time > options_.command_timeout) {
+        exploration_->commandExternal(static_cast<int>(i), robots::DriveCommand{});
+        topics.command_time = -1.0;
+      }
+    }
+    const ros::Time stamp(now);
+    rosgraph_msgs::Clock clock;
+    clock.clock = stamp;
+    publish(clock_, "/clock", clock);
+    if (now + 1e-9 >= next_pose_) {
+      next_pose_ = now + options_.pose_period;
+      publishPoses(now);
+    }
+    if (now + 1e-9 >= next_map_) {
+      next_map_ = now + options_.map_period;
+      publishMapIfChanged(stamp);
+    }
+    if (options_.rate > 0.0) {
+      const auto due =
+          wall_start_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                            std::chrono::duration<double>(now / options_.rate));
+      std::this_thread::sleep_until(due);
+    }
+    if (!ros::ok()) throw std::runtime_error("the ROS node was shut down");
+  }
+
+  void finish(nlohmann::json& summary) override {
+    // The map as the run ends (what map.pgm shows), latched for whoever asks later.
+    publishMapIfChanged(ros::Time(exploration_->simTime()));
+    nlohmann::json counts = nlohmann::json::object();
+    for (const auto& [topic, count] : published_) counts[topic] = count;
+    nlohmann::json external = nlohmann::json::object();
+    for (const RobotTopics& topics : robots_) {
+      if (!topics.external) continue;
+      external[topics.name] = {{"commands", commands_[topics.name]},
+                               {"rejected_invalid", topics.rejected_invalid},
+                               {"rejected_oversized", topics.rejected_oversized}};
+    }
+    summary["ros"] = {
+        {"master", ros::master::getURI()},
+        {"rate", options_.rate > 0.0 ? nlohmann::json(options_.rate) : nlohmann::json("max")},
+        {"published", counts},
+        {"external", external}};
+    shutdown();
+  }
+
+ private:
+  using sensors_msgs_scan = sensor_msgs::LaserScan;
+
+  template <class Message>
+  ros::Publisher advertise(const std::string& topic, int queue, bool latch = false) {
+    published_[topic] = 0;
+    return node_->advertise<Message>(topic, static_cast<std::uint32_t>(queue), latch);
+  }
+
+  template <class Message>
+  void publish(const ros::Publisher& publisher, const std::string& topic, const Message& message) {
+    publisher.publish(message);
+    ++published_[topic];
+  }
+
+  void shutdown() {
+    if (node_) {
+      node_.reset();
+      ros::shutdown();
+    }
+  }
+
+  // A command for external robot i: NaN or infinite parts are invalid, a speed or turn rate
+  // beyond the UGV's limits is oversized; both are turned away (counted) and the robot keeps
+  // its last command. The other parts of the twist (sideways, vertical, roll, pitch) are not
+  // used by a differential drive.
+  void onCommand(std::size_t i, const geometry_msgs::Twist& twist) {
+    RobotTopics& topics = robots_[i];
+    const double values[6] = {twist.linear.x,  twist.linear.y,  twist.linear.z,
+                              twist.angular.x, twist.angular.y, twist.angular.z};
+    for (const double value : values) {
+      if (!std::isfinite(value)) {
+        ++topics.rejected_invalid;
+        return;
+      }
+    }
+    const robots::UgvParams& limits = exploration_->fleet().agents()[i]->ugvBody().params();
+    if (std::abs(twist.linear.x) > limits.max_speed + 1e-9 ||
+        std::abs(twist.angular.z) > limits.max_turn_rate + 1e-9) {
+      ++topics.rejected_oversized;
+      return;
+    }
+    exploration_->commandExternal(static_cast<int>(i),
+                                  robots::DriveCommand{twist.linear.x, twist.angular.z});
+    topics.command_time = exploration_->simTime();
+    ++commands_[topics.name];
+  }
+
+  void publishPoses(double now) {
+    const ros::Time stamp(now);
+    tf2_msgs::TFMessage transforms;
+    const auto& agents = exploration_->fleet().agents();
+    for (std::size_t i = 0; i < agents.size(); ++i) {
+      const robots::Agent& agent = *agents[i];
+      RobotTopics& topics = robots_[i];
+      const Eigen::Isometry3d truth = agent.pose();
+      const Eigen::Isometry3d believed = topics.mav ? agent.estimate().pose() : truth;
+      nav_msgs::Odometry odom;
+      odom.header.stamp = stamp;
+      odom.header.frame_id = topics.name + "/odom";
+      odom.child_frame_id = topics.name + "/base_link";
+      odom.pose.pose = poseMessage(believed);
+      if (topics.last_pose_time >= 0.0 && now > topics.last_pose_time) {
+        // Velocity in the body frame, from the last two poses.
+        const double dt = now - topics.last_pose_time;
+        const Eigen::Vector3d linear = believed.rotation().transpose() *
+                                       (believed.translation() - topics.last_pose.translation()) /
+                                       dt;
+        const Eigen::AngleAxisd turn(topics.last_pose.rotation().transpose() * believed.rotation());
+        const Eigen::Vector3d angular = turn.axis() * turn.angle() / dt;
+        odom.twist.twist.linear.x = linear.x();
+        odom.twist.twist.linear.y = linear.y();
+        odom.twist.twist.linear.z = linear.z();
+        odom.twist.twist.angular.x = angular.x();
+        odom.twist.twist.angular.y = angular.y();
+        odom.twist.twist.angular.z = angular.z();
+      }
+      topics.last_pose = believed;
+      topics.last_pose_time = now;
+      publish(topics.odom, "/" + topics.name + "/odom", odom);
+      transforms.transforms.push_back(
+          transformMessage(believed, topics.name + "/odom", topics.name + "/base_link", stamp));
+      if (topics.external) {
+        // The planner's goal: the end of the path it gave the robot, each time it changes.
+        const robots::PathFollower& follower = agent.follower();
+        const Eigen::Vector2d goal = follower.goal();
+        if (follower.status() == robots::FollowStatus::Following && goal != topics.last_goal) {
+          topics.last_goal = goal;
+          geometry_msgs::PoseStamped message;
+          message.header.stamp = stamp;
+          message.header.frame_id = "map";
+          message.pose.position.x = goal.x();
+          message.pose.position.y = goal.y();
+          message.pose.orientation.w = 1.0;
+          publish(topics.goal, "/" + topics.name + "/goal", message);
+        }
+      }
+      if (topics.mav) {
+        nav_msgs::Odometry ground = odom;
+        ground.header.frame_id = "map";
+        ground.pose.pose = poseMessage(truth);
+        publish(topics.ground_truth, "/" + topics.name + "/ground_truth/odom", ground);
+        const int role = agent.state().role == robots::MavRole::Active ? 1 : 0;
+        if (role != topics.last_role) {
+          topics.last_role = role;
+          std_msgs::String text;
+          text.data = role == 1 ? "active" : "passive";
+          publish(topics.role, "/" + topics.name + "/role", text);
+        }
+      }
+    }
+    publish(tf_, "/tf", transforms);
+  }
+
+  void publishMapIfChanged(const ros::Time& stamp) {
+    const planner::OccupancyGrid& grid = exploration_->map().grid();
+    if (map_published_ && grid.changeStamp() == map_stamp_) return;
+    map_published_ = true;
+    map_stamp_ = grid.changeStamp();
+    nav_msgs::OccupancyGrid message;
+    message.header.stamp = stamp;
+    message.header.frame_id = "map";
+    message.info.map_load_time = stamp;
+    message.info.resolution = static_cast<float>(grid.resolution());
+    message.info.width = static_cast<std::uint32_t>(grid.width());
+    message.info.height = static_cast<std::uint32_t>(grid.height());
+    message.info.origin.position.x = grid.origin().x();
+    message.info.origin.position.y = grid.origin().y();
+    message.info.origin.orientation.w = 1.0;
+    message.data.resize(grid.states().size());
+    for (std::size_t i = 0; i < grid.states().size(); ++i) {
+      switch (grid.states()[i]) {
+        case planner::CellState::Unknown:
+          message.data[i] = -1;
+          break;
+        case planner::CellState::Free:
+          message.data[i] = 0;
+          break;
+        case planner::CellState::Occupied:
+          message.data[i] = 100;
+          break;
+      }
+    }
+    publish(map_, "/map", message);
+  }
+
+  void onMeasurement(const robots::Measurement& measurement) {
+    RobotTopics& topics = robots_[static_cast<std::size_t>(measurement.agent)];
+    const robots::Agent& agent =
+        *exploration_->fleet().agents()[static_cast<std::size_t>(measurement.agent)];
+    const ros::Time stamp(measurement.stamp);
+    const std::string ns = "/" + topics.name + "/";
+    if (const auto* scan = std::get_if<sensors::LaserScan>(&measurement.data)) {
+      sensor_msgs::LaserScan message;
+      message.header.stamp = stamp;
+      message.header.frame_id = topics.name + "/laser";
+      message.angle_min = static_cast<float>(scan->angle_min);
+      message.angle_max = static_cast<float>(scan->angle_max);
+      message.angle_increment = static_cast<float>(scan->angle_increment);
+      message.scan_time = static_cast<float>(1.0 / agent.spec().sensors.lrf.rate);
+      message.range_min = static_cast<float>(scan->range_min);
+      message.range_max = static_cast<float>(scan->range_max);
+      message.ranges.assign(scan->ranges.begin(), scan->ranges.end());
+      publish(topics.scan, ns + "scan", message);
+    } else if (const auto* detection = std::get_if<sensors::MarkerDetection>(&measurement.data)) {
+      if (!detection->detected) return;
+      geometry_msgs::PoseStamped message;
+      message.header.stamp = stamp;
+      message.header.frame_id = topics.name + "/kinect_optical";
+      Eigen::Isometry3d marker = Eigen::Isometry3d::Identity();
+      marker.translation() = detection->position;
+      marker.linear() = detection->orientation.toRotationMatrix();
+      message.pose = poseMessage(marker);
+      publish(topics.marker_pose, ns + "marker_pose", message);
+    } else if (const auto* sonar = std::get_if<sensors::SonarReading>(&measurement.data)) {
+      const sensors::SonarParams& params = agent.spec().sensors.sonar;
+      for (std::size_t k = 0; k < sonar->ranges.size() && k < topics.sonar.size(); ++k) {
+        sensor_msgs::Range message;
+        message.header.stamp = stamp;
+        message.header.frame_id = topics.name + "/sonar_" + std::to_string(k);
+        message.radiation_type = sensor_msgs::Range::ULTRASOUND;
+        message.field_of_view = static_cast<float>(params.beam_width);
+        message.min_range = static_cast<float>(sonar->range_min);
+        message.max_range = static_cast<float>(sonar->range_max);
+        // REP 117: no echo within range is +Inf.
+        message.range = sonar->ranges[k] >= sonar->range_max
+                            ? std::numeric_limits<float>::infinity()
+                            : static_cast<float>(sonar->ranges[k]);
+        publish(topics.sonar[k], ns + "sonar/" + std::to_string(k), message);
+      }
+    } else if (const auto* cloud = std::get_if<sensors::DepthCloud>(&measurement.data)) {
+      sensor_msgs::PointCloud2 message;
+      message.header.stamp = stamp;
+      message.header.frame_id = topics.name + "/depth_optical";
+      sensor_msgs::PointCloud2Modifier modifier(message);
+      modifier.setPointCloud2FieldsByString(1, "xyz");
+      modifier.resize(cloud->points.size());
+      message.height = 1;
+      message.width = static_cast<std::uint32_t>(cloud->points.size());
+      message.is_dense = true;
+      sensor_msgs::PointCloud2Iterator<float> x(message, "x"), y(message, "y"), z(message, "z");
+      for (const Eigen::Vector3d& point : cloud->points) {
+        *x = static_cast<float>(point.x());
+        *y = static_cast<float>(point.y());
+        *z = static_cast<float>(point.z());
+        ++x, ++y, ++z;
+      }
+      publish(topics.depth_points, ns + "depth/points", message);
+    }
+  }
+
+  BridgeOptions options_;
+  std::unique_ptr<ros::NodeHandle> node_;
+  ros::Publisher clock_, tf_, tf_static_, map_;
+  std::vector<RobotTopics> robots_;
+  std::map<std::string, long> published_;  ///< messages per topic
+  std::map<std::string, long> commands_;   ///< commands taken, per external robot
+  planner::Exploration* exploration_ = nullptr;
+  std::chrono::steady_clock::time_point wall_start_;
+  double next_pose_ = 0.0, next_map_ = 0.0;
+  bool map_published_ = false;
+  std::uint64_t map_stamp_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<RunExtension> makeBridge(const BridgeOptions& options) {
+  return std::make_unique<Bridge>(options);
+}
+
+}  // namespace ugvmav::tools::ros_bridge

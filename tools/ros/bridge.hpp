@@ -1,0 +1,34 @@
+// The ROS 1 bridge: a run of `ugvmav run` whose clock, robots, sensor data and map go out on ROS
+// topics as they happen (simulation time on /clock, frames after REP 105). No ROS type here.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "tools/cli/run_command.hpp"
+
+namespace ugvmav::tools::ros_bridge {
+
+/// How the bridge paces and names what it publishes.
+struct BridgeOptions {
+  /// Simulated seconds per wall-clock second the run is held to (1: real time); 0: as fast as it
+  /// goes (--max-rate).
+  double rate = 1.0;
+  std::string node_name = "ugvmav";
+  /// Simulated seconds between two publications of the robots' odometry and tf (50 Hz).
+  double pose_period = 0.02;
+  /// Simulated seconds between two looks at the map for a change to publish on /map.
+  double map_period = 1.0;
+  /// Robots (UGVs) driven from outside: each listens on /<name>/cmd_vel instead of its own path
+  /// follower, and the planner's goal for it goes out on /<name>/goal.
+  std::vector<std::string> external;
+  /// An external robot whose last command is older than this (simulated s) stands still.
+  double command_timeout = 0.5;
+};
+
+/// The bridge as a run's extension. Connects to the ROS master named by ROS_MASTER_URI when made
+/// (no master: an InputError naming it).
+std::unique_ptr<RunExtension> makeBridge(const BridgeOptions& options);
+
+}  // namespace ugvmav::tools::ros_bridge

@@ -1,0 +1,55 @@
+// `ugvmav_ros` (also started as `ugvmav ros`): `ugvmav run` on ROS 1 topics. Exit codes: 0 ok,
+// 1 the run failed, 2 bad input (a missing ROS master among it).
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <iostream>
+#include <memory>
+
+#include "tools/cli/cli_common.hpp"
+#include "tools/cli/run_command.hpp"
+#include "tools/ros/bridge.hpp"
+#include "world/scene.hpp"
+
+int main(int argc, char** argv) {
+  using namespace ugvmav;
+  CLI::App app{
+      "ugvmav ros: explore a scene as `ugvmav run` does, publishing the clock, the robots, their "
+      "sensor data and the map on ROS 1 topics (ROS_MASTER_URI names the master)"};
+  tools::RunOptions run;
+  tools::addRunOptions(&app, &run);
+  tools::ros_bridge::BridgeOptions bridge;
+  bool max_rate = false;
+  app.add_option("--rate", bridge.rate,
+                 "Simulated seconds per wall-clock second the run is held to (1: real time)")
+      ->capture_default_str();
+  app.add_flag("--max-rate", max_rate, "Run as fast as it goes (no pacing to the wall clock)");
+  app.add_option("--external", bridge.external,
+                 "NAME,...: these UGVs are driven from outside, on /NAME/cmd_vel "
+                 "(geometry_msgs/Twist), the planner's goal going out on /NAME/goal")
+      ->delimiter(',');
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& parse_error) {
+    const int code = app.exit(parse_error);
+    return code == 0 ? 0 : tools::kExitBadInput;
+  }
+  try {
+    if (max_rate && app.count("--rate") > 0)
+      throw tools::InputError("--rate and --max-rate: give one of them");
+    if (max_rate) bridge.rate = 0.0;
+    if (!max_rate && !(std::isfinite(bridge.rate) && bridge.rate > 0.0 && bridge.rate <= 1e6))
+      throw tools::InputError("--rate: must lie in (0, 1e6] simulated s per s (" +
+                              std::to_string(bridge.rate) + ")");
+    std::unique_ptr<tools::RunExtension> extension = tools::ros_bridge::makeBridge(bridge);
+    return tools::runRun(run, extension.get());
+  } catch (const world::SceneError& scene_error) {
+    std::cerr << scene_error.what() << "\n";
+    return tools::kExitBadInput;
+  } catch (const tools::InputError& input_error) {
+    std::cerr << "ugvmav ros: " << input_error.what() << "\n";
+    return tools::kExitBadInput;
+  } catch (const std::exception& failure) {
+    std::cerr << "ugvmav ros: " << failure.what() << "\n";
+    return tools::kExitFailure;
+  }
+}

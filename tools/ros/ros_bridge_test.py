@@ -1,0 +1,251 @@
+#!/usr/bin/python3
+"""Integration test of the ROS bridge: starts its own roscore on a free loopback port, runs
+ugvmav_ros on a scene for a few simulated seconds, and checks what arrives on the topics
+(types, frames, rates in simulation time, the final /map against the run's map.pgm).
+Usage: ros_bridge_test.py UGVMAV_ROS SCENE WORK_DIR"""
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def start_roscore(env):
+    """roscore on a free port, ready (or raises); returns (process, uri)."""
+    import rosgraph
+    for attempt in range(3):
+        port = free_port()
+        uri = "http://127.0.0.1:%d" % port
+        env["ROS_MASTER_URI"] = uri
+        core = subprocess.Popen(["roscore", "-p", str(port)], env=env,
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                start_new_session=True)
+        deadline = time.time() + 20.0
+        os.environ.update(env)
+        while time.time() < deadline and core.poll() is None:
+            try:
+                if rosgraph.Master("/ugvmav_test", master_uri=uri).is_online():
+                    return core, uri
+            except Exception:
+                pass
+            time.sleep(0.2)
+        stop_roscore(core)
+    raise RuntimeError("roscore did not start")
+
+
+def stop_roscore(core):
+    """SIGINT to roscore and, if it lingers, to its session; waits for it."""
+    if core.poll() is None:
+        core.send_signal(signal.SIGINT)
+        try:
+            core.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            os.killpg(core.pid, signal.SIGKILL)
+            core.wait()
+    try:  # rosmaster and rosout, in the session roscore led
+        os.killpg(core.pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+
+
+def read_pgm(path):
+    with open(path, "rb") as f:
+        data = f.read()
+    fields, rest, offset = [], data, 0
+    # P5, optional comments, width height, maxval
+    tokens = []
+    i = 0
+    while len(tokens) < 4:
+        while data[i:i + 1].isspace():
+            i += 1
+        if data[i:i + 1] == b"#":
+            while data[i:i + 1] != b"\n":
+                i += 1
+            continue
+        j = i
+        while not data[j:j + 1].isspace():
+            j += 1
+        tokens.append(data[i:j])
+        i = j
+    width, height = int(tokens[1]), int(tokens[2])
+    return width, height, data[i + 1:i + 1 + width * height]
+
+
+def main():
+    bridge, scene, work = sys.argv[1], sys.argv[2], sys.argv[3]
+    os.makedirs(work, exist_ok=True)
+    env = dict(os.environ)
+    env["ROS_IP"] = "127.0.0.1"
+    env["ROS_HOME"] = os.path.join(work, "ros_home")
+    env.pop("ROS_HOSTNAME", None)
+    failures = []
+
+    # No master: one clear message, exit 2, nothing written.
+    env_none = dict(env, ROS_MASTER_URI="http://127.0.0.1:%d" % free_port())
+    out_none = os.path.join(work, "no_master")
+    result = subprocess.run([bridge, scene, "--max-rate", "--out", out_none], env=env_none,
+                            capture_output=True, text=True, timeout=60)
+    if result.returncode != 2 or "no ROS master" not in result.stderr or os.path.exists(out_none):
+        failures.append("no master: exit %d, stderr %r" % (result.returncode, result.stderr))
+
+    core, uri = start_roscore(env)
+    try:
+        import rospy
+        from nav_msgs.msg import OccupancyGrid, Odometry
+        from rosgraph_msgs.msg import Clock
+        from sensor_msgs.msg import LaserScan, PointCloud2, Range
+        from std_msgs.msg import String
+        from tf2_msgs.msg import TFMessage
+
+        rospy.init_node("ugvmav_test", anonymous=True, disable_signals=True)
+        received = {}
+
+        def keep(topic):
+            received[topic] = []
+            return lambda message: received[topic].append(message)
+
+        topics = [("/clock", Clock), ("/ugv1/scan", LaserScan), ("/ugv1/odom", Odometry),
+                  ("/mav1/odom", Odometry), ("/mav1/ground_truth/odom", Odometry),
+                  ("/mav1/sonar/0", Range), ("/mav1/depth/points", PointCloud2),
+                  ("/mav1/role", String), ("/map", OccupancyGrid), ("/tf", TFMessage),
+                  ("/tf_static", TFMessage)]
+        for topic, kind in topics:
+            rospy.Subscriber(topic, kind, keep(topic), queue_size=100000)
+        out = os.path.join(work, "run")
+        sim = 6.0
+        result = subprocess.run([bridge, scene, "--rate", "3", "--max-sim-time", str(sim),
+                                 "--threads", "1", "--quiet", "--out", out], env=env,
+                                capture_output=True, text=True, timeout=300)
+        if result.returncode != 0:
+            failures.append("bridge run: exit %d, stderr %r" % (result.returncode, result.stderr))
+        time.sleep(1.0)  # the last messages in flight
+
+        def check(condition, what):
+            if not condition:
+                failures.append(what)
+
+        clock = [m.clock.to_sec() for m in received["/clock"]]
+        check(len(clock) > 0 and max(clock) >= sim - 0.01, "clock: %d messages, up to %s" %
+              (len(clock), max(clock) if clock else None))
+        check(all(b >= a for a, b in zip(clock, clock[1:])), "clock goes backwards")
+        scans = received["/ugv1/scan"]
+        # 10 Hz in simulation time; those published before the subscription connected are lost.
+        check(len(scans) >= 0.6 * sim * 10, "scan: %d messages in %g s" % (len(scans), sim))
+        for scan in scans[:5]:
+            check(scan.header.frame_id == "ugv1/laser", "scan frame %s" % scan.header.frame_id)
+            check(len(scan.ranges) == 361, "scan beams %d" % len(scan.ranges))
+            check(abs(scan.range_max - 8.0) < 1e-6, "scan range_max %g" % scan.range_max)
+            stamp = scan.header.stamp.to_sec()
+            check(abs(stamp * 10 - round(stamp * 10)) < 1e-6, "scan stamp %r off 10 Hz" % stamp)
+        stamps = [s.header.stamp.to_sec() for s in scans]
+        check(all(abs(b - a - 0.1) < 1e-6 for a, b in zip(stamps, stamps[1:])),
+              "scan stamps not 0.1 s apart: %r" % stamps[:10])
+        sonar = received["/mav1/sonar/0"]
+        check(len(sonar) >= 0.6 * sim * 10, "sonar: %d messages" % len(sonar))
+        check(all(m.radiation_type == Range.ULTRASOUND and m.header.frame_id == "mav1/sonar_0"
+                  for m in sonar), "sonar type or frame")
+        check(all(m.range == float("inf") or m.min_range <= m.range <= m.max_range
+                  for m in sonar), "sonar range outside its limits")
+        depth = received["/mav1/depth/points"]
+        check(len(depth) >= 1 and all(m.header.frame_id == "mav1/depth_optical" and
+                                      [f.name for f in m.fields] == ["x", "y", "z"] and
+                                      m.height == 1 and m.width * m.point_step == len(m.data)
+                                      for m in depth),
+              "depth points: %d messages %r" % (len(depth), [
+                  (m.header.frame_id, [f.name for f in m.fields], m.point_step, m.width)
+                  for m in depth[:1]]))
+        check([m.data for m in received["/mav1/role"]][:1] == ["passive"],
+              "role: %r" % [m.data for m in received["/mav1/role"]])
+        for topic in ("/ugv1/odom", "/mav1/odom", "/mav1/ground_truth/odom"):
+            odom = received[topic]
+            check(len(odom) >= 0.6 * sim * 50, "%s: %d messages" % (topic, len(odom)))
+        check(all(m.header.frame_id == "ugv1/odom" and m.child_frame_id == "ugv1/base_link"
+                  for m in received["/ugv1/odom"]), "ugv1 odom frames")
+        # tf: one tree from map down to every sensor frame.
+        parents = {}
+        for message in received["/tf_static"] + received["/tf"][-1:]:
+            for t in message.transforms:
+                parents[t.child_frame_id] = t.header.frame_id
+        for frame in ("ugv1/laser", "mav1/sonar_0", "mav1/depth_optical", "mav3/base_link"):
+            chain, f = [frame], frame
+            while f in parents and len(chain) < 10:
+                f = parents[f]
+                chain.append(f)
+            check(chain[-1] == "map", "tf: %s does not lead to map (%r)" % (frame, chain))
+        # /map: latched, the last one is the run's final map.pgm.
+        maps = received["/map"]
+        check(len(maps) >= 1, "no /map")
+        if maps:
+            grid = maps[-1]
+            width, height, pixels = read_pgm(os.path.join(out, "map.pgm"))
+            check((grid.info.width, grid.info.height) == (width, height), "map size")
+            value = {-1: 205, 0: 254, 100: 0}
+            same = all(value[grid.data[r * width + c]] == pixels[(height - 1 - r) * width + c]
+                       for r in range(height) for c in range(width))
+            check(same, "/map differs from map.pgm")
+            check(grid.header.frame_id == "map", "map frame")
+
+        # --external ugv1: the test drives it. A NaN and an oversized command are turned away
+        # (counted), then it is asked to turn on the spot; the planner's goal comes out.
+        from geometry_msgs.msg import PoseStamped, Twist
+        import json
+        goals, odom = [], []
+        rospy.Subscriber("/ugv1/goal", PoseStamped, goals.append, queue_size=1000)
+        rospy.Subscriber("/ugv1/odom", Odometry, odom.append, queue_size=100000)
+        command = rospy.Publisher("/ugv1/cmd_vel", Twist, queue_size=10)
+        out_external = os.path.join(work, "external")
+        bridge_run = subprocess.Popen([bridge, scene, "--rate", "2", "--max-sim-time", "8",
+                                       "--threads", "1", "--quiet", "--external", "ugv1",
+                                       "--out", out_external], env=env,
+                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        sent = 0
+        deadline = time.time() + 120
+        while bridge_run.poll() is None and time.time() < deadline:
+            twist = Twist()
+            if sent == 40:  # (the first ones may go out before the bridge listens)
+                twist.linear.x = float("nan")
+            elif sent == 41:
+                twist.linear.x = 5.0  # beyond a UGV's 0.6 m/s
+            else:
+                twist.angular.z = 0.8
+            command.publish(twist)
+            sent += 1
+            time.sleep(0.05)
+        stdout, stderr = bridge_run.communicate(timeout=60)
+        check(bridge_run.returncode == 0, "external run: exit %s, %r" % (bridge_run.returncode,
+                                                                          stderr))
+        time.sleep(0.5)
+        summary = json.load(open(os.path.join(out_external, "summary.json")))
+        counts = summary["ros"]["external"].get("ugv1", {})
+        check(counts.get("rejected_invalid", 0) >= 1 and counts.get("rejected_oversized", 0) >= 1,
+              "rejected commands not counted: %r" % counts)
+        check(counts.get("commands", 0) >= 20, "commands taken: %r" % counts)
+        check(len(goals) >= 1 and goals[0].header.frame_id == "map", "no goal on /ugv1/goal")
+        import math
+        turned, last = 0.0, None
+        for message in odom:
+            q = message.pose.pose.orientation
+            yaw = 2.0 * math.atan2(q.z, q.w)
+            if last is not None:
+                turned += math.remainder(yaw - last, 2.0 * math.pi)
+            last = yaw
+        check(turned > 1.5, "the external UGV turned %.2f rad, asked 0.8 rad/s" % turned)
+        rospy.signal_shutdown("done")
+    finally:
+        stop_roscore(core)
+    if failures:
+        for failure in failures:
+            print("FAIL:", failure)
+        sys.exit(1)
+    print("ros bridge: all checks passed")
+
+
+if __name__ == "__main__":
+    main()
