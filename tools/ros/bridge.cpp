@@ -14,6 +14,7 @@
 #include <sensor_msgs/point_cloud2_iterator.h>
 #include <std_msgs/String.h>
 #include <tf2_msgs/TFMessage.h>
+#include <visualization_msgs/MarkerArray.h>
 
 #include <Eigen/Geometry>
 #include <chrono>
@@ -97,6 +98,9 @@ class Bridge final : public RunExtension {
     tf_ = advertise<tf2_msgs::TFMessage>("/tf", 100);
     tf_static_ = advertise<tf2_msgs::TFMessage>("/tf_static", 1, true);
     map_ = advertise<nav_msgs::OccupancyGrid>("/map", 1, true);
+    aerial_ = advertise<sensor_msgs::PointCloud2>("/aerial_cloud", 1, true);
+    frontiers_ = advertise<visualization_msgs::MarkerArray>("/frontiers", 1, true);
+    allocation_ = advertise<visualization_msgs::MarkerArray>("/allocation", 1, true);
   }
 
   ~Bridge() override { shutdown(); }
@@ -169,6 +173,11 @@ class Bridge final : public RunExtension {
     publish(tf_static_, "/tf_static", statics);
     exploration.onMeasurement(
         [this](const robots::Measurement& measurement) { onMeasurement(measurement); });
+    exploration.onIteration(
+        [this](const planner::IterationRecord&, const planner::AllocationInstance& instance,
+               const planner::Allocation& allocation, const planner::FrontierSet& frontiers) {
+          publishPlan(instance, allocation, frontiers);
+        });
     wall_start_ = std::chrono::steady_clock::now();
   }
 
@@ -195,6 +204,7 @@ class Bridge final : public RunExtension {
     if (now + 1e-9 >= next_map_) {
       next_map_ = now + options_.map_period;
       publishMapIfChanged(stamp);
+      publishAerialIfChanged(stamp);
     }
     if (options_.rate > 0.0) {
       const auto due =
@@ -208,6 +218,7 @@ class Bridge final : public RunExtension {
   void finish(nlohmann::json& summary) override {
     // The map as the run ends (what map.pgm shows), latched for whoever asks later.
     publishMapIfChanged(ros::Time(exploration_->simTime()));
+    publishAerialIfChanged(ros::Time(exploration_->simTime()));
     nlohmann::json counts = nlohmann::json::object();
     for (const auto& [topic, count] : published_) counts[topic] = count;
     nlohmann::json external = nlohmann::json::object();
@@ -371,6 +382,119 @@ class Bridge final : public RunExtension {
     publish(map_, "/map", message);
   }
 
+  static visualization_msgs::Marker marker(const std::string& ns, int id, int type,
+                                           const ros::Time& stamp, double r, double g, double b) {
+    visualization_msgs::Marker m;
+    m.header.stamp = stamp;
+    m.header.frame_id = "map";
+    m.ns = ns;
+    m.id = id;
+    m.type = type;
+    m.action = visualization_msgs::Marker::ADD;
+    m.pose.orientation.w = 1.0;
+    m.color.r = static_cast<float>(r);
+    m.color.g = static_cast<float>(g);
+    m.color.b = static_cast<float>(b);
+    m.color.a = 1.0f;
+    return m;
+  }
+
+  static geometry_msgs::Point point(const Eigen::Vector2d& p, double z) {
+    geometry_msgs::Point q;
+    q.x = p.x();
+    q.y = p.y();
+    q.z = z;
+    return q;
+  }
+
+  // /frontiers: the paper's coloured arrows (red UGV, green passive MAV, blue MAV frontiers),
+  // each at its target facing the unknown; /allocation: an arrow from each agent to its allotted
+  // target (red UGVs, blue MAVs) and a yellow line for each helper pair (the UGV that watches an
+  // active MAV, the UGV a MAV joins). Each iteration replaces the last.
+  void publishPlan(const planner::AllocationInstance& instance,
+                   const planner::Allocation& allocation, const planner::FrontierSet& frontiers) {
+    const ros::Time stamp(exploration_->simTime());
+    visualization_msgs::Marker clear;
+    clear.header.frame_id = "map";
+    clear.header.stamp = stamp;
+    clear.action = visualization_msgs::Marker::DELETEALL;
+    visualization_msgs::MarkerArray arrows;
+    arrows.markers.push_back(clear);
+    int id = 0;
+    const std::pair<const std::vector<planner::Candidate>*, Eigen::Vector3d> kinds[] = {
+        {&frontiers.ugv, {1, 0, 0}},
+        {&frontiers.passive_mav, {0, 0.8, 0}},
+        {&frontiers.mav, {0, 0, 1}}};
+    for (const auto& [candidates, colour] : kinds) {
+      for (const planner::Candidate& candidate : *candidates) {
+        visualization_msgs::Marker m = marker("frontiers", id++, visualization_msgs::Marker::ARROW,
+                                              stamp, colour.x(), colour.y(), colour.z());
+        const Eigen::Vector2d facing(std::cos(candidate.yaw), std::sin(candidate.yaw));
+        m.points.push_back(point(candidate.position, 0.05));
+        m.points.push_back(point(candidate.position + 0.4 * facing, 0.05));
+        m.scale.x = 0.04;  // shaft diameter, m
+        m.scale.y = 0.1;   // head diameter
+        m.scale.z = 0.1;   // head length
+        arrows.markers.push_back(m);
+      }
+    }
+    publish(frontiers_, "/frontiers", arrows);
+    visualization_msgs::MarkerArray plan;
+    plan.markers.push_back(clear);
+    id = 0;
+    visualization_msgs::Marker pairs =
+        marker("allocation", id++, visualization_msgs::Marker::LINE_LIST, stamp, 1, 0.85, 0);
+    pairs.scale.x = 0.03;
+    for (std::size_t a = 0; a < instance.agents.size() && a < allocation.target.size(); ++a) {
+      const planner::AllocationAgent& agent = instance.agents[a];
+      const bool ugv = agent.role == planner::AgentRole::Ugv;
+      const int target = allocation.target[a];
+      if (target >= 0 && target < static_cast<int>(instance.targets.size())) {
+        visualization_msgs::Marker m = marker("allocation", id++, visualization_msgs::Marker::ARROW,
+                                              stamp, ugv ? 1 : 0, 0, ugv ? 0 : 1);
+        m.points.push_back(point(agent.position, 0.1));
+        m.points.push_back(point(instance.targets[static_cast<std::size_t>(target)].position, 0.1));
+        m.scale.x = 0.05;
+        m.scale.y = 0.12;
+        m.scale.z = 0.15;
+        plan.markers.push_back(m);
+      }
+      const int helper = a < allocation.helper.size() ? allocation.helper[a] : -1;
+      if (helper >= 0 && helper < static_cast<int>(instance.agents.size())) {
+        pairs.points.push_back(point(agent.position, 0.1));
+        pairs.points.push_back(
+            point(instance.agents[static_cast<std::size_t>(helper)].position, 0.1));
+      }
+    }
+    if (!pairs.points.empty()) plan.markers.push_back(pairs);
+    publish(allocation_, "/allocation", plan);
+  }
+
+  // /aerial_cloud: the team's aerial map's points (map frame), when it grew or shrank.
+  void publishAerialIfChanged(const ros::Time& stamp) {
+    const std::vector<Eigen::Vector3f>& points = exploration_->map().aerial().points();
+    if (aerial_published_ && points.size() == aerial_size_) return;
+    aerial_published_ = true;
+    aerial_size_ = points.size();
+    sensor_msgs::PointCloud2 message;
+    message.header.stamp = stamp;
+    message.header.frame_id = "map";
+    sensor_msgs::PointCloud2Modifier modifier(message);
+    modifier.setPointCloud2FieldsByString(1, "xyz");
+    modifier.resize(points.size());
+    message.height = 1;
+    message.width = static_cast<std::uint32_t>(points.size());
+    message.is_dense = true;
+    sensor_msgs::PointCloud2Iterator<float> x(message, "x"), y(message, "y"), z(message, "z");
+    for (const Eigen::Vector3f& p : points) {
+      *x = p.x();
+      *y = p.y();
+      *z = p.z();
+      ++x, ++y, ++z;
+    }
+    publish(aerial_, "/aerial_cloud", message);
+  }
+
   void onMeasurement(const robots::Measurement& measurement) {
     RobotTopics& topics = robots_[static_cast<std::size_t>(measurement.agent)];
     const robots::Agent& agent =
@@ -438,14 +562,15 @@ class Bridge final : public RunExtension {
 
   BridgeOptions options_;
   std::unique_ptr<ros::NodeHandle> node_;
-  ros::Publisher clock_, tf_, tf_static_, map_;
+  ros::Publisher clock_, tf_, tf_static_, map_, aerial_, frontiers_, allocation_;
   std::vector<RobotTopics> robots_;
   std::map<std::string, long> published_;  ///< messages per topic
   std::map<std::string, long> commands_;   ///< commands taken, per external robot
   planner::Exploration* exploration_ = nullptr;
   std::chrono::steady_clock::time_point wall_start_;
   double next_pose_ = 0.0, next_map_ = 0.0;
-  bool map_published_ = false;
+  bool map_published_ = false, aerial_published_ = false;
+  std::size_t aerial_size_ = 0;
   std::uint64_t map_stamp_ = 0;
 };
 

@@ -103,6 +103,7 @@ def main():
         from sensor_msgs.msg import LaserScan, PointCloud2, Range
         from std_msgs.msg import String
         from tf2_msgs.msg import TFMessage
+        from visualization_msgs.msg import Marker, MarkerArray
 
         rospy.init_node("ugvmav_test", anonymous=True, disable_signals=True)
         received = {}
@@ -115,7 +116,8 @@ def main():
                   ("/mav1/odom", Odometry), ("/mav1/ground_truth/odom", Odometry),
                   ("/mav1/sonar/0", Range), ("/mav1/depth/points", PointCloud2),
                   ("/mav1/role", String), ("/map", OccupancyGrid), ("/tf", TFMessage),
-                  ("/tf_static", TFMessage)]
+                  ("/tf_static", TFMessage), ("/frontiers", MarkerArray),
+                  ("/allocation", MarkerArray), ("/aerial_cloud", PointCloud2)]
         for topic, kind in topics:
             rospy.Subscriber(topic, kind, keep(topic), queue_size=100000)
         out = os.path.join(work, "run")
@@ -179,6 +181,19 @@ def main():
                 f = parents[f]
                 chain.append(f)
             check(chain[-1] == "map", "tf: %s does not lead to map (%r)" % (frame, chain))
+        # The planner's view: frontier arrows (the UGV ones red) and the allocation's arrows.
+        frontiers = received["/frontiers"]
+        check(len(frontiers) >= 1, "no /frontiers")
+        if frontiers:
+            arrows = [m for m in frontiers[0].markers if m.action == Marker.ADD]
+            check(frontiers[0].markers[0].action == Marker.DELETEALL, "frontiers not replaced")
+            check(any(m.type == Marker.ARROW and m.color.r == 1.0 and m.header.frame_id == "map"
+                      for m in arrows), "no red UGV frontier arrow")
+        allocation = received["/allocation"]
+        check(len(allocation) >= 1 and any(m.type == Marker.ARROW for m in allocation[0].markers),
+              "no allocation arrow")
+        clouds = received["/aerial_cloud"]
+        check(len(clouds) >= 1 and clouds[-1].header.frame_id == "map", "no /aerial_cloud")
         # /map: latched, the last one is the run's final map.pgm.
         maps = received["/map"]
         check(len(maps) >= 1, "no /map")
