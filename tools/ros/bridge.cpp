@@ -1,6 +1,7 @@
 // The ROS 1 bridge: see bridge.hpp. The only file with ROS types.
 #include "tools/ros/bridge.hpp"
 
+#include <fmt/format.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <geometry_msgs/Twist.h>
@@ -90,9 +91,19 @@ class Bridge final : public RunExtension {
   explicit Bridge(const BridgeOptions& options) : options_(options) {
     ros::M_string remappings;
     ros::init(remappings, options_.node_name, ros::init_options::NoSigintHandler);
-    if (!ros::master::check())
-      throw InputError("no ROS master at " + ros::master::getURI() +
-                       " (start roscore, or set ROS_MASTER_URI)");
+    const auto give_up = std::chrono::steady_clock::now() +
+                         std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                             std::chrono::duration<double>(options_.wait_master));
+    while (!ros::master::check()) {
+      if (std::chrono::steady_clock::now() >= give_up) {
+        throw InputError("no ROS master at " + ros::master::getURI() +
+                         (options_.wait_master > 0.0
+                              ? fmt::format(" after waiting {:g} s", options_.wait_master)
+                              : std::string()) +
+                         " (start roscore, or set ROS_MASTER_URI)");
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
     node_ = std::make_unique<ros::NodeHandle>();
     clock_ = advertise<rosgraph_msgs::Clock>("/clock", 10);
     tf_ = advertise<tf2_msgs::TFMessage>("/tf", 100);

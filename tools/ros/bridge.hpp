@@ -25,6 +25,8 @@ struct BridgeOptions {
   std::vector<std::string> external;
   /// An external robot whose last command is older than this (simulated s) stands still.
   double command_timeout = 0.5;
+  /// Wall-clock seconds to wait for the ROS master at the start (0: it must be there).
+  double wait_master = 0.0;
 };
 
 /// The bridge as a run's extension. Connects to the ROS master named by ROS_MASTER_URI when made

@@ -1,5 +1,7 @@
 // `ugvmav_ros` (also started as `ugvmav ros`): `ugvmav run` on ROS 1 topics. Exit codes: 0 ok,
 // 1 the run failed, 2 bad input (a missing ROS master among it).
+#include <fmt/format.h>
+
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <iostream>
@@ -23,6 +25,10 @@ int main(int argc, char** argv) {
                  "Simulated seconds per wall-clock second the run is held to (1: real time)")
       ->capture_default_str();
   app.add_flag("--max-rate", max_rate, "Run as fast as it goes (no pacing to the wall clock)");
+  app.add_option("--wait-master", bridge.wait_master,
+                 "Wall-clock seconds to wait for the ROS master at the start (0: it must be "
+                 "there)")
+      ->capture_default_str();
   app.add_option("--external", bridge.external,
                  "NAME,...: these UGVs are driven from outside, on /NAME/cmd_vel "
                  "(geometry_msgs/Twist), the planner's goal going out on /NAME/goal")
@@ -37,9 +43,13 @@ int main(int argc, char** argv) {
     if (max_rate && app.count("--rate") > 0)
       throw tools::InputError("--rate and --max-rate: give one of them");
     if (max_rate) bridge.rate = 0.0;
+    if (!(std::isfinite(bridge.wait_master) && bridge.wait_master >= 0.0 &&
+          bridge.wait_master <= 86400.0))
+      throw tools::InputError(
+          fmt::format("--wait-master: must lie in [0, 86400] s ({:g})", bridge.wait_master));
     if (!max_rate && !(std::isfinite(bridge.rate) && bridge.rate > 0.0 && bridge.rate <= 1e6))
-      throw tools::InputError("--rate: must lie in (0, 1e6] simulated s per s (" +
-                              std::to_string(bridge.rate) + ")");
+      throw tools::InputError(
+          fmt::format("--rate: must lie in (0, 1e6] simulated s per s ({:g})", bridge.rate));
     std::unique_ptr<tools::RunExtension> extension = tools::ros_bridge::makeBridge(bridge);
     return tools::runRun(run, extension.get());
   } catch (const world::SceneError& scene_error) {

@@ -17,11 +17,12 @@ def free_port():
         return s.getsockname()[1]
 
 
-def start_roscore(env):
-    """roscore on a free port, ready (or raises); returns (process, uri)."""
+def start_roscore(env, port=None):
+    """roscore on `port` (default: a free one, retried on another if it does not answer), ready
+    (or raises); returns (process, uri)."""
     import rosgraph
-    for attempt in range(3):
-        port = free_port()
+    for attempt in range(1 if port else 3):
+        port = port or free_port()
         uri = "http://127.0.0.1:%d" % port
         env["ROS_MASTER_URI"] = uri
         core = subprocess.Popen(["roscore", "-p", str(port)], env=env,
@@ -37,6 +38,7 @@ def start_roscore(env):
                 pass
             time.sleep(0.2)
         stop_roscore(core)
+        port = None
     raise RuntimeError("roscore did not start")
 
 
@@ -95,8 +97,33 @@ def main():
     if result.returncode != 2 or "no ROS master" not in result.stderr or os.path.exists(out_none):
         failures.append("no master: exit %d, stderr %r" % (result.returncode, result.stderr))
 
-    core, uri = start_roscore(env)
+    # --wait-master: the bridge waits for a master that comes up a second after it started.
+    port = free_port()
+    env["ROS_MASTER_URI"] = "http://127.0.0.1:%d" % port
+    waiting = subprocess.Popen([bridge, scene, "--wait-master", "60", "--max-rate",
+                                "--max-sim-time", "2", "--threads", "1", "--quiet", "--out",
+                                os.path.join(work, "waited")], env=env,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(1.0)
+    core, uri = start_roscore(env, port)
     try:
+        _, stderr = waiting.communicate(timeout=120)
+        if waiting.returncode != 0:
+            failures.append("--wait-master: exit %d, %r" % (waiting.returncode, stderr))
+        # Ctrl-C: the run ends with its outputs written, marked interrupted.
+        out_stopped = os.path.join(work, "stopped")
+        stopped = subprocess.Popen([bridge, scene, "--rate", "1", "--max-sim-time", "600",
+                                    "--threads", "1", "--quiet", "--out", out_stopped], env=env,
+                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        time.sleep(4.0)
+        stopped.send_signal(signal.SIGINT)
+        _, stderr = stopped.communicate(timeout=120)
+        import json
+        summary_path = os.path.join(out_stopped, "summary.json")
+        if stopped.returncode != 0 or not os.path.exists(summary_path) or \
+                json.load(open(summary_path))["stop_reason"] != "interrupted":
+            failures.append("SIGINT: exit %d, %r" % (stopped.returncode, stderr))
+
         import rospy
         from nav_msgs.msg import OccupancyGrid, Odometry
         from rosgraph_msgs.msg import Clock
