@@ -51,6 +51,7 @@ add_dependencies(ugvmav ugvmav_video)
 
 if(UGVMAV_HAVE_ROS)
   add_subdirectory(ros)
+  add_dependencies(ugvmav ugvmav_ros)  # `ugvmav ros` starts it
 endif()
 
 if(BUILD_TESTING)

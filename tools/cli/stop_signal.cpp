@@ -33,4 +33,6 @@ StopSignal::~StopSignal() {
 
 bool StopSignal::requested() { return g_stop_requested != 0; }
 
+void StopSignal::request() { g_stop_requested = 1; }
+
 }  // namespace ugvmav::tools

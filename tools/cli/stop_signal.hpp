@@ -18,6 +18,8 @@ class StopSignal {
 
   /// True once SIGINT or SIGTERM arrived since the last StopSignal was made.
   static bool requested();
+  /// Asks the run to stop as SIGINT would (e.g. its ROS node was shut down).
+  static void request();
 
  private:
   struct Previous;

@@ -20,9 +20,12 @@
 #include <Eigen/Geometry>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <iostream>
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <thread>
 #include <variant>
 #include <vector>
@@ -32,6 +35,7 @@
 #include "sensors/depth.hpp"
 #include "sensors/mounts.hpp"
 #include "tools/cli/cli_common.hpp"
+#include "tools/cli/stop_signal.hpp"
 
 namespace ugvmav::tools::ros_bridge {
 namespace {
@@ -71,7 +75,8 @@ geometry_msgs::TransformStamped transformMessage(const Eigen::Isometry3d& pose,
 struct RobotTopics {
   std::string name;
   bool mav = false;
-  ros::Publisher odom, ground_truth, scan, marker_pose, depth_points, role;
+  ros::Publisher odom, ground_truth, scan, depth_points, role;
+  std::vector<ros::Publisher> marker_pose;  ///< UGVs: per MAV (marker id), /<ugv>/marker_pose/<mav>
   std::vector<ros::Publisher> sonar;  ///< per transducer
   int last_role = -1;                 ///< the role last published (MAVs), -1: none yet
   // Driven from outside: its command subscription, the last command's simulation time (s; -1:
@@ -82,37 +87,16 @@ struct RobotTopics {
   double command_time = -1.0;
   Eigen::Vector2d last_goal = Eigen::Vector2d::Constant(std::nan(""));
   long rejected_invalid = 0, rejected_oversized = 0;
-  Eigen::Isometry3d last_pose = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d last_pose = Eigen::Isometry3d::Identity();    ///< in its odom frame
+  Eigen::Isometry3d last_truth = Eigen::Isometry3d::Identity();   ///< in map
+  Eigen::Isometry3d map_to_odom = Eigen::Isometry3d::Identity();  ///< MAVs: moved by fixes
+  int last_fixes = 0;                                             ///< MAVs: marker fixes seen
   double last_pose_time = -1.0;
 };
 
 class Bridge final : public RunExtension {
  public:
-  explicit Bridge(const BridgeOptions& options) : options_(options) {
-    ros::M_string remappings;
-    ros::init(remappings, options_.node_name, ros::init_options::NoSigintHandler);
-    const auto give_up = std::chrono::steady_clock::now() +
-                         std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                             std::chrono::duration<double>(options_.wait_master));
-    while (!ros::master::check()) {
-      if (std::chrono::steady_clock::now() >= give_up) {
-        throw InputError("no ROS master at " + ros::master::getURI() +
-                         (options_.wait_master > 0.0
-                              ? fmt::format(" after waiting {:g} s", options_.wait_master)
-                              : std::string()) +
-                         " (start roscore, or set ROS_MASTER_URI)");
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    }
-    node_ = std::make_unique<ros::NodeHandle>();
-    clock_ = advertise<rosgraph_msgs::Clock>("/clock", 10);
-    tf_ = advertise<tf2_msgs::TFMessage>("/tf", 100);
-    tf_static_ = advertise<tf2_msgs::TFMessage>("/tf_static", 1, true);
-    map_ = advertise<nav_msgs::OccupancyGrid>("/map", 1, true);
-    aerial_ = advertise<sensor_msgs::PointCloud2>("/aerial_cloud", 1, true);
-    frontiers_ = advertise<visualization_msgs::MarkerArray>("/frontiers", 1, true);
-    allocation_ = advertise<visualization_msgs::MarkerArray>("/allocation", 1, true);
-  }
+  explicit Bridge(const BridgeOptions& options) : options_(options) {}
 
   ~Bridge() override { shutdown(); }
 
@@ -125,8 +109,8 @@ class Bridge final : public RunExtension {
         throw InputError("--external: " + name +
                          " is a MAV; only UGVs can be driven from outside so far");
     }
+    connect();
   }
-
   void attach(planner::Exploration& exploration, const LoadedScene&) override {
     exploration_ = &exploration;
     const auto& agents = exploration.fleet().agents();
@@ -142,7 +126,13 @@ class Bridge final : public RunExtension {
       topics.odom = advertise<nav_msgs::Odometry>(ns + "odom", 50);
       if (!topics.mav) {
         topics.scan = advertise<sensors_msgs_scan>(ns + "scan", 10);
-        topics.marker_pose = advertise<geometry_msgs::PoseStamped>(ns + "marker_pose", 10);
+        for (const auto& other : agents) {
+          if (other->kind() != robots::RobotKind::Mav) continue;
+          topics.marker_pose.push_back(
+              advertise<geometry_msgs::PoseStamped>(ns + "marker_pose/" + other->name(), 10));
+          if (marker_names_.size() < topics.marker_pose.size())
+            marker_names_.push_back(other->name());
+        }
         statics.transforms.push_back(
             transformMessage(sensors::lrfPose(Eigen::Isometry3d::Identity(), set.lrf), base,
                              topics.name + "/laser", start));
@@ -163,10 +153,11 @@ class Bridge final : public RunExtension {
             transformMessage(sensors::depthOpticalPose(Eigen::Isometry3d::Identity()), base,
                              topics.name + "/depth_optical", start));
       }
-      // The world's map frame is each robot's odom frame: the odometry is the robot's own
-      // estimate (a MAV's drifts; ground_truth/odom is where it is).
-      statics.transforms.push_back(
-          transformMessage(Eigen::Isometry3d::Identity(), "map", topics.name + "/odom", start));
+      // A UGV's odom frame is the map frame (its odometry is its pose); a MAV's moves with its
+      // marker fixes (on /tf, publishPoses).
+      if (!topics.mav)
+        statics.transforms.push_back(
+            transformMessage(Eigen::Isometry3d::Identity(), "map", topics.name + "/odom", start));
       robots_.push_back(std::move(topics));
     }
     for (const std::string& name : options_.external) {
@@ -223,7 +214,11 @@ class Bridge final : public RunExtension {
                             std::chrono::duration<double>(now / options_.rate));
       std::this_thread::sleep_until(due);
     }
-    if (!ros::ok()) throw std::runtime_error("the ROS node was shut down");
+    // The node shut down from outside (rosnode kill, a name clash): the run stops as on Ctrl-C.
+    if (!ros::ok() && !StopSignal::requested()) {
+      StopSignal::request();
+      std::cerr << "ugvmav ros: the ROS node was shut down; the run stops\n";
+    }
   }
 
   void finish(nlohmann::json& summary) override {
@@ -244,11 +239,46 @@ class Bridge final : public RunExtension {
         {"rate", options_.rate > 0.0 ? nlohmann::json(options_.rate) : nlohmann::json("max")},
         {"published", counts},
         {"external", external}};
+    // What was published last (the final map and cloud) goes out on roscpp's own thread: give it
+    // a moment before the node ends.
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
     shutdown();
   }
 
  private:
   using sensors_msgs_scan = sensor_msgs::LaserScan;
+
+  // Joins the ROS master named by ROS_MASTER_URI (waiting up to --wait-master for it) as an
+  // anonymous node, and advertises the global topics.
+  void connect() {
+    const char* uri = std::getenv("ROS_MASTER_URI");
+    if (uri != nullptr && !std::regex_match(uri, std::regex(R"(https?://[^:/\s]+:[0-9]{1,5}/?)")))
+      throw InputError(std::string("ROS_MASTER_URI: must read http://HOST:PORT (") + uri + ")");
+    ros::M_string remappings;
+    ros::init(remappings, options_.node_name,
+              ros::init_options::NoSigintHandler | ros::init_options::AnonymousName);
+    const auto give_up = std::chrono::steady_clock::now() +
+                         std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                             std::chrono::duration<double>(options_.wait_master));
+    while (!ros::master::check()) {
+      if (std::chrono::steady_clock::now() >= give_up) {
+        throw InputError("no ROS master at " + ros::master::getURI() +
+                         (options_.wait_master > 0.0
+                              ? fmt::format(" after waiting {:g} s", options_.wait_master)
+                              : std::string()) +
+                         " (start roscore, or set ROS_MASTER_URI)");
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+    node_ = std::make_unique<ros::NodeHandle>();
+    clock_ = advertise<rosgraph_msgs::Clock>("/clock", 10);
+    tf_ = advertise<tf2_msgs::TFMessage>("/tf", 100);
+    tf_static_ = advertise<tf2_msgs::TFMessage>("/tf_static", 1, true);
+    map_ = advertise<nav_msgs::OccupancyGrid>("/map", 1, true);
+    aerial_ = advertise<sensor_msgs::PointCloud2>("/aerial_cloud", 1, true);
+    frontiers_ = advertise<visualization_msgs::MarkerArray>("/frontiers", 1, true);
+    allocation_ = advertise<visualization_msgs::MarkerArray>("/allocation", 1, true);
+  }
 
   template <class Message>
   ros::Publisher advertise(const std::string& topic, int queue, bool latch = false) {
@@ -295,6 +325,26 @@ class Bridge final : public RunExtension {
     ++commands_[topics.name];
   }
 
+  // A body-frame twist from two poses `dt` s apart.
+  static geometry_msgs::Twist twistBetween(const Eigen::Isometry3d& before,
+                                           const Eigen::Isometry3d& after, double dt) {
+    geometry_msgs::Twist twist;
+    const Eigen::Vector3d linear =
+        after.rotation().transpose() * (after.translation() - before.translation()) / dt;
+    const Eigen::AngleAxisd turn(before.rotation().transpose() * after.rotation());
+    const Eigen::Vector3d angular = turn.axis() * turn.angle() / dt;
+    twist.linear.x = linear.x();
+    twist.linear.y = linear.y();
+    twist.linear.z = linear.z();
+    twist.angular.x = angular.x();
+    twist.angular.y = angular.y();
+    twist.angular.z = angular.z();
+    return twist;
+  }
+
+  // Odometry and tf. A UGV's odom is its pose (map -> odom the identity). A MAV's odom frame
+  // follows its own estimate continuously, as REP 105 asks: a marker fix that moves the estimate
+  // moves map -> <mav>/odom instead (the estimate in map is map_to_odom * odom pose).
   void publishPoses(double now) {
     const ros::Time stamp(now);
     tf2_msgs::TFMessage transforms;
@@ -303,32 +353,44 @@ class Bridge final : public RunExtension {
       const robots::Agent& agent = *agents[i];
       RobotTopics& topics = robots_[i];
       const Eigen::Isometry3d truth = agent.pose();
-      const Eigen::Isometry3d believed = topics.mav ? agent.estimate().pose() : truth;
+      Eigen::Isometry3d in_odom = truth;
+      if (topics.mav) {
+        const Eigen::Isometry3d estimate = agent.estimate().pose();
+        const int fixes = agent.state().marker_fixes;
+        if (topics.last_pose_time >= 0.0 && fixes != topics.last_fixes) {
+          // Fixed since the last publication: odom stays where it was (the motion of that one
+          // period is dropped), the correction goes into map -> odom.
+          topics.map_to_odom = estimate * topics.last_pose.inverse();
+        }
+        topics.last_fixes = fixes;
+        in_odom = topics.map_to_odom.inverse() * estimate;
+        transforms.transforms.push_back(
+            transformMessage(topics.map_to_odom, "map", topics.name + "/odom", stamp));
+      }
       nav_msgs::Odometry odom;
       odom.header.stamp = stamp;
       odom.header.frame_id = topics.name + "/odom";
       odom.child_frame_id = topics.name + "/base_link";
-      odom.pose.pose = poseMessage(believed);
-      if (topics.last_pose_time >= 0.0 && now > topics.last_pose_time) {
-        // Velocity in the body frame, from the last two poses.
-        const double dt = now - topics.last_pose_time;
-        const Eigen::Vector3d linear = believed.rotation().transpose() *
-                                       (believed.translation() - topics.last_pose.translation()) /
-                                       dt;
-        const Eigen::AngleAxisd turn(topics.last_pose.rotation().transpose() * believed.rotation());
-        const Eigen::Vector3d angular = turn.axis() * turn.angle() / dt;
-        odom.twist.twist.linear.x = linear.x();
-        odom.twist.twist.linear.y = linear.y();
-        odom.twist.twist.linear.z = linear.z();
-        odom.twist.twist.angular.x = angular.x();
-        odom.twist.twist.angular.y = angular.y();
-        odom.twist.twist.angular.z = angular.z();
-      }
-      topics.last_pose = believed;
-      topics.last_pose_time = now;
+      odom.pose.pose = poseMessage(in_odom);
+      const bool moved = topics.last_pose_time >= 0.0 && now > topics.last_pose_time;
+      if (moved)
+        odom.twist.twist = twistBetween(topics.last_pose, in_odom, now - topics.last_pose_time);
       publish(topics.odom, "/" + topics.name + "/odom", odom);
       transforms.transforms.push_back(
-          transformMessage(believed, topics.name + "/odom", topics.name + "/base_link", stamp));
+          transformMessage(in_odom, topics.name + "/odom", topics.name + "/base_link", stamp));
+      if (topics.mav) {
+        nav_msgs::Odometry ground;
+        ground.header.stamp = stamp;
+        ground.header.frame_id = "map";
+        ground.child_frame_id = topics.name + "/base_link";
+        ground.pose.pose = poseMessage(truth);
+        if (moved)
+          ground.twist.twist = twistBetween(topics.last_truth, truth, now - topics.last_pose_time);
+        publish(topics.ground_truth, "/" + topics.name + "/ground_truth/odom", ground);
+      }
+      topics.last_pose = in_odom;
+      topics.last_truth = truth;
+      topics.last_pose_time = now;
       if (topics.external) {
         // The planner's goal: the end of the path it gave the robot, each time it changes.
         const robots::PathFollower& follower = agent.follower();
@@ -345,10 +407,6 @@ class Bridge final : public RunExtension {
         }
       }
       if (topics.mav) {
-        nav_msgs::Odometry ground = odom;
-        ground.header.frame_id = "map";
-        ground.pose.pose = poseMessage(truth);
-        publish(topics.ground_truth, "/" + topics.name + "/ground_truth/odom", ground);
         const int role = agent.state().role == robots::MavRole::Active ? 1 : 0;
         if (role != topics.last_role) {
           topics.last_role = role;
@@ -484,9 +542,14 @@ class Bridge final : public RunExtension {
   // /aerial_cloud: the team's aerial map's points (map frame), when it grew or shrank.
   void publishAerialIfChanged(const ros::Time& stamp) {
     const std::vector<Eigen::Vector3f>& points = exploration_->map().aerial().points();
-    if (aerial_published_ && points.size() == aerial_size_) return;
+    // Points change in place too: a hash (FNV-1a) of them tells a change.
+    std::uint64_t hash = 1469598103934665603ULL;
+    const auto* bytes = reinterpret_cast<const unsigned char*>(points.data());
+    for (std::size_t k = 0; k < points.size() * sizeof(Eigen::Vector3f); ++k)
+      hash = (hash ^ bytes[k]) * 1099511628211ULL;
+    if (aerial_published_ && hash == aerial_hash_) return;
     aerial_published_ = true;
-    aerial_size_ = points.size();
+    aerial_hash_ = hash;
     sensor_msgs::PointCloud2 message;
     message.header.stamp = stamp;
     message.header.frame_id = "map";
@@ -522,18 +585,34 @@ class Bridge final : public RunExtension {
       message.scan_time = static_cast<float>(1.0 / agent.spec().sensors.lrf.rate);
       message.range_min = static_cast<float>(scan->range_min);
       message.range_max = static_cast<float>(scan->range_max);
-      message.ranges.assign(scan->ranges.begin(), scan->ranges.end());
+      // REP 117: a beam with no return (a miss, a lost return, closer than range_min: the
+      // scan reads range_max) is +Inf.
+      message.ranges.reserve(scan->ranges.size());
+      for (const double range : scan->ranges)
+        message.ranges.push_back(range >= scan->range_max ? std::numeric_limits<float>::infinity()
+                                                          : static_cast<float>(range));
       publish(topics.scan, ns + "scan", message);
     } else if (const auto* detection = std::get_if<sensors::MarkerDetection>(&measurement.data)) {
-      if (!detection->detected) return;
+      if (!detection->detected || detection->id < 0 ||
+          detection->id >= static_cast<int>(topics.marker_pose.size()))
+        return;
+      // The Kinect pans to each MAV it tracks: its optical frame at this stamp goes on /tf
+      // (from the UGV's base_link), and the marker's pose in it on the MAV's own topic.
+      const std::string camera = topics.name + "/kinect_optical";
+      tf2_msgs::TFMessage transforms;
+      transforms.transforms.push_back(
+          transformMessage(agent.pose().inverse() * detection->camera_pose,
+                           topics.name + "/base_link", camera, stamp));
+      publish(tf_, "/tf", transforms);
       geometry_msgs::PoseStamped message;
       message.header.stamp = stamp;
-      message.header.frame_id = topics.name + "/kinect_optical";
+      message.header.frame_id = camera;
       Eigen::Isometry3d marker = Eigen::Isometry3d::Identity();
       marker.translation() = detection->position;
       marker.linear() = detection->orientation.toRotationMatrix();
       message.pose = poseMessage(marker);
-      publish(topics.marker_pose, ns + "marker_pose", message);
+      const std::size_t id = static_cast<std::size_t>(detection->id);
+      publish(topics.marker_pose[id], ns + "marker_pose/" + marker_names_[id], message);
     } else if (const auto* sonar = std::get_if<sensors::SonarReading>(&measurement.data)) {
       const sensors::SonarParams& params = agent.spec().sensors.sonar;
       for (std::size_t k = 0; k < sonar->ranges.size() && k < topics.sonar.size(); ++k) {
@@ -575,13 +654,14 @@ class Bridge final : public RunExtension {
   std::unique_ptr<ros::NodeHandle> node_;
   ros::Publisher clock_, tf_, tf_static_, map_, aerial_, frontiers_, allocation_;
   std::vector<RobotTopics> robots_;
+  std::vector<std::string> marker_names_;  ///< per marker id: the MAV that carries it
   std::map<std::string, long> published_;  ///< messages per topic
   std::map<std::string, long> commands_;   ///< commands taken, per external robot
   planner::Exploration* exploration_ = nullptr;
   std::chrono::steady_clock::time_point wall_start_;
   double next_pose_ = 0.0, next_map_ = 0.0;
   bool map_published_ = false, aerial_published_ = false;
-  std::size_t aerial_size_ = 0;
+  std::uint64_t aerial_hash_ = 0;
   std::uint64_t map_stamp_ = 0;
 };
 

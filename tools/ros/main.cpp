@@ -47,9 +47,9 @@ int main(int argc, char** argv) {
           bridge.wait_master <= 86400.0))
       throw tools::InputError(
           fmt::format("--wait-master: must lie in [0, 86400] s ({:g})", bridge.wait_master));
-    if (!max_rate && !(std::isfinite(bridge.rate) && bridge.rate > 0.0 && bridge.rate <= 1e6))
+    if (!max_rate && !(std::isfinite(bridge.rate) && bridge.rate >= 1e-3 && bridge.rate <= 1e6))
       throw tools::InputError(
-          fmt::format("--rate: must lie in (0, 1e6] simulated s per s ({:g})", bridge.rate));
+          fmt::format("--rate: must lie in [0.001, 1e6] simulated s per s ({:g})", bridge.rate));
     std::unique_ptr<tools::RunExtension> extension = tools::ros_bridge::makeBridge(bridge);
     return tools::runRun(run, extension.get());
   } catch (const world::SceneError& scene_error) {

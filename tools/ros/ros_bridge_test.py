@@ -97,25 +97,49 @@ def main():
     if result.returncode != 2 or "no ROS master" not in result.stderr or os.path.exists(out_none):
         failures.append("no master: exit %d, stderr %r" % (result.returncode, result.stderr))
 
+    children = []  # every bridge started, killed at the end if still running
+
+    def start(arguments):
+        child = subprocess.Popen([bridge, scene] + arguments, env=env, stdout=subprocess.PIPE,
+                                 stderr=subprocess.PIPE, text=True)
+        children.append(child)
+        return child
+
     # --wait-master: the bridge waits for a master that comes up a second after it started.
     port = free_port()
     env["ROS_MASTER_URI"] = "http://127.0.0.1:%d" % port
-    waiting = subprocess.Popen([bridge, scene, "--wait-master", "60", "--max-rate",
-                                "--max-sim-time", "2", "--threads", "1", "--quiet", "--out",
-                                os.path.join(work, "waited")], env=env,
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    waiting = start(["--wait-master", "60", "--max-rate", "--max-sim-time", "2", "--threads",
+                     "1", "--quiet", "--out", os.path.join(work, "waited")])
     time.sleep(1.0)
-    core, uri = start_roscore(env, port)
+    core = None
     try:
+        core, uri = start_roscore(env, port)
+        import rospy
+        from rosgraph_msgs.msg import Clock
+        rospy.init_node("ugvmav_test", anonymous=True, disable_signals=True)
+        latest_clock = [0.0]
+
+        def on_clock(message):
+            latest_clock[0] = message.clock.to_sec()
+
+        rospy.Subscriber("/clock", Clock, on_clock, queue_size=1000)
+
+        def wait_for(condition, seconds, what):
+            deadline = time.time() + seconds
+            while not condition():
+                if time.time() > deadline:
+                    raise RuntimeError("timed out waiting for " + what)
+                time.sleep(0.05)
+
         _, stderr = waiting.communicate(timeout=120)
         if waiting.returncode != 0:
             failures.append("--wait-master: exit %d, %r" % (waiting.returncode, stderr))
         # Ctrl-C: the run ends with its outputs written, marked interrupted.
         out_stopped = os.path.join(work, "stopped")
-        stopped = subprocess.Popen([bridge, scene, "--rate", "1", "--max-sim-time", "600",
-                                    "--threads", "1", "--quiet", "--out", out_stopped], env=env,
-                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        time.sleep(4.0)
+        latest_clock[0] = 0.0
+        stopped = start(["--rate", "1", "--max-sim-time", "600", "--threads", "1", "--quiet",
+                         "--out", out_stopped])
+        wait_for(lambda: latest_clock[0] > 1.0, 120, "the interrupted run's clock")
         stopped.send_signal(signal.SIGINT)
         _, stderr = stopped.communicate(timeout=120)
         import json
@@ -124,15 +148,13 @@ def main():
                 json.load(open(summary_path))["stop_reason"] != "interrupted":
             failures.append("SIGINT: exit %d, %r" % (stopped.returncode, stderr))
 
-        import rospy
+        from geometry_msgs.msg import PoseStamped
         from nav_msgs.msg import OccupancyGrid, Odometry
-        from rosgraph_msgs.msg import Clock
         from sensor_msgs.msg import LaserScan, PointCloud2, Range
         from std_msgs.msg import String
         from tf2_msgs.msg import TFMessage
         from visualization_msgs.msg import Marker, MarkerArray
 
-        rospy.init_node("ugvmav_test", anonymous=True, disable_signals=True)
         received = {}
 
         def keep(topic):
@@ -144,12 +166,13 @@ def main():
                   ("/mav1/sonar/0", Range), ("/mav1/depth/points", PointCloud2),
                   ("/mav1/role", String), ("/map", OccupancyGrid), ("/tf", TFMessage),
                   ("/tf_static", TFMessage), ("/frontiers", MarkerArray),
-                  ("/allocation", MarkerArray), ("/aerial_cloud", PointCloud2)]
+                  ("/allocation", MarkerArray), ("/aerial_cloud", PointCloud2),
+                  ("/ugv1/marker_pose/mav1", PoseStamped)]
         for topic, kind in topics:
             rospy.Subscriber(topic, kind, keep(topic), queue_size=100000)
         out = os.path.join(work, "run")
         sim = 6.0
-        result = subprocess.run([bridge, scene, "--rate", "3", "--max-sim-time", str(sim),
+        result = subprocess.run([bridge, scene, "--rate", "2", "--max-sim-time", str(sim),
                                  "--threads", "1", "--quiet", "--out", out], env=env,
                                 capture_output=True, text=True, timeout=300)
         if result.returncode != 0:
@@ -171,6 +194,8 @@ def main():
             check(scan.header.frame_id == "ugv1/laser", "scan frame %s" % scan.header.frame_id)
             check(len(scan.ranges) == 361, "scan beams %d" % len(scan.ranges))
             check(abs(scan.range_max - 8.0) < 1e-6, "scan range_max %g" % scan.range_max)
+            check(all(r == float("inf") or scan.range_min <= r < scan.range_max
+                      for r in scan.ranges), "scan range outside its limits (no return: +Inf)")
             stamp = scan.header.stamp.to_sec()
             check(abs(stamp * 10 - round(stamp * 10)) < 1e-6, "scan stamp %r off 10 Hz" % stamp)
         stamps = [s.header.stamp.to_sec() for s in scans]
@@ -199,10 +224,11 @@ def main():
                   for m in received["/ugv1/odom"]), "ugv1 odom frames")
         # tf: one tree from map down to every sensor frame.
         parents = {}
-        for message in received["/tf_static"] + received["/tf"][-1:]:
+        for message in received["/tf_static"] + received["/tf"]:
             for t in message.transforms:
                 parents[t.child_frame_id] = t.header.frame_id
-        for frame in ("ugv1/laser", "mav1/sonar_0", "mav1/depth_optical", "mav3/base_link"):
+        for frame in ("ugv1/laser", "mav1/sonar_0", "mav1/depth_optical", "mav3/base_link",
+                      "ugv1/kinect_optical"):
             chain, f = [frame], frame
             while f in parents and len(chain) < 10:
                 f = parents[f]
@@ -221,6 +247,9 @@ def main():
               "no allocation arrow")
         clouds = received["/aerial_cloud"]
         check(len(clouds) >= 1 and clouds[-1].header.frame_id == "map", "no /aerial_cloud")
+        markers = received["/ugv1/marker_pose/mav1"]
+        check(len(markers) >= 1 and markers[0].header.frame_id == "ugv1/kinect_optical",
+              "ugv1's tracker: %d poses of mav1's marker" % len(markers))
         # /map: latched, the last one is the run's final map.pgm.
         maps = received["/map"]
         check(len(maps) >= 1, "no /map")
@@ -243,17 +272,17 @@ def main():
         rospy.Subscriber("/ugv1/odom", Odometry, odom.append, queue_size=100000)
         command = rospy.Publisher("/ugv1/cmd_vel", Twist, queue_size=10)
         out_external = os.path.join(work, "external")
-        bridge_run = subprocess.Popen([bridge, scene, "--rate", "2", "--max-sim-time", "8",
-                                       "--threads", "1", "--quiet", "--external", "ugv1",
-                                       "--out", out_external], env=env,
-                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        bridge_run = start(["--rate", "2", "--max-sim-time", "8", "--threads", "1", "--quiet",
+                            "--external", "ugv1", "--out", out_external])
+        wait_for(lambda: command.get_num_connections() > 0 or bridge_run.poll() is not None, 120,
+                 "the bridge to listen on /ugv1/cmd_vel")
         sent = 0
         deadline = time.time() + 120
         while bridge_run.poll() is None and time.time() < deadline:
             twist = Twist()
-            if sent == 40:  # (the first ones may go out before the bridge listens)
+            if sent == 10:
                 twist.linear.x = float("nan")
-            elif sent == 41:
+            elif sent == 11:
                 twist.linear.x = 5.0  # beyond a UGV's 0.6 m/s
             else:
                 twist.angular.z = 0.8
@@ -280,8 +309,15 @@ def main():
             last = yaw
         check(turned > 1.5, "the external UGV turned %.2f rad, asked 0.8 rad/s" % turned)
         rospy.signal_shutdown("done")
+    except Exception as error:  # a timeout above: reported, and everything stopped
+        failures.append("%s: %s" % (type(error).__name__, error))
     finally:
-        stop_roscore(core)
+        for child in children:
+            if child.poll() is None:
+                child.kill()
+                child.communicate()
+        if core is not None:
+            stop_roscore(core)
     if failures:
         for failure in failures:
             print("FAIL:", failure)
