@@ -308,6 +308,56 @@ def main():
                 turned += math.remainder(yaw - last, 2.0 * math.pi)
             last = yaw
         check(turned > 1.5, "the external UGV turned %.2f rad, asked 0.8 rad/s" % turned)
+
+        # rosbag: a short run recorded and played back gives the same scans (stamps and ranges)
+        # as a live subscriber saw.
+        import rosbag
+        live = []
+        scan_live = rospy.Subscriber("/ugv1/scan", LaserScan, live.append, queue_size=100000)
+        bag_path = os.path.join(work, "run.bag")
+        recorder = subprocess.Popen(["rosbag", "record", "-O", bag_path, "/ugv1/scan", "/map",
+                                     "/mav1/depth/points", "/tf"], env=env,
+                                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                    start_new_session=True)
+        children.append(recorder)
+        import rosgraph
+
+        def recording():
+            _, subscribers, _ = rosgraph.Master("/ugvmav_test").getSystemState()
+            return any(topic == "/ugv1/scan" and any(n.startswith("/record") for n in nodes)
+                       for topic, nodes in subscribers)
+
+        wait_for(recording, 60, "rosbag record to subscribe")
+        recorded = start(["--rate", "2", "--max-sim-time", "4", "--threads", "1", "--quiet",
+                          "--out", os.path.join(work, "recorded")])
+        recorded.communicate(timeout=120)
+        time.sleep(1.0)
+        os.killpg(recorder.pid, signal.SIGINT)  # rosbag's recorder is a child of the script
+        recorder.wait(timeout=30)
+        wait_for(lambda: os.path.exists(bag_path), 30, "the bag to be closed")
+        scan_live.unregister()
+        bag = rosbag.Bag(bag_path)
+        bagged = [m for _, m, _ in bag.read_messages(topics=["/ugv1/scan"])]
+        kinds = bag.get_type_and_topic_info().topics
+        bag.close()
+        check(len(bagged) >= 20, "rosbag: %d scans recorded" % len(bagged))
+        check("/map" in kinds and "/mav1/depth/points" in kinds, "rosbag: topics %r" % list(kinds))
+        by_stamp = {m.header.stamp.to_nsec(): list(m.ranges) for m in live}
+        check(all(by_stamp.get(m.header.stamp.to_nsec()) == list(m.ranges) for m in bagged
+                  if m.header.stamp.to_nsec() in by_stamp) and
+              sum(m.header.stamp.to_nsec() in by_stamp for m in bagged) >= 20,
+              "rosbag: recorded scans differ from the live ones")
+        played = []
+        scan_played = rospy.Subscriber("/ugv1/scan", LaserScan, played.append, queue_size=100000)
+        time.sleep(0.5)
+        player = subprocess.run(["rosbag", "play", "-q", bag_path], env=env,
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=120)
+        time.sleep(1.0)
+        scan_played.unregister()
+        check(player.returncode == 0, "rosbag play: exit %d" % player.returncode)
+        check([list(m.ranges) for m in played] == [list(m.ranges) for m in bagged[-len(played):]]
+              and len(played) >= 0.8 * len(bagged),
+              "rosbag play: %d of %d scans came back, or they differ" % (len(played), len(bagged)))
         rospy.signal_shutdown("done")
     except Exception as error:  # a timeout above: reported, and everything stopped
         failures.append("%s: %s" % (type(error).__name__, error))
