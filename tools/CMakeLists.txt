@@ -36,6 +36,7 @@ target_compile_definitions(ugvmav_cli PRIVATE
   UGVMAV_DEFAULT_BENCH_SCENE="${PROJECT_SOURCE_DIR}/assets/scenes/office_3.yaml"
   UGVMAV_SCENE_DIR="${PROJECT_SOURCE_DIR}/assets/scenes"
   UGVMAV_VIDEO_PLUGIN="$<TARGET_FILE:ugvmav_video>"
+  UGVMAV_ROS_BENCH_SCRIPT="${PROJECT_SOURCE_DIR}/tools/ros/bench_ros.py"
   UGVMAV_ROS_BRIDGE="$<$<BOOL:${UGVMAV_HAVE_ROS}>:$<TARGET_FILE_DIR:ugvmav>/ugvmav_ros>")
 ugvmav_target_defaults(ugvmav_cli)
 add_executable(ugvmav cli/main.cpp)

@@ -15,6 +15,7 @@
 #include "sensors/mounts.hpp"
 #include "sensors/sonar.hpp"
 #include "tools/cli/cli_common.hpp"
+#include "tools/cli/ros_command.hpp"
 #include "world/numeric.hpp"
 
 namespace ugvmav::tools {
@@ -257,6 +258,7 @@ void registerBench(CLI::App& app, Commands& commands) {
       ->capture_default_str();
   bench_startup->add_flag("--json", startup->json, "Print the figures as JSON");
   commands.push_back({bench_startup, [startup] { return runBenchStartup(*startup); }});
+  registerBenchRos(bench, commands);
 }
 
 }  // namespace ugvmav::tools

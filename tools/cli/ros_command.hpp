@@ -10,4 +10,8 @@ namespace ugvmav::tools {
 /// Adds `ugvmav ros` to `app` and to `commands`.
 void registerRos(CLI::App& app, Commands& commands);
 
+/// Adds `ugvmav bench ros` (the bridge's throughput: tools/ros/bench_ros.py) to `bench` and to
+/// `commands`.
+void registerBenchRos(CLI::App* bench, Commands& commands);
+
 }  // namespace ugvmav::tools

@@ -14,3 +14,15 @@ if(BUILD_TESTING)
                    ${CMAKE_CURRENT_BINARY_DIR}/ros_bridge_test)
   set_tests_properties(ros_bridge_test PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 endif()
+
+if(BUILD_TESTING)
+  # `ugvmav ros` hands its arguments to the bridge.
+  add_test(NAME ros_command_test COMMAND ugvmav ros --help)
+  set_tests_properties(ros_command_test PROPERTIES PASS_REGULAR_EXPRESSION "publishing the clock")
+  # `ugvmav bench ros` on a short run: its own roscore, the bridge against `ugvmav run`; fails
+  # when their trajectories differ.
+  add_test(NAME bench_ros_test COMMAND ugvmav bench ros ${PROJECT_SOURCE_DIR}/assets/scenes/office_1.yaml
+                                       --max-sim-time 10)
+  set_tests_properties(bench_ros_test PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE
+                       PASS_REGULAR_EXPRESSION "trajectories identical")
+endif()

@@ -559,6 +559,10 @@ class Bridge final : public RunExtension {
     message.height = 1;
     message.width = static_cast<std::uint32_t>(points.size());
     message.is_dense = true;
+    if (points.empty()) {  // (the iterators need a point to point at)
+      publish(aerial_, "/aerial_cloud", message);
+      return;
+    }
     sensor_msgs::PointCloud2Iterator<float> x(message, "x"), y(message, "y"), z(message, "z");
     for (const Eigen::Vector3f& p : points) {
       *x = p.x();
@@ -639,6 +643,10 @@ class Bridge final : public RunExtension {
       message.height = 1;
       message.width = static_cast<std::uint32_t>(cloud->points.size());
       message.is_dense = true;
+      if (cloud->points.empty()) {  // (the iterators need a point to point at)
+        publish(topics.depth_points, ns + "depth/points", message);
+        return;
+      }
       sensor_msgs::PointCloud2Iterator<float> x(message, "x"), y(message, "y"), z(message, "z");
       for (const Eigen::Vector3d& point : cloud->points) {
         *x = static_cast<float>(point.x());

@@ -1,0 +1,56 @@
+"""A roscore of one's own for tests and benchmarks: on a free loopback port, ready when returned,
+stopped with SIGINT and then its session (rosmaster and rosout run in sessions of their own).
+Runs on Debian's /usr/bin/python3."""
+import os
+import signal
+import socket
+import subprocess
+import time
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def start_roscore(env, port=None):
+    """roscore on `port` (default: a free one, retried on another if it does not answer), ready
+    (or raises); returns (process, uri)."""
+    import rosgraph
+    for attempt in range(1 if port else 3):
+        port = port or free_port()
+        uri = "http://127.0.0.1:%d" % port
+        env["ROS_MASTER_URI"] = uri
+        core = subprocess.Popen(["roscore", "-p", str(port)], env=env,
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                start_new_session=True)
+        deadline = time.time() + 20.0
+        os.environ.update(env)
+        while time.time() < deadline and core.poll() is None:
+            try:
+                if rosgraph.Master("/ugvmav_test", master_uri=uri).is_online():
+                    return core, uri
+            except Exception:
+                pass
+            time.sleep(0.2)
+        stop_roscore(core)
+        port = None
+    raise RuntimeError("roscore did not start")
+
+
+def stop_roscore(core):
+    """SIGINT to roscore and, if it lingers, to its session; waits for it."""
+    if core.poll() is None:
+        core.send_signal(signal.SIGINT)
+        try:
+            core.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            os.killpg(core.pid, signal.SIGKILL)
+            core.wait()
+    try:  # rosmaster and rosout, in the session roscore led
+        os.killpg(core.pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+
+
