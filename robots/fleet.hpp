@@ -151,8 +151,6 @@ class Agent {
   const MavPoseEstimate& estimate() const;
   const sensors::Sonar& sonar() const;
   const sensors::DepthSensor& depth() const;
-  /// Whether it is driven from outside (Fleet::driveExternally).
-  bool external() const { return external_; }
 
  private:
   friend class Fleet;

@@ -92,9 +92,7 @@ Figures explore(const LoadedScene& loaded, double max_sim_time, bool distributed
 }  // namespace
 
 int runBenchRun(const BenchRunOptions& options) {
-  if (!(options.max_sim_time > 0.0 && options.max_sim_time <= 1e6))
-    throw InputError(
-        fmt::format("--max-sim-time: must lie in (0, 1e6] s ({})", options.max_sim_time));
+  checkMaxSimTime(options.max_sim_time);
   if (options.scene_files.empty()) throw InputError("scenes: give at least one scene file");
   std::vector<LoadedScene> scenes;
   for (const std::string& file : options.scene_files) scenes.push_back(loadScene(file));

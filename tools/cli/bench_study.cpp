@@ -226,9 +226,7 @@ int runBenchStudy(const BenchStudyOptions& options) {
   if (options.workers < 0 || options.workers > 4096)
     throw InputError(
         fmt::format("--workers: must lie in [1, 4096], or 0 for all cores ({})", options.workers));
-  if (!(options.max_sim_time > 0.0 && options.max_sim_time <= 1e6))
-    throw InputError(
-        fmt::format("--max-sim-time: must lie in (0, 1e6] s ({})", options.max_sim_time));
+  checkMaxSimTime(options.max_sim_time);
   if (options.all_arms && options.protocol.empty())
     throw InputError("--all-arms: only with --protocol");
   if (!options.protocol.empty()) return projectProtocol(options, workers, cores);

@@ -4,11 +4,32 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 
 #include "robots/cylinder_body.hpp"
 #include "sensors/frames.hpp"
 
 namespace ugvmav::tools {
+
+int exitCodeOf(const std::string& program, const std::function<int()>& run) {
+  try {
+    return run();
+  } catch (const world::SceneError& scene_error) {
+    std::cerr << scene_error.what() << "\n";
+    return kExitBadInput;
+  } catch (const InputError& input_error) {
+    std::cerr << program << ": " << input_error.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& failure) {
+    std::cerr << program << ": " << failure.what() << "\n";
+    return kExitFailure;
+  }
+}
+
+void checkMaxSimTime(double seconds) {
+  if (!(seconds > 0.0 && seconds <= 1e6))
+    throw InputError(fmt::format("--max-sim-time: must lie in (0, 1e6] s ({})", seconds));
+}
 
 std::vector<double> parseNumbers(const std::string& text, const std::string& option,
                                  std::size_t min_count, std::size_t max_count,

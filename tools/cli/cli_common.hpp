@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -24,6 +25,14 @@ inline constexpr int kExitBadInput = 2;
 struct InputError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+
+/// Runs a command's `run` and gives its exit code; bad input (InputError, world::SceneError)
+/// gives 2 and any other failure 1, each with its message on stderr (an InputError's and a
+/// failure's after "`program`: ").
+int exitCodeOf(const std::string& program, const std::function<int()>& run);
+
+/// Checks a --max-sim-time option: simulated seconds in (0, 1e6] (else an InputError).
+void checkMaxSimTime(double seconds);
 
 /// A scene with its validated sensor, planner and fleet settings.
 struct LoadedScene {

@@ -37,19 +37,8 @@ tools::Commands registerCommands(CLI::App& app) {
 
 // The parsed command's exit code; bad input (InputError, SceneError) gives 2 with its message.
 int runParsed(const tools::Commands& commands) {
-  try {
-    for (const tools::Command& command : commands)
-      if (command.subcommand->parsed()) return command.run();
-  } catch (const world::SceneError& scene_error) {
-    std::cerr << scene_error.what() << "\n";
-    return tools::kExitBadInput;
-  } catch (const tools::InputError& input_error) {
-    std::cerr << "ugvmav: " << input_error.what() << "\n";
-    return tools::kExitBadInput;
-  } catch (const std::exception& failure) {
-    std::cerr << "ugvmav: " << failure.what() << "\n";
-    return tools::kExitFailure;
-  }
+  for (const tools::Command& command : commands)
+    if (command.subcommand->parsed()) return tools::exitCodeOf("ugvmav", command.run);
   return tools::kExitFailure;
 }
 

@@ -6,7 +6,6 @@
 
 #include <CLI/CLI.hpp>
 #include <cerrno>
-#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <memory>
@@ -31,14 +30,21 @@ namespace {
   throw InputError(what + ": cannot start " + program + " (" + std::strerror(errno) + ")");
 }
 
-// Starts the bridge in this process's place with the arguments after `ros`; returns only when it
-// cannot (an InputError saying why).
-int runRos(const std::vector<std::string>& remaining) {
+// The bridge's executable; an InputError for `what` in a build without one.
+std::string rosBridge(const std::string& what) {
   const std::string bridge = UGVMAV_ROS_BRIDGE;
   if (bridge.empty())
     throw InputError(
-        "ros: this build has no ROS bridge (ROS 1 was not found when it was configured: install "
+        what +
+        ": this build has no ROS bridge (ROS 1 was not found when it was configured: install "
         "it with tools/install-deps and configure again)");
+  return bridge;
+}
+
+// Starts the bridge in this process's place with the arguments after `ros`; returns only when it
+// cannot (an InputError saying why).
+int runRos(const std::vector<std::string>& remaining) {
+  const std::string bridge = rosBridge("ros");
   std::vector<std::string> arguments{bridge};
   arguments.insert(arguments.end(), remaining.begin(), remaining.end());
   execute(bridge, std::move(arguments), "ros");
@@ -52,17 +58,10 @@ struct BenchRosOptions {
 };
 
 int runBenchRos(const BenchRosOptions& options) {
-  const std::string bridge = UGVMAV_ROS_BRIDGE;
-  if (bridge.empty())
-    throw InputError(
-        "bench ros: this build has no ROS bridge (ROS 1 was not found when it was "
-        "configured)");
+  const std::string bridge = rosBridge("bench ros");
   if (!std::filesystem::is_regular_file(options.scene_file))
     throw InputError("bench ros: no scene file " + options.scene_file);
-  if (!std::isfinite(options.max_sim_time) || options.max_sim_time <= 0.0 ||
-      options.max_sim_time > 1e6)
-    throw InputError(
-        fmt::format("--max-sim-time: must lie in (0, 1e6] s ({})", options.max_sim_time));
+  checkMaxSimTime(options.max_sim_time);
   std::vector<std::string> arguments{
       "/usr/bin/python3",      UGVMAV_ROS_BENCH_SCRIPT, bridge,
       study::currentProgram(), options.scene_file,      fmt::format("{}", options.max_sim_time)};

@@ -33,10 +33,7 @@ namespace fs = std::filesystem;
 void checkRunOptions(const RunOptions& options) {
   if (options.allocator != "ip" && options.allocator != "greedy")
     throw InputError("--allocator: must be ip or greedy (" + options.allocator + ")");
-  if (!std::isfinite(options.max_sim_time) || options.max_sim_time <= 0.0 ||
-      options.max_sim_time > 1e6)
-    throw InputError(
-        fmt::format("--max-sim-time: must lie in (0, 1e6] s ({})", options.max_sim_time));
+  checkMaxSimTime(options.max_sim_time);
   if (options.threads < 0 || options.threads > 256)
     throw InputError(
         fmt::format("--threads: must be 0 (every core) or a number of threads from 1 to 256 ({})",

@@ -13,9 +13,6 @@ if(BUILD_TESTING)
                    $<TARGET_FILE:ugvmav_ros> ${PROJECT_SOURCE_DIR}/assets/scenes/office_1.yaml
                    ${CMAKE_CURRENT_BINARY_DIR}/ros_bridge_test)
   set_tests_properties(ros_bridge_test PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
-endif()
-
-if(BUILD_TESTING)
   # `ugvmav ros` hands its arguments to the bridge.
   add_test(NAME ros_command_test COMMAND ugvmav ros --help)
   set_tests_properties(ros_command_test PROPERTIES PASS_REGULAR_EXPRESSION "publishing the clock")

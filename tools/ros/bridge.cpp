@@ -71,6 +71,35 @@ geometry_msgs::TransformStamped transformMessage(const Eigen::Isometry3d& pose,
   return message;
 }
 
+// REP 117: a range at or beyond `range_max` (no return) is +Inf.
+float rangeOrInfinity(double range, double range_max) {
+  return range >= range_max ? std::numeric_limits<float>::infinity() : static_cast<float>(range);
+}
+
+// An unorganized PointCloud2 (x, y, z float32) of `points` in `frame`.
+template <class Point>
+sensor_msgs::PointCloud2 xyzCloud(const std::vector<Point>& points, const std::string& frame,
+                                  const ros::Time& stamp) {
+  sensor_msgs::PointCloud2 message;
+  message.header.stamp = stamp;
+  message.header.frame_id = frame;
+  sensor_msgs::PointCloud2Modifier modifier(message);
+  modifier.setPointCloud2FieldsByString(1, "xyz");
+  modifier.resize(points.size());
+  message.height = 1;
+  message.width = static_cast<std::uint32_t>(points.size());
+  message.is_dense = true;
+  if (points.empty()) return message;  // (the iterators need a point to point at)
+  sensor_msgs::PointCloud2Iterator<float> x(message, "x"), y(message, "y"), z(message, "z");
+  for (const Point& point : points) {
+    *x = static_cast<float>(point.x());
+    *y = static_cast<float>(point.y());
+    *z = static_cast<float>(point.z());
+    ++x, ++y, ++z;
+  }
+  return message;
+}
+
 // The publishers of one robot, under /<robot>/.
 struct RobotTopics {
   std::string name;
@@ -80,13 +109,13 @@ struct RobotTopics {
   std::vector<ros::Publisher> sonar;  ///< per transducer
   int last_role = -1;                 ///< the role last published (MAVs), -1: none yet
   // Driven from outside: its command subscription, the last command's simulation time (s; -1:
-  // none yet), the goal last published (none: NaN), and the commands turned away.
+  // none yet), the goal last published (none: NaN), the commands taken and turned away.
   bool external = false;
   ros::Subscriber command;
   ros::Publisher goal;
   double command_time = -1.0;
   Eigen::Vector2d last_goal = Eigen::Vector2d::Constant(std::nan(""));
-  long rejected_invalid = 0, rejected_oversized = 0;
+  long commands = 0, rejected_invalid = 0, rejected_oversized = 0;
   Eigen::Isometry3d last_pose = Eigen::Isometry3d::Identity();    ///< in its odom frame
   Eigen::Isometry3d last_truth = Eigen::Isometry3d::Identity();   ///< in map
   Eigen::Isometry3d map_to_odom = Eigen::Isometry3d::Identity();  ///< MAVs: moved by fixes
@@ -125,7 +154,7 @@ class Bridge final : public RunExtension {
       const sensors::SensorSet& set = agent->spec().sensors;
       topics.odom = advertise<nav_msgs::Odometry>(ns + "odom", 50);
       if (!topics.mav) {
-        topics.scan = advertise<sensors_msgs_scan>(ns + "scan", 10);
+        topics.scan = advertise<sensor_msgs::LaserScan>(ns + "scan", 10);
         for (const auto& other : agents) {
           if (other->kind() != robots::RobotKind::Mav) continue;
           topics.marker_pose.push_back(
@@ -230,7 +259,7 @@ class Bridge final : public RunExtension {
     nlohmann::json external = nlohmann::json::object();
     for (const RobotTopics& topics : robots_) {
       if (!topics.external) continue;
-      external[topics.name] = {{"commands", commands_[topics.name]},
+      external[topics.name] = {{"commands", topics.commands},
                                {"rejected_invalid", topics.rejected_invalid},
                                {"rejected_oversized", topics.rejected_oversized}};
     }
@@ -246,8 +275,6 @@ class Bridge final : public RunExtension {
   }
 
  private:
-  using sensors_msgs_scan = sensor_msgs::LaserScan;
-
   // Joins the ROS master named by ROS_MASTER_URI (waiting up to --wait-master for it) as an
   // anonymous node, and advertises the global topics.
   void connect() {
@@ -322,7 +349,7 @@ class Bridge final : public RunExtension {
     exploration_->commandExternal(static_cast<int>(i),
                                   robots::DriveCommand{twist.linear.x, twist.angular.z});
     topics.command_time = exploration_->simTime();
-    ++commands_[topics.name];
+    ++topics.commands;
   }
 
   // A body-frame twist from two poses `dt` s apart.
@@ -387,6 +414,13 @@ class Bridge final : public RunExtension {
         if (moved)
           ground.twist.twist = twistBetween(topics.last_truth, truth, now - topics.last_pose_time);
         publish(topics.ground_truth, "/" + topics.name + "/ground_truth/odom", ground);
+        const int role = agent.state().role == robots::MavRole::Active ? 1 : 0;
+        if (role != topics.last_role) {
+          topics.last_role = role;
+          std_msgs::String text;
+          text.data = role == 1 ? "active" : "passive";
+          publish(topics.role, "/" + topics.name + "/role", text);
+        }
       }
       topics.last_pose = in_odom;
       topics.last_truth = truth;
@@ -404,15 +438,6 @@ class Bridge final : public RunExtension {
           message.pose.position.y = goal.y();
           message.pose.orientation.w = 1.0;
           publish(topics.goal, "/" + topics.name + "/goal", message);
-        }
-      }
-      if (topics.mav) {
-        const int role = agent.state().role == robots::MavRole::Active ? 1 : 0;
-        if (role != topics.last_role) {
-          topics.last_role = role;
-          std_msgs::String text;
-          text.data = role == 1 ? "active" : "passive";
-          publish(topics.role, "/" + topics.name + "/role", text);
         }
       }
     }
@@ -539,7 +564,7 @@ class Bridge final : public RunExtension {
     publish(allocation_, "/allocation", plan);
   }
 
-  // /aerial_cloud: the team's aerial map's points (map frame), when it grew or shrank.
+  // /aerial_cloud: the team's aerial map's points (map frame), when they changed.
   void publishAerialIfChanged(const ros::Time& stamp) {
     const std::vector<Eigen::Vector3f>& points = exploration_->map().aerial().points();
     // Points change in place too: a hash (FNV-1a) of them tells a change.
@@ -550,27 +575,7 @@ class Bridge final : public RunExtension {
     if (aerial_published_ && hash == aerial_hash_) return;
     aerial_published_ = true;
     aerial_hash_ = hash;
-    sensor_msgs::PointCloud2 message;
-    message.header.stamp = stamp;
-    message.header.frame_id = "map";
-    sensor_msgs::PointCloud2Modifier modifier(message);
-    modifier.setPointCloud2FieldsByString(1, "xyz");
-    modifier.resize(points.size());
-    message.height = 1;
-    message.width = static_cast<std::uint32_t>(points.size());
-    message.is_dense = true;
-    if (points.empty()) {  // (the iterators need a point to point at)
-      publish(aerial_, "/aerial_cloud", message);
-      return;
-    }
-    sensor_msgs::PointCloud2Iterator<float> x(message, "x"), y(message, "y"), z(message, "z");
-    for (const Eigen::Vector3f& p : points) {
-      *x = p.x();
-      *y = p.y();
-      *z = p.z();
-      ++x, ++y, ++z;
-    }
-    publish(aerial_, "/aerial_cloud", message);
+    publish(aerial_, "/aerial_cloud", xyzCloud(points, "map", stamp));
   }
 
   void onMeasurement(const robots::Measurement& measurement) {
@@ -593,8 +598,7 @@ class Bridge final : public RunExtension {
       // scan reads range_max) is +Inf.
       message.ranges.reserve(scan->ranges.size());
       for (const double range : scan->ranges)
-        message.ranges.push_back(range >= scan->range_max ? std::numeric_limits<float>::infinity()
-                                                          : static_cast<float>(range));
+        message.ranges.push_back(rangeOrInfinity(range, scan->range_max));
       publish(topics.scan, ns + "scan", message);
     } else if (const auto* detection = std::get_if<sensors::MarkerDetection>(&measurement.data)) {
       if (!detection->detected || detection->id < 0 ||
@@ -627,34 +631,12 @@ class Bridge final : public RunExtension {
         message.field_of_view = static_cast<float>(params.beam_width);
         message.min_range = static_cast<float>(sonar->range_min);
         message.max_range = static_cast<float>(sonar->range_max);
-        // REP 117: no echo within range is +Inf.
-        message.range = sonar->ranges[k] >= sonar->range_max
-                            ? std::numeric_limits<float>::infinity()
-                            : static_cast<float>(sonar->ranges[k]);
+        message.range = rangeOrInfinity(sonar->ranges[k], sonar->range_max);  // no echo: +Inf
         publish(topics.sonar[k], ns + "sonar/" + std::to_string(k), message);
       }
     } else if (const auto* cloud = std::get_if<sensors::DepthCloud>(&measurement.data)) {
-      sensor_msgs::PointCloud2 message;
-      message.header.stamp = stamp;
-      message.header.frame_id = topics.name + "/depth_optical";
-      sensor_msgs::PointCloud2Modifier modifier(message);
-      modifier.setPointCloud2FieldsByString(1, "xyz");
-      modifier.resize(cloud->points.size());
-      message.height = 1;
-      message.width = static_cast<std::uint32_t>(cloud->points.size());
-      message.is_dense = true;
-      if (cloud->points.empty()) {  // (the iterators need a point to point at)
-        publish(topics.depth_points, ns + "depth/points", message);
-        return;
-      }
-      sensor_msgs::PointCloud2Iterator<float> x(message, "x"), y(message, "y"), z(message, "z");
-      for (const Eigen::Vector3d& point : cloud->points) {
-        *x = static_cast<float>(point.x());
-        *y = static_cast<float>(point.y());
-        *z = static_cast<float>(point.z());
-        ++x, ++y, ++z;
-      }
-      publish(topics.depth_points, ns + "depth/points", message);
+      publish(topics.depth_points, ns + "depth/points",
+              xyzCloud(cloud->points, topics.name + "/depth_optical", stamp));
     }
   }
 
@@ -664,7 +646,6 @@ class Bridge final : public RunExtension {
   std::vector<RobotTopics> robots_;
   std::vector<std::string> marker_names_;  ///< per marker id: the MAV that carries it
   std::map<std::string, long> published_;  ///< messages per topic
-  std::map<std::string, long> commands_;   ///< commands taken, per external robot
   planner::Exploration* exploration_ = nullptr;
   std::chrono::steady_clock::time_point wall_start_;
   double next_pose_ = 0.0, next_map_ = 0.0;

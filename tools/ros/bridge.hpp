@@ -29,8 +29,8 @@ struct BridgeOptions {
   double wait_master = 0.0;
 };
 
-/// The bridge as a run's extension. Connects to the ROS master named by ROS_MASTER_URI when made
-/// (no master: an InputError naming it).
+/// The bridge as a run's extension. Connects to the ROS master named by ROS_MASTER_URI once the
+/// run's input is checked (RunExtension::check; no master: an InputError naming it).
 std::unique_ptr<RunExtension> makeBridge(const BridgeOptions& options);
 
 }  // namespace ugvmav::tools::ros_bridge

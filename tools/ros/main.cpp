@@ -4,13 +4,11 @@
 
 #include <CLI/CLI.hpp>
 #include <cmath>
-#include <iostream>
 #include <memory>
 
 #include "tools/cli/cli_common.hpp"
 #include "tools/cli/run_command.hpp"
 #include "tools/ros/bridge.hpp"
-#include "world/scene.hpp"
 
 int main(int argc, char** argv) {
   using namespace ugvmav;
@@ -39,7 +37,7 @@ int main(int argc, char** argv) {
     const int code = app.exit(parse_error);
     return code == 0 ? 0 : tools::kExitBadInput;
   }
-  try {
+  return tools::exitCodeOf("ugvmav ros", [&] {
     if (max_rate && app.count("--rate") > 0)
       throw tools::InputError("--rate and --max-rate: give one of them");
     if (max_rate) bridge.rate = 0.0;
@@ -52,14 +50,5 @@ int main(int argc, char** argv) {
           fmt::format("--rate: must lie in [0.001, 1e6] simulated s per s ({:g})", bridge.rate));
     std::unique_ptr<tools::RunExtension> extension = tools::ros_bridge::makeBridge(bridge);
     return tools::runRun(run, extension.get());
-  } catch (const world::SceneError& scene_error) {
-    std::cerr << scene_error.what() << "\n";
-    return tools::kExitBadInput;
-  } catch (const tools::InputError& input_error) {
-    std::cerr << "ugvmav ros: " << input_error.what() << "\n";
-    return tools::kExitBadInput;
-  } catch (const std::exception& failure) {
-    std::cerr << "ugvmav ros: " << failure.what() << "\n";
-    return tools::kExitFailure;
-  }
+  });
 }
