@@ -72,7 +72,7 @@ endif()
 # Found, the ROS bridge `ugvmav_ros` (tools/ros/, the only place with ROS types) is built and
 # tested; not found, the rest builds as before.
 pkg_check_modules(ROS1 QUIET IMPORTED_TARGET roscpp std_msgs rosgraph_msgs sensor_msgs nav_msgs
-                  geometry_msgs visualization_msgs tf2_msgs)
+                  geometry_msgs visualization_msgs tf2_msgs diagnostic_msgs)
 if(ROS1_FOUND)
   set(UGVMAV_HAVE_ROS ON)
   message(STATUS "ROS 1 found (roscpp ${ROS1_roscpp_VERSION}): building the ROS bridge ugvmav_ros")

@@ -71,6 +71,7 @@ Exploration::Exploration(world::Scene scene, const sensors::SensorConfig& sensor
   for (std::size_t i = 0; i < agents; ++i) partners.push_back(fleet_->agents()[i]->state().partner);
   tasks_.resize(agents);
   rejoin_tried_.assign(agents, -std::numeric_limits<double>::infinity());
+  lost_.assign(agents, 0);
   // The truth F and A over the map's cells.
   const OccupancyGrid& grid = map->grid();
   const world::GroundTruth truth =
@@ -144,7 +145,8 @@ void Exploration::observe(const robots::Measurement& measurement) {
   if (const auto* scan = std::get_if<sensors::LaserScan>(&measurement.data)) {
     // UGV poses are known (the paper's assumption; planner.pose_noise perturbs them).
     integrate = [map, observed, scan = *scan,
-                 X_WS = sensors::lrfPose(agent.pose(), agent.lrf().params())] {
+                 X_WS = sensors::lrfPose(measurement.body_pose.value_or(agent.pose()),
+                                         agent.lrf().params())] {
       map->addScan(scan, X_WS, observed);
     };
   } else if (const auto* sonar = std::get_if<sensors::SonarReading>(&measurement.data)) {
@@ -330,11 +332,41 @@ void Exploration::rejoinLostFollowers() {
   }
 }
 
+std::vector<int> Exploration::planningMembers(const std::vector<int>& members) const {
+  std::vector<int> taking_part;
+  for (const int member : members) {
+    const robots::Agent& agent = *fleet_->agents()[static_cast<std::size_t>(member)];
+    if (lost_[static_cast<std::size_t>(member)] != 0) continue;
+    if (agent.kind() == robots::RobotKind::Mav && agent.state().role == robots::MavRole::Passive &&
+        agent.state().partner >= 0 && lost_[static_cast<std::size_t>(agent.state().partner)] != 0)
+      continue;
+    taking_part.push_back(member);
+  }
+  return taking_part;
+}
+
+void Exploration::makeReal(int agent) {
+  fleet_->makeReal(static_cast<std::size_t>(agent));
+  setLost(agent, true);
+}
+
+void Exploration::setLost(int agent, bool lost) {
+  const std::size_t i = static_cast<std::size_t>(agent);
+  if ((lost_[i] != 0) == lost) return;
+  lost_[i] = lost ? 1 : 0;
+  Team& team = teams_->teamOf(agent);
+  team.someone_freed = true;
+  if (!lost) return;
+  Task& task = tasks_[i];
+  if (task.kind == Task::Kind::Drive) fleet_->driveTo(agent, {});
+  task.kind = Task::Kind::None;
+}
+
 bool Exploration::planningDue(const Team& team) const {
   const double now = fleet_->time();
   if (now + 1e-9 < team.next_plan_time) return false;
   bool any_free = false, all_free = true;
-  for (const int i : team.members) {
+  for (const int i : planningMembers(team.members)) {
     const bool free = tasks_[static_cast<std::size_t>(i)].kind == Task::Kind::None;
     any_free = any_free || free;
     all_free = all_free && free;
@@ -368,7 +400,7 @@ void Exploration::plan(Team& team) {
 
   // The free agents form the instance (all of them when replanning after all arrived).
   const std::vector<int> fleet_of =
-      team.done ? std::vector<int>{} : freeAgents(*fleet_, tasks_, team.members);
+      team.done ? std::vector<int>{} : freeAgents(*fleet_, tasks_, planningMembers(team.members));
   const std::vector<AllocationAgent> agents = allocationAgents(*fleet_, fleet_of, positions.of);
   TeamAllocation allocated = allocate(map, offered, agents, config_, sensors_.defaults.marker,
                                       world::kMavDimensions.height, record, fleet_->threadPool());

@@ -113,6 +113,21 @@ class Exploration {
   void commandExternal(int agent, const robots::DriveCommand& command) {
     fleet_->commandExternal(static_cast<std::size_t>(agent), command);
   }
+  /// Agent `agent` (a UGV) is a real robot from now on (robots::Fleet::makeReal): it is placed by
+  /// placeReal, its data come in by publishReal, and it starts lost (setLost) until it reports.
+  void makeReal(int agent);
+  /// Puts real agent `agent` at a floor position (world, m) and yaw (rad).
+  void placeReal(int agent, const Eigen::Vector2d& position, double yaw) {
+    fleet_->placeReal(static_cast<std::size_t>(agent), position, yaw);
+  }
+  /// A real robot's measurement (its body_pose set: where it was taken from), mapped as the
+  /// simulated robots' are.
+  void publishReal(const robots::Measurement& measurement) { fleet_->publishReal(measurement); }
+  /// Marks agent `agent` lost (its data stopped: its task is dropped, without a failure of its
+  /// target, and its team plans without it, and without a passive MAV that follows it) or back.
+  void setLost(int agent, bool lost);
+  /// Whether agent `agent` is lost now.
+  bool isLost(int agent) const { return lost_[static_cast<std::size_t>(agent)] != 0; }
   /// Calls `observer` with every measurement the fleet publishes, after the exploration's own use
   /// of it (in publishing order, on the main thread).
   void onMeasurement(std::function<void(const robots::Measurement&)> observer) {
@@ -186,6 +201,9 @@ class Exploration {
   void finishIteration(IterationRecord record, const TeamAllocation& allocated,
                        const FrontierSet& offered);
   bool planningDue(const Team& team) const;
+  /// The members that take part in planning: all but the lost agents and the passive MAVs that
+  /// follow a lost UGV.
+  std::vector<int> planningMembers(const std::vector<int>& members) const;
   /// Frees the agents that arrived, got stuck or ran out of time (every physics step).
   void updateTasks();
   /// Sends each passive MAV at flight altitude that lost its UGV (farther than
@@ -206,6 +224,7 @@ class Exploration {
   std::unique_ptr<RunRecorder> recorder_;
   std::vector<Task> tasks_;  ///< per agent
   std::vector<double> rejoin_tried_;  ///< per agent: s of its last rejoin attempt (-inf: none)
+  std::vector<char> lost_;            ///< per agent: lost (setLost)
   std::vector<IterationObserver> observers_;
   FrontierSet last_frontiers_;
   bool completed_ = false;  ///< no team has a candidate left

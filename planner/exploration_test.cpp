@@ -307,3 +307,36 @@ TEST_CASE("a run out of candidates below the coverage it needs is exhausted, not
   CHECK(metrics.sim_time < 600.0);
   CHECK(std::string(planner::toString(reason)) == "exhausted");
 }
+
+TEST_CASE(
+    "a lost agent gets no task until it is back, and a real UGV that never reports stays out") {
+  Run run(world::parseScene(kHall, "hall.yaml", "."), 600.0);
+  planner::Exploration& exploration = *run.exploration;
+  const int ugv3 = exploration.fleet().find("ugv3"), ugv4 = exploration.fleet().find("ugv4");
+  exploration.makeReal(ugv3);  // no data ever come: lost from the start
+  CHECK(exploration.isLost(ugv3));
+  bool ugv3_driven = false, ugv4_driven_while_lost = false, ugv4_driven_after = false;
+  const auto following = [&](int agent) {
+    return exploration.fleet().agents()[static_cast<std::size_t>(agent)]->follower().status() ==
+           ugvmav::robots::FollowStatus::Following;
+  };
+  const planner::StopReason reason = exploration.run([&] {
+    const double now = exploration.simTime();
+    if (now >= 5.0 && now < 15.0 && !exploration.isLost(ugv4)) exploration.setLost(ugv4, true);
+    if (now >= 15.0 && exploration.isLost(ugv4)) exploration.setLost(ugv4, false);
+    ugv3_driven = ugv3_driven || following(ugv3);
+    if (exploration.isLost(ugv4)) {
+      ugv4_driven_while_lost = ugv4_driven_while_lost || following(ugv4);
+    } else if (now >= 15.0) {
+      ugv4_driven_after = ugv4_driven_after || following(ugv4);
+    }
+    return false;
+  });
+  const planner::ExplorationMetrics metrics = exploration.metrics();
+  INFO("sim time " << metrics.sim_time << " F " << metrics.quality.coverage_F);
+  CHECK_FALSE(ugv3_driven);
+  CHECK_FALSE(ugv4_driven_while_lost);
+  CHECK(ugv4_driven_after);
+  CHECK(reason == planner::StopReason::Completed);
+  CHECK(metrics.violations == 0);
+}

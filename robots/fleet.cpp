@@ -367,7 +367,7 @@ void Fleet::step() {
     const bool busy = agent->kind() == RobotKind::Ugv
                           ? agent->follower_->status() == FollowStatus::Following
                           : !state.flight_path.empty() || state.role == MavRole::Passive;
-    const int yield_to = busy && !agent->external_ ? mustYield(i) : -1;
+    const int yield_to = busy && !agent->external_ && !agent->real_ ? mustYield(i) : -1;
     const bool yielding = yield_to >= 0;
     agent->yielding_to_ = yield_to;
     if (yielding) {
@@ -383,6 +383,16 @@ void Fleet::step() {
       }
     } else {
       state.waiting_since = -1.0;
+    }
+    if (agent->real_) {
+      // A real robot stands where its odometry put it (placeReal); the follower keeps track of
+      // the planner's path from there (arrival, lack of progress).
+      agent->follower_->update(agent->ugv_->position(), agent->ugv_->yaw(), time());
+      const FollowStatus status = agent->follower_->status();
+      if (status == FollowStatus::Stuck && agent->last_status_ != FollowStatus::Stuck)
+        ++state.reroutes;
+      agent->last_status_ = status;
+      continue;
     }
     if (agent->kind() == RobotKind::Ugv) {
       DriveCommand command;
@@ -723,6 +733,7 @@ void Fleet::fireSensors() {
   std::vector<std::size_t> due;  // agents with a sensor due this step
   const long step = world_.stepCount();
   for (std::size_t i = 0; i < agents_.size(); ++i) {
+    if (agents_[i]->real_) continue;  // its data come from the robot (publishReal)
     const long* periods = &sensor_period_steps_[i * kSlots];
     bool any = false;
     for (int slot = 0; slot < kSlots && !any; ++slot)
@@ -749,8 +760,32 @@ void Fleet::driveExternally(std::size_t index) {
   if (agent.kind() != RobotKind::Ugv)
     throw std::invalid_argument(agent.name() +
                                 ": only UGVs can be driven from outside so far (not MAVs)");
+  if (agent.real_)
+    throw std::invalid_argument(agent.name() + ": a real robot cannot also be driven externally");
   agent.external_ = true;
   agent.external_command_ = DriveCommand{};
+}
+
+void Fleet::makeReal(std::size_t index) {
+  Agent& agent = *agents_.at(index);
+  if (agent.kind() != RobotKind::Ugv)
+    throw std::invalid_argument(agent.name() + ": only UGVs can be real robots so far (not MAVs)");
+  if (agent.external_)
+    throw std::invalid_argument(agent.name() + ": a real robot cannot also be driven externally");
+  agent.real_ = true;
+  agent.ugv_->stop();
+}
+
+void Fleet::placeReal(std::size_t index, const Eigen::Vector2d& position, double yaw) {
+  Agent& agent = *agents_.at(index);
+  if (!agent.real_) throw std::logic_error(agent.name() + ": placeReal on a simulated robot");
+  agent.ugv_->place(position, yaw);
+}
+
+void Fleet::publishReal(const Measurement& measurement) {
+  const Agent& agent = *agents_.at(static_cast<std::size_t>(measurement.agent));
+  if (!agent.real_) throw std::logic_error(agent.name() + ": publishReal for a simulated robot");
+  for (const auto& observer : observers_) observer(measurement);
 }
 
 void Fleet::commandExternal(std::size_t index, const DriveCommand& command) {

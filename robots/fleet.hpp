@@ -45,6 +45,9 @@ struct Measurement {
   std::variant<sensors::LaserScan, sensors::MarkerDetection, sensors::SonarReading,
                sensors::DepthCloud>
       data;
+  /// The robot's body pose X_WB the data were taken from, when it is not the body's pose as the
+  /// measurement is published (a real robot's data, placed with its odometry at the stamp).
+  std::optional<Eigen::Isometry3d> body_pose;
 };
 
 /// Wall-clock time the fleet's steps spent by phase, s (for `bench run`; not part of any result).
@@ -188,6 +191,7 @@ class Agent {
   int yielding_to_ = -1;      ///< the agent it yields to now, -1 none
   FollowStatus last_status_ = FollowStatus::Idle;
   bool external_ = false;          ///< driven from outside (Fleet::driveExternally)
+  bool real_ = false;              ///< a real robot (Fleet::makeReal)
   DriveCommand external_command_;  ///< what it was last asked from outside
 };
 
@@ -207,6 +211,19 @@ class Fleet {
   /// The command (m/s forward, rad/s counter-clockwise) externally driven UGV `index` follows
   /// from the next step on.
   void commandExternal(std::size_t index, const DriveCommand& command);
+  /// From now on UGV `index` is a real robot (hardware in the loop): its simulated sensors are
+  /// off, its body stands where placeReal puts it (the other robots sense it there), its path
+  /// follower tracks the planner's path from there (arrival, lack of progress), and what it
+  /// measures comes in through publishReal. A MAV, or a robot driven externally:
+  /// std::invalid_argument.
+  void makeReal(std::size_t index);
+  /// Whether agent `index` is a real robot.
+  bool isReal(std::size_t index) const { return agents_.at(index)->real_; }
+  /// Puts real UGV `index`'s body at a floor position (world, m) and yaw (rad), at rest.
+  void placeReal(std::size_t index, const Eigen::Vector2d& position, double yaw);
+  /// Hands a real robot's measurement to the observers as the fleet's own measurements are
+  /// (its agent must be real: else std::logic_error).
+  void publishReal(const Measurement& measurement);
   /// Measures the sensors of different agents on `threads` threads (>= 1; the results are the
   /// same on any number).
   void setThreads(int threads);

@@ -221,3 +221,60 @@ TEST_CASE("a MAV's pose estimate drifts out of sight of the UGVs and is fixed on
   CHECK(error() < 0.1);
   CHECK(setup.fleet.collisions().empty());
 }
+
+TEST_CASE(
+    "a real UGV measures nothing itself, stands where it is placed, and its data reach the "
+    "observers") {
+  Setup setup;
+  const int ugv1 = setup.fleet.find("ugv1"), ugv2 = setup.fleet.find("ugv2");
+  const int mav1 = setup.fleet.find("mav1");
+  CHECK_THROWS_AS(setup.fleet.makeReal(static_cast<std::size_t>(mav1)), std::invalid_argument);
+  CHECK_THROWS_AS(setup.fleet.placeReal(static_cast<std::size_t>(ugv1), {1.0, 1.0}, 0.0),
+                  std::logic_error);
+  setup.fleet.makeReal(static_cast<std::size_t>(ugv1));
+  CHECK(setup.fleet.isReal(static_cast<std::size_t>(ugv1)));
+  CHECK_THROWS_AS(setup.fleet.driveExternally(static_cast<std::size_t>(ugv1)),
+                  std::invalid_argument);
+  std::map<int, int> scans;  // per agent
+  std::vector<robots::Measurement> seen;
+  setup.fleet.onMeasurement([&](const robots::Measurement& measurement) {
+    if (std::holds_alternative<sensors::LaserScan>(measurement.data)) ++scans[measurement.agent];
+    seen.push_back(measurement);
+  });
+  const Eigen::Vector2d start = setup.fleet.agents()[ugv1]->ugvBody().position();
+  const Eigen::Vector2d moved = start + Eigen::Vector2d(0.3, 0.1);
+  setup.fleet.placeReal(static_cast<std::size_t>(ugv1), moved, 0.5);
+  setup.fleet.run(1.0);
+  CHECK(scans[ugv1] == 0);
+  CHECK(scans[ugv2] >= 9);
+  // It stays where it was put, at rest (no controller drives it).
+  CHECK((setup.fleet.agents()[ugv1]->ugvBody().position() - moved).norm() < 1e-3);
+  CHECK(setup.fleet.agents()[ugv1]->ugvBody().yaw() == Approx(0.5).margin(1e-3));
+  robots::Measurement measurement;
+  measurement.stamp = setup.fleet.time();
+  measurement.agent = ugv1;
+  measurement.data = sensors::LaserScan{};
+  measurement.body_pose = Eigen::Isometry3d::Identity();
+  setup.fleet.publishReal(measurement);
+  CHECK(scans[ugv1] == 1);
+  CHECK(seen.back().body_pose.has_value());
+  measurement.agent = ugv2;
+  CHECK_THROWS_AS(setup.fleet.publishReal(measurement), std::logic_error);
+}
+
+TEST_CASE("an externally driven UGV follows the commands it is given, and a MAV cannot be") {
+  Setup setup;
+  const int ugv1 = setup.fleet.find("ugv1"), mav1 = setup.fleet.find("mav1");
+  CHECK_THROWS_AS(setup.fleet.driveExternally(static_cast<std::size_t>(mav1)),
+                  std::invalid_argument);
+  CHECK_THROWS_AS(setup.fleet.commandExternal(static_cast<std::size_t>(ugv1), {0.0, 0.5}),
+                  std::logic_error);
+  setup.fleet.driveExternally(static_cast<std::size_t>(ugv1));
+  CHECK_THROWS_AS(setup.fleet.makeReal(static_cast<std::size_t>(ugv1)), std::invalid_argument);
+  const double yaw = setup.fleet.agents()[ugv1]->ugvBody().yaw();
+  setup.fleet.run(0.5);  // no command yet: it stands
+  CHECK(setup.fleet.agents()[ugv1]->ugvBody().yaw() == Approx(yaw).margin(1e-3));
+  setup.fleet.commandExternal(static_cast<std::size_t>(ugv1), {0.0, 0.5});  // turn on the spot
+  setup.fleet.run(2.0);
+  CHECK(std::remainder(setup.fleet.agents()[ugv1]->ugvBody().yaw() - yaw, 2.0 * M_PI) > 0.6);
+}

@@ -59,6 +59,17 @@ void UgvBody::stop() {
   body_->setAngularVelocity(btVector3(0, 0, 0));
 }
 
+void UgvBody::place(const Eigen::Vector2d& position, double yaw) {
+  stop();
+  btTransform transform = body_->getWorldTransform();
+  transform.setOrigin(btVector3(static_cast<btScalar>(position.x()),
+                                static_cast<btScalar>(position.y()), transform.getOrigin().z()));
+  transform.setRotation(btQuaternion(btVector3(0, 0, 1), static_cast<btScalar>(yaw)));
+  body_->setWorldTransform(transform);
+  if (body_->getMotionState() != nullptr) body_->getMotionState()->setWorldTransform(transform);
+  body_->setLinearVelocity(btVector3(0, 0, 0));
+}
+
 void UgvBody::applyControl(double dt) {
   speed_ = towards(speed_, desired_speed_, params_.max_acceleration * dt);
   turn_rate_ = towards(turn_rate_, desired_turn_rate_, params_.max_angular_acceleration * dt);

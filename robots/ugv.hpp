@@ -50,6 +50,9 @@ class UgvBody {
   void command(double speed, double turn_rate);
   /// Stops at once (after a collision): desired and current speeds become zero.
   void stop();
+  /// Puts the body at a floor position (world, m) with a yaw (rad), at rest (a real robot's
+  /// reported pose, hardware in the loop).
+  void place(const Eigen::Vector2d& position, double yaw);
   /// Before each physics step of `dt` s: moves the current speeds towards the desired ones
   /// within the acceleration limits and hands them to the body.
   void applyControl(double dt);

@@ -13,6 +13,13 @@ if(BUILD_TESTING)
                    $<TARGET_FILE:ugvmav_ros> ${PROJECT_SOURCE_DIR}/assets/scenes/office_1.yaml
                    ${CMAKE_CURRENT_BINARY_DIR}/ros_bridge_test)
   set_tests_properties(ros_bridge_test PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+  # Hardware in the loop (the test plays a real UGV in a hall of baffled bays; bad messages,
+  # lost and back) and a restart of the master mid-run.
+  add_test(NAME ros_hil_test
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/ros_hil_test.py
+                   $<TARGET_FILE:ugvmav_ros> ${PROJECT_SOURCE_DIR}/tests/scenes/hil_room.yaml
+                   ${CMAKE_CURRENT_BINARY_DIR}/ros_hil_test)
+  set_tests_properties(ros_hil_test PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
   # `ugvmav ros` hands its arguments to the bridge.
   add_test(NAME ros_command_test COMMAND ugvmav ros --help)
   set_tests_properties(ros_command_test PROPERTIES PASS_REGULAR_EXPRESSION "publishing the clock")

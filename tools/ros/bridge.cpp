@@ -1,6 +1,7 @@
 // The ROS 1 bridge: see bridge.hpp. The only file with ROS types.
 #include "tools/ros/bridge.hpp"
 
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <fmt/format.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/TransformStamped.h>
@@ -8,6 +9,7 @@
 #include <nav_msgs/OccupancyGrid.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
+#include <ros/xmlrpc_manager.h>
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/LaserScan.h>
 #include <sensor_msgs/PointCloud2.h>
@@ -18,14 +20,17 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <deque>
 #include <iostream>
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <regex>
+#include <set>
 #include <thread>
 #include <variant>
 #include <vector>
@@ -100,6 +105,24 @@ sensor_msgs::PointCloud2 xyzCloud(const std::vector<Point>& points, const std::s
   return message;
 }
 
+// A frame name without its leading '/' (tf2 names have none; old tf ones may).
+std::string bareFrame(const std::string& frame) {
+  return !frame.empty() && frame.front() == '/' ? frame.substr(1) : frame;
+}
+
+// A real robot's pose on the floor at a stamp (from its odometry): world, m, rad, simulated s.
+struct FloorPose {
+  double stamp = 0.0;
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();
+  double yaw = 0.0;
+  Eigen::Isometry3d isometry() const {
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.translate(Eigen::Vector3d(position.x(), position.y(), 0.0));
+    pose.rotate(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
+    return pose;
+  }
+};
+
 // The publishers of one robot, under /<robot>/.
 struct RobotTopics {
   std::string name;
@@ -121,6 +144,18 @@ struct RobotTopics {
   Eigen::Isometry3d map_to_odom = Eigen::Isometry3d::Identity();  ///< MAVs: moved by fixes
   int last_fixes = 0;                                             ///< MAVs: marker fixes seen
   double last_pose_time = -1.0;
+  // A real robot (hardware in the loop): its odometry and scan subscriptions, its poses of the
+  // last 2 s (by stamp), when its last odometry came (simulated s; -1: never), whether its body
+  // is due to be moved, its scans waiting to be mapped, what it sent, and its lost episodes
+  // (start, end; end NaN while lost).
+  bool real = false;
+  ros::Subscriber real_odom, real_scan;
+  std::deque<FloorPose> odoms;
+  double odom_received = -1.0;
+  bool place_due = false;
+  std::vector<std::pair<double, sensors::LaserScan>> pending_scans;
+  long odoms_taken = 0, scans_mapped = 0;
+  std::vector<std::pair<double, double>> lost_episodes;
 };
 
 class Bridge final : public RunExtension {
@@ -138,6 +173,21 @@ class Bridge final : public RunExtension {
         throw InputError("--external: " + name +
                          " is a MAV; only UGVs can be driven from outside so far");
     }
+    std::set<std::string> real;
+    for (const std::string& name : options_.hil) {
+      const world::RobotSpec* robot = loaded.scene.findRobot(name);
+      if (robot == nullptr) throw InputError("--hil: '" + name + "' is not a robot of the scene");
+      if (robot->type != world::RobotType::Ugv)
+        throw InputError("--hil: " + name + " is a MAV; only UGVs can be real robots so far");
+      if (std::find(options_.external.begin(), options_.external.end(), name) !=
+          options_.external.end())
+        throw InputError("--hil and --external: " + name + " is given to both");
+      if (!real.insert(name).second) throw InputError("--hil: " + name + " is named twice");
+    }
+    if (!options_.hil.empty() && options_.rate <= 0.0)
+      throw InputError(
+          "--max-rate: a run with real robots (--hil) is paced to the wall clock; give --rate "
+          "(1 for real robots)");
     connect();
   }
   void attach(planner::Exploration& exploration, const LoadedScene&) override {
@@ -149,9 +199,19 @@ class Bridge final : public RunExtension {
       RobotTopics topics;
       topics.name = agent->name();
       topics.mav = agent->kind() == robots::RobotKind::Mav;
+      topics.real =
+          std::find(options_.hil.begin(), options_.hil.end(), topics.name) != options_.hil.end();
       const std::string ns = "/" + topics.name + "/";
       const std::string base = topics.name + "/base_link";
       const sensors::SensorSet& set = agent->spec().sensors;
+      if (topics.real) {
+        // A real robot publishes its own odometry, scans and frames; the bridge takes its odom
+        // frame as the map frame (a UGV's pose is known, the paper's assumption).
+        statics.transforms.push_back(
+            transformMessage(Eigen::Isometry3d::Identity(), "map", topics.name + "/odom", start));
+        robots_.push_back(std::move(topics));
+        continue;
+      }
       topics.odom = advertise<nav_msgs::Odometry>(ns + "odom", 50);
       if (!topics.mav) {
         topics.scan = advertise<sensor_msgs::LaserScan>(ns + "scan", 10);
@@ -196,11 +256,18 @@ class Bridge final : public RunExtension {
         topics.external = true;
         exploration.driveExternally(static_cast<int>(i));
         topics.goal = advertise<geometry_msgs::PoseStamped>("/" + name + "/goal", 1, true);
-        topics.command = node_->subscribe<geometry_msgs::Twist>(
-            "/" + name + "/cmd_vel", 10,
-            [this, i](const geometry_msgs::Twist::ConstPtr& twist) { onCommand(i, *twist); });
       }
     }
+    for (std::size_t i = 0; i < robots_.size(); ++i) {
+      if (!robots_[i].real) continue;
+      exploration.makeReal(static_cast<int>(i));  // lost until its odometry comes
+      robots_[i].lost_episodes.emplace_back(exploration.simTime(), std::nan(""));
+      robots_[i].goal =
+          advertise<geometry_msgs::PoseStamped>("/" + robots_[i].name + "/goal", 1, true);
+    }
+    subscribe();
+    // A real robot's drivers stamp their data with this run's /clock.
+    if (!options_.hil.empty()) ros::param::set("/use_sim_time", true);
     publish(tf_static_, "/tf_static", statics);
     exploration.onMeasurement(
         [this](const robots::Measurement& measurement) { onMeasurement(measurement); });
@@ -214,8 +281,10 @@ class Bridge final : public RunExtension {
 
   void afterStep() override {
     const double now = exploration_->simTime();
-    // Commands that came in since the last step take effect from the next one on.
+    // Commands and real robots' data that came in since the last step take effect from the next
+    // one on.
     ros::spinOnce();
+    takeRealData(now);
     for (std::size_t i = 0; i < robots_.size(); ++i) {
       RobotTopics& topics = robots_[i];
       if (!topics.external) continue;
@@ -237,6 +306,11 @@ class Bridge final : public RunExtension {
       publishMapIfChanged(stamp);
       publishAerialIfChanged(stamp);
     }
+    if (now + 1e-9 >= next_diagnostics_) {
+      next_diagnostics_ = now + options_.diagnostics_period;
+      publishDiagnostics(stamp);
+    }
+    checkMaster();
     if (options_.rate > 0.0) {
       const auto due =
           wall_start_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
@@ -263,11 +337,38 @@ class Bridge final : public RunExtension {
                                {"rejected_invalid", topics.rejected_invalid},
                                {"rejected_oversized", topics.rejected_oversized}};
     }
+    nlohmann::json real = nlohmann::json::object();
+    const double end = exploration_->simTime();
+    for (const RobotTopics& topics : robots_) {
+      if (!topics.real) continue;
+      nlohmann::json episodes = nlohmann::json::array();
+      double lost_time = 0.0;
+      for (const auto& [from, to] : topics.lost_episodes) {
+        episodes.push_back({{"from", from},
+                            {"to", std::isnan(to) ? nlohmann::json(nullptr) : nlohmann::json(to)}});
+        lost_time += (std::isnan(to) ? end : to) - from;
+      }
+      real[topics.name] = {{"odometry_messages", topics.odoms_taken},
+                           {"scans_mapped", topics.scans_mapped},
+                           {"lost", episodes},
+                           {"lost_time", lost_time}};
+    }
+    nlohmann::json received = nlohmann::json::object();
+    for (const auto& [topic, count] : received_) received[topic] = count;
+    nlohmann::json dropped = nlohmann::json::object();
+    for (const auto& [topic, reasons] : dropped_) {
+      for (const auto& [reason, count] : reasons) dropped[topic][reason] = count;
+    }
     summary["ros"] = {
         {"master", ros::master::getURI()},
         {"rate", options_.rate > 0.0 ? nlohmann::json(options_.rate) : nlohmann::json("max")},
         {"published", counts},
-        {"external", external}};
+        {"received", received},
+        {"dropped", dropped},
+        {"master_lost", master_lost_},
+        {"master_reconnections", master_reconnections_},
+        {"external", external},
+        {"hil", real}};
     // What was published last (the final map and cloud) goes out on roscpp's own thread: give it
     // a moment before the node ends.
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
@@ -305,12 +406,253 @@ class Bridge final : public RunExtension {
     aerial_ = advertise<sensor_msgs::PointCloud2>("/aerial_cloud", 1, true);
     frontiers_ = advertise<visualization_msgs::MarkerArray>("/frontiers", 1, true);
     allocation_ = advertise<visualization_msgs::MarkerArray>("/allocation", 1, true);
+    diagnostics_ = advertise<diagnostic_msgs::DiagnosticArray>("/ugvmav/diagnostics", 10);
   }
 
   template <class Message>
   ros::Publisher advertise(const std::string& topic, int queue, bool latch = false) {
     published_[topic] = 0;
+    advertised_types_[topic] = ros::message_traits::datatype<Message>();
     return node_->advertise<Message>(topic, static_cast<std::uint32_t>(queue), latch);
+  }
+
+  // (Re)subscribes to what the bridge listens to: the external robots' commands, the real
+  // robots' odometry and scans. (A subscription of a topic that already has one would not
+  // register with the master again: the old one goes first.)
+  void subscribe() {
+    for (std::size_t i = 0; i < robots_.size(); ++i) {
+      RobotTopics& topics = robots_[i];
+      const std::string ns = "/" + topics.name + "/";
+      if (topics.external) {
+        topics.command.shutdown();
+        topics.command = node_->subscribe<geometry_msgs::Twist>(
+            ns + "cmd_vel", 10,
+            [this, i](const geometry_msgs::Twist::ConstPtr& twist) { onCommand(i, *twist); });
+      }
+      if (topics.real) {
+        topics.real_odom.shutdown();
+        topics.real_scan.shutdown();
+        topics.real_odom = node_->subscribe<nav_msgs::Odometry>(
+            ns + "odom", 50,
+            [this, i](const nav_msgs::Odometry::ConstPtr& odom) { onRealOdom(i, *odom); });
+        topics.real_scan = node_->subscribe<sensor_msgs::LaserScan>(
+            ns + "scan", 20,
+            [this, i](const sensor_msgs::LaserScan::ConstPtr& scan) { onRealScan(i, *scan); });
+      }
+    }
+  }
+
+  // A message on `topic` turned away for `reason` (counted for the summary and the diagnostics).
+  void drop(const std::string& topic, const std::string& reason) { ++dropped_[topic][reason]; }
+
+  // Whether a stamp (simulated s) is more than the stale limit away from the clock.
+  bool stale(const ros::Time& stamp) const {
+    const double now = exploration_->simTime();
+    return std::abs(stamp.toSec() - now) > options_.stale_limit;
+  }
+
+  // A real robot's odometry: its pose in map (its odom frame taken as map). Turned away: another
+  // frame, NaN/Inf or a non-unit orientation, a position far outside the world, a stale or
+  // out-of-order stamp.
+  void onRealOdom(std::size_t i, const nav_msgs::Odometry& odom) {
+    RobotTopics& topics = robots_[i];
+    const std::string topic = "/" + topics.name + "/odom";
+    ++received_[topic];
+    const std::string frame = bareFrame(odom.header.frame_id);
+    const std::string child = bareFrame(odom.child_frame_id);
+    if ((frame != "map" && frame != topics.name + "/odom") ||
+        (!child.empty() && child != topics.name + "/base_link"))
+      return drop(topic, "frame");
+    const geometry_msgs::Point& p = odom.pose.pose.position;
+    const geometry_msgs::Quaternion& q = odom.pose.pose.orientation;
+    const double values[7] = {p.x, p.y, p.z, q.x, q.y, q.z, q.w};
+    if (!std::all_of(std::begin(values), std::end(values),
+                     [](double value) { return std::isfinite(value); }))
+      return drop(topic, "invalid");
+    const Eigen::Quaterniond orientation(q.w, q.x, q.y, q.z);
+    if (std::abs(orientation.norm() - 1.0) > 0.01) return drop(topic, "invalid");
+    const world::Scene& scene = exploration_->scene();
+    const Eigen::Vector2d position(p.x, p.y);
+    const Eigen::Vector2d margin = Eigen::Vector2d::Constant(options_.world_margin);
+    if ((position.array() < (scene.bounds_min - margin).array()).any() ||
+        (position.array() > (scene.bounds_max + margin).array()).any())
+      return drop(topic, "outside");
+    if (stale(odom.header.stamp) ||
+        (!topics.odoms.empty() && odom.header.stamp.toSec() <= topics.odoms.back().stamp))
+      return drop(topic, "stale");
+    const Eigen::Vector3d heading = orientation.normalized() * Eigen::Vector3d::UnitX();
+    FloorPose pose;
+    pose.stamp = odom.header.stamp.toSec();
+    pose.position = position;
+    pose.yaw = std::atan2(heading.y(), heading.x());
+    topics.odoms.push_back(pose);
+    while (topics.odoms.front().stamp < pose.stamp - 2.0) topics.odoms.pop_front();
+    topics.odom_received = exploration_->simTime();
+    topics.place_due = true;
+    ++topics.odoms_taken;
+  }
+
+  // A real robot's scan, in its laser frame (mounted as the scene's LRF). Turned away: another
+  // frame, NaN/Inf or inconsistent angles and limits, a negative range, a count of ranges that
+  // does not match the angles, a stale stamp. REP 117's non-finite ranges (no return, too close,
+  // an error) and those beyond the LRF's range are misses, as the simulated LRF's are.
+  void onRealScan(std::size_t i, const sensor_msgs::LaserScan& message) {
+    RobotTopics& topics = robots_[i];
+    const std::string topic = "/" + topics.name + "/scan";
+    ++received_[topic];
+    if (bareFrame(message.header.frame_id) != topics.name + "/laser") return drop(topic, "frame");
+    const double angle_min = message.angle_min, angle_max = message.angle_max;
+    const double increment = message.angle_increment;
+    if (!std::isfinite(angle_min) || !std::isfinite(angle_max) || !std::isfinite(increment) ||
+        increment == 0.0 || (angle_max - angle_min) / increment < 0.0 ||
+        !std::isfinite(message.range_min) || !std::isfinite(message.range_max) ||
+        message.range_min < 0.0f || message.range_max <= message.range_min)
+      return drop(topic, "invalid");
+    const double beams = (angle_max - angle_min) / increment + 1.0;
+    if (message.ranges.empty() || message.ranges.size() > 100000 ||
+        std::abs(static_cast<double>(message.ranges.size()) - beams) > 1.0)
+      return drop(topic, "size");
+    for (const float range : message.ranges) {
+      if (std::isfinite(range) && range < 0.0f) return drop(topic, "invalid");
+    }
+    if (stale(message.header.stamp)) return drop(topic, "stale");
+    const robots::Agent& agent = *exploration_->fleet().agents()[i];
+    sensors::LaserScan scan;
+    scan.angle_min = angle_min;
+    scan.angle_max = angle_max;
+    scan.angle_increment = increment;
+    scan.range_min = message.range_min;
+    scan.range_max = std::min<double>(message.range_max, agent.lrf().params().range_max);
+    scan.ranges.reserve(message.ranges.size());
+    for (const float range : message.ranges) {
+      scan.ranges.push_back(std::isfinite(range) && range >= scan.range_min &&
+                                    range < scan.range_max
+                                ? static_cast<double>(range)
+                                : scan.range_max);
+    }
+    topics.pending_scans.emplace_back(message.header.stamp.toSec(), std::move(scan));
+  }
+
+  // Between two steps: each real robot's body goes to its last odometry, its scans go into the
+  // maps (placed with its odometry nearest their stamps), and a robot whose odometry stopped for
+  // the data timeout is lost (back when it comes again).
+  void takeRealData(double now) {
+    for (std::size_t i = 0; i < robots_.size(); ++i) {
+      RobotTopics& topics = robots_[i];
+      if (!topics.real) continue;
+      const int agent = static_cast<int>(i);
+      if (topics.place_due) {
+        exploration_->placeReal(agent, topics.odoms.back().position, topics.odoms.back().yaw);
+        topics.place_due = false;
+      }
+      for (auto& [stamp, scan] : topics.pending_scans) {
+        const FloorPose* nearest = nullptr;
+        for (const FloorPose& pose : topics.odoms) {
+          if (nearest == nullptr || std::abs(pose.stamp - stamp) < std::abs(nearest->stamp - stamp))
+            nearest = &pose;
+        }
+        if (nearest == nullptr || std::abs(nearest->stamp - stamp) > options_.stale_limit) {
+          drop("/" + topics.name + "/scan", "no_pose");
+          continue;
+        }
+        robots::Measurement measurement;
+        measurement.stamp = stamp;
+        measurement.agent = agent;
+        measurement.body_pose = nearest->isometry();
+        measurement.data = std::move(scan);
+        exploration_->publishReal(measurement);
+        ++topics.scans_mapped;
+      }
+      topics.pending_scans.clear();
+      const bool lost =
+          topics.odom_received < 0.0 || now - topics.odom_received > options_.data_timeout;
+      if (lost == exploration_->isLost(agent)) continue;
+      exploration_->setLost(agent, lost);
+      if (lost) {
+        topics.lost_episodes.emplace_back(now, std::nan(""));
+        std::cerr << fmt::format("ugvmav ros: {} lost at {:.1f} s (no odometry for {:g} s)\n",
+                                 topics.name, now, options_.data_timeout);
+      } else {
+        if (!topics.lost_episodes.empty()) topics.lost_episodes.back().second = now;
+        std::cerr << fmt::format("ugvmav ros: {} reports at {:.1f} s\n", topics.name, now);
+      }
+    }
+  }
+
+  // /ugvmav/diagnostics: the bridge's counts of messages received and turned away (per topic
+  // and reason), and each real robot's state (ok, lost).
+  void publishDiagnostics(const ros::Time& stamp) {
+    diagnostic_msgs::DiagnosticArray array;
+    array.header.stamp = stamp;
+    auto value = [](const std::string& key, const std::string& text) {
+      diagnostic_msgs::KeyValue pair;
+      pair.key = key;
+      pair.value = text;
+      return pair;
+    };
+    diagnostic_msgs::DiagnosticStatus bridge;
+    bridge.name = "ugvmav: bridge";
+    bridge.hardware_id = options_.node_name;
+    long dropped = 0;
+    for (const auto& [topic, count] : received_)
+      bridge.values.push_back(value("received " + topic, std::to_string(count)));
+    for (const auto& [topic, reasons] : dropped_) {
+      for (const auto& [reason, count] : reasons) {
+        bridge.values.push_back(value("dropped " + topic + " " + reason, std::to_string(count)));
+        dropped += count;
+      }
+    }
+    bridge.level = dropped > 0 ? diagnostic_msgs::DiagnosticStatus::WARN
+                               : diagnostic_msgs::DiagnosticStatus::OK;
+    bridge.message = dropped > 0 ? fmt::format("{} messages dropped", dropped) : "ok";
+    array.status.push_back(bridge);
+    for (std::size_t i = 0; i < robots_.size(); ++i) {
+      const RobotTopics& topics = robots_[i];
+      if (!topics.real) continue;
+      diagnostic_msgs::DiagnosticStatus robot;
+      robot.name = "ugvmav: " + topics.name;
+      robot.hardware_id = topics.name;
+      const bool lost = exploration_->isLost(static_cast<int>(i));
+      robot.level =
+          lost ? diagnostic_msgs::DiagnosticStatus::ERROR : diagnostic_msgs::DiagnosticStatus::OK;
+      robot.message = !lost ? "ok" : topics.odom_received < 0.0 ? "lost: no odometry yet" : "lost";
+      robot.values.push_back(value("odometry messages", std::to_string(topics.odoms_taken)));
+      robot.values.push_back(value("scans mapped", std::to_string(topics.scans_mapped)));
+      robot.values.push_back(value("lost episodes", std::to_string(topics.lost_episodes.size())));
+      array.status.push_back(robot);
+    }
+    publish(diagnostics_, "/ugvmav/diagnostics", array);
+  }
+
+  // Every master_check_period s of wall clock: a master gone leaves the run going (the topics'
+  // connections stay); a master back (restarted) gets the bridge's publishers registered again
+  // and its subscriptions made anew, as at the start.
+  void checkMaster() {
+    const auto now = std::chrono::steady_clock::now();
+    if (now < next_master_check_) return;
+    next_master_check_ = now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                   std::chrono::duration<double>(options_.master_check_period));
+    const bool up = ros::master::check();
+    if (up == master_up_) return;
+    master_up_ = up;
+    if (!up) {
+      ++master_lost_;
+      std::cerr << "ugvmav ros: the ROS master at " << ros::master::getURI()
+                << " is gone; the run goes on and reconnects when it is back\n";
+      return;
+    }
+    ++master_reconnections_;
+    XmlRpc::XmlRpcValue request, response, payload;
+    for (const auto& [topic, type] : advertised_types_) {
+      request[0] = ros::this_node::getName();
+      request[1] = topic;
+      request[2] = type;
+      request[3] = ros::XMLRPCManager::instance()->getServerURI();
+      ros::master::execute("registerPublisher", request, response, payload, false);
+    }
+    subscribe();
+    if (!options_.hil.empty()) ros::param::set("/use_sim_time", true);
+    std::cerr << "ugvmav ros: the ROS master is back; topics registered again\n";
   }
 
   template <class Message>
@@ -332,19 +674,21 @@ class Bridge final : public RunExtension {
   // used by a differential drive.
   void onCommand(std::size_t i, const geometry_msgs::Twist& twist) {
     RobotTopics& topics = robots_[i];
+    const std::string topic = "/" + topics.name + "/cmd_vel";
+    ++received_[topic];
     const double values[6] = {twist.linear.x,  twist.linear.y,  twist.linear.z,
                               twist.angular.x, twist.angular.y, twist.angular.z};
     for (const double value : values) {
       if (!std::isfinite(value)) {
         ++topics.rejected_invalid;
-        return;
+        return drop(topic, "invalid");
       }
     }
     const robots::UgvParams& limits = exploration_->fleet().agents()[i]->ugvBody().params();
     if (std::abs(twist.linear.x) > limits.max_speed + 1e-9 ||
         std::abs(twist.angular.z) > limits.max_turn_rate + 1e-9) {
       ++topics.rejected_oversized;
-      return;
+      return drop(topic, "oversized");
     }
     exploration_->commandExternal(static_cast<int>(i),
                                   robots::DriveCommand{twist.linear.x, twist.angular.z});
@@ -379,6 +723,10 @@ class Bridge final : public RunExtension {
     for (std::size_t i = 0; i < agents.size(); ++i) {
       const robots::Agent& agent = *agents[i];
       RobotTopics& topics = robots_[i];
+      if (topics.real) {  // its odometry and frames are its own
+        publishGoal(agent, topics, stamp);
+        continue;
+      }
       const Eigen::Isometry3d truth = agent.pose();
       Eigen::Isometry3d in_odom = truth;
       if (topics.mav) {
@@ -425,23 +773,25 @@ class Bridge final : public RunExtension {
       topics.last_pose = in_odom;
       topics.last_truth = truth;
       topics.last_pose_time = now;
-      if (topics.external) {
-        // The planner's goal: the end of the path it gave the robot, each time it changes.
-        const robots::PathFollower& follower = agent.follower();
-        const Eigen::Vector2d goal = follower.goal();
-        if (follower.status() == robots::FollowStatus::Following && goal != topics.last_goal) {
-          topics.last_goal = goal;
-          geometry_msgs::PoseStamped message;
-          message.header.stamp = stamp;
-          message.header.frame_id = "map";
-          message.pose.position.x = goal.x();
-          message.pose.position.y = goal.y();
-          message.pose.orientation.w = 1.0;
-          publish(topics.goal, "/" + topics.name + "/goal", message);
-        }
-      }
+      if (topics.external) publishGoal(agent, topics, stamp);
     }
     publish(tf_, "/tf", transforms);
+  }
+
+  // An external or real robot's goal: the end of the path the planner gave it, each time it
+  // changes.
+  void publishGoal(const robots::Agent& agent, RobotTopics& topics, const ros::Time& stamp) {
+    const robots::PathFollower& follower = agent.follower();
+    const Eigen::Vector2d goal = follower.goal();
+    if (follower.status() != robots::FollowStatus::Following || goal == topics.last_goal) return;
+    topics.last_goal = goal;
+    geometry_msgs::PoseStamped message;
+    message.header.stamp = stamp;
+    message.header.frame_id = "map";
+    message.pose.position.x = goal.x();
+    message.pose.position.y = goal.y();
+    message.pose.orientation.w = 1.0;
+    publish(topics.goal, "/" + topics.name + "/goal", message);
   }
 
   void publishMapIfChanged(const ros::Time& stamp) {
@@ -580,6 +930,7 @@ class Bridge final : public RunExtension {
 
   void onMeasurement(const robots::Measurement& measurement) {
     RobotTopics& topics = robots_[static_cast<std::size_t>(measurement.agent)];
+    if (topics.real) return;  // its own data, on its own topics
     const robots::Agent& agent =
         *exploration_->fleet().agents()[static_cast<std::size_t>(measurement.agent)];
     const ros::Time stamp(measurement.stamp);
@@ -642,13 +993,19 @@ class Bridge final : public RunExtension {
 
   BridgeOptions options_;
   std::unique_ptr<ros::NodeHandle> node_;
-  ros::Publisher clock_, tf_, tf_static_, map_, aerial_, frontiers_, allocation_;
+  ros::Publisher clock_, tf_, tf_static_, map_, aerial_, frontiers_, allocation_, diagnostics_;
   std::vector<RobotTopics> robots_;
   std::vector<std::string> marker_names_;  ///< per marker id: the MAV that carries it
   std::map<std::string, long> published_;  ///< messages per topic
+  std::map<std::string, std::string> advertised_types_;         ///< per topic published: its type
+  std::map<std::string, long> received_;                        ///< messages per topic subscribed
+  std::map<std::string, std::map<std::string, long>> dropped_;  ///< per topic and reason
+  bool master_up_ = true;
+  long master_lost_ = 0, master_reconnections_ = 0;
+  std::chrono::steady_clock::time_point next_master_check_;
   planner::Exploration* exploration_ = nullptr;
   std::chrono::steady_clock::time_point wall_start_;
-  double next_pose_ = 0.0, next_map_ = 0.0;
+  double next_pose_ = 0.0, next_map_ = 0.0, next_diagnostics_ = 0.0;
   bool map_published_ = false, aerial_published_ = false;
   std::uint64_t aerial_hash_ = 0;
   std::uint64_t map_stamp_ = 0;

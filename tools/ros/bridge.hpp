@@ -27,6 +27,21 @@ struct BridgeOptions {
   double command_timeout = 0.5;
   /// Wall-clock seconds to wait for the ROS master at the start (0: it must be there).
   double wait_master = 0.0;
+  /// Real robots (UGVs, hardware in the loop): each one's pose comes from /<name>/odom and its
+  /// scans from /<name>/scan; the planner maps with them and sends its goals on /<name>/goal.
+  std::vector<std::string> hil;
+  /// A real robot whose odometry has stopped this long (simulated s) is lost: the team plans
+  /// without it until its odometry comes back.
+  double data_timeout = 1.0;
+  /// A message stamped more than this (simulated s) before the clock, or after it, is stale.
+  double stale_limit = 0.5;
+  /// A real robot's reported position more than this (m) outside the world's floor is refused.
+  double world_margin = 1.0;
+  /// Simulated seconds between two publications of /ugvmav/diagnostics.
+  double diagnostics_period = 1.0;
+  /// Wall-clock seconds between two looks at the ROS master (gone: the run goes on; back: the
+  /// bridge registers its topics with it again).
+  double master_check_period = 1.0;
 };
 
 /// The bridge as a run's extension. Connects to the ROS master named by ROS_MASTER_URI once the

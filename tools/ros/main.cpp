@@ -31,6 +31,16 @@ int main(int argc, char** argv) {
                  "NAME,...: these UGVs are driven from outside, on /NAME/cmd_vel "
                  "(geometry_msgs/Twist), the planner's goal going out on /NAME/goal")
       ->delimiter(',');
+  app.add_option(
+         "--hil", bridge.hil,
+         "NAME,...: these UGVs are real robots (hardware in the loop): pose from /NAME/odom, "
+         "scans from /NAME/scan, the planner's goals out on /NAME/goal; the run is paced "
+         "to the wall clock (--rate, 1 by default; --max-rate refused)")
+      ->delimiter(',');
+  app.add_option("--data-timeout", bridge.data_timeout,
+                 "Simulated seconds without odometry after which a real robot is lost (the team "
+                 "plans without it until it reports again)")
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& parse_error) {
@@ -45,6 +55,10 @@ int main(int argc, char** argv) {
           bridge.wait_master <= 86400.0))
       throw tools::InputError(
           fmt::format("--wait-master: must lie in [0, 86400] s ({:g})", bridge.wait_master));
+    if (!(std::isfinite(bridge.data_timeout) && bridge.data_timeout >= 0.05 &&
+          bridge.data_timeout <= 3600.0))
+      throw tools::InputError(
+          fmt::format("--data-timeout: must lie in [0.05, 3600] s ({:g})", bridge.data_timeout));
     if (!max_rate && !(std::isfinite(bridge.rate) && bridge.rate >= 1e-3 && bridge.rate <= 1e6))
       throw tools::InputError(
           fmt::format("--rate: must lie in [0.001, 1e6] simulated s per s ({:g})", bridge.rate));

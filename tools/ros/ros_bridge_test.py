@@ -292,7 +292,6 @@ def main():
         os.killpg(recorder.pid, signal.SIGINT)  # rosbag's recorder is a child of the script
         recorder.wait(timeout=30)
         wait_for(lambda: os.path.exists(bag_path), 30, "the bag to be closed")
-        scan_live.unregister()
         bag = rosbag.Bag(bag_path)
         bagged = [m for _, m, _ in bag.read_messages(topics=["/ugv1/scan"])]
         kinds = bag.get_type_and_topic_info().topics
@@ -304,6 +303,16 @@ def main():
                   if m.header.stamp.to_nsec() in by_stamp) and
               sum(m.header.stamp.to_nsec() in by_stamp for m in bagged) >= 20,
               "rosbag: recorded scans differ from the live ones")
+        # The live scans all taken (none for a second) before the bag is played.
+        settled = [len(live), time.time()]
+
+        def quiet():
+            if len(live) != settled[0]:
+                settled[:] = [len(live), time.time()]
+            return time.time() - settled[1] > 1.0
+
+        wait_for(quiet, 60, "the live scans to stop")
+        scan_live.unregister()
         played = []
         scan_played = rospy.Subscriber("/ugv1/scan", LaserScan, played.append, queue_size=100000)
         time.sleep(0.5)
@@ -312,9 +321,16 @@ def main():
         time.sleep(1.0)
         scan_played.unregister()
         check(player.returncode == 0, "rosbag play: exit %d" % player.returncode)
-        check([list(m.ranges) for m in played] == [list(m.ranges) for m in bagged[-len(played):]]
-              and len(played) >= 0.8 * len(bagged),
-              "rosbag play: %d of %d scans came back, or they differ" % (len(played), len(bagged)))
+        # The bag's scans come back with the same ranges. (Under load this process may still be
+        # taking the recorded run's last live scans when the playing starts: scans with a stamp
+        # the bag lacks are not the bag's, and are not counted.)
+        bagged_by_stamp = {m.header.stamp.to_nsec(): list(m.ranges) for m in bagged}
+        from_bag = [m for m in played if m.header.stamp.to_nsec() in bagged_by_stamp]
+        came_back = {m.header.stamp.to_nsec() for m in from_bag}
+        check(all(bagged_by_stamp[m.header.stamp.to_nsec()] == list(m.ranges) for m in from_bag)
+              and len(came_back) >= 0.8 * len(bagged),
+              "rosbag play: %d scans (%d distinct) of %d came back, or they differ"
+              % (len(played), len(came_back), len(bagged)))
         rospy.signal_shutdown("done")
     except Exception as error:  # a timeout above: reported, and everything stopped
         failures.append("%s: %s" % (type(error).__name__, error))
