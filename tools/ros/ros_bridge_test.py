@@ -37,6 +37,11 @@ def read_pgm(path):
     return width, height, data[i + 1:i + 1 + width * height]
 
 
+def cast_max(sense):
+    import json
+    return json.loads(sense.stdout)["range_max"]
+
+
 def main():
     bridge, scene, work = sys.argv[1], sys.argv[2], sys.argv[3]
     os.makedirs(work, exist_ok=True)
@@ -158,6 +163,35 @@ def main():
         stamps = [s.header.stamp.to_sec() for s in scans]
         check(all(abs(b - a - 0.1) < 1e-6 for a, b in zip(stamps, stamps[1:])),
               "scan stamps not 0.1 s apart: %r" % stamps[:10])
+        # The scan is the simulation's: against an independent noise-free cast (`ugvmav sense`)
+        # from ugv1's pose at the first scan's stamp (its odom, published a step of 5 ms later,
+        # when the UGV moves 3 mm at most), the ranges differ by the LRF's noise.
+        import math
+        odoms = [(m.header.stamp.to_sec(), m.pose.pose) for m in received["/ugv1/odom"]]
+        picked = [(m, min(odoms, key=lambda o: abs(o[0] - m.header.stamp.to_sec())))
+                  for m in scans] if odoms else []
+        picked = [(m, o[1]) for m, o in picked if abs(o[0] - m.header.stamp.to_sec()) <= 0.006]
+        check(len(picked) >= 1, "scan: no ugv1 odom within a step of any scan's stamp")
+        if picked:
+            scan, pose = picked[0]  # the other robots still by their starts, where sense has them
+            yaw = 2.0 * math.atan2(pose.orientation.z, pose.orientation.w)
+            sense = subprocess.run(
+                [os.path.join(os.path.dirname(bridge), "ugvmav"), "sense", scene, "--robot", "ugv1",
+                 "--sensor", "lrf", "--noise", "off", "--pose",
+                 "%.6f,%.6f,%.6f" % (pose.position.x, pose.position.y, math.degrees(yaw))],
+                capture_output=True, text=True, timeout=60)
+            import json
+            cast = json.loads(sense.stdout)["ranges"] if sense.returncode == 0 else []
+            pairs = [(a, b) for a, b in zip(scan.ranges, cast)
+                     if math.isfinite(a) and b < cast_max(sense)] if cast else []
+            errors = sorted(abs(a - b) for a, b in pairs)
+            check(len(cast) == len(scan.ranges) and len(errors) > 100 and
+                  errors[len(errors) // 2] < 0.02 and errors[int(0.9 * len(errors))] < 0.05,
+                  "scan at %.1f s against a noise-free cast: %d beams, median error %s" % (
+                      scan.header.stamp.to_sec(), len(errors),
+                      errors[len(errors) // 2] if errors else None) +
+                  " (80/90/99 %%: %r)" % ([errors[int(q * len(errors))] for q in (0.8, 0.9, 0.99)]
+                                           if errors else None,))
         sonar = received["/mav1/sonar/0"]
         check(len(sonar) >= 0.6 * sim * 10, "sonar: %d messages" % len(sonar))
         check(all(m.radiation_type == Range.ULTRASOUND and m.header.frame_id == "mav1/sonar_0"
