@@ -250,6 +250,14 @@ int runRun(const RunOptions& options, RunExtension* extension) {
   if (camera_robot != nullptr) {
     recorder = std::make_unique<CameraRecorder>(loaded, *camera_robot, camera_kind, *renderer,
                                                 exploration, out, options.video, seed);
+    if (extension != nullptr) {
+      extension->recordingCamera(*camera_robot, camera_kind);
+      recorder->onFrame([extension](const world::RenderedFrame& frame,
+                                    const world::CameraIntrinsics& intrinsics,
+                                    const CameraFrameInfo& info) {
+        extension->cameraFrame(frame, intrinsics, info);
+      });
+    }
   }
   if (extension != nullptr) extension->attach(exploration, loaded);
   std::function<void()> after_step;

@@ -8,13 +8,21 @@
 #include <string>
 #include <vector>
 
+#include "sensors/camera_params.hpp"
 #include "tools/cli/command.hpp"
 
 namespace ugvmav::planner {
 class Exploration;
 }  // namespace ugvmav::planner
 
+namespace ugvmav::world {
+struct RenderedFrame;
+struct RobotSpec;
+}  // namespace ugvmav::world
+
 namespace ugvmav::tools {
+
+struct CameraFrameInfo;
 
 /// Options of `ugvmav run`.
 struct RunOptions {
@@ -50,6 +58,12 @@ class RunExtension {
   virtual void afterStep() = 0;
   /// Before summary.json is written: may add its own entries.
   virtual void finish(nlohmann::json& summary) = 0;
+  /// With --record-camera, before attach: the robot and camera recorded.
+  virtual void recordingCamera(const world::RobotSpec& /*robot*/, sensors::CameraKind /*kind*/) {}
+  /// With --record-camera, each frame as it is recorded (pixels, intrinsics, pose and stamp).
+  virtual void cameraFrame(const world::RenderedFrame& /*frame*/,
+                           const world::CameraIntrinsics& /*intrinsics*/,
+                           const CameraFrameInfo& /*info*/) {}
 };
 
 /// Runs the exploration (with `extension`'s additions, if any); exit code 0 when it ended

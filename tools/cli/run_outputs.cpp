@@ -431,6 +431,7 @@ void CameraRecorder::afterStep() {
   info.X_WC = X_WC;
   info.device = renderer_.device().describe();
   writer_->write(frame_, camera_.intrinsics(), info);
+  if (observer_) observer_(frame_, camera_.intrinsics(), info);
   ++frames_;
 }
 

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <deque>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -78,6 +79,10 @@ class CameraRecorder {
                  const std::filesystem::path& out, bool video, std::uint64_t seed);
   /// Called after each physics step: renders and queues a frame when one is due.
   void afterStep();
+  /// Called with each frame once it is queued for writing.
+  using FrameObserver = std::function<void(const world::RenderedFrame&,
+                                           const world::CameraIntrinsics&, const CameraFrameInfo&)>;
+  void onFrame(FrameObserver observer) { observer_ = std::move(observer); }
   /// Writes what is queued and closes the video; summary.json's `camera_recording` entry.
   nlohmann::json finish();
 
@@ -96,6 +101,7 @@ class CameraRecorder {
   world::RenderedFrame frame_;
   std::deque<std::pair<double, Eigen::Isometry3d>> history_;  ///< (t s, X_WB) within exposure
   std::unique_ptr<CameraFrameWriter> writer_;
+  FrameObserver observer_;
 };
 
 }  // namespace ugvmav::tools

@@ -11,6 +11,8 @@
 #include <ros/ros.h>
 #include <ros/xmlrpc_manager.h>
 #include <rosgraph_msgs/Clock.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
 #include <sensor_msgs/LaserScan.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <sensor_msgs/Range.h>
@@ -39,6 +41,7 @@
 #include "robots/ugv.hpp"
 #include "sensors/depth.hpp"
 #include "sensors/mounts.hpp"
+#include "tools/cli/camera_output.hpp"
 #include "tools/cli/cli_common.hpp"
 #include "tools/cli/stop_signal.hpp"
 
@@ -322,6 +325,57 @@ class Bridge final : public RunExtension {
       StopSignal::request();
       std::cerr << "ugvmav ros: the ROS node was shut down; the run stops\n";
     }
+  }
+
+  // The recorded camera's topics: /<robot>/camera (a MAV's front camera), /<robot>/camera_down
+  // or /<robot>/kinect (a UGV's), each with image_raw and camera_info.
+  void recordingCamera(const world::RobotSpec& robot, sensors::CameraKind kind) override {
+    const char* base = kind == sensors::CameraKind::Front  ? "camera"
+                       : kind == sensors::CameraKind::Down ? "camera_down"
+                                                           : "kinect";
+    camera_robot_ = robot.name;
+    camera_frame_ = robot.name + "/" + base + "_optical";
+    image_topic_ = "/" + robot.name + "/" + base + "/image_raw";
+    camera_info_topic_ = "/" + robot.name + "/" + base + "/camera_info";
+    image_ = advertise<sensor_msgs::Image>(image_topic_, 5);
+    camera_info_ = advertise<sensor_msgs::CameraInfo>(camera_info_topic_, 5);
+  }
+
+  // A recorded frame: its RGB image (rgb8), its intrinsics (plumb_bob, no distortion) and its
+  // optical frame on /tf from the robot's base_link at the frame's stamp (the Kinect pans).
+  void cameraFrame(const world::RenderedFrame& frame, const world::CameraIntrinsics& intrinsics,
+                   const CameraFrameInfo& info) override {
+    const ros::Time stamp(info.stamp);
+    const auto& agents = exploration_->fleet().agents();
+    for (const auto& agent : agents) {
+      if (agent->name() != camera_robot_) continue;
+      tf2_msgs::TFMessage transforms;
+      transforms.transforms.push_back(transformMessage(
+          agent->pose().inverse() * info.X_WC, camera_robot_ + "/base_link", camera_frame_, stamp));
+      publish(tf_, "/tf", transforms);
+    }
+    sensor_msgs::Image image;
+    image.header.stamp = stamp;
+    image.header.frame_id = camera_frame_;
+    image.width = static_cast<std::uint32_t>(frame.width);
+    image.height = static_cast<std::uint32_t>(frame.height);
+    image.encoding = "rgb8";
+    image.is_bigendian = 0;
+    image.step = 3 * image.width;
+    image.data = frame.rgb;
+    publish(image_, image_topic_, image);
+    sensor_msgs::CameraInfo camera;
+    camera.header = image.header;
+    camera.width = image.width;
+    camera.height = image.height;
+    camera.distortion_model = "plumb_bob";
+    camera.D.assign(5, 0.0);
+    camera.K = {intrinsics.fx, 0.0, intrinsics.cx, 0.0, intrinsics.fy,
+                intrinsics.cy, 0.0, 0.0,           1.0};
+    camera.R = {1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0};
+    camera.P = {intrinsics.fx, 0.0, intrinsics.cx, 0.0, 0.0, intrinsics.fy,
+                intrinsics.cy, 0.0, 0.0,           0.0, 1.0, 0.0};
+    publish(camera_info_, camera_info_topic_, camera);
   }
 
   void finish(nlohmann::json& summary) override {
@@ -994,6 +1048,8 @@ class Bridge final : public RunExtension {
   BridgeOptions options_;
   std::unique_ptr<ros::NodeHandle> node_;
   ros::Publisher clock_, tf_, tf_static_, map_, aerial_, frontiers_, allocation_, diagnostics_;
+  ros::Publisher image_, camera_info_;  ///< the recorded camera's (--record-camera)
+  std::string camera_robot_, camera_frame_, image_topic_, camera_info_topic_;
   std::vector<RobotTopics> robots_;
   std::vector<std::string> marker_names_;  ///< per marker id: the MAV that carries it
   std::map<std::string, long> published_;  ///< messages per topic

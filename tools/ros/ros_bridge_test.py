@@ -365,6 +365,63 @@ def main():
               and len(came_back) >= 0.8 * len(bagged),
               "rosbag play: %d scans (%d distinct) of %d came back, or they differ"
               % (len(played), len(came_back), len(bagged)))
+        # --record-camera: each recorded frame also goes out as an image with its camera_info,
+        # the same pixels as the PNG the run wrote, its optical frame on /tf.
+        from sensor_msgs.msg import CameraInfo, Image
+        images, infos = [], []
+        rospy.Subscriber("/mav1/camera/image_raw", Image, images.append, queue_size=1000)
+        rospy.Subscriber("/mav1/camera/camera_info", CameraInfo, infos.append, queue_size=1000)
+        time.sleep(0.5)
+        out_camera = os.path.join(work, "camera")
+        camera_run = subprocess.run([bridge, scene, "--rate", "2", "--max-sim-time", "2",
+                                     "--threads", "1", "--quiet", "--record-camera", "mav1",
+                                     "--out", out_camera], env=env, capture_output=True,
+                                    text=True, timeout=300)
+        check(camera_run.returncode == 0, "camera run: exit %d, %r" % (camera_run.returncode,
+                                                                        camera_run.stderr))
+        time.sleep(1.0)
+        check(len(images) >= 12 and len(infos) >= 12,
+              "camera: %d images, %d camera_info in 2 s at 10 Hz" % (len(images), len(infos)))
+        from PIL import Image as Picture
+        written = {}
+        for name in sorted(os.listdir(os.path.join(out_camera, "camera"))):
+            if name.startswith("camera_info_"):
+                info = json.load(open(os.path.join(out_camera, "camera", name)))
+                written[round(info["stamp_s"], 3)] = (name[len("camera_info_"):-len(".json")],
+                                                      info)
+        matched = 0
+        for image in images:
+            entry = written.get(round(image.header.stamp.to_sec(), 3))
+            if entry is None:
+                continue
+            number, info = entry
+            picture = Picture.open(os.path.join(out_camera, "camera", "rgb_%s.png" % number))
+            check(image.encoding == "rgb8" and image.width == info["width"] and
+                  image.height == info["height"] and image.step == 3 * image.width and
+                  image.header.frame_id == "mav1/camera_optical",
+                  "camera: image %s %dx%d step %d in %s" % (image.encoding, image.width,
+                                                           image.height, image.step,
+                                                           image.header.frame_id))
+            check(bytes(image.data) == picture.convert("RGB").tobytes(),
+                  "camera: image at %.1f s differs from rgb_%s.png" % (
+                      image.header.stamp.to_sec(), number))
+            matched += 1
+        check(matched >= 12, "camera: %d images matched a written frame" % matched)
+        if infos:
+            first = infos[0]
+            entry = written.get(round(first.header.stamp.to_sec(), 3))
+            check(entry is not None and list(first.K) == entry[1]["K"] and
+                  list(first.P) == entry[1]["P"] and first.distortion_model == "plumb_bob",
+                  "camera_info: K %r against %r" % (list(first.K), entry and entry[1]["K"]))
+        parents = {}
+        for message in received["/tf_static"] + received["/tf"]:
+            for t in message.transforms:
+                parents[t.child_frame_id] = t.header.frame_id
+        chain, f = ["mav1/camera_optical"], "mav1/camera_optical"
+        while f in parents and len(chain) < 10:
+            f = parents[f]
+            chain.append(f)
+        check(chain[-1] == "map", "tf: the camera frame does not lead to map (%r)" % chain)
         rospy.signal_shutdown("done")
     except Exception as error:  # a timeout above: reported, and everything stopped
         failures.append("%s: %s" % (type(error).__name__, error))
