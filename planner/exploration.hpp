@@ -107,11 +107,15 @@ class Exploration {
   ~Exploration();
 
   void onIteration(IterationObserver observer) { observers_.push_back(std::move(observer)); }
-  /// Agent `agent` (a UGV) is driven from outside from now on (robots::Fleet::driveExternally).
+  /// Agent `agent` is driven from outside from now on (robots::Fleet::driveExternally).
   void driveExternally(int agent) { fleet_->driveExternally(static_cast<std::size_t>(agent)); }
   /// What externally driven agent `agent` is asked from the next step on (m/s, rad/s).
   void commandExternal(int agent, const robots::DriveCommand& command) {
     fleet_->commandExternal(static_cast<std::size_t>(agent), command);
+  }
+  /// What externally driven MAV `agent` flies from the next step on (robots::FlightCommand).
+  void commandFlight(int agent, const robots::FlightCommand& command) {
+    fleet_->commandFlight(static_cast<std::size_t>(agent), command);
   }
   /// Agent `agent` (a UGV) is a real robot from now on (robots::Fleet::makeReal): it is placed by
   /// placeReal, its data come in by publishReal, and it starts lost (setLost) until it reports.

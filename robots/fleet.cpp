@@ -458,7 +458,22 @@ void Fleet::step() {
         ++state.reroutes;
       }
     }
-    if (!state.flight_path.empty()) {
+    if (agent->external_) {
+      // Asked a velocity from outside: the position controller is given the point that makes it
+      // ask exactly that velocity (clamped to the MAV's limits; the safety caps still apply),
+      // and a heading that turns at the asked rate.
+      const MavParams& limits = mav.params();
+      const FlightCommand& asked = agent->external_flight_;
+      const double yaw = yawOf(mav.pose());
+      Eigen::Vector3d velocity = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * asked.velocity;
+      const double horizontal = velocity.head<2>().norm();
+      if (horizontal > limits.max_speed) velocity.head<2>() *= limits.max_speed / horizontal;
+      velocity.z() =
+          std::clamp(velocity.z(), -limits.max_vertical_speed, limits.max_vertical_speed);
+      agent->external_yaw_ += std::clamp(asked.yaw_rate, -kMaxMavYawRate, kMaxMavYawRate) * dt;
+      mav.setTarget(mav.pose().translation() + velocity / limits.position_gain,
+                    agent->external_yaw_);
+    } else if (!state.flight_path.empty()) {
       mav.setTarget(state.flight_path.front(), yawOf(mav.pose()));
     } else if (state.role == MavRole::Passive) {
       mav.setTarget(trailTarget(*agent), yawOf(mav.pose()));
@@ -757,13 +772,19 @@ void Fleet::fireSensors() {
 
 void Fleet::driveExternally(std::size_t index) {
   Agent& agent = *agents_.at(index);
-  if (agent.kind() != RobotKind::Ugv)
-    throw std::invalid_argument(agent.name() +
-                                ": only UGVs can be driven from outside so far (not MAVs)");
   if (agent.real_)
     throw std::invalid_argument(agent.name() + ": a real robot cannot also be driven externally");
   agent.external_ = true;
   agent.external_command_ = DriveCommand{};
+  agent.external_flight_ = FlightCommand{};
+  agent.external_yaw_ = yawOf(agent.pose());
+}
+
+void Fleet::commandFlight(std::size_t index, const FlightCommand& command) {
+  Agent& agent = *agents_.at(index);
+  if (!agent.external_ || agent.kind() != RobotKind::Mav)
+    throw std::logic_error(agent.name() + ": commandFlight on a MAV not driven from outside");
+  agent.external_flight_ = command;
 }
 
 void Fleet::makeReal(std::size_t index) {
@@ -790,7 +811,7 @@ void Fleet::publishReal(const Measurement& measurement) {
 
 void Fleet::commandExternal(std::size_t index, const DriveCommand& command) {
   Agent& agent = *agents_.at(index);
-  if (!agent.external_)
+  if (!agent.external_ || agent.kind() != RobotKind::Ugv)
     throw std::logic_error(agent.name() + ": commandExternal on a robot not driven from outside");
   agent.external_command_ = command;
 }

@@ -60,6 +60,16 @@ struct FleetTiming {
   double observers[4] = {0.0, 0.0, 0.0, 0.0};
 };
 
+/// What a MAV driven from outside is asked: a velocity in its body frame (x forward, y left,
+/// z up; m/s) and a turn rate about the vertical (rad/s, counter-clockwise).
+struct FlightCommand {
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+  double yaw_rate = 0.0;
+};
+
+/// The turn rate a MAV driven from outside may be asked, rad/s.
+inline constexpr double kMaxMavYawRate = 2.0;
+
 /// Fleet settings.
 struct FleetParams {
   UgvParams ugv;
@@ -192,7 +202,9 @@ class Agent {
   FollowStatus last_status_ = FollowStatus::Idle;
   bool external_ = false;          ///< driven from outside (Fleet::driveExternally)
   bool real_ = false;              ///< a real robot (Fleet::makeReal)
-  DriveCommand external_command_;  ///< what it was last asked from outside
+  DriveCommand external_command_;  ///< what it was last asked from outside (a UGV)
+  FlightCommand external_flight_;  ///< what it was last asked from outside (a MAV)
+  double external_yaw_ = 0.0;      ///< a MAV driven from outside: the heading it is to hold, rad
 };
 
 /// Every robot of the scene, stepped together.
@@ -203,11 +215,16 @@ class Fleet {
   ~Fleet();
 
   const std::vector<std::unique_ptr<Agent>>& agents() const { return agents_; }
-  /// From now on UGV `index` is driven from outside (a user's navigation stack): its path
-  /// follower still tracks the planner's path (arrival, lack of progress) and its safety layer
-  /// still filters what it is asked, but it is asked the last commandExternal (none yet: stand
-  /// still), and it yields to no one. A MAV: std::invalid_argument (not built yet).
+  /// From now on robot `index` is driven from outside (a user's navigation stack), and it yields
+  /// to no one. A UGV's path follower still tracks the planner's path (arrival, lack of progress)
+  /// and its safety layer still filters what it is asked, but it is asked the last
+  /// commandExternal (none yet: it stands still). A MAV flies the last commandFlight (none yet:
+  /// it holds where it is) through its velocity controller and its safety layer's caps; the
+  /// planner's waypoints are still ticked off as it passes them (arrival, lack of progress).
   void driveExternally(std::size_t index);
+  /// What externally driven MAV `index` flies from the next step on (speeds clamped to its
+  /// limits).
+  void commandFlight(std::size_t index, const FlightCommand& command);
   /// The command (m/s forward, rad/s counter-clockwise) externally driven UGV `index` follows
   /// from the next step on.
   void commandExternal(std::size_t index, const DriveCommand& command);

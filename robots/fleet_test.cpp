@@ -262,11 +262,9 @@ TEST_CASE(
   CHECK_THROWS_AS(setup.fleet.publishReal(measurement), std::logic_error);
 }
 
-TEST_CASE("an externally driven UGV follows the commands it is given, and a MAV cannot be") {
+TEST_CASE("an externally driven UGV follows the commands it is given") {
   Setup setup;
-  const int ugv1 = setup.fleet.find("ugv1"), mav1 = setup.fleet.find("mav1");
-  CHECK_THROWS_AS(setup.fleet.driveExternally(static_cast<std::size_t>(mav1)),
-                  std::invalid_argument);
+  const int ugv1 = setup.fleet.find("ugv1");
   CHECK_THROWS_AS(setup.fleet.commandExternal(static_cast<std::size_t>(ugv1), {0.0, 0.5}),
                   std::logic_error);
   setup.fleet.driveExternally(static_cast<std::size_t>(ugv1));
@@ -277,4 +275,32 @@ TEST_CASE("an externally driven UGV follows the commands it is given, and a MAV 
   setup.fleet.commandExternal(static_cast<std::size_t>(ugv1), {0.0, 0.5});  // turn on the spot
   setup.fleet.run(2.0);
   CHECK(std::remainder(setup.fleet.agents()[ugv1]->ugvBody().yaw() - yaw, 2.0 * M_PI) > 0.6);
+}
+
+TEST_CASE("an externally driven MAV climbs, flies and turns as it is asked, within its limits") {
+  Setup setup;
+  const int mav1 = setup.fleet.find("mav1"), ugv1 = setup.fleet.find("ugv1");
+  setup.fleet.driveExternally(static_cast<std::size_t>(mav1));
+  CHECK_THROWS_AS(setup.fleet.commandFlight(static_cast<std::size_t>(ugv1), {}), std::logic_error);
+  CHECK_THROWS_AS(setup.fleet.commandExternal(static_cast<std::size_t>(mav1), {}),
+                  std::logic_error);
+  const robots::Agent& mav = *setup.fleet.agents()[static_cast<std::size_t>(mav1)];
+  const Eigen::Vector3d start = mav.pose().translation();
+  setup.fleet.run(1.0);  // nothing asked yet: it stays landed (a passive MAV would take off)
+  CHECK((mav.pose().translation() - start).norm() < 0.02);
+  robots::FlightCommand climb;
+  climb.velocity = Eigen::Vector3d(0.0, 0.0, 5.0);  // clamped to its vertical limit
+  setup.fleet.commandFlight(static_cast<std::size_t>(mav1), climb);
+  setup.fleet.run(1.0);
+  const double climbed = mav.pose().translation().z() - start.z();
+  CHECK(climbed > 0.3);
+  CHECK(climbed < mav.mavBody().params().max_vertical_speed * 1.0 + 0.05);
+  robots::FlightCommand turn;
+  turn.yaw_rate = 0.5;
+  setup.fleet.commandFlight(static_cast<std::size_t>(mav1), turn);
+  const double yaw = world::yawOf(mav.pose());
+  setup.fleet.run(2.0);
+  CHECK(std::remainder(world::yawOf(mav.pose()) - yaw, 2.0 * M_PI) > 0.6);
+  // It stops climbing (overshooting by its vertical momentum) and holds its height.
+  CHECK(std::abs(mav.pose().translation().z() - start.z() - climbed) < 0.3);
 }

@@ -140,7 +140,7 @@ struct RobotTopics {
   ros::Subscriber command;
   ros::Publisher goal;
   double command_time = -1.0;
-  Eigen::Vector2d last_goal = Eigen::Vector2d::Constant(std::nan(""));
+  Eigen::Vector3d last_goal = Eigen::Vector3d::Constant(std::nan(""));
   long commands = 0, rejected_invalid = 0, rejected_oversized = 0;
   Eigen::Isometry3d last_pose = Eigen::Isometry3d::Identity();    ///< in its odom frame
   Eigen::Isometry3d last_truth = Eigen::Isometry3d::Identity();   ///< in map
@@ -169,12 +169,8 @@ class Bridge final : public RunExtension {
 
   void check(const LoadedScene& loaded) override {
     for (const std::string& name : options_.external) {
-      const world::RobotSpec* robot = loaded.scene.findRobot(name);
-      if (robot == nullptr)
+      if (loaded.scene.findRobot(name) == nullptr)
         throw InputError("--external: '" + name + "' is not a robot of the scene");
-      if (robot->type != world::RobotType::Ugv)
-        throw InputError("--external: " + name +
-                         " is a MAV; only UGVs can be driven from outside so far");
     }
     std::set<std::string> real;
     for (const std::string& name : options_.hil) {
@@ -292,7 +288,11 @@ class Bridge final : public RunExtension {
       RobotTopics& topics = robots_[i];
       if (!topics.external) continue;
       if (topics.command_time >= 0.0 && now - topics.command_time > options_.command_timeout) {
-        exploration_->commandExternal(static_cast<int>(i), robots::DriveCommand{});
+        if (topics.mav) {
+          exploration_->commandFlight(static_cast<int>(i), robots::FlightCommand{});
+        } else {
+          exploration_->commandExternal(static_cast<int>(i), robots::DriveCommand{});
+        }
         topics.command_time = -1.0;
       }
     }
@@ -738,7 +738,25 @@ class Bridge final : public RunExtension {
         return drop(topic, "invalid");
       }
     }
-    const robots::UgvParams& limits = exploration_->fleet().agents()[i]->ugvBody().params();
+    const robots::Agent& agent = *exploration_->fleet().agents()[i];
+    if (topics.mav) {
+      // Body frame: x forward, y left, z up; a turn about z.
+      const robots::MavParams& limits = agent.mavBody().params();
+      if (std::hypot(twist.linear.x, twist.linear.y) > limits.max_speed + 1e-9 ||
+          std::abs(twist.linear.z) > limits.max_vertical_speed + 1e-9 ||
+          std::abs(twist.angular.z) > robots::kMaxMavYawRate + 1e-9) {
+        ++topics.rejected_oversized;
+        return drop(topic, "oversized");
+      }
+      robots::FlightCommand command;
+      command.velocity = Eigen::Vector3d(twist.linear.x, twist.linear.y, twist.linear.z);
+      command.yaw_rate = twist.angular.z;
+      exploration_->commandFlight(static_cast<int>(i), command);
+      topics.command_time = exploration_->simTime();
+      ++topics.commands;
+      return;
+    }
+    const robots::UgvParams& limits = agent.ugvBody().params();
     if (std::abs(twist.linear.x) > limits.max_speed + 1e-9 ||
         std::abs(twist.angular.z) > limits.max_turn_rate + 1e-9) {
       ++topics.rejected_oversized;
@@ -832,18 +850,26 @@ class Bridge final : public RunExtension {
     publish(tf_, "/tf", transforms);
   }
 
-  // An external or real robot's goal: the end of the path the planner gave it, each time it
-  // changes.
+  // An external or real robot's goal: the end of the path the planner gave it (a MAV's last
+  // waypoint, at its height), each time it changes.
   void publishGoal(const robots::Agent& agent, RobotTopics& topics, const ros::Time& stamp) {
-    const robots::PathFollower& follower = agent.follower();
-    const Eigen::Vector2d goal = follower.goal();
-    if (follower.status() != robots::FollowStatus::Following || goal == topics.last_goal) return;
+    Eigen::Vector3d goal = Eigen::Vector3d::Zero();
+    if (topics.mav) {
+      if (agent.state().flight_path.empty()) return;
+      goal = agent.state().flight_path.back();
+    } else {
+      const robots::PathFollower& follower = agent.follower();
+      if (follower.status() != robots::FollowStatus::Following) return;
+      goal.head<2>() = follower.goal();
+    }
+    if (goal == topics.last_goal) return;
     topics.last_goal = goal;
     geometry_msgs::PoseStamped message;
     message.header.stamp = stamp;
     message.header.frame_id = "map";
     message.pose.position.x = goal.x();
     message.pose.position.y = goal.y();
+    message.pose.position.z = goal.z();
     message.pose.orientation.w = 1.0;
     publish(topics.goal, "/" + topics.name + "/goal", message);
   }

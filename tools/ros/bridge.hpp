@@ -20,8 +20,9 @@ struct BridgeOptions {
   double pose_period = 0.02;
   /// Simulated seconds between two looks at the map for a change to publish on /map.
   double map_period = 1.0;
-  /// Robots (UGVs) driven from outside: each listens on /<name>/cmd_vel instead of its own path
-  /// follower, and the planner's goal for it goes out on /<name>/goal.
+  /// Robots driven from outside: each listens on /<name>/cmd_vel instead of its own path
+  /// follower (a UGV) or waypoints (a MAV), and the planner's goal for it goes out on
+  /// /<name>/goal.
   std::vector<std::string> external;
   /// An external robot whose last command is older than this (simulated s) stands still.
   double command_timeout = 0.5;

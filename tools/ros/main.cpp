@@ -28,8 +28,9 @@ int main(int argc, char** argv) {
                  "there)")
       ->capture_default_str();
   app.add_option("--external", bridge.external,
-                 "NAME,...: these UGVs are driven from outside, on /NAME/cmd_vel "
-                 "(geometry_msgs/Twist), the planner's goal going out on /NAME/goal")
+                 "NAME,...: these robots are driven from outside, on /NAME/cmd_vel "
+                 "(geometry_msgs/Twist: a UGV's linear.x and angular.z, a MAV's linear x, y, z in "
+                 "its body frame and angular.z), the planner's goal going out on /NAME/goal")
       ->delimiter(',');
   app.add_option(
          "--hil", bridge.hil,

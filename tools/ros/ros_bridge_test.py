@@ -300,6 +300,46 @@ def main():
             last = yaw
         check(turned > 1.5, "the external UGV turned %.2f rad, asked 0.8 rad/s" % turned)
 
+        # An external MAV: asked to climb, then to fly forward; an oversized command is refused.
+        flown = []
+        truth = rospy.Subscriber("/mav1/ground_truth/odom", Odometry, flown.append,
+                                 queue_size=100000)
+        flight = rospy.Publisher("/mav1/cmd_vel", Twist, queue_size=10)
+        out_flight = os.path.join(work, "external_mav")
+        latest_clock[0] = 0.0
+        mav_run = start(["--rate", "2", "--max-sim-time", "8", "--threads", "1", "--quiet",
+                         "--external", "mav1", "--out", out_flight])
+        wait_for(lambda: flight.get_num_connections() > 0 or mav_run.poll() is not None, 120,
+                 "the bridge to listen on /mav1/cmd_vel")
+        sent = 0
+        deadline = time.time() + 120
+        while mav_run.poll() is None and time.time() < deadline:
+            twist = Twist()
+            if sent == 5:
+                twist.linear.x = 3.0  # beyond a MAV's 1 m/s
+            elif latest_clock[0] < 3.0:
+                twist.linear.z = 0.5
+            else:
+                twist.linear.x = 0.4
+            flight.publish(twist)
+            sent += 1
+            time.sleep(0.05)
+        mav_run.communicate(timeout=60)
+        check(mav_run.returncode == 0, "external MAV run: exit %s" % mav_run.returncode)
+        time.sleep(0.5)
+        truth.unregister()
+        counts = json.load(open(os.path.join(out_flight, "summary.json")))["ros"]["external"]
+        check(counts.get("mav1", {}).get("rejected_oversized", 0) >= 1 and
+              counts.get("mav1", {}).get("commands", 0) >= 20, "external MAV: %r" % counts)
+        heights = [m.pose.pose.position.z for m in flown]
+        ground = [(m.pose.pose.position.x, m.pose.pose.position.y) for m in flown]
+        check(heights and max(heights) > 0.6 and
+              math.hypot(ground[-1][0] - ground[0][0], ground[-1][1] - ground[0][1]) > 0.5,
+              "external MAV: climbed to %s, flew %s" % (
+                  max(heights) if heights else None,
+                  math.hypot(ground[-1][0] - ground[0][0], ground[-1][1] - ground[0][1])
+                  if ground else None))
+
         # rosbag: a short run recorded and played back gives the same scans (stamps and ranges)
         # as a live subscriber saw.
         import rosbag
