@@ -359,6 +359,8 @@ void Exploration::setLost(int agent, bool lost) {
   if (!lost) return;
   Task& task = tasks_[i];
   if (task.kind == Task::Kind::Drive) fleet_->driveTo(agent, {});
+  if (task.kind == Task::Kind::Fly || task.kind == Task::Kind::Join)
+    fleet_->clearFlightPath(agent);
   task.kind = Task::Kind::None;
 }
 

@@ -488,6 +488,7 @@ void Fleet::step() {
   const long step_now = world_.stepCount();
   bool casting = false;
   for (std::size_t i = 0; i < agents_.size() && !casting; ++i) {
+    if (agents_[i]->real_) continue;  // measures nothing here
     const long* periods = &sensor_period_steps_[i * kSlots];
     for (int slot = 0; slot < kSlots && !casting; ++slot)
       casting = periods[slot] > 0 && step_now % periods[slot] == 0;

@@ -315,9 +315,16 @@ class Bridge final : public RunExtension {
     }
     checkMaster();
     if (options_.rate > 0.0) {
-      const auto due =
-          wall_start_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                            std::chrono::duration<double>(now / options_.rate));
+      // Held to the rate; a run that fell behind (a long planning iteration) goes on from where
+      // it is instead of racing to catch up: simulated time never runs faster than the rate
+      // (real robots' data would look stale, their odometry stopped).
+      auto due = wall_start_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                   std::chrono::duration<double>(now / options_.rate));
+      const auto wall_now = std::chrono::steady_clock::now();
+      if (wall_now - due > std::chrono::milliseconds(100)) {
+        wall_start_ += wall_now - due;
+        due = wall_now;
+      }
       std::this_thread::sleep_until(due);
     }
     // The node shut down from outside (rosnode kill, a name clash): the run stops as on Ctrl-C.
@@ -423,6 +430,9 @@ class Bridge final : public RunExtension {
         {"master_reconnections", master_reconnections_},
         {"external", external},
         {"hil", real}};
+    // /use_sim_time back to what it was before the run (not set), so that nodes started on this
+    // master later do not wait for a /clock that has stopped.
+    if (!options_.hil.empty() && master_up_) ros::param::del("/use_sim_time");
     // What was published last (the final map and cloud) goes out on roscpp's own thread: give it
     // a moment before the node ends.
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
@@ -470,28 +480,27 @@ class Bridge final : public RunExtension {
     return node_->advertise<Message>(topic, static_cast<std::uint32_t>(queue), latch);
   }
 
-  // (Re)subscribes to what the bridge listens to: the external robots' commands, the real
-  // robots' odometry and scans. (A subscription of a topic that already has one would not
-  // register with the master again: the old one goes first.)
+  // Subscribes to what the bridge listens to: the external robots' commands, the real robots'
+  // odometry and scans.
   void subscribe() {
     for (std::size_t i = 0; i < robots_.size(); ++i) {
       RobotTopics& topics = robots_[i];
       const std::string ns = "/" + topics.name + "/";
       if (topics.external) {
-        topics.command.shutdown();
         topics.command = node_->subscribe<geometry_msgs::Twist>(
             ns + "cmd_vel", 10,
             [this, i](const geometry_msgs::Twist::ConstPtr& twist) { onCommand(i, *twist); });
+        subscribed_types_[ns + "cmd_vel"] = ros::message_traits::datatype<geometry_msgs::Twist>();
       }
       if (topics.real) {
-        topics.real_odom.shutdown();
-        topics.real_scan.shutdown();
         topics.real_odom = node_->subscribe<nav_msgs::Odometry>(
             ns + "odom", 50,
             [this, i](const nav_msgs::Odometry::ConstPtr& odom) { onRealOdom(i, *odom); });
         topics.real_scan = node_->subscribe<sensor_msgs::LaserScan>(
             ns + "scan", 20,
             [this, i](const sensor_msgs::LaserScan::ConstPtr& scan) { onRealScan(i, *scan); });
+        subscribed_types_[ns + "odom"] = ros::message_traits::datatype<nav_msgs::Odometry>();
+        subscribed_types_[ns + "scan"] = ros::message_traits::datatype<sensor_msgs::LaserScan>();
       }
     }
   }
@@ -532,13 +541,15 @@ class Bridge final : public RunExtension {
         (position.array() > (scene.bounds_max + margin).array()).any())
       return drop(topic, "outside");
     if (stale(odom.header.stamp) ||
-        (!topics.odoms.empty() && odom.header.stamp.toSec() <= topics.odoms.back().stamp))
+        (!topics.odoms.empty() && odom.header.stamp.toSec() < topics.odoms.back().stamp))
       return drop(topic, "stale");
     const Eigen::Vector3d heading = orientation.normalized() * Eigen::Vector3d::UnitX();
     FloorPose pose;
     pose.stamp = odom.header.stamp.toSec();
     pose.position = position;
     pose.yaw = std::atan2(heading.y(), heading.x());
+    // The same stamp again (the clock held still while the run planned): the newer pose.
+    if (!topics.odoms.empty() && topics.odoms.back().stamp == pose.stamp) topics.odoms.pop_back();
     topics.odoms.push_back(pose);
     while (topics.odoms.front().stamp < pose.stamp - 2.0) topics.odoms.pop_front();
     topics.odom_received = exploration_->simTime();
@@ -567,7 +578,7 @@ class Bridge final : public RunExtension {
         std::abs(static_cast<double>(message.ranges.size()) - beams) > 1.0)
       return drop(topic, "size");
     for (const float range : message.ranges) {
-      if (std::isfinite(range) && range < 0.0f) return drop(topic, "invalid");
+      if (std::isfinite(range) && range < 0.0f) return drop(topic, "invalid");  // not -Inf
     }
     if (stale(message.header.stamp)) return drop(topic, "stale");
     const robots::Agent& agent = *exploration_->fleet().agents()[i];
@@ -577,12 +588,20 @@ class Bridge final : public RunExtension {
     scan.angle_increment = increment;
     scan.range_min = message.range_min;
     scan.range_max = std::min<double>(message.range_max, agent.lrf().params().range_max);
+    // REP 117: +Inf (and a range at or past the limit) is no return, a miss that clears the beam
+    // up to the limit; NaN (an error), -Inf and anything below range_min (too close) tell
+    // nothing about the beam: traced over range_min only, with no hit (marked as on a robot,
+    // which mapping does not mark occupied).
     scan.ranges.reserve(message.ranges.size());
-    for (const float range : message.ranges) {
-      scan.ranges.push_back(std::isfinite(range) && range >= scan.range_min &&
-                                    range < scan.range_max
-                                ? static_cast<double>(range)
-                                : scan.range_max);
+    scan.robot_hit.assign(message.ranges.size(), -1);
+    for (std::size_t k = 0; k < message.ranges.size(); ++k) {
+      const float range = message.ranges[k];
+      if (std::isnan(range) || range < scan.range_min) {
+        scan.ranges.push_back(scan.range_min);
+        scan.robot_hit[k] = static_cast<int>(i);
+      } else {
+        scan.ranges.push_back(range < scan.range_max ? static_cast<double>(range) : scan.range_max);
+      }
     }
     topics.pending_scans.emplace_back(message.header.stamp.toSec(), std::move(scan));
   }
@@ -695,17 +714,28 @@ class Bridge final : public RunExtension {
                 << " is gone; the run goes on and reconnects when it is back\n";
       return;
     }
-    ++master_reconnections_;
-    XmlRpc::XmlRpcValue request, response, payload;
-    for (const auto& [topic, type] : advertised_types_) {
+    // Registered as roscpp registers at advertise and subscribe, keeping the connections the
+    // topics have (a subscription made anew would drop its links to publishers that do not
+    // register again). Not all of it taken: tried again at the next look.
+    bool registered = true;
+    auto registration = [&](const char* method, const std::string& topic,
+                            const std::string& type) {
+      XmlRpc::XmlRpcValue request, response, payload;
       request[0] = ros::this_node::getName();
       request[1] = topic;
       request[2] = type;
       request[3] = ros::XMLRPCManager::instance()->getServerURI();
-      ros::master::execute("registerPublisher", request, response, payload, false);
-    }
-    subscribe();
+      registered = ros::master::execute(method, request, response, payload, false) && registered;
+    };
+    for (const auto& [topic, type] : advertised_types_) registration("registerPublisher", topic, type);
+    for (const auto& [topic, type] : subscribed_types_)
+      registration("registerSubscriber", topic, type);
     if (!options_.hil.empty()) ros::param::set("/use_sim_time", true);
+    if (!registered) {
+      master_up_ = false;
+      return;
+    }
+    ++master_reconnections_;
     std::cerr << "ugvmav ros: the ROS master is back; topics registered again\n";
   }
 
@@ -1079,7 +1109,8 @@ class Bridge final : public RunExtension {
   std::vector<RobotTopics> robots_;
   std::vector<std::string> marker_names_;  ///< per marker id: the MAV that carries it
   std::map<std::string, long> published_;  ///< messages per topic
-  std::map<std::string, std::string> advertised_types_;         ///< per topic published: its type
+  std::map<std::string, std::string> advertised_types_;  ///< per topic published: its type
+  std::map<std::string, std::string> subscribed_types_;  ///< per topic subscribed: its type
   std::map<std::string, long> received_;                        ///< messages per topic subscribed
   std::map<std::string, std::map<std::string, long>> dropped_;  ///< per topic and reason
   bool master_up_ = true;

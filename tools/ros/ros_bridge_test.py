@@ -413,7 +413,7 @@ def main():
         rospy.Subscriber("/mav1/camera/camera_info", CameraInfo, infos.append, queue_size=1000)
         time.sleep(0.5)
         out_camera = os.path.join(work, "camera")
-        camera_run = subprocess.run([bridge, scene, "--rate", "2", "--max-sim-time", "2",
+        camera_run = subprocess.run([bridge, scene, "--rate", "1", "--max-sim-time", "2",
                                      "--threads", "1", "--quiet", "--record-camera", "mav1",
                                      "--out", out_camera], env=env, capture_output=True,
                                     text=True, timeout=300)

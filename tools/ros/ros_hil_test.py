@@ -24,8 +24,8 @@ import yaml
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from roscore import free_port, start_roscore, stop_roscore  # noqa: E402
 
-# When the played robot talks (simulated s): from 1 s to 14 s, from 17.5 s to 24 s, then never.
-TALKS = [(1.0, 14.0), (17.5, 24.0)]
+# When the played robot talks (simulated s): from 1 s to 10 s, from 13.5 s to 18 s, then never.
+TALKS = [(1.0, 10.0), (13.5, 18.0)]
 SPEED = 0.4  # m/s
 BEAMS = 181  # over [-pi/2, pi/2]
 RANGE_MAX = 8.0
@@ -240,6 +240,9 @@ def main():
                     scan_out.publish(scan(t, beams=10))
                     scan_out.publish(scan(t, frame="base_scan"))
                     scan_out.publish(scan(t - 3.0))
+                    negative = scan(t)
+                    negative.ranges = [-1.0] + list(negative.ranges[1:])
+                    scan_out.publish(negative)
                 time.sleep(0.002)
 
         def connected():
@@ -248,7 +251,7 @@ def main():
         out = os.path.join(work, "hil")
         player = threading.Thread(target=play, daemon=True)
         player.start()
-        run = subprocess.Popen([bridge, scene_path, "--hil", "ugv1", "--rate", "2",
+        run = subprocess.Popen([bridge, scene_path, "--hil", "ugv1", "--rate", "1",
                                 "--max-sim-time", "240", "--threads", "1", "--quiet", "--out",
                                 out], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                text=True)
@@ -269,8 +272,8 @@ def main():
                                                                     hil["scans_mapped"]))
         lost = hil["lost"]
         check(len(lost) == 3 and lost[0]["from"] < 0.1 and 0.9 < lost[0]["to"] < 2.0 and
-              14.5 < lost[1]["from"] < 16.0 and 17.4 < lost[1]["to"] < 19.0 and
-              24.5 < lost[2]["from"] < 26.0 and lost[2]["to"] is None,
+              10.5 < lost[1]["from"] < 12.0 and 13.4 < lost[1]["to"] < 15.0 and
+              18.5 < lost[2]["from"] < 20.0 and lost[2]["to"] is None,
               "HIL: lost episodes %r" % lost)
         check(summary["sim_time_s"] > lost[2]["from"],
               "HIL: the run ended (%.1f s) before ugv1 was lost for good" % summary["sim_time_s"])
@@ -280,7 +283,7 @@ def main():
         for topic, reason in (("/ugv1/odom", "invalid"), ("/ugv1/odom", "frame"),
                               ("/ugv1/odom", "outside"), ("/ugv1/odom", "stale"),
                               ("/ugv1/scan", "size"), ("/ugv1/scan", "frame"),
-                              ("/ugv1/scan", "stale")):
+                              ("/ugv1/scan", "stale"), ("/ugv1/scan", "invalid")):
             check(dropped.get(topic, {}).get(reason, 0) >= 1,
                   "HIL: no %s message on %s dropped (%r)" % (reason, topic, dropped))
         # The played robot's scans are mapped: before the simulated pair could have seen them
@@ -308,11 +311,12 @@ def main():
         check("dropped /ugv1/odom invalid" in keys and "received /ugv1/scan" in keys,
               "diagnostics: keys %r" % sorted(keys))
 
-        # Master restart: the bridge goes on and is heard again once roscore is back.
+        # Master restart: the bridge goes on and is heard again once roscore is back, and a node
+        # started afterwards reaches its subscription (ugv2's commands).
         out = os.path.join(work, "restart")
         run = subprocess.Popen([bridge, scene_path, "--rate", "1", "--max-sim-time", "600",
-                                "--threads", "1", "--quiet", "--out", out], env=env,
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                                "--threads", "1", "--quiet", "--external", "ugv2", "--out", out],
+                               env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         children.append(run)
 
         def echo(topic, seconds):
@@ -329,6 +333,12 @@ def main():
         core, _ = start_roscore(env, port)
         check(echo("/clock", 30), "restart: no /clock after the master came back")
         check(echo("/map", 30), "restart: no latched /map after the master came back")
+        try:
+            subprocess.run(["rostopic", "pub", "-r", "10", "/ugv2/cmd_vel", "geometry_msgs/Twist",
+                            "{angular: {z: 0.3}}"], env=env, stdout=subprocess.DEVNULL,
+                           stderr=subprocess.DEVNULL, timeout=6)
+        except subprocess.TimeoutExpired:
+            pass
         run.send_signal(signal.SIGINT)
         _, stderr = run.communicate(timeout=120)
         check(run.returncode == 0, "restart run: exit %d, stderr %r" % (run.returncode, stderr))
@@ -337,6 +347,9 @@ def main():
             check(ros["master_lost"] >= 1 and ros["master_reconnections"] >= 1,
                   "restart: master lost %d, reconnections %d" % (ros["master_lost"],
                                                                  ros["master_reconnections"]))
+            check(ros["external"]["ugv2"]["commands"] >= 10,
+                  "restart: %d commands reached ugv2 from a node started after the restart"
+                  % ros["external"]["ugv2"]["commands"])
         rospy.signal_shutdown("done")
     except Exception as error:  # a timeout above: reported, and everything stopped
         failures.append("%s: %s" % (type(error).__name__, error))
