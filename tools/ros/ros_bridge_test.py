@@ -59,6 +59,24 @@ def main():
     if result.returncode != 2 or "no ROS master" not in result.stderr or os.path.exists(out_none):
         failures.append("no master: exit %d, stderr %r" % (result.returncode, result.stderr))
 
+    # Bad options: one message naming the option, exit 2, nothing written (checked before the
+    # master is looked for: none is needed).
+    for arguments, message in ((["--hil", "mav1"], "--hil: mav1 is a MAV"),
+                               (["--hil", "nobody"], "--hil: 'nobody' is not a robot"),
+                               (["--hil", "ugv1", "--max-rate"], "--max-rate: a run with real"),
+                               (["--hil", "ugv1", "--external", "ugv1"],
+                                "--hil and --external: ugv1"),
+                               (["--hil", "ugv1,ugv1"], "--hil: ugv1 is named twice"),
+                               (["--external", "nobody"], "--external: 'nobody' is not a robot"),
+                               (["--data-timeout", "0"], "--data-timeout: must lie in"),
+                               (["--rate", "0"], "--rate: must lie in")):
+        out_bad = os.path.join(work, "bad_option")
+        result = subprocess.run([bridge, scene, "--out", out_bad] + arguments, env=env_none,
+                                capture_output=True, text=True, timeout=60)
+        if result.returncode != 2 or message not in result.stderr or os.path.exists(out_bad):
+            failures.append("%r: exit %d, stderr %r" % (arguments, result.returncode,
+                                                         result.stderr))
+
     children = []  # every bridge started, killed at the end if still running
 
     def start(arguments):
