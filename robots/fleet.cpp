@@ -807,6 +807,17 @@ void Fleet::placeReal(std::size_t index, const Eigen::Vector2d& position, double
 void Fleet::publishReal(const Measurement& measurement) {
   const Agent& agent = *agents_.at(static_cast<std::size_t>(measurement.agent));
   if (!agent.real_) throw std::logic_error(agent.name() + ": publishReal for a simulated robot");
+  if (const auto* detection = std::get_if<sensors::MarkerDetection>(&measurement.data)) {
+    // A real UGV's detection fixes the MAV of that marker id (the id-th MAV) through Eq. 12,
+    // as a simulated UGV's does.
+    int id = 0;
+    for (const auto& other : agents_) {
+      if (other->kind() != RobotKind::Mav) continue;
+      if (id++ != detection->id || !detection->detected) continue;
+      other->estimate_->correct(bodyPoseFromMarker(*detection, other->spec().dimensions.height));
+      ++other->state_.marker_fixes;
+    }
+  }
   for (const auto& observer : observers_) observer(measurement);
 }
 

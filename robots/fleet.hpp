@@ -239,7 +239,8 @@ class Fleet {
   /// Puts real UGV `index`'s body at a floor position (world, m) and yaw (rad), at rest.
   void placeReal(std::size_t index, const Eigen::Vector2d& position, double yaw);
   /// Hands a real robot's measurement to the observers as the fleet's own measurements are
-  /// (its agent must be real: else std::logic_error).
+  /// (its agent must be real: else std::logic_error); a marker detection (MarkerDetection::id:
+  /// the id-th MAV of the fleet) fixes that MAV's estimate first, as a simulated one does.
   void publishReal(const Measurement& measurement);
   /// Measures the sensors of different agents on `threads` threads (>= 1; the results are the
   /// same on any number).

@@ -260,6 +260,21 @@ TEST_CASE(
   CHECK(seen.back().body_pose.has_value());
   measurement.agent = ugv2;
   CHECK_THROWS_AS(setup.fleet.publishReal(measurement), std::logic_error);
+  // Its marker detection of mav1 (the first MAV: id 0) fixes mav1's estimate by Eq. 12.
+  const robots::Agent& mav = *setup.fleet.agents()[static_cast<std::size_t>(mav1)];
+  const int fixes = mav.state().marker_fixes;
+  sensors::MarkerDetection detection;
+  detection.visible = detection.detected = true;
+  detection.id = 0;
+  detection.camera_pose = setup.fleet.agents()[ugv1]->pose();
+  detection.position = Eigen::Vector3d(1.0, 0.5, 1.2);
+  measurement.agent = ugv1;
+  measurement.data = detection;
+  setup.fleet.publishReal(measurement);
+  CHECK(mav.state().marker_fixes == fixes + 1);
+  const Eigen::Vector3d fixed =
+      robots::bodyPoseFromMarker(detection, mav.spec().dimensions.height).translation();
+  CHECK((mav.estimate().pose().translation().head<2>() - fixed.head<2>()).norm() < 1e-9);
 }
 
 TEST_CASE("an externally driven UGV follows the commands it is given") {

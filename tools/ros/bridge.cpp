@@ -153,11 +153,13 @@ struct RobotTopics {
   // (start, end; end NaN while lost).
   bool real = false;
   ros::Subscriber real_odom, real_scan;
+  std::vector<ros::Subscriber> real_markers;  ///< per marker id: /<ugv>/marker_pose/<mav>
   std::deque<FloorPose> odoms;
   double odom_received = -1.0;
   bool place_due = false;
   std::vector<std::pair<double, sensors::LaserScan>> pending_scans;
-  long odoms_taken = 0, scans_mapped = 0;
+  std::vector<std::pair<double, sensors::MarkerDetection>> pending_markers;
+  long odoms_taken = 0, scans_mapped = 0, marker_fixes = 0;
   std::vector<std::pair<double, double>> lost_episodes;
 };
 
@@ -195,6 +197,9 @@ class Bridge final : public RunExtension {
     tf2_msgs::TFMessage statics;
     const ros::Time start(0.0);
     for (const auto& agent : agents) {
+      if (agent->kind() == robots::RobotKind::Mav) marker_names_.push_back(agent->name());
+    }
+    for (const auto& agent : agents) {
       RobotTopics topics;
       topics.name = agent->name();
       topics.mav = agent->kind() == robots::RobotKind::Mav;
@@ -218,8 +223,6 @@ class Bridge final : public RunExtension {
           if (other->kind() != robots::RobotKind::Mav) continue;
           topics.marker_pose.push_back(
               advertise<geometry_msgs::PoseStamped>(ns + "marker_pose/" + other->name(), 10));
-          if (marker_names_.size() < topics.marker_pose.size())
-            marker_names_.push_back(other->name());
         }
         statics.transforms.push_back(
             transformMessage(sensors::lrfPose(Eigen::Isometry3d::Identity(), set.lrf), base,
@@ -411,6 +414,7 @@ class Bridge final : public RunExtension {
       }
       real[topics.name] = {{"odometry_messages", topics.odoms_taken},
                            {"scans_mapped", topics.scans_mapped},
+                           {"marker_fixes", topics.marker_fixes},
                            {"lost", episodes},
                            {"lost_time", lost_time}};
     }
@@ -501,6 +505,14 @@ class Bridge final : public RunExtension {
             [this, i](const sensor_msgs::LaserScan::ConstPtr& scan) { onRealScan(i, *scan); });
         subscribed_types_[ns + "odom"] = ros::message_traits::datatype<nav_msgs::Odometry>();
         subscribed_types_[ns + "scan"] = ros::message_traits::datatype<sensor_msgs::LaserScan>();
+        for (std::size_t id = 0; id < marker_names_.size(); ++id) {
+          const std::string topic = ns + "marker_pose/" + marker_names_[id];
+          topics.real_markers.push_back(node_->subscribe<geometry_msgs::PoseStamped>(
+              topic, 10, [this, i, id](const geometry_msgs::PoseStamped::ConstPtr& pose) {
+                onRealMarker(i, id, *pose);
+              }));
+          subscribed_types_[topic] = ros::message_traits::datatype<geometry_msgs::PoseStamped>();
+        }
       }
     }
   }
@@ -606,9 +618,54 @@ class Bridge final : public RunExtension {
     topics.pending_scans.emplace_back(message.header.stamp.toSec(), std::move(scan));
   }
 
+  // A real UGV's detection of MAV `id`'s marker: the marker's pose in the UGV's base_link (its
+  // tracker's camera pose, after its pan, applied by its own tf), as this bridge's marker_pose
+  // gives it in the Kinect's frame. Turned away: another frame, NaN/Inf or a non-unit
+  // orientation, a marker farther than twice the tracker's range, a stale stamp.
+  void onRealMarker(std::size_t i, std::size_t id, const geometry_msgs::PoseStamped& message) {
+    RobotTopics& topics = robots_[i];
+    const std::string topic = "/" + topics.name + "/marker_pose/" + marker_names_[id];
+    ++received_[topic];
+    if (bareFrame(message.header.frame_id) != topics.name + "/base_link")
+      return drop(topic, "frame");
+    const geometry_msgs::Point& p = message.pose.position;
+    const geometry_msgs::Quaternion& q = message.pose.orientation;
+    const double values[7] = {p.x, p.y, p.z, q.x, q.y, q.z, q.w};
+    if (!std::all_of(std::begin(values), std::end(values),
+                     [](double value) { return std::isfinite(value); }))
+      return drop(topic, "invalid");
+    const Eigen::Quaterniond orientation(q.w, q.x, q.y, q.z);
+    if (std::abs(orientation.norm() - 1.0) > 0.01) return drop(topic, "invalid");
+    const Eigen::Vector3d position(p.x, p.y, p.z);
+    const robots::Agent& agent = *exploration_->fleet().agents()[i];
+    // (From base_link, not the camera: twice the tracker's range is far outside it.)
+    if (position.norm() > 2.0 * agent.marker().params().range_max) return drop(topic, "outside");
+    if (stale(message.header.stamp)) return drop(topic, "stale");
+    sensors::MarkerDetection detection;
+    detection.visible = detection.detected = true;
+    detection.id = static_cast<int>(id);
+    detection.probability = 1.0;
+    detection.distance = position.norm();
+    detection.position = position;
+    detection.orientation = orientation.normalized();
+    topics.pending_markers.emplace_back(message.header.stamp.toSec(), detection);
+  }
+
+  // The odometry of a real robot nearest a stamp (within the stale limit), or null.
+  const FloorPose* poseAt(const RobotTopics& topics, double stamp) const {
+    const FloorPose* nearest = nullptr;
+    for (const FloorPose& pose : topics.odoms) {
+      if (nearest == nullptr || std::abs(pose.stamp - stamp) < std::abs(nearest->stamp - stamp))
+        nearest = &pose;
+    }
+    if (nearest == nullptr || std::abs(nearest->stamp - stamp) > options_.stale_limit)
+      return nullptr;
+    return nearest;
+  }
+
   // Between two steps: each real robot's body goes to its last odometry, its scans go into the
-  // maps (placed with its odometry nearest their stamps), and a robot whose odometry stopped for
-  // the data timeout is lost (back when it comes again).
+  // maps and its marker detections fix the MAVs (placed with its odometry nearest their stamps),
+  // and a robot whose odometry stopped for the data timeout is lost (back when it comes again).
   void takeRealData(double now) {
     for (std::size_t i = 0; i < robots_.size(); ++i) {
       RobotTopics& topics = robots_[i];
@@ -619,12 +676,8 @@ class Bridge final : public RunExtension {
         topics.place_due = false;
       }
       for (auto& [stamp, scan] : topics.pending_scans) {
-        const FloorPose* nearest = nullptr;
-        for (const FloorPose& pose : topics.odoms) {
-          if (nearest == nullptr || std::abs(pose.stamp - stamp) < std::abs(nearest->stamp - stamp))
-            nearest = &pose;
-        }
-        if (nearest == nullptr || std::abs(nearest->stamp - stamp) > options_.stale_limit) {
+        const FloorPose* nearest = poseAt(topics, stamp);
+        if (nearest == nullptr) {
           drop("/" + topics.name + "/scan", "no_pose");
           continue;
         }
@@ -637,6 +690,24 @@ class Bridge final : public RunExtension {
         ++topics.scans_mapped;
       }
       topics.pending_scans.clear();
+      for (auto& [stamp, detection] : topics.pending_markers) {
+        const FloorPose* nearest = poseAt(topics, stamp);
+        if (nearest == nullptr) {
+          drop("/" + topics.name + "/marker_pose/" +
+                   marker_names_[static_cast<std::size_t>(detection.id)],
+               "no_pose");
+          continue;
+        }
+        detection.camera_pose = nearest->isometry();  // the marker is given in base_link
+        robots::Measurement measurement;
+        measurement.stamp = stamp;
+        measurement.agent = agent;
+        measurement.body_pose = nearest->isometry();
+        measurement.data = detection;
+        exploration_->publishReal(measurement);
+        ++topics.marker_fixes;
+      }
+      topics.pending_markers.clear();
       const bool lost =
           topics.odom_received < 0.0 || now - topics.odom_received > options_.data_timeout;
       if (lost == exploration_->isLost(agent)) continue;

@@ -157,6 +157,10 @@ def main():
         diagnostics = []
         rospy.Subscriber("/ugvmav/diagnostics", DiagnosticArray, diagnostics.append,
                          queue_size=1000)
+        mav_truth = [None]
+        rospy.Subscriber("/mav2/ground_truth/odom", Odometry,
+                         lambda m: mav_truth.__setitem__(0, m.pose.pose), queue_size=10)
+        marker_out = rospy.Publisher("/ugv1/marker_pose/mav2", PoseStamped, queue_size=100)
         odom_out = rospy.Publisher("/ugv1/odom", Odometry, queue_size=100)
         scan_out = rospy.Publisher("/ugv1/scan", LaserScan, queue_size=100)
 
@@ -193,8 +197,34 @@ def main():
             m.ranges = ranges
             return m
 
+        def marker(t, frame="ugv1/base_link"):
+            """mav2's marker (under its body, z down, x along the body's) in ugv1's base_link."""
+            m = PoseStamped()
+            m.header.stamp = rospy.Time.from_sec(t)
+            m.header.frame_id = frame
+            body = mav_truth[0]
+            q = body.orientation
+            # The marker 0.05 m (half the body's height) below the body centre, turned by pi
+            # about the body's x axis: rotate (0, 0, -0.05) by the body's orientation.
+            w, x, y, z = q.w, q.x, q.y, q.z
+            down = (-0.05 * 2 * (x * z + w * y), -0.05 * 2 * (y * z - w * x),
+                    -0.05 * (1 - 2 * (x * x + y * y)))
+            wx, wy, wz = (body.position.x + down[0], body.position.y + down[1],
+                          body.position.z + down[2])
+            # Into ugv1's base_link (on the floor, yawed).
+            dx, dy = wx - robot["x"], wy - robot["y"]
+            c, s = math.cos(robot["yaw"]), math.sin(robot["yaw"])
+            m.pose.position.x, m.pose.position.y = c * dx + s * dy, -s * dx + c * dy
+            m.pose.position.z = wz
+            # q_base^-1 * q_body * q_x(pi)
+            hw, hz = math.cos(-robot["yaw"] / 2.0), math.sin(-robot["yaw"] / 2.0)
+            bw, bx, by, bz = (hw * w - hz * z, hw * x - hz * y, hw * y + hz * x, hw * z + hz * w)
+            m.pose.orientation.w, m.pose.orientation.x = -bx, bw
+            m.pose.orientation.y, m.pose.orientation.z = bz, -by
+            return m
+
         def play():
-            last, next_odom, next_scan = None, 0.0, 0.0
+            last, next_odom, next_scan, next_marker = None, 0.0, 0.0, 2.0
             while not stop.is_set():
                 t = clock[0]
                 if last is None or t <= last:
@@ -230,6 +260,9 @@ def main():
                 if t >= next_scan:
                     next_scan = t + 0.1
                     scan_out.publish(scan(t))
+                if t >= next_marker and t < 8.0 and mav_truth[0] is not None:
+                    next_marker = t + 0.2
+                    marker_out.publish(marker(t))
                 if t >= 5.0 and not robot["bad_sent"]:
                     # What the bridge must turn away, one of each.
                     robot["bad_sent"] = True
@@ -240,6 +273,8 @@ def main():
                     scan_out.publish(scan(t, beams=10))
                     scan_out.publish(scan(t, frame="base_scan"))
                     scan_out.publish(scan(t - 3.0))
+                    if mav_truth[0] is not None:
+                        marker_out.publish(marker(t, frame="ugv1/kinect_optical"))
                     negative = scan(t)
                     negative.ranges = [-1.0] + list(negative.ranges[1:])
                     scan_out.publish(negative)
@@ -267,6 +302,11 @@ def main():
         check(summary["stop_reason"] == "completed" and summary["coverage_F"] >= 0.99,
               "HIL run: %s with coverage of F %.3f" % (summary["stop_reason"],
                                                        summary["coverage_F"]))
+        # Its detections place mav2 where it is (Eq. 12 through base_link): a fix put wrong would
+        # show as an estimate off by up to the marker's distance.
+        check(hil["marker_fixes"] >= 10 and summary["mav_pose_error_m"]["max"] < 0.3,
+              "HIL: %d of ugv1's marker detections fixed mav2; MAV estimate error up to %.2f m"
+              % (hil["marker_fixes"], summary["mav_pose_error_m"]["max"]))
         check(hil["odometry_messages"] > 200 and hil["scans_mapped"] > 100,
               "HIL: %d odometry messages taken, %d scans mapped" % (hil["odometry_messages"],
                                                                     hil["scans_mapped"]))
@@ -283,7 +323,8 @@ def main():
         for topic, reason in (("/ugv1/odom", "invalid"), ("/ugv1/odom", "frame"),
                               ("/ugv1/odom", "outside"), ("/ugv1/odom", "stale"),
                               ("/ugv1/scan", "size"), ("/ugv1/scan", "frame"),
-                              ("/ugv1/scan", "stale"), ("/ugv1/scan", "invalid")):
+                              ("/ugv1/scan", "stale"), ("/ugv1/scan", "invalid"),
+                              ("/ugv1/marker_pose/mav2", "frame")):
             check(dropped.get(topic, {}).get(reason, 0) >= 1,
                   "HIL: no %s message on %s dropped (%r)" % (reason, topic, dropped))
         # The played robot's scans are mapped: before the simulated pair could have seen them
