@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <catch2/catch.hpp>
+#include <future>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -66,9 +67,17 @@ TEST_CASE("a serial worker runs its tasks in the order they were submitted, each
 TEST_CASE("a serial worker rethrows a task's exception once and drops the tasks after it") {
   world::SerialWorker worker;
   std::vector<int> ran;
-  worker.submit([&] { ran.push_back(1); });
+  // The first task holds the worker until all three are queued (else the worker may have run
+  // the second before the third was submitted, and the third, not queued then, would run).
+  std::promise<void> all_queued;
+  std::shared_future<void> queued = all_queued.get_future().share();
+  worker.submit([&ran, queued] {
+    queued.wait();
+    ran.push_back(1);
+  });
   worker.submit([] { throw std::runtime_error("task 2"); });
   worker.submit([&] { ran.push_back(3); });
+  all_queued.set_value();
   try {
     worker.wait();
     FAIL("no exception");
