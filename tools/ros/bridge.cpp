@@ -113,6 +113,16 @@ std::string bareFrame(const std::string& frame) {
   return !frame.empty() && frame.front() == '/' ? frame.substr(1) : frame;
 }
 
+// Whether a pose's numbers are all finite and its orientation a unit quaternion (to 1 %).
+bool validPose(const geometry_msgs::Pose& pose) {
+  const geometry_msgs::Point& p = pose.position;
+  const geometry_msgs::Quaternion& q = pose.orientation;
+  const double values[7] = {p.x, p.y, p.z, q.x, q.y, q.z, q.w};
+  return std::all_of(std::begin(values), std::end(values),
+                     [](double value) { return std::isfinite(value); }) &&
+         std::abs(Eigen::Quaterniond(q.w, q.x, q.y, q.z).norm() - 1.0) <= 0.01;
+}
+
 // A real robot's pose on the floor at a stamp (from its odometry): world, m, rad, simulated s.
 struct FloorPose {
   double stamp = 0.0;
@@ -135,13 +145,14 @@ struct RobotTopics {
   std::vector<ros::Publisher> sonar;  ///< per transducer
   int last_role = -1;                 ///< the role last published (MAVs), -1: none yet
   // Driven from outside: its command subscription, the last command's simulation time (s; -1:
-  // none yet), the goal last published (none: NaN), the commands taken and turned away.
+  // none yet), the goal last published (none: NaN), the commands taken (those turned away are
+  // in the bridge's drop counts).
   bool external = false;
   ros::Subscriber command;
   ros::Publisher goal;
   double command_time = -1.0;
   Eigen::Vector3d last_goal = Eigen::Vector3d::Constant(std::nan(""));
-  long commands = 0, rejected_invalid = 0, rejected_oversized = 0;
+  long commands = 0;
   Eigen::Isometry3d last_pose = Eigen::Isometry3d::Identity();    ///< in its odom frame
   Eigen::Isometry3d last_truth = Eigen::Isometry3d::Identity();   ///< in map
   Eigen::Isometry3d map_to_odom = Eigen::Isometry3d::Identity();  ///< MAVs: moved by fixes
@@ -398,8 +409,8 @@ class Bridge final : public RunExtension {
     for (const RobotTopics& topics : robots_) {
       if (!topics.external) continue;
       external[topics.name] = {{"commands", topics.commands},
-                               {"rejected_invalid", topics.rejected_invalid},
-                               {"rejected_oversized", topics.rejected_oversized}};
+                               {"rejected_invalid", droppedCount(topics.name, "invalid")},
+                               {"rejected_oversized", droppedCount(topics.name, "oversized")}};
     }
     nlohmann::json real = nlohmann::json::object();
     const double end = exploration_->simTime();
@@ -520,6 +531,14 @@ class Bridge final : public RunExtension {
   // A message on `topic` turned away for `reason` (counted for the summary and the diagnostics).
   void drop(const std::string& topic, const std::string& reason) { ++dropped_[topic][reason]; }
 
+  // The commands to external robot `name` turned away for `reason`.
+  long droppedCount(const std::string& name, const std::string& reason) const {
+    const auto topic = dropped_.find("/" + name + "/cmd_vel");
+    if (topic == dropped_.end()) return 0;
+    const auto count = topic->second.find(reason);
+    return count == topic->second.end() ? 0 : count->second;
+  }
+
   // Whether a stamp (simulated s) is more than the stale limit away from the clock.
   bool stale(const ros::Time& stamp) const {
     const double now = exploration_->simTime();
@@ -538,14 +557,10 @@ class Bridge final : public RunExtension {
     if ((frame != "map" && frame != topics.name + "/odom") ||
         (!child.empty() && child != topics.name + "/base_link"))
       return drop(topic, "frame");
+    if (!validPose(odom.pose.pose)) return drop(topic, "invalid");
     const geometry_msgs::Point& p = odom.pose.pose.position;
     const geometry_msgs::Quaternion& q = odom.pose.pose.orientation;
-    const double values[7] = {p.x, p.y, p.z, q.x, q.y, q.z, q.w};
-    if (!std::all_of(std::begin(values), std::end(values),
-                     [](double value) { return std::isfinite(value); }))
-      return drop(topic, "invalid");
     const Eigen::Quaterniond orientation(q.w, q.x, q.y, q.z);
-    if (std::abs(orientation.norm() - 1.0) > 0.01) return drop(topic, "invalid");
     const world::Scene& scene = exploration_->scene();
     const Eigen::Vector2d position(p.x, p.y);
     const Eigen::Vector2d margin = Eigen::Vector2d::Constant(options_.world_margin);
@@ -628,14 +643,10 @@ class Bridge final : public RunExtension {
     ++received_[topic];
     if (bareFrame(message.header.frame_id) != topics.name + "/base_link")
       return drop(topic, "frame");
+    if (!validPose(message.pose)) return drop(topic, "invalid");
     const geometry_msgs::Point& p = message.pose.position;
     const geometry_msgs::Quaternion& q = message.pose.orientation;
-    const double values[7] = {p.x, p.y, p.z, q.x, q.y, q.z, q.w};
-    if (!std::all_of(std::begin(values), std::end(values),
-                     [](double value) { return std::isfinite(value); }))
-      return drop(topic, "invalid");
     const Eigen::Quaterniond orientation(q.w, q.x, q.y, q.z);
-    if (std::abs(orientation.norm() - 1.0) > 0.01) return drop(topic, "invalid");
     const Eigen::Vector3d position(p.x, p.y, p.z);
     const robots::Agent& agent = *exploration_->fleet().agents()[i];
     // (From base_link, not the camera: twice the tracker's range is far outside it.)
@@ -833,38 +844,29 @@ class Bridge final : public RunExtension {
     ++received_[topic];
     const double values[6] = {twist.linear.x,  twist.linear.y,  twist.linear.z,
                               twist.angular.x, twist.angular.y, twist.angular.z};
-    for (const double value : values) {
-      if (!std::isfinite(value)) {
-        ++topics.rejected_invalid;
-        return drop(topic, "invalid");
-      }
-    }
+    if (!std::all_of(std::begin(values), std::end(values),
+                     [](double value) { return std::isfinite(value); }))
+      return drop(topic, "invalid");
     const robots::Agent& agent = *exploration_->fleet().agents()[i];
     if (topics.mav) {
       // Body frame: x forward, y left, z up; a turn about z.
       const robots::MavParams& limits = agent.mavBody().params();
       if (std::hypot(twist.linear.x, twist.linear.y) > limits.max_speed + 1e-9 ||
           std::abs(twist.linear.z) > limits.max_vertical_speed + 1e-9 ||
-          std::abs(twist.angular.z) > robots::kMaxMavYawRate + 1e-9) {
-        ++topics.rejected_oversized;
+          std::abs(twist.angular.z) > robots::kMaxMavYawRate + 1e-9)
         return drop(topic, "oversized");
-      }
       robots::FlightCommand command;
       command.velocity = Eigen::Vector3d(twist.linear.x, twist.linear.y, twist.linear.z);
       command.yaw_rate = twist.angular.z;
       exploration_->commandFlight(static_cast<int>(i), command);
-      topics.command_time = exploration_->simTime();
-      ++topics.commands;
-      return;
+    } else {
+      const robots::UgvParams& limits = agent.ugvBody().params();
+      if (std::abs(twist.linear.x) > limits.max_speed + 1e-9 ||
+          std::abs(twist.angular.z) > limits.max_turn_rate + 1e-9)
+        return drop(topic, "oversized");
+      exploration_->commandExternal(static_cast<int>(i),
+                                    robots::DriveCommand{twist.linear.x, twist.angular.z});
     }
-    const robots::UgvParams& limits = agent.ugvBody().params();
-    if (std::abs(twist.linear.x) > limits.max_speed + 1e-9 ||
-        std::abs(twist.angular.z) > limits.max_turn_rate + 1e-9) {
-      ++topics.rejected_oversized;
-      return drop(topic, "oversized");
-    }
-    exploration_->commandExternal(static_cast<int>(i),
-                                  robots::DriveCommand{twist.linear.x, twist.angular.z});
     topics.command_time = exploration_->simTime();
     ++topics.commands;
   }

@@ -5,19 +5,17 @@ ugvmav_ros on a scene for a few simulated seconds, and checks what arrives on th
 Usage: ros_bridge_test.py UGVMAV_ROS SCENE WORK_DIR"""
 import os
 import signal
-import socket
 import subprocess
 import sys
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from roscore import free_port, start_roscore, stop_roscore  # noqa: E402
+from roscore import free_port, report, start_roscore, stop_all, wait_for  # noqa: E402
 
 
 def read_pgm(path):
     with open(path, "rb") as f:
         data = f.read()
-    fields, rest, offset = [], data, 0
     # P5, optional comments, width height, maxval
     tokens = []
     i = 0
@@ -103,13 +101,6 @@ def main():
             latest_clock[0] = message.clock.to_sec()
 
         rospy.Subscriber("/clock", Clock, on_clock, queue_size=1000)
-
-        def wait_for(condition, seconds, what):
-            deadline = time.time() + seconds
-            while not condition():
-                if time.time() > deadline:
-                    raise RuntimeError("timed out waiting for " + what)
-                time.sleep(0.05)
 
         _, stderr = waiting.communicate(timeout=120)
         if waiting.returncode != 0:
@@ -232,16 +223,21 @@ def main():
         check(all(m.header.frame_id == "ugv1/odom" and m.child_frame_id == "ugv1/base_link"
                   for m in received["/ugv1/odom"]), "ugv1 odom frames")
         # tf: one tree from map down to every sensor frame.
-        parents = {}
-        for message in received["/tf_static"] + received["/tf"]:
-            for t in message.transforms:
-                parents[t.child_frame_id] = t.header.frame_id
-        for frame in ("ugv1/laser", "mav1/sonar_0", "mav1/depth_optical", "mav3/base_link",
-                      "ugv1/kinect_optical"):
+        def tf_chain(frame):
+            """The frames from `frame` up its parents on /tf_static and /tf so far."""
+            parents = {}
+            for message in received["/tf_static"] + received["/tf"]:
+                for t in message.transforms:
+                    parents[t.child_frame_id] = t.header.frame_id
             chain, f = [frame], frame
             while f in parents and len(chain) < 10:
                 f = parents[f]
                 chain.append(f)
+            return chain
+
+        for frame in ("ugv1/laser", "mav1/sonar_0", "mav1/depth_optical", "mav3/base_link",
+                      "ugv1/kinect_optical"):
+            chain = tf_chain(frame)
             check(chain[-1] == "map", "tf: %s does not lead to map (%r)" % (frame, chain))
         # The planner's view: frontier arrows (the UGV ones red) and the allocation's arrows.
         frontiers = received["/frontiers"]
@@ -279,15 +275,25 @@ def main():
         goals, odom = [], []
         rospy.Subscriber("/ugv1/goal", PoseStamped, goals.append, queue_size=1000)
         rospy.Subscriber("/ugv1/odom", Odometry, odom.append, queue_size=100000)
-        command = rospy.Publisher("/ugv1/cmd_vel", Twist, queue_size=10)
-        out_external = os.path.join(work, "external")
-        bridge_run = start(["--rate", "2", "--max-sim-time", "8", "--threads", "1", "--quiet",
-                            "--external", "ugv1", "--out", out_external])
-        wait_for(lambda: command.get_num_connections() > 0 or bridge_run.poll() is not None, 120,
-                 "the bridge to listen on /ugv1/cmd_vel")
-        sent = 0
-        deadline = time.time() + 120
-        while bridge_run.poll() is None and time.time() < deadline:
+
+        def drive_external(name, out, twist_for):
+            """A bridge run of 8 s with --external `name`, sent twist_for(k) as its k-th command
+            every 50 ms while it runs; returns its exit code and stderr."""
+            command = rospy.Publisher("/%s/cmd_vel" % name, Twist, queue_size=10)
+            run = start(["--rate", "2", "--max-sim-time", "8", "--threads", "1", "--quiet",
+                         "--external", name, "--out", out])
+            wait_for(lambda: command.get_num_connections() > 0 or run.poll() is not None, 120,
+                     "the bridge to listen on /%s/cmd_vel" % name)
+            sent = 0
+            deadline = time.time() + 120
+            while run.poll() is None and time.time() < deadline:
+                command.publish(twist_for(sent))
+                sent += 1
+                time.sleep(0.05)
+            _, stderr = run.communicate(timeout=60)
+            return run.returncode, stderr
+
+        def ugv_twist(sent):
             twist = Twist()
             if sent == 10:
                 twist.linear.x = float("nan")
@@ -295,12 +301,11 @@ def main():
                 twist.linear.x = 5.0  # beyond a UGV's 0.6 m/s
             else:
                 twist.angular.z = 0.8
-            command.publish(twist)
-            sent += 1
-            time.sleep(0.05)
-        stdout, stderr = bridge_run.communicate(timeout=60)
-        check(bridge_run.returncode == 0, "external run: exit %s, %r" % (bridge_run.returncode,
-                                                                          stderr))
+            return twist
+
+        out_external = os.path.join(work, "external")
+        returncode, stderr = drive_external("ugv1", out_external, ugv_twist)
+        check(returncode == 0, "external run: exit %s, %r" % (returncode, stderr))
         time.sleep(0.5)
         summary = json.load(open(os.path.join(out_external, "summary.json")))
         counts = summary["ros"]["external"].get("ugv1", {})
@@ -322,16 +327,8 @@ def main():
         flown = []
         truth = rospy.Subscriber("/mav1/ground_truth/odom", Odometry, flown.append,
                                  queue_size=100000)
-        flight = rospy.Publisher("/mav1/cmd_vel", Twist, queue_size=10)
-        out_flight = os.path.join(work, "external_mav")
-        latest_clock[0] = 0.0
-        mav_run = start(["--rate", "2", "--max-sim-time", "8", "--threads", "1", "--quiet",
-                         "--external", "mav1", "--out", out_flight])
-        wait_for(lambda: flight.get_num_connections() > 0 or mav_run.poll() is not None, 120,
-                 "the bridge to listen on /mav1/cmd_vel")
-        sent = 0
-        deadline = time.time() + 120
-        while mav_run.poll() is None and time.time() < deadline:
+
+        def mav_twist(sent):
             twist = Twist()
             if sent == 5:
                 twist.linear.x = 3.0  # beyond a MAV's 1 m/s
@@ -339,11 +336,12 @@ def main():
                 twist.linear.z = 0.5
             else:
                 twist.linear.x = 0.4
-            flight.publish(twist)
-            sent += 1
-            time.sleep(0.05)
-        mav_run.communicate(timeout=60)
-        check(mav_run.returncode == 0, "external MAV run: exit %s" % mav_run.returncode)
+            return twist
+
+        out_flight = os.path.join(work, "external_mav")
+        latest_clock[0] = 0.0
+        returncode, _ = drive_external("mav1", out_flight, mav_twist)
+        check(returncode == 0, "external MAV run: exit %s" % returncode)
         time.sleep(0.5)
         truth.unregister()
         counts = json.load(open(os.path.join(out_flight, "summary.json")))["ros"]["external"]
@@ -471,30 +469,14 @@ def main():
             check(entry is not None and list(first.K) == entry[1]["K"] and
                   list(first.P) == entry[1]["P"] and first.distortion_model == "plumb_bob",
                   "camera_info: K %r against %r" % (list(first.K), entry and entry[1]["K"]))
-        parents = {}
-        for message in received["/tf_static"] + received["/tf"]:
-            for t in message.transforms:
-                parents[t.child_frame_id] = t.header.frame_id
-        chain, f = ["mav1/camera_optical"], "mav1/camera_optical"
-        while f in parents and len(chain) < 10:
-            f = parents[f]
-            chain.append(f)
+        chain = tf_chain("mav1/camera_optical")
         check(chain[-1] == "map", "tf: the camera frame does not lead to map (%r)" % chain)
         rospy.signal_shutdown("done")
     except Exception as error:  # a timeout above: reported, and everything stopped
         failures.append("%s: %s" % (type(error).__name__, error))
     finally:
-        for child in children:
-            if child.poll() is None:
-                child.kill()
-                child.communicate()
-        if core is not None:
-            stop_roscore(core)
-    if failures:
-        for failure in failures:
-            print("FAIL:", failure)
-        sys.exit(1)
-    print("ros bridge: all checks passed")
+        stop_all(children, core)
+    report(failures, "ros bridge")
 
 
 if __name__ == "__main__":

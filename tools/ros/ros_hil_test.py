@@ -22,7 +22,7 @@ import time
 import yaml
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from roscore import free_port, start_roscore, stop_roscore  # noqa: E402
+from roscore import free_port, report, start_roscore, stop_all, stop_roscore, wait_for  # noqa: E402,E501
 
 # When the played robot talks (simulated s): from 1 s to 10 s, from 13.5 s to 18 s, then never.
 TALKS = [(1.0, 10.0), (13.5, 18.0)]
@@ -126,13 +126,6 @@ def main():
     def check(condition, what):
         if not condition:
             failures.append(what)
-
-    def wait_for(condition, seconds, what):
-        deadline = time.time() + seconds
-        while not condition():
-            if time.time() > deadline:
-                raise RuntimeError("timed out waiting for " + what)
-            time.sleep(0.05)
 
     try:
         port = free_port()
@@ -333,7 +326,7 @@ def main():
         seen = 0
         if early:
             m = early[-1]
-            res, ox, oy = m.info.resolution, m.info.origin.position.x, m.info.origin.position.y
+            res, ox = m.info.resolution, m.info.origin.position.x
             for row in range(m.info.height):
                 for column in range(m.info.width):
                     if m.data[row * m.info.width + column] == 0 and \
@@ -395,17 +388,8 @@ def main():
     except Exception as error:  # a timeout above: reported, and everything stopped
         failures.append("%s: %s" % (type(error).__name__, error))
     finally:
-        for child in children:
-            if child.poll() is None:
-                child.kill()
-                child.communicate()
-        if core is not None:
-            stop_roscore(core)
-    if failures:
-        for failure in failures:
-            print("FAIL:", failure)
-        sys.exit(1)
-    print("ros hil: all checks passed")
+        stop_all(children, core)
+    report(failures, "ros hil")
 
 
 if __name__ == "__main__":

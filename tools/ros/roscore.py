@@ -1,10 +1,12 @@
 """A roscore of one's own for tests and benchmarks: on a free loopback port, ready when returned,
-stopped with SIGINT and then its session (rosmaster and rosout run in sessions of their own).
-Runs on Debian's /usr/bin/python3."""
+stopped with SIGINT and then its session (rosmaster and rosout run in sessions of their own);
+and the steps the ROS tests share (waiting with a deadline, stopping what they started, their
+report). Runs on Debian's /usr/bin/python3."""
 import os
 import signal
 import socket
 import subprocess
+import sys
 import time
 
 
@@ -54,3 +56,29 @@ def stop_roscore(core):
         pass
 
 
+def wait_for(condition, seconds, what):
+    """Polls `condition` every 50 ms; raises RuntimeError naming `what` after `seconds`."""
+    deadline = time.time() + seconds
+    while not condition():
+        if time.time() > deadline:
+            raise RuntimeError("timed out waiting for " + what)
+        time.sleep(0.05)
+
+
+def stop_all(children, core):
+    """Kills the processes in `children` still running, then stops roscore `core` (or None)."""
+    for child in children:
+        if child.poll() is None:
+            child.kill()
+            child.communicate()
+    if core is not None:
+        stop_roscore(core)
+
+
+def report(failures, what):
+    """Prints each failure and exits 1, or prints that `what` passed."""
+    if failures:
+        for failure in failures:
+            print("FAIL:", failure)
+        sys.exit(1)
+    print("%s: all checks passed" % what)
