@@ -384,19 +384,13 @@ void Fleet::step() {
     } else {
       state.waiting_since = -1.0;
     }
-    if (agent->real_) {
-      // A real robot stands where its odometry put it (placeReal); the follower keeps track of
-      // the planner's path from there (arrival, lack of progress).
-      agent->follower_->update(agent->ugv_->position(), agent->ugv_->yaw(), time());
-      const FollowStatus status = agent->follower_->status();
-      if (status == FollowStatus::Stuck && agent->last_status_ != FollowStatus::Stuck)
-        ++state.reroutes;
-      agent->last_status_ = status;
-      continue;
-    }
     if (agent->kind() == RobotKind::Ugv) {
       DriveCommand command;
-      if (yielding) {
+      if (agent->real_) {
+        // A real robot stands where its odometry put it (placeReal); the follower keeps track
+        // of the planner's path from there (arrival, lack of progress).
+        agent->follower_->update(agent->ugv_->position(), agent->ugv_->yaw(), time());
+      } else if (yielding) {
         agent->follower_->hold(time());
         // Yielding in the way of the robot it yields to (close by and coming on, e.g. head-on
         // in a doorway): back away to make room, as far as its own safety layer lets it.
@@ -419,8 +413,10 @@ void Fleet::step() {
       if (status == FollowStatus::Stuck && agent->last_status_ != FollowStatus::Stuck)
         ++state.reroutes;
       agent->last_status_ = status;
-      agent->ugv_->command(command.speed, command.turn_rate);
-      agent->ugv_->applyControl(dt);
+      if (!agent->real_) {
+        agent->ugv_->command(command.speed, command.turn_rate);
+        agent->ugv_->applyControl(dt);
+      }
       continue;
     }
     limitMav(i);
