@@ -161,15 +161,19 @@ void Exploration::observe(const robots::Measurement& measurement) {
       if (static_cast<int>(i) != measurement.agent && agents[i]->kind() == robots::RobotKind::Mav)
         mavs.push_back(agents[i]->estimate().pose().translation().head<2>());
     }
+    // A real MAV's reading is placed with its odometry at the reading's stamp (body_pose).
+    const Eigen::Isometry3d X_WB = measurement.body_pose.value_or(agent.estimate().pose());
     integrate = [map, reading = *sonar, params = &agent.sonar().params(),
-                 position = Eigen::Vector2d(agent.estimate().pose().translation().head<2>()),
+                 position = Eigen::Vector2d(X_WB.translation().head<2>()),
                  position_stddev = agent.estimate().positionStddev(),
                  yaw_stddev = agent.estimate().yawStddev(), mavs = std::move(mavs)] {
       map->addSonar(reading, *params, position, position_stddev, yaw_stddev, mavs);
     };
   } else if (const auto* cloud = std::get_if<sensors::DepthCloud>(&measurement.data)) {
-    // A MAV places its frames with its own (drifting) pose estimate.
-    const Eigen::Isometry3d X_WC = sensors::depthOpticalPose(agent.estimate().pose());
+    // A MAV places its frames with its own (drifting) pose estimate; a real MAV's, with its
+    // odometry at the frame's stamp (body_pose).
+    const Eigen::Isometry3d X_WC =
+        sensors::depthOpticalPose(measurement.body_pose.value_or(agent.estimate().pose()));
     if (agent.state().role == robots::MavRole::Passive) {
       if (!fresh_fix) return;
       integrate = [map, frame = *cloud, X_WC] { map->addPassiveDepth(frame, X_WC); };

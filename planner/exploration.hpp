@@ -117,12 +117,13 @@ class Exploration {
   void commandFlight(int agent, const robots::FlightCommand& command) {
     fleet_->commandFlight(static_cast<std::size_t>(agent), command);
   }
-  /// Agent `agent` (a UGV) is a real robot from now on (robots::Fleet::makeReal): it is placed by
-  /// placeReal, its data come in by publishReal, and it starts lost (setLost) until it reports.
+  /// Agent `agent` (a UGV or a MAV) is a real robot from now on (robots::Fleet::makeReal): it is
+  /// placed by placeReal, its data come in by publishReal, and it starts lost (setLost) until it
+  /// reports.
   void makeReal(int agent);
-  /// Puts real agent `agent` at a floor position (world, m) and yaw (rad).
-  void placeReal(int agent, const Eigen::Vector2d& position, double yaw) {
-    fleet_->placeReal(static_cast<std::size_t>(agent), position, yaw);
+  /// Puts real agent `agent` at body pose X_WB (world, m; robots::Fleet::placeReal).
+  void placeReal(int agent, const Eigen::Isometry3d& X_WB) {
+    fleet_->placeReal(static_cast<std::size_t>(agent), X_WB);
   }
   /// A real robot's measurement (its body_pose set: where it was taken from), mapped as the
   /// simulated robots' are.

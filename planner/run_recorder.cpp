@@ -105,7 +105,8 @@ void RunRecorder::sampleFleet(const robots::Fleet& fleet, const std::vector<int>
       sample.estimate = sample.position;
     }
     sample.team = team_ids[i];
-    addSample(sample, agent.kind() == robots::RobotKind::Mav);
+    // A real MAV's error is not known (its body stands at its estimate).
+    addSample(sample, agent.kind() == robots::RobotKind::Mav && !fleet.isReal(i));
   }
 }
 
@@ -161,7 +162,7 @@ const IterationRecord& RunRecorder::addIteration(IterationRecord record, const r
     record.safety_stops += agents[i]->state().safety_stops;
     record.yields += agents[i]->state().yields;
     record.reroutes += agents[i]->state().reroutes;
-    if (agents[i]->kind() == robots::RobotKind::Mav) {
+    if (agents[i]->kind() == robots::RobotKind::Mav && !fleet.isReal(i)) {
       pose_error += (estimatedPosition(*agents[i]) - agents[i]->pose().translation()).norm();
       ++mavs;
     }

@@ -419,7 +419,7 @@ void Fleet::step() {
       }
       continue;
     }
-    limitMav(i);
+    if (!agent->real_) limitMav(i);
     if (yielding) {
       state.flight_best_time = time();  // waiting on purpose is not a lack of progress
       agent->mav_->setTarget(agent->pose().translation(), yawOf(agent->pose()));
@@ -454,7 +454,10 @@ void Fleet::step() {
         ++state.reroutes;
       }
     }
-    if (agent->external_) {
+    if (agent->real_) {
+      // A real MAV hovers where its odometry put it (placeReal holds it there); its waypoints are
+      // ticked off above as it passes them.
+    } else if (agent->external_) {
       // Asked a velocity from outside: the position controller is given the point that makes it
       // ask exactly that velocity (clamped to the MAV's limits; the safety caps still apply),
       // and a heading that turns at the asked rate.
@@ -497,7 +500,8 @@ void Fleet::step() {
     if (agent.kind() == RobotKind::Ugv && (position.head<2>() - trails_[i].back()).norm() >= 0.05)
       trails_[i].push_back(position.head<2>());
     if (agent.kind() == RobotKind::Mav && position.z() > 0.2) agent.state_.flight_time += dt;
-    if (agent.kind() == RobotKind::Mav) agent.estimate_->update(agent.pose());
+    // A real MAV's estimate is what it reports (placeReal).
+    if (agent.kind() == RobotKind::Mav && !agent.real_) agent.estimate_->update(agent.pose());
     for (const CollisionEvent& event : monitors_[i].update(world_, time())) {
       collisions_.push_back(event);
       ++agent.state_.collisions;
@@ -721,9 +725,10 @@ void Fleet::publishSensors(Agent& agent, int index, SensorOutput output) {
     publish(std::move(*output.scan));
   }
   for (auto& [j, detection] : output.detections) {
-    // A detection fixes the MAV's own pose estimate through Eq. 12.
+    // A detection fixes the MAV's own pose estimate through Eq. 12; not a real MAV's (its body
+    // stands where its estimate put it: the detection would only confirm the estimate).
     Agent& other = *agents_[j];
-    if (detection.detected) {
+    if (detection.detected && !other.real_) {
       other.estimate_->correct(bodyPoseFromMarker(detection, other.spec().dimensions.height));
       ++other.state_.marker_fixes;
     }
@@ -786,18 +791,36 @@ void Fleet::commandFlight(std::size_t index, const FlightCommand& command) {
 
 void Fleet::makeReal(std::size_t index) {
   Agent& agent = *agents_.at(index);
-  if (agent.kind() != RobotKind::Ugv)
-    throw std::invalid_argument(agent.name() + ": only UGVs can be real robots so far (not MAVs)");
   if (agent.external_)
     throw std::invalid_argument(agent.name() + ": a real robot cannot also be driven externally");
   agent.real_ = true;
-  agent.ugv_->stop();
+  if (agent.kind() == RobotKind::Ugv) {
+    agent.ugv_->stop();
+  } else {
+    agent.mav_->place(agent.pose());  // it stands where it is until its odometry comes
+    agent.estimate_->place(agent.pose());
+    agent.mav_->setVelocityLimits({});
+  }
 }
 
-void Fleet::placeReal(std::size_t index, const Eigen::Vector2d& position, double yaw) {
+void Fleet::placeReal(std::size_t index, const Eigen::Isometry3d& X_WB) {
   Agent& agent = *agents_.at(index);
   if (!agent.real_) throw std::logic_error(agent.name() + ": placeReal on a simulated robot");
-  agent.ugv_->place(position, yaw);
+  if (agent.kind() == RobotKind::Ugv) {
+    agent.ugv_->place(X_WB.translation().head<2>(), yawOf(X_WB));
+    return;
+  }
+  agent.mav_->place(X_WB);
+  agent.estimate_->place(X_WB);
+}
+
+std::optional<Eigen::Vector3d> Fleet::flightGoal(std::size_t index) const {
+  const Agent& agent = *agents_.at(index);
+  if (agent.kind() != RobotKind::Mav)
+    throw std::logic_error(agent.name() + ": flightGoal of a UGV");
+  if (!agent.state_.flight_path.empty()) return agent.state_.flight_path.back();
+  if (agent.state_.role == MavRole::Passive) return trailTarget(agent);
+  return std::nullopt;
 }
 
 void Fleet::publishReal(const Measurement& measurement) {

@@ -228,16 +228,22 @@ class Fleet {
   /// The command (m/s forward, rad/s counter-clockwise) externally driven UGV `index` follows
   /// from the next step on.
   void commandExternal(std::size_t index, const DriveCommand& command);
-  /// From now on UGV `index` is a real robot (hardware in the loop): its simulated sensors are
-  /// off, its body stands where placeReal puts it (the other robots sense it there), its path
-  /// follower tracks the planner's path from there (arrival, lack of progress), and what it
-  /// measures comes in through publishReal. A MAV, or a robot driven externally:
-  /// std::invalid_argument.
+  /// From now on robot `index` is a real robot (hardware in the loop): its simulated sensors are
+  /// off, its body stands where placeReal puts it (the other robots sense it there), and what it
+  /// measures comes in through publishReal. A UGV's path follower tracks the planner's path from
+  /// there (arrival, lack of progress); a MAV's waypoints are ticked off as it passes them, its
+  /// estimate is the pose it is placed at, and simulated UGVs' detections of its marker do not fix
+  /// it (they see the body where the estimate put it); a real UGV's do. A robot driven
+  /// externally: std::invalid_argument.
   void makeReal(std::size_t index);
   /// Whether agent `index` is a real robot.
   bool isReal(std::size_t index) const { return agents_.at(index)->real_; }
-  /// Puts real UGV `index`'s body at a floor position (world, m) and yaw (rad), at rest.
-  void placeReal(std::size_t index, const Eigen::Vector2d& position, double yaw);
+  /// Puts real robot `index`'s body at pose X_WB (world, m; a UGV on the floor at its position
+  /// and yaw, a MAV level at its yaw), at rest; a MAV's estimate becomes that pose.
+  void placeReal(std::size_t index, const Eigen::Isometry3d& X_WB);
+  /// Where MAV `index` is to fly now (world, m): its last waypoint, or with none while passive
+  /// the point it trails its UGV at; nullopt with neither (an active MAV with no target).
+  std::optional<Eigen::Vector3d> flightGoal(std::size_t index) const;
   /// Hands a real robot's measurement to the observers as the fleet's own measurements are
   /// (its agent must be real: else std::logic_error); a marker detection (MarkerDetection::id:
   /// the id-th MAV of the fleet) fixes that MAV's estimate first, as a simulated one does.

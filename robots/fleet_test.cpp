@@ -14,6 +14,14 @@ world::Scene office() {
   return world::loadScene(std::filesystem::path(UGVMAV_SOURCE_DIR) / "assets/scenes/office_1.yaml");
 }
 
+// A pose at a position (world, m) with a yaw (rad).
+Eigen::Isometry3d placed(const Eigen::Vector3d& position, double yaw) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translate(position);
+  pose.rotate(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
+  return pose;
+}
+
 struct Setup {
   world::Scene scene = office();
   sensors::SensorConfig config = sensors::readSensorConfig(scene);
@@ -228,9 +236,9 @@ TEST_CASE(
   Setup setup;
   const int ugv1 = setup.fleet.find("ugv1"), ugv2 = setup.fleet.find("ugv2");
   const int mav1 = setup.fleet.find("mav1");
-  CHECK_THROWS_AS(setup.fleet.makeReal(static_cast<std::size_t>(mav1)), std::invalid_argument);
-  CHECK_THROWS_AS(setup.fleet.placeReal(static_cast<std::size_t>(ugv1), {1.0, 1.0}, 0.0),
-                  std::logic_error);
+  CHECK_THROWS_AS(
+      setup.fleet.placeReal(static_cast<std::size_t>(ugv1), placed({1.0, 1.0, 0.0}, 0.0)),
+      std::logic_error);
   setup.fleet.makeReal(static_cast<std::size_t>(ugv1));
   CHECK(setup.fleet.isReal(static_cast<std::size_t>(ugv1)));
   CHECK_THROWS_AS(setup.fleet.driveExternally(static_cast<std::size_t>(ugv1)),
@@ -243,7 +251,7 @@ TEST_CASE(
   });
   const Eigen::Vector2d start = setup.fleet.agents()[ugv1]->ugvBody().position();
   const Eigen::Vector2d moved = start + Eigen::Vector2d(0.3, 0.1);
-  setup.fleet.placeReal(static_cast<std::size_t>(ugv1), moved, 0.5);
+  setup.fleet.placeReal(static_cast<std::size_t>(ugv1), placed({moved.x(), moved.y(), 0.0}, 0.5));
   setup.fleet.run(1.0);
   CHECK(scans[ugv1] == 0);
   CHECK(scans[ugv2] >= 9);
@@ -275,6 +283,62 @@ TEST_CASE(
   const Eigen::Vector3d fixed =
       robots::bodyPoseFromMarker(detection, mav.spec().dimensions.height).translation();
   CHECK((mav.estimate().pose().translation().head<2>() - fixed.head<2>()).norm() < 1e-9);
+}
+
+TEST_CASE(
+    "a real MAV measures nothing itself, hovers where it is placed with its estimate there, and "
+    "only a real UGV's detection fixes it") {
+  Setup setup;
+  const std::size_t ugv1 = static_cast<std::size_t>(setup.fleet.find("ugv1"));
+  const std::size_t mav1 = static_cast<std::size_t>(setup.fleet.find("mav1"));
+  std::map<int, int> sonar;  // readings per agent
+  setup.fleet.onMeasurement([&](const robots::Measurement& measurement) {
+    if (std::holds_alternative<sensors::SonarReading>(measurement.data)) ++sonar[measurement.agent];
+  });
+  setup.fleet.makeReal(mav1);
+  CHECK(setup.fleet.isReal(mav1));
+  const robots::Agent& mav = *setup.fleet.agents()[mav1];
+  const Eigen::Vector3d start = mav.pose().translation();
+  const Eigen::Isometry3d up = placed(start + Eigen::Vector3d(0.4, -0.2, 1.0), 0.7);
+  setup.fleet.placeReal(mav1, up);
+  setup.fleet.run(1.0);
+  CHECK(sonar[static_cast<int>(mav1)] == 0);
+  CHECK(sonar[setup.fleet.find("mav2")] >= 9);
+  // It holds the pose it was put at (its controller hovers there), level, with its estimate there.
+  CHECK((mav.pose().translation() - up.translation()).norm() < 0.02);
+  CHECK(world::yawOf(mav.pose()) == Approx(0.7).margin(1e-2));
+  CHECK((mav.estimate().pose().translation() - up.translation()).norm() < 1e-9);
+  CHECK(mav.estimate().distanceSinceFix() == Approx((up.translation() - start).norm()));
+  // Passive: it is to fly to the point behind its UGV; with a flight path, to the path's end.
+  REQUIRE(setup.fleet.flightGoal(mav1).has_value());
+  CHECK_THROWS_AS(setup.fleet.flightGoal(ugv1), std::logic_error);
+  const Eigen::Vector3d target = up.translation() + Eigen::Vector3d(1.0, 0.0, 0.0);
+  setup.fleet.flyTo(static_cast<int>(mav1), {target});
+  CHECK((*setup.fleet.flightGoal(mav1) - target).norm() < 1e-12);
+  setup.fleet.run(0.5);
+  CHECK((mav.pose().translation() - up.translation()).norm() < 0.02);  // it is not flown here
+  // The simulated UGV next to it sees its marker, but does not fix it.
+  const int fixes = mav.state().marker_fixes;
+  setup.fleet.run(2.0);
+  CHECK(mav.state().marker_fixes == fixes);
+  // A real UGV's detection does: the estimate moves to the pose measured.
+  setup.fleet.makeReal(ugv1);
+  sensors::MarkerDetection detection;
+  detection.visible = detection.detected = true;
+  detection.id = 0;  // mav1: the first MAV
+  detection.camera_pose = setup.fleet.agents()[ugv1]->pose();
+  detection.position = Eigen::Vector3d(0.5, 0.2, 1.1);
+  robots::Measurement measurement;
+  measurement.stamp = setup.fleet.time();
+  measurement.agent = static_cast<int>(ugv1);
+  measurement.data = detection;
+  measurement.body_pose = setup.fleet.agents()[ugv1]->pose();
+  setup.fleet.publishReal(measurement);
+  CHECK(mav.state().marker_fixes == fixes + 1);
+  const Eigen::Vector3d fixed =
+      robots::bodyPoseFromMarker(detection, mav.spec().dimensions.height).translation();
+  CHECK((mav.estimate().pose().translation().head<2>() - fixed.head<2>()).norm() < 1e-9);
+  CHECK(mav.estimate().distanceSinceFix() == 0.0);
 }
 
 TEST_CASE("an externally driven UGV follows the commands it is given") {

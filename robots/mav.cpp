@@ -6,6 +6,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "world/numeric.hpp"
+
 namespace ugvmav::robots {
 namespace {
 
@@ -89,6 +91,19 @@ void MavBody::setTarget(const Eigen::Vector3d& position, double yaw) {
 void MavBody::stop() {
   // Stop where it is: hover at the current position (the controller brakes to it).
   target_ = pose().translation();
+}
+
+void MavBody::place(const Eigen::Isometry3d& pose) {
+  const double yaw = world::yawOf(pose);
+  btTransform transform;
+  transform.setOrigin(toBullet(pose.translation()));
+  transform.setRotation(btQuaternion(btVector3(0, 0, 1), static_cast<btScalar>(yaw)));
+  body_->setWorldTransform(transform);
+  if (body_->getMotionState() != nullptr) body_->getMotionState()->setWorldTransform(transform);
+  body_->setLinearVelocity(btVector3(0, 0, 0));
+  body_->setAngularVelocity(btVector3(0, 0, 0));
+  target_ = pose.translation();
+  target_yaw_ = yaw;
 }
 
 Eigen::Isometry3d MavBody::pose() const {

@@ -55,6 +55,9 @@ class MavBody {
   void setTarget(const Eigen::Vector3d& position, double yaw);
   /// Stops where it is (after a collision): hovers at the current position.
   void stop();
+  /// Puts the body at a pose (world, m; level, with the pose's yaw), at rest, and holds it there
+  /// (a real MAV, placed where its odometry says).
+  void place(const Eigen::Isometry3d& pose);
   /// Caps on the horizontal velocity its position controller may ask for (the safety layer's),
   /// kept until replaced; empty: none.
   void setVelocityLimits(std::vector<VelocityLimit> limits) { limits_ = std::move(limits); }

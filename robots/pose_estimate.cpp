@@ -86,6 +86,14 @@ void MavPoseEstimate::correct(const Eigen::Isometry3d& measured_pose) {
   since_fix_ = 0.0;
 }
 
+void MavPoseEstimate::place(const Eigen::Isometry3d& pose) {
+  since_fix_ += (pose.translation() - estimate_.translation()).norm();
+  estimate_ = pose;
+  last_true_ = pose;
+  scale_error_ = 0.0;
+  yaw_error_ = 0.0;
+}
+
 double MavPoseEstimate::positionStddev() const {
   if (!params_.enabled) return 0.0;
   const double walk = params_.position_walk * std::sqrt(since_fix_);

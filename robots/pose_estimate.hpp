@@ -36,6 +36,9 @@ class MavPoseEstimate {
   void update(const Eigen::Isometry3d& true_pose);
   /// A fix: the MAV's pose measured from outside (world frame); the drift starts again.
   void correct(const Eigen::Isometry3d& measured_pose);
+  /// A real MAV's estimate is what it reports (its odometry, world frame), with no drift added
+  /// here; the distance since the last fix grows by the move from the last pose.
+  void place(const Eigen::Isometry3d& pose);
   const Eigen::Isometry3d& pose() const { return estimate_; }
   /// Metres flown since the last fix (or the start).
   double distanceSinceFix() const { return since_fix_; }

@@ -20,6 +20,13 @@ if(BUILD_TESTING)
                    $<TARGET_FILE:ugvmav_ros> ${PROJECT_SOURCE_DIR}/tests/scenes/hil_room.yaml
                    ${CMAKE_CURRENT_BINARY_DIR}/ros_hil_test)
   set_tests_properties(ros_hil_test PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+  # A real MAV with a real UGV (the test plays both: drifting odometry fixed by the UGV's marker
+  # detections, sonar and depth frames mapped, bad messages counted).
+  add_test(NAME ros_hil_mav_test
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/ros_hil_mav_test.py
+                   $<TARGET_FILE:ugvmav_ros> ${PROJECT_SOURCE_DIR}/tests/scenes/hil_room.yaml
+                   ${CMAKE_CURRENT_BINARY_DIR}/ros_hil_mav_test)
+  set_tests_properties(ros_hil_mav_test PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
   # `ugvmav ros` hands its arguments to the bridge.
   add_test(NAME ros_command_test COMMAND ugvmav ros --help)
   set_tests_properties(ros_command_test PROPERTIES PASS_REGULAR_EXPRESSION "publishing the clock")

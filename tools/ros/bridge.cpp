@@ -26,6 +26,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <deque>
 #include <iostream>
 #include <limits>
@@ -123,17 +124,21 @@ bool validPose(const geometry_msgs::Pose& pose) {
          std::abs(Eigen::Quaterniond(q.w, q.x, q.y, q.z).norm() - 1.0) <= 0.01;
 }
 
-// A real robot's pose on the floor at a stamp (from its odometry): world, m, rad, simulated s.
-struct FloorPose {
+// A pose from a position (m) and a yaw (rad): level.
+Eigen::Isometry3d levelPose(const Eigen::Vector3d& position, double yaw) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translate(position);
+  pose.rotate(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
+  return pose;
+}
+
+// A real robot's pose at a stamp, from its odometry (its odom frame; a UGV's on the floor, z 0;
+// a MAV's at its height): m, rad, simulated s. Level: roll and pitch are not used.
+struct OdomPose {
   double stamp = 0.0;
-  Eigen::Vector2d position = Eigen::Vector2d::Zero();
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
   double yaw = 0.0;
-  Eigen::Isometry3d isometry() const {
-    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-    pose.translate(Eigen::Vector3d(position.x(), position.y(), 0.0));
-    pose.rotate(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
-    return pose;
-  }
+  Eigen::Isometry3d isometry() const { return levelPose(position, yaw); }
 };
 
 // The publishers of one robot, under /<robot>/.
@@ -163,14 +168,22 @@ struct RobotTopics {
   // is due to be moved, its scans waiting to be mapped, what it sent, and its lost episodes
   // (start, end; end NaN while lost).
   bool real = false;
-  ros::Subscriber real_odom, real_scan;
+  ros::Subscriber real_odom, real_scan, real_depth;
   std::vector<ros::Subscriber> real_markers;  ///< per marker id: /<ugv>/marker_pose/<mav>
-  std::deque<FloorPose> odoms;
+  std::vector<ros::Subscriber> real_sonar;    ///< a real MAV's, per transducer
+  std::deque<OdomPose> odoms;
   double odom_received = -1.0;
   bool place_due = false;
   std::vector<std::pair<double, sensors::LaserScan>> pending_scans;
   std::vector<std::pair<double, sensors::MarkerDetection>> pending_markers;
-  long odoms_taken = 0, scans_mapped = 0, marker_fixes = 0;
+  /// A real MAV: per transducer, its last range not yet mapped (stamp, m; +Inf no echo, -Inf too
+  /// close; NaN: none) and the largest range its last message gave (m); its depth frames waiting
+  /// to be mapped, and the stamp of the last one mapped (simulated s).
+  std::vector<std::pair<double, double>> pending_sonar;
+  std::vector<double> sonar_limit;
+  std::vector<std::pair<double, sensors::DepthCloud>> pending_depth;
+  double last_depth = -1e9;
+  long odoms_taken = 0, scans_mapped = 0, marker_fixes = 0, sonar_mapped = 0, depth_mapped = 0;
   std::vector<std::pair<double, double>> lost_episodes;
 };
 
@@ -189,8 +202,6 @@ class Bridge final : public RunExtension {
     for (const std::string& name : options_.hil) {
       const world::RobotSpec* robot = loaded.scene.findRobot(name);
       if (robot == nullptr) throw InputError("--hil: '" + name + "' is not a robot of the scene");
-      if (robot->type != world::RobotType::Ugv)
-        throw InputError("--hil: " + name + " is a MAV; only UGVs can be real robots so far");
       if (std::find(options_.external.begin(), options_.external.end(), name) !=
           options_.external.end())
         throw InputError("--hil and --external: " + name + " is given to both");
@@ -220,10 +231,23 @@ class Bridge final : public RunExtension {
       const std::string base = topics.name + "/base_link";
       const sensors::SensorSet& set = agent->spec().sensors;
       if (topics.real) {
-        // A real robot publishes its own odometry, scans and frames; the bridge takes its odom
-        // frame as the map frame (a UGV's pose is known, the paper's assumption).
-        statics.transforms.push_back(
-            transformMessage(Eigen::Isometry3d::Identity(), "map", topics.name + "/odom", start));
+        // A real robot publishes its own odometry, sensor data and frames. The bridge takes a
+        // UGV's odom frame as the map frame (a UGV's pose is known, the paper's assumption). A
+        // MAV's odom frame starts at its start pose in the scene (on the floor, its odometry's
+        // origin where it takes off) and is moved in map by its marker fixes (map -> <mav>/odom
+        // on /tf).
+        if (topics.mav) {
+          topics.map_to_odom =
+              levelPose(Eigen::Vector3d(agent->spec().start.x(), agent->spec().start.y(), 0.0),
+                        agent->spec().start_yaw);
+          topics.role = advertise<std_msgs::String>(ns + "role", 1, true);
+          topics.pending_sonar.assign(static_cast<std::size_t>(set.sonar.transducers),
+                                      {0.0, std::nan("")});
+          topics.sonar_limit.assign(static_cast<std::size_t>(set.sonar.transducers), 0.0);
+        } else {
+          statics.transforms.push_back(
+              transformMessage(Eigen::Isometry3d::Identity(), "map", topics.name + "/odom", start));
+        }
         robots_.push_back(std::move(topics));
         continue;
       }
@@ -423,11 +447,16 @@ class Bridge final : public RunExtension {
                             {"to", std::isnan(to) ? nlohmann::json(nullptr) : nlohmann::json(to)}});
         lost_time += (std::isnan(to) ? end : to) - from;
       }
-      real[topics.name] = {{"odometry_messages", topics.odoms_taken},
-                           {"scans_mapped", topics.scans_mapped},
-                           {"marker_fixes", topics.marker_fixes},
-                           {"lost", episodes},
-                           {"lost_time", lost_time}};
+      nlohmann::json& entry = real[topics.name];
+      entry = {
+          {"odometry_messages", topics.odoms_taken}, {"lost", episodes}, {"lost_time", lost_time}};
+      if (topics.mav) {
+        entry["sonar_mapped"] = topics.sonar_mapped;
+        entry["depth_mapped"] = topics.depth_mapped;
+      } else {
+        entry["scans_mapped"] = topics.scans_mapped;
+        entry["marker_fixes"] = topics.marker_fixes;
+      }
     }
     nlohmann::json received = nlohmann::json::object();
     for (const auto& [topic, count] : received_) received[topic] = count;
@@ -511,10 +540,26 @@ class Bridge final : public RunExtension {
         topics.real_odom = node_->subscribe<nav_msgs::Odometry>(
             ns + "odom", 50,
             [this, i](const nav_msgs::Odometry::ConstPtr& odom) { onRealOdom(i, *odom); });
+        subscribed_types_[ns + "odom"] = ros::message_traits::datatype<nav_msgs::Odometry>();
+      }
+      if (topics.real && topics.mav) {
+        for (std::size_t k = 0; k < topics.pending_sonar.size(); ++k) {
+          const std::string topic = ns + "sonar/" + std::to_string(k);
+          topics.real_sonar.push_back(node_->subscribe<sensor_msgs::Range>(
+              topic, 20, [this, i, k](const sensor_msgs::Range::ConstPtr& range) {
+                onRealSonar(i, k, *range);
+              }));
+          subscribed_types_[topic] = ros::message_traits::datatype<sensor_msgs::Range>();
+        }
+        topics.real_depth = node_->subscribe<sensor_msgs::PointCloud2>(
+            ns + "depth/points", 5,
+            [this, i](const sensor_msgs::PointCloud2::ConstPtr& cloud) { onRealDepth(i, *cloud); });
+        subscribed_types_[ns + "depth/points"] =
+            ros::message_traits::datatype<sensor_msgs::PointCloud2>();
+      } else if (topics.real) {
         topics.real_scan = node_->subscribe<sensor_msgs::LaserScan>(
             ns + "scan", 20,
             [this, i](const sensor_msgs::LaserScan::ConstPtr& scan) { onRealScan(i, *scan); });
-        subscribed_types_[ns + "odom"] = ros::message_traits::datatype<nav_msgs::Odometry>();
         subscribed_types_[ns + "scan"] = ros::message_traits::datatype<sensor_msgs::LaserScan>();
         for (std::size_t id = 0; id < marker_names_.size(); ++id) {
           const std::string topic = ns + "marker_pose/" + marker_names_[id];
@@ -545,16 +590,16 @@ class Bridge final : public RunExtension {
     return std::abs(stamp.toSec() - now) > options_.stale_limit;
   }
 
-  // A real robot's odometry: its pose in map (its odom frame taken as map). Turned away: another
-  // frame, NaN/Inf or a non-unit orientation, a position far outside the world, a stale or
-  // out-of-order stamp.
+  // A real robot's odometry: a UGV's pose in map (its odom frame taken as map; "map" accepted
+  // too), a MAV's in its own odom frame (map_to_odom). Turned away: another frame, NaN/Inf or a
+  // non-unit orientation, a position far outside the world, a stale or out-of-order stamp.
   void onRealOdom(std::size_t i, const nav_msgs::Odometry& odom) {
     RobotTopics& topics = robots_[i];
     const std::string topic = "/" + topics.name + "/odom";
     ++received_[topic];
     const std::string frame = bareFrame(odom.header.frame_id);
     const std::string child = bareFrame(odom.child_frame_id);
-    if ((frame != "map" && frame != topics.name + "/odom") ||
+    if ((frame != topics.name + "/odom" && (topics.mav || frame != "map")) ||
         (!child.empty() && child != topics.name + "/base_link"))
       return drop(topic, "frame");
     if (!validPose(odom.pose.pose)) return drop(topic, "invalid");
@@ -562,18 +607,22 @@ class Bridge final : public RunExtension {
     const geometry_msgs::Quaternion& q = odom.pose.pose.orientation;
     const Eigen::Quaterniond orientation(q.w, q.x, q.y, q.z);
     const world::Scene& scene = exploration_->scene();
-    const Eigen::Vector2d position(p.x, p.y);
+    // Where it is in map (a MAV's height within the walls', with the margin).
+    const Eigen::Vector3d in_map = topics.map_to_odom * Eigen::Vector3d(p.x, p.y, p.z);
+    const Eigen::Vector2d position = in_map.head<2>();
     const Eigen::Vector2d margin = Eigen::Vector2d::Constant(options_.world_margin);
     if ((position.array() < (scene.bounds_min - margin).array()).any() ||
-        (position.array() > (scene.bounds_max + margin).array()).any())
+        (position.array() > (scene.bounds_max + margin).array()).any() ||
+        (topics.mav && (in_map.z() < -options_.world_margin ||
+                        in_map.z() > scene.wall_height + options_.world_margin)))
       return drop(topic, "outside");
     if (stale(odom.header.stamp) ||
         (!topics.odoms.empty() && odom.header.stamp.toSec() < topics.odoms.back().stamp))
       return drop(topic, "stale");
     const Eigen::Vector3d heading = orientation.normalized() * Eigen::Vector3d::UnitX();
-    FloorPose pose;
+    OdomPose pose;
     pose.stamp = odom.header.stamp.toSec();
-    pose.position = position;
+    pose.position = Eigen::Vector3d(p.x, p.y, topics.mav ? p.z : 0.0);
     pose.yaw = std::atan2(heading.y(), heading.x());
     // The same stamp again (the clock held still while the run planned): the newer pose.
     if (!topics.odoms.empty() && topics.odoms.back().stamp == pose.stamp) topics.odoms.pop_back();
@@ -662,10 +711,167 @@ class Bridge final : public RunExtension {
     topics.pending_markers.emplace_back(message.header.stamp.toSec(), detection);
   }
 
+  // A real MAV's range from sonar transducer k (sensor_msgs/Range in <mav>/sonar_<k>, mounted as
+  // the scene's ring). REP 117: +Inf is no echo within max_range, -Inf an echo closer than
+  // min_range. Turned away: another frame, NaN or inconsistent limits, NaN or a negative finite
+  // range, a stale stamp.
+  void onRealSonar(std::size_t i, std::size_t k, const sensor_msgs::Range& message) {
+    RobotTopics& topics = robots_[i];
+    const std::string topic = "/" + topics.name + "/sonar/" + std::to_string(k);
+    ++received_[topic];
+    if (bareFrame(message.header.frame_id) != topics.name + "/sonar_" + std::to_string(k))
+      return drop(topic, "frame");
+    if (!std::isfinite(message.min_range) || !std::isfinite(message.max_range) ||
+        message.min_range < 0.0f || message.max_range <= message.min_range ||
+        std::isnan(message.range) || (std::isfinite(message.range) && message.range < 0.0f))
+      return drop(topic, "invalid");
+    if (stale(message.header.stamp)) return drop(topic, "stale");
+    topics.pending_sonar[k] = {message.header.stamp.toSec(), message.range};
+    topics.sonar_limit[k] = message.max_range;
+  }
+
+  // A real MAV's depth frame (sensor_msgs/PointCloud2 in <mav>/depth_optical, mounted as the
+  // scene's depth sensor): its float32 x, y, z; NaN points (no return) left out; an organized
+  // cloud (height > 1) keeps its pixels. Turned away: another frame, no float32 x/y/z fields or
+  // a big-endian layout, a data size that does not match the layout, more than a million points
+  // (oversized), a stale stamp.
+  void onRealDepth(std::size_t i, const sensor_msgs::PointCloud2& message) {
+    RobotTopics& topics = robots_[i];
+    const std::string topic = "/" + topics.name + "/depth/points";
+    ++received_[topic];
+    if (bareFrame(message.header.frame_id) != topics.name + "/depth_optical")
+      return drop(topic, "frame");
+    std::uint32_t offsets[3] = {0, 0, 0};
+    int found = 0;
+    for (const sensor_msgs::PointField& field : message.fields) {
+      const int axis = field.name == "x" ? 0 : field.name == "y" ? 1 : field.name == "z" ? 2 : -1;
+      if (axis < 0) continue;
+      if (field.datatype != sensor_msgs::PointField::FLOAT32 || field.count != 1 ||
+          field.offset + 4 > message.point_step)
+        return drop(topic, "invalid");
+      offsets[axis] = field.offset;
+      found |= 1 << axis;
+    }
+    if (found != 7 || message.is_bigendian) return drop(topic, "invalid");
+    const std::uint64_t points = static_cast<std::uint64_t>(message.width) * message.height;
+    if (points > 1000000) return drop(topic, "oversized");
+    if (static_cast<std::uint64_t>(message.row_step) <
+            static_cast<std::uint64_t>(message.width) * message.point_step ||
+        message.data.size() != static_cast<std::uint64_t>(message.row_step) * message.height)
+      return drop(topic, "size");
+    if (stale(message.header.stamp)) return drop(topic, "stale");
+    sensors::DepthCloud cloud;
+    const bool organized = message.height > 1;
+    if (organized) cloud.columns = static_cast<int>(message.width);
+    for (std::uint32_t v = 0; v < message.height; ++v) {
+      for (std::uint32_t u = 0; u < message.width; ++u) {
+        const std::uint8_t* at = &message.data[v * message.row_step + u * message.point_step];
+        float xyz[3];
+        for (int axis = 0; axis < 3; ++axis) std::memcpy(&xyz[axis], at + offsets[axis], 4);
+        if (!std::isfinite(xyz[0]) || !std::isfinite(xyz[1]) || !std::isfinite(xyz[2])) continue;
+        cloud.points.emplace_back(xyz[0], xyz[1], xyz[2]);
+        cloud.robot_hit.push_back(-1);
+        if (organized) cloud.pixel.push_back(static_cast<int>(u + v * message.width));
+      }
+    }
+    topics.pending_depth.emplace_back(message.header.stamp.toSec(), std::move(cloud));
+  }
+
+  // A real MAV's sonar ring as one reading, once every transducer has reported since the last
+  // one: stamped with the newest range, its beams about the MAV's heading then (its odometry
+  // nearest that stamp, in map) as the scene's ring has them. Ranges beyond the smallest
+  // max_range the transducers gave (and the scene's) are no echo.
+  void takeRealSonar(RobotTopics& topics, int agent) {
+    if (topics.pending_sonar.empty() ||
+        std::any_of(topics.pending_sonar.begin(), topics.pending_sonar.end(),
+                    [](const auto& range) { return std::isnan(range.second); }))
+      return;
+    double stamp = -1e300, limit = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < topics.pending_sonar.size(); ++k) {
+      stamp = std::max(stamp, topics.pending_sonar[k].first);
+      limit = std::min(limit, topics.sonar_limit[k]);
+    }
+    const OdomPose* nearest = poseAt(topics, stamp);
+    if (nearest == nullptr) {
+      for (std::size_t k = 0; k < topics.pending_sonar.size(); ++k)
+        drop("/" + topics.name + "/sonar/" + std::to_string(k), "no_pose");
+    } else {
+      const robots::Agent& mav = *exploration_->fleet().agents()[static_cast<std::size_t>(agent)];
+      const sensors::SonarParams& params = mav.sonar().params();
+      const Eigen::Isometry3d X_WB = topics.map_to_odom * nearest->isometry();
+      const double yaw = world::yawOf(X_WB);
+      sensors::SonarReading reading;
+      reading.range_min = params.range_min;
+      reading.range_max = std::min(limit, params.range_max);
+      const std::size_t transducers = topics.pending_sonar.size();
+      for (std::size_t k = 0; k < transducers; ++k) {
+        const double range = topics.pending_sonar[k].second;
+        reading.ranges.push_back(range == -std::numeric_limits<double>::infinity()
+                                     ? reading.range_min
+                                     : std::clamp(range, reading.range_min, reading.range_max));
+        reading.angles.push_back(
+            std::remainder(yaw + 2.0 * M_PI * static_cast<double>(k) / transducers, 2.0 * M_PI));
+      }
+      robots::Measurement measurement;
+      measurement.stamp = stamp;
+      measurement.agent = agent;
+      measurement.body_pose = X_WB;
+      measurement.data = std::move(reading);
+      exploration_->publishReal(measurement);
+      ++topics.sonar_mapped;
+    }
+    for (auto& range : topics.pending_sonar) range = {0.0, std::nan("")};
+  }
+
+  // A real MAV's depth frames, each placed with its odometry nearest its stamp (in map); frames
+  // coming faster than the scene's depth sensor (at the MAV's role's rate) are not mapped
+  // (dropped as "rate").
+  void takeRealDepth(RobotTopics& topics, int agent) {
+    const robots::Agent& mav = *exploration_->fleet().agents()[static_cast<std::size_t>(agent)];
+    const sensors::DepthParams& params = mav.depth().params();
+    const double rate =
+        mav.state().role == robots::MavRole::Active ? params.rate_active : params.rate_passive;
+    const std::string topic = "/" + topics.name + "/depth/points";
+    for (auto& [stamp, cloud] : topics.pending_depth) {
+      if (stamp < topics.last_depth + 1.0 / rate - 1e-6) {
+        drop(topic, "rate");
+        continue;
+      }
+      const OdomPose* nearest = poseAt(topics, stamp);
+      if (nearest == nullptr) {
+        drop(topic, "no_pose");
+        continue;
+      }
+      topics.last_depth = stamp;
+      robots::Measurement measurement;
+      measurement.stamp = stamp;
+      measurement.agent = agent;
+      measurement.body_pose = topics.map_to_odom * nearest->isometry();
+      measurement.data = std::move(cloud);
+      exploration_->publishReal(measurement);
+      ++topics.depth_mapped;
+    }
+    topics.pending_depth.clear();
+  }
+
+  // After a real UGV's detection fixed MAV `mav` (agent index) and the MAV is real: its odom
+  // frame moves in map so that its odometry nearest the detection's stamp reads as the fix
+  // (x, y and yaw from the fix, the height its own), and its body goes there.
+  void moveRealOdomFrame(std::size_t mav, double stamp) {
+    RobotTopics& topics = robots_[mav];
+    if (!topics.real) return;
+    const OdomPose* nearest = poseAt(topics, stamp);
+    if (nearest == nullptr) return;
+    const Eigen::Isometry3d fixed = exploration_->fleet().agents()[mav]->estimate().pose();
+    const Eigen::Isometry3d level = levelPose(fixed.translation(), world::yawOf(fixed));
+    topics.map_to_odom = level * nearest->isometry().inverse();
+    topics.place_due = !topics.odoms.empty();
+  }
+
   // The odometry of a real robot nearest a stamp (within the stale limit), or null.
-  const FloorPose* poseAt(const RobotTopics& topics, double stamp) const {
-    const FloorPose* nearest = nullptr;
-    for (const FloorPose& pose : topics.odoms) {
+  const OdomPose* poseAt(const RobotTopics& topics, double stamp) const {
+    const OdomPose* nearest = nullptr;
+    for (const OdomPose& pose : topics.odoms) {
       if (nearest == nullptr || std::abs(pose.stamp - stamp) < std::abs(nearest->stamp - stamp))
         nearest = &pose;
     }
@@ -683,11 +889,15 @@ class Bridge final : public RunExtension {
       if (!topics.real) continue;
       const int agent = static_cast<int>(i);
       if (topics.place_due) {
-        exploration_->placeReal(agent, topics.odoms.back().position, topics.odoms.back().yaw);
+        exploration_->placeReal(agent, topics.map_to_odom * topics.odoms.back().isometry());
         topics.place_due = false;
       }
+      if (topics.mav) {
+        takeRealSonar(topics, agent);
+        takeRealDepth(topics, agent);
+      }
       for (auto& [stamp, scan] : topics.pending_scans) {
-        const FloorPose* nearest = poseAt(topics, stamp);
+        const OdomPose* nearest = poseAt(topics, stamp);
         if (nearest == nullptr) {
           drop("/" + topics.name + "/scan", "no_pose");
           continue;
@@ -702,7 +912,7 @@ class Bridge final : public RunExtension {
       }
       topics.pending_scans.clear();
       for (auto& [stamp, detection] : topics.pending_markers) {
-        const FloorPose* nearest = poseAt(topics, stamp);
+        const OdomPose* nearest = poseAt(topics, stamp);
         if (nearest == nullptr) {
           drop("/" + topics.name + "/marker_pose/" +
                    marker_names_[static_cast<std::size_t>(detection.id)],
@@ -717,6 +927,9 @@ class Bridge final : public RunExtension {
         measurement.data = detection;
         exploration_->publishReal(measurement);
         ++topics.marker_fixes;
+        const int mav =
+            exploration_->fleet().find(marker_names_[static_cast<std::size_t>(detection.id)]);
+        moveRealOdomFrame(static_cast<std::size_t>(mav), stamp);
       }
       topics.pending_markers.clear();
       const bool lost =
@@ -772,7 +985,12 @@ class Bridge final : public RunExtension {
           lost ? diagnostic_msgs::DiagnosticStatus::ERROR : diagnostic_msgs::DiagnosticStatus::OK;
       robot.message = !lost ? "ok" : topics.odom_received < 0.0 ? "lost: no odometry yet" : "lost";
       robot.values.push_back(value("odometry messages", std::to_string(topics.odoms_taken)));
-      robot.values.push_back(value("scans mapped", std::to_string(topics.scans_mapped)));
+      if (topics.mav) {
+        robot.values.push_back(value("sonar readings mapped", std::to_string(topics.sonar_mapped)));
+        robot.values.push_back(value("depth frames mapped", std::to_string(topics.depth_mapped)));
+      } else {
+        robot.values.push_back(value("scans mapped", std::to_string(topics.scans_mapped)));
+      }
       robot.values.push_back(value("lost episodes", std::to_string(topics.lost_episodes.size())));
       array.status.push_back(robot);
     }
@@ -898,8 +1116,13 @@ class Bridge final : public RunExtension {
     for (std::size_t i = 0; i < agents.size(); ++i) {
       const robots::Agent& agent = *agents[i];
       RobotTopics& topics = robots_[i];
-      if (topics.real) {  // its odometry and frames are its own
-        publishGoal(agent, topics, stamp);
+      if (topics.real) {  // its odometry and frames are its own; a MAV's odom frame in map ours
+        if (topics.mav) {
+          transforms.transforms.push_back(
+              transformMessage(topics.map_to_odom, "map", topics.name + "/odom", stamp));
+          publishRole(agent, topics);
+        }
+        publishGoal(i, topics, stamp);
         continue;
       }
       const Eigen::Isometry3d truth = agent.pose();
@@ -937,27 +1160,38 @@ class Bridge final : public RunExtension {
         if (moved)
           ground.twist.twist = twistBetween(topics.last_truth, truth, now - topics.last_pose_time);
         publish(topics.ground_truth, "/" + topics.name + "/ground_truth/odom", ground);
-        const int role = agent.state().role == robots::MavRole::Active ? 1 : 0;
-        if (role != topics.last_role) {
-          topics.last_role = role;
-          std_msgs::String text;
-          text.data = role == 1 ? "active" : "passive";
-          publish(topics.role, "/" + topics.name + "/role", text);
-        }
+        publishRole(agent, topics);
       }
       topics.last_pose = in_odom;
       topics.last_truth = truth;
       topics.last_pose_time = now;
-      if (topics.external) publishGoal(agent, topics, stamp);
+      if (topics.external) publishGoal(i, topics, stamp);
     }
     publish(tf_, "/tf", transforms);
   }
 
+  // A MAV's role (std_msgs/String "active" or "passive", latched), each time it changes.
+  void publishRole(const robots::Agent& agent, RobotTopics& topics) {
+    const int role = agent.state().role == robots::MavRole::Active ? 1 : 0;
+    if (role == topics.last_role) return;
+    topics.last_role = role;
+    std_msgs::String text;
+    text.data = role == 1 ? "active" : "passive";
+    publish(topics.role, "/" + topics.name + "/role", text);
+  }
+
   // An external or real robot's goal: the end of the path the planner gave it (a MAV's last
-  // waypoint, at its height), each time it changes.
-  void publishGoal(const robots::Agent& agent, RobotTopics& topics, const ros::Time& stamp) {
+  // waypoint, at its height; a real passive MAV with none, the point it is to trail its UGV at,
+  // again each time it moves by 5 cm), each time it changes.
+  void publishGoal(std::size_t i, RobotTopics& topics, const ros::Time& stamp) {
+    const robots::Fleet& fleet = exploration_->fleet();
+    const robots::Agent& agent = *fleet.agents()[i];
     Eigen::Vector3d goal = Eigen::Vector3d::Zero();
-    if (topics.mav) {
+    if (topics.mav && topics.real) {
+      const std::optional<Eigen::Vector3d> flight = fleet.flightGoal(i);
+      if (!flight || (*flight - topics.last_goal).norm() < 0.05) return;
+      goal = *flight;
+    } else if (topics.mav) {
       if (agent.state().flight_path.empty()) return;
       goal = agent.state().flight_path.back();
     } else {

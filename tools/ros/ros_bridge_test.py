@@ -59,8 +59,7 @@ def main():
 
     # Bad options: one message naming the option, exit 2, nothing written (checked before the
     # master is looked for: none is needed).
-    for arguments, message in ((["--hil", "mav1"], "--hil: mav1 is a MAV"),
-                               (["--hil", "nobody"], "--hil: 'nobody' is not a robot"),
+    for arguments, message in ((["--hil", "nobody"], "--hil: 'nobody' is not a robot"),
                                (["--hil", "ugv1", "--max-rate"], "--max-rate: a run with real"),
                                (["--hil", "ugv1", "--external", "ugv1"],
                                 "--hil and --external: ugv1"),

@@ -109,6 +109,26 @@ class Room:
         return list(reversed(cells))[1:] + [tuple(goal)]
 
 
+def marker_in_base(body_position, body_orientation, base_x, base_y, base_yaw):
+    """A MAV's marker pose (under its body, z down, x along the body's) in a UGV's base_link (on
+    the floor at base_x, base_y, yawed by base_yaw): ((x, y, z), (w, x, y, z)). The body's pose
+    is in the world: position (x, y, z), orientation a quaternion (w, x, y, z)."""
+    w, x, y, z = body_orientation
+    # The marker 0.05 m (half the body's height) below the body centre, turned by pi about the
+    # body's x axis: rotate (0, 0, -0.05) by the body's orientation.
+    down = (-0.05 * 2 * (x * z + w * y), -0.05 * 2 * (y * z - w * x),
+            -0.05 * (1 - 2 * (x * x + y * y)))
+    wx, wy, wz = (body_position[0] + down[0], body_position[1] + down[1],
+                  body_position[2] + down[2])
+    # Into the base_link.
+    dx, dy = wx - base_x, wy - base_y
+    c, s = math.cos(base_yaw), math.sin(base_yaw)
+    # q_base^-1 * q_body * q_x(pi)
+    hw, hz = math.cos(-base_yaw / 2.0), math.sin(-base_yaw / 2.0)
+    bw, bx, by, bz = (hw * w - hz * z, hw * x - hz * y, hw * y + hz * x, hw * z + hz * w)
+    return (c * dx + s * dy, -s * dx + c * dy, wz), (-bx, bw, bz, -by)
+
+
 def main():
     bridge, scene_path, work = sys.argv[1], sys.argv[2], sys.argv[3]
     os.makedirs(work, exist_ok=True)
@@ -197,23 +217,11 @@ def main():
             m.header.frame_id = frame
             body = mav_truth[0]
             q = body.orientation
-            # The marker 0.05 m (half the body's height) below the body centre, turned by pi
-            # about the body's x axis: rotate (0, 0, -0.05) by the body's orientation.
-            w, x, y, z = q.w, q.x, q.y, q.z
-            down = (-0.05 * 2 * (x * z + w * y), -0.05 * 2 * (y * z - w * x),
-                    -0.05 * (1 - 2 * (x * x + y * y)))
-            wx, wy, wz = (body.position.x + down[0], body.position.y + down[1],
-                          body.position.z + down[2])
-            # Into ugv1's base_link (on the floor, yawed).
-            dx, dy = wx - robot["x"], wy - robot["y"]
-            c, s = math.cos(robot["yaw"]), math.sin(robot["yaw"])
-            m.pose.position.x, m.pose.position.y = c * dx + s * dy, -s * dx + c * dy
-            m.pose.position.z = wz
-            # q_base^-1 * q_body * q_x(pi)
-            hw, hz = math.cos(-robot["yaw"] / 2.0), math.sin(-robot["yaw"] / 2.0)
-            bw, bx, by, bz = (hw * w - hz * z, hw * x - hz * y, hw * y + hz * x, hw * z + hz * w)
-            m.pose.orientation.w, m.pose.orientation.x = -bx, bw
-            m.pose.orientation.y, m.pose.orientation.z = bz, -by
+            (m.pose.position.x, m.pose.position.y, m.pose.position.z), \
+                (m.pose.orientation.w, m.pose.orientation.x, m.pose.orientation.y,
+                 m.pose.orientation.z) = marker_in_base(
+                    (body.position.x, body.position.y, body.position.z), (q.w, q.x, q.y, q.z),
+                    robot["x"], robot["y"], robot["yaw"])
             return m
 
         def play():
