@@ -1372,9 +1372,12 @@ class Bridge final : public RunExtension {
       if (!detection->detected || detection->id < 0 ||
           detection->id >= static_cast<int>(topics.marker_pose.size()))
         return;
-      // The Kinect pans to each MAV it tracks: its optical frame at this stamp goes on /tf
-      // (from the UGV's base_link), and the marker's pose in it on the MAV's own topic.
-      const std::string camera = topics.name + "/kinect_optical";
+      // The Kinect pans to each MAV it tracks (all of those in view at one stamp): its optical
+      // frame as turned to this MAV, <ugv>/kinect_optical_<mav>, goes on /tf at this stamp (from
+      // the UGV's base_link; one frame per MAV, as tf keeps one transform per frame and stamp),
+      // and the marker's pose in it on the MAV's own topic.
+      const std::string camera =
+          topics.name + "/kinect_optical_" + marker_names_[static_cast<std::size_t>(detection->id)];
       tf2_msgs::TFMessage transforms;
       transforms.transforms.push_back(
           transformMessage(agent.pose().inverse() * detection->camera_pose,

@@ -235,9 +235,19 @@ def main():
             return chain
 
         for frame in ("ugv1/laser", "mav1/sonar_0", "mav1/depth_optical", "mav3/base_link",
-                      "ugv1/kinect_optical"):
+                      "ugv1/kinect_optical_mav1"):
             chain = tf_chain(frame)
             check(chain[-1] == "map", "tf: %s does not lead to map (%r)" % (frame, chain))
+        # One transform per frame and stamp (tf2 drops a repeat with TF_REPEATED_DATA).
+        seen, repeats = set(), []
+        for message in received["/tf"]:
+            for t in message.transforms:
+                key = (t.child_frame_id, t.header.stamp.to_nsec())
+                if key in seen:
+                    repeats.append(key)
+                seen.add(key)
+        check(not repeats, "tf: %d transforms repeat a frame's stamp (%r)" % (len(repeats),
+                                                                              repeats[:3]))
         # The planner's view: frontier arrows (the UGV ones red) and the allocation's arrows.
         frontiers = received["/frontiers"]
         check(len(frontiers) >= 1, "no /frontiers")
@@ -252,7 +262,7 @@ def main():
         clouds = received["/aerial_cloud"]
         check(len(clouds) >= 1 and clouds[-1].header.frame_id == "map", "no /aerial_cloud")
         markers = received["/ugv1/marker_pose/mav1"]
-        check(len(markers) >= 1 and markers[0].header.frame_id == "ugv1/kinect_optical",
+        check(len(markers) >= 1 and markers[0].header.frame_id == "ugv1/kinect_optical_mav1",
               "ugv1's tracker: %d poses of mav1's marker" % len(markers))
         # /map: latched, the last one is the run's final map.pgm.
         maps = received["/map"]
