@@ -89,13 +89,34 @@ Exploration::Exploration(world::Scene scene, const sensors::SensorConfig& sensor
   recorder_ = std::make_unique<RunRecorder>(std::move(free_floor), std::move(elevated), agents);
   teams_ = std::make_unique<TeamManager>(std::move(map), partners);
   fleet_->onMeasurement([this](const robots::Measurement& measurement) { observe(measurement); });
-  // A reversing UGV's safety layer also keeps clear of what its team has mapped behind it.
+  // A reversing UGV's safety layer also keeps clear of what its team has mapped behind it; a
+  // MAV's, of what its team mapped that it cannot fly over (occupied cells outside the elevated
+  // region, as its paths are planned: the region at most kFlightRegionAge old).
   fleet_->setMappedObstacles([this](int agent, const Eigen::Vector2d& centre, double reach) {
+    const TeamMap& map = *teams_->teamOf(agent).map;
+    const bool mav =
+        fleet_->agents()[static_cast<std::size_t>(agent)]->kind() == robots::RobotKind::Mav;
+    const std::vector<char>* region = nullptr;
+    if (mav) {
+      auto& [time, cells] = flight_regions_[&map];
+      if (cells.empty() || fleet_->time() - time >= kFlightRegionAge) {
+        settle();
+        time = fleet_->time();
+        cells = map.elevated().region(map.grid());
+      }
+      region = &cells;
+    }
     settleGrids();
-    const OccupancyGrid& grid = teams_->teamOf(agent).map->grid();
+    const OccupancyGrid& grid = map.grid();
     std::vector<robots::Obstacle> obstacles;
-    for (const Eigen::Vector2d& cell : grid.occupiedWithin(centre, reach))
+    for (const Eigen::Vector2d& cell : grid.occupiedWithin(centre, reach)) {
+      int column = 0, row = 0;
+      if (region != nullptr && grid.cellOf(cell, column, row) &&
+          static_cast<std::size_t>(row) * grid.width() + column < region->size() &&
+          (*region)[static_cast<std::size_t>(row) * grid.width() + column] != 0)
+        continue;
       obstacles.push_back({cell, 0.0});
+    }
     return obstacles;
   });
 }

@@ -14,6 +14,7 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -240,6 +241,10 @@ class Exploration {
   /// the robots on (none: at once, on the main thread). Last, so that it ends first.
   std::unique_ptr<world::SerialWorker> integrator_;
   mutable double integration_wait_ = 0.0;  ///< s, see integrationWait()
+  /// Per team map: the elevated region the MAVs' safety layers last took (its simulated time,
+  /// s, and its cells), renewed when kFlightRegionAge old.
+  std::map<const TeamMap*, std::pair<double, std::vector<char>>> flight_regions_;
+  static constexpr double kFlightRegionAge = 2.0;  ///< s
   std::uint64_t grid_ticket_ = 0;          ///< the integrator's ticket of the last scan submitted
 };
 

@@ -245,3 +245,52 @@ robots:
     }));
   }
 }
+
+TEST_CASE("a MAV keeps clear of a post in its sonar ring's blind sector that its team has mapped") {
+  // The post stays 22.5 degrees off the MAV's heading as it flies at it: between two beams of
+  // its ring (30 degrees wide every 45), never heard.
+  const std::string scene = R"(name: post
+world:
+  size: [6, 4]
+  objects:
+    - {type: cylinder, center: [3.5, 2.0], radius: 0.03, height: 2.4}
+robots:
+  - {name: g, type: ugv, pose: [0.5, 0.5, 0]}
+  - {name: q, type: mav, pose: [1.0, 2.0, -22.5], partner: g}
+)";
+  robots::FleetParams params;
+  params.drift.enabled = false;
+  auto fly = [&](bool mapped) {
+    Encounter encounter(scene, params);
+    robots::Fleet& fleet = encounter.fleet;
+    if (mapped) {
+      // As a team map has it: the post's cells (every 5 cm within its disc and round it).
+      fleet.setMappedObstacles([](int, const Eigen::Vector2d& centre, double reach) {
+        std::vector<robots::Obstacle> cells;
+        for (const Eigen::Vector2d& cell :
+             {Eigen::Vector2d(3.475, 1.975), Eigen::Vector2d(3.525, 1.975),
+              Eigen::Vector2d(3.475, 2.025), Eigen::Vector2d(3.525, 2.025)}) {
+          if ((cell - centre).norm() <= reach) cells.push_back({cell, 0.0});
+        }
+        return cells;
+      });
+    }
+    fleet.flyTo(1, {{1.0, 2.0, 1.5}, {5.5, 2.0, 1.5}});
+    const robots::Agent& mav = *fleet.agents()[1];
+    double closest = 1e9;  // m, from the body's centre to the post's axis
+    for (int k = 0; k < 300; ++k) {
+      fleet.run(0.1);
+      closest = std::min(closest,
+                         (mav.pose().translation().head<2>() - Eigen::Vector2d(3.5, 2.0)).norm());
+    }
+    INFO(describe(fleet));
+    return std::make_pair(fleet.collisions().size(), closest);
+  };
+  const auto [without_contacts, without_closest] = fly(false);
+  CHECK(without_contacts >= 1);  // its sonar alone never hears the post: it flies into it
+  const auto [contacts, closest] = fly(true);
+  CHECK(contacts == 0);
+  // Its hull (0.26 m) and margin (0.12 m) off the post (0.03 m), less a little braking.
+  CHECK(closest > 0.26 + 0.03 + 0.08);
+  CHECK(without_closest < closest);
+}

@@ -45,6 +45,9 @@ constexpr double kMakeRoomDistance = 1.3;
 // m: how far round a reversing UGV its team's map is searched for obstacles (it reverses at
 // 0.2 m/s; this is several seconds of reversing and more than the dynamic window looks ahead).
 constexpr double kMappedReach = 1.5;
+// m: how far round a MAV its team's map is searched when it hears its sonar (10 times a second:
+// at its 1 m/s, 0.1 m between two searches; its safety layer looks 0.15 s ahead).
+constexpr double kMavMappedReach = 1.0;
 // A UGV its safety layer stops this close to its goal, m, has arrived.
 constexpr double kArrivalReach = 0.4;
 
@@ -664,9 +667,20 @@ void Fleet::limitMav(std::size_t i) {
                            {-Eigen::Vector2d::UnitY(), 0.0}});
     return;
   }
-  mav.setVelocityLimits(mavVelocityLimits(
-      ranges, agent.sonar_caps_, range_max, robotObstacles(i), here.head<2>(),
-      mav.velocity().head<2>(), agent.spec().dimensions.radius, uncertainty, params_.safety));
+  // What its team mapped that it cannot fly over, where its ring does not hear (between two
+  // beams), relative to its estimate now.
+  std::vector<Eigen::Vector2d> mapped;
+  const Eigen::Vector2d estimate = agent.estimate_->pose().translation().head<2>();
+  const double beam_width = agent.sonar_ ? agent.sonar_->params().beam_width : 0.0;
+  for (const Eigen::Vector2d& cell : agent.mapped_near_) {
+    const Eigen::Vector2d offset = cell - estimate;
+    if (inBlindSector(offset, agent.sonar_caps_, beam_width))
+      mapped.push_back(here.head<2>() + offset);
+  }
+  mav.setVelocityLimits(mavVelocityLimits(ranges, agent.sonar_caps_, range_max, robotObstacles(i),
+                                          here.head<2>(), mav.velocity().head<2>(),
+                                          agent.spec().dimensions.radius, uncertainty,
+                                          params_.safety, mapped));
 }
 
 Fleet::SensorOutput Fleet::measureSensors(Agent& agent, int index) const {
@@ -738,6 +752,13 @@ void Fleet::publishSensors(Agent& agent, int index, SensorOutput output) {
     agent.last_sonar_ = std::move(output.sonar);
     agent.sonar_caps_ = sonarCapDirections(agent.last_sonar_->angles,
                                            agent.sonar_ ? agent.sonar_->params().beam_width : 0.0);
+    // What its team mapped round it (the safety layer keeps clear of it between the beams).
+    agent.mapped_near_.clear();
+    if (mapped_obstacles_ && params_.safety.enabled) {
+      for (const Obstacle& cell : mapped_obstacles_(
+               index, agent.estimate_->pose().translation().head<2>(), kMavMappedReach))
+        agent.mapped_near_.push_back(cell.centre);
+    }
     publish(*agent.last_sonar_);
   }
   if (output.depth) publish(std::move(*output.depth));

@@ -195,6 +195,9 @@ class Agent {
   std::unordered_set<std::pair<long, long>, CellHash> rear_cells_;
   std::optional<sensors::SonarReading> last_sonar_;
   std::vector<Eigen::Vector2d> sonar_caps_;  ///< sonarCapDirections of last_sonar_
+  /// A MAV: what its team mapped that it cannot fly over within kMavMappedReach of its estimate
+  /// when it last heard its sonar (world, m; Fleet::setMappedObstacles).
+  std::vector<Eigen::Vector2d> mapped_near_;
   bool held_back_ = false;
   double last_held_ = -1e9;  ///< s, the last step the safety layer held it back
   double held_since_ = -1.0;  ///< s, since when it has been held back without a break; -1: not

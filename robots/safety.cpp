@@ -293,7 +293,8 @@ std::vector<VelocityLimit> mavVelocityLimits(const std::vector<double>& ranges,
                                              double range_max, const std::vector<Obstacle>& robots,
                                              const Eigen::Vector2d& position,
                                              const Eigen::Vector2d& velocity, double radius,
-                                             double uncertainty, const SafetyParams& params) {
+                                             double uncertainty, const SafetyParams& params,
+                                             const std::vector<Eigen::Vector2d>& mapped) {
   std::vector<VelocityLimit> limits;
   if (!params.enabled) return limits;
   const double margin =
@@ -324,7 +325,24 @@ std::vector<VelocityLimit> mavVelocityLimits(const std::vector<double>& ranges,
     if (gap > 3.0) continue;
     add(offset / distance, gap, false);
   }
+  for (const Eigen::Vector2d& point : mapped) {
+    const Eigen::Vector2d offset = point - position;
+    const double distance = offset.norm();
+    if (distance < 1e-6) continue;
+    add(offset / distance, distance - radius - margin, false);
+  }
   return limits;
+}
+
+bool inBlindSector(const Eigen::Vector2d& offset,
+                   const std::vector<Eigen::Vector2d>& cap_directions, double beam_width) {
+  const double length = offset.norm();
+  if (length < 1e-9) return false;
+  const double cos_half = std::cos(0.5 * beam_width);
+  for (std::size_t k = 0; k < cap_directions.size(); k += kCapsPerBeam) {
+    if (cap_directions[k].dot(offset) >= cos_half * length) return false;  // in beam k
+  }
+  return !cap_directions.empty();
 }
 
 Eigen::Vector2d applyVelocityLimits(Eigen::Vector2d velocity,

@@ -145,13 +145,22 @@ std::vector<Eigen::Vector2d> sonarCapDirections(const std::vector<double>& beari
                                                 double beam_width);
 
 /// The same caps from the directions of sonarCapDirections (computed once per reading: the
-/// safety layer asks 200 times a second, the sonar reads 10 times).
+/// safety layer asks 200 times a second, the sonar reads 10 times), and from `mapped`: points
+/// (world, m, relative to `position` as the MAV's estimate has them) its team mapped in the
+/// ring's blind sectors (between two beams), which only keep it from closing in (they never
+/// push it away).
 std::vector<VelocityLimit> mavVelocityLimits(const std::vector<double>& ranges,
                                              const std::vector<Eigen::Vector2d>& cap_directions,
                                              double range_max, const std::vector<Obstacle>& robots,
                                              const Eigen::Vector2d& position,
                                              const Eigen::Vector2d& velocity, double radius,
-                                             double uncertainty, const SafetyParams& params);
+                                             double uncertainty, const SafetyParams& params,
+                                             const std::vector<Eigen::Vector2d>& mapped = {});
+
+/// Whether direction `offset` (world) lies between the beams of a ring whose cap directions are
+/// `cap_directions` (sonarCapDirections) and beams `beam_width` (rad) wide: in no beam.
+bool inBlindSector(const Eigen::Vector2d& offset,
+                   const std::vector<Eigen::Vector2d>& cap_directions, double beam_width);
 
 /// `velocity` (m/s) with every cap of `limits` applied (each removes the excess along its
 /// direction).

@@ -111,6 +111,39 @@ TEST_CASE("two MAVs flying at each other are capped towards each other") {
   CHECK(capped.x() == Approx(1.2 * (1.2 - 0.26 - 0.26 - 0.12 - 0.2 - 0.15)));
 }
 
+TEST_CASE(
+    "a ring's blind sectors lie between its beams, and mapped points there cap without "
+    "pushing") {
+  // Eight beams 30 degrees wide about 0, 45, ..., 315 degrees: gaps of 15 degrees between them.
+  std::vector<double> bearings;
+  for (int k = 0; k < 8; ++k) bearings.push_back(k * M_PI / 4.0);
+  const double width = 30.0 * M_PI / 180.0;
+  const auto caps = robots::sonarCapDirections(bearings, width);
+  auto at = [](double degrees) {
+    return Eigen::Vector2d(std::cos(degrees * M_PI / 180.0), std::sin(degrees * M_PI / 180.0));
+  };
+  CHECK_FALSE(robots::inBlindSector(at(0.0), caps, width));
+  CHECK_FALSE(robots::inBlindSector(at(14.0), caps, width));
+  CHECK(robots::inBlindSector(at(22.5), caps, width));
+  CHECK(robots::inBlindSector(0.4 * at(-67.5), caps, width));
+  CHECK_FALSE(robots::inBlindSector(at(31.0), caps, width));
+  CHECK_FALSE(robots::inBlindSector(at(22.5), {}, width));  // no reading: nothing is known
+  // A mapped point 0.5 m ahead caps the approach to it by its gap; one inside the margin only
+  // stops the approach (it never pushes the MAV back).
+  const robots::SafetyParams params;
+  const std::vector<double> no_echo(8, 5.0);
+  const auto ahead = robots::mavVelocityLimits(no_echo, caps, 5.0, {}, Eigen::Vector2d::Zero(),
+                                               Eigen::Vector2d::Zero(), 0.26, 0.0, params,
+                                               {Eigen::Vector2d(0.5, 0.0)});
+  REQUIRE(ahead.size() == 1);
+  CHECK(ahead[0].max_speed == Approx(1.2 * (0.5 - 0.26 - 0.12)));
+  const auto inside = robots::mavVelocityLimits(no_echo, caps, 5.0, {}, Eigen::Vector2d::Zero(),
+                                                Eigen::Vector2d::Zero(), 0.26, 0.0, params,
+                                                {Eigen::Vector2d(0.3, 0.0)});
+  REQUIRE(inside.size() == 1);
+  CHECK(inside[0].max_speed == 0.0);
+}
+
 namespace {
 
 // The dynamic window written plainly (every obstacle, every step, no index or bounds): what the
