@@ -26,7 +26,7 @@ import yaml
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from roscore import free_port, report, start_roscore, stop_all, wait_for  # noqa: E402
-from ros_hil_test import BEAMS, RANGE_MAX, SPEED, Room, marker_in_base  # noqa: E402
+from ros_hil_test import BEAMS, RANGE_MAX, SPEED, Room, advance, marker_in_base  # noqa: E402
 
 RUN_TIME = 40.0  # simulated s
 MAV_SPEED = 0.5  # m/s, horizontal and vertical
@@ -206,21 +206,7 @@ def main():
             if ugv_goals and ugv_goals[-1] != ugv["goal"]:
                 ugv["goal"] = ugv_goals[-1]
                 ugv["path"] = room.path((ugv["x"], ugv["y"]), ugv["goal"])
-            travel = SPEED * dt
-            while ugv["path"] and travel > 0.0:
-                wx, wy = ugv["path"][0]
-                dx, dy = wx - ugv["x"], wy - ugv["y"]
-                d = math.hypot(dx, dy)
-                if d < 1e-9:
-                    ugv["path"].pop(0)
-                    continue
-                step = min(d, travel)
-                ugv["x"] += dx / d * step
-                ugv["y"] += dy / d * step
-                ugv["yaw"] = math.atan2(dy, dx)
-                travel -= step
-                if step == d:
-                    ugv["path"].pop(0)
+            advance(ugv, SPEED * dt)
 
         def move_mav(dt):
             """Climbs first; then flies to the goal over a grid path of its own (a new path when
@@ -238,22 +224,9 @@ def main():
             elif mav["path"]:
                 mav["path"][-1] = goal[:2]
             mav["goal"] = goal
-            travel = step
-            while mav["path"] and travel > 0.0:
-                wx, wy = mav["path"][0]
-                dx, dy = wx - mav["x"], wy - mav["y"]
-                d = math.hypot(dx, dy)
-                if d < 1e-9:
-                    mav["path"].pop(0)
-                    continue
-                moved = min(d, travel)
-                mav["x"] += dx / d * moved
-                mav["y"] += dy / d * moved
-                mav["flown"] += moved
-                mav["drift"] += DRIFT * moved
-                travel -= moved
-                if moved == d:
-                    mav["path"].pop(0)
+            moved = advance(mav, step, turn=False)  # it keeps its heading
+            mav["flown"] += moved
+            mav["drift"] += DRIFT * moved
 
         def play():
             last = None

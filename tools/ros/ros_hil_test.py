@@ -109,6 +109,30 @@ class Room:
         return list(reversed(cells))[1:] + [tuple(goal)]
 
 
+def advance(robot, travel, turn=True):
+    """Moves `robot` (a dict with x, y, yaw and path, its waypoints) up to `travel` m along its
+    path, dropping the waypoints it reaches, and turns it along its way when `turn`. Returns the
+    distance moved, m."""
+    moved = 0.0
+    while robot["path"] and travel > 0.0:
+        wx, wy = robot["path"][0]
+        dx, dy = wx - robot["x"], wy - robot["y"]
+        d = math.hypot(dx, dy)
+        if d < 1e-9:
+            robot["path"].pop(0)
+            continue
+        step = min(d, travel)
+        robot["x"] += dx / d * step
+        robot["y"] += dy / d * step
+        if turn:
+            robot["yaw"] = math.atan2(dy, dx)
+        moved += step
+        travel -= step
+        if step == d:
+            robot["path"].pop(0)
+    return moved
+
+
 def marker_in_base(body_position, body_orientation, base_x, base_y, base_yaw):
     """A MAV's marker pose (under its body, z down, x along the body's) in a UGV's base_link (on
     the floor at base_x, base_y, yawed by base_yaw): ((x, y, z), (w, x, y, z)). The body's pose
@@ -239,22 +263,7 @@ def main():
                 if goals and goals[-1] != robot["goal"]:
                     robot["goal"] = goals[-1]
                     robot["path"] = room.path((robot["x"], robot["y"]), robot["goal"])
-                travel = SPEED * dt
-                while robot["path"] and travel > 0.0:
-                    wx, wy = robot["path"][0]
-                    dx, dy = wx - robot["x"], wy - robot["y"]
-                    d = math.hypot(dx, dy)
-                    if d < 1e-9:
-                        robot["path"].pop(0)
-                        continue
-                    step = min(d, travel)
-                    robot["x"] += dx / d * step
-                    robot["y"] += dy / d * step
-                    robot["yaw"] = math.atan2(dy, dx)
-                    robot["driven"] += step
-                    travel -= step
-                    if step == d:
-                        robot["path"].pop(0)
+                robot["driven"] += advance(robot, SPEED * dt)
                 if t >= next_odom:
                     next_odom = t + 0.05
                     odom_out.publish(odometry(t))
