@@ -103,7 +103,7 @@ def main():
                "yaw": math.radians(start_ugv[2]), "path": [], "goal": None}
         mav = {"x": float(start_mav[0]), "y": float(start_mav[1]), "z": 0.05,
                "yaw": math.radians(start_mav[2]), "path": [], "goal": None, "flown": 0.0,
-               "drift": 0.0, "drift_at_fix": 0.0, "bad_sent": False}
+               "drift": 0.0, "drift_at_fix": 0.0, "bad_sent": False, "airborne": False}
         stop = threading.Event()
 
         def odometry(t, name, x, y, z, yaw):
@@ -209,14 +209,16 @@ def main():
             advance(ugv, SPEED * dt)
 
         def move_mav(dt):
-            """Climbs first; then flies to the goal over a grid path of its own (a new path when
-            the goal moved by more than 0.3 m), at MAV_SPEED."""
+            """Takes off straight up to the goal's height (over the shelf, which its depth frames
+            then see whole, whatever the first goals are); then flies to the goal over a grid path
+            of its own (a new path when the goal moved by more than 0.3 m), at MAV_SPEED."""
             if not mav_goals:
                 return
             goal = mav_goals[-1]
             step = MAV_SPEED * dt
             mav["z"] += max(-step, min(step, goal[2] - mav["z"]))
-            if mav["z"] < 0.75:
+            if not mav["airborne"]:
+                mav["airborne"] = abs(goal[2] - mav["z"]) < 0.01
                 return
             if mav["goal"] is None or math.hypot(goal[0] - mav["goal"][0],
                                                  goal[1] - mav["goal"][1]) > 0.3:
@@ -317,10 +319,12 @@ def main():
               abs(corrections[-1][2] - float(start_mav[1])) < 0.1,
               "HIL MAV: drift %.2f m at the last fix, last map -> mav2/odom %r" % (
                   mav["drift_at_fix"], corrections[-1:] if corrections else None))
-        # The shelf's marks in the final map (the elevated region and the cloud's tops above
-        # 0.4 m: the only elevated thing in the hall) lie on the shelf, as mav2's frames saw it;
-        # the hall's free floor has none elsewhere (cells on or beside walls are issue 19's
-        # elevated-map question, not where the bridge put the data).
+        # The shelf's marks: the elevated region (the summary's count; the picture's robots and
+        # frontier arrows hide some of its cells) is at least 40 cells, and final.png's visible
+        # marks (the region, and cloud tops above 0.4 m: the shelf is the only elevated thing in
+        # the hall) lie on the shelf, as mav2's frames saw it: the hall's free floor has few
+        # elsewhere (cells on or beside walls are issue 19's elevated-map question, not where the
+        # bridge put the data).
         from PIL import Image
         info = yaml.safe_load(open(os.path.join(out, "map.yaml")))
         resolution, origin = info["resolution"], info["origin"]
@@ -342,10 +346,12 @@ def main():
                 near = SHELF[0] - 0.3 <= x <= SHELF[2] + 0.3 and SHELF[1] - 0.3 <= y <= SHELF[3] + 0.3
                 on += near
                 off += not near and room.free(x, y, 0.1)
-        check(on >= 20 and off <= 0.1 * (on + off),
-              "HIL MAV: %d marked cells on the shelf, %d elsewhere (final.png)" % (on, off))
-        check(summary["elevated_cells"] > 0,
-              "HIL MAV: no elevated cell (%r)" % summary["elevated_cells"])
+        cells = summary["elevated_cells"]
+        print("HIL MAV: elevated region %d cells; in final.png %d marks on the shelf, %d elsewhere;"
+              " taken %r" % (cells, on, off, real), flush=True)
+        check(cells >= 40 and on >= 1 and off <= 0.1 * cells,
+              "HIL MAV: elevated region %d cells; in final.png %d marks on the shelf, %d "
+              "elsewhere" % (cells, on, off))
         rospy.signal_shutdown("done")
     except Exception as error:  # a timeout above: reported, and everything stopped
         failures.append("%s: %s" % (type(error).__name__, error))
