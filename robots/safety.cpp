@@ -325,11 +325,31 @@ std::vector<VelocityLimit> mavVelocityLimits(const std::vector<double>& ranges,
     if (gap > 3.0) continue;
     add(offset / distance, gap, false);
   }
-  for (const Eigen::Vector2d& point : mapped) {
-    const Eigen::Vector2d offset = point - position;
+  // The mapped points nearest first (ties in their order); each caps unless a nearer one lies
+  // within 45 degrees of its bearing.
+  struct Near {
+    double distance;
+    std::size_t order;
+    Eigen::Vector2d direction;
+  };
+  std::vector<Near> near;
+  near.reserve(mapped.size());
+  for (std::size_t k = 0; k < mapped.size(); ++k) {
+    const Eigen::Vector2d offset = mapped[k] - position;
     const double distance = offset.norm();
     if (distance < 1e-6) continue;
-    add(offset / distance, distance - radius - margin, false);
+    near.push_back({distance, k, offset / distance});
+  }
+  std::sort(near.begin(), near.end(), [](const Near& a, const Near& b) {
+    return a.distance != b.distance ? a.distance < b.distance : a.order < b.order;
+  });
+  const double cos_45 = std::cos(M_PI / 4.0);
+  for (std::size_t k = 0; k < near.size(); ++k) {
+    bool behind = false;
+    for (std::size_t j = 0; j < k && !behind; ++j)
+      behind =
+          near[j].distance < near[k].distance && near[j].direction.dot(near[k].direction) >= cos_45;
+    if (!behind) add(near[k].direction, near[k].distance - radius - margin, false);
   }
   return limits;
 }

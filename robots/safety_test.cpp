@@ -144,6 +144,45 @@ TEST_CASE(
   CHECK(inside[0].max_speed == 0.0);
 }
 
+TEST_CASE(
+    "mapped cells of a wall the MAV is inside its margin of stop it moving at the wall, not "
+    "along it") {
+  // A wall's cells 0.3 m east of the MAV (inside hull 0.26 + margin 0.12), every 5 cm from 1 m
+  // south to 1 m north: those at oblique bearings must not hold it in place.
+  const robots::SafetyParams params;
+  std::vector<Eigen::Vector2d> wall;
+  for (int k = -20; k <= 20; ++k) wall.emplace_back(0.3, 0.05 * k);
+  const auto limits = robots::mavVelocityLimits({}, {}, 5.0, {}, Eigen::Vector2d::Zero(),
+                                                Eigen::Vector2d::Zero(), 0.26, 0.0, params, wall);
+  // Along the wall (north, south): unchanged; straight at it: stopped; slanting at it: slides
+  // along it; away: unchanged.
+  for (const double north : {1.0, -1.0}) {
+    const Eigen::Vector2d along = robots::applyVelocityLimits(Eigen::Vector2d(0.0, north), limits);
+    CHECK(along.x() == Approx(0.0).margin(1e-12));
+    CHECK(along.y() == Approx(north));
+  }
+  CHECK(robots::applyVelocityLimits(Eigen::Vector2d(1.0, 0.0), limits).norm() ==
+        Approx(0.0).margin(1e-9));
+  const Eigen::Vector2d slanting = robots::applyVelocityLimits(Eigen::Vector2d(0.5, 0.5), limits);
+  CHECK(slanting.x() <= 1e-9);
+  CHECK(slanting.y() > 0.2);
+  CHECK(robots::applyVelocityLimits(Eigen::Vector2d(-1.0, 0.3), limits)
+            .isApprox(Eigen::Vector2d(-1.0, 0.3)));
+  // In a corner, inside its margin of a south wall too (0.3 m off): it may still leave along
+  // either wall, and it may move at neither.
+  std::vector<Eigen::Vector2d> corner;
+  for (int k = -6; k <= 20; ++k) corner.emplace_back(0.3, 0.05 * k);
+  for (int k = -20; k < 6; ++k) corner.emplace_back(0.05 * k, -0.3);
+  const auto in_corner = robots::mavVelocityLimits(
+      {}, {}, 5.0, {}, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), 0.26, 0.0, params, corner);
+  CHECK(robots::applyVelocityLimits(Eigen::Vector2d(0.0, 1.0), in_corner)
+            .isApprox(Eigen::Vector2d(0.0, 1.0)));
+  CHECK(robots::applyVelocityLimits(Eigen::Vector2d(-1.0, 0.0), in_corner)
+            .isApprox(Eigen::Vector2d(-1.0, 0.0)));
+  CHECK(robots::applyVelocityLimits(Eigen::Vector2d(0.7, -0.7), in_corner).norm() ==
+        Approx(0.0).margin(1e-9));
+}
+
 namespace {
 
 // The dynamic window written plainly (every obstacle, every step, no index or bounds): what the
