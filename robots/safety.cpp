@@ -6,6 +6,12 @@
 
 namespace ugvmav::robots {
 
+namespace {
+// How far (m) in front of the line across a nearer mapped cell's bearing a farther one may lie
+// and still count as behind it: half a 5 cm cell (a diagonal wall's cells are a staircase).
+constexpr double kMappedLineTolerance = 0.025;
+}  // namespace
+
 const world::KeyTable<SafetyParams>& safetyKeys() {
   using K = world::KeyMaker<SafetyParams>;
   using world::Range;
@@ -325,12 +331,15 @@ std::vector<VelocityLimit> mavVelocityLimits(const std::vector<double>& ranges,
     if (gap > 3.0) continue;
     add(offset / distance, gap, false);
   }
-  // The mapped points nearest first (ties in their order); each caps unless a nearer one lies
-  // within 45 degrees of its bearing.
+  // The mapped points nearest first (ties in their order). Each caps unless it lies on or
+  // behind the line across the bearing of a nearer one that caps (within half a cell): the
+  // MAV kept from that one along its bearing cannot reach it without crossing that line (a
+  // wall's cells further along it than its nearest; a door frame's other end, in front of that
+  // line, still caps).
   struct Near {
     double distance;
     std::size_t order;
-    Eigen::Vector2d direction;
+    Eigen::Vector2d point, direction;
   };
   std::vector<Near> near;
   near.reserve(mapped.size());
@@ -338,18 +347,20 @@ std::vector<VelocityLimit> mavVelocityLimits(const std::vector<double>& ranges,
     const Eigen::Vector2d offset = mapped[k] - position;
     const double distance = offset.norm();
     if (distance < 1e-6) continue;
-    near.push_back({distance, k, offset / distance});
+    near.push_back({distance, k, mapped[k], offset / distance});
   }
   std::sort(near.begin(), near.end(), [](const Near& a, const Near& b) {
     return a.distance != b.distance ? a.distance < b.distance : a.order < b.order;
   });
-  const double cos_45 = std::cos(M_PI / 4.0);
-  for (std::size_t k = 0; k < near.size(); ++k) {
-    bool behind = false;
-    for (std::size_t j = 0; j < k && !behind; ++j)
-      behind =
-          near[j].distance < near[k].distance && near[j].direction.dot(near[k].direction) >= cos_45;
-    if (!behind) add(near[k].direction, near[k].distance - radius - margin, false);
+  std::vector<const Near*> capping;
+  for (const Near& candidate : near) {
+    const bool behind = std::any_of(capping.begin(), capping.end(), [&](const Near* nearer) {
+      return nearer->distance < candidate.distance &&
+             (candidate.point - nearer->point).dot(nearer->direction) >= -kMappedLineTolerance;
+    });
+    if (behind) continue;
+    capping.push_back(&candidate);
+    add(candidate.direction, candidate.distance - radius - margin, false);
   }
   return limits;
 }
