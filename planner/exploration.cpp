@@ -111,10 +111,10 @@ Exploration::Exploration(world::Scene scene, const sensors::SensorConfig& sensor
     std::vector<robots::Obstacle> obstacles;
     for (const Eigen::Vector2d& cell : grid.occupiedWithin(centre, reach)) {
       int column = 0, row = 0;
-      if (region != nullptr && grid.cellOf(cell, column, row) &&
-          static_cast<std::size_t>(row) * grid.width() + column < region->size() &&
-          (*region)[static_cast<std::size_t>(row) * grid.width() + column] != 0)
-        continue;
+      if (region != nullptr && grid.cellOf(cell, column, row)) {
+        const std::size_t i = static_cast<std::size_t>(row) * grid.width() + column;
+        if (i < region->size() && (*region)[i] != 0) continue;  // a MAV flies over it
+      }
       obstacles.push_back({cell, 0.0});
     }
     return obstacles;
