@@ -149,9 +149,10 @@ std::vector<Eigen::Vector2d> sonarCapDirections(const std::vector<double>& beari
 /// (world, m, relative to `position` as the MAV's estimate has them) its team mapped in the
 /// ring's blind sectors (between two beams), which only keep it from closing in (they never
 /// push it away). Of those, a point caps only when it lies in front of the line across the
-/// bearing of every nearer point that caps (by more than half a 5 cm cell): the cells of a wall
-/// or a desk further along it than its nearest would otherwise hold the MAV back from moving
-/// along it (in a corner, inside its margin of both walls, from moving at all).
+/// bearing of every nearer point that caps and that the MAV is already inside its margin of (by
+/// more than half a 5 cm cell): the cells of a wall or a desk further along it than its nearest
+/// would otherwise hold the MAV back from sliding along it out of its margin (in a corner,
+/// inside its margin of both walls, from moving at all).
 std::vector<VelocityLimit> mavVelocityLimits(const std::vector<double>& ranges,
                                              const std::vector<Eigen::Vector2d>& cap_directions,
                                              double range_max, const std::vector<Obstacle>& robots,

@@ -181,16 +181,23 @@ TEST_CASE(
             .isApprox(Eigen::Vector2d(-1.0, 0.0)));
   CHECK(robots::applyVelocityLimits(Eigen::Vector2d(0.7, -0.7), in_corner).norm() ==
         Approx(0.0).margin(1e-9));
-  // A post in front of a nearer wall cell's line, 40 degrees off it, still caps the approach
-  // to itself (left out, the MAV would slide along the wall's cap into it).
+  // A post in front of the line of a nearer wall cell the MAV is inside its margin of, 40
+  // degrees off it, still caps the approach to itself (left out, the MAV would slide along the
+  // wall's cap into it).
   const Eigen::Vector2d post =
-      0.45 * Eigen::Vector2d(std::cos(40.0 * M_PI / 180.0), std::sin(40.0 * M_PI / 180.0));
+      0.42 * Eigen::Vector2d(std::cos(40.0 * M_PI / 180.0), std::sin(40.0 * M_PI / 180.0));
   const auto with_post =
       robots::mavVelocityLimits({}, {}, 5.0, {}, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(),
-                                0.26, 0.0, params, {Eigen::Vector2d(0.4, 0.0), post});
+                                0.26, 0.0, params, {Eigen::Vector2d(0.35, 0.0), post});
   REQUIRE(with_post.size() == 2);
   CHECK(robots::applyVelocityLimits(post.normalized(), with_post).dot(post.normalized()) <=
-        1.2 * (0.45 - 0.26 - 0.12) + 1e-9);
+        1.2 * (0.42 - 0.26 - 0.12) + 1e-9);
+  // Outside its margin of every cell (a wall 0.5 m off), every cell caps.
+  std::vector<Eigen::Vector2d> far_wall;
+  for (int k = -20; k <= 20; ++k) far_wall.emplace_back(0.5, 0.05 * k);
+  CHECK(robots::mavVelocityLimits({}, {}, 5.0, {}, Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(),
+                                  0.26, 0.0, params, far_wall)
+            .size() == far_wall.size());
 }
 
 namespace {
