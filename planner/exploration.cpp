@@ -15,6 +15,11 @@
 namespace ugvmav::planner {
 namespace {
 
+// An iteration less than this after one that held a long trip back (s of simulation) holds
+// nothing back: the others' trips came to nothing (each arrived at once), and holding again
+// would plan every step without the simulation moving on.
+constexpr double kHoldAgainAfter = 0.1;
+
 // The targets left when the run ended: dropped after failures (from `merged`, every team's map
 // merged), unreachable, and, unless it completed, the candidates still open.
 std::vector<LeftoverTarget> leftoverTargets(const TeamMap& merged, const FrontierSet& last,
@@ -431,10 +436,12 @@ void Exploration::plan(Team& team) {
   const std::vector<AllocationAgent> agents = allocationAgents(*fleet_, fleet_of, positions.of);
   TeamAllocation allocated = allocate(map, offered, agents, config_, sensors_.defaults.marker,
                                       world::kMavDimensions.height, record, fleet_->threadPool());
-  if (config_.exploration.replan == ReplanPolicy::AllArrived)
+  if (config_.exploration.replan == ReplanPolicy::AllArrived &&
+      !(team.last_held_back && now - team.last_iteration_time < kHoldAgainAfter))
     record.held_back =
         holdBackLongTrips(allocated.instance, allocated.allocation, config_.exploration.long_trip,
                           config_.exploration.long_trip_ratio);
+  team.last_held_back = record.held_back > 0;
   recorder_->countAllocation(allocated.allocation.status, record.violations);
 
   // Send the goals: first the agents sent to targets (MAVs leave their UGVs), then the joins.

@@ -44,7 +44,8 @@ struct Team {
   double nothing_reachable_since = -1.0;
   double next_plan_time = 0.5;      ///< its next iteration not before (the first scans first)
   double last_iteration_time = -1.0;
-  bool someone_freed = true;  ///< an agent became free since its last iteration
+  bool last_held_back = false;  ///< its last iteration held a long trip back (holdBackLongTrips)
+  bool someone_freed = true;    ///< an agent became free since its last iteration
   double spread = 0.0;        ///< D of its UGVs when last computed, m
 };
 
