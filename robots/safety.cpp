@@ -338,7 +338,7 @@ std::vector<VelocityLimit> mavVelocityLimits(const std::vector<double>& ranges,
   // than its nearest hold the MAV back from sliding along the wall out of its margin (in a
   // corner, from moving at all). A door frame's other end, in front of that line, still caps;
   // outside every margin, every point caps (leaving them out there too put drifted MAVs into
-  // walls: 14 contacts in 88 fidelity runs, against none on the same runs).
+  // walls: 15 contacts in 102 fidelity runs, 12 of them on 77 runs that had none before).
   struct Near {
     double distance;
     std::size_t order;
@@ -355,14 +355,15 @@ std::vector<VelocityLimit> mavVelocityLimits(const std::vector<double>& ranges,
   std::sort(near.begin(), near.end(), [](const Near& a, const Near& b) {
     return a.distance != b.distance ? a.distance < b.distance : a.order < b.order;
   });
-  std::vector<const Near*> capping;
+  std::vector<const Near*> capping_inside;  // the capping points the MAV is inside its margin of
   for (const Near& candidate : near) {
-    const bool behind = std::any_of(capping.begin(), capping.end(), [&](const Near* nearer) {
-      return nearer->distance < candidate.distance && nearer->distance <= radius + margin &&
-             (candidate.point - nearer->point).dot(nearer->direction) >= -kMappedLineTolerance;
-    });
+    const bool behind =
+        std::any_of(capping_inside.begin(), capping_inside.end(), [&](const Near* nearer) {
+          return nearer->distance < candidate.distance &&
+                 (candidate.point - nearer->point).dot(nearer->direction) >= -kMappedLineTolerance;
+        });
     if (behind) continue;
-    capping.push_back(&candidate);
+    if (candidate.distance <= radius + margin) capping_inside.push_back(&candidate);
     add(candidate.direction, candidate.distance - radius - margin, false);
   }
   return limits;
