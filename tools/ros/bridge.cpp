@@ -306,6 +306,7 @@ class Bridge final : public RunExtension {
     // A real robot's drivers stamp their data with this run's /clock.
     if (!options_.hil.empty()) ros::param::set("/use_sim_time", true);
     publish(tf_static_, "/tf_static", statics);
+    if (options_.wait_subscribers > 0.0) waitForSubscribers();
     exploration.onMeasurement(
         [this](const robots::Measurement& measurement) { onMeasurement(measurement); });
     exploration.onIteration(
@@ -521,7 +522,54 @@ class Bridge final : public RunExtension {
   ros::Publisher advertise(const std::string& topic, int queue, bool latch = false) {
     published_[topic] = 0;
     advertised_types_[topic] = ros::message_traits::datatype<Message>();
-    return node_->advertise<Message>(topic, static_cast<std::uint32_t>(queue), latch);
+    ros::Publisher publisher =
+        node_->advertise<Message>(topic, static_cast<std::uint32_t>(queue), latch);
+    publishers_[topic] = publisher;
+    return publisher;
+  }
+
+  // Waits (wall clock, up to --wait-subscribers) until every node the master lists as subscribed
+  // to a topic the bridge publishes is connected to it, so that what such a node records starts
+  // at the run's first message. Those still not connected then are named on stderr and the run
+  // starts without them.
+  void waitForSubscribers() const {
+    const auto give_up = std::chrono::steady_clock::now() +
+                         std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                             std::chrono::duration<double>(options_.wait_subscribers));
+    std::vector<std::string> waiting;
+    for (;;) {
+      waiting.clear();
+      XmlRpc::XmlRpcValue request, response, payload;
+      request[0] = ros::this_node::getName();
+      const bool answered =
+          ros::master::execute("getSystemState", request, response, payload, false);
+      if (answered && payload.getType() == XmlRpc::XmlRpcValue::TypeArray && payload.size() > 1) {
+        XmlRpc::XmlRpcValue& subscriptions = payload[1];  // [[topic, [node, ...]], ...]
+        for (int i = 0; i < subscriptions.size(); ++i) {
+          const std::string topic = subscriptions[i][0];
+          const auto publisher = publishers_.find(topic);
+          if (publisher == publishers_.end()) continue;
+          int listed = 0;
+          for (int k = 0; k < subscriptions[i][1].size(); ++k) {
+            if (static_cast<std::string>(subscriptions[i][1][k]) != ros::this_node::getName())
+              ++listed;
+          }
+          if (static_cast<int>(publisher->second.getNumSubscribers()) < listed)
+            waiting.push_back(topic);
+        }
+      } else {
+        waiting.push_back("(the master did not answer getSystemState)");
+      }
+      if (waiting.empty()) return;
+      if (std::chrono::steady_clock::now() >= give_up) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    std::string names;
+    for (const std::string& topic : waiting) names += (names.empty() ? "" : ", ") + topic;
+    std::cerr << fmt::format(
+        "ugvmav ros: after waiting {:g} s (--wait-subscribers) not every subscriber is connected "
+        "to {}; the run starts without them\n",
+        options_.wait_subscribers, names);
   }
 
   // Subscribes to what the bridge listens to: the external robots' commands, the real robots'
@@ -1420,6 +1468,7 @@ class Bridge final : public RunExtension {
   std::vector<std::string> marker_names_;  ///< per marker id: the MAV that carries it
   std::map<std::string, long> published_;  ///< messages per topic
   std::map<std::string, std::string> advertised_types_;  ///< per topic published: its type
+  std::map<std::string, ros::Publisher> publishers_;     ///< per topic published: its publisher
   std::map<std::string, std::string> subscribed_types_;  ///< per topic subscribed: its type
   std::map<std::string, long> received_;                        ///< messages per topic subscribed
   std::map<std::string, std::map<std::string, long>> dropped_;  ///< per topic and reason

@@ -28,6 +28,9 @@ struct BridgeOptions {
   double command_timeout = 0.5;
   /// Wall-clock seconds to wait for the ROS master at the start (0: it must be there).
   double wait_master = 0.0;
+  /// Wall-clock seconds to wait, before the first step, for the nodes already subscribed to the
+  /// bridge's topics (a `rosbag record` started first) to connect (0: start at once).
+  double wait_subscribers = 0.0;
   /// Real robots (UGVs, hardware in the loop): each one's pose comes from /<name>/odom and its
   /// scans from /<name>/scan; the planner maps with them and sends its goals on /<name>/goal.
   std::vector<std::string> hil;

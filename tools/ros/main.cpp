@@ -27,6 +27,11 @@ int main(int argc, char** argv) {
                  "Wall-clock seconds to wait for the ROS master at the start (0: it must be "
                  "there)")
       ->capture_default_str();
+  app.add_option("--wait-subscribers", bridge.wait_subscribers,
+                 "Wall-clock seconds to wait before the first step for the nodes already "
+                 "subscribed to the bridge's topics (a rosbag record started first) to connect, "
+                 "so that they miss nothing (0: start at once)")
+      ->capture_default_str();
   app.add_option("--external", bridge.external,
                  "NAME,...: these robots are driven from outside, on /NAME/cmd_vel "
                  "(geometry_msgs/Twist: a UGV's linear.x and angular.z, a MAV's linear x, y, z in "
@@ -56,6 +61,10 @@ int main(int argc, char** argv) {
           bridge.wait_master <= 86400.0))
       throw tools::InputError(
           fmt::format("--wait-master: must lie in [0, 86400] s ({:g})", bridge.wait_master));
+    if (!(std::isfinite(bridge.wait_subscribers) && bridge.wait_subscribers >= 0.0 &&
+          bridge.wait_subscribers <= 86400.0))
+      throw tools::InputError(fmt::format("--wait-subscribers: must lie in [0, 86400] s ({:g})",
+                                          bridge.wait_subscribers));
     if (!(std::isfinite(bridge.data_timeout) && bridge.data_timeout >= 0.05 &&
           bridge.data_timeout <= 3600.0))
       throw tools::InputError(

@@ -384,9 +384,13 @@ def main():
                        for topic, nodes in subscribers)
 
         wait_for(recording, 60, "rosbag record to subscribe")
+        # --wait-subscribers: the run starts once the recorder and the live subscriber are
+        # connected, so that neither misses its first scans however slow the machine.
         recorded = start(["--rate", "2", "--max-sim-time", "4", "--threads", "1", "--quiet",
-                          "--out", os.path.join(work, "recorded")])
-        recorded.communicate(timeout=120)
+                          "--wait-subscribers", "60", "--out", os.path.join(work, "recorded")])
+        _, recorded_errors = recorded.communicate(timeout=180)
+        check(recorded.returncode == 0 and "--wait-subscribers" not in recorded_errors,
+              "the recorded run: exit %d, %r" % (recorded.returncode, recorded_errors[-2000:]))
         time.sleep(1.0)
         os.killpg(recorder.pid, signal.SIGINT)  # rosbag's recorder is a child of the script
         recorder.wait(timeout=30)
@@ -430,6 +434,21 @@ def main():
               and len(came_back) >= 0.8 * len(bagged),
               "rosbag play: %d scans (%d distinct) of %d came back, or they differ"
               % (len(played), len(came_back), len(bagged)))
+        # --wait-subscribers gives up on a subscriber that never connects (registered at the
+        # master with a dead address): one line naming its topic, and the run goes on.
+        master = rosgraph.Master("/ugvmav_test_ghost")
+        ghost = "http://127.0.0.1:%d/" % free_port()
+        master.registerSubscriber("/ugv1/scan", "sensor_msgs/LaserScan", ghost)
+        ghosted = subprocess.run([bridge, scene, "--max-rate", "--max-sim-time", "1", "--threads",
+                                  "1", "--quiet", "--wait-subscribers", "1", "--out",
+                                  os.path.join(work, "ghosted")], env=env, capture_output=True,
+                                 text=True, timeout=180)
+        master.unregisterSubscriber("/ugv1/scan", ghost)
+        check(ghosted.returncode == 0 and "--wait-subscribers" in ghosted.stderr and
+              "/ugv1/scan" in ghosted.stderr and
+              os.path.exists(os.path.join(work, "ghosted", "summary.json")),
+              "--wait-subscribers with a dead subscriber: exit %d, %r" % (ghosted.returncode,
+                                                                         ghosted.stderr))
         # --record-camera: each recorded frame also goes out as an image with its camera_info,
         # the same pixels as the PNG the run wrote, its optical frame on /tf.
         from sensor_msgs.msg import CameraInfo, Image
@@ -440,6 +459,7 @@ def main():
         out_camera = os.path.join(work, "camera")
         camera_run = subprocess.run([bridge, scene, "--rate", "1", "--max-sim-time", "2",
                                      "--threads", "1", "--quiet", "--record-camera", "mav1",
+                                     "--wait-subscribers", "60",
                                      "--out", out_camera], env=env, capture_output=True,
                                     text=True, timeout=300)
         check(camera_run.returncode == 0, "camera run: exit %d, %r" % (camera_run.returncode,
