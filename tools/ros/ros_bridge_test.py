@@ -143,7 +143,8 @@ def main():
         out = os.path.join(work, "run")
         sim = 6.0
         result = subprocess.run([bridge, scene, "--rate", "2", "--max-sim-time", str(sim),
-                                 "--threads", "1", "--quiet", "--out", out], env=env,
+                                 "--threads", "1", "--quiet", "--wait-subscribers", "60",
+                                 "--out", out], env=env,
                                 capture_output=True, text=True, timeout=300)
         if result.returncode != 0:
             failures.append("bridge run: exit %d, stderr %r" % (result.returncode, result.stderr))
