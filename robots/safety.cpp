@@ -69,6 +69,7 @@ ObstacleIndex::ObstacleIndex(std::vector<Obstacle> obstacles, double cell)
     starts_ = {0, obstacles_.size()};
     order_.resize(obstacles_.size());
     for (std::size_t k = 0; k < order_.size(); ++k) order_[k] = k;
+    grouped_ = obstacles_;
     return;
   }
   // Obstacles far apart get coarser cells: never many more cells than obstacles.
@@ -92,6 +93,8 @@ ObstacleIndex::ObstacleIndex(std::vector<Obstacle> obstacles, double cell)
   order_.resize(obstacles_.size());
   std::vector<std::size_t> fill(starts_.begin(), starts_.end() - 1);
   for (std::size_t k = 0; k < obstacles_.size(); ++k) order_[fill[bucket_of[k]]++] = k;
+  grouped_.resize(order_.size());
+  for (std::size_t k = 0; k < order_.size(); ++k) grouped_[k] = obstacles_[order_[k]];
 }
 
 // A coordinate's cell (monotonic in it, so that a query's box holds the cell of every centre in
@@ -125,8 +128,15 @@ SafeDrive safeUgvCommand(double speed, double turn_rate, const Eigen::Vector2d& 
   // Bounds below use the triangle inequality; this slack (m) covers their rounding, so that
   // what they leave out could never have decided anything.
   constexpr double kSlack = 1e-9;
-  // The obstacles within reach, with their distances from the robot's centre to their discs (m)
-  // and their places in the concatenated list (which one is the nearest, of equals, is the
+  // Only an obstacle within the full-speed stopping arc's length plus the hull and the margin
+  // (a micrometre more for rounding) can fail an arc below; one farther away cannot be the
+  // nearest of those that do, nor lower the clearance now below the margin. So the result is
+  // that of every obstacle within reach.
+  const double stop_full =
+      full * params.reaction_time + full * full / (2.0 * params.ugv_deceleration) + 0.02;
+  const double gather = std::min(reach, stop_full + radius + params.ugv_margin + 1e-6);
+  // The obstacles within `gather`, with their distances from the robot's centre to their discs
+  // (m) and their places in the concatenated list (which one is the nearest, of equals, is the
   // first there).
   // (Scratch lists kept per thread between calls: a UGV's safety layer runs every physics step.)
   thread_local std::vector<const Obstacle*> near;
@@ -137,20 +147,18 @@ SafeDrive safeUgvCommand(double speed, double turn_rate, const Eigen::Vector2d& 
   near_place.clear();
   std::size_t offset_of_set = 0;
   for (const ObstacleIndex* set : obstacle_sets) {
-    const std::vector<Obstacle>& list = set->obstacles();
-    set->forEachNear(position, reach + kSlack, [&](std::size_t k) {
-      const Obstacle& obstacle = list[k];
+    set->forEachNear(position, gather + kSlack, [&](std::size_t k, const Obstacle& obstacle) {
       const Eigen::Vector2d offset = obstacle.centre - position;
-      if (std::abs(offset.x()) - obstacle.radius > reach + kSlack ||
-          std::abs(offset.y()) - obstacle.radius > reach + kSlack)
+      if (std::abs(offset.x()) - obstacle.radius > gather + kSlack ||
+          std::abs(offset.y()) - obstacle.radius > gather + kSlack)
         return;
       const double distance = offset.norm() - obstacle.radius;
-      if (distance > reach) return;
+      if (distance > gather) return;
       near.push_back(&obstacle);
       near_distance.push_back(distance);
       near_place.push_back(offset_of_set + k);
     });
-    offset_of_set += list.size();
+    offset_of_set += set->obstacles().size();
   }
   if (near.empty()) return drive;
   double now = std::numeric_limits<double>::infinity();  // the hull's clearance now, m

@@ -74,9 +74,9 @@ class ObstacleIndex {
   explicit ObstacleIndex(std::vector<Obstacle> obstacles = {}, double cell = 0.5);
   /// The obstacles, in the order given.
   const std::vector<Obstacle>& obstacles() const { return obstacles_; }
-  /// Calls visit(k) with the position k in obstacles() of every obstacle whose disc may come
-  /// within `reach` m of `centre` on either axis (every obstacle of the cells that box touches:
-  /// a superset, in no particular order).
+  /// Calls visit(k, obstacle) with the position k in obstacles() and the obstacle itself of every
+  /// obstacle whose disc may come within `reach` m of `centre` on either axis (every obstacle of
+  /// the cells that box touches: a superset, in no particular order).
   template <class Visit>
   void forEachNear(const Eigen::Vector2d& centre, double reach, Visit&& visit) const {
     if (obstacles_.empty()) return;
@@ -86,11 +86,11 @@ class ObstacleIndex {
     const long last_column = std::clamp(columnOf(centre.x() + grown), 0L, columns_ - 1);
     const long first_row = std::clamp(rowOf(centre.y() - grown), 0L, rows_ - 1);
     const long last_row = std::clamp(rowOf(centre.y() + grown), 0L, rows_ - 1);
+    // A row's cells from first_column to last_column are one run of the grouped list.
     for (long row = first_row; row <= last_row; ++row) {
-      for (long column = first_column; column <= last_column; ++column) {
-        const std::size_t bucket = static_cast<std::size_t>(row * columns_ + column);
-        for (std::size_t k = starts_[bucket]; k < starts_[bucket + 1]; ++k) visit(order_[k]);
-      }
+      const std::size_t begin = starts_[static_cast<std::size_t>(row * columns_ + first_column)];
+      const std::size_t end = starts_[static_cast<std::size_t>(row * columns_ + last_column) + 1];
+      for (std::size_t k = begin; k < end; ++k) visit(order_[k], grouped_[k]);
     }
   }
 
@@ -105,6 +105,7 @@ class ObstacleIndex {
   long columns_ = 0, rows_ = 0;
   std::vector<std::size_t> starts_;  ///< per cell, row-major, its first entry in order_; + end
   std::vector<std::size_t> order_;   ///< positions in obstacles_, grouped by cell
+  std::vector<Obstacle> grouped_;    ///< the obstacles in order_'s order (read in one sweep)
 };
 
 /// The same, against the obstacles of several indexes taken in order as one list (the fleet
