@@ -581,16 +581,23 @@ std::vector<Obstacle> Fleet::robotObstacles(std::size_t i) const {
   return obstacles;
 }
 
-std::vector<Obstacle> Fleet::rearObstacles(std::size_t i) const {
+std::vector<Obstacle> Fleet::rearObstacles(std::size_t i, double reach) const {
   const Agent& agent = *agents_[i];
   const Eigen::Vector3d here = agent.pose().translation();
+  const Eigen::Vector2d centre = agent.ugv_->position();
+  // Those a hair beyond reach are kept too (the safety layer's own test is the exact one); the
+  // list keeps its order.
+  const double kept = reach + 1e-6;
   std::vector<Obstacle> obstacles;
-  for (const Eigen::Vector2d& point : agent.rear_points_) obstacles.push_back({point, 0.0});
+  for (const Eigen::Vector2d& point : agent.rear_points_) {
+    if ((point - centre).norm() <= kept) obstacles.push_back({point, 0.0});
+  }
   if (mapped_obstacles_) {
     // Only what its own memory has no echo of (within two of its cells): where it has one, the
     // echo is the surface (the map's cells are coarser and would stop it short of it).
     for (const Obstacle& cell :
-         mapped_obstacles_(static_cast<int>(i), here.head<2>(), kMappedReach)) {
+         mapped_obstacles_(static_cast<int>(i), here.head<2>(), std::min(kMappedReach, kept))) {
+      if ((cell.centre - centre).norm() > kept) continue;
       const auto [column, row] = rearCellOf(cell.centre);
       bool echoed = false;
       for (long dy = -2; dy <= 2 && !echoed; ++dy) {
@@ -616,7 +623,11 @@ void Fleet::noteHeldBack(Agent& agent, bool held) {
 DriveCommand Fleet::safeCommand(std::size_t i, const DriveCommand& wanted) {
   Agent& agent = *agents_[i];
   const ObstacleIndex robots(robotObstacles(i));
-  const ObstacleIndex rear(wanted.speed < 0.0 ? rearObstacles(i) : std::vector<Obstacle>{});
+  const ObstacleIndex rear(
+      wanted.speed < 0.0
+          ? rearObstacles(
+                i, ugvSafetyReach(wanted.speed, agent.spec().dimensions.radius, params_.safety))
+          : std::vector<Obstacle>{});
   // The other robots, the recent scans oldest first, the rear memory: one list in this order.
   std::vector<const ObstacleIndex*> sets;
   sets.reserve(agent.recent_scans_.size() + 2);

@@ -331,8 +331,9 @@ class Fleet {
   /// with, grown by the robot margin.
   std::vector<Obstacle> robotObstacles(std::size_t i) const;
   /// What a reversing UGV i keeps clear of beyond its recent scans: its rear memory and its
-  /// team's mapped obstacles nearby that the memory has no echo of.
-  std::vector<Obstacle> rearObstacles(std::size_t i) const;
+  /// team's mapped obstacles nearby that the memory has no echo of; only those within `reach`
+  /// m of its centre (what bears on its safety layer: ugvSafetyReach).
+  std::vector<Obstacle> rearObstacles(std::size_t i, double reach) const;
   /// The UGV command after agent i's safety layer; counts its stops.
   DriveCommand safeCommand(std::size_t i, const DriveCommand& wanted);
   /// Records whether the safety layer holds `agent` back this step (and counts its stops).

@@ -107,6 +107,16 @@ long ObstacleIndex::rowOf(double y) const {
   return static_cast<long>(std::floor((y - origin_.y()) / cell_));
 }
 
+double ugvSafetyReach(double speed, double radius, const SafetyParams& params) {
+  // Only an obstacle within the full-speed stopping arc's length plus the hull and the margin
+  // (a micrometre more for rounding) can fail an arc of safeUgvCommand; one farther away cannot
+  // be the nearest of those that do, nor lower the clearance now below the margin.
+  const double full = std::abs(speed);
+  const double stop_full =
+      full * params.reaction_time + full * full / (2.0 * params.ugv_deceleration) + 0.02;
+  return stop_full + radius + params.ugv_margin + 1e-6;
+}
+
 SafeDrive safeUgvCommand(double speed, double turn_rate, const Eigen::Vector2d& position,
                          double yaw, double radius, const std::vector<Obstacle>& obstacles,
                          const SafetyParams& params, double max_turn_rate) {
@@ -128,13 +138,7 @@ SafeDrive safeUgvCommand(double speed, double turn_rate, const Eigen::Vector2d& 
   // Bounds below use the triangle inequality; this slack (m) covers their rounding, so that
   // what they leave out could never have decided anything.
   constexpr double kSlack = 1e-9;
-  // Only an obstacle within the full-speed stopping arc's length plus the hull and the margin
-  // (a micrometre more for rounding) can fail an arc below; one farther away cannot be the
-  // nearest of those that do, nor lower the clearance now below the margin. So the result is
-  // that of every obstacle within reach.
-  const double stop_full =
-      full * params.reaction_time + full * full / (2.0 * params.ugv_deceleration) + 0.02;
-  const double gather = std::min(reach, stop_full + radius + params.ugv_margin + 1e-6);
+  const double gather = ugvSafetyReach(speed, radius, params);
   // The obstacles within `gather`, with their distances from the robot's centre to their discs
   // (m) and their places in the concatenated list (which one is the nearest, of equals, is the
   // first there).

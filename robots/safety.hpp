@@ -66,6 +66,11 @@ SafeDrive safeUgvCommand(double speed, double turn_rate, const Eigen::Vector2d& 
                          double yaw, double radius, const std::vector<Obstacle>& obstacles,
                          const SafetyParams& params, double max_turn_rate = 1.5);
 
+/// The distance (m) from a UGV's centre within which an obstacle's disc bears on safeUgvCommand
+/// at `speed` (m/s) with hull `radius` (m): one farther away never changes its result, so a
+/// caller may leave it out.
+double ugvSafetyReach(double speed, double radius, const SafetyParams& params);
+
 /// Obstacles bucketed by square cells of their centres, for the many queries round a moving
 /// robot between two scans (the safety layer asks 200 times a second, a scan comes 10 times).
 class ObstacleIndex {
