@@ -162,6 +162,12 @@ void ElevatedMap::integrateSonar(const OccupancyGrid& grid, const sensors::Sonar
     bool face = false;  // the first occupied cell is part of a face (a wall, a desk's side)
   };
   std::vector<Ray> traced(static_cast<std::size_t>(rays));
+  // The last cell whose surroundings were worked out, and what they gave (the grid does not
+  // change during a reading: neighbouring rays mostly meet the same cell first).
+  int last_column = -1, last_row = -1;
+  Surroundings last_around = Surroundings::Neither;
+  Eigen::Vector2d last_normal = Eigen::Vector2d::Zero();
+  double last_thinness = 1.0;
   // The distances a ray is sampled at, as stepping from 0 by `step` to range_max gives them.
   std::vector<double> samples;
   for (double distance = 0.0; distance <= reading.range_max; distance += step)
@@ -216,9 +222,15 @@ void ElevatedMap::integrateSonar(const OccupancyGrid& grid, const sensors::Sonar
             hit_[i] += weight;
           }
         } else if (range > distance + params_.tolerance + uncertainty(distance)) {
-          Eigen::Vector2d normal;
-          double thinness = 1.0;
-          const Surroundings around = surroundings(grid, column, row, normal, thinness);
+          if (column != last_column || row != last_row) {
+            last_column = column;
+            last_row = row;
+            last_thinness = 1.0;
+            last_around = surroundings(grid, column, row, last_normal, last_thinness);
+          }
+          const Eigen::Vector2d normal = last_normal;
+          const double thinness = last_thinness;
+          const Surroundings around = last_around;
           ray.face = around == Surroundings::Face;
           // A grazing ray says nothing: a full-height face there would have lost it too; at a
           // corner or junction no one face tells grazing from square, and nothing counts.
