@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "planner/iteration.hpp"
+
 namespace ugvmav::planner {
 
 std::vector<Eigen::Vector2d> pathWithMargin(const PlanningGrid& grid, const Eigen::Vector2d& from,
@@ -74,6 +76,7 @@ int Dispatcher::toTargets(const std::vector<int>& fleet_of,
     const robots::Agent& agent = *fleet_.agents()[static_cast<std::size_t>(f)];
     Task& task = tasks_[static_cast<std::size_t>(f)];
     task.target = candidates[static_cast<std::size_t>(target)];
+    task.fetch = false;
     task.sent = now_;
     task.collisions = agent.state().collisions;
     const bool ugv = agent.kind() == robots::RobotKind::Ugv;
@@ -150,6 +153,24 @@ int Dispatcher::joins(const std::vector<int>& fleet_of, const std::vector<Alloca
     ++joins;
   }
   return joins;
+}
+
+bool Dispatcher::fetch(int ugv, const Eigen::Vector2d& to, const PlanningGrid& space) {
+  const robots::Agent& agent = *fleet_.agents()[static_cast<std::size_t>(ugv)];
+  Task& task = tasks_[static_cast<std::size_t>(ugv)];
+  task.target = Candidate{};
+  task.target.kind = CandidateKind::Ugv;
+  task.target.position = to;
+  task.target.frontier = kViewpoint;
+  task.fetch = true;
+  task.sent = now_;
+  task.collisions = agent.state().collisions;
+  task.kind = Task::Kind::Drive;
+  if (drive(ugv, agent.pose().translation().head<2>(), space)) return true;
+  fleet_.driveTo(ugv, {});
+  task.kind = Task::Kind::None;
+  task.fetch = false;
+  return false;
 }
 
 bool Dispatcher::rejoin(int agent, const Eigen::Vector2d& from, const PlanningGrid& space) {

@@ -62,6 +62,10 @@ class Dispatcher {
   /// `space` from `from` (its planning position, world, m); it trails the UGV from there
   /// (robots::Fleet::rejoinPartner). Its task is left as it is. False when there is no path.
   bool rejoin(int agent, const Eigen::Vector2d& from, const PlanningGrid& space);
+  /// Sends UGV `ugv` over `space` to `to` (world, m; a viewpoint near a MAV held for a fix),
+  /// whatever it was doing: its task becomes that Drive (Task::fetch). False when there is no
+  /// path (its task is then None and it stands).
+  bool fetch(int ugv, const Eigen::Vector2d& to, const PlanningGrid& space);
 
  private:
   /// Drives UGV `agent` from `from` to its task's target; false when there is no path.

@@ -76,6 +76,8 @@ Exploration::Exploration(world::Scene scene, const sensors::SensorConfig& sensor
   for (std::size_t i = 0; i < agents; ++i) partners.push_back(fleet_->agents()[i]->state().partner);
   tasks_.resize(agents);
   rejoin_tried_.assign(agents, -std::numeric_limits<double>::infinity());
+  fetcher_.assign(agents, -1);
+  fetch_ended_.assign(agents, -std::numeric_limits<double>::infinity());
   lost_.assign(agents, 0);
   // The truth F and A over the map's cells.
   const OccupancyGrid& grid = map->grid();
@@ -268,13 +270,14 @@ void Exploration::fail(int agent, const std::string& reason) {
   settle();
   Task& task = tasks_[static_cast<std::size_t>(agent)];
   Team& team = teams_->teamOf(agent);
-  if (task.toTarget()) {
+  if (task.toTarget() && !task.fetch) {
     recorder_->addFailure(TargetFailure{fleet_->time(), agent, task.target, reason});
     if (task.target.frontier != kViewpoint) team.map->recordFailure(task.target, reason);
     team.cooldowns.push_back(Cooldown{task.target.kind, task.target.position,
                                       fleet_->time() + config_.exploration.stuck_cooldown});
   }
   task.kind = Task::Kind::None;
+  task.fetch = false;
   team.someone_freed = true;
 }
 
@@ -287,6 +290,7 @@ void Exploration::arrived(int agent) {
   Team& team = teams_->teamOf(agent);
   if (task.target.frontier != kViewpoint) team.map->noteReached(task.target);
   task.kind = Task::Kind::None;
+  task.fetch = false;
   team.someone_freed = true;
 }
 
@@ -336,13 +340,95 @@ void Exploration::updateTasks() {
   }
 }
 
+void Exploration::fetchDriftedMavs() {
+  const double limit = config_.exploration.max_mav_position_stddev;
+  if (limit <= 0.0) return;
+  const double now = fleet_->time();
+  const auto& agents = fleet_->agents();
+  for (std::size_t i = 0; i < agents.size(); ++i) {
+    const robots::Agent& mav = *agents[i];
+    if (mav.kind() != robots::RobotKind::Mav || fleet_->isReal(i) || fleet_->isExternal(i) ||
+        lost_[i] != 0)
+      continue;
+    const int index = static_cast<int>(i);
+    const double error = mav.estimate().positionStddev();
+    if (mav.state().held_for_fix && error <= limit) {
+      // Fixed: it goes on (a passive one trails its UGV again; an active one is planned for).
+      fleet_->holdForFix(index, false);
+      fetcher_[i] = -1;
+      teams_->teamOf(index).someone_freed = true;
+      continue;
+    }
+    if (!mav.state().held_for_fix) {
+      // Taking off, it climbs straight up; only at flight altitude is it held.
+      if (error <= limit ||
+          mav.pose().translation().z() < config_.mapping.flight_altitude - kRejoinHeightMargin)
+        continue;
+      // What it was doing is dropped, not failed: its target is still good.
+      settle();
+      tasks_[i].kind = Task::Kind::None;
+      fleet_->holdForFix(index, true);
+      fetcher_[i] = -1;
+      fetch_ended_[i] = -std::numeric_limits<double>::infinity();
+      teams_->teamOf(index).someone_freed = true;
+    }
+    // A UGV on its way to it: let it come. Its drive ended without a fix: try again after a while.
+    if (fetcher_[i] >= 0) {
+      const Task& drive = tasks_[static_cast<std::size_t>(fetcher_[i])];
+      if (drive.kind == Task::Kind::Drive && drive.fetch) continue;
+      fetcher_[i] = -1;
+      fetch_ended_[i] = now;
+    }
+    if (now - fetch_ended_[i] < kFetchRetry) continue;
+    // Its partner, else the team's simulated UGV nearest to its estimate not already fetching.
+    const Eigen::Vector2d estimate = estimatedPosition(mav).head<2>();
+    int ugv = -1;
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const int member : teams_->teamOf(index).members) {
+      const std::size_t j = static_cast<std::size_t>(member);
+      const robots::Agent& candidate = *agents[j];
+      if (candidate.kind() != robots::RobotKind::Ugv || fleet_->isReal(j) ||
+          fleet_->isExternal(j) || lost_[j] != 0 || tasks_[j].fetch)
+        continue;
+      const double distance = mav.state().partner == member
+                                  ? -1.0
+                                  : (candidate.pose().translation().head<2>() - estimate).norm();
+      if (distance < nearest) {
+        nearest = distance;
+        ugv = member;
+      }
+    }
+    if (ugv < 0) continue;
+    settle();
+    TeamMap& map = *teams_->teamOf(index).map;
+    const std::vector<char> open = map.ugvTraversable();
+    // kFetchStandOff from its estimate on the UGV's side; each further try from a quarter turn
+    // round (the first one's view blocked, or the MAV off its estimate on the far side).
+    const Eigen::Vector2d from =
+        agents[static_cast<std::size_t>(ugv)]->pose().translation().head<2>();
+    const Eigen::Vector2d towards = from - estimate;
+    const double bearing = (towards.norm() > 1e-6 ? std::atan2(towards.y(), towards.x()) : 0.0) +
+                           0.5 * M_PI * mav.state().fetches;
+    const Eigen::Vector2d stand =
+        estimate + kFetchStandOff * Eigen::Vector2d(std::cos(bearing), std::sin(bearing));
+    const Eigen::Vector2d to = nearestOpen(map.grid(), open, stand, kMavSnapRadius);
+    Dispatcher dispatch(*fleet_, tasks_, config_.mapping.flight_altitude, now);
+    fetch_ended_[i] = now;  // a failed send is retried after kFetchRetry too
+    if (dispatch.fetch(ugv, to, coarsen(map.grid(), open, config_.planning.resolution))) {
+      fetcher_[i] = ugv;
+      fleet_->countFetch(index);
+    }
+    teams_->teamOf(index).someone_freed = true;
+  }
+}
+
 void Exploration::rejoinLostFollowers() {
   const double now = fleet_->time();
   const auto& agents = fleet_->agents();
   for (std::size_t i = 0; i < agents.size(); ++i) {
     const robots::Agent& mav = *agents[i];
     if (mav.kind() != robots::RobotKind::Mav || mav.state().role != robots::MavRole::Passive ||
-        mav.state().partner < 0 || !mav.state().flight_path.empty() ||
+        mav.state().partner < 0 || mav.state().held_for_fix || !mav.state().flight_path.empty() ||
         tasks_[i].kind != Task::Kind::None || now - rejoin_tried_[i] < kRejoinRetry)
       continue;
     // Taking off (below flight altitude) it cannot hear what stands round it yet.
@@ -370,6 +456,7 @@ std::vector<int> Exploration::planningMembers(const std::vector<int>& members) c
     if (agent.kind() == robots::RobotKind::Mav && agent.state().role == robots::MavRole::Passive &&
         agent.state().partner >= 0 && lost_[static_cast<std::size_t>(agent.state().partner)] != 0)
       continue;
+    if (agent.kind() == robots::RobotKind::Mav && agent.state().held_for_fix) continue;
     taking_part.push_back(member);
   }
   return taking_part;
@@ -392,6 +479,7 @@ void Exploration::setLost(int agent, bool lost) {
   if (task.kind == Task::Kind::Fly || task.kind == Task::Kind::Join)
     fleet_->clearFlightPath(agent);
   task.kind = Task::Kind::None;
+  task.fetch = false;
 }
 
 bool Exploration::planningDue(const Team& team) const {
@@ -552,7 +640,10 @@ StopReason Exploration::runSteps(const std::function<bool()>& should_stop,
     if (progress && step % progress_steps == 0 && step > 0) progress();
     if (should_stop && should_stop()) return stop_reason_ = StopReason::Interrupted;
     updateTasks();
-    if (step % progress_steps == 0) rejoinLostFollowers();
+    if (step % progress_steps == 0) {
+      fetchDriftedMavs();
+      rejoinLostFollowers();
+    }
     std::vector<Team>& teams = teams_->teams();
     if (std::any_of(teams.begin(), teams.end(), due)) {
       settle();

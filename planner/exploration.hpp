@@ -94,6 +94,13 @@ struct TeamView {
 inline constexpr double kRejoinRetry = 5.0;
 /// How far below flight altitude a passive MAV may be and still be sent back to its UGV, m.
 inline constexpr double kRejoinHeightMargin = 0.2;
+/// Seconds after a UGV's drive to a MAV held for a fix ended without the fix before another is
+/// sent.
+inline constexpr double kFetchRetry = 5.0;
+/// How far short of a held MAV's estimated position (on the UGV's side) a UGV sent to fix it
+/// stops, m: its tracker sees a MAV at flight altitude from 0.4 to 1.8 m away horizontally, not
+/// straight above.
+inline constexpr double kFetchStandOff = 1.0;
 
 /// One exploration run over a scene.
 class Exploration {
@@ -217,6 +224,12 @@ class Exploration {
   /// kRejoinRetry s) back to it on a path over its team's MAV traversable space (from its
   /// estimate; none when there is no path).
   void rejoinLostFollowers();
+  /// Holds each simulated MAV whose predicted position error exceeds
+  /// planner.max_mav_position_stddev where it is (robots::Fleet::holdForFix), and sends a UGV of
+  /// its team (its partner, else the nearest one free of another such drive) to a viewpoint
+  /// kFetchStandOff short of its estimate, so that the UGV's tracker fixes it; lets it go once a
+  /// fix brought the error back under the limit. Every simulated second, as rejoins.
+  void fetchDriftedMavs();
   void fail(int agent, const std::string& reason);
   void arrived(int agent);
 
@@ -231,6 +244,10 @@ class Exploration {
   std::vector<Task> tasks_;  ///< per agent
   std::vector<double> rejoin_tried_;  ///< per agent: s of its last rejoin attempt (-inf: none)
   std::vector<char> lost_;            ///< per agent: lost (setLost)
+  /// Per agent (MAVs held for a fix): the UGV driving to fix it (-1: none), and when the last such
+  /// drive ended (s; -inf: none yet).
+  std::vector<int> fetcher_;
+  std::vector<double> fetch_ended_;
   std::vector<IterationObserver> observers_;
   FrontierSet last_frontiers_;
   bool completed_ = false;  ///< no team has a candidate left

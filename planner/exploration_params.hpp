@@ -37,6 +37,10 @@ struct ExplorationParams {
   /// planned path back to it (Exploration::rejoinLostFollowers). Beyond the 6.8 m of the UGV's
   /// trail it looks along; a MAV merely lagging is nearer.
   double rejoin_distance = 6.0;
+  /// A MAV whose predicted position error (MavPoseEstimate::positionStddev, one standard
+  /// deviation, m) exceeds this holds where it is and a UGV of its team drives to it, until a
+  /// marker fix (Exploration::fetchDriftedMavs); 0: never.
+  double max_mav_position_stddev = 0.5;
   /// A MAV has arrived within this of its target (horizontally and vertically).
   double mav_arrival_tolerance = 0.35;
   /// A MAV's sonar readings and passive depth frames join the maps only while it has flown at

@@ -340,3 +340,66 @@ TEST_CASE(
   CHECK(reason == planner::StopReason::Completed);
   CHECK(metrics.violations == 0);
 }
+
+TEST_CASE("a MAV whose estimate has drifted past the limit holds until a UGV comes and fixes it") {
+  // A limit of 0.02 m (about 0.5 m flown without a fix): the room's MAV is held many times.
+  const world::Scene scene = world::parseScene(kRoom, "small.yaml", ".");
+  const double limit = 0.02;
+  Run run(scene, 300.0, [&](planner::PlannerConfig& config) {
+    config.exploration.max_mav_position_stddev = limit;
+  });
+  planner::Exploration& exploration = *run.exploration;
+  const auto& fleet = exploration.fleet();
+  const int mav = fleet.find("mav1"), ugv = fleet.find("ugv1");
+  const ugvmav::robots::Agent& agent = *fleet.agents()[static_cast<std::size_t>(mav)];
+  int holds = 0, releases = 0;
+  bool held_before = false, fixed_while_held = false;
+  double moved_while_held = 0.0;  // m, the farthest it got from where it was held
+  bool ugv_fetching = false;
+  double worst_unheld = 0.0;  // the largest predicted error while it flew free
+  Eigen::Vector2d held_at = Eigen::Vector2d::Zero();
+  int fixes_at_hold = 0;
+  exploration.run({}, {}, [&] {
+    const bool held = agent.state().held_for_fix;
+    const Eigen::Vector2d here = agent.pose().translation().head<2>();
+    if (held && !held_before) {
+      ++holds;
+      held_at = here;
+      fixes_at_hold = agent.state().marker_fixes;
+    }
+    if (held) moved_while_held = std::max(moved_while_held, (here - held_at).norm());
+    if (held && agent.state().marker_fixes > fixes_at_hold) fixed_while_held = true;
+    if (!held && held_before) ++releases;
+    if (!held) worst_unheld = std::max(worst_unheld, agent.estimate().positionStddev());
+    ugv_fetching = ugv_fetching ||
+                   (held && fleet.agents()[static_cast<std::size_t>(ugv)]->follower().status() ==
+                                ugvmav::robots::FollowStatus::Following);
+    held_before = held;
+  });
+  const planner::ExplorationMetrics metrics = exploration.metrics();
+  INFO("holds " << holds << " releases " << releases << " fetches " << agent.state().fetches
+                << " worst unheld stddev " << worst_unheld << " moved while held "
+                << moved_while_held << " F " << metrics.quality.coverage_F << " A "
+                << metrics.quality.coverage_A);
+  CHECK(holds >= 2);
+  CHECK(releases >= 1);
+  CHECK(agent.state().fetches >= 1);
+  CHECK(ugv_fetching);            // its UGV drove while it waited
+  CHECK(fixed_while_held);        // what let it go was a marker fix
+  CHECK(moved_while_held < 0.6);  // it brakes from up to 1 m/s and hovers
+  // Checked once a simulated second: it flies at most a second's worth (1 m: 0.04 m) past it.
+  CHECK(worst_unheld < limit + 0.025);
+  CHECK(metrics.quality.coverage_F >= 0.95);
+  // Without the limit the same room lets its estimate drift further.
+  Run free(scene, 300.0, [](planner::PlannerConfig& config) {
+    config.exploration.max_mav_position_stddev = 0.0;
+  });
+  double worst_free = 0.0;
+  const ugvmav::robots::Agent& free_agent =
+      *free.exploration->fleet().agents()[static_cast<std::size_t>(mav)];
+  free.exploration->run({}, {}, [&] {
+    worst_free = std::max(worst_free, free_agent.estimate().positionStddev());
+    CHECK_FALSE(free_agent.state().held_for_fix);
+  });
+  CHECK(worst_free > limit + 0.03);
+}

@@ -21,6 +21,9 @@ struct Task {
   /// Drive, Fly: the length of the path it was given over its top speed, s (it times out
   /// planner.iteration_timeout after that).
   double travel_time = 0.0;
+  /// Drive: a UGV sent to fix a held MAV's estimate (its target a viewpoint near the MAV, not a
+  /// frontier: failing it cools nothing down).
+  bool fetch = false;
   /// Drive or Fly: it holds a target (the team's other agents keep away from it).
   bool toTarget() const { return kind == Kind::Drive || kind == Kind::Fly; }
 };

@@ -259,6 +259,22 @@ void Fleet::rejoinPartner(int mav_index, const std::vector<Eigen::Vector3d>& app
   trails_[static_cast<std::size_t>(mav.state_.partner)] = {ugv.ugv_->position()};
 }
 
+void Fleet::holdForFix(int mav_index, bool hold) {
+  Agent& mav = *agents_.at(static_cast<std::size_t>(mav_index));
+  if (mav.kind() != RobotKind::Mav) throw std::invalid_argument(mav.name() + " is not a MAV");
+  mav.state_.held_for_fix = hold;
+  if (hold) {
+    mav.state_.flight_path.clear();
+    mav.state_.flight_left = 0;
+  }
+}
+
+void Fleet::countFetch(int mav_index) {
+  Agent& mav = *agents_.at(static_cast<std::size_t>(mav_index));
+  if (mav.kind() != RobotKind::Mav) throw std::invalid_argument(mav.name() + " is not a MAV");
+  ++mav.state_.fetches;
+}
+
 void Fleet::onMeasurement(std::function<void(const Measurement&)> observer) {
   observers_.push_back(std::move(observer));
 }
@@ -423,7 +439,9 @@ void Fleet::step() {
       continue;
     }
     if (!agent->real_) limitMav(i);
-    if (yielding) {
+    // Yielding, or held for a fix (its estimate too uncertain to fly by): it stops and hovers
+    // where it comes to rest.
+    if (yielding || (state.held_for_fix && !agent->real_ && !agent->external_)) {
       state.flight_best_time = time();  // waiting on purpose is not a lack of progress
       agent->mav_->setTarget(agent->pose().translation(), yawOf(agent->pose()));
       agent->mav_->applyControl(dt);

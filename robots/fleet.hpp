@@ -134,6 +134,10 @@ struct AgentState {
   /// give up its goal so that the planner re-routes it.
   int safety_stops = 0, yields = 0, reroutes = 0;
   int rejoins = 0;  ///< passive MAVs: times it lost its UGV and was sent back to it on a path
+  /// MAVs: holding where it is (hovering, neither flying waypoints nor trailing) until a UGV's
+  /// marker tracker fixes its estimate (Fleet::holdForFix), and the times a UGV was sent to it.
+  bool held_for_fix = false;
+  int fetches = 0;
 };
 
 /// One robot in the fleet: its spec, its body, its mounted sensors with their random streams,
@@ -241,6 +245,8 @@ class Fleet {
   void makeReal(std::size_t index);
   /// Whether agent `index` is a real robot.
   bool isReal(std::size_t index) const { return agents_.at(index)->real_; }
+  /// Whether agent `index` is driven from outside (driveExternally).
+  bool isExternal(std::size_t index) const { return agents_.at(index)->external_; }
   /// Puts real robot `index`'s body at pose X_WB (world, m; a UGV on the floor at its position
   /// and yaw, a MAV level at its yaw), at rest; a MAV's estimate becomes that pose.
   void placeReal(std::size_t index, const Eigen::Isometry3d& X_WB);
@@ -279,6 +285,11 @@ class Fleet {
   /// the UGV's position). Counted in its state's `rejoins`. Anything but a passive MAV with a
   /// partner is refused (std::invalid_argument).
   void rejoinPartner(int mav, const std::vector<Eigen::Vector3d>& approach);
+  /// Makes MAV `mav` hold where it is, hovering (its waypoints dropped; a passive one stops
+  /// trailing), or lets it go again (`hold` false). Anything but a MAV: std::invalid_argument.
+  void holdForFix(int mav, bool hold);
+  /// Counts a UGV sent to fix held MAV `mav`'s estimate (its state's `fetches`).
+  void countFetch(int mav);
   /// Called with every measurement as it is taken.
   void onMeasurement(std::function<void(const Measurement&)> observer);
   /// What a team's map knows round a point: the occupied cells within `reach` (m) of `centre`

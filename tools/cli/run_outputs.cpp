@@ -262,17 +262,19 @@ nlohmann::json runSummary(const planner::Exploration& exploration,
     collisions_robot += event.other_robot >= 0;
   // Safety-layer interventions per agent and over the fleet.
   nlohmann::json interventions_by_agent = nlohmann::json::object();
-  int safety_stops = 0, yields = 0, reroutes = 0, rejoins = 0;
+  int safety_stops = 0, yields = 0, reroutes = 0, rejoins = 0, fetches = 0;
   for (const auto& agent : agents) {
     const robots::AgentState& state = agent->state();
     interventions_by_agent[agent->name()] = {{"stops", state.safety_stops},
                                              {"yields", state.yields},
                                              {"reroutes", state.reroutes},
-                                             {"rejoins", state.rejoins}};
+                                             {"rejoins", state.rejoins},
+                                             {"fetches", state.fetches}};
     safety_stops += state.safety_stops;
     yields += state.yields;
     reroutes += state.reroutes;
     rejoins += state.rejoins;
+    fetches += state.fetches;
   }
   nlohmann::json teams = nlohmann::json::object();
   for (std::size_t i = 0; i < metrics.teams.size(); ++i)
@@ -313,6 +315,7 @@ nlohmann::json runSummary(const planner::Exploration& exploration,
           {"yields", yields},
           {"reroutes", reroutes},
           {"rejoins", rejoins},
+          {"fetches", fetches},
           {"interventions_by_agent", interventions_by_agent},
           {"role_transitions", metrics.role_transitions},
           {"t90_s", optionalValue(metrics.t90)},
