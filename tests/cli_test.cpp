@@ -503,13 +503,30 @@ TEST_CASE("ugvmav keys lists every settable key, and docs/ holds its tables unch
   std::string docs;
   for (const auto& entry : fs::directory_iterator(kSource / "docs"))
     if (entry.path().extension() == ".md") docs += readFile(entry.path());
-  // Every generated table, marker comments included, stands in docs/ exactly as printed.
-  const std::regex table("<!-- keys:([a-z_.]+) begin -->[\\s\\S]*?<!-- keys:\\1 end -->");
+  // Every generated table, marker comments included, stands in docs/ exactly as printed. (Found
+  // by plain search: std::regex's lazy repeat over a whole table recurses once per character and
+  // overflowed the stack under AddressSanitizer.)
+  const std::string& out = markdown.out;
+  const std::string opening = "<!-- keys:";
   int tables = 0;
-  for (std::sregex_iterator it(markdown.out.begin(), markdown.out.end(), table), end; it != end;
-       ++it, ++tables) {
-    INFO((*it)[1].str() << ": regenerate with: build/tools/ugvmav keys --update-docs docs/");
-    CHECK(docs.find(it->str()) != std::string::npos);
+  for (std::size_t begin = out.find(opening); begin != std::string::npos;) {
+    const std::size_t close = out.find(" -->", begin);
+    REQUIRE(close != std::string::npos);
+    const std::string marker = out.substr(begin + opening.size(), close - begin - opening.size());
+    const std::string suffix = " begin";
+    if (marker.size() <= suffix.size() ||
+        marker.compare(marker.size() - suffix.size(), suffix.size(), suffix) != 0) {
+      begin = out.find(opening, close);
+      continue;
+    }
+    const std::string name = marker.substr(0, marker.size() - suffix.size());
+    const std::string ending = opening + name + " end -->";
+    const std::size_t stop = out.find(ending, close);
+    REQUIRE(stop != std::string::npos);
+    INFO(name << ": regenerate with: build/tools/ugvmav keys --update-docs docs/");
+    CHECK(docs.find(out.substr(begin, stop + ending.size() - begin)) != std::string::npos);
+    ++tables;
+    begin = out.find(opening, stop + ending.size());
   }
   CHECK(tables == 10);
   CHECK(ugvmav("keys --update-docs no/such/dir").exit_code == 2);
