@@ -107,14 +107,20 @@ long ObstacleIndex::rowOf(double y) const {
   return static_cast<long>(std::floor((y - origin_.y()) / cell_));
 }
 
+namespace {
+// The length (m) of the stopping arc the dynamic window checks at speed `speed` (m/s): the
+// reaction time's travel, the braking distance, and 2 cm.
+double stoppingArc(double speed, const SafetyParams& params) {
+  const double v = std::abs(speed);
+  return v * params.reaction_time + v * v / (2.0 * params.ugv_deceleration) + 0.02;
+}
+}  // namespace
+
 double ugvSafetyReach(double speed, double radius, const SafetyParams& params) {
   // Only an obstacle within the full-speed stopping arc's length plus the hull and the margin
   // (a micrometre more for rounding) can fail an arc of safeUgvCommand; one farther away cannot
   // be the nearest of those that do, nor lower the clearance now below the margin.
-  const double full = std::abs(speed);
-  const double stop_full =
-      full * params.reaction_time + full * full / (2.0 * params.ugv_deceleration) + 0.02;
-  return stop_full + radius + params.ugv_margin + 1e-6;
+  return stoppingArc(speed, params) + radius + params.ugv_margin + 1e-6;
 }
 
 SafeDrive safeUgvCommand(double speed, double turn_rate, const Eigen::Vector2d& position,
@@ -208,8 +214,7 @@ SafeDrive safeUgvCommand(double speed, double turn_rate, const Eigen::Vector2d& 
   // already inside it (a door frame passed closely), does not get any closer: no point of the
   // arc has a clearance below both the margin and the clearance now (less 1 mm).
   auto admissible = [&](double v, double w) {
-    const double stop = std::abs(v) * params.reaction_time +
-                        v * v / (2.0 * params.ugv_deceleration) + 0.02;
+    const double stop = stoppingArc(v, params);
     const double step_length = 0.025;
     const int steps = std::max(1, static_cast<int>(std::ceil(stop / step_length)));
     const double dt = stop / steps / std::abs(v);
