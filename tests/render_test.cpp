@@ -136,10 +136,14 @@ TEST_CASE("ugvmav run --record-camera writes the camera stream at its rate, with
           "[render]") {
   TemporaryDirectory temporary;
   const fs::path out = temporary.path / "run";
-  REQUIRE(ugvmav("run " + kOffice +
-                 " --max-sim-time 3 --quiet --video --record-camera mav1:down "
-                 "--set sensors.camera_down.rate=5 --out " +
-                 out.string()) == 0);
+  std::string run_err;
+  const int run_exit = ugvmav("run " + kOffice +
+                                  " --max-sim-time 3 --quiet --video --record-camera mav1:down "
+                                  "--set sensors.camera_down.rate=5 --out " +
+                                  out.string(),
+                              nullptr, &run_err);
+  INFO("stderr: " << run_err);
+  REQUIRE(run_exit == 0);
   const nlohmann::json summary = jsonOf(out / "summary.json");
   const nlohmann::json recording = summary["camera_recording"];
   CHECK(recording["robot"] == "mav1");
