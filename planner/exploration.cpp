@@ -99,33 +99,48 @@ Exploration::Exploration(world::Scene scene, const sensors::SensorConfig& sensor
   // A reversing UGV's safety layer also keeps clear of what its team has mapped behind it; a
   // MAV's, of what its team mapped that it cannot fly over (occupied cells outside the elevated
   // region, as its paths are planned: the region at most kFlightRegionAge old).
+  mav_looks_.resize(agents);
   fleet_->setMappedObstacles([this](int agent, const Eigen::Vector2d& centre, double reach) {
-    const TeamMap& map = *teams_->teamOf(agent).map;
-    const bool mav =
-        fleet_->agents()[static_cast<std::size_t>(agent)]->kind() == robots::RobotKind::Mav;
-    const std::vector<char>* region = nullptr;
-    if (mav) {
-      auto& [time, cells] = flight_regions_[&map];
-      if (cells.empty() || fleet_->time() - time >= kFlightRegionAge) {
-        settle();
-        time = fleet_->time();
-        cells = map.elevated().region(map.grid());
-      }
-      region = &cells;
+    const TeamMap* map = teams_->teamOf(agent).map.get();
+    if (fleet_->agents()[static_cast<std::size_t>(agent)]->kind() != robots::RobotKind::Mav) {
+      settleGrids();
+      return mappedObstacles(*map, centre, reach, nullptr);
     }
-    settleGrids();
-    const OccupancyGrid& grid = map.grid();
-    std::vector<robots::Obstacle> obstacles;
-    for (const Eigen::Vector2d& cell : grid.occupiedWithin(centre, reach)) {
-      int column = 0, row = 0;
-      if (region != nullptr && grid.cellOf(cell, column, row)) {
-        const std::size_t i = static_cast<std::size_t>(row) * grid.width() + column;
-        if (i < region->size() && (*region)[i] != 0) continue;  // a MAV flies over it
+    // A MAV looks at every sonar reading: it is answered with the look taken at its previous
+    // reading, and this reading's look is queued in the integrator's line (the maps as they are
+    // once everything published before it is in them, on any number of threads), so that the
+    // robots step on while the integrator catches up.
+    MavLook& look = mav_looks_[static_cast<std::size_t>(agent)];
+    waitFor(look.ticket);
+    std::vector<robots::Obstacle> answer = std::move(look.obstacles);
+    look.obstacles.clear();
+    look.ticket = inOrder([this, map, centre, reach, time = fleet_->time(), slot = &look] {
+      auto& [taken, cells] = flight_regions_[map];
+      if (cells.empty() || time - taken >= kFlightRegionAge) {
+        taken = time;
+        cells = map->elevated().region(map->grid());
       }
-      obstacles.push_back({cell, 0.0});
-    }
-    return obstacles;
+      slot->obstacles = mappedObstacles(*map, centre, reach, &cells);
+    });
+    return answer;
   });
+}
+
+std::vector<robots::Obstacle> Exploration::mappedObstacles(const TeamMap& map,
+                                                           const Eigen::Vector2d& centre,
+                                                           double reach,
+                                                           const std::vector<char>* region) {
+  const OccupancyGrid& grid = map.grid();
+  std::vector<robots::Obstacle> obstacles;
+  for (const Eigen::Vector2d& cell : grid.occupiedWithin(centre, reach)) {
+    int column = 0, row = 0;
+    if (region != nullptr && grid.cellOf(cell, column, row)) {
+      const std::size_t i = static_cast<std::size_t>(row) * grid.width() + column;
+      if (i < region->size() && (*region)[i] != 0) continue;  // a MAV flies over it
+    }
+    obstacles.push_back({cell, 0.0});
+  }
+  return obstacles;
 }
 
 Exploration::~Exploration() = default;
@@ -135,6 +150,8 @@ double Exploration::simTime() const { return fleet_->time(); }
 void Exploration::setThreads(int threads) {
   fleet_->setThreads(threads);
   settle();
+  // Everything queued has run (settle): no ticket is waited for on the next worker.
+  for (MavLook& look : mav_looks_) look.ticket = 0;
   if (threads > 1 && !integrator_) {
     integrator_ = std::make_unique<world::SerialWorker>();
     grid_ticket_ = 0;
@@ -151,10 +168,12 @@ void Exploration::settle() const {
   integration_wait_ += 1e-3 * world::millisecondsSince(start);
 }
 
-void Exploration::settleGrids() const {
-  if (!integrator_) return;
+void Exploration::settleGrids() const { waitFor(grid_ticket_); }
+
+void Exploration::waitFor(std::uint64_t ticket) const {
+  if (!integrator_ || ticket == 0) return;
   const auto start = world::WallClock::now();
-  integrator_->waitFor(grid_ticket_);
+  integrator_->waitFor(ticket);
   integration_wait_ += 1e-3 * world::millisecondsSince(start);
 }
 

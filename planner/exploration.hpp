@@ -193,6 +193,14 @@ class Exploration {
   /// Returns once every grid update published so far is in the maps (the integration of other
   /// measurements, which only read the grids, may go on).
   void settleGrids() const;
+  /// Returns once the integrator's task `ticket` and those before it have run (0: at once).
+  void waitFor(std::uint64_t ticket) const;
+  /// The occupied cells of `map`'s grid within `reach` (m) of `centre` (world, m), each as an
+  /// obstacle of radius 0; those in `region` (per cell, non-zero: the elevated region a MAV
+  /// flies over) left out when it is given.
+  static std::vector<robots::Obstacle> mappedObstacles(const TeamMap& map,
+                                                       const Eigen::Vector2d& centre, double reach,
+                                                       const std::vector<char>* region);
   // The loop of run(), without its final settle().
   StopReason runSteps(const std::function<bool()>& should_stop,
                       const std::function<void()>& progress,
@@ -254,15 +262,22 @@ class Exploration {
   StopReason stop_reason_ = StopReason::TimeLimit;
   double mapping_ms_ = 0.0;  ///< measurement integration since the last iteration
   long next_sample_step_ = 0, next_coverage_step_ = 0;
-  /// Integrates the measurements in the order they were published, while the main thread steps
-  /// the robots on (none: at once, on the main thread). Last, so that it ends first.
-  std::unique_ptr<world::SerialWorker> integrator_;
   mutable double integration_wait_ = 0.0;  ///< s, see integrationWait()
   /// Per team map: the elevated region the MAVs' safety layers last took (its simulated time,
   /// s, and its cells), renewed when kFlightRegionAge old.
   std::map<const TeamMap*, std::pair<double, std::vector<char>>> flight_regions_;
   static constexpr double kFlightRegionAge = 2.0;  ///< s
   std::uint64_t grid_ticket_ = 0;          ///< the integrator's ticket of the last scan submitted
+  /// Per agent (MAVs): the look at its team's map queued at its last sonar reading, its answer
+  /// to be given at the next (the integrator's ticket, 0: run; the obstacles it found).
+  struct MavLook {
+    std::uint64_t ticket = 0;
+    std::vector<robots::Obstacle> obstacles;
+  };
+  std::vector<MavLook> mav_looks_;
+  /// Integrates the measurements in the order they were published, while the main thread steps
+  /// the robots on (none: at once, on the main thread). Last, so that it ends first.
+  std::unique_ptr<world::SerialWorker> integrator_;
 };
 
 }  // namespace ugvmav::planner
