@@ -199,8 +199,9 @@ class Agent {
   std::unordered_set<std::pair<long, long>, CellHash> rear_cells_;
   std::optional<sensors::SonarReading> last_sonar_;
   std::vector<Eigen::Vector2d> sonar_caps_;  ///< sonarCapDirections of last_sonar_
-  /// A MAV: what its team mapped that it cannot fly over within kMavMappedReach of its estimate
-  /// when it last heard its sonar (world, m; Fleet::setMappedObstacles).
+  /// A MAV: what its team mapped that it cannot fly over within kMavMappedReach of its estimate,
+  /// as the source answered at its last sonar reading (world, m; Fleet::setMappedObstacles; the
+  /// exploration answers with the look it took at the reading before).
   std::vector<Eigen::Vector2d> mapped_near_;
   bool held_back_ = false;
   double last_held_ = -1e9;  ///< s, the last step the safety layer held it back
