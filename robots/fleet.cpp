@@ -48,6 +48,9 @@ constexpr double kMappedReach = 1.5;
 // m: how far round a MAV its team's map is searched when it hears its sonar (10 times a second:
 // at its 1 m/s, 0.1 m between two searches; its safety layer looks 0.15 s ahead).
 constexpr double kMavMappedReach = 1.0;
+// m: a trail point within this of the nearest one's distance from a trailing MAV, on another
+// stretch of the trail, counts as passed as near it (trailTarget takes the latest such pass).
+constexpr double kTrailPassTolerance = 0.25;
 // A UGV its safety layer stops this close to its goal, m, has arrived.
 constexpr double kArrivalReach = 0.4;
 
@@ -321,10 +324,25 @@ Eigen::Vector3d Fleet::trailTarget(const Agent& mav) const {
       nearest_arc = arc;
     }
   }
+  // Where the UGV turned back and passed the MAV again (out of a dead end, a room it only looked
+  // into), the MAV's place on the trail is that later pass: of the points about as near it as
+  // the nearest, one on another stretch of the trail (more arc before the nearest than the
+  // distances allow on one stretch), the latest.
+  const double near_enough = nearest + kTrailPassTolerance;
+  for (const auto& [at, point] : walked) {
+    if (at >= nearest_arc - 2.0 * near_enough) break;
+    if ((point - position).norm() <= near_enough) {
+      nearest_arc = at;
+      break;
+    }
+  }
   if (arc < params_.trail_distance) {
     // The UGV has not gone far enough yet: take off and wait where the MAV is.
     return Eigen::Vector3d(here.x(), here.y(), altitude);
   }
+  // Never back along the trail from its place: a MAV its UGV came back to (nearer along the
+  // trail than trail_distance) hovers where it is until the UGV is trail_distance on.
+  if (nearest_arc < params_.trail_distance) return Eigen::Vector3d(here.x(), here.y(), altitude);
   const double wanted = std::max(params_.trail_distance, nearest_arc - lookahead);
   for (std::size_t k = 1; k < walked.size(); ++k) {
     if (walked[k].first < wanted) continue;

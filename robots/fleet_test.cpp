@@ -383,3 +383,31 @@ TEST_CASE("an externally driven MAV climbs, flies and turns as it is asked, with
   // It stops climbing (overshooting by its vertical momentum) and holds its height.
   CHECK(std::abs(mav.pose().translation().z() - start.z() - climbed) < 0.3);
 }
+
+TEST_CASE("a passive MAV takes its UGV's way back and does not fly on into where the UGV turned") {
+  Setup setup;
+  const int ugv3 = setup.fleet.find("ugv3"), mav3 = setup.fleet.find("mav3");
+  // ugv3 goes through the door at x 3.0-4.2 into the open-plan office, down to y 2.0, turns and
+  // drives back the way it came: its trail passes the trailing MAV on the way back.
+  setup.fleet.driveTo(ugv3, {{3.4, 6.7}, {3.6, 6.9}, {3.6, 2.0}});
+  const auto& ugv = *setup.fleet.agents()[ugv3];
+  const auto& mav = *setup.fleet.agents()[mav3];
+  setup.fleet.run(25.0);
+  REQUIRE(ugv.follower().status() == robots::FollowStatus::Arrived);
+  setup.fleet.driveTo(ugv3, {{3.6, 2.0}, {3.6, 4.5}});
+  // Once the UGV on its way back has passed the MAV, the MAV flies no further towards the turn.
+  double passed_at = -1.0, lowest_after = 1e9;
+  for (int k = 0; k < 300 && ugv.follower().status() != robots::FollowStatus::Arrived; ++k) {
+    setup.fleet.run(0.1);
+    const double mav_y = mav.pose().translation().y();
+    if (passed_at < 0.0 && ugv.ugvBody().position().y() > mav_y) passed_at = mav_y;
+    if (passed_at >= 0.0) lowest_after = std::min(lowest_after, mav_y);
+  }
+  CHECK(ugv.follower().status() == robots::FollowStatus::Arrived);
+  REQUIRE(passed_at > 2.1);
+  CHECK(lowest_after > passed_at - 0.1);
+  CHECK(mav.state().collisions == 0);
+  setup.fleet.run(8.0);
+  // It trails its UGV again on the way back.
+  CHECK((mav.pose().translation().head<2>() - ugv.ugvBody().position()).norm() < 1.3);
+}
