@@ -52,11 +52,59 @@ std::uint64_t Rng::next() {
 
 double Rng::uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
 
+namespace {
+
+// Marsaglia and Tsang's ziggurat for the standard normal (J. Stat. Softw. 5(8), 2000): 256
+// layers of equal area under exp(-x^2/2) on x >= 0, the lowest being the strip under the tail
+// start plus the tail beyond it.
+constexpr int kLayers = 256;
+constexpr double kTailStart = 3.6541528853610088;  // r, where the tail begins
+constexpr double kLayerArea = 4.92867323399e-3;    // v, every layer's area
+
+struct Ziggurat {
+  double x[kLayers + 1];        // right edge of layer i (x[0]: the base strip's equivalent width)
+  double density[kLayers + 1];  // exp(-x[i]^2/2)
+};
+
+const Ziggurat& ziggurat() {
+  static const Ziggurat table = [] {
+    Ziggurat z{};
+    auto density = [](double x) { return std::exp(-0.5 * x * x); };
+    z.x[0] = kLayerArea / density(kTailStart);
+    z.x[1] = kTailStart;
+    for (int i = 1; i < kLayers - 1; ++i)
+      z.x[i + 1] = std::sqrt(-2.0 * std::log(kLayerArea / z.x[i] + density(z.x[i])));
+    z.x[kLayers] = 0.0;
+    for (int i = 0; i <= kLayers; ++i) z.density[i] = density(z.x[i]);
+    return z;
+  }();
+  return table;
+}
+
+}  // namespace
+
 double Rng::gaussian() {
-  constexpr double kTwoPi = 6.283185307179586476925;
-  const double u1 = 1.0 - uniform();  // (0, 1]
-  const double u2 = uniform();
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(kTwoPi * u2);
+  const Ziggurat& z = ziggurat();
+  for (;;) {
+    // One word gives both the layer (its low 8 bits) and the abscissa (its high 53 bits).
+    const std::uint64_t bits = next();
+    const int layer = static_cast<int>(bits & 0xFF);
+    const double u = 2.0 * (static_cast<double>(bits >> 11) * 0x1.0p-53) - 1.0;  // [-1, 1)
+    const double x = u * z.x[layer];
+    if (std::abs(x) < z.x[layer + 1]) return x;  // inside the layer's part under the curve
+    if (layer == 0) {
+      // The tail beyond r (Marsaglia 1964).
+      double a = 0.0, b = 0.0;
+      do {
+        a = -std::log(1.0 - uniform()) / kTailStart;
+        b = -std::log(1.0 - uniform());
+      } while (2.0 * b < a * a);
+      return u < 0.0 ? -(kTailStart + a) : kTailStart + a;
+    }
+    // The wedge between the layer's rectangle and the curve.
+    const double height = z.density[layer] + uniform() * (z.density[layer + 1] - z.density[layer]);
+    if (height < std::exp(-0.5 * x * x)) return x;
+  }
 }
 
 double normalCdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }

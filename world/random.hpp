@@ -18,7 +18,8 @@ class Rng {
   std::uint64_t next();
   /// Uniform in [0, 1).
   double uniform();
-  /// Standard normal (Box-Muller).
+  /// Standard normal (Marsaglia and Tsang's ziggurat: one draw of the stream, and no libm call,
+  /// for about 99 % of values).
   double gaussian();
   /// Normal with this mean and standard deviation.
   double gaussian(double mean, double stddev) { return mean + stddev * gaussian(); }
