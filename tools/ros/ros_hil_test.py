@@ -264,13 +264,19 @@ def main():
                     robot["goal"] = goals[-1]
                     robot["path"] = room.path((robot["x"], robot["y"]), robot["goal"])
                 robot["driven"] += advance(robot, SPEED * dt)
-                if t >= next_odom:
+                odom_now = t >= next_odom
+                if odom_now:
                     next_odom = t + 0.05
                     odom_out.publish(odometry(t))
                 if t >= next_scan:
                     next_scan = t + 0.1
                     scan_out.publish(scan(t))
-                if t >= next_marker and t < 8.0 and mav_truth[0] is not None:
+                # A detection goes with an odometry message of its own stamp: the played robot
+                # turns on the spot at once (a path's reversal flips its yaw between two odometry
+                # messages), so the bridge's nearest odometry to another stamp could be the
+                # flipped one and place mav2 mirrored.
+                if (odom_now and t >= next_marker and t < 8.0 and
+                        mav_truth[0] is not None):
                     next_marker = t + 0.2
                     marker_out.publish(marker(t))
                 if t >= 5.0 and not robot["bad_sent"]:
