@@ -61,6 +61,9 @@ constexpr int kLayers = 256;
 constexpr double kTailStart = 3.6541528853610088;  // r, where the tail begins
 constexpr double kLayerArea = 4.92867323399e-3;    // v, every layer's area
 
+// The standard normal's density without its normalisation, exp(-x^2/2).
+double unnormalisedDensity(double x) { return std::exp(-0.5 * x * x); }
+
 struct Ziggurat {
   double x[kLayers + 1];        // right edge of layer i (x[0]: the base strip's equivalent width)
   double density[kLayers + 1];  // exp(-x[i]^2/2)
@@ -69,7 +72,7 @@ struct Ziggurat {
 const Ziggurat& ziggurat() {
   static const Ziggurat table = [] {
     Ziggurat z{};
-    auto density = [](double x) { return std::exp(-0.5 * x * x); };
+    const auto density = unnormalisedDensity;
     z.x[0] = kLayerArea / density(kTailStart);
     z.x[1] = kTailStart;
     for (int i = 1; i < kLayers - 1; ++i)
@@ -103,7 +106,7 @@ double Rng::gaussian() {
     }
     // The wedge between the layer's rectangle and the curve.
     const double height = z.density[layer] + uniform() * (z.density[layer + 1] - z.density[layer]);
-    if (height < std::exp(-0.5 * x * x)) return x;
+    if (height < unnormalisedDensity(x)) return x;
   }
 }
 
