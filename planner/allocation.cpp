@@ -1,5 +1,4 @@
 #include "planner/allocation.hpp"
-#include "world/numeric.hpp"
 
 #include <fmt/format.h>
 
@@ -8,6 +7,9 @@
 #include <cmath>
 #include <functional>
 #include <stdexcept>
+#include <tuple>
+
+#include "world/numeric.hpp"
 
 namespace ugvmav::planner {
 namespace {
@@ -183,11 +185,106 @@ std::vector<std::string> check(const AllocationInstance& instance, const Structu
   return problems;
 }
 
-// One move of the greedy: agent takes target (or -1) with helper (or -1).
+// One move of the greedy: agent takes target (or -1) with helper (or -1); for the routes
+// heuristic, the route (index into the agent's routes, -1: the target alone) it takes.
 struct Move {
   double utility;
   int agent, target, helper;
+  int route = -1;
 };
+
+// The greedy over `moves` (sorted best first here, stably): repeatedly the first move of a free
+// agent that keeps every constraint and whose route (routes[agent][move.route], when given)
+// has no target on a route taken before, until no move remains.
+Allocation greedyOverMoves(const AllocationInstance& instance, const Structure& structure,
+                           std::vector<Move> moves,
+                           const std::vector<std::vector<std::vector<int>>>* routes) {
+  const int agents = static_cast<int>(instance.agents.size());
+  std::stable_sort(moves.begin(), moves.end(),
+                   [](const Move& a, const Move& b) { return a.utility > b.utility; });
+  Allocation allocation = emptyAllocation(instance);
+  if (routes) allocation.route.assign(static_cast<std::size_t>(agents), {});
+  std::vector<char> allotted(static_cast<std::size_t>(agents), 0);
+  std::vector<char> covered(instance.targets.size(), 0);
+  auto routeOf = [&](const Move& move) -> const std::vector<int>* {
+    if (!routes || move.route < 0) return nullptr;
+    return &(*routes)[static_cast<std::size_t>(move.agent)][static_cast<std::size_t>(move.route)];
+  };
+  while (true) {
+    bool taken = false;
+    for (const Move& move : moves) {
+      if (allotted[static_cast<std::size_t>(move.agent)] || move.utility <= 0.0) continue;
+      const std::vector<int>* route = routeOf(move);
+      if (route && std::any_of(route->begin(), route->end(),
+                               [&](int j) { return covered[static_cast<std::size_t>(j)] != 0; }))
+        continue;
+      allocation.target[static_cast<std::size_t>(move.agent)] = move.target;
+      allocation.helper[static_cast<std::size_t>(move.agent)] = move.helper;
+      if (check(instance, structure, allocation, true).empty()) {
+        allotted[static_cast<std::size_t>(move.agent)] = 1;
+        if (route) {
+          for (const int j : *route) covered[static_cast<std::size_t>(j)] = 1;
+          allocation.route[static_cast<std::size_t>(move.agent)] = *route;
+        } else if (move.target >= 0) {
+          covered[static_cast<std::size_t>(move.target)] = 1;
+        }
+        taken = true;
+        break;
+      }
+      allocation.target[static_cast<std::size_t>(move.agent)] = -1;
+      allocation.helper[static_cast<std::size_t>(move.agent)] = -1;
+    }
+    if (!taken) break;
+  }
+  return allocation;
+}
+
+// Every move of the greedy with its utility (agent, then target, then helper order): with
+// `routes`, each route of an agent (its value, first target and index) instead of each target.
+std::vector<Move> allMoves(const AllocationInstance& instance, const Structure& structure,
+                           const std::vector<std::vector<std::vector<int>>>* routes) {
+  const int agents = static_cast<int>(instance.agents.size());
+  const int targets = static_cast<int>(instance.targets.size());
+  std::vector<Move> moves;
+  for (int a = 0; a < agents; ++a) {
+    const AllocationAgent& agent = instance.agents[static_cast<std::size_t>(a)];
+    // (utility, first target, route index) of each way of the agent to a target.
+    std::vector<std::tuple<double, int, int>> ways;
+    if (routes) {
+      const auto& list = (*routes)[static_cast<std::size_t>(a)];
+      for (std::size_t k = 0; k < list.size(); ++k)
+        ways.emplace_back(routeValue(instance, a, list[k]), list[k].front(), static_cast<int>(k));
+    } else {
+      for (int j = 0; j < targets; ++j) {
+        if (instance.targets[static_cast<std::size_t>(j)].mav != isMav(agent.role)) continue;
+        const double d = instance.clampedDistance(a, j);
+        if (!std::isfinite(d)) continue;
+        ways.emplace_back(instance.targets[static_cast<std::size_t>(j)].gain / d, j, -1);
+      }
+    }
+    for (const auto& [utility, j, route] : ways) {
+      if (agent.role == AgentRole::PassiveMav && !instance.relaxed) {
+        for (int u = 0; u < agents; ++u) {
+          if (instance.agents[static_cast<std::size_t>(u)].role == AgentRole::Ugv)
+            moves.push_back(Move{utility, a, j, u, route});
+        }
+      } else {
+        moves.push_back(Move{utility, a, j, -1, route});
+      }
+    }
+    if (agent.role == AgentRole::ActiveMav && !instance.relaxed) {
+      for (int u = 0; u < agents; ++u) {
+        const double d =
+            instance.agent_distance[static_cast<std::size_t>(a)][static_cast<std::size_t>(u)];
+        if (instance.agents[static_cast<std::size_t>(u)].role != AgentRole::Ugv ||
+            !std::isfinite(d) || structure.has_follower[static_cast<std::size_t>(u)])
+          continue;
+        moves.push_back(Move{instance.joinUtility(a, u), a, -1, u});
+      }
+    }
+  }
+  return moves;
+}
 
 }  // namespace
 
@@ -336,58 +433,167 @@ Allocation solveGreedy(const AllocationInstance& instance) {
   const auto start = std::chrono::steady_clock::now();
   instance.validate();
   const Structure structure(instance);
-  const int agents = static_cast<int>(instance.agents.size());
-  const int targets = static_cast<int>(instance.targets.size());
-  // Every move with its utility, best first (ties: agent, then target, then helper order).
-  std::vector<Move> moves;
-  for (int a = 0; a < agents; ++a) {
-    const AllocationAgent& agent = instance.agents[static_cast<std::size_t>(a)];
-    for (int j = 0; j < targets; ++j) {
-      if (instance.targets[static_cast<std::size_t>(j)].mav != isMav(agent.role)) continue;
-      const double d = instance.clampedDistance(a, j);
-      if (!std::isfinite(d)) continue;
-      const double utility = instance.targets[static_cast<std::size_t>(j)].gain / d;
-      if (agent.role == AgentRole::PassiveMav && !instance.relaxed) {
-        for (int u = 0; u < agents; ++u) {
-          if (instance.agents[static_cast<std::size_t>(u)].role == AgentRole::Ugv)
-            moves.push_back(Move{utility, a, j, u});
-        }
-      } else {
-        moves.push_back(Move{utility, a, j, -1});
-      }
-    }
-    if (agent.role == AgentRole::ActiveMav && !instance.relaxed) {
-      for (int u = 0; u < agents; ++u) {
-        const double d =
-            instance.agent_distance[static_cast<std::size_t>(a)][static_cast<std::size_t>(u)];
-        if (instance.agents[static_cast<std::size_t>(u)].role != AgentRole::Ugv ||
-            !std::isfinite(d) || structure.has_follower[static_cast<std::size_t>(u)])
-          continue;
-        moves.push_back(Move{instance.joinUtility(a, u), a, -1, u});
-      }
-    }
-  }
-  std::stable_sort(moves.begin(), moves.end(),
-                   [](const Move& a, const Move& b) { return a.utility > b.utility; });
-  Allocation allocation = emptyAllocation(instance);
-  std::vector<char> allotted(static_cast<std::size_t>(agents), 0);
-  while (true) {
-    bool taken = false;
-    for (const Move& move : moves) {
-      if (allotted[static_cast<std::size_t>(move.agent)] || move.utility <= 0.0) continue;
-      allocation.target[static_cast<std::size_t>(move.agent)] = move.target;
-      allocation.helper[static_cast<std::size_t>(move.agent)] = move.helper;
-      if (check(instance, structure, allocation, true).empty()) {
-        allotted[static_cast<std::size_t>(move.agent)] = 1;
-        taken = true;
-        break;
-      }
-      allocation.target[static_cast<std::size_t>(move.agent)] = -1;
-      allocation.helper[static_cast<std::size_t>(move.agent)] = -1;
-    }
-    if (!taken) break;
-  }
+  Allocation allocation =
+      greedyOverMoves(instance, structure, allMoves(instance, structure, nullptr), nullptr);
   allocation.status = "greedy";
+  allocation.solve_ms = world::millisecondsSince(start);
+  return allocation;
+}
+
+const world::KeyTable<RoutesParams>& routesKeys() {
+  using K = world::KeyMaker<RoutesParams>;
+  using world::Range;
+  static const world::KeyTable<RoutesParams> keys = {
+      K::count(
+          "length", Range::closed(1, 4),
+          "targets per route of the routes allocator, the first included (1: no look-ahead)",
+          [](auto& s) -> auto& { return s.length; }),
+      K::count(
+          "first_legs", Range::closed(1, 1000),
+          "per agent, the best first targets (by V/D) that longer routes start from",
+          [](auto& s) -> auto& { return s.first_legs; }),
+      K::count(
+          "branches", Range::closed(1, 10),
+          "routes per first target: the best second targets each branches to",
+          [](auto& s) -> auto& { return s.branches; }),
+      K::number(
+          "balance", Range::closed(0, 1e6), "",
+          "a route's claim (the sum of its targets' gains) may exceed its first target's "
+          "gain only up to this times the fair share (its kind's total gain over its "
+          "kind's agents)",
+          [](auto& s) -> auto& { return s.balance; }),
+  };
+  return keys;
+}
+
+void RoutesParams::validate() const {
+  world::checkKeyRanges(routesKeys(), *this, "planner.routes");
+}
+
+double legLength(const AllocationInstance& instance, int j, int l) {
+  const AllocationTarget &a = instance.targets[static_cast<std::size_t>(j)],
+                         &b = instance.targets[static_cast<std::size_t>(l)];
+  bool reached = false;
+  double length = (a.position - b.position).norm();
+  for (std::size_t agent = 0; agent < instance.agents.size(); ++agent) {
+    const double dj = instance.distance[agent][static_cast<std::size_t>(j)];
+    const double dl = instance.distance[agent][static_cast<std::size_t>(l)];
+    if (!std::isfinite(dj) || !std::isfinite(dl)) continue;
+    reached = true;
+    length = std::max(length, std::abs(dj - dl));
+  }
+  return reached ? length : AllocationInstance::kUnreachable;
+}
+
+double routeValue(const AllocationInstance& instance, int agent, const std::vector<int>& route) {
+  double value = 0.0, along = 0.0;
+  for (std::size_t i = 0; i < route.size(); ++i) {
+    along +=
+        i == 0
+            ? instance.distance[static_cast<std::size_t>(agent)][static_cast<std::size_t>(route[0])]
+            : legLength(instance, route[i - 1], route[i]);
+    if (!std::isfinite(along)) return value;
+    value += instance.targets[static_cast<std::size_t>(route[i])].gain /
+             std::max(along, instance.distance_floor);
+  }
+  return value;
+}
+
+std::vector<std::vector<int>> agentRoutes(const AllocationInstance& instance, int agent,
+                                          const RoutesParams& params) {
+  params.validate();
+  const AllocationAgent& self = instance.agents[static_cast<std::size_t>(agent)];
+  const bool mav = isMav(self.role);
+  const int targets = static_cast<int>(instance.targets.size());
+  const double spacing = mav ? instance.min_distance_mav : instance.min_distance_ugv;
+  // The agent's reachable targets and its kind's fair share of the gain.
+  std::vector<int> reachable;
+  double total_gain = 0.0;
+  for (int j = 0; j < targets; ++j) {
+    const AllocationTarget& target = instance.targets[static_cast<std::size_t>(j)];
+    if (target.mav != mav) continue;
+    total_gain += target.gain;
+    if (std::isfinite(instance.clampedDistance(agent, j))) reachable.push_back(j);
+  }
+  int kind_agents = 0;
+  for (const AllocationAgent& other : instance.agents) kind_agents += isMav(other.role) == mav;
+  const double fair_share = total_gain / std::max(kind_agents, 1);
+  std::vector<std::vector<int>> routes;
+  for (const int j : reachable) routes.push_back({j});
+  if (params.length < 2) return routes;
+  // The first legs, best V/D first (ties: index).
+  std::vector<int> first = reachable;
+  auto utility = [&](int j) {
+    return instance.targets[static_cast<std::size_t>(j)].gain / instance.clampedDistance(agent, j);
+  };
+  std::stable_sort(first.begin(), first.end(),
+                   [&](int a, int b) { return utility(a) > utility(b); });
+  if (static_cast<int>(first.size()) > params.first_legs)
+    first.resize(static_cast<std::size_t>(params.first_legs));
+  // The targets that may follow `route` (arrival distance `along`), best V / arrival first.
+  auto followers = [&](const std::vector<int>& route, double along, double claim) {
+    std::vector<std::pair<double, int>> next;
+    const double cap = std::max(instance.targets[static_cast<std::size_t>(route.front())].gain,
+                                params.balance * fair_share);
+    for (const int l : reachable) {
+      const AllocationTarget& target = instance.targets[static_cast<std::size_t>(l)];
+      if (target.gain <= 0.0 || claim + target.gain > cap) continue;
+      bool apart = true;
+      for (const int member : route) {
+        apart =
+            apart && (instance.targets[static_cast<std::size_t>(member)].position - target.position)
+                             .norm() >= spacing;
+      }
+      if (!apart) continue;
+      const double leg = legLength(instance, route.back(), l);
+      if (!std::isfinite(leg)) continue;
+      next.emplace_back(target.gain / std::max(along + leg, instance.distance_floor), l);
+    }
+    std::stable_sort(next.begin(), next.end(),
+                     [](const auto& a, const auto& b) { return a.first > b.first; });
+    return next;
+  };
+  auto claimOf = [&](const std::vector<int>& route) {
+    double claim = 0.0;
+    for (const int j : route) claim += instance.targets[static_cast<std::size_t>(j)].gain;
+    return claim;
+  };
+  auto alongOf = [&](const std::vector<int>& route) {
+    double along =
+        instance.distance[static_cast<std::size_t>(agent)][static_cast<std::size_t>(route.front())];
+    for (std::size_t i = 1; i < route.size(); ++i)
+      along += legLength(instance, route[i - 1], route[i]);
+    return along;
+  };
+  for (const int j : first) {
+    const std::vector<int> start = {j};
+    const auto seconds = followers(start, alongOf(start), claimOf(start));
+    const std::size_t branches =
+        std::min(seconds.size(), static_cast<std::size_t>(params.branches));
+    for (std::size_t b = 0; b < branches; ++b) {
+      std::vector<int> route = {j, seconds[b].second};
+      while (static_cast<int>(route.size()) < params.length) {
+        const auto next = followers(route, alongOf(route), claimOf(route));
+        if (next.empty()) break;
+        route.push_back(next.front().second);
+      }
+      routes.push_back(std::move(route));
+    }
+  }
+  return routes;
+}
+
+Allocation routesGreedy(const AllocationInstance& instance, const RoutesParams& params) {
+  const auto start = std::chrono::steady_clock::now();
+  instance.validate();
+  params.validate();
+  const Structure structure(instance);
+  std::vector<std::vector<std::vector<int>>> routes;
+  for (int a = 0; a < static_cast<int>(instance.agents.size()); ++a)
+    routes.push_back(agentRoutes(instance, a, params));
+  Allocation allocation =
+      greedyOverMoves(instance, structure, allMoves(instance, structure, &routes), &routes);
+  allocation.status = "routes";
   allocation.solve_ms = world::millisecondsSince(start);
   return allocation;
 }

@@ -88,6 +88,9 @@ struct Allocation {
   std::string status;
   double solve_ms = 0.0;  ///< wall-clock
   int nodes = 0;          ///< branch-and-bound nodes the IP used
+  /// The routes allocator: per agent, the route it was given (indices into targets, the first
+  /// one its target; empty when it has no target). Empty for the other allocators.
+  std::vector<std::vector<int>> route;
 };
 
 /// An allocation where every agent stays.
@@ -127,6 +130,56 @@ double lpRelaxationBound(const AllocationInstance& instance);
 /// (agent to target, or role change) by the same utilities that keeps every constraint
 /// satisfied, until no move remains.
 Allocation solveGreedy(const AllocationInstance& instance);
+
+/// Settings of the routes allocator (planner.routes).
+struct RoutesParams {
+  /// Targets per route, the first included (1: the paper's program, with no look-ahead).
+  int length = 3;
+  /// Per agent, routes of more than one target start at its this many best first targets (by
+  /// V/D); every reachable target stays a one-target route of its own.
+  int first_legs = 6;
+  /// Routes per first target: the best second targets each route branches to.
+  int branches = 2;
+  /// A route's claim (the sum of its targets' V, m²) may exceed its first target's V only up to
+  /// this times the fair share: the sum of V over the instance's targets of its kind (UGV or
+  /// MAV) over the agents of that kind (work balance, as RACER's capacity).
+  double balance = 1.0;
+  void validate() const;
+};
+
+/// The scene keys of the routes allocator (planner.routes).
+const world::KeyTable<RoutesParams>& routesKeys();
+
+/// The estimated path length between targets j and l, m: the straight line or, where longer,
+/// the difference of their path lengths from an agent that reaches both (a lower bound of the
+/// path between them by the triangle inequality); infinity when no agent reaches both.
+double legLength(const AllocationInstance& instance, int j, int l);
+
+/// The routes of agent `agent` over its kind's targets, each a list of target indices (the first
+/// its target this iteration): every reachable target alone, and from its `first_legs` best
+/// first targets, `branches` routes each, extended one target at a time by the best V / arrival
+/// distance among the targets it reaches that lie at least the minimum distance from every
+/// target of the route so far, up to `length` targets and the balance cap. Deterministic order.
+std::vector<std::vector<int>> agentRoutes(const AllocationInstance& instance, int agent,
+                                          const RoutesParams& params);
+
+/// A route's value for `agent`: Σ V(j_i) / D_i over its targets, D_i the (clamped) path length
+/// to j_i along the route (to the first target D(a, j_1), then legLength between targets); for a
+/// one-target route the paper's V / D.
+double routeValue(const AllocationInstance& instance, int agent, const std::vector<int>& route);
+
+/// The routes allocator: the paper's program with its assignment variables over routes instead
+/// of single targets (agentRoutes): one route per agent, each target on at most one chosen route,
+/// the heterogeneous constraints and minimum distances over the routes' first targets, solved
+/// with GLPK under `ip`'s budgets; when the budget runs out, routesGreedy (status "fallback").
+/// docs/formulation.md writes it out.
+Allocation solveRoutes(const AllocationInstance& instance, const RoutesParams& params = {},
+                       const IpParams& ip = {}, const std::string& lp_file = "");
+
+/// The routing heuristic alone: greedy over the agents' routes by value, a route taken when its
+/// agent is free, none of its targets is on a taken route and its first target keeps every
+/// constraint; then the greedy allocation's role changes for the MAVs left (status "routes").
+Allocation routesGreedy(const AllocationInstance& instance, const RoutesParams& params = {});
 
 /// Enumerates every allocation of a tiny instance and returns a best one. Throws
 /// std::invalid_argument when the instance has more than `max_allocations` allocations.

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -22,8 +23,9 @@ enum class Family { X, Y, Z, Ha, Hp };
 struct Column {
   Family family;
   int agent;  // the UGV for x; the MAV for y, z, ha, hp
-  int other;  // the target for x, y, z; the UGV for ha, hp
+  int other;  // the target for x, y, z (the route's first); the UGV for ha, hp
   double cost;
+  std::vector<int> route;  // x, y, z: the targets it covers, `other` first
 };
 
 // The model in GLPK's sparse form, rows and columns 1-based.
@@ -38,12 +40,13 @@ class Model {
   Model(const Model&) = delete;
   Model& operator=(const Model&) = delete;
 
-  int addColumn(Family family, int agent, int other, double cost, const std::string& name) {
+  int addColumn(Family family, int agent, int other, double cost, const std::string& name,
+                std::vector<int> route = {}) {
     const int j = glp_add_cols(problem_, 1);
     glp_set_col_name(problem_, j, name.c_str());
     glp_set_col_kind(problem_, j, GLP_BV);
     glp_set_obj_coef(problem_, j, cost);
-    columns_.push_back(Column{family, agent, other, cost});
+    columns_.push_back(Column{family, agent, other, cost, std::move(route)});
     return j;
   }
   // A row: sum of coefficient * column <= upper (or == upper when equal).
@@ -98,16 +101,23 @@ void budgetCallback(glp_tree* tree, void* info) {
   }
 }
 
-// Builds the columns and rows of the program into `model`; false when it has no column.
-bool buildModel(const AllocationInstance& instance, Model& model) {
+// Builds the columns and rows of the program into `model`; false when it has no column. With
+// `routes` (per agent, its routes: agentRoutes), the assignment columns are the agents' routes,
+// each target on at most one chosen route; without, one column per agent and target (the
+// paper's program).
+bool buildModel(const AllocationInstance& instance, Model& model,
+                const std::vector<std::vector<std::vector<int>>>* routes = nullptr) {
   const int agents = static_cast<int>(instance.agents.size());
   const int targets = static_cast<int>(instance.targets.size());
   const bool full = !instance.relaxed;
   auto role = [&](int a) { return instance.agents[static_cast<std::size_t>(a)].role; };
   auto mavTarget = [&](int j) { return instance.targets[static_cast<std::size_t>(j)].mav; };
-  // Columns. assign[a][j]: the x/y/z column of agent a and target j (0: none).
-  std::vector<std::vector<int>> assign(static_cast<std::size_t>(agents),
-                                       std::vector<int>(static_cast<std::size_t>(targets), 0));
+  // Columns. assign[a][j]: the x/y/z columns of agent a whose (first) target is j.
+  std::vector<std::vector<std::vector<int>>> assign(
+      static_cast<std::size_t>(agents),
+      std::vector<std::vector<int>>(static_cast<std::size_t>(targets)));
+  // cover[j]: the columns whose route holds target j.
+  std::vector<std::vector<int>> cover(static_cast<std::size_t>(targets));
   std::vector<std::vector<int>> ha(static_cast<std::size_t>(agents),
                                    std::vector<int>(static_cast<std::size_t>(agents), 0));
   std::vector<std::vector<int>> hp = ha;  // [m][u]
@@ -119,17 +129,31 @@ bool buildModel(const AllocationInstance& instance, Model& model) {
   }
   for (int a = 0; a < agents; ++a) {
     const bool mav = role(a) != AgentRole::Ugv;
+    const Family family = role(a) == AgentRole::Ugv         ? Family::X
+                          : role(a) == AgentRole::ActiveMav ? Family::Y
+                                                            : Family::Z;
+    const char* letter = family == Family::X ? "x" : family == Family::Y ? "y" : "z";
+    if (routes) {
+      const auto& list = (*routes)[static_cast<std::size_t>(a)];
+      for (std::size_t k = 0; k < list.size(); ++k) {
+        const std::vector<int>& route = list[k];
+        const int j = route.front();
+        const int col = model.addColumn(family, a, j, routeValue(instance, a, route),
+                                        fmt::format("{}_a{}_t{}_r{}", letter, a, j, k), route);
+        assign[static_cast<std::size_t>(a)][static_cast<std::size_t>(j)].push_back(col);
+        for (const int l : route) cover[static_cast<std::size_t>(l)].push_back(col);
+      }
+      continue;
+    }
     for (int j = 0; j < targets; ++j) {
       if (mavTarget(j) != mav) continue;
       const double d = instance.clampedDistance(a, j);
       if (!std::isfinite(d)) continue;
-      const Family family = role(a) == AgentRole::Ugv         ? Family::X
-                            : role(a) == AgentRole::ActiveMav ? Family::Y
-                                                              : Family::Z;
-      const char* letter = family == Family::X ? "x" : family == Family::Y ? "y" : "z";
-      assign[static_cast<std::size_t>(a)][static_cast<std::size_t>(j)] =
+      const int col =
           model.addColumn(family, a, j, instance.targets[static_cast<std::size_t>(j)].gain / d,
-                          fmt::format("{}_a{}_t{}", letter, a, j));
+                          fmt::format("{}_a{}_t{}", letter, a, j), {j});
+      assign[static_cast<std::size_t>(a)][static_cast<std::size_t>(j)].push_back(col);
+      cover[static_cast<std::size_t>(j)].push_back(col);
     }
   }
   if (full) {
@@ -152,16 +176,20 @@ bool buildModel(const AllocationInstance& instance, Model& model) {
   if (model.columns().empty()) return false;
 
   using Terms = std::vector<std::pair<int, double>>;
-  auto column = [&](int a, int j) {
+  // The x/y/z columns of agent a with (first) target j.
+  auto column = [&](int a, int j) -> const std::vector<int>& {
     return assign[static_cast<std::size_t>(a)][static_cast<std::size_t>(j)];
   };
   auto addIf = [](Terms& terms, int col, double coefficient) {
     if (col != 0) terms.emplace_back(col, coefficient);
   };
+  auto addAll = [](Terms& terms, const std::vector<int>& cols, double coefficient) {
+    for (const int col : cols) terms.emplace_back(col, coefficient);
+  };
   // (1) one target per UGV; (3) active MAV outcome; (4) passive MAV outcome.
   for (int a = 0; a < agents; ++a) {
     Terms terms;
-    for (int j = 0; j < targets; ++j) addIf(terms, column(a, j), 1.0);
+    for (int j = 0; j < targets; ++j) addAll(terms, column(a, j), 1.0);
     if (role(a) == AgentRole::Ugv) {
       model.addRow(fmt::format("one_target_a{}", a), terms, 1.0);
     } else if (role(a) == AgentRole::ActiveMav) {
@@ -179,15 +207,15 @@ bool buildModel(const AllocationInstance& instance, Model& model) {
       }
     }
   }
-  // (2) one agent per target (Eq. 8).
+  // (2) one agent per target (Eq. 8); with routes, each target on at most one chosen route.
   for (int j = 0; j < targets; ++j) {
     Terms terms;
-    for (int a = 0; a < agents; ++a) addIf(terms, column(a, j), 1.0);
+    addAll(terms, cover[static_cast<std::size_t>(j)], 1.0);
     model.addRow(fmt::format("one_agent_t{}", j), terms, 1.0);
   }
   // Sum of x[u, g] over g, per UGV, as terms with a coefficient.
   auto ugvMoves = [&](int u, double coefficient, Terms& terms) {
-    for (int g = 0; g < targets; ++g) addIf(terms, column(u, g), coefficient);
+    for (int g = 0; g < targets; ++g) addAll(terms, column(u, g), coefficient);
   };
   std::vector<std::vector<int>> ff_by_target(static_cast<std::size_t>(targets));
   for (const auto& [g, q] : instance.ff) ff_by_target[static_cast<std::size_t>(q)].push_back(g);
@@ -213,11 +241,11 @@ bool buildModel(const AllocationInstance& instance, Model& model) {
       for (const AgentRole mav_role : {AgentRole::ActiveMav, AgentRole::PassiveMav}) {
         Terms terms;
         for (int m = 0; m < agents; ++m) {
-          if (role(m) == mav_role) addIf(terms, column(m, q), 1.0);
+          if (role(m) == mav_role) addAll(terms, column(m, q), 1.0);
         }
         if (terms.empty()) continue;
         for (const int g : ff_by_target[static_cast<std::size_t>(q)]) {
-          for (int u = 0; u < agents; ++u) addIf(terms, column(u, g), -1.0);
+          for (int u = 0; u < agents; ++u) addAll(terms, column(u, g), -1.0);
         }
         double constant = 0.0;
         for (int u = 0; u < agents; ++u) {
@@ -238,15 +266,16 @@ bool buildModel(const AllocationInstance& instance, Model& model) {
         const int help = hp[static_cast<std::size_t>(m)][static_cast<std::size_t>(u)];
         if (help == 0) continue;
         bool u_moves = false;
-        for (int g = 0; g < targets; ++g) u_moves = u_moves || column(u, g) != 0;
+        for (int g = 0; g < targets; ++g) u_moves = u_moves || !column(u, g).empty();
         for (int q = 0; q < targets; ++q) {
-          const int go = column(m, q);
-          if (go == 0) continue;
+          const std::vector<int>& go = column(m, q);
+          if (go.empty()) continue;
           const bool sees_now = cf[static_cast<std::size_t>(u)][static_cast<std::size_t>(q)] != 0;
           if (sees_now && !u_moves) continue;  // the right side is 2: never binds
-          Terms terms = {{help, 1.0}, {go, 1.0}};
+          Terms terms = {{help, 1.0}};
+          addAll(terms, go, 1.0);  // one route per agent: at most one of them is 1
           for (const int g : ff_by_target[static_cast<std::size_t>(q)])
-            addIf(terms, column(u, g), -1.0);
+            addAll(terms, column(u, g), -1.0);
           if (sees_now) ugvMoves(u, 1.0, terms);
           model.addRow(fmt::format("helper_sees_u{}_m{}_t{}", u, m, q), terms,
                        sees_now ? 2.0 : 1.0);
@@ -288,7 +317,7 @@ bool buildModel(const AllocationInstance& instance, Model& model) {
       for (const int member : clique) {
         for (const int other : clique)
           uncovered[static_cast<std::size_t>(member)][static_cast<std::size_t>(other)] = 0;
-        for (int agent = 0; agent < agents; ++agent) addIf(terms, column(agent, member), 1.0);
+        for (int agent = 0; agent < agents; ++agent) addAll(terms, column(agent, member), 1.0);
       }
       model.addRow(fmt::format("apart_c{}", cliques++), terms, 1.0);
     }
@@ -299,15 +328,20 @@ bool buildModel(const AllocationInstance& instance, Model& model) {
 
 }  // namespace
 
-Allocation solveIp(const AllocationInstance& instance, const IpParams& params,
-                   const std::string& lp_file) {
+namespace {
+
+// Solves the program (over `routes` when given) under `params`' budgets; on failure the
+// `fallback` allocation with its status replaced.
+Allocation solveModel(const AllocationInstance& instance, const IpParams& params,
+                      const std::string& lp_file,
+                      const std::vector<std::vector<std::vector<int>>>* routes,
+                      const std::function<Allocation()>& fallback_allocation) {
   const auto start = std::chrono::steady_clock::now();
-  instance.validate();
-  params.validate();
   glp_term_out(GLP_OFF);
   Model model;
   Allocation allocation = emptyAllocation(instance);
-  if (!buildModel(instance, model)) {
+  if (routes) allocation.route.assign(instance.agents.size(), {});
+  if (!buildModel(instance, model, routes)) {
     allocation.solve_ms = world::millisecondsSince(start);
     return allocation;  // status "empty"
   }
@@ -329,7 +363,7 @@ Allocation solveIp(const AllocationInstance& instance, const IpParams& params,
   const int result = glp_intopt(model.problem(), &parameters);
   const int status = glp_mip_status(model.problem());
   if (result != 0 || status != GLP_OPT) {
-    Allocation fallback = solveGreedy(instance);
+    Allocation fallback = fallback_allocation();
     // Staying is always feasible, so GLPK calling the program infeasible is a failure of its
     // own; it is reported as such (and the greedy allocation used all the same).
     fallback.status = (result == GLP_ENOPFS || status == GLP_NOFEAS) ? "infeasible" : "fallback";
@@ -346,6 +380,7 @@ Allocation solveIp(const AllocationInstance& instance, const IpParams& params,
       case Family::Y:
       case Family::Z:
         allocation.target[static_cast<std::size_t>(c.agent)] = c.other;
+        if (routes) allocation.route[static_cast<std::size_t>(c.agent)] = c.route;
         break;
       case Family::Ha:
       case Family::Hp:
@@ -357,6 +392,26 @@ Allocation solveIp(const AllocationInstance& instance, const IpParams& params,
   allocation.nodes = budget.nodes;
   allocation.solve_ms = world::millisecondsSince(start);
   return allocation;
+}
+
+}  // namespace
+
+Allocation solveIp(const AllocationInstance& instance, const IpParams& params,
+                   const std::string& lp_file) {
+  instance.validate();
+  params.validate();
+  return solveModel(instance, params, lp_file, nullptr, [&] { return solveGreedy(instance); });
+}
+
+Allocation solveRoutes(const AllocationInstance& instance, const RoutesParams& params,
+                       const IpParams& ip, const std::string& lp_file) {
+  instance.validate();
+  params.validate();
+  ip.validate();
+  std::vector<std::vector<std::vector<int>>> routes;
+  for (int a = 0; a < static_cast<int>(instance.agents.size()); ++a)
+    routes.push_back(agentRoutes(instance, a, params));
+  return solveModel(instance, ip, lp_file, &routes, [&] { return routesGreedy(instance, params); });
 }
 
 double lpRelaxationBound(const AllocationInstance& instance) {

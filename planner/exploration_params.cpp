@@ -65,8 +65,36 @@ const world::KeyTable<ExplorationParams>& explorationKeys() {
           "check every allocation of a run against every constraint; the count is the "
           "summary's constraint_violations",
           [](auto& s) -> auto& { return s.check_allocations; }),
+      K::flag(
+          "greedy_spacing",
+          "the greedy allocator keeps the minimum distances between the targets it allots "
+          "(false: the incremental method without the spacing rule)",
+          [](auto& s) -> auto& { return s.greedy_spacing; }),
   };
   return keys;
+}
+
+const char* toString(AllocatorKind kind) {
+  switch (kind) {
+    case AllocatorKind::Ip:
+      return "ip";
+    case AllocatorKind::Greedy:
+      return "greedy";
+    case AllocatorKind::Routes:
+      return "routes";
+  }
+  return "?";
+}
+
+bool allocatorNamed(const std::string& name, AllocatorKind& kind) {
+  for (const AllocatorKind candidate :
+       {AllocatorKind::Ip, AllocatorKind::Greedy, AllocatorKind::Routes}) {
+    if (name == toString(candidate)) {
+      kind = candidate;
+      return true;
+    }
+  }
+  return false;
 }
 
 void ExplorationParams::validate() const {

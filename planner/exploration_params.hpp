@@ -3,6 +3,8 @@
 // --max-sim-time).
 #pragma once
 
+#include <string>
+
 #include "world/settings.hpp"
 
 namespace ugvmav::planner {
@@ -11,8 +13,14 @@ namespace ugvmav::planner {
 /// or timed out), or each time one agent is free (busy agents keep their reserved targets).
 enum class ReplanPolicy { AllArrived, OnArrival };
 
-/// Which allocator a planning iteration uses.
-enum class AllocatorKind { Ip, Greedy };
+/// Which allocator a planning iteration uses: the paper's integer program, the greedy
+/// incremental baseline, or the integer program over routes (solveRoutes).
+enum class AllocatorKind { Ip, Greedy, Routes };
+
+/// "ip", "greedy", "routes".
+const char* toString(AllocatorKind kind);
+/// The allocator named `name` ("ip", "greedy" or "routes"); false for any other name.
+bool allocatorNamed(const std::string& name, AllocatorKind& kind);
 
 /// Exploration-loop settings. Times in s of simulation, lengths in m.
 struct ExplorationParams {
@@ -57,6 +65,10 @@ struct ExplorationParams {
   /// Every allocation is checked against the constraints (planner.check_allocations; off by
   /// default, the same in every build type).
   bool check_allocations = false;
+  /// The greedy allocator keeps the minimum distances between the targets it allots
+  /// (planner.greedy_spacing; false: the incremental method without the spacing rule, whose
+  /// agents may stack on neighbouring pieces of one frontier).
+  bool greedy_spacing = true;
   /// Throws std::invalid_argument naming the setting.
   void validate() const;
 };

@@ -391,9 +391,23 @@ TeamAllocation allocate(TeamMap& map, FrontierSet& offered,
   record.times.distances = times.distances_ms;
   record.times.visibility = times.visibility_ms + viewpoint_ms;
   start = world::WallClock::now();
-  result.allocation = config.exploration.allocator == AllocatorKind::Ip
-                          ? solveIp(result.instance, config.ip)
-                          : solveGreedy(result.instance);
+  switch (config.exploration.allocator) {
+    case AllocatorKind::Ip:
+      result.allocation = solveIp(result.instance, config.ip);
+      break;
+    case AllocatorKind::Routes:
+      result.allocation = solveRoutes(result.instance, config.routes, config.ip);
+      break;
+    case AllocatorKind::Greedy:
+      if (config.exploration.greedy_spacing) {
+        result.allocation = solveGreedy(result.instance);
+      } else {
+        AllocationInstance unspaced = result.instance;
+        unspaced.min_distance_ugv = unspaced.min_distance_mav = 0.0;
+        result.allocation = solveGreedy(unspaced);
+      }
+      break;
+  }
   record.times.allocation = world::millisecondsSince(start);
   if (config.exploration.check_allocations)
     record.violations = static_cast<int>(violations(result.instance, result.allocation).size());

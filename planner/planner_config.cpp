@@ -16,6 +16,8 @@ const world::KeyTable<PlannerConfig>& plannerKeys() {
     world::appendKeys(table, "", mappingKeys(), [](auto& c) -> auto& { return c.mapping; });
     world::appendKeys(table, "", planningKeys(), [](auto& c) -> auto& { return c.planning; });
     world::appendKeys(table, "ip", ipKeys(), [](auto& c) -> auto& { return c.ip; });
+    world::appendKeys(
+        table, "routes", routesKeys(), [](auto& c) -> auto& { return c.routes; });
     world::appendKeys(table, "", explorationKeys(),
                       [](auto& c) -> auto& { return c.exploration; });
     world::appendKeys(table, "", teamKeys(), [](auto& c) -> auto& { return c.teams; });
@@ -56,6 +58,7 @@ PlannerConfig readPlannerConfig(const world::Scene& scene, const PlannerConfig& 
       config.mapping.validate();
       config.planning.validate();
       config.ip.validate();
+      config.routes.validate();
       config.exploration.validate();
       config.teams.validate();
     } catch (const std::invalid_argument& invalid) {

@@ -17,6 +17,7 @@ struct PlannerConfig {
   MappingParams mapping;
   PlanningParams planning;
   IpParams ip;
+  RoutesParams routes;
   ExplorationParams exploration;
   TeamParams teams;
 };
@@ -29,7 +30,8 @@ inline constexpr double kMavClearance = 0.12;
 /// and field of view, the flight altitude, the UGV and MAV footprint radii plus clearances.
 MappingParams mappingForSensors(MappingParams params, const sensors::SensorConfig& sensors);
 
-/// The keys of the `planner:` section: mapping, planning, IP (`ip.`), exploration and teams.
+/// The keys of the `planner:` section: mapping, planning, IP (`ip.`), routes (`routes.`),
+/// exploration and teams.
 const world::KeyTable<PlannerConfig>& plannerKeys();
 
 /// `defaults` with the scene's `planner:` section applied. Throws world::SceneError with one

@@ -14,8 +14,10 @@
 namespace ugvmav::tools {
 
 int runAllocate(const AllocateOptions& options) {
-  if (options.allocator != "ip" && options.allocator != "greedy" && options.allocator != "brute")
-    throw InputError("--allocator: must be ip, greedy or brute (" + options.allocator + ")");
+  if (options.allocator != "ip" && options.allocator != "greedy" && options.allocator != "routes" &&
+      options.allocator != "brute")
+    throw InputError("--allocator: must be ip, greedy, routes or brute (" + options.allocator +
+                     ")");
   if (options.node_limit < 1 || options.node_limit > 100000000)
     throw InputError(fmt::format("--node-limit: must lie in [1, 1e8] ({})", options.node_limit));
   if (!options.lp_file.empty()) {
@@ -35,6 +37,8 @@ int runAllocate(const AllocateOptions& options) {
   planner::Allocation allocation;
   if (options.allocator == "ip") {
     allocation = planner::solveIp(instance, params, options.lp_file);
+  } else if (options.allocator == "routes") {
+    allocation = planner::solveRoutes(instance, planner::RoutesParams{}, params, options.lp_file);
   } else {
     if (!options.lp_file.empty()) planner::solveIp(instance, params, options.lp_file);
     if (options.allocator == "greedy") {
@@ -58,7 +62,7 @@ void registerAllocate(CLI::App& app, Commands& commands) {
   CLI::App* allocate = app.add_subcommand(
       "allocate", "Solve one allocation instance file (JSON) and print the result");
   allocate->add_option("instance", options->instance_file, "Instance file (JSON)")->required();
-  allocate->add_option("--allocator", options->allocator, "ip, greedy or brute")
+  allocate->add_option("--allocator", options->allocator, "ip, greedy, routes or brute")
       ->capture_default_str();
   allocate->add_option("--lp", options->lp_file,
                        "Also write the integer program in CPLEX LP format");

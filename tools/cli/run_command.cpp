@@ -31,8 +31,9 @@ namespace fs = std::filesystem;
 
 // The options that need no scene: --allocator, --max-sim-time, --snapshots.
 void checkRunOptions(const RunOptions& options) {
-  if (options.allocator != "ip" && options.allocator != "greedy")
-    throw InputError("--allocator: must be ip or greedy (" + options.allocator + ")");
+  planner::AllocatorKind kind;
+  if (!planner::allocatorNamed(options.allocator, kind))
+    throw InputError("--allocator: must be ip, greedy or routes (" + options.allocator + ")");
   checkMaxSimTime(options.max_sim_time);
   if (options.threads < 0 || options.threads > 256)
     throw InputError(
@@ -220,8 +221,7 @@ int runRun(const RunOptions& options, RunExtension* extension) {
   if (camera_robot != nullptr)
     renderer = openRenderer(loaded.scene, options.egl_device, "ugvmav run", options.quiet);
   planner::PlannerConfig config = loaded.planner;
-  config.exploration.allocator =
-      options.allocator == "ip" ? planner::AllocatorKind::Ip : planner::AllocatorKind::Greedy;
+  planner::allocatorNamed(options.allocator, config.exploration.allocator);
   config.exploration.max_sim_time = options.max_sim_time;
 
   const auto wall_start = std::chrono::steady_clock::now();
@@ -297,7 +297,7 @@ int runRun(const RunOptions& options, RunExtension* extension) {
 
 void addRunOptions(CLI::App* run, RunOptions* options) {
   run->add_option("scene", options->scene_file, "Scene file (YAML)")->required();
-  run->add_option("--allocator", options->allocator, "ip or greedy")->capture_default_str();
+  run->add_option("--allocator", options->allocator, "ip, greedy or routes")->capture_default_str();
   run->add_option("--seed", options->seed, "Master seed (default: the scene's)");
   run->add_option("--out", options->out,
                   "Output folder (default: out/<scene>-<allocator>-<seed>/)");

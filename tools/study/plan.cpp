@@ -60,9 +60,9 @@ bool checkOverride(const std::string& section, const std::string& key,
   }
   if (key == kAllocatorKey)
     for (const std::string& allocator : values)
-      if (allocator != "ip" && allocator != "greedy")
-        problems.add(line,
-                     section + ": planner.allocator must be ip or greedy (" + allocator + ")");
+      if (allocator != "ip" && allocator != "greedy" && allocator != "routes")
+        problems.add(
+            line, section + ": planner.allocator must be ip, greedy or routes (" + allocator + ")");
   return true;
 }
 
