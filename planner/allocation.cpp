@@ -242,7 +242,8 @@ Allocation greedyOverMoves(const AllocationInstance& instance, const Structure& 
 // Every move of the greedy with its utility (agent, then target, then helper order): with
 // `routes`, each route of an agent (its value, first target and index) instead of each target.
 std::vector<Move> allMoves(const AllocationInstance& instance, const Structure& structure,
-                           const std::vector<std::vector<std::vector<int>>>* routes) {
+                           const std::vector<std::vector<std::vector<int>>>* routes,
+                           RouteValue value = RouteValue::Latency) {
   const int agents = static_cast<int>(instance.agents.size());
   const int targets = static_cast<int>(instance.targets.size());
   std::vector<Move> moves;
@@ -253,7 +254,8 @@ std::vector<Move> allMoves(const AllocationInstance& instance, const Structure& 
     if (routes) {
       const auto& list = (*routes)[static_cast<std::size_t>(a)];
       for (std::size_t k = 0; k < list.size(); ++k)
-        ways.emplace_back(routeValue(instance, a, list[k]), list[k].front(), static_cast<int>(k));
+        ways.emplace_back(routeValue(instance, a, list[k], value), list[k].front(),
+                          static_cast<int>(k));
     } else {
       for (int j = 0; j < targets; ++j) {
         if (instance.targets[static_cast<std::size_t>(j)].mav != isMav(agent.role)) continue;
@@ -444,6 +446,11 @@ const world::KeyTable<RoutesParams>& routesKeys() {
   using K = world::KeyMaker<RoutesParams>;
   using world::Range;
   static const world::KeyTable<RoutesParams> keys = {
+      K::choice(
+          "value", {"latency", "rate"},
+          "how a route is valued: latency (the sum over its targets of V over the path "
+          "length to each) or rate (its targets' summed V over its whole length)",
+          [](auto& s) -> auto& { return s.value; }),
       K::count(
           "length", Range::closed(1, 4),
           "targets per route of the routes allocator, the first included (1: no look-ahead)",
@@ -485,18 +492,20 @@ double legLength(const AllocationInstance& instance, int j, int l) {
   return reached ? length : AllocationInstance::kUnreachable;
 }
 
-double routeValue(const AllocationInstance& instance, int agent, const std::vector<int>& route) {
-  double value = 0.0, along = 0.0;
+double routeValue(const AllocationInstance& instance, int agent, const std::vector<int>& route,
+                  RouteValue kind) {
+  double value = 0.0, along = 0.0, claim = 0.0;
   for (std::size_t i = 0; i < route.size(); ++i) {
-    along +=
-        i == 0
-            ? instance.distance[static_cast<std::size_t>(agent)][static_cast<std::size_t>(route[0])]
-            : legLength(instance, route[i - 1], route[i]);
-    if (!std::isfinite(along)) return value;
-    value += instance.targets[static_cast<std::size_t>(route[i])].gain /
-             std::max(along, instance.distance_floor);
+    const double next = along + (i == 0 ? instance.distance[static_cast<std::size_t>(agent)]
+                                                           [static_cast<std::size_t>(route[0])]
+                                        : legLength(instance, route[i - 1], route[i]));
+    if (!std::isfinite(next)) break;
+    along = next;
+    const double gain = instance.targets[static_cast<std::size_t>(route[i])].gain;
+    claim += gain;
+    value += gain / std::max(along, instance.distance_floor);
   }
-  return value;
+  return kind == RouteValue::Latency ? value : claim / std::max(along, instance.distance_floor);
 }
 
 std::vector<std::vector<int>> agentRoutes(const AllocationInstance& instance, int agent,
@@ -591,8 +600,8 @@ Allocation routesGreedy(const AllocationInstance& instance, const RoutesParams& 
   std::vector<std::vector<std::vector<int>>> routes;
   for (int a = 0; a < static_cast<int>(instance.agents.size()); ++a)
     routes.push_back(agentRoutes(instance, a, params));
-  Allocation allocation =
-      greedyOverMoves(instance, structure, allMoves(instance, structure, &routes), &routes);
+  Allocation allocation = greedyOverMoves(
+      instance, structure, allMoves(instance, structure, &routes, params.value), &routes);
   allocation.status = "routes";
   allocation.solve_ms = world::millisecondsSince(start);
   return allocation;

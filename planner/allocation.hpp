@@ -131,8 +131,14 @@ double lpRelaxationBound(const AllocationInstance& instance);
 /// satisfied, until no move remains.
 Allocation solveGreedy(const AllocationInstance& instance);
 
+/// How a route is valued: latency, Σ V(j_i) / D_i over its targets (D_i the path length to the
+/// i-th along the route: gain early counts most); rate, Σ V(j_i) / D_k (the route's gain per
+/// metre of its whole length). Both are the paper's V / D for a one-target route.
+enum class RouteValue { Latency, Rate };
+
 /// Settings of the routes allocator (planner.routes).
 struct RoutesParams {
+  RouteValue value = RouteValue::Latency;
   /// Targets per route, the first included (1: the paper's program, with no look-ahead).
   int length = 3;
   /// Per agent, routes of more than one target start at its this many best first targets (by
@@ -163,10 +169,11 @@ double legLength(const AllocationInstance& instance, int j, int l);
 std::vector<std::vector<int>> agentRoutes(const AllocationInstance& instance, int agent,
                                           const RoutesParams& params);
 
-/// A route's value for `agent`: Σ V(j_i) / D_i over its targets, D_i the (clamped) path length
-/// to j_i along the route (to the first target D(a, j_1), then legLength between targets); for a
+/// A route's value for `agent` (RouteValue; path lengths along the route: to the first target
+/// D(a, j_1), then legLength between targets, each clamped below to distance_floor); for a
 /// one-target route the paper's V / D.
-double routeValue(const AllocationInstance& instance, int agent, const std::vector<int>& route);
+double routeValue(const AllocationInstance& instance, int agent, const std::vector<int>& route,
+                  RouteValue kind = RouteValue::Latency);
 
 /// The routes allocator: the paper's program with its assignment variables over routes instead
 /// of single targets (agentRoutes): one route per agent, each target on at most one chosen route,

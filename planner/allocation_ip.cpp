@@ -106,7 +106,8 @@ void budgetCallback(glp_tree* tree, void* info) {
 // each target on at most one chosen route; without, one column per agent and target (the
 // paper's program).
 bool buildModel(const AllocationInstance& instance, Model& model,
-                const std::vector<std::vector<std::vector<int>>>* routes = nullptr) {
+                const std::vector<std::vector<std::vector<int>>>* routes = nullptr,
+                RouteValue value = RouteValue::Latency) {
   const int agents = static_cast<int>(instance.agents.size());
   const int targets = static_cast<int>(instance.targets.size());
   const bool full = !instance.relaxed;
@@ -138,7 +139,7 @@ bool buildModel(const AllocationInstance& instance, Model& model,
       for (std::size_t k = 0; k < list.size(); ++k) {
         const std::vector<int>& route = list[k];
         const int j = route.front();
-        const int col = model.addColumn(family, a, j, routeValue(instance, a, route),
+        const int col = model.addColumn(family, a, j, routeValue(instance, a, route, value),
                                         fmt::format("{}_a{}_t{}_r{}", letter, a, j, k), route);
         assign[static_cast<std::size_t>(a)][static_cast<std::size_t>(j)].push_back(col);
         for (const int l : route) cover[static_cast<std::size_t>(l)].push_back(col);
@@ -334,14 +335,14 @@ namespace {
 // `fallback` allocation with its status replaced.
 Allocation solveModel(const AllocationInstance& instance, const IpParams& params,
                       const std::string& lp_file,
-                      const std::vector<std::vector<std::vector<int>>>* routes,
+                      const std::vector<std::vector<std::vector<int>>>* routes, RouteValue value,
                       const std::function<Allocation()>& fallback_allocation) {
   const auto start = std::chrono::steady_clock::now();
   glp_term_out(GLP_OFF);
   Model model;
   Allocation allocation = emptyAllocation(instance);
   if (routes) allocation.route.assign(instance.agents.size(), {});
-  if (!buildModel(instance, model, routes)) {
+  if (!buildModel(instance, model, routes, value)) {
     allocation.solve_ms = world::millisecondsSince(start);
     return allocation;  // status "empty"
   }
@@ -400,7 +401,8 @@ Allocation solveIp(const AllocationInstance& instance, const IpParams& params,
                    const std::string& lp_file) {
   instance.validate();
   params.validate();
-  return solveModel(instance, params, lp_file, nullptr, [&] { return solveGreedy(instance); });
+  return solveModel(instance, params, lp_file, nullptr, RouteValue::Latency,
+                    [&] { return solveGreedy(instance); });
 }
 
 Allocation solveRoutes(const AllocationInstance& instance, const RoutesParams& params,
@@ -411,7 +413,8 @@ Allocation solveRoutes(const AllocationInstance& instance, const RoutesParams& p
   std::vector<std::vector<std::vector<int>>> routes;
   for (int a = 0; a < static_cast<int>(instance.agents.size()); ++a)
     routes.push_back(agentRoutes(instance, a, params));
-  return solveModel(instance, ip, lp_file, &routes, [&] { return routesGreedy(instance, params); });
+  return solveModel(instance, ip, lp_file, &routes, params.value,
+                    [&] { return routesGreedy(instance, params); });
 }
 
 double lpRelaxationBound(const AllocationInstance& instance) {

@@ -304,3 +304,158 @@ TEST_CASE("a bad instance is refused with what is wrong") {
   instance = make({agent("m0", AgentRole::PassiveMav, 0, 0)}, {});
   CHECK_THROWS_WITH(planner::solveIp(instance), Catch::Contains("partner"));
 }
+
+namespace {
+
+// The routes allocator's own objective at an allocation: Σ of the chosen routes' values plus the
+// ha terms of the MAVs that join a UGV.
+double routesObjective(const planner::AllocationInstance& instance,
+                       const planner::Allocation& allocation,
+                       planner::RouteValue kind = planner::RouteValue::Latency) {
+  double value = 0.0;
+  for (std::size_t a = 0; a < instance.agents.size(); ++a) {
+    if (allocation.target[a] >= 0) {
+      value += planner::routeValue(instance, static_cast<int>(a), allocation.route[a], kind);
+    } else if (instance.agents[a].role == AgentRole::ActiveMav && allocation.helper[a] >= 0) {
+      value += instance.joinUtility(static_cast<int>(a), allocation.helper[a]);
+    }
+  }
+  return value;
+}
+
+// Every route of `allocation` starts at its agent's target, holds targets of the agent's kind
+// it reaches, and no target lies on two routes.
+void checkRoutes(const planner::AllocationInstance& instance,
+                 const planner::Allocation& allocation) {
+  REQUIRE(allocation.route.size() == instance.agents.size());
+  std::vector<int> on(instance.targets.size(), 0);
+  for (std::size_t a = 0; a < instance.agents.size(); ++a) {
+    const auto& route = allocation.route[a];
+    if (allocation.target[a] < 0) {
+      CHECK(route.empty());
+      continue;
+    }
+    REQUIRE(!route.empty());
+    CHECK(route.front() == allocation.target[a]);
+    for (const int j : route) {
+      CHECK(instance.targets[static_cast<std::size_t>(j)].mav ==
+            (instance.agents[a].role != AgentRole::Ugv));
+      CHECK(std::isfinite(instance.distance[a][static_cast<std::size_t>(j)]));
+      ++on[static_cast<std::size_t>(j)];
+    }
+  }
+  for (const int count : on) CHECK(count <= 1);
+}
+
+}  // namespace
+
+TEST_CASE(
+    "routes: on 600 random tiny instances feasible, each target on one route at most, at "
+    "least the IP's and the routing heuristic's value") {
+  ugvmav::world::Rng rng(77);
+  int optimal = 0, longer = 0, heuristic_worse = 0;
+  for (int k = 0; k < 600; ++k) {
+    const planner::AllocationInstance instance = randomInstance(rng);
+    INFO("instance " << k);
+    const planner::Allocation routes = planner::solveRoutes(instance);
+    const planner::Allocation heuristic = planner::routesGreedy(instance);
+    const planner::Allocation ip = planner::solveIp(instance);
+    CHECK(planner::violations(instance, routes).empty());
+    CHECK(planner::violations(instance, heuristic).empty());
+    if (routes.status == "empty") continue;
+    checkRoutes(instance, routes);
+    checkRoutes(instance, heuristic);
+    optimal += routes.status == "optimal";
+    for (const auto& route : routes.route) longer += route.size() > 1;
+    // One-target routes are the IP's columns: the routes optimum is at least the IP's.
+    CHECK(routesObjective(instance, routes) >= planner::objective(instance, ip) - 1e-9);
+    CHECK(routesObjective(instance, routes) >= routesObjective(instance, heuristic) - 1e-9);
+    heuristic_worse +=
+        routesObjective(instance, heuristic) < routesObjective(instance, routes) - 1e-9;
+    // With one target per route it is the paper's program.
+    planner::RoutesParams single;
+    single.length = 1;
+    CHECK(planner::objective(instance, planner::solveRoutes(instance, single)) ==
+          Approx(planner::objective(instance, ip)).margin(1e-9));
+  }
+  INFO("longer routes " << longer << ", heuristic worse on " << heuristic_worse);
+  CHECK(optimal > 500);
+  CHECK(longer > 100);
+  CHECK(heuristic_worse > 5);
+}
+
+TEST_CASE("routes: a route looks ahead where the paper's program takes the nearest target") {
+  // One UGV between an isolated target 2 m to its left and three 1.5 m apart from 2.5 m to its
+  // right, all of one gain.
+  auto instance = make({agent("u0", AgentRole::Ugv, 0, 0)},
+                       {target(false, -2, 0, 1.0), target(false, 2.5, 0, 1.0),
+                        target(false, 4, 0, 1.0), target(false, 5.5, 0, 1.0)});
+  instance.min_distance_ugv = 1.0;
+  CHECK(planner::solveIp(instance).target[0] == 0);
+  // Latency: 1/2.5 + 1/4 + 1/5.5 into the row beats 1/2 + 1/6.5 + 1/8 by the isolated one.
+  const planner::Allocation latency = planner::solveRoutes(instance);
+  CHECK(latency.status == "optimal");
+  CHECK(latency.route[0] == std::vector<int>{1, 2, 3});
+  // Rate: a route's gain per metre, so the isolated target alone (1 / 2 m) beats the row
+  // (3 / 5.5 m) and the four in a tour (4 / 9.5 m by the isolated one first, 4 / 13 m back).
+  planner::RoutesParams rate;
+  rate.value = planner::RouteValue::Rate;
+  rate.length = 4;
+  CHECK(planner::solveRoutes(instance, rate).route[0] == std::vector<int>{0});
+  CHECK(planner::routeValue(instance, 0, {0, 1, 2, 3}, planner::RouteValue::Rate) ==
+        Approx(4.0 / 9.5));
+  CHECK(planner::routeValue(instance, 0, {1, 2, 3, 0}, planner::RouteValue::Rate) ==
+        Approx(4.0 / 13.0));
+}
+
+TEST_CASE("routes: two agents do not share a route's targets, and balance caps a route's claim") {
+  // Two UGVs 1 m apart, a row of targets to the right: one takes the row's start and its
+  // continuation, the other cannot take the continuation as its own first target's neighbour.
+  auto instance = make({agent("u0", AgentRole::Ugv, 0, 0), agent("u1", AgentRole::Ugv, 0, 1)},
+                       {target(false, 2, 0, 1.0), target(false, 4, 0, 1.0),
+                        target(false, 6, 0, 1.0), target(false, 8, 0, 1.0)});
+  instance.min_distance_ugv = 1.0;
+  const planner::Allocation routes = planner::solveRoutes(instance);
+  checkRoutes(instance, routes);
+  std::size_t covered = 0;
+  for (const auto& route : routes.route) covered += route.size();
+  CHECK(covered == 4);
+  // balance 0: a route claims no more than its first target.
+  planner::RoutesParams capped;
+  capped.balance = 0.0;
+  for (const auto& route : planner::agentRoutes(instance, 0, capped)) CHECK(route.size() == 1);
+  capped.balance = 1.0;  // fair share: 4 m² over two UGVs, so two targets per route
+  for (const auto& route : planner::agentRoutes(instance, 0, capped)) CHECK(route.size() <= 2);
+}
+
+TEST_CASE(
+    "routes: the leg between targets is at least the straight line and the agents' "
+    "difference of path lengths") {
+  auto instance =
+      make({agent("u0", AgentRole::Ugv, 0, 0), agent("u1", AgentRole::Ugv, 0, 5)},
+           {target(false, 1, 0, 1.0), target(false, 2, 0, 1.0), target(false, 3, 0, 1.0)});
+  CHECK(planner::legLength(instance, 0, 1) == Approx(1.0));
+  instance.distance[1][1] = 12.0;  // a wall between: u1 goes round to target 1
+  CHECK(planner::legLength(instance, 0, 1) == Approx(12.0 - std::hypot(1.0, 5.0)));
+  instance.distance[0][2] = kInf;
+  instance.distance[1][2] = kInf;
+  CHECK(planner::legLength(instance, 0, 2) == kInf);
+}
+
+TEST_CASE("routes: an exhausted node budget falls back to the routing heuristic") {
+  ugvmav::world::Rng rng(5);
+  int fallbacks = 0;
+  for (int k = 0; k < 300 && fallbacks == 0; ++k) {
+    const planner::AllocationInstance instance = randomInstance(rng);
+    planner::IpParams budget;
+    budget.node_limit = 1;
+    const planner::Allocation routes = planner::solveRoutes(instance, {}, budget);
+    if (routes.status != "fallback") continue;
+    ++fallbacks;
+    const planner::Allocation heuristic = planner::routesGreedy(instance);
+    CHECK(routes.target == heuristic.target);
+    CHECK(routes.route == heuristic.route);
+    CHECK(planner::violations(instance, routes).empty());
+  }
+  CHECK(fallbacks == 1);
+}

@@ -76,6 +76,7 @@ Exploration::Exploration(world::Scene scene, const sensors::SensorConfig& sensor
   for (std::size_t i = 0; i < agents; ++i) partners.push_back(fleet_->agents()[i]->state().partner);
   tasks_.resize(agents);
   rejoin_tried_.assign(agents, -std::numeric_limits<double>::infinity());
+  idle_steps_.assign(agents, 0);
   fetcher_.assign(agents, -1);
   fetch_ended_.assign(agents, -std::numeric_limits<double>::infinity());
   lost_.assign(agents, 0);
@@ -679,6 +680,10 @@ StopReason Exploration::runSteps(const std::function<bool()>& should_stop,
       }
     }
     if (step >= last_step) return stop_reason_ = StopReason::TimeLimit;
+    for (const Team& team : teams) {
+      for (const int i : freeAgents(*fleet_, tasks_, team.members))
+        ++idle_steps_[static_cast<std::size_t>(i)];
+    }
     fleet_->step();
     if (after_step) {
       settle();
@@ -723,6 +728,16 @@ ExplorationMetrics Exploration::metrics() {
   }
   metrics.mean_distance_per_agent =
       fleet_->agents().empty() ? 0.0 : metrics.distance_total / fleet_->agents().size();
+  double longest = 0.0;
+  for (const auto& [name, metres] : metrics.distance) longest = std::max(longest, metres);
+  if (longest > 0.0)
+    metrics.work_balance = metrics.distance_total / (metrics.distance.size() * longest);
+  const double step_time = 1.0 / world_->params().physics_rate;
+  for (std::size_t i = 0; i < fleet_->agents().size(); ++i) {
+    const double idle = static_cast<double>(idle_steps_[i]) * step_time;
+    metrics.idle_time.emplace_back(fleet_->agents()[i]->name(), idle);
+    metrics.mean_idle_time += idle / static_cast<double>(fleet_->agents().size());
+  }
   metrics.collisions = static_cast<int>(fleet_->collisions().size());
   metrics.role_transitions = static_cast<int>(fleet_->transitions().size());
   metrics.ip_fallbacks = recorder_->ipFallbacks();

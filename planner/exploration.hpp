@@ -69,6 +69,13 @@ struct ExplorationMetrics {
   std::vector<std::pair<std::string, double>> distance;        ///< per agent, scene order
   double distance_total = 0.0;
   double mean_distance_per_agent = 0.0;
+  /// Total distance over (agents x the longest agent's distance): 1 when every agent travelled
+  /// as far as the busiest, 1 / agents when one did all the travelling (1 when none moved).
+  double work_balance = 1.0;
+  /// Per agent (scene order), s of simulation it spent free (freeAgents: no task, and for a
+  /// passive MAV a UGV without one) while the run went on, and their mean.
+  std::vector<std::pair<std::string, double>> idle_time;
+  double mean_idle_time = 0.0;
   int collisions = 0, role_transitions = 0, ip_fallbacks = 0, violations = 0;
   std::optional<double> t90, t99;  ///< first time coverage_F reached 0.90 / 0.99
   /// Mean distance per agent (m) travelled by t90 / t99: the cost of exploring 90% / 99% of F
@@ -250,7 +257,9 @@ class Exploration {
   std::unique_ptr<TeamManager> teams_;
   std::unique_ptr<RunRecorder> recorder_;
   std::vector<Task> tasks_;  ///< per agent
-  std::vector<double> rejoin_tried_;  ///< per agent: s of its last rejoin attempt (-inf: none)
+  std::vector<double> rejoin_tried_;
+  std::vector<long> idle_steps_;  ///< per agent: physics steps it spent free (freeAgents)  ///< per
+                                  ///< agent: s of its last rejoin attempt (-inf: none)
   std::vector<char> lost_;            ///< per agent: lost (setLost)
   /// Per agent (MAVs held for a fix): the UGV driving to fix it (-1: none), and when the last such
   /// drive ended (s; -inf: none yet).

@@ -69,6 +69,14 @@ nlohmann::json distanceJson(const planner::ExplorationMetrics& metrics) {
   return distance;
 }
 
+// idle_time_s: per agent, s it spent free, and their mean.
+nlohmann::json idleJson(const planner::ExplorationMetrics& metrics) {
+  nlohmann::json idle = nlohmann::json::object();
+  for (const auto& [name, seconds] : metrics.idle_time) idle[name] = seconds;
+  idle["mean"] = metrics.mean_idle_time;
+  return idle;
+}
+
 // collision_events: each collision's time, agent and what it touched.
 nlohmann::json collisionEventsJson(const planner::Exploration& exploration,
                                    const world::Scene& scene) {
@@ -305,6 +313,8 @@ nlohmann::json runSummary(const planner::Exploration& exploration,
            {{"mean", metrics.mav_pose_error_mean}, {"max", metrics.mav_pose_error_max}}},
           {"distance_m", distanceJson(metrics)},
           {"mean_distance_per_agent_m", metrics.mean_distance_per_agent},
+          {"work_balance", metrics.work_balance},
+          {"idle_time_s", idleJson(metrics)},
           {"collisions", metrics.collisions},
           {"collisions_static", metrics.collisions - collisions_robot},
           {"collisions_robot", collisions_robot},

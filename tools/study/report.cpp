@@ -188,6 +188,8 @@ const std::vector<std::string>& reportMetrics() {
                                                    "distance_m.total",
                                                    "mean_distance_per_agent_m",
                                                    "sim_time_s",
+                                                   "work_balance",
+                                                   "idle_time_s.mean",
                                                    "coverage_F",
                                                    "coverage_A",
                                                    "map_error_F",
@@ -201,8 +203,8 @@ const std::vector<std::string>& reportMetrics() {
 }
 
 bool higherIsBetter(const std::string& metric) {
-  return metric.rfind("coverage", 0) == 0 || metric == "elevated_precision" ||
-         metric == "elevated_recall";
+  return metric.rfind("coverage", 0) == 0 || metric == "work_balance" ||
+         metric == "elevated_precision" || metric == "elevated_recall";
 }
 
 std::string reportNumber(double value) {
