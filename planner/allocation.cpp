@@ -463,6 +463,11 @@ const world::KeyTable<RoutesParams>& routesKeys() {
           "branches", Range::closed(1, 10),
           "routes per first target: the best second targets each branches to",
           [](auto& s) -> auto& { return s.branches; }),
+      K::count(
+          "node_limit", Range::closed(1, 1e8),
+          "branch-and-bound nodes the routes' program may use before the routing "
+          "heuristic decides",
+          [](auto& s) -> auto& { return s.node_limit; }),
       K::number(
           "balance", Range::closed(0, 1e6), "",
           "a route's claim (the sum of its targets' gains) may exceed its first target's "

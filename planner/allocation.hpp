@@ -150,6 +150,9 @@ struct RoutesParams {
   /// this times the fair share: the sum of V over the instance's targets of its kind (UGV or
   /// MAV) over the agents of that kind (work balance, as RACER's capacity).
   double balance = 1.0;
+  /// Branch-and-bound nodes the routes' program may use before the routing heuristic decides
+  /// (deterministic; small, so that an iteration's allocation stays within ~0.1 s).
+  int node_limit = 50;
   void validate() const;
 };
 
@@ -178,7 +181,8 @@ double routeValue(const AllocationInstance& instance, int agent, const std::vect
 /// The routes allocator: the paper's program with its assignment variables over routes instead
 /// of single targets (agentRoutes): one route per agent, each target on at most one chosen route,
 /// the heterogeneous constraints and minimum distances over the routes' first targets, solved
-/// with GLPK under `ip`'s budgets; when the budget runs out, routesGreedy (status "fallback").
+/// with GLPK (Gomory cuts on) within params.node_limit nodes and ip.time_limit; when the budget
+/// runs out, routesGreedy (status "fallback").
 /// docs/formulation.md writes it out.
 Allocation solveRoutes(const AllocationInstance& instance, const RoutesParams& params = {},
                        const IpParams& ip = {}, const std::string& lp_file = "");

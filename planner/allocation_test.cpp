@@ -443,19 +443,43 @@ TEST_CASE(
 }
 
 TEST_CASE("routes: an exhausted node budget falls back to the routing heuristic") {
+  // Instances the size of a 4-pair aerial phase: 4 UGVs with passive MAVs, 30 UGV and 30 MAV
+  // targets over 20 m x 10 m, paths up to 1.5 times the straight line, dense visibility.
   ugvmav::world::Rng rng(5);
   int fallbacks = 0;
-  for (int k = 0; k < 300 && fallbacks == 0; ++k) {
-    const planner::AllocationInstance instance = randomInstance(rng);
-    planner::IpParams budget;
+  for (int k = 0; k < 20 && fallbacks == 0; ++k) {
+    std::vector<planner::AllocationAgent> agents;
+    for (int u = 0; u < 4; ++u)
+      agents.push_back(
+          agent("u" + std::to_string(u), AgentRole::Ugv, 20 * rng.uniform(), 10 * rng.uniform()));
+    for (int m = 0; m < 4; ++m)
+      agents.push_back(agent("m" + std::to_string(m), AgentRole::PassiveMav,
+                             agents[static_cast<std::size_t>(m)].position.x(),
+                             agents[static_cast<std::size_t>(m)].position.y(), m));
+    std::vector<planner::AllocationTarget> targets;
+    for (int j = 0; j < 60; ++j)
+      targets.push_back(
+          target(j >= 30, 20 * rng.uniform(), 10 * rng.uniform(), 0.5 + 5 * rng.uniform()));
+    planner::AllocationInstance instance = make(agents, targets);
+    for (auto& row : instance.distance)
+      for (double& d : row) d *= 1.0 + 0.5 * rng.uniform();
+    for (int g = 0; g < 30; ++g)
+      for (int q = 30; q < 60; ++q)
+        if (rng.bernoulli(0.2)) instance.ff.emplace_back(g, q);
+    instance.min_distance_ugv = instance.min_distance_mav = 1.0;
+    planner::RoutesParams budget;
     budget.node_limit = 1;
-    const planner::Allocation routes = planner::solveRoutes(instance, {}, budget);
+    const planner::Allocation routes = planner::solveRoutes(instance, budget);
     if (routes.status != "fallback") continue;
     ++fallbacks;
-    const planner::Allocation heuristic = planner::routesGreedy(instance);
+    const planner::Allocation heuristic = planner::routesGreedy(instance, budget);
     CHECK(routes.target == heuristic.target);
     CHECK(routes.route == heuristic.route);
     CHECK(planner::violations(instance, routes).empty());
+    // With the default budget the program is solved, at least as well as the heuristic.
+    const planner::Allocation solved = planner::solveRoutes(instance);
+    CHECK(solved.status == "optimal");
+    CHECK(routesObjective(instance, solved) >= routesObjective(instance, heuristic) - 1e-9);
   }
   CHECK(fallbacks == 1);
 }
