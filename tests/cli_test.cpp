@@ -387,6 +387,23 @@ TEST_CASE("allocate solves an instance file with each allocator and writes the L
   CHECK(nlohmann::json::parse(greedy.out)["objective"].get<double>() <=
         solved["objective"].get<double>() + 1e-9);
   CHECK(nlohmann::json::parse(greedy.out)["status"] == "greedy");
+  // Routes: every agent sent somewhere has a route that starts at its target.
+  const Result routes = ugvmav("allocate tests/instances/small.json --allocator routes");
+  REQUIRE(routes.exit_code == 0);
+  const nlohmann::json routed = nlohmann::json::parse(routes.out);
+  CHECK(routed["status"] == "optimal");
+  int sent = 0;
+  for (const auto& entry : routed["assignment"]) {
+    if (entry["action"] == "stay" || entry["target"].is_null()) continue;
+    ++sent;
+    REQUIRE(entry.contains("route"));
+    CHECK(entry["route"][0] == entry["target"]);
+  }
+  CHECK(sent > 0);
+  CHECK_FALSE(nlohmann::json::parse(greedy.out)["assignment"][0].contains("route"));
+  const Result unknown = ugvmav("allocate tests/instances/small.json --allocator tours");
+  CHECK(unknown.exit_code == 2);
+  CHECK_THAT(unknown.err, Catch::Contains("ip, greedy, routes or brute"));
   // A small join gain: mav1 maps the target ugv1 will see it at instead of joining ugv1.
   nlohmann::json instance = nlohmann::json::parse(readFile("tests/instances/small.json"));
   instance["join_gain"] = 0.001;

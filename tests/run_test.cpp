@@ -179,6 +179,24 @@ TEST_CASE("office_1 with the greedy allocator completes by the ground and maps m
   CHECK(summary["coverage_A"].get<double>() >= 0.8);
 }
 
+TEST_CASE("office_1 with the routes allocator completes, every allocation feasible") {
+  TemporaryDirectory out;
+  REQUIRE(run("assets/scenes/office_1.yaml --quiet --allocator routes --set "
+              "planner.check_allocations=true --out '" +
+              out.path.string() + "'") == 0);
+  const nlohmann::json summary = summaryOf(out.path);
+  CHECK(summary["completed"] == true);
+  CHECK(summary["allocator"] == "routes");
+  CHECK(summary["constraint_violations"] == 0);
+  CHECK(summary["coverage_F"].get<double>() >= 0.99);
+  CHECK(summary["coverage_A"].get<double>() >= 0.9);
+  const double balance = summary["work_balance"].get<double>();
+  CHECK(balance > 1.0 / 6.0);
+  CHECK(balance <= 1.0);
+  CHECK(summary["idle_time_s"]["mean"].get<double>() >= 0.0);
+  CHECK(summary["idle_time_s"]["mean"].get<double>() < summary["sim_time_s"].get<double>());
+}
+
 TEST_CASE("SIGTERM mid-run ends it with valid outputs marked incomplete") {
   TemporaryDirectory out;
   const pid_t child = fork();

@@ -301,6 +301,8 @@ nlohmann::json allocationJson(const planner::AllocationInstance& instance,
     entry["target"] = target >= 0 ? json(target) : json(nullptr);
     entry["helper"] =
         helper >= 0 ? json(instance.agents[static_cast<std::size_t>(helper)].name) : json(nullptr);
+    // The routes allocator: the whole route (its first target is `target`).
+    if (!allocation.route.empty() && target >= 0) entry["route"] = allocation.route[a];
     assignment.push_back(entry);
   }
   return {{"objective", planner::objective(instance, allocation)},
