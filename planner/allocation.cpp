@@ -243,7 +243,7 @@ Allocation greedyOverMoves(const AllocationInstance& instance, const Structure& 
 // `routes`, each route of an agent (its value, first target and index) instead of each target.
 std::vector<Move> allMoves(const AllocationInstance& instance, const Structure& structure,
                            const std::vector<std::vector<std::vector<int>>>* routes,
-                           RouteValue value = RouteValue::Latency) {
+                           const RoutesParams& params = {}) {
   const int agents = static_cast<int>(instance.agents.size());
   const int targets = static_cast<int>(instance.targets.size());
   std::vector<Move> moves;
@@ -254,7 +254,7 @@ std::vector<Move> allMoves(const AllocationInstance& instance, const Structure& 
     if (routes) {
       const auto& list = (*routes)[static_cast<std::size_t>(a)];
       for (std::size_t k = 0; k < list.size(); ++k)
-        ways.emplace_back(routeValue(instance, a, list[k], value), list[k].front(),
+        ways.emplace_back(committedRouteValue(instance, a, list[k], params), list[k].front(),
                           static_cast<int>(k));
     } else {
       for (int j = 0; j < targets; ++j) {
@@ -469,6 +469,12 @@ const world::KeyTable<RoutesParams>& routesKeys() {
           "heuristic decides",
           [](auto& s) -> auto& { return s.node_limit; }),
       K::number(
+          "commitment", Range::closed(0, 1e6), "",
+          "a route that continues its agent's previous route (its first target within the "
+          "minimum distance of that route's next target) has its value multiplied by 1 + "
+          "this (0: off)",
+          [](auto& s) -> auto& { return s.commitment; }),
+      K::number(
           "balance", Range::closed(0, 1e6), "",
           "a route's claim (the sum of its targets' gains) may exceed its first target's "
           "gain only up to this times the fair share (its kind's total gain over its "
@@ -511,6 +517,17 @@ double routeValue(const AllocationInstance& instance, int agent, const std::vect
     value += gain / std::max(along, instance.distance_floor);
   }
   return kind == RouteValue::Latency ? value : claim / std::max(along, instance.distance_floor);
+}
+
+double committedRouteValue(const AllocationInstance& instance, int agent,
+                           const std::vector<int>& route, const RoutesParams& params) {
+  const double value = routeValue(instance, agent, route, params.value);
+  const AllocationAgent& self = instance.agents[static_cast<std::size_t>(agent)];
+  if (params.commitment <= 0.0 || !self.continuation || route.empty()) return value;
+  const AllocationTarget& first = instance.targets[static_cast<std::size_t>(route.front())];
+  const double near = first.mav ? instance.min_distance_mav : instance.min_distance_ugv;
+  return (first.position - *self.continuation).norm() <= near ? value * (1.0 + params.commitment)
+                                                              : value;
 }
 
 std::vector<std::vector<int>> agentRoutes(const AllocationInstance& instance, int agent,
@@ -605,8 +622,8 @@ Allocation routesGreedy(const AllocationInstance& instance, const RoutesParams& 
   std::vector<std::vector<std::vector<int>>> routes;
   for (int a = 0; a < static_cast<int>(instance.agents.size()); ++a)
     routes.push_back(agentRoutes(instance, a, params));
-  Allocation allocation = greedyOverMoves(
-      instance, structure, allMoves(instance, structure, &routes, params.value), &routes);
+  Allocation allocation =
+      greedyOverMoves(instance, structure, allMoves(instance, structure, &routes, params), &routes);
   allocation.status = "routes";
   allocation.solve_ms = world::millisecondsSince(start);
   return allocation;

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <limits>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -28,6 +29,9 @@ struct AllocationAgent {
   Eigen::Vector2d position = Eigen::Vector2d::Zero();  ///< world, m
   /// A MAV's current partner (index into the agents, a UGV), or -1; a passive MAV follows it.
   int partner = -1;
+  /// The routes allocator's commitment: the next target of the route this agent was given at
+  /// its last iteration (world, m), when it had one.
+  std::optional<Eigen::Vector2d> continuation;
 };
 
 /// One candidate target: a UGV target (set G) or a MAV target (set Q).
@@ -153,6 +157,10 @@ struct RoutesParams {
   /// Branch-and-bound nodes the routes' program may use before the routing heuristic decides
   /// (deterministic; small, so that an iteration's allocation stays within ~0.1 s).
   int node_limit = 50;
+  /// Commitment: a route whose first target lies within the minimum distance of its agent's
+  /// continuation (the next target of the route it was given before) has its value multiplied
+  /// by 1 + commitment, so another route replaces it only when clearly better (0: off).
+  double commitment = 0.0;
   void validate() const;
 };
 
@@ -177,6 +185,11 @@ std::vector<std::vector<int>> agentRoutes(const AllocationInstance& instance, in
 /// one-target route the paper's V / D.
 double routeValue(const AllocationInstance& instance, int agent, const std::vector<int>& route,
                   RouteValue kind = RouteValue::Latency);
+
+/// The value the routes allocator gives the route: routeValue by params.value, times
+/// 1 + params.commitment when the route continues the agent's previous one.
+double committedRouteValue(const AllocationInstance& instance, int agent,
+                           const std::vector<int>& route, const RoutesParams& params);
 
 /// The routes allocator: the paper's program with its assignment variables over routes instead
 /// of single targets (agentRoutes): one route per agent, each target on at most one chosen route,

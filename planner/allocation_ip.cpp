@@ -107,7 +107,7 @@ void budgetCallback(glp_tree* tree, void* info) {
 // paper's program).
 bool buildModel(const AllocationInstance& instance, Model& model,
                 const std::vector<std::vector<std::vector<int>>>* routes = nullptr,
-                RouteValue value = RouteValue::Latency) {
+                const RoutesParams& params = {}) {
   const int agents = static_cast<int>(instance.agents.size());
   const int targets = static_cast<int>(instance.targets.size());
   const bool full = !instance.relaxed;
@@ -139,8 +139,9 @@ bool buildModel(const AllocationInstance& instance, Model& model,
       for (std::size_t k = 0; k < list.size(); ++k) {
         const std::vector<int>& route = list[k];
         const int j = route.front();
-        const int col = model.addColumn(family, a, j, routeValue(instance, a, route, value),
-                                        fmt::format("{}_a{}_t{}_r{}", letter, a, j, k), route);
+        const int col =
+            model.addColumn(family, a, j, committedRouteValue(instance, a, route, params),
+                            fmt::format("{}_a{}_t{}_r{}", letter, a, j, k), route);
         assign[static_cast<std::size_t>(a)][static_cast<std::size_t>(j)].push_back(col);
         for (const int l : route) cover[static_cast<std::size_t>(l)].push_back(col);
       }
@@ -335,14 +336,15 @@ namespace {
 // `fallback` allocation with its status replaced.
 Allocation solveModel(const AllocationInstance& instance, const IpParams& params,
                       const std::string& lp_file,
-                      const std::vector<std::vector<std::vector<int>>>* routes, RouteValue value,
+                      const std::vector<std::vector<std::vector<int>>>* routes,
+                      const RoutesParams& routes_params,
                       const std::function<Allocation()>& fallback_allocation) {
   const auto start = std::chrono::steady_clock::now();
   glp_term_out(GLP_OFF);
   Model model;
   Allocation allocation = emptyAllocation(instance);
   if (routes) allocation.route.assign(instance.agents.size(), {});
-  if (!buildModel(instance, model, routes, value)) {
+  if (!buildModel(instance, model, routes, routes_params)) {
     allocation.solve_ms = world::millisecondsSince(start);
     return allocation;  // status "empty"
   }
@@ -405,7 +407,7 @@ Allocation solveIp(const AllocationInstance& instance, const IpParams& params,
                    const std::string& lp_file) {
   instance.validate();
   params.validate();
-  return solveModel(instance, params, lp_file, nullptr, RouteValue::Latency,
+  return solveModel(instance, params, lp_file, nullptr, RoutesParams{},
                     [&] { return solveGreedy(instance); });
 }
 
@@ -420,7 +422,7 @@ Allocation solveRoutes(const AllocationInstance& instance, const RoutesParams& p
     routes.push_back(agentRoutes(instance, a, params));
   IpParams budget = ip;
   budget.node_limit = params.node_limit;
-  return solveModel(instance, budget, lp_file, &routes, params.value,
+  return solveModel(instance, budget, lp_file, &routes, params,
                     [&] { return routesGreedy(instance, params); });
 }
 

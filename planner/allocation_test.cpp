@@ -31,7 +31,7 @@ planner::AllocationInstance make(const std::vector<planner::AllocationAgent>& ag
 
 planner::AllocationAgent agent(const std::string& name, AgentRole role, double x, double y,
                                int partner = -1) {
-  return planner::AllocationAgent{name, role, Eigen::Vector2d(x, y), partner};
+  return planner::AllocationAgent{name, role, Eigen::Vector2d(x, y), partner, std::nullopt};
 }
 
 planner::AllocationTarget target(bool mav, double x, double y, double gain) {
@@ -406,6 +406,27 @@ TEST_CASE("routes: a route looks ahead where the paper's program takes the neare
         Approx(4.0 / 9.5));
   CHECK(planner::routeValue(instance, 0, {1, 2, 3, 0}, planner::RouteValue::Rate) ==
         Approx(4.0 / 13.0));
+}
+
+TEST_CASE(
+    "routes: commitment keeps an agent on its previous route unless another is clearly "
+    "better") {
+  auto instance = make({agent("u0", AgentRole::Ugv, 0, 0)},
+                       {target(false, -2, 0, 1.0), target(false, 2.5, 0, 1.0),
+                        target(false, 4, 0, 1.0), target(false, 5.5, 0, 1.0)});
+  instance.min_distance_ugv = 1.0;
+  // Its previous route went on to the isolated target (0.3 m from it): the row is worth 0.832,
+  // the route by the isolated target 0.779.
+  instance.agents[0].continuation = Eigen::Vector2d(-2.3, 0.0);
+  planner::RoutesParams params;
+  CHECK(planner::solveRoutes(instance, params).target[0] == 1);  // off by default
+  params.commitment = 0.05;  // 0.818: the row is still better by more than 5 %
+  CHECK(planner::solveRoutes(instance, params).target[0] == 1);
+  params.commitment = 0.25;
+  CHECK(planner::solveRoutes(instance, params).target[0] == 0);
+  CHECK(planner::committedRouteValue(instance, 0, {0, 1, 2}, params) ==
+        Approx(1.25 * planner::routeValue(instance, 0, {0, 1, 2})));
+  CHECK(planner::routesGreedy(instance, params).target[0] == 0);
 }
 
 TEST_CASE("routes: two agents do not share a route's targets, and balance caps a route's claim") {

@@ -77,6 +77,7 @@ Exploration::Exploration(world::Scene scene, const sensors::SensorConfig& sensor
   tasks_.resize(agents);
   rejoin_tried_.assign(agents, -std::numeric_limits<double>::infinity());
   idle_steps_.assign(agents, 0);
+  continuation_.assign(agents, std::nullopt);
   fetcher_.assign(agents, -1);
   fetch_ended_.assign(agents, -std::numeric_limits<double>::infinity());
   lost_.assign(agents, 0);
@@ -541,7 +542,9 @@ void Exploration::plan(Team& team) {
   // The free agents form the instance (all of them when replanning after all arrived).
   const std::vector<int> fleet_of =
       team.done ? std::vector<int>{} : freeAgents(*fleet_, tasks_, planningMembers(team.members));
-  const std::vector<AllocationAgent> agents = allocationAgents(*fleet_, fleet_of, positions.of);
+  std::vector<AllocationAgent> agents = allocationAgents(*fleet_, fleet_of, positions.of);
+  for (std::size_t a = 0; a < agents.size(); ++a)
+    agents[a].continuation = continuation_[static_cast<std::size_t>(fleet_of[a])];
   TeamAllocation allocated = allocate(map, offered, agents, config_, sensors_.defaults.marker,
                                       world::kMavDimensions.height, record, fleet_->threadPool());
   if (config_.exploration.replan == ReplanPolicy::AllArrived &&
@@ -550,6 +553,14 @@ void Exploration::plan(Team& team) {
         holdBackLongTrips(allocated.instance, allocated.allocation, config_.exploration.long_trip,
                           config_.exploration.long_trip_ratio);
   team.last_held_back = record.held_back > 0;
+  // The commitment: where each agent's route goes next (none once it got something else).
+  for (std::size_t a = 0; a < fleet_of.size(); ++a) {
+    auto& next = continuation_[static_cast<std::size_t>(fleet_of[a])];
+    next.reset();
+    const Allocation& chosen = allocated.allocation;
+    if (a < chosen.route.size() && chosen.target[a] >= 0 && chosen.route[a].size() > 1)
+      next = allocated.instance.targets[static_cast<std::size_t>(chosen.route[a][1])].position;
+  }
   recorder_->countAllocation(allocated.allocation.status, record.violations);
 
   // Send the goals: first the agents sent to targets (MAVs leave their UGVs), then the joins.

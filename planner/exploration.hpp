@@ -258,8 +258,12 @@ class Exploration {
   std::unique_ptr<RunRecorder> recorder_;
   std::vector<Task> tasks_;  ///< per agent
   std::vector<double> rejoin_tried_;
-  std::vector<long> idle_steps_;  ///< per agent: physics steps it spent free (freeAgents)  ///< per
-                                  ///< agent: s of its last rejoin attempt (-inf: none)
+  std::vector<long> idle_steps_;  ///< per agent: physics steps it spent free (freeAgents)
+  /// Per agent: the next target of the route the routes allocator gave it last (the
+  /// commitment, planner.routes.commitment), world m.
+  std::vector<std::optional<Eigen::Vector2d>>
+      continuation_;                  ///< per
+                                      ///< agent: s of its last rejoin attempt (-inf: none)
   std::vector<char> lost_;            ///< per agent: lost (setLost)
   /// Per agent (MAVs held for a fix): the UGV driving to fix it (-1: none), and when the last such
   /// drive ended (s; -inf: none yet).

@@ -150,10 +150,10 @@ TEST_CASE("a long trip waits while the others' are short, not when it is the onl
   // ugv0 stays where it watches m1's target 0 (1 m away); ugv2 drives 1 m to target 2, from
   // where m3's target 1, 35 m from m3, is seen.
   planner::AllocationInstance instance;
-  instance.agents = {{"ugv0", planner::AgentRole::Ugv, {0, 0}, -1},
-                     {"m1", planner::AgentRole::ActiveMav, {1, 0}, -1},
-                     {"ugv2", planner::AgentRole::Ugv, {30, 0}, -1},
-                     {"m3", planner::AgentRole::ActiveMav, {0, 1}, -1}};
+  instance.agents = {{"ugv0", planner::AgentRole::Ugv, {0, 0}, -1, std::nullopt},
+                     {"m1", planner::AgentRole::ActiveMav, {1, 0}, -1, std::nullopt},
+                     {"ugv2", planner::AgentRole::Ugv, {30, 0}, -1, std::nullopt},
+                     {"m3", planner::AgentRole::ActiveMav, {0, 1}, -1, std::nullopt}};
   instance.targets = {{true, {2, 0}, 0.4},
                       {true, {35, 0}, 0.2},
                       {false, {31, 0}, 0.01},

@@ -165,9 +165,9 @@ TEST_CASE("visibility follows the tracker's model and the line of sight through 
 TEST_CASE("an instance built from the maps has path lengths and visibility pairs") {
   Mapped mapped;
   std::vector<planner::AllocationAgent> agents = {
-      {"u", planner::AgentRole::Ugv, {1.0, 3.0}, -1},
-      {"m", planner::AgentRole::ActiveMav, {1.0, 3.6}, 0},
-      {"u2", planner::AgentRole::Ugv, {6.5, 2.0}, -1}};
+      {"u", planner::AgentRole::Ugv, {1.0, 3.0}, -1, std::nullopt},
+      {"m", planner::AgentRole::ActiveMav, {1.0, 3.6}, 0, std::nullopt},
+      {"u2", planner::AgentRole::Ugv, {6.5, 2.0}, -1, std::nullopt}};
   // Candidates: UGV targets north of the desk and in the far corner, MAV targets over the desk
   // and inside the wall (unreachable for a MAV).
   planner::FrontierSet frontiers;

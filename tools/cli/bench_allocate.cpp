@@ -37,14 +37,16 @@ planner::AllocationInstance randomInstance(world::Rng& rng, int ugvs, int mavs, 
   planner::AllocationInstance instance;
   auto point = [&] { return Eigen::Vector2d(20.0 * rng.uniform(), 20.0 * rng.uniform()); };
   for (int u = 0; u < ugvs; ++u)
-    instance.agents.push_back({fmt::format("ugv{}", u + 1), planner::AgentRole::Ugv, point(), -1});
+    instance.agents.push_back(
+        {fmt::format("ugv{}", u + 1), planner::AgentRole::Ugv, point(), -1, std::nullopt});
   for (int m = 0; m < mavs; ++m) {
     const int partner = m % ugvs;
     const bool passive = m % 2 == 1 && m < 2 * ugvs;
     instance.agents.push_back(
         {fmt::format("mav{}", m + 1),
          passive ? planner::AgentRole::PassiveMav : planner::AgentRole::ActiveMav,
-         passive ? instance.agents[static_cast<std::size_t>(partner)].position : point(), partner});
+         passive ? instance.agents[static_cast<std::size_t>(partner)].position : point(), partner,
+         std::nullopt});
   }
   // A passive MAV follows its own UGV: at most one per UGV.
   std::vector<int> followers(static_cast<std::size_t>(ugvs), 0);
@@ -144,7 +146,7 @@ planner::AllocationInstance recordedInstance(const LoadedScene& loaded, double* 
     if (robot.type != world::RobotType::Ugv) continue;
     const Eigen::Vector2d at =
         poses[mapped - 1 - static_cast<std::size_t>(ugv_index) % mapped].head<2>();
-    agents.push_back({robot.name, planner::AgentRole::Ugv, at, -1});
+    agents.push_back({robot.name, planner::AgentRole::Ugv, at, -1, std::nullopt});
     ugvs.push_back(at);
     ++ugv_index;
   }
@@ -163,7 +165,7 @@ planner::AllocationInstance recordedInstance(const LoadedScene& loaded, double* 
                       .head<2>();
     agents.push_back({robot.name,
                       passive ? planner::AgentRole::PassiveMav : planner::AgentRole::ActiveMav, at,
-                      partner});
+                      partner, std::nullopt});
     mavs.push_back(at);
     ++mav_index;
   }

@@ -112,7 +112,7 @@ std::vector<planner::AllocationAgent> agentsFrom(const json& document, const Rea
   const json& agents = reader.array(reader.member(document, "", "agents"), "agents");
   for (std::size_t a = 0; a < agents.size(); ++a) {
     const std::string path = fmt::format("agents[{}]", a);
-    reader.onlyKeys(agents[a], path, {"name", "role", "position", "partner"});
+    reader.onlyKeys(agents[a], path, {"name", "role", "position", "partner", "continuation"});
     planner::AllocationAgent agent;
     const json& name = reader.member(agents[a], path, "name");
     if (!name.is_string() || name.get<std::string>().empty())
@@ -135,6 +135,13 @@ std::vector<planner::AllocationAgent> agentsFrom(const json& document, const Rea
     const json& partner = reader.member(agents[a], path, "partner", false);
     if (!partner.is_null())
       agent.partner = reader.index(partner, path + ".partner", static_cast<int>(agents.size()));
+    const json& continuation = reader.member(agents[a], path, "continuation", false);
+    if (!continuation.is_null()) {
+      const json& point = reader.array(continuation, path + ".continuation", 2);
+      agent.continuation =
+          Eigen::Vector2d(reader.number(point[0], path + ".continuation[0]", -1e6, 1e6),
+                          reader.number(point[1], path + ".continuation[1]", -1e6, 1e6));
+    }
     result.push_back(agent);
   }
   return result;
@@ -254,6 +261,8 @@ nlohmann::json instanceJson(const planner::AllocationInstance& instance) {
                   {"role", planner::toString(agent.role)},
                   {"position", {agent.position.x(), agent.position.y()}}};
     entry["partner"] = agent.partner >= 0 ? json(agent.partner) : json(nullptr);
+    if (agent.continuation)
+      entry["continuation"] = {agent.continuation->x(), agent.continuation->y()};
     agents.push_back(entry);
   }
   for (const auto& target : instance.targets) {
