@@ -428,7 +428,7 @@ TEST_CASE("allocate rejects bad instance files and options with one message") {
       {"allocate tests/instances/bad/join_gain.json", "join_gain.json: join_gain: must lie in"},
       {"allocate tests/instances/none.json", "none.json: cannot read"},
       {"allocate tests/instances/small.json --allocator lp", "--allocator"},
-      {"allocate tests/instances/small.json --node-limit 0", "--node-limit"},
+      {"allocate tests/instances/small.json --node-limit -1", "--node-limit"},
       {"allocate tests/instances/small.json --lp '" + (directory.path / "no/x.lp").string() + "'",
        "--lp: directory"},
   };

@@ -18,8 +18,9 @@ int runAllocate(const AllocateOptions& options) {
       options.allocator != "brute")
     throw InputError("--allocator: must be ip, greedy, routes or brute (" + options.allocator +
                      ")");
-  if (options.node_limit < 1 || options.node_limit > 100000000)
-    throw InputError(fmt::format("--node-limit: must lie in [1, 1e8] ({})", options.node_limit));
+  if (options.node_limit != 0 && (options.node_limit < 1 || options.node_limit > 100000000))
+    throw InputError(fmt::format("--node-limit: must lie in [1, 1e8] (0: the default) ({})",
+                                 options.node_limit));
   if (!options.lp_file.empty()) {
     const std::filesystem::path lp(options.lp_file);
     const std::filesystem::path directory = lp.has_parent_path() ? lp.parent_path() : ".";
@@ -33,12 +34,14 @@ int runAllocate(const AllocateOptions& options) {
   }
   const planner::AllocationInstance instance = readInstance(options.instance_file);
   planner::IpParams params;
-  params.node_limit = options.node_limit;
+  if (options.node_limit != 0) params.node_limit = options.node_limit;
   planner::Allocation allocation;
   if (options.allocator == "ip") {
     allocation = planner::solveIp(instance, params, options.lp_file);
   } else if (options.allocator == "routes") {
-    allocation = planner::solveRoutes(instance, planner::RoutesParams{}, params, options.lp_file);
+    planner::RoutesParams routes;
+    if (options.node_limit != 0) routes.node_limit = options.node_limit;
+    allocation = planner::solveRoutes(instance, routes, params, options.lp_file);
   } else {
     if (!options.lp_file.empty()) planner::solveIp(instance, params, options.lp_file);
     if (options.allocator == "greedy") {
@@ -66,10 +69,9 @@ void registerAllocate(CLI::App& app, Commands& commands) {
       ->capture_default_str();
   allocate->add_option("--lp", options->lp_file,
                        "Also write the integer program in CPLEX LP format");
-  allocate
-      ->add_option("--node-limit", options->node_limit,
-                   "Branch-and-bound nodes the IP may use before falling back to greedy")
-      ->capture_default_str();
+  allocate->add_option("--node-limit", options->node_limit,
+                       "Branch-and-bound nodes the program may use before falling back to its "
+                       "heuristic (default: 20000 for ip, 50 for routes)");
   commands.push_back({allocate, [options] { return runAllocate(*options); }});
 }
 

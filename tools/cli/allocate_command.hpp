@@ -12,7 +12,9 @@ struct AllocateOptions {
   std::string instance_file;
   std::string allocator = "ip";  ///< ip, greedy or brute
   std::string lp_file;           ///< write the IP model here (CPLEX LP format)
-  int node_limit = 20000;        ///< IP branch-and-bound nodes
+  /// Branch-and-bound nodes of the IP or the routes' program; 0: each one's default (20000 for
+  /// ip, planner.routes.node_limit's 50 for routes).
+  int node_limit = 0;
 };
 
 /// Prints {"objective", "assignment", "solve_ms", "status", "nodes"}; returns the exit code.
