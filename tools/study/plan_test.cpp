@@ -82,7 +82,7 @@ TEST_CASE("bad plans are refused with PLAN:LINE messages") {
   CHECK_THAT(messageOf("name: x\nscenes: [nowhere.yaml]\n"),
              Catch::Contains("plan.yaml:2:") && Catch::Contains("nowhere.yaml"));
   CHECK_THAT(messageOf("scenes: [office_1.yaml]\ngrid:\n  planner.allocator: [ip, best]\n"),
-             Catch::Contains("plan.yaml:3:") && Catch::Contains("ip or greedy"));
+             Catch::Contains("plan.yaml:3:") && Catch::Contains("ip, greedy or routes"));
   CHECK_THAT(messageOf("scenes: [office_1.yaml]\ngrid:\n  a: [1]\ncompare: b\n"),
              Catch::Contains("plan.yaml:4:") && Catch::Contains("not a grid key"));
   CHECK_THAT(messageOf("scenes: [office_1.yaml]\nfleet_sizes: [2]\n"),
@@ -161,7 +161,7 @@ TEST_CASE("bad sweeps and arms are refused with PLAN:LINE messages") {
   CHECK_THAT(messageOf("scenes: [office_1.yaml]\narms:\n  a: {}\n  b c: {planner.allocator: ip}\n"),
              Catch::Contains("plan.yaml:4:") && Catch::Contains("arm names"));
   CHECK_THAT(messageOf("scenes: [office_1.yaml]\narms:\n  a: {}\n  b: {planner.allocator: x}\n"),
-             Catch::Contains("plan.yaml:4:") && Catch::Contains("ip or greedy"));
+             Catch::Contains("plan.yaml:4:") && Catch::Contains("ip, greedy or routes"));
   CHECK_THAT(messageOf("scenes: [office_1.yaml]\narms:\n  a: {}\n  b: [1]\n"),
              Catch::Contains("plan.yaml:4:") && Catch::Contains("single values"));
   CHECK_THAT(messageOf("scenes: [office_1.yaml]\ngrid:\n  planner.allocator: [ip, greedy]\n"

@@ -42,7 +42,7 @@ TEST_CASE("report numbers have four significant digits") {
   CHECK(reportNumber(0.000123456) == "0.0001235");
   CHECK(reportNumber(2.0) == "2");
   CHECK(reportMetrics().front() == "distance_per_agent_at_99_m");
-  CHECK(reportMetrics().size() == 16u);
+  CHECK(reportMetrics().size() == 18u);
 }
 
 TEST_CASE("coverage and the elevated map's precision and recall are better higher") {
@@ -50,6 +50,8 @@ TEST_CASE("coverage and the elevated map's precision and recall are better highe
   CHECK(higherIsBetter("coverage_A"));
   CHECK(higherIsBetter("elevated_precision"));
   CHECK(higherIsBetter("elevated_recall"));
+  CHECK(higherIsBetter("work_balance"));
+  CHECK_FALSE(higherIsBetter("idle_time_s.mean"));
   CHECK_FALSE(higherIsBetter("collisions_static"));
   CHECK_FALSE(higherIsBetter("safety_stops"));
   CHECK_FALSE(higherIsBetter("distance_m.total"));
