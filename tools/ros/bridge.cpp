@@ -911,7 +911,11 @@ class Bridge final : public RunExtension {
     const OdomPose* nearest = poseAt(topics, stamp);
     if (nearest == nullptr) return;
     const Eigen::Isometry3d fixed = exploration_->fleet().agents()[mav]->estimate().pose();
-    const Eigen::Isometry3d level = levelPose(fixed.translation(), world::yawOf(fixed));
+    // The height is the MAV's own at the detection's stamp: the estimate's height is that of its
+    // latest odometry (placeReal), which a late detection would shift the odom frame by.
+    const Eigen::Vector3d position(fixed.translation().x(), fixed.translation().y(),
+                                   (topics.map_to_odom * nearest->isometry()).translation().z());
+    const Eigen::Isometry3d level = levelPose(position, world::yawOf(fixed));
     topics.map_to_odom = level * nearest->isometry().inverse();
     topics.place_due = !topics.odoms.empty();
   }

@@ -4,8 +4,9 @@ loopback port.
 
 The test plays a real pair of SCENE (tests/scenes/hil_room.yaml, run with --hil ugv1,mav2): ugv1
 as in ros_hil_test.py (odometry, laser scans cast against the hall's walls, goals followed) and
-its detections of mav2's marker; mav2 flying the goals it is sent (the point behind its UGV
-while passive), its odometry from where it took off (its start pose) and drifting (x off by
+its detections of mav2's marker (each MARKER_LATENCY late); mav2 flying the goals it is sent
+(the point behind its UGV while passive), its odometry from where it took off (its start pose)
+and drifting (x off by
 DRIFT per metre flown), its sonar ring cast
 against the walls, and its downward depth frames, which see a table top that only it can see (a
 "shelf" at 0.7 m that the laser passes under). The bridge must place mav2 with its odometry and
@@ -30,6 +31,7 @@ from ros_hil_test import BEAMS, RANGE_MAX, SPEED, Room, advance, marker_in_base 
 
 RUN_TIME = 40.0  # simulated s
 MAV_SPEED = 0.5  # m/s, horizontal and vertical
+MARKER_LATENCY = 0.1  # s from a marker detection's stamp to its message (< the stale limit)
 DRIFT = 0.1  # m of odometry error along x per m flown horizontally
 SHELF = (26.5, 2.05, 27.5, 2.85, 0.7)  # x0, y0, x1, y1, top (m): seen by mav2's depth only
 TRANSDUCERS, SONAR_MIN, SONAR_MAX = 8, 0.2, 5.0  # the scene's sonar (its defaults)
@@ -89,7 +91,7 @@ def main():
             for t in message.transforms:
                 if t.header.frame_id == "map" and t.child_frame_id == "mav2/odom":
                     corrections.append((t.header.stamp.to_sec(), t.transform.translation.x,
-                                        t.transform.translation.y))
+                                        t.transform.translation.y, t.transform.translation.z))
         rospy.Subscriber("/tf", TFMessage, on_tf, queue_size=1000)
         ugv_odom = rospy.Publisher("/ugv1/odom", Odometry, queue_size=100)
         ugv_scan = rospy.Publisher("/ugv1/scan", LaserScan, queue_size=100)
@@ -232,6 +234,7 @@ def main():
 
         def play():
             last = None
+            late_markers = []  # (when to publish, detection, mav2's drift at its stamp)
             next_ugv, next_scan, next_marker, next_sonar, next_depth = 1.0, 1.0, 1.0, 1.0, 1.0
             while not stop.is_set():
                 t = clock[0]
@@ -254,8 +257,13 @@ def main():
                 if t >= next_marker:
                     next_marker = t + 0.2
                     if math.hypot(mav["x"] - ugv["x"], mav["y"] - ugv["y"]) < 3.0:
-                        ugv_marker.publish(marker(t))
-                        mav["drift_at_fix"] = mav["drift"]
+                        # A tracker's latency: each detection comes MARKER_LATENCY after its
+                        # stamp (the poses at the stamp), while mav2 climbs or descends.
+                        late_markers.append((t + MARKER_LATENCY, marker(t), mav["drift"]))
+                while late_markers and late_markers[0][0] <= t:
+                    _, message, drift = late_markers.pop(0)
+                    ugv_marker.publish(message)
+                    mav["drift_at_fix"] = drift
                 if t >= next_sonar and mav["z"] > 0.5:
                     next_sonar = t + 0.1
                     for k in range(TRANSDUCERS):
@@ -319,6 +327,11 @@ def main():
               abs(corrections[-1][2] - float(start_mav[1])) < 0.1,
               "HIL MAV: drift %.2f m at the last fix, last map -> mav2/odom %r" % (
                   mav["drift_at_fix"], corrections[-1:] if corrections else None))
+        # A fix moves mav2's odom frame in x, y and yaw only: its height stays its odometry's
+        # (a late detection, taken while mav2 climbed, must not lift the frame).
+        check(corrections and max(abs(c[3]) for c in corrections) < 0.05,
+              "HIL MAV: map -> mav2/odom's height reached %.3f m" % (
+                  max(abs(c[3]) for c in corrections) if corrections else math.nan))
         # The shelf's marks: the elevated region (the summary's count; the picture's robots and
         # frontier arrows hide some of its cells) is at least 40 cells, and final.png's visible
         # marks (the region, and cloud tops above 0.4 m: the shelf is the only elevated thing in
