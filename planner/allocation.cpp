@@ -618,10 +618,18 @@ Allocation routesGreedy(const AllocationInstance& instance, const RoutesParams& 
   const auto start = std::chrono::steady_clock::now();
   instance.validate();
   params.validate();
-  const Structure structure(instance);
   std::vector<std::vector<std::vector<int>>> routes;
   for (int a = 0; a < static_cast<int>(instance.agents.size()); ++a)
     routes.push_back(agentRoutes(instance, a, params));
+  Allocation allocation = routesGreedy(instance, params, routes);
+  allocation.solve_ms = world::millisecondsSince(start);
+  return allocation;
+}
+
+Allocation routesGreedy(const AllocationInstance& instance, const RoutesParams& params,
+                        const std::vector<std::vector<std::vector<int>>>& routes) {
+  const auto start = std::chrono::steady_clock::now();
+  const Structure structure(instance);
   Allocation allocation =
       greedyOverMoves(instance, structure, allMoves(instance, structure, &routes, params), &routes);
   allocation.status = "routes";

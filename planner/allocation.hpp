@@ -204,6 +204,9 @@ Allocation solveRoutes(const AllocationInstance& instance, const RoutesParams& p
 /// agent is free, none of its targets is on a taken route and its first target keeps every
 /// constraint; then the greedy allocation's role changes for the MAVs left (status "routes").
 Allocation routesGreedy(const AllocationInstance& instance, const RoutesParams& params = {});
+/// routesGreedy over routes already built (per agent, agentRoutes(instance, agent, params)).
+Allocation routesGreedy(const AllocationInstance& instance, const RoutesParams& params,
+                        const std::vector<std::vector<std::vector<int>>>& routes);
 
 /// Enumerates every allocation of a tiny instance and returns a best one. Throws
 /// std::invalid_argument when the instance has more than `max_allocations` allocations.

@@ -423,7 +423,7 @@ Allocation solveRoutes(const AllocationInstance& instance, const RoutesParams& p
   IpParams budget = ip;
   budget.node_limit = params.node_limit;
   return solveModel(instance, budget, lp_file, &routes, params,
-                    [&] { return routesGreedy(instance, params); });
+                    [&] { return routesGreedy(instance, params, routes); });
 }
 
 double lpRelaxationBound(const AllocationInstance& instance) {
