@@ -77,6 +77,7 @@ Exploration::Exploration(world::Scene scene, const sensors::SensorConfig& sensor
   tasks_.resize(agents);
   rejoin_tried_.assign(agents, -std::numeric_limits<double>::infinity());
   idle_steps_.assign(agents, 0);
+  free_since_.assign(agents, -1.0);
   continuation_.assign(agents, std::nullopt);
   fetcher_.assign(agents, -1);
   fetch_ended_.assign(agents, -std::numeric_limits<double>::infinity());
@@ -506,13 +507,18 @@ void Exploration::setLost(int agent, bool lost) {
 bool Exploration::planningDue(const Team& team) const {
   const double now = fleet_->time();
   if (now + 1e-9 < team.next_plan_time) return false;
-  bool any_free = false, all_free = true;
+  bool any_free = false, all_free = true, waited = false;
+  const double max_wait = config_.exploration.max_wait;
   for (const int i : planningMembers(team.members)) {
     const bool free = tasks_[static_cast<std::size_t>(i)].kind == Task::Kind::None;
     any_free = any_free || free;
     all_free = all_free && free;
+    // (free_since_ is set after each step: an agent freed this step has not waited yet.)
+    const double since = free_since_[static_cast<std::size_t>(i)];
+    waited = waited || (free && max_wait > 0.0 && since >= 0.0 &&
+                        now - std::max(since, team.last_iteration_time) >= max_wait - 1e-9);
   }
-  if (config_.exploration.replan == ReplanPolicy::AllArrived) return all_free;
+  if (config_.exploration.replan == ReplanPolicy::AllArrived) return all_free || waited;
   if (!any_free) return false;
   return team.someone_freed ||
          now - team.last_iteration_time >= config_.exploration.idle_wait - 1e-9;
@@ -691,9 +697,19 @@ StopReason Exploration::runSteps(const std::function<bool()>& should_stop,
       }
     }
     if (step >= last_step) return stop_reason_ = StopReason::TimeLimit;
+    std::vector<char> free(free_since_.size(), 0);
     for (const Team& team : teams) {
-      for (const int i : freeAgents(*fleet_, tasks_, team.members))
+      for (const int i : freeAgents(*fleet_, tasks_, team.members)) {
         ++idle_steps_[static_cast<std::size_t>(i)];
+        free[static_cast<std::size_t>(i)] = 1;
+      }
+    }
+    for (std::size_t i = 0; i < free.size(); ++i) {
+      if (!free[i]) {
+        free_since_[i] = -1.0;
+      } else if (free_since_[i] < 0.0) {
+        free_since_[i] = fleet_->time();
+      }
     }
     fleet_->step();
     if (after_step) {

@@ -259,6 +259,8 @@ class Exploration {
   std::vector<Task> tasks_;  ///< per agent
   std::vector<double> rejoin_tried_;
   std::vector<long> idle_steps_;  ///< per agent: physics steps it spent free (freeAgents)
+  /// Per agent: since when it has been free (s of simulation), or -1 while it has a task.
+  std::vector<double> free_since_;
   /// Per agent: the next target of the route the routes allocator gave it last (the
   /// commitment, planner.routes.commitment), world m.
   std::vector<std::optional<Eigen::Vector2d>>

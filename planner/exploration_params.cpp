@@ -40,6 +40,12 @@ const world::KeyTable<ExplorationParams>& explorationKeys() {
           "long_trip_ratio", Range::closed(1, 1e6), "", "see long_trip",
           [](auto& s) -> auto& { return s.long_trip_ratio; }),
       K::number(
+          "max_wait", Range::closed(0, 1e6), "s",
+          "with replan all_arrived, once a free agent has waited this long (since it was "
+          "freed or since its team's last iteration) the team's free agents are planned for "
+          "while the others keep their targets (0: all wait until every agent has arrived)",
+          [](auto& s) -> auto& { return s.max_wait; }),
+      K::number(
           "rejoin_distance", Range::open(0, 1e6), "m",
           "a passive MAV farther than this from its UGV has lost it (held behind a wall or "
           "a door frame, off the UGV's trail) and flies a planned path back to it",

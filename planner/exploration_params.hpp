@@ -41,6 +41,10 @@ struct ExplorationParams {
   /// agent's trip of the iteration waits for the next one (holdBackLongTrips).
   double long_trip = 10.0;
   double long_trip_ratio = 3.0;
+  /// all_arrived: once a free agent has waited this long (since it was freed or since its
+  /// team's last iteration, whichever is later), s, the team's free agents are planned for
+  /// while the others keep their targets; 0: they wait until all have arrived (the paper's).
+  double max_wait = 0.0;
   /// A passive MAV at flight altitude further than this from its UGV, m, has lost it: it flies a
   /// planned path back to it (Exploration::rejoinLostFollowers). Beyond the 6.8 m of the UGV's
   /// trail it looks along; a MAV merely lagging is nearer.

@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
@@ -319,6 +320,44 @@ TEST_CASE("on_arrival replanning explores a small scene too") {
   CHECK(summary["replan"] == "on_arrival");
   CHECK(summary["completed"] == true);
   CHECK(summary["coverage_F"].get<double>() >= 0.99);
+}
+
+TEST_CASE("all_arrived with max_wait plans for the free agents while the others travel") {
+  // The column of iterations.csv holding each iteration's instance size (its free agents).
+  auto agentCounts = [](const std::string& csv) {
+    std::vector<int> counts;
+    std::istringstream lines(csv);
+    std::string line, header;
+    std::getline(lines, header);
+    std::size_t column = 0;
+    for (std::size_t at = 0; at < header.find(",agents,"); ++at) column += header[at] == ',';
+    ++column;
+    while (std::getline(lines, line)) {
+      std::istringstream cells(line);
+      std::string cell;
+      for (std::size_t k = 0; k <= column; ++k) std::getline(cells, cell, ',');
+      counts.push_back(std::stoi(cell));
+    }
+    return counts;
+  };
+  TemporaryDirectory waited, paper;
+  REQUIRE(run("tests/scenes/alcove.yaml --quiet --set planner.max_wait=3 --out '" +
+              waited.path.string() + "'") == 0);
+  REQUIRE(run("tests/scenes/alcove.yaml --quiet --out '" + paper.path.string() + "'") == 0);
+  const nlohmann::json summary = summaryOf(waited.path);
+  CHECK(summary["completed"] == true);
+  CHECK(summary["coverage_F"].get<double>() >= 0.99);
+  // The paper's loop plans for the whole pair (or nobody, once done); with max_wait the UGV,
+  // free while its MAV still flies, is planned for alone at least once.
+  const std::vector<int> with = agentCounts(readFile(waited.path / "iterations.csv"));
+  const std::vector<int> without = agentCounts(readFile(paper.path / "iterations.csv"));
+  CHECK(std::count(with.begin(), with.end(), 1) >= 1);
+  CHECK(std::count(without.begin(), without.end(), 1) == 0);
+  CHECK(summaryOf(waited.path)["idle_time_s"]["mean"].get<double>() <
+        summaryOf(paper.path)["idle_time_s"]["mean"].get<double>());
+  std::string err;
+  CHECK(run("tests/scenes/alcove.yaml --set planner.max_wait=-1", &err) == 2);
+  CHECK(err.find("max_wait") != std::string::npos);
 }
 
 TEST_CASE("bench run prints the real-time factors of a whole exploration as JSON") {
