@@ -42,6 +42,9 @@ constexpr double kRearCell = 0.05, kRearReach = 4.0, kRearSlack = 1.0;
 // A yielding UGV backs away from the robot it yields to while that one heads for it this close,
 // m (its safety layer stops it about 0.8 m short).
 constexpr double kMakeRoomDistance = 1.3;
+// How far ahead of a MAV that makes room its hover point is moved sideways each step, m (it
+// moves at the position controller's pace until it no longer yields; its safety layer limits it).
+constexpr double kMakeRoomStep = 0.5;
 // m: how far round a reversing UGV its team's map is searched for obstacles (it reverses at
 // 0.2 m/s; this is several seconds of reversing and more than the dynamic window looks ahead).
 constexpr double kMappedReach = 1.5;
@@ -382,6 +385,23 @@ int Fleet::mustYield(std::size_t i) const {
   return -1;
 }
 
+Eigen::Vector2d Fleet::makeRoom(std::size_t i, std::size_t j) const {
+  const Agent& agent = *agents_[i];
+  const Agent& other = *agents_[j];
+  const Eigen::Vector3d there = other.pose().translation();
+  const Eigen::Vector3d goal =
+      !other.state_.flight_path.empty() ? other.state_.flight_path.front() : trailTarget(other);
+  const Eigen::Vector2d way = (goal - there).head<2>();
+  const Eigen::Vector2d to_me = (agent.pose().translation() - there).head<2>();
+  // Only in its way: close, and ahead of it on its way to its next point.
+  if (way.norm() < 0.05 || to_me.norm() >= kMakeRoomDistance || way.dot(to_me) <= 0.0)
+    return Eigen::Vector2d::Zero();
+  const Eigen::Vector2d along = way.normalized();
+  Eigen::Vector2d side(-along.y(), along.x());  // its left
+  if (side.dot(to_me) < 0.0) side = -side;      // the side of its line this MAV is on
+  return kMakeRoomStep * side;
+}
+
 namespace {
 
 // Seconds since `since`, and `since` moved to now.
@@ -461,7 +481,9 @@ void Fleet::step() {
     // where it comes to rest.
     if (yielding || (state.held_for_fix && !agent->real_ && !agent->external_)) {
       state.flight_best_time = time();  // waiting on purpose is not a lack of progress
-      agent->mav_->setTarget(agent->pose().translation(), yawOf(agent->pose()));
+      Eigen::Vector3d hold = agent->pose().translation();
+      if (yielding) hold.head<2>() += makeRoom(i, static_cast<std::size_t>(yield_to));
+      agent->mav_->setTarget(hold, yawOf(agent->pose()));
       agent->mav_->applyControl(dt);
       continue;
     }

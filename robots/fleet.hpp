@@ -337,6 +337,10 @@ class Fleet {
   void rememberScan(Agent& agent, const sensors::LaserScan& scan, const Eigen::Isometry3d& X_WS,
                     double stamp);
   Eigen::Vector3d trailTarget(const Agent& mav) const;
+  /// Where MAV i, yielding to MAV j, moves its hover point (horizontal offset, m): sideways out of
+  /// j's line when it stands close ahead of j on j's way (head-on in a corridor, j would be
+  /// blocked by it for good), else zero.
+  Eigen::Vector2d makeRoom(std::size_t i, std::size_t j) const;
   /// The agent of higher priority agent i must yield to now, or -1.
   int mustYield(std::size_t i) const;
   /// The safety layer's robot obstacles for agent i: the other robots' hulls it shares a height

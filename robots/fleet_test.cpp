@@ -182,6 +182,35 @@ robots:
   CHECK(b.state().waited > 1.0);   // the second waited for it
 }
 
+TEST_CASE("two MAVs head-on in a corridor both get through, the second making room") {
+  const world::Scene scene = world::parseScene(R"(name: corridor
+world: {size: [10, 3]}
+robots:
+  - {name: u, type: ugv, pose: [0.6, 0.5, 0]}
+  - {name: a, type: mav, pose: [1.5, 1.5, 0], partner: u}
+  - {name: v, type: ugv, pose: [9.4, 2.5, 180]}
+  - {name: b, type: mav, pose: [8.5, 1.5, 180], partner: v}
+)",
+                                               "corridor.yaml", ".");
+  const sensors::SensorConfig config = sensors::readSensorConfig(scene);
+  world::World world(scene);
+  robots::Fleet fleet(world, config, world::defaultRayCasterBackend());
+  const Eigen::Vector3d a_goal(8.5, 1.5, 1.5), b_goal(1.5, 1.5, 1.5);
+  const int a_index = fleet.find("a"), b_index = fleet.find("b");
+  fleet.flyTo(a_index, {{1.5, 1.5, 1.5}, a_goal});
+  fleet.flyTo(b_index, {{8.5, 1.5, 1.5}, b_goal});
+  fleet.run(40.0);
+  const auto& a = *fleet.agents()[static_cast<std::size_t>(a_index)];
+  const auto& b = *fleet.agents()[static_cast<std::size_t>(b_index)];
+  // Without making room, b held in a's way and a's safety layer stopped it short of b: neither
+  // got through (a's flight ended stuck, and b's after it).
+  CHECK((a.pose().translation() - a_goal).norm() < 0.3);
+  CHECK((b.pose().translation() - b_goal).norm() < 0.3);
+  CHECK(fleet.collisions().empty());
+  CHECK(a.state().waited == 0.0);  // the first has priority
+  CHECK(b.state().waited > 0.0);   // the second gave way
+}
+
 TEST_CASE("a robot that waits past the limit reports stuck instead of deadlocking") {
   const world::Scene scene = world::parseScene(R"(name: blocked
 world: {size: [6, 3]}
