@@ -697,18 +697,16 @@ StopReason Exploration::runSteps(const std::function<bool()>& should_stop,
       }
     }
     if (step >= last_step) return stop_reason_ = StopReason::TimeLimit;
-    std::vector<char> free(free_since_.size(), 0);
     for (const Team& team : teams) {
-      for (const int i : freeAgents(*fleet_, tasks_, team.members)) {
+      const std::vector<int> free = freeAgents(*fleet_, tasks_, team.members);
+      for (const int i : team.members) {
+        double& since = free_since_[static_cast<std::size_t>(i)];
+        if (std::find(free.begin(), free.end(), i) == free.end()) {
+          since = -1.0;
+          continue;
+        }
         ++idle_steps_[static_cast<std::size_t>(i)];
-        free[static_cast<std::size_t>(i)] = 1;
-      }
-    }
-    for (std::size_t i = 0; i < free.size(); ++i) {
-      if (!free[i]) {
-        free_since_[i] = -1.0;
-      } else if (free_since_[i] < 0.0) {
-        free_since_[i] = fleet_->time();
+        if (since < 0.0) since = fleet_->time();
       }
     }
     fleet_->step();

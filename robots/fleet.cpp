@@ -359,6 +359,10 @@ Eigen::Vector3d Fleet::trailTarget(const Agent& mav) const {
   return Eigen::Vector3d(last.x(), last.y(), altitude);
 }
 
+Eigen::Vector3d Fleet::nextPoint(const Agent& mav) const {
+  return !mav.state_.flight_path.empty() ? mav.state_.flight_path.front() : trailTarget(mav);
+}
+
 int Fleet::mustYield(std::size_t i) const {
   const Agent& agent = *agents_[i];
   const Eigen::Vector3d here = agent.pose().translation();
@@ -376,9 +380,7 @@ int Fleet::mustYield(std::size_t i) const {
     } else if (agent.kind() == RobotKind::Mav && (there - here).norm() < params_.mav_separation) {
       // A MAV holds while a MAV of higher priority is close and ahead on its way (an active one
       // towards its next waypoint, a passive one towards its trail point).
-      const Eigen::Vector3d goal =
-          !agent.state_.flight_path.empty() ? agent.state_.flight_path.front() : trailTarget(agent);
-      const Eigen::Vector2d way = (goal - here).head<2>();
+      const Eigen::Vector2d way = (nextPoint(agent) - here).head<2>();
       if (way.norm() > 0.05 && way.dot((there - here).head<2>()) > 0.0) return static_cast<int>(j);
     }
   }
@@ -389,9 +391,7 @@ Eigen::Vector2d Fleet::makeRoom(std::size_t i, std::size_t j) const {
   const Agent& agent = *agents_[i];
   const Agent& other = *agents_[j];
   const Eigen::Vector3d there = other.pose().translation();
-  const Eigen::Vector3d goal =
-      !other.state_.flight_path.empty() ? other.state_.flight_path.front() : trailTarget(other);
-  const Eigen::Vector2d way = (goal - there).head<2>();
+  const Eigen::Vector2d way = (nextPoint(other) - there).head<2>();
   const Eigen::Vector2d to_me = (agent.pose().translation() - there).head<2>();
   // Only in its way: close, and ahead of it on its way to its next point.
   if (way.norm() < 0.05 || to_me.norm() >= kMakeRoomDistance || way.dot(to_me) <= 0.0)

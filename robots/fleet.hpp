@@ -337,6 +337,9 @@ class Fleet {
   void rememberScan(Agent& agent, const sensors::LaserScan& scan, const Eigen::Isometry3d& X_WS,
                     double stamp);
   Eigen::Vector3d trailTarget(const Agent& mav) const;
+  /// Where a MAV is heading now (world, m): its next waypoint, or its trail point when it has
+  /// none.
+  Eigen::Vector3d nextPoint(const Agent& mav) const;
   /// Where MAV i, yielding to MAV j, moves its hover point (horizontal offset, m): sideways out of
   /// j's line when it stands close ahead of j on j's way (head-on in a corridor, j would be
   /// blocked by it for good), else zero.

@@ -20,6 +20,7 @@ namespace {
 
 const fs::path kSource = UGVMAV_SOURCE_DIR;
 
+using test_support::csvRows;
 using test_support::readFile;
 using test_support::TemporaryDirectory;
 
@@ -323,21 +324,14 @@ TEST_CASE("on_arrival replanning explores a small scene too") {
 }
 
 TEST_CASE("all_arrived with max_wait plans for the free agents while the others travel") {
-  // The column of iterations.csv holding each iteration's instance size (its free agents).
+  // Each iteration's instance size (its free agents), from iterations.csv.
   auto agentCounts = [](const std::string& csv) {
+    const std::vector<std::vector<std::string>> rows = csvRows(csv);
+    const auto column = static_cast<std::size_t>(
+        std::find(rows[0].begin(), rows[0].end(), "agents") - rows[0].begin());
+    REQUIRE(column < rows[0].size());
     std::vector<int> counts;
-    std::istringstream lines(csv);
-    std::string line, header;
-    std::getline(lines, header);
-    std::size_t column = 0;
-    for (std::size_t at = 0; at < header.find(",agents,"); ++at) column += header[at] == ',';
-    ++column;
-    while (std::getline(lines, line)) {
-      std::istringstream cells(line);
-      std::string cell;
-      for (std::size_t k = 0; k <= column; ++k) std::getline(cells, cell, ',');
-      counts.push_back(std::stoi(cell));
-    }
+    for (std::size_t r = 1; r < rows.size(); ++r) counts.push_back(std::stoi(rows[r].at(column)));
     return counts;
   };
   TemporaryDirectory waited, paper;

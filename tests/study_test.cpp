@@ -27,6 +27,7 @@ namespace {
 
 const fs::path kSource = UGVMAV_SOURCE_DIR;
 
+using test_support::csvRows;
 using test_support::readFile;
 using test_support::TemporaryDirectory;
 
@@ -48,19 +49,6 @@ fs::path writePlan(const fs::path& directory,
                       << grid << "seeds: [3]\n"
                       << extra;
   return plan;
-}
-
-std::vector<std::vector<std::string>> csvRows(const std::string& text) {
-  std::vector<std::vector<std::string>> rows;
-  std::istringstream lines(text);
-  for (std::string line; std::getline(lines, line);) {
-    std::vector<std::string> fields;
-    std::istringstream cells(line);
-    for (std::string cell; std::getline(cells, cell, ',');) fields.push_back(cell);
-    if (!line.empty() && line.back() == ',') fields.emplace_back();
-    rows.push_back(fields);
-  }
-  return rows;
 }
 
 // The rows as column name -> value, wall-clock columns (timing.*) left out.

@@ -6,9 +6,8 @@ The test plays a real pair of SCENE (tests/scenes/hil_room.yaml, run with --hil 
 as in ros_hil_test.py (odometry, laser scans cast against the hall's walls, goals followed) and
 its detections of mav2's marker (each MARKER_LATENCY late); mav2 flying the goals it is sent
 (the point behind its UGV while passive), its odometry from where it took off (its start pose)
-and drifting (x off by
-DRIFT per metre flown), its sonar ring cast
-against the walls, and its downward depth frames, which see a table top that only it can see (a
+and drifting (x off by DRIFT per metre flown), its sonar ring cast against the walls, and its
+downward depth frames, which see a table top that only it can see (a
 "shelf" at 0.7 m that the laser passes under). The bridge must place mav2 with its odometry and
 move map -> mav2/odom with ugv1's marker fixes, so that the shelf's marks in the run's map lie
 where the shelf is, not where the drifted odometry would put them; it must map mav2's sonar
