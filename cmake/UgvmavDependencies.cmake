@@ -28,6 +28,15 @@ target_link_libraries(ugvmav_opencv_codecs INTERFACE ugvmav_opencv ${OPENCV_imgc
 add_library(ugvmav_opencv_video INTERFACE)
 target_link_libraries(ugvmav_opencv_video INTERFACE ugvmav_opencv ${OPENCV_videoio_LIBRARY})
 
+# ArUco markers (OpenCV contrib's aruco module, with calib3d for solvePnP): the markers' bits
+# (world/textures.cpp) and the vision marker tracker (sensors/vision_marker_tracker.cpp).
+foreach(module aruco calib3d)
+  find_library(OPENCV_${module}_LIBRARY opencv_${module} REQUIRED)
+endforeach()
+add_library(ugvmav_opencv_aruco INTERFACE)
+target_link_libraries(ugvmav_opencv_aruco INTERFACE ugvmav_opencv ${OPENCV_aruco_LIBRARY}
+                                                    ${OPENCV_calib3d_LIBRARY})
+
 # libpng (PNG files) and zlib (its compression settings).
 find_package(PNG REQUIRED)
 find_package(ZLIB REQUIRED)

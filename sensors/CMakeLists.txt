@@ -21,6 +21,14 @@ add_library(ugvmav_camera
 target_link_libraries(ugvmav_camera PUBLIC ugvmav_sensors ugvmav_render)
 ugvmav_target_defaults(ugvmav_camera)
 
+# The vision marker tracker (OpenCV's ArUco detector and solvePnP on rendered Kinect frames).
+add_library(ugvmav_vision
+  vision_marker_tracker.cpp
+  marker_comparison.cpp
+)
+target_link_libraries(ugvmav_vision PUBLIC ugvmav_camera PRIVATE ugvmav_opencv_aruco fmt::fmt)
+ugvmav_target_defaults(ugvmav_vision)
+
 if(BUILD_TESTING)
   ugvmav_add_unit_test(lrf_test ugvmav_sensors)
   ugvmav_add_unit_test(sonar_test ugvmav_sensors)
@@ -28,4 +36,5 @@ if(BUILD_TESTING)
   ugvmav_add_unit_test(marker_tracker_test ugvmav_sensors)
   ugvmav_add_unit_test(sensor_config_test ugvmav_sensors)
   ugvmav_add_unit_test(camera_test ugvmav_camera)
+  ugvmav_add_unit_test(vision_marker_tracker_test ugvmav_vision)
 endif()

@@ -219,7 +219,7 @@ TEST_CASE(
         // The 6 x 6 code reads right way round: the centre of cell (row, column) of markerBits()
         // lies at x = (column + 0.5) / 8 - 0.5, y = 0.5 - (row + 0.5) / 8 marker sides (row 0 at
         // +y: x right and y up seen from below).
-        const std::vector<int>& bits = world::markerBits();
+        const std::vector<int> bits = world::markerBits(mav_robot.marker_id);
         int matching = 0;
         for (int row = 1; row < 7; ++row) {
           for (int column = 1; column < 7; ++column) {

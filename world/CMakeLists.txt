@@ -48,7 +48,7 @@ add_library(ugvmav_render
 )
 target_link_libraries(ugvmav_render
   PUBLIC ugvmav_world
-  PRIVATE OpenGL::EGL OpenGL::OpenGL fmt::fmt)
+  PRIVATE OpenGL::EGL OpenGL::OpenGL fmt::fmt ugvmav_opencv_aruco)
 ugvmav_target_defaults(ugvmav_render)
 
 if(BUILD_TESTING)

@@ -26,7 +26,7 @@ Material wallMaterial(int solid_index) {
 }
 
 void appendTriangle(std::vector<Vertex>& out, const Eigen::Vector3d corners[3],
-                    const Eigen::Vector2d uv[3], Material material) {
+                    const Eigen::Vector2d uv[3], int layer) {
   Eigen::Vector3d normal = (corners[1] - corners[0]).cross(corners[2] - corners[0]);
   const double length = normal.norm();
   normal = length > 0 ? Eigen::Vector3d(normal / length) : Eigen::Vector3d::UnitZ();
@@ -38,7 +38,7 @@ void appendTriangle(std::vector<Vertex>& out, const Eigen::Vector3d corners[3],
     }
     vertex.texcoord[0] = static_cast<float>(uv[k].x());
     vertex.texcoord[1] = static_cast<float>(uv[k].y());
-    vertex.texcoord[2] = static_cast<float>(static_cast<int>(material));
+    vertex.texcoord[2] = static_cast<float>(layer);
     out.push_back(vertex);
   }
 }
@@ -109,7 +109,7 @@ std::vector<Vertex> staticVertices(const Scene& scene) {
         uv[k] = Eigen::Vector2d(u, painted ? 1.0 - p.z() / 2.5 : (top - p.z()) / tile);
       }
     }
-    appendTriangle(solid != nullptr ? out : floor, corners, uv, material);
+    appendTriangle(solid != nullptr ? out : floor, corners, uv, static_cast<int>(material));
   }
   // The floor last: most of it lies behind walls and desks, and fragments that fail the depth
   // test early cost nothing to shade.
@@ -137,10 +137,10 @@ std::vector<Vertex> robotVertices(const std::vector<RenderRobot>& robots,
       const bool bottom = local[0].z() < 1e-9 && local[1].z() < 1e-9 && local[2].z() < 1e-9;
       const bool top = local[0].z() > height - 1e-9 && local[1].z() > height - 1e-9 &&
                        local[2].z() > height - 1e-9;
-      Material material = mav ? Material::MavBody : Material::UgvBody;
+      int layer = static_cast<int>(mav ? Material::MavBody : Material::UgvBody);
       Eigen::Vector2d uv[3];
       if (bottom && mav && robot.marker_size > 0.0) {
-        material = Material::Marker;
+        layer = markerLayer(robot.marker_id);
         for (int k = 0; k < 3; ++k) {
           // Marker frame (MarkerTracker): x forward, z down (its normal, towards a viewer
           // below), y = z x x = the body's right. Seen from below, x right and y up (ArUco's
@@ -162,7 +162,7 @@ std::vector<Vertex> robotVertices(const std::vector<RenderRobot>& robots,
           uv[k] = Eigen::Vector2d(2.0 * angle / (2 * M_PI), 1.0 - local[k].z() / height);
         }
       }
-      appendTriangle(out, corners, uv, material);
+      appendTriangle(out, corners, uv, layer);
     }
     ranges.emplace_back(first, static_cast<int>(out.size()) - first);
   }

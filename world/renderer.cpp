@@ -65,6 +65,8 @@ in vec3 texcoord;
 in float eye_depth;
 uniform sampler2DArray textures;
 uniform int marker_layer;
+uniform float marker_quiet_zone;
+uniform vec3 marker_quiet;
 uniform vec3 marker_surround;
 uniform vec3 light_direction;
 layout(location = 0) out vec4 colour;
@@ -73,8 +75,12 @@ void main() {
   // Sampled outside any branch: implicit derivatives (the mip level) are defined only in uniform
   // control flow.
   vec3 sampled = texture(textures, texcoord).rgb;
+  // A marker's layer covers the square [0, 1]^2; a white quiet zone lies around it, then the hull.
+  bool marker = int(texcoord.z + 0.5) >= marker_layer;
   bool off_marker = any(lessThan(texcoord.xy, vec2(0.0))) || any(greaterThan(texcoord.xy, vec2(1.0)));
-  vec3 albedo = int(texcoord.z + 0.5) == marker_layer && off_marker ? marker_surround : sampled;
+  bool off_quiet = any(lessThan(texcoord.xy, vec2(-marker_quiet_zone))) ||
+                   any(greaterThan(texcoord.xy, vec2(1.0 + marker_quiet_zone)));
+  vec3 albedo = !marker || !off_marker ? sampled : off_quiet ? marker_surround : marker_quiet;
   float diffuse = abs(dot(normalize(world_normal), light_direction));
   colour = vec4(albedo * (0.45 + 0.55 * diffuse), 1.0);
   depth = eye_depth;
@@ -128,6 +134,7 @@ struct Renderer::Impl {
   GLuint static_vao = 0, static_vbo = 0, robot_vao = 0, robot_vbo = 0;
   GLsizei static_count = 0;
   std::vector<std::pair<int, int>> robot_ranges;
+  int marker_count = 0;  ///< marker layers: ids 0 .. marker_count - 1
   GLuint framebuffer = 0, colour_buffer = 0, depth_out_buffer = 0, depth_buffer = 0;
   int framebuffer_width = 0, framebuffer_height = 0;
   GLint view_location = -1, projection_location = -1;
@@ -154,7 +161,11 @@ struct Renderer::Impl {
     view_location = glGetUniformLocation(program, "view");
     projection_location = glGetUniformLocation(program, "projection");
     glUniform1i(glGetUniformLocation(program, "textures"), 0);
-    glUniform1i(glGetUniformLocation(program, "marker_layer"), static_cast<int>(Material::Marker));
+    glUniform1i(glGetUniformLocation(program, "marker_layer"), markerLayer(0));
+    glUniform1f(glGetUniformLocation(program, "marker_quiet_zone"),
+                static_cast<float>(kMarkerQuietZoneCells / 8.0));
+    glUniform3f(glGetUniformLocation(program, "marker_quiet"), 245.0f / 255, 245.0f / 255,
+                245.0f / 255);
     // Around the marker the underside has the hull's colour (a pixel from the texture's middle).
     const Texture mav = makeTexture(Material::MavBody);
     const std::size_t middle =
@@ -165,7 +176,15 @@ struct Renderer::Impl {
     glUniform3f(glGetUniformLocation(program, "light_direction"), light.x(), light.y(), light.z());
 
     // Textures: one array layer per material, with mipmaps.
-    const int layers = static_cast<int>(Material::Count);
+    // Then one layer per MAV's marker (ids 0, 1, ... in the scene's order of MAVs).
+    marker_count =
+        std::max<int>(1, static_cast<int>(std::count_if(
+                             scene.robots.begin(), scene.robots.end(),
+                             [](const RobotSpec& r) { return r.type == RobotType::Mav; })));
+    if (marker_count > kMarkerDictionarySize)
+      throw std::invalid_argument(fmt::format("renderer: {} MAVs, but markers exist for {} only",
+                                              marker_count, kMarkerDictionarySize));
+    const int layers = markerLayer(marker_count);
     glGenTextures(1, &texture_array);
     glActiveTexture(GL_TEXTURE0);
     glBindTexture(GL_TEXTURE_2D_ARRAY, texture_array);
@@ -173,7 +192,8 @@ struct Renderer::Impl {
                  GL_UNSIGNED_BYTE, nullptr);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
     for (int layer = 0; layer < layers; ++layer) {
-      const Texture texture = makeTexture(static_cast<Material>(layer));
+      const Texture texture = layer < markerLayer(0) ? makeTexture(static_cast<Material>(layer))
+                                                     : markerTexture(layer - markerLayer(0));
       glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, layer, kTextureSize, kTextureSize, 1, GL_RGB,
                       GL_UNSIGNED_BYTE, texture.rgb.data());
     }
@@ -273,6 +293,11 @@ Renderer::~Renderer() { impl_->destroy(); }
 const RenderDevice& Renderer::device() const { return impl_->device; }
 
 void Renderer::setRobots(const std::vector<RenderRobot>& robots) {
+  for (const RenderRobot& robot : robots)
+    if (robot.marker_size > 0.0 && (robot.marker_id < 0 || robot.marker_id >= impl_->marker_count))
+      throw std::invalid_argument(
+          fmt::format("renderer: marker id {} (the scene's MAVs have 0 to {})", robot.marker_id,
+                      impl_->marker_count - 1));
   impl_->egl.makeCurrent();
   const std::vector<Vertex> vertices = detail::robotVertices(robots, impl_->robot_ranges);
   glBindBuffer(GL_ARRAY_BUFFER, impl_->robot_vbo);

@@ -25,6 +25,8 @@ struct RenderRobot {
   /// MAV: side of the AR marker on its underside, m (0: none); it lies in the body's bottom face,
   /// x along the MAV's forward axis as MarkerTracker has it.
   double marker_size = 0.0;
+  /// MAV: the id of its ArUco marker (DICT_6X6_250; its index among the scene's MAVs).
+  int marker_id = 0;
 };
 
 /// One rendered frame. Colour rows top first, 3 bytes per pixel; depth along the optical axis (m,
@@ -79,7 +81,8 @@ class Renderer {
   Renderer& operator=(const Renderer&) = delete;
 
   const RenderDevice& device() const;
-  /// Places the robots (index i = robot i of ignore_robot below).
+  /// Places the robots (index i = robot i of ignore_robot below). Throws std::invalid_argument for
+  /// a marker id the scene has no MAV for.
   void setRobots(const std::vector<RenderRobot>& robots);
   /// Renders the view from optical pose X_WC (REP-103 optical frame: z forward, x right, y down;
   /// world, m), leaving out robot `ignore_robot` (the camera's own body; -1 none), and reads both

@@ -1,8 +1,11 @@
 #include "world/textures.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <opencv2/aruco.hpp>
 #include <stdexcept>
 
 namespace ugvmav::world {
@@ -292,9 +295,27 @@ Texture mavBody() {
   return canvas.take();
 }
 
-Texture marker() {
+}  // namespace
+
+std::vector<int> markerBits(int id) {
+  if (id < 0 || id >= kMarkerDictionarySize)
+    throw std::out_of_range(
+        fmt::format("marker id {}: DICT_6X6_250 has ids 0 to {}", id, kMarkerDictionarySize - 1));
+  static const cv::Ptr<cv::aruco::Dictionary> dictionary =
+      cv::aruco::getPredefinedDictionary(cv::aruco::DICT_6X6_250);
+  // One pixel per cell: 6 x 6 bits inside a one-cell border (255 = white).
+  cv::Mat image;
+  dictionary->drawMarker(id, 8, image, 1);
+  std::vector<int> grid(64, 0);
+  for (int row = 0; row < 8; ++row)
+    for (int column = 0; column < 8; ++column)
+      grid[static_cast<std::size_t>(row * 8 + column)] = image.at<std::uint8_t>(row, column) > 127;
+  return grid;
+}
+
+Texture markerTexture(int id) {
   Canvas canvas;
-  const std::vector<int>& bits = markerBits();
+  const std::vector<int> bits = markerBits(id);
   const int cell = kTextureSize / 8;
   canvas.fill([&](int x, int y) {
     const int column = x / cell, row = y / cell;
@@ -302,22 +323,6 @@ Texture marker() {
     return white ? Color{245, 245, 245} : Color{15, 15, 15};
   });
   return canvas.take();
-}
-
-}  // namespace
-
-const std::vector<int>& markerBits() {
-  static const std::vector<int> bits = [] {
-    // 6 x 6 code bits inside a black border; rows top first.
-    const int code[6][6] = {{1, 0, 1, 1, 0, 1}, {0, 1, 0, 0, 1, 1}, {1, 1, 0, 1, 0, 0},
-                            {0, 0, 1, 1, 1, 0}, {1, 0, 0, 1, 0, 1}, {1, 1, 1, 0, 0, 0}};
-    std::vector<int> grid(64, 0);
-    for (int row = 0; row < 6; ++row)
-      for (int column = 0; column < 6; ++column)
-        grid[(row + 1) * 8 + column + 1] = code[row][column];
-    return grid;
-  }();
-  return bits;
 }
 
 Texture makeTexture(Material material) {
@@ -344,8 +349,6 @@ Texture makeTexture(Material material) {
       return ugvBody();
     case Material::MavBody:
       return mavBody();
-    case Material::Marker:
-      return marker();
     case Material::Count:
       break;
   }
@@ -376,8 +379,6 @@ std::string toString(Material material) {
       return "ugv_body";
     case Material::MavBody:
       return "mav_body";
-    case Material::Marker:
-      return "marker";
     case Material::Count:
       break;
   }

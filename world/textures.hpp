@@ -1,6 +1,7 @@
 // Procedural surface textures of the rendered world (carpet, painted walls with posters, wood
-// desks with papers on them, cardboard boxes, robot bodies, the MAV's AR marker). Generated in
-// code from a fixed integer hash: the same pixels on every machine, no image files to license.
+// desks with papers on them, cardboard boxes, robot bodies) generated in code from a fixed
+// integer hash: the same pixels on every machine, no image files to license; and the MAVs'
+// ArUco markers, drawn from OpenCV's predefined dictionary.
 #pragma once
 
 #include <cstdint>
@@ -22,8 +23,7 @@ enum class Material : int {
   Bin,          ///< cylinders (ribbed metal)
   UgvBody,      ///< dark grey with a yellow stripe
   MavBody,      ///< red hull
-  Marker,       ///< the AR marker on a MAV's underside (black border, 6 x 6 bits)
-  Count
+  Count         ///< (the marker layers follow: markerLayer)
 };
 
 /// Side of every texture, pixels.
@@ -38,9 +38,23 @@ struct Texture {
 /// The texture of `material`, kTextureSize square. Deterministic.
 Texture makeTexture(Material material);
 
-/// The marker's bits, row by row from its top-left corner (1 = white): 6 x 6 inside a one-cell
-/// black border on an 8 x 8 grid. Not symmetric under rotation, so its orientation is readable.
-const std::vector<int>& markerBits();
+/// Markers: each MAV carries marker id = its index among the scene's MAVs (0, 1, ...), from
+/// ArUco's dictionary DICT_6X6_250 (6 x 6 bits, ids 0..249), which OpenCV's ArUco detector reads.
+inline constexpr int kMarkerDictionarySize = 250;
+/// Width of the white margin around a marker's black border, in marker cells (a marker is 8 cells
+/// wide: the one-cell border and 6 bits); a detector needs a light surround to find the border.
+inline constexpr double kMarkerQuietZoneCells = 2.0;
+
+/// The bits of marker `id` of DICT_6X6_250, row by row from its top-left corner (1 = white): 6 x 6
+/// inside a one-cell black border on an 8 x 8 grid, as cv::aruco::drawMarker draws it. Throws
+/// std::out_of_range for an id outside 0..kMarkerDictionarySize - 1.
+std::vector<int> markerBits(int id);
+
+/// The texture of marker `id` (its 8 x 8 cells, kTextureSize square). Deterministic.
+Texture markerTexture(int id);
+
+/// The renderer's texture-array layer of marker `id`: after the materials.
+inline int markerLayer(int id) { return static_cast<int>(Material::Count) + id; }
 
 /// "carpet", "wall_posters", ... (for messages and docs).
 std::string toString(Material material);
