@@ -11,7 +11,7 @@ add_library(ugvmav_robots
   pose_estimate.cpp
   robot_config.cpp
 )
-target_link_libraries(ugvmav_robots PUBLIC ugvmav_sensors ugvmav_world PRIVATE fmt::fmt)
+target_link_libraries(ugvmav_robots PUBLIC ugvmav_sensors ugvmav_world PRIVATE ugvmav_vision fmt::fmt)
 ugvmav_target_defaults(ugvmav_robots)
 
 if(BUILD_TESTING)

@@ -10,7 +10,9 @@
 
 #include "robots/robot_config.hpp"
 #include "sensors/mounts.hpp"
+#include "sensors/vision_marker_tracker.hpp"
 #include "world/numeric.hpp"
+#include "world/renderer.hpp"
 
 namespace ugvmav::robots {
 namespace {
@@ -104,6 +106,8 @@ Agent::Agent(world::World& world, AgentSpec spec, const FleetParams& params, std
                 world::Rng::stream(seed, spec_.name, "marker")};
     lrf_.emplace(set.lrf, streams_[kLrf]);
     marker_.emplace(set.marker);
+    if (set.marker.model == sensors::MarkerModel::Vision)
+      vision_marker_ = std::make_unique<sensors::VisionMarkerTracker>(set.marker, set.kinect);
     follower_ = std::make_unique<PathFollower>(params.follower, params.ugv.max_speed,
                                                params.ugv.max_turn_rate);
   } else {
@@ -186,6 +190,19 @@ Fleet::Fleet(world::World& world, const sensors::SensorConfig& sensors,
     trails_.push_back({agent->spec().start});
     agents_.push_back(std::move(agent));
     monitors_.emplace_back(static_cast<int>(i));
+  }
+  // The vision marker trackers' frames: one renderer for the fleet.
+  const bool vision = std::any_of(agents_.begin(), agents_.end(), [](const auto& agent) {
+    return agent->vision_marker_ != nullptr;
+  });
+  if (vision) {
+    try {
+      renderer_ = std::make_unique<world::Renderer>(scene);
+    } catch (const world::RenderError& error) {
+      throw std::runtime_error(std::string("sensors.marker.model: vision renders the Kinect "
+                                           "frames, and no renderer could be made: ") +
+                               error.what());
+    }
   }
   // Partners from the scene: every MAV starts passive behind the UGV it names.
   for (std::size_t i = 0; i < agents_.size(); ++i) {
@@ -299,6 +316,29 @@ std::vector<world::RobotBody> Fleet::robotBodies() const {
 }
 
 void Fleet::updateRayCasterBodies() { caster_->setRobotBodies(robotBodies()); }
+
+std::vector<world::RenderRobot> Fleet::renderRobots() const {
+  std::vector<world::RenderRobot> robots;
+  const std::vector<world::RobotBody> bodies = robotBodies();
+  int marker_id = 0;
+  for (std::size_t i = 0; i < agents_.size(); ++i) {
+    const Agent& agent = *agents_[i];
+    world::RenderRobot robot;
+    robot.body = bodies[i];
+    robot.type = agent.kind() == RobotKind::Ugv ? world::RobotType::Ugv : world::RobotType::Mav;
+    if (agent.kind() == RobotKind::Mav) {
+      // The marker its scene partner's tracker looks for (its own settings without a partner).
+      const int partner = find(agent.spec().partner);
+      const sensors::SensorSet& set =
+          partner >= 0 ? agents_[static_cast<std::size_t>(partner)]->spec().sensors
+                       : agent.spec().sensors;
+      robot.marker_size = set.marker.marker_size;
+      robot.marker_id = marker_id++;
+    }
+    robots.push_back(robot);
+  }
+  return robots;
+}
 
 Eigen::Vector3d Fleet::trailTarget(const Agent& mav) const {
   const double altitude = mav.mav_->params().flight_altitude;
@@ -771,6 +811,17 @@ Fleet::SensorOutput Fleet::measureSensors(Agent& agent, int index) const {
         const Agent& other = *agents_[j];
         if (other.kind() != RobotKind::Mav) continue;
         const Eigen::Isometry3d X_WM = other.pose();
+        if (agent.vision_marker_) {
+          if (rendered_step_ != step) {
+            renderer_->setRobots(renderRobots());
+            rendered_step_ = step;
+          }
+          output.detections.emplace_back(
+              j, agent.vision_marker_->measure(*renderer_, X_WB.translation().head<2>(),
+                                               agent.spec_.robot_index, sensors::markerCenter(X_WM),
+                                               marker_id++, agent.streams_[kMarker]));
+          continue;
+        }
         output.detections.emplace_back(
             j, agent.marker_->measure(*caster_, X_WB.translation().head<2>(),
                                       agent.spec_.robot_index, sensors::markerCenter(X_WM),
@@ -847,6 +898,16 @@ void Fleet::fireSensors() {
       any = periods[slot] > 0 && step % periods[slot] == 0;
     if (any) due.push_back(i);
   }
+  // A UGV whose vision marker tracker renders measures here, on the stepping thread (the
+  // renderer's GL context is current on it); the others on the pool.
+  std::vector<std::size_t> rendering;
+  due.erase(std::remove_if(due.begin(), due.end(),
+                           [&](std::size_t i) {
+                             if (agents_[i]->vision_marker_ == nullptr) return false;
+                             rendering.push_back(i);
+                             return true;
+                           }),
+            due.end());
   auto clock = std::chrono::steady_clock::now();
   auto measure = [&](std::size_t k) {
     const std::size_t i = due[k];
@@ -857,6 +918,10 @@ void Fleet::fireSensors() {
   } else {
     for (std::size_t k = 0; k < due.size(); ++k) measure(k);
   }
+  for (const std::size_t i : rendering)
+    outputs[i] = measureSensors(*agents_[i], static_cast<int>(i));
+  due.insert(due.end(), rendering.begin(), rendering.end());
+  std::sort(due.begin(), due.end());
   timing_.sensing += lap(clock);
   for (const std::size_t i : due)
     publishSensors(*agents_[i], static_cast<int>(i), std::move(outputs[i]));

@@ -25,6 +25,14 @@
 #include "world/thread_pool.hpp"
 #include "world/world.hpp"
 
+namespace ugvmav::world {
+class Renderer;
+struct RenderRobot;
+}  // namespace ugvmav::world
+namespace ugvmav::sensors {
+class VisionMarkerTracker;
+}  // namespace ugvmav::sensors
+
 namespace ugvmav::robots {
 
 /// A MAV's role (the paper's): passive follows its partner UGV, active flies to its own targets.
@@ -178,6 +186,8 @@ class Agent {
   std::vector<world::Rng> streams_;  ///< lrf/marker for a UGV, sonar/depth for a MAV, in order
   std::optional<sensors::Lrf> lrf_;
   std::optional<sensors::MarkerTracker> marker_;
+  /// A UGV with `sensors.marker.model: vision`: its tracker on rendered Kinect frames.
+  std::unique_ptr<sensors::VisionMarkerTracker> vision_marker_;
   std::optional<sensors::Sonar> sonar_;
   std::optional<sensors::DepthSensor> depth_;
   std::unique_ptr<PathFollower> follower_;
@@ -329,8 +339,12 @@ class Fleet {
   /// Every agent's sensors that are due this step: measured (in parallel on the pool), then used
   /// and published in agent order.
   void fireSensors();
-  /// Agent `index`'s sensors due this step, measured (touches only the agent's own streams).
+  /// Agent `index`'s sensors due this step, measured (touches only the agent's own streams; a
+  /// UGV with a vision marker tracker also the renderer, so it is measured on the stepping
+  /// thread, not on the pool).
   SensorOutput measureSensors(Agent& agent, int index) const;
+  /// The robots as the renderer draws them (bodies, markers with their ids), in agent order.
+  std::vector<world::RenderRobot> renderRobots() const;
   /// Uses and publishes what agent `index` measured: its scan memory, the MAVs' marker fixes.
   void publishSensors(Agent& agent, int index, SensorOutput output);
   /// Keeps a UGV's scan (taken from sensor pose X_WS at `stamp` s) for its safety layer.
@@ -374,6 +388,10 @@ class Fleet {
   std::vector<long> sensor_period_steps_;  ///< per agent and sensor slot: physics steps per sample
   std::unique_ptr<world::ThreadPool> pool_;  ///< the sensors' threads; none: one thread
   FleetTiming timing_;
+  /// The Kinect frames of the UGVs with a vision marker tracker (none without one); used on the
+  /// thread that steps the fleet only (its GL context stays current there).
+  std::unique_ptr<world::Renderer> renderer_;
+  mutable long rendered_step_ = -1;  ///< the step whose robots the renderer shows
 };
 
 }  // namespace ugvmav::robots

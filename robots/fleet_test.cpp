@@ -4,6 +4,13 @@
 #include <cmath>
 #include <map>
 
+// GCC 12 reports a dangling pointer to a compiler temporary in Setup's constructor once it is
+// inlined into a test that makes two of them (a known false positive of -Wdangling-pointer
+// with initializer lists).
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 12
+#pragma GCC diagnostic ignored "-Wdangling-pointer"
+#endif
+
 namespace world = ugvmav::world;
 namespace robots = ugvmav::robots;
 namespace sensors = ugvmav::sensors;
@@ -257,6 +264,39 @@ TEST_CASE("a MAV's pose estimate drifts out of sight of the UGVs and is fixed on
   CHECK(error() < error_away);
   CHECK(error() < 0.1);
   CHECK(setup.fleet.collisions().empty());
+}
+
+TEST_CASE(
+    "with the vision marker tracker, MAVs are fixed from rendered Kinect frames in sight only",
+    "[vision]") {
+  world::Scene scene = office();
+  sensors::SensorConfig config = sensors::readSensorConfig(scene);
+  // ugv1 only (each of its frames costs a render); the others' trackers see nothing, so every
+  // fix comes from ugv1's frames.
+  config.per_robot.at("ugv1").marker.model = sensors::MarkerModel::Vision;
+  // (Its geometric model would see nothing at a 1° normal limit; the vision tracker has none.)
+  config.per_robot.at("ugv1").marker.normal_limit = M_PI / 180;
+  for (const char* other : {"ugv2", "ugv3"}) config.per_robot.at(other).marker.range_max = 0.51;
+  world::World world{scene};
+  robots::Fleet fleet{world, config, world::defaultRayCasterBackend()};
+  const int mav1 = fleet.find("mav1");
+  const auto& mav = *fleet.agents()[mav1];
+  auto error = [&]() {
+    return (mav.estimate().pose().translation() - mav.pose().translation()).norm();
+  };
+  fleet.run(3.0);  // passive beside ugv1: its marker read in ugv1's frames
+  CHECK(mav.state().marker_fixes > 10);
+  CHECK(fleet.agents()[fleet.find("ugv1")]->spec().sensors.marker.model ==
+        sensors::MarkerModel::Vision);
+  CHECK(error() < 0.1);
+  // Far along the corridor, out of every UGV's range: no frame shows it, no fix.
+  fleet.flyTo(mav1, {{1.0, 7.4, 2.0}, {18.0, 7.0, 2.0}, {18.0, 7.0, 1.5}});
+  fleet.run(22.0);
+  const int fixes_away = mav.state().marker_fixes;
+  fleet.run(3.0);
+  CHECK(mav.state().marker_fixes == fixes_away);
+  CHECK(mav.estimate().distanceSinceFix() > 10.0);
+  CHECK(fleet.collisions().empty());
 }
 
 TEST_CASE(

@@ -11,45 +11,67 @@ const world::KeyTable<MarkerParams>& markerKeys() {
   using K = world::KeyMaker<MarkerParams>;
   using world::Range;
   static const world::KeyTable<MarkerParams> keys = {
-      K::number("marker_size", Range::open(0, 2), "m",
-                "side of the square marker on the MAV's underside, facing down",
-                [](auto& s) -> auto& { return s.marker_size; }),
-      K::angle("fov_horizontal_deg", Range::open(0, 180), "deg", "camera field of view",
-               [](auto& s) -> auto& { return s.fov_horizontal; }),
-      K::angle("fov_vertical_deg", Range::open(0, 180), "deg", "camera field of view",
-               [](auto& s) -> auto& { return s.fov_vertical; }),
-      K::number("camera_height", Range::above(0), "m", "above the floor",
-                [](auto& s) -> auto& { return s.camera_height; }),
-      K::angle("tilt_deg", Range::closed(-90, 90), "deg", "optical axis above the horizontal",
-               [](auto& s) -> auto& { return s.tilt; }),
-      K::number("range_min", Range::atLeast(0), "m", "camera to marker centre",
-                [](auto& s) -> auto& { return s.range_min; }),
-      K::number("range_max", Range::above(0), "m", "camera to marker centre; above range_min",
-                [](auto& s) -> auto& { return s.range_max; }),
-      K::angle("normal_limit_deg", Range::openClosed(0, 90), "deg",
-               "largest angle between the viewing ray and the marker's normal",
-               [](auto& s) -> auto& { return s.normal_limit; }),
-      K::number("rate", Range::openClosed(0, 1000), "Hz", "detections per second",
-                [](auto& s) -> auto& { return s.rate; }),
-      K::flag("noise.enabled", "false: exact poses, every marker in view detected",
-              [](auto& s) -> auto& { return s.noise_enabled; }),
-      K::number("noise.position_stddev", Range::atLeast(0), "m", "sigma of each position axis",
-                [](auto& s) -> auto& { return s.position_stddev; }),
-      K::number("noise.position_stddev_per_m", Range::atLeast(0), "m/m",
-                "added to it per m of distance",
-                [](auto& s) -> auto& { return s.position_stddev_per_m; }),
-      K::angle("noise.angle_stddev_deg", Range::atLeast(0), "deg", "rotation noise",
-               [](auto& s) -> auto& { return s.angle_stddev; }),
-      K::angle("noise.angle_stddev_per_m_deg", Range::atLeast(0), "deg/m",
-               "added to it per m of distance",
-               [](auto& s) -> auto& { return s.angle_stddev_per_m; }),
-      K::number("noise.probability_loss_per_m", Range::atLeast(0), "1/m",
-                "detection probability 1 - loss_per_m (d - range_min) - loss_angle "
-                "(angle / normal_limit)^2, clamped to [0, 1]",
-                [](auto& s) -> auto& { return s.probability_loss_per_m; }),
-      K::number("noise.probability_loss_angle", Range::atLeast(0), "",
-                "see probability_loss_per_m",
-                [](auto& s) -> auto& { return s.probability_loss_angle; }),
+      K::choice(
+          "model", {"geometric", "vision"},
+          "geometric: the model below; vision: the Kinect frame rendered (EGL) and read by "
+          "OpenCV's ArUco detector, its pose by solvePnP (slow: a frame per MAV in range)",
+          [](auto& s) -> auto& { return s.model; }),
+      K::number(
+          "marker_size", Range::open(0, 2), "m",
+          "side of the square marker on the MAV's underside, facing down",
+          [](auto& s) -> auto& { return s.marker_size; }),
+      K::angle(
+          "fov_horizontal_deg", Range::open(0, 180), "deg", "camera field of view",
+          [](auto& s) -> auto& { return s.fov_horizontal; }),
+      K::angle(
+          "fov_vertical_deg", Range::open(0, 180), "deg", "camera field of view",
+          [](auto& s) -> auto& { return s.fov_vertical; }),
+      K::number(
+          "camera_height", Range::above(0), "m", "above the floor",
+          [](auto& s) -> auto& { return s.camera_height; }),
+      K::angle(
+          "tilt_deg", Range::closed(-90, 90), "deg", "optical axis above the horizontal",
+          [](auto& s) -> auto& { return s.tilt; }),
+      K::number(
+          "range_min", Range::atLeast(0), "m", "camera to marker centre",
+          [](auto& s) -> auto& { return s.range_min; }),
+      K::number(
+          "range_max", Range::above(0), "m", "camera to marker centre; above range_min",
+          [](auto& s) -> auto& { return s.range_max; }),
+      K::angle(
+          "normal_limit_deg", Range::openClosed(0, 90), "deg",
+          "largest angle between the viewing ray and the marker's normal",
+          [](auto& s) -> auto& { return s.normal_limit; }),
+      K::number(
+          "rate", Range::openClosed(0, 1000), "Hz", "detections per second",
+          [](auto& s) -> auto& { return s.rate; }),
+      K::flag(
+          "noise.enabled", "false: exact poses, every marker in view detected",
+          [](auto& s) -> auto& { return s.noise_enabled; }),
+      K::number(
+          "noise.position_stddev", Range::atLeast(0), "m", "sigma of each position axis",
+          [](auto& s) -> auto& { return s.position_stddev; }),
+      K::number(
+          "noise.position_stddev_per_m", Range::atLeast(0), "m/m", "added to it per m of distance",
+          [](auto& s) -> auto& { return s.position_stddev_per_m; }),
+      K::number(
+          "noise.position_stddev_per_m2", Range::atLeast(0), "1/m",
+          "added to it times the squared distance (a PnP pose's depth error grows with d²)",
+          [](auto& s) -> auto& { return s.position_stddev_per_m2; }),
+      K::angle(
+          "noise.angle_stddev_deg", Range::atLeast(0), "deg", "rotation noise",
+          [](auto& s) -> auto& { return s.angle_stddev; }),
+      K::angle(
+          "noise.angle_stddev_per_m_deg", Range::atLeast(0), "deg/m",
+          "added to it per m of distance", [](auto& s) -> auto& { return s.angle_stddev_per_m; }),
+      K::number(
+          "noise.probability_loss_per_m", Range::atLeast(0), "1/m",
+          "detection probability 1 - loss_per_m (d - range_min) - loss_angle "
+          "(angle / normal_limit)^2, clamped to [0, 1]",
+          [](auto& s) -> auto& { return s.probability_loss_per_m; }),
+      K::number(
+          "noise.probability_loss_angle", Range::atLeast(0), "", "see probability_loss_per_m",
+          [](auto& s) -> auto& { return s.probability_loss_angle; }),
   };
   return keys;
 }
@@ -156,7 +178,8 @@ MarkerDetection MarkerTracker::measure(const world::RayCaster& caster, const Eig
       0.0, 1.0);
   detection.detected = rng.bernoulli(detection.probability);
   const double position_sigma =
-      params_.position_stddev + params_.position_stddev_per_m * detection.distance;
+      params_.position_stddev + params_.position_stddev_per_m * detection.distance +
+      params_.position_stddev_per_m2 * detection.distance * detection.distance;
   const double angle_sigma = params_.angle_stddev + params_.angle_stddev_per_m * detection.distance;
   for (int axis = 0; axis < 3; ++axis)
     detection.position[axis] += rng.gaussian(0.0, position_sigma);

@@ -12,8 +12,14 @@
 
 namespace ugvmav::sensors {
 
+/// Which tracker a run's UGVs use: the geometric model (positions, ranges, noise drawn from the
+/// model), or the vision pipeline (sensors/vision_marker_tracker.hpp: the Kinect frame rendered,
+/// OpenCV's ArUco detector, solvePnP).
+enum class MarkerModel { Geometric, Vision };
+
 /// Marker tracker set-up. Angles in rad, lengths in m.
 struct MarkerParams {
+  MarkerModel model = MarkerModel::Geometric;
   double marker_size = 0.15;  ///< square side, on the MAV's underside, facing down
   double fov_horizontal = 62.0 * M_PI / 180.0;
   double fov_vertical = 48.0 * M_PI / 180.0;
@@ -24,10 +30,14 @@ struct MarkerParams {
   double normal_limit = 60.0 * M_PI / 180.0;  ///< viewing ray vs marker normal
   double rate = 10.0;                         ///< Hz
   bool noise_enabled = true;
-  double position_stddev = 0.005;  ///< m, plus position_stddev_per_m per m of distance
-  double position_stddev_per_m = 0.01;
-  double angle_stddev = 1.0 * M_PI / 180.0;  ///< rad, plus angle_stddev_per_m per m
-  double angle_stddev_per_m = 1.0 * M_PI / 180.0;
+  /// m, plus position_stddev_per_m per m of distance d and position_stddev_per_m2 times d^2.
+  /// The defaults (and the angle's) are the vision tracker's errors on rendered Kinect frames
+  /// (`ugvmav markers`, docs/sensors.md): per axis 0.0026 d^2 m, 0.15 deg + 0.3 deg/m.
+  double position_stddev = 0.001;
+  double position_stddev_per_m = 0.0;
+  double position_stddev_per_m2 = 0.0026;
+  double angle_stddev = 0.15 * M_PI / 180.0;  ///< rad, plus angle_stddev_per_m per m
+  double angle_stddev_per_m = 0.3 * M_PI / 180.0;
   /// Detection probability 1 - probability_loss_per_m * (d - range_min) - probability_loss_angle *
   /// (angle / normal_limit)^2, clamped to [0, 1], for a marker in view (with noise on).
   double probability_loss_per_m = 0.05;

@@ -117,9 +117,10 @@ TEST_CASE("marker noise grows with distance and detections thin out") {
   double near_fraction = 0, far_fraction = 0;
   const double near = spread(0.8, near_fraction), far = spread(1.7, far_fraction);
   const sensors::MarkerParams defaults;
-  CHECK(near ==
-        Approx(defaults.position_stddev + defaults.position_stddev_per_m * std::hypot(0.8, 1.05))
-            .epsilon(0.06));
+  const double d = std::hypot(0.8, 1.05);
+  CHECK(near == Approx(defaults.position_stddev + defaults.position_stddev_per_m * d +
+                       defaults.position_stddev_per_m2 * d * d)
+                    .epsilon(0.06));
   CHECK(far > near);
   CHECK(far_fraction < near_fraction);
   CHECK(near_fraction == Approx(0.843).margin(0.03));  // 1 - 0.05 * 0.82 - 0.3 * (37.3 / 60)^2

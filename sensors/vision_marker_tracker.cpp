@@ -99,6 +99,14 @@ MarkerDetection VisionMarkerTracker::measure(world::Renderer& renderer, const Ei
   MarkerDetection detection;
   detection.id = marker_id;
   detection.camera_pose = geometric_.cameraPose(ugv, marker_center);
+  // Nothing to render for a marker beyond the tracker's range or whose centre lies outside the
+  // frame (the camera pans to face the MAV; the tilt may leave it above or below the frame).
+  const Eigen::Vector3d in_camera = detection.camera_pose.inverse() * marker_center;
+  const world::CameraIntrinsics& k = camera_.intrinsics();
+  if (in_camera.norm() > geometric_.params().range_max || in_camera.z() <= 0.0) return detection;
+  const double u = k.fx * in_camera.x() / in_camera.z() + k.cx;
+  const double v = k.fy * in_camera.y() / in_camera.z() + k.cy;
+  if (u < -0.5 || u > k.width - 0.5 || v < -0.5 || v > k.height - 0.5) return detection;
   world::RenderedFrame local;
   world::RenderedFrame& image = frame != nullptr ? *frame : local;
   camera_.capture(renderer, detection.camera_pose, ugv_body, rng, image);

@@ -50,7 +50,9 @@ class VisionMarkerTracker {
   const Camera& camera() const { return camera_; }
   /// A measurement of marker `marker_id` (the MAV's, its underside centre at `marker_center`,
   /// world, m) from the UGV at `ugv` (floor position, m): the camera pans to face the MAV as the
-  /// geometric tracker's does (MarkerTracker::cameraPose); the frame is captured with `renderer`
+  /// geometric tracker's does (MarkerTracker::cameraPose). A marker farther than range_max or
+  /// whose centre lies outside the frame is not looked for (nothing rendered, nothing drawn).
+  /// Otherwise the frame is captured with `renderer`
   /// (the robots placed already, the UGV's own body `ugv_body` left out) and the camera's noise
   /// from `rng`; `detected` and `visible` when the detector finds that id, with its pose (of
   /// IPPE's two, the one with the marker facing more nearly straight down: a flying MAV is

@@ -3,7 +3,9 @@
 # MAV pose drift is switched off and on. 18 settings x 3 seeds = 54 runs, cut at 600 s of
 # simulation (office_1 completes in about 600 s with its defaults).
 #   LRF range noise sigma, m (default 0.01)      sonar range noise sigma, m (default 0.02)
-#   depth (Kinect) axial noise scale (default 1) marker position noise sigma, m (default 0.005)
+#   depth (Kinect) axial noise scale (default 1) marker position noise sigma's constant part, m
+#   (default 0.001, plus 0.0026 m/m² times the squared distance; 0.005 was the default until
+#   2026-12-25)
 name: noise
 scenes: [../scenes/office_1.yaml]
 max_sim_time: 600

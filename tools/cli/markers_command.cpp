@@ -96,7 +96,8 @@ int runMarkers(const MarkersOptions& options) {
     bin.label = fmt::format("{:.1f}–{:.1f} m", from, from + 0.5);
     const double middle = from + 0.25;
     // The model draws each axis with sigma; the 3D error's RMS is sqrt(3) sigma.
-    bin.model_position = std::sqrt(3.0) * (m.position_stddev + m.position_stddev_per_m * middle);
+    bin.model_position = std::sqrt(3.0) * (m.position_stddev + m.position_stddev_per_m * middle +
+                                           m.position_stddev_per_m2 * middle * middle);
     bin.model_angle = m.angle_stddev + m.angle_stddev_per_m * middle;
     for (const auto& r : results)
       if (r.distance >= from && r.distance < from + 0.5) fill(bin, r);
@@ -107,7 +108,8 @@ int runMarkers(const MarkersOptions& options) {
   for (int from = 0; from < 90; from += 15) {
     Bin bin;
     bin.label = fmt::format("{}–{}°", from, from + 15);
-    bin.model_position = std::sqrt(3.0) * (m.position_stddev + m.position_stddev_per_m * 1.5);
+    bin.model_position = std::sqrt(3.0) * (m.position_stddev + m.position_stddev_per_m * 1.5 +
+                                           m.position_stddev_per_m2 * 1.5 * 1.5);
     bin.model_angle = m.angle_stddev + m.angle_stddev_per_m * 1.5;
     for (const auto& r : results)
       if (r.distance < 2.5 && r.normal_angle >= from * kDegree &&
@@ -115,31 +117,36 @@ int runMarkers(const MarkersOptions& options) {
         fill(bin, r);
     if (bin.placements > 0) by_angle.push_back(bin);
   }
-  // The per-axis error's spread against distance, fitted as sigma = a + b d (least squares on
-  // |error| scaled to sigma: E|x| = sigma sqrt(2/pi) for a normal x).
-  double s1 = 0, sd = 0, sdd = 0, se = 0, sde = 0, ae = 0, ade = 0;
+  // The geometric model's noise fitted to the vision tracker's errors where the model sees the
+  // marker: the per-axis position sigma as a + c d^2 (PnP's depth error grows with the square of
+  // the distance), the per-axis angle sigma as a + b d; least squares on |error| scaled to sigma
+  // (E|x| = sigma sqrt(2/pi) for a normal x; a rotation angle drawn with sigma per axis has a
+  // mean of 2 sqrt(2/pi) sigma, a Maxwell distribution).
+  auto fitLine = [](const std::vector<std::pair<double, double>>& points, double& a, double& b) {
+    double n = 0, sx = 0, sxx = 0, sy = 0, sxy = 0;
+    for (const auto& [x, y] : points) n += 1, sx += x, sxx += x * x, sy += y, sxy += x * y;
+    const double det = n * sxx - sx * sx;
+    if (n < 6 || std::abs(det) < 1e-12) return false;
+    a = (sxx * sy - sx * sxy) / det;
+    b = (n * sxy - sx * sy) / det;
+    return true;
+  };
+  std::vector<std::pair<double, double>> position_points, angle_points;
   int within_two = 0, visible_within_two = 0;
   for (const auto& r : results) {
     if (r.distance <= 2.0 && r.geometric_visible) {
       ++visible_within_two;
       within_two += r.vision_detected;
     }
-    if (!r.vision_detected) continue;
-    for (int axis = 0; axis < 3; ++axis) {
-      const double e = std::abs(r.position_error_vector[axis]) / std::sqrt(2.0 / M_PI);
-      s1 += 1, sd += r.distance, sdd += r.distance * r.distance, se += e, sde += r.distance * e;
-    }
-    // The angle error is a 3D rotation's angle: for small per-axis sigma its mean is about
-    // 1.6 sigma (a Maxwell distribution: 2 sqrt(2/pi) sigma).
-    const double a = r.angle_error / (2.0 * std::sqrt(2.0 / M_PI));
-    ae += a * 3, ade += r.distance * a * 3;
+    if (!r.vision_detected || !r.geometric_visible) continue;
+    for (int axis = 0; axis < 3; ++axis)
+      position_points.emplace_back(r.distance * r.distance,
+                                   std::abs(r.position_error_vector[axis]) / std::sqrt(2.0 / M_PI));
+    angle_points.emplace_back(r.distance, r.angle_error / (2.0 * std::sqrt(2.0 / M_PI)));
   }
-  const double det = s1 * sdd - sd * sd;
-  const bool fit = s1 > 6 && std::abs(det) > 1e-9;
-  const double position_a = fit ? (sdd * se - sd * sde) / det : 0.0;
-  const double position_b = fit ? (s1 * sde - sd * se) / det : 0.0;
-  const double angle_a = fit ? (sdd * ae - sd * ade) / det : 0.0;
-  const double angle_b = fit ? (s1 * ade - sd * ae) / det : 0.0;
+  double position_a = 0, position_c = 0, angle_a = 0, angle_b = 0;
+  const bool fit =
+      fitLine(position_points, position_a, position_c) && fitLine(angle_points, angle_a, angle_b);
 
   std::ostringstream out;
   out << fmt::format(
@@ -159,10 +166,12 @@ int runMarkers(const MarkersOptions& options) {
       visible_within_two > 0 ? 100.0 * within_two / visible_within_two : 0.0);
   if (fit)
     out << fmt::format(
-        "fitted per-axis sigma: position {:.4f} m + {:.4f} m per m (model: {:g} + {:g}); "
-        "angle {:.2f}° + {:.2f}° per m (model: {:.2f}° + {:.2f}°)\n",
-        position_a, position_b, m.position_stddev, m.position_stddev_per_m, angle_a / kDegree,
-        angle_b / kDegree, m.angle_stddev / kDegree, m.angle_stddev_per_m / kDegree);
+        "fitted per-axis sigma where the geometric tracker sees the marker ({} detections): "
+        "position {:.4f} m + {:.5f} m/m² d² (model: {:g} + {:g} d + {:g} d²); angle {:.2f}° + "
+        "{:.2f}°/m d (model: {:.2f}° + {:.2f}°/m d)\n",
+        angle_points.size(), position_a, position_c, m.position_stddev, m.position_stddev_per_m,
+        m.position_stddev_per_m2, angle_a / kDegree, angle_b / kDegree, m.angle_stddev / kDegree,
+        m.angle_stddev_per_m / kDegree);
   std::cout << out.str();
 
   if (!options.csv.empty()) {
