@@ -30,12 +30,16 @@ target_link_libraries(ugvmav_opencv_video INTERFACE ugvmav_opencv ${OPENCV_video
 
 # ArUco markers (OpenCV contrib's aruco module, with calib3d for solvePnP): the markers' bits
 # (world/textures.cpp) and the vision marker tracker (sensors/vision_marker_tracker.cpp).
-foreach(module aruco calib3d)
+foreach(module aruco calib3d features2d)
   find_library(OPENCV_${module}_LIBRARY opencv_${module} REQUIRED)
 endforeach()
 add_library(ugvmav_opencv_aruco INTERFACE)
 target_link_libraries(ugvmav_opencv_aruco INTERFACE ugvmav_opencv ${OPENCV_aruco_LIBRARY}
                                                     ${OPENCV_calib3d_LIBRARY})
+# Monocular mapping (ORB features, two-view geometry, PnP): planner/monocular_mapping.cpp.
+add_library(ugvmav_opencv_vision INTERFACE)
+target_link_libraries(ugvmav_opencv_vision INTERFACE ugvmav_opencv ${OPENCV_features2d_LIBRARY}
+                                                     ${OPENCV_calib3d_LIBRARY})
 
 # libpng (PNG files) and zlib (its compression settings).
 find_package(PNG REQUIRED)

@@ -1,0 +1,540 @@
+#include "planner/monocular_mapping.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <optional>
+#include <stdexcept>
+
+namespace ugvmav::planner {
+
+void MonocularParams::validate() const {
+  auto fail = [](const std::string& field, double value) {
+    throw std::invalid_argument(fmt::format("monocular.{}: out of range ({:g})", field, value));
+  };
+  if (features < 50 || features > 100000) fail("features", features);
+  if (fast_threshold < 1 || fast_threshold > 100) fail("fast_threshold", fast_threshold);
+  if (!(init_motion > 0.0)) fail("init_motion", init_motion);
+  if (init_points < 8) fail("init_points", init_points);
+  if (track_points < 6) fail("track_points", track_points);
+  if (!(keyframe_share > 0.0 && keyframe_share < 1.0)) fail("keyframe_share", keyframe_share);
+  if (!(reprojection_error > 0.0)) fail("reprojection_error", reprojection_error);
+  if (!(ratio_test > 0.0 && ratio_test <= 1.0)) fail("ratio_test", ratio_test);
+  if (!(min_parallax_deg >= 0.0 && min_parallax_deg < 90.0))
+    fail("min_parallax_deg", min_parallax_deg);
+}
+
+namespace {
+
+// A pose x_c = R x_m + t (map to camera), OpenCV's convention.
+struct CameraPose {
+  cv::Matx33d R = cv::Matx33d::eye();
+  cv::Vec3d t = cv::Vec3d(0, 0, 0);
+  cv::Vec3d centre() const { return -(R.t() * t); }
+  cv::Matx34d projection(const cv::Matx33d& K) const {
+    cv::Matx34d Rt;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) Rt(r, c) = R(r, c);
+      Rt(r, 3) = t[r];
+    }
+    return K * Rt;
+  }
+};
+
+Eigen::Isometry3d cameraInMap(const CameraPose& pose) {
+  Eigen::Matrix3d R;
+  Eigen::Vector3d t;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) R(r, c) = pose.R(r, c);
+    t[r] = pose.t[r];
+  }
+  Eigen::Isometry3d X_MC = Eigen::Isometry3d::Identity();
+  X_MC.linear() = R.transpose();
+  X_MC.translation() = -R.transpose() * t;
+  return X_MC;
+}
+
+// One frame's features.
+struct Features {
+  std::vector<cv::KeyPoint> keypoints;
+  cv::Mat descriptors;
+  double stamp = 0.0;
+  int frame = 0;
+  std::optional<cv::Vec3d> gravity;  // unit, optical frame
+};
+
+}  // namespace
+
+struct MonocularMapper::Impl {
+  cv::Matx33d K;
+  MonocularParams params;
+  cv::Ptr<cv::ORB> orb;
+  cv::BFMatcher matcher{cv::NORM_HAMMING};
+  int frames = 0;
+  bool initialised = false, lost = false;
+  std::string lost_reason;
+  VisualSegment segment;
+  std::optional<Features> reference;  // the first frame, until the initialisation
+  // The map: points (map frame) and each point's latest descriptor (a row).
+  std::vector<cv::Vec3d> points;
+  cv::Mat point_descriptors;
+  // The last keyframe: its features, which map point each keypoint is (-1: none), its pose, and
+  // how many map points it tracked.
+  Features keyframe;
+  std::vector<int> keyframe_point;
+  CameraPose keyframe_pose;
+  int keyframe_tracked = 0;
+  CameraPose last_pose, previous_pose;   // the last two tracked frames'
+  std::optional<cv::Vec3d> map_gravity;  // gravity in the map frame (the first keyframe's)
+  bool have_previous = false;
+  int frames_since_keyframe = 0;
+  static constexpr int kKeyframeSpacing = 3;  // frames at least between keyframes
+
+  // Matches from `a` to `b` passing the ratio test (a's index = queryIdx).
+  std::vector<cv::DMatch> match(const cv::Mat& a, const cv::Mat& b) {
+    std::vector<cv::DMatch> good;
+    if (a.empty() || b.rows < 2) return good;
+    std::vector<std::vector<cv::DMatch>> pairs;
+    matcher.knnMatch(a, b, pairs, 2);
+    for (const auto& pair : pairs)
+      if (pair.size() == 2 && pair[0].distance < params.ratio_test * pair[1].distance)
+        good.push_back(pair[0]);
+    return good;
+  }
+
+  // Projects map point p with `pose`; false when behind the camera.
+  bool project(const CameraPose& pose, const cv::Vec3d& p, cv::Point2d& pixel) const {
+    const cv::Vec3d c = pose.R * p + pose.t;
+    if (c[2] <= 1e-9) return false;
+    pixel = cv::Point2d(K(0, 0) * c[0] / c[2] + K(0, 2), K(1, 1) * c[1] / c[2] + K(1, 2));
+    return true;
+  }
+
+  // Triangulates the pixel pairs seen from poses a and b; keeps those in front of both, within
+  // the reprojection error in both and with enough parallax. `kept` gets the pair indices.
+  std::vector<cv::Vec3d> triangulate(const CameraPose& a, const CameraPose& b,
+                                     const std::vector<cv::Point2d>& pa,
+                                     const std::vector<cv::Point2d>& pb, std::vector<int>& kept) {
+    kept.clear();
+    std::vector<cv::Vec3d> out;
+    if (pa.empty()) return out;
+    cv::Mat homogeneous;
+    cv::triangulatePoints(a.projection(K), b.projection(K), pa, pb, homogeneous);
+    homogeneous.convertTo(homogeneous, CV_64F);
+    const cv::Vec3d ca = a.centre(), cb = b.centre();
+    const double min_cos = std::cos(params.min_parallax_deg * M_PI / 180.0);
+    for (int i = 0; i < homogeneous.cols; ++i) {
+      const double w = homogeneous.at<double>(3, i);
+      if (std::abs(w) < 1e-12) continue;
+      const cv::Vec3d p(homogeneous.at<double>(0, i) / w, homogeneous.at<double>(1, i) / w,
+                        homogeneous.at<double>(2, i) / w);
+      cv::Point2d qa, qb;
+      if (!project(a, p, qa) || !project(b, p, qb)) continue;
+      if (cv::norm(qa - pa[static_cast<std::size_t>(i)]) > params.reprojection_error ||
+          cv::norm(qb - pb[static_cast<std::size_t>(i)]) > params.reprojection_error)
+        continue;
+      const cv::Vec3d ra = p - ca, rb = p - cb;
+      if (ra.dot(rb) / (cv::norm(ra) * cv::norm(rb)) > min_cos) continue;
+      out.push_back(p);
+      kept.push_back(i);
+    }
+    return out;
+  }
+
+  void addPoint(const cv::Vec3d& p, const cv::Mat& descriptor) {
+    points.push_back(p);
+    point_descriptors.push_back(descriptor);
+    segment.points.emplace_back(p[0], p[1], p[2]);
+  }
+
+  void makeKeyframe(const Features& features, const std::vector<int>& point_of,
+                    const CameraPose& pose, int tracked) {
+    frames_since_keyframe = 0;
+    keyframe = features;
+    keyframe_point = point_of;
+    keyframe_pose = pose;
+    keyframe_tracked = tracked;
+    segment.keyframes.push_back(VisualKeyframe{features.stamp, cameraInMap(pose), features.frame});
+  }
+
+  bool initialise(const Features& current) {
+    const std::vector<cv::DMatch> matches = match(reference->descriptors, current.descriptors);
+    if (static_cast<int>(matches.size()) < params.init_points) {
+      reference = current;  // too little in common: start again from here
+      return false;
+    }
+    std::vector<cv::Point2d> pa, pb;
+    std::vector<double> motion;
+    for (const cv::DMatch& m : matches) {
+      pa.push_back(reference->keypoints[static_cast<std::size_t>(m.queryIdx)].pt);
+      pb.push_back(current.keypoints[static_cast<std::size_t>(m.trainIdx)].pt);
+      motion.push_back(cv::norm(pa.back() - pb.back()));
+    }
+    std::nth_element(motion.begin(), motion.begin() + motion.size() / 2, motion.end());
+    if (motion[motion.size() / 2] < params.init_motion) return false;
+    // Two models of the motion, as ORB-SLAM does: the essential matrix (any scene) and a
+    // homography (a plane: a down camera over a floor sees little else, and a planar scene is
+    // a degenerate case of the essential matrix, whose 5-point solutions then come in pairs).
+    cv::Mat mask_E, mask_H;
+    const cv::Mat E =
+        cv::findEssentialMat(pa, pb, K, cv::RANSAC, 0.999, params.reprojection_error, mask_E);
+    const cv::Mat H = cv::findHomography(pa, pb, cv::RANSAC, params.reprojection_error, mask_H);
+    std::vector<CameraPose> candidates;
+    auto toPose = [](const cv::Mat& R, const cv::Mat& t) {
+      CameraPose pose;
+      cv::Mat R64, t64;
+      R.convertTo(R64, CV_64F);
+      t.convertTo(t64, CV_64F);
+      const double length = cv::norm(t64);
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) pose.R(r, c) = R64.at<double>(r, c);
+        pose.t[r] = length > 0 ? t64.at<double>(r, 0) / length : 0.0;  // baseline 1
+      }
+      return pose;
+    };
+    if (E.rows == 3 && E.cols == 3) {
+      cv::Mat R, t, mask = mask_E.clone();
+      cv::recoverPose(E, pa, pb, K, R, t, mask);
+      candidates.push_back(toPose(R, t));
+    }
+    if (!H.empty()) {
+      std::vector<cv::Mat> rotations, translations, normals;
+      cv::decomposeHomographyMat(H, K, rotations, translations, normals);
+      for (std::size_t k = 0; k < rotations.size(); ++k)
+        candidates.push_back(toPose(rotations[k], translations[k]));
+    }
+    // The candidate under which the most matches triangulate well (in front of both cameras,
+    // within the reprojection error, with parallax). Near a plane two candidates explain the
+    // matches about equally (the E solution and one of H's, or H's two); with the gravity
+    // direction in both frames (the MAV's IMU), of those within 10 % of the best count the one
+    // whose rotation carries the first frame's gravity onto the second's.
+    CameraPose first, second;
+    std::vector<int> index;
+    std::vector<int> kept;
+    std::vector<cv::Vec3d> triangulated;
+    struct Tried {
+      CameraPose pose;
+      std::vector<int> kept;
+      std::vector<cv::Vec3d> points;
+    };
+    std::vector<Tried> tried;
+    std::size_t most = 0;
+    for (const CameraPose& candidate : candidates) {
+      Tried t{candidate, {}, {}};
+      t.points = triangulate(first, candidate, pa, pb, t.kept);
+      most = std::max(most, t.points.size());
+      tried.push_back(std::move(t));
+    }
+    const bool gravity = reference->gravity && current.gravity;
+    double best = -1e9;
+    for (Tried& t : tried) {
+      if (t.points.empty() ||
+          static_cast<double>(t.points.size()) < 0.9 * static_cast<double>(most))
+        continue;
+      const double score = gravity ? (t.pose.R * *reference->gravity).dot(*current.gravity)
+                                   : static_cast<double>(t.points.size());
+      if (score > best) {
+        best = score;
+        second = t.pose;
+        kept = std::move(t.kept);
+        triangulated = std::move(t.points);
+      }
+    }
+    for (std::size_t i = 0; i < pa.size(); ++i) index.push_back(static_cast<int>(i));
+    if (static_cast<int>(triangulated.size()) < params.init_points) return false;
+    // The map: the first keyframe at the origin, the second one baseline away.
+    Features first_features = *reference;
+    std::vector<int> first_point(first_features.keypoints.size(), -1);
+    std::vector<int> second_point(current.keypoints.size(), -1);
+    for (std::size_t k = 0; k < triangulated.size(); ++k) {
+      const cv::DMatch& m =
+          matches[static_cast<std::size_t>(index[static_cast<std::size_t>(kept[k])])];
+      first_point[static_cast<std::size_t>(m.queryIdx)] = static_cast<int>(points.size());
+      second_point[static_cast<std::size_t>(m.trainIdx)] = static_cast<int>(points.size());
+      addPoint(triangulated[k], current.descriptors.row(m.trainIdx));
+    }
+    makeKeyframe(first_features, first_point, first, static_cast<int>(triangulated.size()));
+    segment.poses.push_back({first_features.frame, first_features.stamp, cameraInMap(first)});
+    makeKeyframe(current, second_point, second, static_cast<int>(triangulated.size()));
+    segment.poses.push_back({current.frame, current.stamp, cameraInMap(second)});
+    last_pose = second;
+    map_gravity = first_features.gravity;
+    initialised = true;
+    reference.reset();
+    return true;
+  }
+
+  // Matches of the map's points to the current frame's keypoints, guided by the predicted pose:
+  // each point projected, the best keypoint within kSearchRadius of it (Hamming distance under
+  // kMaxDistance, better than the second best by the ratio test), each keypoint taken once.
+  // trainIdx = the map point, queryIdx = the keypoint.
+  std::vector<cv::DMatch> guidedMatches(const Features& current, const CameraPose& predicted,
+                                        double radius) {
+    const double kSearchRadius = radius;
+    constexpr int kMaxDistance = 64;
+    const double kCell = radius;
+    // The keypoints by grid cell.
+    const int columns = static_cast<int>(std::ceil((2.0 * K(0, 2) + 1.0) / kCell)) + 1;
+    const int rows = static_cast<int>(std::ceil((2.0 * K(1, 2) + 1.0) / kCell)) + 1;
+    std::vector<std::vector<int>> grid(static_cast<std::size_t>(columns * rows));
+    auto cellOf = [&](double x, double y, int& cx, int& cy) {
+      cx = static_cast<int>(std::floor(x / kCell));
+      cy = static_cast<int>(std::floor(y / kCell));
+      return cx >= 0 && cy >= 0 && cx < columns && cy < rows;
+    };
+    for (std::size_t i = 0; i < current.keypoints.size(); ++i) {
+      int cx, cy;
+      if (cellOf(current.keypoints[i].pt.x, current.keypoints[i].pt.y, cx, cy))
+        grid[static_cast<std::size_t>(cy * columns + cx)].push_back(static_cast<int>(i));
+    }
+    std::vector<cv::DMatch> best_of_keypoint(current.keypoints.size(), cv::DMatch(-1, -1, 1e9f));
+    for (std::size_t p = 0; p < points.size(); ++p) {
+      cv::Point2d pixel;
+      if (!project(predicted, points[p], pixel)) continue;
+      int cx, cy;
+      if (!cellOf(pixel.x, pixel.y, cx, cy)) continue;
+      int best = -1;
+      double best_distance = 1e9, second = 1e9;
+      for (int gy = cy - 1; gy <= cy + 1; ++gy) {
+        for (int gx = cx - 1; gx <= cx + 1; ++gx) {
+          if (gx < 0 || gy < 0 || gx >= columns || gy >= rows) continue;
+          for (const int i : grid[static_cast<std::size_t>(gy * columns + gx)]) {
+            if (cv::norm(current.keypoints[static_cast<std::size_t>(i)].pt - cv::Point2f(pixel)) >
+                kSearchRadius)
+              continue;
+            const double d = cv::norm(point_descriptors.row(static_cast<int>(p)),
+                                      current.descriptors.row(i), cv::NORM_HAMMING);
+            if (d < best_distance) {
+              second = best_distance;
+              best_distance = d;
+              best = i;
+            } else if (d < second) {
+              second = d;
+            }
+          }
+        }
+      }
+      if (best < 0 || best_distance > kMaxDistance || best_distance > params.ratio_test * second)
+        continue;
+      cv::DMatch& slot = best_of_keypoint[static_cast<std::size_t>(best)];
+      if (best_distance < slot.distance)
+        slot = cv::DMatch(best, static_cast<int>(p), static_cast<float>(best_distance));
+    }
+    std::vector<cv::DMatch> matches;
+    for (const cv::DMatch& m : best_of_keypoint)
+      if (m.queryIdx >= 0) matches.push_back(m);
+    return matches;
+  }
+
+  // With gravity known in the map (the first keyframe's) and in this frame: the rotation
+  // turned the least that carries the one onto the other (roll and pitch from the IMU, the yaw
+  // from PnP), then the translation fitted anew to the inliers with that rotation (linear least
+  // squares on the normalised image points). A down camera over a floor sees a near-fronto-
+  // parallel plane, where PnP trades a small tilt against a sideways shift (the bas-relief
+  // ambiguity) and the trade drifts from frame to frame.
+  void levelPose(CameraPose& pose, const cv::Vec3d& gravity, const std::vector<cv::Point3d>& object,
+                 const std::vector<cv::Point2d>& image, const std::vector<int>& inliers) const {
+    const cv::Vec3d predicted = pose.R * *map_gravity;
+    const cv::Vec3d axis = predicted.cross(gravity);
+    const double sine = cv::norm(axis), cosine = predicted.dot(gravity);
+    if (sine > 1e-12) {
+      cv::Matx33d Q;
+      cv::Rodrigues(axis * (std::atan2(sine, cosine) / sine), Q);
+      pose.R = Q * pose.R;
+    }
+    cv::Mat A(2 * static_cast<int>(inliers.size()), 3, CV_64F), b(A.rows, 1, CV_64F);
+    int row = 0;
+    for (const int i : inliers) {
+      const cv::Point3d& X3 = object[static_cast<std::size_t>(i)];
+      const cv::Vec3d X = pose.R * cv::Vec3d(X3.x, X3.y, X3.z);
+      const cv::Point2d& q = image[static_cast<std::size_t>(i)];
+      const double x = (q.x - K(0, 2)) / K(0, 0), y = (q.y - K(1, 2)) / K(1, 1);
+      A.at<double>(row, 0) = 1, A.at<double>(row, 1) = 0, A.at<double>(row, 2) = -x;
+      b.at<double>(row++, 0) = x * X[2] - X[0];
+      A.at<double>(row, 0) = 0, A.at<double>(row, 1) = 1, A.at<double>(row, 2) = -y;
+      b.at<double>(row++, 0) = y * X[2] - X[1];
+    }
+    cv::Mat t;
+    if (row >= 6 && cv::solve(A, b, t, cv::DECOMP_SVD))
+      pose.t = cv::Vec3d(t.at<double>(0, 0), t.at<double>(1, 0), t.at<double>(2, 0));
+  }
+
+  static constexpr double kSearchRadius = 20.0;  // px, around a map point's predicted pixel
+
+  bool track(const Features& current) {
+    // The predicted pose: the last frame's motion once more (constant velocity).
+    CameraPose predicted = last_pose;
+    if (have_previous) {
+      const cv::Matx33d dR = last_pose.R * previous_pose.R.t();
+      const cv::Vec3d dt = last_pose.t - dR * previous_pose.t;
+      predicted.R = dR * last_pose.R;
+      predicted.t = dR * last_pose.t + dt;
+    }
+    std::vector<cv::DMatch> matches = guidedMatches(current, predicted, kSearchRadius);
+    if (static_cast<int>(matches.size()) < 2 * params.track_points) {
+      // The motion changed: from the last pose, searching twice as far.
+      predicted = last_pose;
+      matches = guidedMatches(current, predicted, 2.0 * kSearchRadius);
+    }
+    auto lose = [&](const std::string& why) {
+      lost = true;
+      lost_reason = fmt::format("frame {}: {}", current.frame, why);
+      return false;
+    };
+    if (static_cast<int>(matches.size()) < params.track_points)
+      return lose(fmt::format("{} matches with the map", matches.size()));
+    std::vector<cv::Point3d> object;
+    std::vector<cv::Point2d> image;
+    for (const cv::DMatch& m : matches) {
+      const cv::Vec3d& p = points[static_cast<std::size_t>(m.trainIdx)];
+      object.emplace_back(p[0], p[1], p[2]);
+      image.push_back(current.keypoints[static_cast<std::size_t>(m.queryIdx)].pt);
+    }
+    cv::Vec3d rvec, tvec = predicted.t;
+    cv::Rodrigues(predicted.R, rvec);
+    std::vector<int> inliers;
+    if (!cv::solvePnPRansac(object, image, K, cv::noArray(), rvec, tvec, true, 200,
+                            static_cast<float>(params.reprojection_error), 0.999, inliers,
+                            cv::SOLVEPNP_ITERATIVE) ||
+        static_cast<int>(inliers.size()) < params.track_points)
+      return lose(fmt::format("PnP keeps {} of {} matches", inliers.size(), matches.size()));
+    // Refined on the inliers alone, from the RANSAC pose.
+    {
+      std::vector<cv::Point3d> inlier_object;
+      std::vector<cv::Point2d> inlier_image;
+      for (const int i : inliers) {
+        inlier_object.push_back(object[static_cast<std::size_t>(i)]);
+        inlier_image.push_back(image[static_cast<std::size_t>(i)]);
+      }
+      cv::solvePnP(inlier_object, inlier_image, K, cv::noArray(), rvec, tvec, true,
+                   cv::SOLVEPNP_ITERATIVE);
+    }
+    CameraPose pose;
+    cv::Rodrigues(rvec, pose.R);
+    pose.t = tvec;
+    if (map_gravity && current.gravity) levelPose(pose, *current.gravity, object, image, inliers);
+    previous_pose = last_pose;
+    have_previous = true;
+    last_pose = pose;
+    segment.poses.push_back({current.frame, current.stamp, cameraInMap(pose)});
+    const int tracked = static_cast<int>(inliers.size());
+    ++frames_since_keyframe;
+    // A keyframe when the frame tracks too small a share of what the last one mapped, or few
+    // points at all; not twice within kKeyframeSpacing frames (new points need parallax).
+    const bool few = tracked < 3 * params.track_points;
+    if ((tracked >= params.keyframe_share * keyframe_tracked && !few) ||
+        frames_since_keyframe < kKeyframeSpacing)
+      return true;
+
+    // A keyframe: the inliers' descriptors refreshed, new points from the last keyframe's
+    // unmapped features matched to this frame's unmatched ones.
+    std::vector<int> point_of(current.keypoints.size(), -1);
+    for (const int i : inliers) {
+      const cv::DMatch& m = matches[static_cast<std::size_t>(i)];
+      point_of[static_cast<std::size_t>(m.queryIdx)] = m.trainIdx;
+      current.descriptors.row(m.queryIdx).copyTo(point_descriptors.row(m.trainIdx));
+    }
+    std::vector<int> free_keyframe, free_current;
+    for (std::size_t i = 0; i < keyframe_point.size(); ++i)
+      if (keyframe_point[i] < 0) free_keyframe.push_back(static_cast<int>(i));
+    for (std::size_t i = 0; i < point_of.size(); ++i)
+      if (point_of[i] < 0) free_current.push_back(static_cast<int>(i));
+    cv::Mat a, b;
+    for (const int i : free_keyframe) a.push_back(keyframe.descriptors.row(i));
+    for (const int i : free_current) b.push_back(current.descriptors.row(i));
+    const std::vector<cv::DMatch> fresh = match(a, b);
+    std::vector<cv::Point2d> pa, pb;
+    for (const cv::DMatch& m : fresh) {
+      pa.push_back(keyframe
+                       .keypoints[static_cast<std::size_t>(
+                           free_keyframe[static_cast<std::size_t>(m.queryIdx)])]
+                       .pt);
+      pb.push_back(current
+                       .keypoints[static_cast<std::size_t>(
+                           free_current[static_cast<std::size_t>(m.trainIdx)])]
+                       .pt);
+    }
+    std::vector<int> kept;
+    const std::vector<cv::Vec3d> triangulated = triangulate(keyframe_pose, pose, pa, pb, kept);
+    for (std::size_t k = 0; k < triangulated.size(); ++k) {
+      const cv::DMatch& m = fresh[static_cast<std::size_t>(kept[k])];
+      const int keypoint = free_current[static_cast<std::size_t>(m.trainIdx)];
+      point_of[static_cast<std::size_t>(keypoint)] = static_cast<int>(points.size());
+      addPoint(triangulated[k], current.descriptors.row(keypoint));
+    }
+    makeKeyframe(current, point_of, pose, tracked + static_cast<int>(triangulated.size()));
+    return true;
+  }
+};
+
+MonocularMapper::MonocularMapper(const world::CameraIntrinsics& intrinsics,
+                                 const MonocularParams& params)
+    : impl_(std::make_unique<Impl>()) {
+  params.validate();
+  intrinsics.validate();
+  impl_->K = cv::Matx33d(intrinsics.fx, 0, intrinsics.cx, 0, intrinsics.fy, intrinsics.cy, 0, 0, 1);
+  impl_->params = params;
+  impl_->orb = cv::ORB::create(params.features, 1.2f, 8, 31, 0, 2, cv::ORB::HARRIS_SCORE, 31,
+                               params.fast_threshold);
+}
+
+MonocularMapper::~MonocularMapper() = default;
+
+bool MonocularMapper::addFrame(const world::RenderedFrame& frame, double stamp,
+                               const std::optional<Eigen::Vector3d>& gravity) {
+  Impl& impl = *impl_;
+  const int index = impl.frames++;
+  if (impl.lost || frame.width <= 0 || frame.height <= 0) return false;
+  const cv::Mat rgb(frame.height, frame.width, CV_8UC3,
+                    const_cast<std::uint8_t*>(frame.rgb.data()));
+  cv::Mat grey;
+  cv::cvtColor(rgb, grey, cv::COLOR_RGB2GRAY);
+  Features features;
+  features.stamp = stamp;
+  features.frame = index;
+  if (gravity && gravity->norm() > 1e-9) {
+    const Eigen::Vector3d g = gravity->normalized();
+    features.gravity = cv::Vec3d(g.x(), g.y(), g.z());
+  }
+  impl.orb->detectAndCompute(grey, cv::noArray(), features.keypoints, features.descriptors);
+  if (!impl.initialised) {
+    if (!impl.reference) {
+      impl.reference = features;
+      return false;
+    }
+    return impl.initialise(features);
+  }
+  return impl.track(features);
+}
+
+bool MonocularMapper::initialised() const { return impl_->initialised; }
+bool MonocularMapper::lost() const { return impl_->lost; }
+const std::string& MonocularMapper::lostReason() const { return impl_->lost_reason; }
+const VisualSegment& MonocularMapper::segment() const { return impl_->segment; }
+
+Similarity alignSimilarity(const std::vector<Eigen::Vector3d>& from,
+                           const std::vector<Eigen::Vector3d>& to) {
+  if (from.size() != to.size() || from.size() < 3)
+    throw std::invalid_argument(fmt::format(
+        "alignSimilarity: need 3 or more point pairs ({} and {})", from.size(), to.size()));
+  Eigen::Matrix3Xd a(3, from.size()), b(3, to.size());
+  for (std::size_t i = 0; i < from.size(); ++i) {
+    a.col(static_cast<Eigen::Index>(i)) = from[i];
+    b.col(static_cast<Eigen::Index>(i)) = to[i];
+  }
+  const Eigen::Matrix4d T = Eigen::umeyama(a, b, true);
+  Similarity out;
+  const Eigen::Matrix3d sR = T.topLeftCorner<3, 3>();
+  out.scale = std::cbrt(sR.determinant());
+  out.rotation = sR / out.scale;
+  out.translation = T.topRightCorner<3, 1>();
+  return out;
+}
+
+}  // namespace ugvmav::planner
