@@ -537,4 +537,59 @@ Similarity alignSimilarity(const std::vector<Eigen::Vector3d>& from,
   return out;
 }
 
+Eigen::Isometry3d mavCameraInWorld(const Eigen::Isometry3d& T_UGVcam_World,
+                                   const Eigen::Isometry3d& T_Marker_UGVcam,
+                                   const Eigen::Isometry3d& T_MAVcam_Marker) {
+  return T_UGVcam_World * T_Marker_UGVcam * T_MAVcam_Marker;
+}
+
+ScaleEstimate estimateScale(const std::vector<Eigen::Vector3d>& visual,
+                            const std::vector<Eigen::Vector3d>& world, double min_baseline) {
+  if (visual.size() != world.size())
+    throw std::invalid_argument(fmt::format("estimateScale: {} visual and {} world positions",
+                                            visual.size(), world.size()));
+  // The pairs: each instant with the next one far enough away in the world.
+  std::vector<std::pair<double, double>> pairs;  // (|dv|, |dw|)
+  std::size_t k = 0;
+  for (std::size_t j = 1; j < world.size(); ++j) {
+    const double dw = (world[j] - world[k]).norm();
+    if (dw < min_baseline) continue;
+    const double dv = (visual[j] - visual[k]).norm();
+    if (dv > 1e-12) pairs.emplace_back(dv, dw);
+    k = j;
+  }
+  ScaleEstimate out;
+  if (pairs.empty()) return out;
+  auto median = [](std::vector<double> values) {
+    std::sort(values.begin(), values.end());
+    const std::size_t n = values.size();
+    return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+  };
+  std::vector<double> ratios, deviations;
+  for (const auto& [dv, dw] : pairs) ratios.push_back(dw / dv);
+  const double centre = median(ratios);
+  for (const double r : ratios) deviations.push_back(std::abs(r - centre));
+  const double mad = 1.4826 * median(deviations);
+  double numerator = 0.0, denominator = 0.0;
+  std::vector<double> kept;
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    if (mad > 0.0 && std::abs(ratios[i] - centre) > 3.0 * mad) {
+      ++out.rejected;
+      continue;
+    }
+    numerator += pairs[i].first * pairs[i].second;
+    denominator += pairs[i].first * pairs[i].first;
+    kept.push_back(ratios[i]);
+    ++out.pairs;
+  }
+  out.scale = denominator > 0.0 ? numerator / denominator : 0.0;
+  if (out.scale > 0.0) {
+    std::vector<double> spread;
+    const double kept_median = median(kept);
+    for (const double r : kept) spread.push_back(std::abs(r - kept_median));
+    out.spread = median(spread) / out.scale;
+  }
+  return out;
+}
+
 }  // namespace ugvmav::planner

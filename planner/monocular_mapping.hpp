@@ -96,4 +96,29 @@ struct Similarity {
 Similarity alignSimilarity(const std::vector<Eigen::Vector3d>& from,
                            const std::vector<Eigen::Vector3d>& to);
 
+/// Eq. 12: the MAV camera's pose in the world from one marker detection,
+/// T_MAVcam^World = T_UGVcam^World x T_Marker^UGVcam x T_MAVcam^Marker, where T_UGVcam^World is
+/// T_UGVbase^World x T_UGVcam^UGVbase (the tracker's camera pose, MarkerDetection::camera_pose),
+/// T_Marker^UGVcam the detection's pose, and T_MAVcam^Marker the MAV's calibration (its camera
+/// in its marker's frame, from the mounts).
+Eigen::Isometry3d mavCameraInWorld(const Eigen::Isometry3d& T_UGVcam_World,
+                                   const Eigen::Isometry3d& T_Marker_UGVcam,
+                                   const Eigen::Isometry3d& T_MAVcam_Marker);
+
+/// Eq. 15's scale between a visual trajectory and the same instants' positions in the world.
+struct ScaleEstimate {
+  double scale = 0.0;   ///< world m per visual unit (0 when no pair was usable)
+  int pairs = 0;        ///< pairs used
+  int rejected = 0;     ///< pairs left out as outliers
+  double spread = 0.0;  ///< the used pairs' ratios: their median absolute deviation / the scale
+};
+
+/// Eq. 15: for pairs of instants (each with the next one at least `min_baseline` m away in the
+/// world), |C_j^world - C_k^world| = s |C_j^visual - C_k^visual|; the ratios' outliers (more
+/// than 3 scaled median absolute deviations from their median) left out, then s by least
+/// squares over the rest: s = sum |dw| |dv| / sum |dv|^2. `visual` and `world` are the same
+/// instants, in order.
+ScaleEstimate estimateScale(const std::vector<Eigen::Vector3d>& visual,
+                            const std::vector<Eigen::Vector3d>& world, double min_baseline = 0.1);
+
 }  // namespace ugvmav::planner

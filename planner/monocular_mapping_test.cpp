@@ -6,6 +6,9 @@
 
 #include "sensors/camera_params.hpp"
 #include "sensors/frames.hpp"
+#include "sensors/marker_tracker.hpp"
+#include "sensors/mounts.hpp"
+#include "world/ray_caster.hpp"
 #include "world/renderer.hpp"
 #include "world/scene.hpp"
 
@@ -26,6 +29,24 @@ Eigen::Isometry3d downCamera(double x, double y, double z, double yaw) {
 }
 
 }  // namespace
+
+TEST_CASE("Eq. 15: the scale of a trajectory from distances between instants, outliers left out",
+          "[monocular]") {
+  std::vector<Eigen::Vector3d> visual, world_positions;
+  for (int k = 0; k < 20; ++k) {
+    const Eigen::Vector3d p(0.1 * k, 0.05 * k * k * 0.01, 0.0);
+    visual.push_back(p);
+    world_positions.push_back(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()) * (3.0 * p) +
+                              Eigen::Vector3d(2, 1, 1.5));
+  }
+  world_positions[9] += Eigen::Vector3d(0.5, 0.0, 0.0);  // one bad fix
+  const planner::ScaleEstimate estimate = planner::estimateScale(visual, world_positions, 0.2);
+  CHECK(estimate.scale == Approx(3.0).epsilon(1e-6));
+  CHECK(estimate.rejected == 2);  // the two pairs that end and start at the bad fix
+  CHECK(estimate.pairs == 17);    // 19 successive pairs, each 0.3 m apart in the world
+  CHECK(planner::estimateScale({}, {}).scale == 0.0);
+  CHECK_THROWS_AS(planner::estimateScale(visual, {}), std::invalid_argument);
+}
 
 TEST_CASE("similarity alignment recovers a known scale, rotation and shift", "[monocular]") {
   const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).matrix();
@@ -50,13 +71,14 @@ TEST_CASE(
   planner::MonocularMapper mapper(intrinsics);
   // Along the open-plan office's first row of desks at 1.5 m, about 3 cm per frame, turning
   // slowly, on an arc (a straight path would leave the alignment's roll about it open).
-  std::vector<Eigen::Isometry3d> truth;
+  std::vector<Eigen::Isometry3d> truth, bodies;
   const int frames = 120;
   int tracked = 0;
   for (int k = 0; k < frames; ++k) {
     const double x = 1.2 + 0.03 * k, yaw = 0.3 + 0.002 * k;
     const double y = 2.4 - 0.4 * std::sin(M_PI * k / frames);  // an arc towards the desks
     truth.push_back(downCamera(x, y, 1.5, yaw));
+    bodies.push_back(sensors::planarPose(x, y, 1.5, yaw));
     const world::RenderedFrame frame = renderer.render(truth.back(), intrinsics);
     // Gravity in the camera frame, as the MAV's IMU knows it.
     const Eigen::Vector3d gravity = truth.back().rotation().transpose() * -Eigen::Vector3d::UnitZ();
@@ -117,4 +139,33 @@ TEST_CASE(
                      << errors[errors.size() / 2] << " m");
   CHECK(errors[errors.size() / 2] < 0.05);
   CHECK(errors[errors.size() * 9 / 10] < 0.15);
+
+  // Eq. 12 and 15: a UGV 1 m behind the MAV tracks its marker (the geometric tracker with its
+  // noise); the MAV camera's world positions at the keyframes give the segment's scale.
+  const auto caster = world::makeRayCaster(world::defaultRayCasterBackend(), scene);
+  const sensors::MarkerTracker tracker{sensors::MarkerParams{}};
+  const Eigen::Isometry3d T_MAVcam_Marker =
+      sensors::markerPose(bodies[0]).inverse() * truth[0];  // the MAV's calibration
+  world::Rng rng(7);
+  std::vector<Eigen::Vector3d> keyframe_visual, keyframe_world;
+  for (const planner::VisualKeyframe& keyframe : segment.keyframes) {
+    const Eigen::Isometry3d& X_WB = bodies[static_cast<std::size_t>(keyframe.frame)];
+    const Eigen::Vector2d ugv = X_WB.translation().head<2>() - Eigen::Vector2d(1.0, 0.0);
+    const sensors::MarkerDetection seen = tracker.measure(
+        *caster, ugv, -1, sensors::markerCenter(X_WB), sensors::xyzRollPitchYaw(X_WB)[5], 0, rng);
+    if (!seen.detected) continue;
+    Eigen::Isometry3d T_Marker_UGVcam = Eigen::Isometry3d::Identity();
+    T_Marker_UGVcam.linear() = seen.orientation.toRotationMatrix();
+    T_Marker_UGVcam.translation() = seen.position;
+    const Eigen::Isometry3d camera =
+        planner::mavCameraInWorld(seen.camera_pose, T_Marker_UGVcam, T_MAVcam_Marker);
+    keyframe_visual.push_back(keyframe.X_MC.translation());
+    keyframe_world.push_back(camera.translation());
+  }
+  REQUIRE(keyframe_world.size() >= 10);
+  const planner::ScaleEstimate scale = planner::estimateScale(keyframe_visual, keyframe_world);
+  INFO("Eq. 15 scale " << scale.scale << " over " << scale.pairs << " pairs (" << scale.rejected
+                       << " rejected), the trajectory's similarity " << align.scale);
+  CHECK(scale.pairs >= 8);
+  CHECK(std::abs(scale.scale / align.scale - 1.0) < 0.05);
 }

@@ -3,6 +3,9 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
+#include "sensors/frames.hpp"
+#include "sensors/mounts.hpp"
+
 namespace world = ugvmav::world;
 namespace sensors = ugvmav::sensors;
 
@@ -124,4 +127,22 @@ TEST_CASE("marker noise grows with distance and detections thin out") {
   CHECK(far > near);
   CHECK(far_fraction < near_fraction);
   CHECK(near_fraction == Approx(0.843).margin(0.03));  // 1 - 0.05 * 0.82 - 0.3 * (37.3 / 60)^2
+}
+
+TEST_CASE("the tracker's marker pose is the mounts' marker frame seen from its camera (Eq. 12)") {
+  const auto caster = world::makeRayCaster(world::defaultRayCasterBackend(), scene());
+  const sensors::MarkerTracker tracker(quiet());
+  for (const double yaw : {0.0, 1.0, -2.5}) {
+    const Eigen::Isometry3d X_WB = sensors::planarPose(3.2, 3.3, 1.5, yaw);
+    const sensors::MarkerDetection seen =
+        tracker.observe(*caster, {2.0, 3.0}, -1, sensors::markerCenter(X_WB), yaw, 0);
+    REQUIRE(seen.visible);
+    // T_Marker^World = T_UGVcam^World x T_Marker^UGVcam.
+    Eigen::Isometry3d T_marker_cam = Eigen::Isometry3d::Identity();
+    T_marker_cam.linear() = seen.orientation.toRotationMatrix();
+    T_marker_cam.translation() = seen.position;
+    const Eigen::Isometry3d chained = seen.camera_pose * T_marker_cam;
+    const Eigen::Isometry3d mounted = sensors::markerPose(X_WB);
+    CHECK((chained.matrix() - mounted.matrix()).norm() < 1e-9);
+  }
 }

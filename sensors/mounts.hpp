@@ -31,4 +31,17 @@ inline Eigen::Vector3d markerCenter(const Eigen::Isometry3d& X_WB) {
   return X_WB * Eigen::Vector3d(0.0, 0.0, -0.5 * world::defaultBodyHeight(world::RobotType::Mav));
 }
 
+/// The AR marker's frame on a MAV's underside (MarkerTracker's: x along the body's x, z down
+/// towards a viewer below, y = z x x), at markerCenter: what T_Marker^UGVcam is the pose of.
+inline Eigen::Isometry3d markerPose(const Eigen::Isometry3d& X_WB) {
+  Eigen::Matrix3d R_BM;
+  R_BM.col(0) = Eigen::Vector3d::UnitX();
+  R_BM.col(2) = -Eigen::Vector3d::UnitZ();
+  R_BM.col(1) = R_BM.col(2).cross(R_BM.col(0));
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = X_WB.linear() * R_BM;
+  pose.translation() = markerCenter(X_WB);
+  return pose;
+}
+
 }  // namespace ugvmav::sensors
