@@ -27,13 +27,15 @@ ugvmav_target_defaults(ugvmav_planner)
 # The paper's Section V: monocular aerial mapping on rendered camera frames (OpenCV).
 add_library(ugvmav_visual_mapping
   monocular_mapping.cpp
+  map_fusion.cpp
 )
-target_link_libraries(ugvmav_visual_mapping PUBLIC ugvmav_world PRIVATE ugvmav_opencv_vision fmt::fmt)
+target_link_libraries(ugvmav_visual_mapping PUBLIC ugvmav_world PRIVATE ugvmav_opencv_vision ugvmav_pcl fmt::fmt)
 ugvmav_target_defaults(ugvmav_visual_mapping)
 
 if(BUILD_TESTING)
   ugvmav_add_unit_test(occupancy_grid_test ugvmav_planner)
   ugvmav_add_unit_test(monocular_mapping_test ugvmav_visual_mapping)
+  ugvmav_add_unit_test(map_fusion_test ugvmav_visual_mapping)
   target_link_libraries(monocular_mapping_test PRIVATE ugvmav_render ugvmav_sensors)
   ugvmav_add_unit_test(frontiers_test ugvmav_planner)
   ugvmav_add_unit_test(elevated_map_test ugvmav_planner)

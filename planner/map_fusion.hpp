@@ -1,0 +1,48 @@
+// Map fusion (the paper's Section V, issue 23): a scaled aerial cloud aligned onto the points of
+// the occupancy grid's region it should cover, by the paper's PCA method (the rotation from the
+// principal eigenvectors, the scale from their eigenvalues, the translation from the means, all
+// in the grid's plane), optionally refined by ICP (PCL). No PCL type leaves the .cpp.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <vector>
+
+#include "planner/monocular_mapping.hpp"
+
+namespace ugvmav::planner {
+
+/// How the PCA method's scale is taken from the principal eigenvalues λ₁ (variances, m²) of the
+/// two clouds.
+enum class PcaScale {
+  EigenvalueRatio,  ///< the paper's s* = λ_b1 / λ_a1 (a ratio of squared lengths)
+  DeviationRatio    ///< s* = sqrt(λ_b1 / λ_a1): the ratio of the spreads, lengths over lengths
+};
+
+/// The result of the PCA alignment of A onto B in the plane: x' y' = s R(θ) (x y - ā) + b̄,
+/// z' = s z (heights scale with the map).
+struct PlanarAlignment {
+  double rotation = 0.0;  ///< θ, rad, counter-clockwise, in (-π/2, π/2]
+  double scale = 1.0;
+  Eigen::Vector2d from_mean = Eigen::Vector2d::Zero(), to_mean = Eigen::Vector2d::Zero();  ///< ā, b̄
+  Similarity similarity() const;  ///< as a 3D similarity
+};
+
+/// The paper's fusion: A's points (the aerial cloud, m) and B's (samples of the grid's region,
+/// m) projected on the floor plane; θ between their principal eigenvectors (of the two signs of
+/// an eigenvector, the smaller rotation: A is already in the world frame up to its errors), the
+/// scale by `scale`, the translation joining the means. Needs 3 points in each, not all on a
+/// line (else std::invalid_argument).
+PlanarAlignment alignPca(const std::vector<Eigen::Vector3d>& a,
+                         const std::vector<Eigen::Vector2d>& b,
+                         PcaScale scale = PcaScale::DeviationRatio);
+
+/// A rigid planar correction of `initial` by ICP (PCL's IterativeClosestPoint with its 2D
+/// transformation estimation: rotation about z and translation, the scale kept): A's points
+/// after `initial` onto B's, at most `iterations` iterations, correspondences within
+/// `max_distance` m. Returns the corrected alignment (initial when ICP does not converge;
+/// `converged` says which).
+Similarity refineIcp(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector2d>& b,
+                     const Similarity& initial, bool& converged, int iterations = 50,
+                     double max_distance = 0.3);
+
+}  // namespace ugvmav::planner
