@@ -28,6 +28,7 @@ ugvmav_target_defaults(ugvmav_planner)
 add_library(ugvmav_visual_mapping
   monocular_mapping.cpp
   map_fusion.cpp
+  camera_mapping.cpp
 )
 target_link_libraries(ugvmav_visual_mapping PUBLIC ugvmav_world PRIVATE ugvmav_opencv_vision ugvmav_pcl fmt::fmt)
 ugvmav_target_defaults(ugvmav_visual_mapping)

@@ -4,6 +4,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 // PCL's ICP templates, instantiated here, trip GCC 12's -Warray-bounds inside Eigen's SSE loads
@@ -105,6 +106,47 @@ Similarity refineIcp(const std::vector<Eigen::Vector3d>& a, const std::vector<Ei
   out.rotation = correction * initial.rotation;
   out.translation = correction * initial.translation + Eigen::Vector3d(T(0, 3), T(1, 3), 0.0);
   return out;
+}
+
+std::vector<Eigen::Vector2d> unknownRegionNear(const GridCells& grid, const Eigen::Vector2d& point,
+                                               double reach) {
+  std::vector<Eigen::Vector2d> region;
+  if (grid.width <= 0 || grid.height <= 0 || grid.resolution <= 0.0) return region;
+  // The seed: the unknown cell nearest the point within reach.
+  const Eigen::Vector2d local = (point - grid.origin) / grid.resolution;
+  const int cx = static_cast<int>(std::floor(local.x())),
+            cy = static_cast<int>(std::floor(local.y()));
+  const int cells = static_cast<int>(std::ceil(reach / grid.resolution));
+  int seed = -1;
+  double nearest = std::numeric_limits<double>::infinity();
+  for (int row = std::max(0, cy - cells); row <= std::min(grid.height - 1, cy + cells); ++row) {
+    for (int column = std::max(0, cx - cells); column <= std::min(grid.width - 1, cx + cells);
+         ++column) {
+      if (grid.at(column, row) != -1) continue;
+      const double d = (grid.centre(column, row) - point).norm();
+      if (d <= reach && d < nearest) nearest = d, seed = row * grid.width + column;
+    }
+  }
+  if (seed < 0) return region;
+  std::vector<char> seen(grid.state.size(), 0);
+  std::vector<int> stack = {seed};
+  seen[static_cast<std::size_t>(seed)] = 1;
+  while (!stack.empty()) {
+    const int cell = stack.back();
+    stack.pop_back();
+    const int column = cell % grid.width, row = cell / grid.width;
+    region.push_back(grid.centre(column, row));
+    const int next[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+    for (const auto& step : next) {
+      const int c = column + step[0], r = row + step[1];
+      if (c < 0 || r < 0 || c >= grid.width || r >= grid.height) continue;
+      const int index = r * grid.width + c;
+      if (seen[static_cast<std::size_t>(index)] || grid.at(c, r) != -1) continue;
+      seen[static_cast<std::size_t>(index)] = 1;
+      stack.push_back(index);
+    }
+  }
+  return region;
 }
 
 }  // namespace ugvmav::planner

@@ -45,4 +45,26 @@ Similarity refineIcp(const std::vector<Eigen::Vector3d>& a, const std::vector<Ei
                      const Similarity& initial, bool& converged, int iterations = 50,
                      double max_distance = 0.3);
 
+/// An occupancy grid as its map image holds it (map.pgm with map.yaml): each cell's state,
+/// rows from the lowest y up.
+struct GridCells {
+  int width = 0, height = 0;
+  double resolution = 0.05;                          ///< m per cell
+  Eigen::Vector2d origin = Eigen::Vector2d::Zero();  ///< world position of cell (0, 0)'s corner, m
+  std::vector<signed char> state;                    ///< -1 unknown, 0 free, 1 occupied
+  signed char at(int column, int row) const {
+    return state[static_cast<std::size_t>(row) * static_cast<std::size_t>(width) +
+                 static_cast<std::size_t>(column)];
+  }
+  Eigen::Vector2d centre(int column, int row) const {
+    return origin + resolution * Eigen::Vector2d(column + 0.5, row + 0.5);
+  }
+};
+
+/// The paper's region for a cloud: the cell centres (m) of the 4-connected unknown region of
+/// the grid nearest `point` (its cell, else the nearest unknown cell within `reach` m); empty
+/// when there is none.
+std::vector<Eigen::Vector2d> unknownRegionNear(const GridCells& grid, const Eigen::Vector2d& point,
+                                               double reach);
+
 }  // namespace ugvmav::planner

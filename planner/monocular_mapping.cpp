@@ -265,6 +265,8 @@ struct MonocularMapper::Impl {
     segment.poses.push_back({current.frame, current.stamp, cameraInMap(second)});
     last_pose = second;
     map_gravity = first_features.gravity;
+    if (map_gravity)
+      segment.gravity = Eigen::Vector3d((*map_gravity)[0], (*map_gravity)[1], (*map_gravity)[2]);
     initialised = true;
     reference.reset();
     return true;

@@ -56,6 +56,8 @@ struct VisualSegment {
     Eigen::Isometry3d X_MC = Eigen::Isometry3d::Identity();
   };
   std::vector<Pose> poses;
+  /// Gravity in the map frame (unit; from the first keyframe's), when the frames gave it.
+  std::optional<Eigen::Vector3d> gravity;
 };
 
 /// The mapper's state for one visit: feed it the visit's frames in order.

@@ -199,3 +199,41 @@ TEST_CASE("ugvmav bench render --json has every camera of every scene and the de
   CHECK(figures["boxes_200"]["mav1:front"]["fps"].get<double>() > 1.0);
   CHECK(figures["office_1_front_vs_boxes_200"].get<double>() > 0.0);
 }
+
+TEST_CASE("ugvmav fuse maps a recorded down camera: Eq. 15 recovers each segment's scale",
+          "[render][fusion]") {
+  TemporaryDirectory temporary;
+  const fs::path run = temporary.path / "run";
+  std::string err;
+  REQUIRE(ugvmav("run " + kOffice + " --max-sim-time 40 --quiet --record-camera mav1:down --out " +
+                     run.string(),
+                 nullptr, &err) == 0);
+  std::string out;
+  const fs::path json = temporary.path / "fusion.json";
+  REQUIRE(ugvmav("fuse " + run.string() + " --json " + json.string(), &out, &err) == 0);
+  INFO(out << err);
+  CHECK(out.find("| segment (frames) |") != std::string::npos);
+  const nlohmann::json segments = jsonOf(json);
+  REQUIRE(segments.is_array());
+  // Segments long enough for Eq. 15 (10 keyframes or more): the scale within 5 % of the visual
+  // trajectory's true similarity, the placement within 5 cm and 5 degrees.
+  int long_segments = 0;
+  for (const auto& segment : segments) {
+    if (segment.at("keyframes").get<int>() < 10) continue;
+    ++long_segments;
+    CHECK(std::abs(segment.at("scale_error").get<double>()) < 0.05);
+    CHECK(segment.at("translation_error_m").get<double>() < 0.05);
+    CHECK(segment.at("rotation_error_deg").get<double>() < 5.0);
+  }
+  CHECK(long_segments >= 1);
+  // Bad input: one message, exit 2, nothing written.
+  const fs::path bad_json = temporary.path / "bad.json";
+  CHECK(ugvmav("fuse " + (temporary.path / "missing").string() + " --json " + bad_json.string(),
+               nullptr, &err) == 2);
+  CHECK(err.find("not a folder") != std::string::npos);
+  const fs::path plain = temporary.path / "plain";
+  REQUIRE(ugvmav("run " + kOffice + " --max-sim-time 1 --quiet --out " + plain.string()) == 0);
+  CHECK(ugvmav("fuse " + plain.string() + " --json " + bad_json.string(), nullptr, &err) == 2);
+  CHECK(err.find("--record-camera") != std::string::npos);
+  CHECK_FALSE(fs::exists(bad_json));
+}

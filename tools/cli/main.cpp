@@ -11,6 +11,7 @@
 #include "tools/cli/cli_common.hpp"
 #include "tools/cli/command.hpp"
 #include "tools/cli/drive_command.hpp"
+#include "tools/cli/fuse_command.hpp"
 #include "tools/cli/keys_command.hpp"
 #include "tools/cli/map_command.hpp"
 #include "tools/cli/markers_command.hpp"
@@ -30,9 +31,9 @@ tools::Commands registerCommands(CLI::App& app) {
   tools::Commands commands;
   for (void (*add)(CLI::App&, tools::Commands&) :
        {tools::registerCheck, tools::registerTopDown, tools::registerRun, tools::registerStudy,
-        tools::registerSense, tools::registerMarkers, tools::registerRender, tools::registerBench,
-        tools::registerDrive, tools::registerMap, tools::registerAllocate, tools::registerKeys,
-        tools::registerRos})
+        tools::registerSense, tools::registerMarkers, tools::registerFuse, tools::registerRender,
+        tools::registerBench, tools::registerDrive, tools::registerMap, tools::registerAllocate,
+        tools::registerKeys, tools::registerRos})
     add(app, commands);
   return commands;
 }
@@ -66,11 +67,11 @@ int main(int argc, char** argv) {
   if (argv[1][0] != '-' &&
       app.get_subcommands([&](const CLI::App* sub) { return sub->get_name() == argv[1]; })
           .empty()) {
-    std::cerr
-        << "ugvmav: unknown command '" << argv[1]
-        << "' (commands: check, topdown, run, study, sense, markers, map, allocate, bench, drive, "
-           "keys, ros)\n"
-        << "Run 'ugvmav --help' for usage.\n";
+    std::cerr << "ugvmav: unknown command '" << argv[1]
+              << "' (commands: check, topdown, run, study, sense, markers, fuse, map, allocate, "
+                 "bench, drive, "
+                 "keys, ros)\n"
+              << "Run 'ugvmav --help' for usage.\n";
     return tools::kExitBadInput;
   }
   try {

@@ -1,0 +1,155 @@
+#include "planner/camera_mapping.hpp"
+
+#include <cmath>
+
+namespace ugvmav::planner {
+namespace {
+
+// The rotation that turns unit vector a onto unit vector b by the least angle.
+Eigen::Matrix3d turnOnto(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return Eigen::Quaterniond::FromTwoVectors(a, b).toRotationMatrix();
+}
+
+// Vertical RMS of `points` above `from` m to the true surface under them.
+double verticalRms(const std::vector<Eigen::Vector3d>& points,
+                   const std::function<double(const Eigen::Vector2d&)>& surface_height) {
+  if (!surface_height || points.empty()) return 0.0;
+  double squares = 0.0;
+  for (const auto& p : points) {
+    const double e = p.z() - surface_height(p.head<2>());
+    squares += e * e;
+  }
+  return std::sqrt(squares / static_cast<double>(points.size()));
+}
+
+SegmentResult finish(const MonocularMapper& mapper, const std::vector<CameraFrame>& frames,
+                     const std::vector<std::size_t>& used, const std::string& ended,
+                     const GridCells* grid,
+                     const std::function<double(const Eigen::Vector2d&)>& surface_height,
+                     const CameraMappingParams& params) {
+  SegmentResult out;
+  const VisualSegment& segment = mapper.segment();
+  out.first_frame = frames[used.front()].index;
+  out.last_frame = frames[used.back()].index;
+  out.frames = static_cast<int>(used.size());
+  out.keyframes = static_cast<int>(segment.keyframes.size());
+  out.points = static_cast<int>(segment.points.size());
+  out.ended = ended;
+  if (out.keyframes < params.min_keyframes) return out;
+  // Keyframes: visual centres, the estimate's world positions, the true ones.
+  std::vector<Eigen::Vector3d> visual, estimated, truth;
+  for (const VisualKeyframe& keyframe : segment.keyframes) {
+    const CameraFrame& frame = frames[used[static_cast<std::size_t>(keyframe.frame)]];
+    visual.push_back(keyframe.X_MC.translation());
+    estimated.push_back(frame.estimated_position);
+    if (frame.truth) truth.push_back(frame.truth->translation());
+  }
+  out.scale = estimateScale(visual, estimated, params.scale_baseline);
+  if (out.scale.scale <= 0.0) return out;
+  // Eq. 13: level by gravity, then the yaw and shift that put the scaled keyframes on the
+  // estimated positions (a planar Procrustes fit).
+  const Eigen::Matrix3d level =
+      segment.gravity ? turnOnto(segment.gravity->normalized(), -Eigen::Vector3d::UnitZ())
+                      : Eigen::Matrix3d::Identity();
+  std::vector<Eigen::Vector3d> levelled;
+  Eigen::Vector3d mean_levelled = Eigen::Vector3d::Zero(), mean_estimated = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < visual.size(); ++i) {
+    levelled.push_back(out.scale.scale * (level * visual[i]));
+    mean_levelled += levelled.back();
+    mean_estimated += estimated[i];
+  }
+  mean_levelled /= static_cast<double>(visual.size());
+  mean_estimated /= static_cast<double>(visual.size());
+  double cross = 0.0, dot = 0.0;
+  for (std::size_t i = 0; i < visual.size(); ++i) {
+    const Eigen::Vector2d a = (levelled[i] - mean_levelled).head<2>();
+    const Eigen::Vector2d b = (estimated[i] - mean_estimated).head<2>();
+    cross += a.x() * b.y() - a.y() * b.x();
+    dot += a.dot(b);
+  }
+  const Eigen::Matrix3d yaw =
+      Eigen::AngleAxisd(std::atan2(cross, dot), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  Similarity placed;
+  placed.scale = out.scale.scale;
+  placed.rotation = yaw * level;
+  placed.translation = mean_estimated - yaw * mean_levelled;
+  // Its errors against the truth.
+  if (truth.size() == visual.size() && truth.size() >= 3) {
+    const Similarity best = alignSimilarity(visual, truth);
+    out.true_scale = best.scale;
+    out.rotation_error_deg =
+        Eigen::AngleAxisd(best.rotation.transpose() * placed.rotation).angle() * 180.0 / M_PI;
+    double sum = 0.0;
+    for (std::size_t i = 0; i < visual.size(); ++i)
+      sum += (placed.apply(visual[i]) - truth[i]).norm();
+    out.translation_error = sum / static_cast<double>(visual.size());
+  }
+  std::vector<Eigen::Vector3d> elevated;
+  for (const Eigen::Vector3d& p : segment.points) {
+    const Eigen::Vector3d q = placed.apply(p);
+    out.cloud.push_back(q);
+    if (q.z() > params.elevated_above) elevated.push_back(q);
+  }
+  out.elevated_points = static_cast<int>(elevated.size());
+  out.rms_placed = verticalRms(elevated, surface_height);
+  if (grid == nullptr || elevated.size() < 10) return out;
+  // The paper's fusion of the elevated points onto the nearest unknown region.
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const auto& p : elevated) mean += p.head<2>();
+  mean /= static_cast<double>(elevated.size());
+  const std::vector<Eigen::Vector2d> region = unknownRegionNear(*grid, mean, params.region_reach);
+  out.region_cells = static_cast<int>(region.size());
+  const double area = static_cast<double>(region.size()) * grid->resolution * grid->resolution;
+  if (region.size() < 10 || area > params.region_max_area) return out;
+  out.pca = alignPca(elevated, region);
+  out.fused = true;
+  const Similarity pca = out.pca.similarity();
+  std::vector<Eigen::Vector3d> after_pca, after_icp;
+  for (const auto& p : elevated) after_pca.push_back(pca.apply(p));
+  out.rms_pca = verticalRms(after_pca, surface_height);
+  const Similarity icp = refineIcp(elevated, region, pca, out.icp_converged);
+  for (const auto& p : elevated) after_icp.push_back(icp.apply(p));
+  out.rms_icp = verticalRms(after_icp, surface_height);
+  out.cloud.clear();
+  for (const Eigen::Vector3d& p : segment.points) out.cloud.push_back(icp.apply(placed.apply(p)));
+  return out;
+}
+
+}  // namespace
+
+std::vector<SegmentResult> mapFromCamera(
+    const std::vector<CameraFrame>& frames, const world::CameraIntrinsics& intrinsics,
+    const GridCells* grid, const std::function<double(const Eigen::Vector2d&)>& surface_height,
+    const CameraMappingParams& params) {
+  std::vector<SegmentResult> results;
+  std::unique_ptr<MonocularMapper> mapper;
+  std::vector<std::size_t> used;  // the frames fed to the current mapper
+  auto close = [&](const std::string& ended) {
+    if (mapper && !used.empty() && mapper->initialised())
+      results.push_back(finish(*mapper, frames, used, ended, grid, surface_height, params));
+    mapper.reset();
+    used.clear();
+  };
+  double period = 0.0;
+  if (frames.size() >= 2) period = frames[1].stamp - frames[0].stamp;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const CameraFrame& frame = frames[i];
+    if (frame.estimated_position.z() < params.flying_height) {
+      close("landed");
+      continue;
+    }
+    if (!used.empty() && period > 0.0 && frame.stamp - frames[used.back()].stamp > 2.5 * period)
+      close("gap");
+    if (!mapper) mapper = std::make_unique<MonocularMapper>(intrinsics, params.monocular);
+    used.push_back(i);
+    mapper->addFrame(frame.image, frame.stamp, frame.gravity);
+    if (mapper->lost()) {
+      used.pop_back();  // the frame that lost it is not the segment's
+      close("lost: " + mapper->lostReason());
+    }
+  }
+  close("end");
+  return results;
+}
+
+}  // namespace ugvmav::planner

@@ -1,0 +1,74 @@
+// Camera-based aerial mapping of a recorded run (the paper's Section V, issue 23; `ugvmav fuse`):
+// a MAV's camera frames split into segments (visits), each mapped by the monocular mapper, put
+// into the world by Eq. 15's scale and the MAV's estimated (marker-fixed) positions at its
+// keyframes (Eq. 13), then fused onto the grid's nearest unknown region by PCA and ICP. With the
+// frames' true poses and the scene's true surfaces it reports each step's errors.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include "planner/map_fusion.hpp"
+#include "planner/monocular_mapping.hpp"
+#include "world/camera_intrinsics.hpp"
+#include "world/renderer.hpp"
+
+namespace ugvmav::planner {
+
+/// One recorded frame of a MAV's camera.
+struct CameraFrame {
+  int index = 0;       ///< frame number in the recording
+  double stamp = 0.0;  ///< s
+  world::RenderedFrame image;
+  /// The camera's world position from the MAV's own estimate (marker fixes and drift), m.
+  Eigen::Vector3d estimated_position = Eigen::Vector3d::Zero();
+  /// Gravity in the optical frame (the MAV's IMU: roll and pitch).
+  std::optional<Eigen::Vector3d> gravity;
+  /// The true optical pose, for the errors (not used by the mapping).
+  std::optional<Eigen::Isometry3d> truth;
+};
+
+/// Settings of the camera-based mapping.
+struct CameraMappingParams {
+  MonocularParams monocular;
+  double flying_height =
+      0.5;  ///< m: frames with the camera lower (landed, taking off) are left out
+  double elevated_above = 0.3;  ///< m: cloud points above this height are the elevated region's
+  double region_reach =
+      1.0;  ///< m: the unknown region is looked for this far from the cloud's mean
+  double region_max_area = 8.0;  ///< m²: a larger unknown region is not a desk's (left unfused)
+  int min_keyframes = 4;         ///< a segment with fewer is not reported
+  double scale_baseline = 0.1;   ///< m: Eq. 15's pairs are at least this far apart
+};
+
+/// What one segment gave.
+struct SegmentResult {
+  int first_frame = 0, last_frame = 0;  ///< recording frame numbers
+  int frames = 0, keyframes = 0;
+  int points = 0, elevated_points = 0;  ///< cloud points, and those above elevated_above
+  std::string ended;                    ///< why the segment ended ("lost: ...", "landed", "end")
+  ScaleEstimate scale;                  ///< Eq. 15
+  double true_scale = 0.0;          ///< the visual trajectory's similarity to the truth (0: none)
+  double rotation_error_deg = 0.0;  ///< placement (Eq. 13) against the truth
+  double translation_error = 0.0;   ///< m: mean over the keyframes of placed - true centre
+  bool fused = false;               ///< a region was found and PCA ran
+  int region_cells = 0;
+  PlanarAlignment pca;
+  bool icp_converged = false;
+  /// Elevated points' vertical RMS to the true surface under them (m): as placed, after PCA,
+  /// after PCA and ICP (0 without a surface function).
+  double rms_placed = 0.0, rms_pca = 0.0, rms_icp = 0.0;
+  std::vector<Eigen::Vector3d> cloud;  ///< the placed cloud (after PCA and ICP when fused), m
+};
+
+/// Maps `frames` (in recording order) segment by segment. `grid` gives the regions to fuse onto
+/// (none: no fusion); `surface_height(x, y)` the true height of the top surface there (empty: no
+/// cloud errors).
+std::vector<SegmentResult> mapFromCamera(
+    const std::vector<CameraFrame>& frames, const world::CameraIntrinsics& intrinsics,
+    const GridCells* grid, const std::function<double(const Eigen::Vector2d&)>& surface_height,
+    const CameraMappingParams& params = {});
+
+}  // namespace ugvmav::planner
