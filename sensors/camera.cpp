@@ -68,4 +68,21 @@ void Camera::capture(world::Renderer& renderer, const Eigen::Isometry3d& X_WC, i
   }
 }
 
+std::vector<world::RenderRobot> ugvAndMav(const Eigen::Vector2d& ugv, const Eigen::Vector3d& mav,
+                                          double mav_yaw, double marker_size, int marker_id) {
+  world::RenderRobot ugv_robot, mav_robot;
+  ugv_robot.body.position = ugv;
+  ugv_robot.body.radius = world::defaultFootprintRadius(world::RobotType::Ugv);
+  ugv_robot.body.z_max = world::defaultBodyHeight(world::RobotType::Ugv);
+  mav_robot.type = world::RobotType::Mav;
+  mav_robot.body.position = mav.head<2>();
+  mav_robot.body.yaw = mav_yaw;
+  mav_robot.body.radius = world::defaultFootprintRadius(world::RobotType::Mav);
+  mav_robot.body.z_min = mav.z() - 0.5 * world::defaultBodyHeight(world::RobotType::Mav);
+  mav_robot.body.z_max = mav.z() + 0.5 * world::defaultBodyHeight(world::RobotType::Mav);
+  mav_robot.marker_size = marker_size;
+  mav_robot.marker_id = marker_id;
+  return {ugv_robot, mav_robot};
+}
+
 }  // namespace ugvmav::sensors

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <vector>
 
 #include "sensors/camera_params.hpp"
 #include "world/random.hpp"
@@ -34,5 +35,11 @@ class Camera {
   CameraParams params_;
   world::CameraIntrinsics intrinsics_;
 };
+
+/// A UGV standing at `ugv` (floor, m) and a MAV with its body centre at `mav` (m, yaw rad)
+/// carrying marker `marker_id` of side `marker_size` (m), with the default bodies, as the ray
+/// casters (their `body`) and the renderer take them: for placing the two in tests and studies.
+std::vector<world::RenderRobot> ugvAndMav(const Eigen::Vector2d& ugv, const Eigen::Vector3d& mav,
+                                          double mav_yaw, double marker_size, int marker_id = 0);
 
 }  // namespace ugvmav::sensors

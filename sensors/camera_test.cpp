@@ -162,19 +162,10 @@ TEST_CASE(
     if (!clear_of_solids) continue;
     const Eigen::Isometry3d X_WB_mav = sensors::planarPose(mav_xy.x(), mav_xy.y(), 1.5, mav_yaw);
     // The UGV and the MAV as bodies for both the ray caster and the renderer.
-    world::RenderRobot ugv_robot, mav_robot;
-    ugv_robot.body.position = ugv;
-    ugv_robot.body.radius = world::defaultFootprintRadius(world::RobotType::Ugv);
-    ugv_robot.body.z_max = world::defaultBodyHeight(world::RobotType::Ugv);
-    mav_robot.type = world::RobotType::Mav;
-    mav_robot.body.position = mav_xy;
-    mav_robot.body.yaw = mav_yaw;
-    mav_robot.body.radius = world::defaultFootprintRadius(world::RobotType::Mav);
-    mav_robot.body.z_min = 1.5 - 0.5 * world::defaultBodyHeight(world::RobotType::Mav);
-    mav_robot.body.z_max = 1.5 + 0.5 * world::defaultBodyHeight(world::RobotType::Mav);
-    mav_robot.marker_size = marker_params.marker_size;
-    caster->setRobotBodies({ugv_robot.body, mav_robot.body});
-    renderer.setRobots({ugv_robot, mav_robot});
+    const std::vector<world::RenderRobot> robots =
+        sensors::ugvAndMav(ugv, {mav_xy.x(), mav_xy.y(), 1.5}, mav_yaw, marker_params.marker_size);
+    caster->setRobotBodies({robots[0].body, robots[1].body});
+    renderer.setRobots(robots);
     const Eigen::Vector3d center = sensors::markerCenter(X_WB_mav);
     const sensors::MarkerDetection geometry = tracker.geometry(ugv, center, mav_yaw);
     if (!geometry.visible) continue;
@@ -219,7 +210,7 @@ TEST_CASE(
         // The 6 x 6 code reads right way round: the centre of cell (row, column) of markerBits()
         // lies at x = (column + 0.5) / 8 - 0.5, y = 0.5 - (row + 0.5) / 8 marker sides (row 0 at
         // +y: x right and y up seen from below).
-        const std::vector<int> bits = world::markerBits(mav_robot.marker_id);
+        const std::vector<int> bits = world::markerBits(robots[1].marker_id);
         int matching = 0;
         for (int row = 1; row < 7; ++row) {
           for (int column = 1; column < 7; ++column) {

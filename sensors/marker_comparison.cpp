@@ -77,20 +77,10 @@ std::vector<MarkerComparison> compareMarkerTrackers(const world::Scene& scene,
     c.marker_id = static_cast<int>(out.size()) % markers;
 
     // The two robots, for the ray caster and the renderer alike.
-    world::RenderRobot ugv_robot, mav_robot;
-    ugv_robot.body.position = c.ugv;
-    ugv_robot.body.radius = ugv_radius;
-    ugv_robot.body.z_max = world::defaultBodyHeight(world::RobotType::Ugv);
-    mav_robot.type = world::RobotType::Mav;
-    mav_robot.body.position = mav_xy;
-    mav_robot.body.yaw = c.mav_yaw;
-    mav_robot.body.radius = mav_radius;
-    mav_robot.body.z_min = height - 0.5 * mav_height;
-    mav_robot.body.z_max = height + 0.5 * mav_height;
-    mav_robot.marker_size = marker.marker_size;
-    mav_robot.marker_id = c.marker_id;
-    caster->setRobotBodies({ugv_robot.body, mav_robot.body});
-    renderer.setRobots({ugv_robot, mav_robot});
+    const std::vector<world::RenderRobot> robots =
+        ugvAndMav(c.ugv, c.mav, c.mav_yaw, marker.marker_size, c.marker_id);
+    caster->setRobotBodies({robots[0].body, robots[1].body});
+    renderer.setRobots(robots);
 
     const Eigen::Vector3d center =
         markerCenter(planarPose(mav_xy.x(), mav_xy.y(), height, c.mav_yaw));

@@ -35,19 +35,8 @@ TEST_CASE("OpenCV reads each MAV's marker in a rendered Kinect frame, with its i
   for (const int id : {0, mavs - 1}) {
     for (const double yaw : {0.0, 2.0}) {
       const Eigen::Vector2d mav_xy = ugv + Eigen::Vector2d(0.9, 0.6);
-      world::RenderRobot ugv_robot, mav_robot;
-      ugv_robot.body.position = ugv;
-      ugv_robot.body.radius = world::defaultFootprintRadius(world::RobotType::Ugv);
-      ugv_robot.body.z_max = world::defaultBodyHeight(world::RobotType::Ugv);
-      mav_robot.type = world::RobotType::Mav;
-      mav_robot.body.position = mav_xy;
-      mav_robot.body.yaw = yaw;
-      mav_robot.body.radius = world::defaultFootprintRadius(world::RobotType::Mav);
-      mav_robot.body.z_min = 1.3 - 0.5 * world::defaultBodyHeight(world::RobotType::Mav);
-      mav_robot.body.z_max = 1.3 + 0.5 * world::defaultBodyHeight(world::RobotType::Mav);
-      mav_robot.marker_size = marker.marker_size;
-      mav_robot.marker_id = id;
-      renderer.setRobots({ugv_robot, mav_robot});
+      renderer.setRobots(
+          sensors::ugvAndMav(ugv, {mav_xy.x(), mav_xy.y(), 1.3}, yaw, marker.marker_size, id));
       const Eigen::Vector3d center =
           sensors::markerCenter(sensors::planarPose(mav_xy.x(), mav_xy.y(), 1.3, yaw));
       const sensors::MarkerDetection truth = tracker.geometric().geometry(ugv, center, yaw);
