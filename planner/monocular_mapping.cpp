@@ -12,6 +12,8 @@
 #include <optional>
 #include <stdexcept>
 
+#include "world/numeric.hpp"
+
 namespace ugvmav::planner {
 
 void MonocularParams::validate() const {
@@ -562,11 +564,7 @@ ScaleEstimate estimateScale(const std::vector<Eigen::Vector3d>& visual,
   }
   ScaleEstimate out;
   if (pairs.empty()) return out;
-  auto median = [](std::vector<double> values) {
-    std::sort(values.begin(), values.end());
-    const std::size_t n = values.size();
-    return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-  };
+  using world::median;
   std::vector<double> ratios, deviations;
   for (const auto& [dv, dw] : pairs) ratios.push_back(dw / dv);
   const double centre = median(ratios);
