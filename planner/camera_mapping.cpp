@@ -33,7 +33,10 @@ SegmentResult finish(const MonocularMapper& mapper, const std::vector<CameraFram
   out.last_frame = frames[used.back()].index;
   out.frames = static_cast<int>(used.size());
   out.keyframes = static_cast<int>(segment.keyframes.size());
-  out.points = static_cast<int>(segment.points.size());
+  std::vector<Eigen::Vector3d> kept;
+  for (std::size_t i = 0; i < segment.points.size(); ++i)
+    if (segment.observations[i] >= params.min_observations) kept.push_back(segment.points[i]);
+  out.points = static_cast<int>(kept.size());
   out.ended = ended;
   if (out.keyframes < params.min_keyframes) return out;
   // Keyframes: visual centres, the estimate's world positions, the true ones.
@@ -85,7 +88,7 @@ SegmentResult finish(const MonocularMapper& mapper, const std::vector<CameraFram
     out.translation_error = sum / static_cast<double>(visual.size());
   }
   std::vector<Eigen::Vector3d> elevated;
-  for (const Eigen::Vector3d& p : segment.points) {
+  for (const Eigen::Vector3d& p : kept) {
     const Eigen::Vector3d q = placed.apply(p);
     out.cloud.push_back(q);
     if (q.z() > params.elevated_above) elevated.push_back(q);
@@ -102,6 +105,11 @@ SegmentResult finish(const MonocularMapper& mapper, const std::vector<CameraFram
   const double area = static_cast<double>(region.size()) * grid->resolution * grid->resolution;
   if (region.size() < 10 || area > params.region_max_area) return out;
   out.pca = alignPca(elevated, region);
+  if (std::abs(out.pca.scale - 1.0) > params.pca_max_scale_change ||
+      std::abs(out.pca.rotation) > params.pca_max_turn_deg * M_PI / 180.0) {
+    out.pca_refused = true;
+    return out;
+  }
   out.fused = true;
   const Similarity pca = out.pca.similarity();
   std::vector<Eigen::Vector3d> after_pca, after_icp;
@@ -111,7 +119,7 @@ SegmentResult finish(const MonocularMapper& mapper, const std::vector<CameraFram
   for (const auto& p : elevated) after_icp.push_back(icp.apply(p));
   out.rms_icp = verticalRms(after_icp, surface_height);
   out.cloud.clear();
-  for (const Eigen::Vector3d& p : segment.points) out.cloud.push_back(icp.apply(placed.apply(p)));
+  for (const Eigen::Vector3d& p : kept) out.cloud.push_back(icp.apply(placed.apply(p)));
   return out;
 }
 

@@ -41,19 +41,27 @@ struct CameraMappingParams {
   double region_max_area = 8.0;  ///< m²: a larger unknown region is not a desk's (left unfused)
   int min_keyframes = 4;         ///< a segment with fewer is not reported
   double scale_baseline = 0.1;   ///< m: Eq. 15's pairs are at least this far apart
+  int min_observations = 4;      ///< the cloud keeps points seen in at least this many frames
+  /// PCA's correction is refused beyond these (the cloud is already scaled and placed by Eq.
+  /// 13-15; a larger change means the region is not the cloud's): |s - 1| and |θ|.
+  double pca_max_scale_change = 0.25;
+  double pca_max_turn_deg = 20.0;
 };
 
 /// What one segment gave.
 struct SegmentResult {
   int first_frame = 0, last_frame = 0;  ///< recording frame numbers
   int frames = 0, keyframes = 0;
-  int points = 0, elevated_points = 0;  ///< cloud points, and those above elevated_above
+  /// Cloud points kept (seen in min_observations frames or more), and those above
+  /// elevated_above.
+  int points = 0, elevated_points = 0;
   std::string ended;                    ///< why the segment ended ("lost: ...", "landed", "end")
   ScaleEstimate scale;                  ///< Eq. 15
   double true_scale = 0.0;          ///< the visual trajectory's similarity to the truth (0: none)
   double rotation_error_deg = 0.0;  ///< placement (Eq. 13) against the truth
   double translation_error = 0.0;   ///< m: mean over the keyframes of placed - true centre
-  bool fused = false;               ///< a region was found and PCA ran
+  bool fused = false;               ///< a region was found and PCA's correction applied
+  bool pca_refused = false;         ///< PCA ran but its correction was beyond the limits
   int region_cells = 0;
   PlanarAlignment pca;
   bool icp_converged = false;

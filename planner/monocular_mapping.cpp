@@ -153,6 +153,7 @@ struct MonocularMapper::Impl {
     points.push_back(p);
     point_descriptors.push_back(descriptor);
     segment.points.emplace_back(p[0], p[1], p[2]);
+    segment.observations.push_back(2);  // the two views it was triangulated from
   }
 
   void makeKeyframe(const Features& features, const std::vector<int>& point_of,
@@ -423,6 +424,9 @@ struct MonocularMapper::Impl {
     cv::Rodrigues(rvec, pose.R);
     pose.t = tvec;
     if (map_gravity && current.gravity) levelPose(pose, *current.gravity, object, image, inliers);
+    for (const int i : inliers)
+      ++segment
+            .observations[static_cast<std::size_t>(matches[static_cast<std::size_t>(i)].trainIdx)];
     previous_pose = last_pose;
     have_previous = true;
     last_pose = pose;

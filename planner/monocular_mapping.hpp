@@ -49,6 +49,9 @@ struct VisualKeyframe {
 struct VisualSegment {
   std::vector<VisualKeyframe> keyframes;
   std::vector<Eigen::Vector3d> points;  ///< the sparse cloud, map frame, map units
+  /// Per point: the frames that saw it (the two it was triangulated from, then each frame whose
+  /// PnP kept it as an inlier). A point seen once more is a match by chance more rarely.
+  std::vector<int> observations;
   /// Every tracked frame's camera pose (frame index, stamp s, X_MC), keyframes included.
   struct Pose {
     int frame = 0;

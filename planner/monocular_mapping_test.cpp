@@ -122,15 +122,19 @@ TEST_CASE(
   // error is ~7 cm of depth).
   const Eigen::Isometry3d X_WC = truth[static_cast<std::size_t>(segment.keyframes.front().frame)];
   const world::RenderedFrame first = renderer.render(X_WC, intrinsics);
-  std::vector<double> errors;
-  for (const Eigen::Vector3d& point : segment.points) {
+  REQUIRE(segment.observations.size() == segment.points.size());
+  std::vector<double> errors, seen_often;
+  for (std::size_t i = 0; i < segment.points.size(); ++i) {
+    const Eigen::Vector3d& point = segment.points[i];
     const Eigen::Vector3d c = X_WC.inverse() * early_align.apply(point);
     if (c.z() <= 0) continue;
     const long u = std::lround(intrinsics.fx * c.x() / c.z() + intrinsics.cx);
     const long v = std::lround(intrinsics.fy * c.y() / c.z() + intrinsics.cy);
     if (u < 0 || v < 0 || u >= intrinsics.width || v >= intrinsics.height) continue;
     const float depth = first.depth[static_cast<std::size_t>(v * intrinsics.width + u)];
-    if (depth > 0) errors.push_back(std::abs(depth - c.z()));
+    if (depth <= 0) continue;
+    errors.push_back(std::abs(depth - c.z()));
+    if (segment.observations[i] >= 4) seen_often.push_back(errors.back());
   }
 
   REQUIRE(errors.size() >= 50);
@@ -139,6 +143,12 @@ TEST_CASE(
                      << errors[errors.size() / 2] << " m");
   CHECK(errors[errors.size() / 2] < 0.05);
   CHECK(errors[errors.size() * 9 / 10] < 0.15);
+  // Points seen in 4 frames or more (what `ugvmav fuse` keeps) are placed no worse.
+  REQUIRE(seen_often.size() >= 50);
+  std::sort(seen_often.begin(), seen_often.end());
+  INFO("seen in 4+ frames: " << seen_often.size() << ", p90 "
+                             << seen_often[seen_often.size() * 9 / 10]);
+  CHECK(seen_often[seen_often.size() * 9 / 10] <= errors[errors.size() * 9 / 10]);
 
   // Eq. 12 and 15: a UGV 1 m behind the MAV tracks its marker (the geometric tracker with its
   // noise); the MAV camera's world positions at the keyframes give the segment's scale.

@@ -207,9 +207,11 @@ int runFuse(const FuseOptions& options) {
         "{:.3f} | {} | {} | {} |\n",
         r.first_frame, r.last_frame, r.keyframes, r.points, r.elevated_points, r.scale.scale,
         r.true_scale, 100.0 * error, r.rotation_error_deg, r.translation_error, r.region_cells,
-        r.fused ? fmt::format("{:.1f}", r.pca.rotation * 180.0 / M_PI) : "—",
-        r.fused ? fmt::format("{:.3f}", r.pca.scale) : "—", r.rms_placed,
-        r.fused ? fmt::format("{:.3f}", r.rms_pca) : "—",
+        r.fused || r.pca_refused ? fmt::format("{:.1f}", r.pca.rotation * 180.0 / M_PI) : "—",
+        r.fused || r.pca_refused
+            ? fmt::format("{:.3f}{}", r.pca.scale, r.pca_refused ? " (refused)" : "")
+            : "—",
+        r.rms_placed, r.fused ? fmt::format("{:.3f}", r.rms_pca) : "—",
         r.fused ? fmt::format("{:.3f}", r.rms_icp) : "—", r.ended);
     out.push_back({{"first_frame", r.first_frame},
                    {"last_frame", r.last_frame},
@@ -224,6 +226,7 @@ int runFuse(const FuseOptions& options) {
                    {"rotation_error_deg", r.rotation_error_deg},
                    {"translation_error_m", r.translation_error},
                    {"fused", r.fused},
+                   {"pca_refused", r.pca_refused},
                    {"region_cells", r.region_cells},
                    {"pca_rotation_deg", r.pca.rotation * 180.0 / M_PI},
                    {"pca_scale", r.pca.scale},
