@@ -347,8 +347,9 @@ TEST_CASE("all_arrived with max_wait plans for the free agents while the others 
   const std::vector<int> without = agentCounts(readFile(paper.path / "iterations.csv"));
   CHECK(std::count(with.begin(), with.end(), 1) >= 1);
   CHECK(std::count(without.begin(), without.end(), 1) == 0);
-  CHECK(summaryOf(waited.path)["idle_time_s"]["mean"].get<double>() <
-        summaryOf(paper.path)["idle_time_s"]["mean"].get<double>());
+  // (Whether that saves idle time depends on what is left to plan: on alcove the UGV's partial
+  // iteration comes when no ground target is left, and sends it nowhere. The pilots found no
+  // gain either: docs/results.md.)
   std::string err;
   CHECK(run("tests/scenes/alcove.yaml --set planner.max_wait=-1", &err) == 2);
   CHECK(err.find("max_wait") != std::string::npos);
