@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "robots/robot_config.hpp"
+#include "sensors/camera.hpp"
 #include "sensors/mounts.hpp"
 #include "sensors/vision_marker_tracker.hpp"
 #include "world/numeric.hpp"
@@ -196,6 +197,7 @@ Fleet::Fleet(world::World& world, const sensors::SensorConfig& sensors,
     return agent->vision_marker_ != nullptr;
   });
   if (vision) {
+    render_robots_ = sensors::renderRobots(scene, sensors, robotBodies());
     try {
       renderer_ = std::make_unique<world::Renderer>(scene);
     } catch (const world::RenderError& error) {
@@ -316,29 +318,6 @@ std::vector<world::RobotBody> Fleet::robotBodies() const {
 }
 
 void Fleet::updateRayCasterBodies() { caster_->setRobotBodies(robotBodies()); }
-
-std::vector<world::RenderRobot> Fleet::renderRobots() const {
-  std::vector<world::RenderRobot> robots;
-  const std::vector<world::RobotBody> bodies = robotBodies();
-  int marker_id = 0;
-  for (std::size_t i = 0; i < agents_.size(); ++i) {
-    const Agent& agent = *agents_[i];
-    world::RenderRobot robot;
-    robot.body = bodies[i];
-    robot.type = agent.kind() == RobotKind::Ugv ? world::RobotType::Ugv : world::RobotType::Mav;
-    if (agent.kind() == RobotKind::Mav) {
-      // The marker its scene partner's tracker looks for (its own settings without a partner).
-      const int partner = find(agent.spec().partner);
-      const sensors::SensorSet& set =
-          partner >= 0 ? agents_[static_cast<std::size_t>(partner)]->spec().sensors
-                       : agent.spec().sensors;
-      robot.marker_size = set.marker.marker_size;
-      robot.marker_id = marker_id++;
-    }
-    robots.push_back(robot);
-  }
-  return robots;
-}
 
 Eigen::Vector3d Fleet::trailTarget(const Agent& mav) const {
   const double altitude = mav.mav_->params().flight_altitude;
@@ -813,7 +792,11 @@ Fleet::SensorOutput Fleet::measureSensors(Agent& agent, int index) const {
         const Eigen::Isometry3d X_WM = other.pose();
         if (agent.vision_marker_) {
           if (rendered_step_ != step) {
-            renderer_->setRobots(renderRobots());
+            // The robots where they are now (their markers as set up).
+            std::vector<world::RenderRobot> robots = render_robots_;
+            const std::vector<world::RobotBody> bodies = robotBodies();
+            for (std::size_t k = 0; k < robots.size(); ++k) robots[k].body = bodies[k];
+            renderer_->setRobots(robots);
             rendered_step_ = step;
           }
           output.detections.emplace_back(
@@ -900,28 +883,25 @@ void Fleet::fireSensors() {
   }
   // A UGV whose vision marker tracker renders measures here, on the stepping thread (the
   // renderer's GL context is current on it); the others on the pool.
-  std::vector<std::size_t> rendering;
-  due.erase(std::remove_if(due.begin(), due.end(),
-                           [&](std::size_t i) {
-                             if (agents_[i]->vision_marker_ == nullptr) return false;
-                             rendering.push_back(i);
-                             return true;
-                           }),
-            due.end());
+  std::vector<std::size_t> without_vision;
+  if (renderer_)
+    for (const std::size_t i : due)
+      if (agents_[i]->vision_marker_ == nullptr) without_vision.push_back(i);
+  const std::vector<std::size_t>& pooled = renderer_ ? without_vision : due;
   auto clock = std::chrono::steady_clock::now();
   auto measure = [&](std::size_t k) {
-    const std::size_t i = due[k];
+    const std::size_t i = pooled[k];
     outputs[i] = measureSensors(*agents_[i], static_cast<int>(i));
   };
-  if (pool_ && due.size() > 1) {
-    pool_->parallelFor(due.size(), measure);
+  if (pool_ && pooled.size() > 1) {
+    pool_->parallelFor(pooled.size(), measure);
   } else {
-    for (std::size_t k = 0; k < due.size(); ++k) measure(k);
+    for (std::size_t k = 0; k < pooled.size(); ++k) measure(k);
   }
-  for (const std::size_t i : rendering)
-    outputs[i] = measureSensors(*agents_[i], static_cast<int>(i));
-  due.insert(due.end(), rendering.begin(), rendering.end());
-  std::sort(due.begin(), due.end());
+  if (renderer_)
+    for (const std::size_t i : due)
+      if (agents_[i]->vision_marker_ != nullptr)
+        outputs[i] = measureSensors(*agents_[i], static_cast<int>(i));
   timing_.sensing += lap(clock);
   for (const std::size_t i : due)
     publishSensors(*agents_[i], static_cast<int>(i), std::move(outputs[i]));

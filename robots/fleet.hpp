@@ -21,14 +21,11 @@
 #include "robots/ugv.hpp"
 #include "sensors/sensor_config.hpp"
 #include "world/ray_caster.hpp"
+#include "world/renderer.hpp"
 #include "world/robot_dimensions.hpp"
 #include "world/thread_pool.hpp"
 #include "world/world.hpp"
 
-namespace ugvmav::world {
-class Renderer;
-struct RenderRobot;
-}  // namespace ugvmav::world
 namespace ugvmav::sensors {
 class VisionMarkerTracker;
 }  // namespace ugvmav::sensors
@@ -343,8 +340,6 @@ class Fleet {
   /// UGV with a vision marker tracker also the renderer, so it is measured on the stepping
   /// thread, not on the pool).
   SensorOutput measureSensors(Agent& agent, int index) const;
-  /// The robots as the renderer draws them (bodies, markers with their ids), in agent order.
-  std::vector<world::RenderRobot> renderRobots() const;
   /// Uses and publishes what agent `index` measured: its scan memory, the MAVs' marker fixes.
   void publishSensors(Agent& agent, int index, SensorOutput output);
   /// Keeps a UGV's scan (taken from sensor pose X_WS at `stamp` s) for its safety layer.
@@ -391,6 +386,8 @@ class Fleet {
   /// The Kinect frames of the UGVs with a vision marker tracker (none without one); used on the
   /// thread that steps the fleet only (its GL context stays current there).
   std::unique_ptr<world::Renderer> renderer_;
+  /// The robots as it draws them, in agent order (markers as set up; bodies moved per frame).
+  std::vector<world::RenderRobot> render_robots_;
   mutable long rendered_step_ = -1;  ///< the step whose robots the renderer shows
 };
 

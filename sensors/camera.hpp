@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "sensors/camera_params.hpp"
+#include "sensors/sensor_config.hpp"
 #include "world/random.hpp"
 #include "world/renderer.hpp"
 
@@ -35,6 +36,12 @@ class Camera {
   CameraParams params_;
   world::CameraIntrinsics intrinsics_;
 };
+
+/// The renderer's robots for bodies (index = robot index of the scene / agent index) of `scene`'s
+/// robots; each MAV carries its marker (id = its index among the scene's MAVs) of the size its
+/// partner's tracker expects (its own settings' without a partner).
+std::vector<world::RenderRobot> renderRobots(const world::Scene& scene, const SensorConfig& sensors,
+                                             const std::vector<world::RobotBody>& bodies);
 
 /// A UGV standing at `ugv` (floor, m) and a MAV with its body centre at `mav` (m, yaw rad)
 /// carrying marker `marker_id` of side `marker_size` (m), with the default bodies, as the ray

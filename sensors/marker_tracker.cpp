@@ -5,6 +5,9 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "sensors/frames.hpp"
+#include "sensors/mounts.hpp"
+
 namespace ugvmav::sensors {
 
 const world::KeyTable<MarkerParams>& markerKeys() {
@@ -105,11 +108,8 @@ MarkerDetection MarkerTracker::geometry(const Eigen::Vector2d& ugv,
   MarkerDetection detection;
   const Eigen::Isometry3d X_WC = cameraPose(ugv, marker_center);
   detection.camera_pose = X_WC;
-  // Marker frame: z along its normal (down), x along the MAV's forward axis.
-  Eigen::Matrix3d R_WM;
-  R_WM.col(0) = Eigen::Vector3d(std::cos(mav_yaw), std::sin(mav_yaw), 0.0);
-  R_WM.col(2) = Eigen::Vector3d(0, 0, -1);
-  R_WM.col(1) = R_WM.col(2).cross(R_WM.col(0));
+  // Marker frame (mounts.hpp): z along its normal (down), x along the MAV's forward axis.
+  const Eigen::Matrix3d R_WM = markerPose(planarPose(0.0, 0.0, 0.0, mav_yaw)).linear();
   const Eigen::Vector3d camera = X_WC.translation();
   const Eigen::Vector3d to_camera = camera - marker_center;
   detection.distance = to_camera.norm();

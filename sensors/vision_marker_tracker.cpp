@@ -61,27 +61,24 @@ std::vector<FoundMarker> findMarkers(const world::RenderedFrame& frame,
         cv::solvePnPGeneric(object, image, camera, cv::noArray(), rotations, translations, false,
                             cv::SOLVEPNP_IPPE_SQUARE, cv::noArray(), cv::noArray(), errors);
     if (solutions < 1) continue;
-    FoundMarker marker;
-    marker.id = ids[k];
-    for (std::size_t c = 0; c < 4; ++c) marker.corners[c] = Eigen::Vector2d(image[c].x, image[c].y);
-    int chosen = 0;
-    if (expected_normal && solutions > 1) {
-      // The one whose normal lies nearer the expected one.
+    std::vector<FoundMarker> poses(static_cast<std::size_t>(solutions));
+    for (std::size_t s = 0; s < poses.size(); ++s) {
+      setPose(rotations[s], translations[s], poses[s]);
+      poses[s].reprojection_error = s < errors.size() ? errors[s] : 0.0;
+    }
+    // The one whose normal lies nearer the expected one, else IPPE's first (the smaller error).
+    std::size_t chosen = 0;
+    if (expected_normal) {
       double best = -2.0;
-      for (int s = 0; s < solutions; ++s) {
-        FoundMarker candidate;
-        setPose(rotations[static_cast<std::size_t>(s)], translations[static_cast<std::size_t>(s)],
-                candidate);
+      for (std::size_t s = 0; s < poses.size(); ++s) {
         const double agreement =
-            (candidate.orientation * Eigen::Vector3d::UnitZ()).dot(expected_normal->normalized());
+            (poses[s].orientation * Eigen::Vector3d::UnitZ()).dot(expected_normal->normalized());
         if (agreement > best) best = agreement, chosen = s;
       }
     }
-    setPose(rotations[static_cast<std::size_t>(chosen)],
-            translations[static_cast<std::size_t>(chosen)], marker);
-    marker.reprojection_error = errors.size() > static_cast<std::size_t>(chosen)
-                                    ? errors[static_cast<std::size_t>(chosen)]
-                                    : 0.0;
+    FoundMarker marker = poses[chosen];
+    marker.id = ids[k];
+    for (std::size_t c = 0; c < 4; ++c) marker.corners[c] = Eigen::Vector2d(image[c].x, image[c].y);
     found.push_back(marker);
   }
   std::sort(found.begin(), found.end(),

@@ -46,7 +46,7 @@ Measured measure(world::Renderer& renderer, const LoadedScene& loaded,
     bodies.push_back(robotBody(loaded.scene.robots[i], startBodyPose(loaded.scene.robots[i])));
     if (loaded.scene.robots[i].name == robot.name) own = static_cast<int>(i);
   }
-  renderer.setRobots(renderRobots(loaded.scene, loaded.sensors, bodies));
+  renderer.setRobots(sensors::renderRobots(loaded.scene, loaded.sensors, bodies));
   const Eigen::Isometry3d X_WC = sensors::cameraOpticalPose(kind, startBodyPose(robot), set.marker);
   world::RenderedFrame frame;
   for (int k = 0; k < 5; ++k) renderer.render(X_WC, intrinsics, frame, own);

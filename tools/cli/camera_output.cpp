@@ -216,26 +216,6 @@ void CameraFrameWriter::finish() {
   if (state_->error) std::rethrow_exception(state_->error);
 }
 
-std::vector<world::RenderRobot> renderRobots(const world::Scene& scene,
-                                             const sensors::SensorConfig& sensors,
-                                             const std::vector<world::RobotBody>& bodies) {
-  std::vector<world::RenderRobot> robots;
-  int marker_id = 0;
-  for (std::size_t i = 0; i < bodies.size() && i < scene.robots.size(); ++i) {
-    const world::RobotSpec& spec = scene.robots[i];
-    world::RenderRobot robot;
-    robot.body = bodies[i];
-    robot.type = spec.type;
-    if (spec.type == world::RobotType::Mav) {
-      const std::string& tracker = spec.partner.empty() ? spec.name : spec.partner;
-      robot.marker_size = sensors.forRobot(tracker).marker.marker_size;
-      robot.marker_id = marker_id++;
-    }
-    robots.push_back(robot);
-  }
-  return robots;
-}
-
 world::RendererOptions rendererOptions(int egl_device_option) {
   world::RendererOptions options;
   if (egl_device_option < -1)

@@ -64,12 +64,6 @@ class CameraFrameWriter {
   std::unique_ptr<State> state_;
 };
 
-/// The renderer's robots for bodies (index = robot index of the scene / agent index) of `scene`'s
-/// robots; each MAV carries the marker of the size its partner's tracker expects.
-std::vector<world::RenderRobot> renderRobots(const world::Scene& scene,
-                                             const sensors::SensorConfig& sensors,
-                                             const std::vector<world::RobotBody>& bodies);
-
 /// The EGL device chosen by --egl-device (when given, >= -1) or else by UGVMAV_EGL_DEVICE; bad
 /// values are InputErrors naming the option or the variable.
 world::RendererOptions rendererOptions(int egl_device_option);

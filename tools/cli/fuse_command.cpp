@@ -42,14 +42,15 @@ std::vector<std::pair<double, Eigen::Vector3d>> estimates(const fs::path& file,
                                                           const std::string& robot) {
   std::ifstream in(file);
   if (!in) throw InputError(file.string() + ": cannot be read");
+  auto fieldsOf = [](const std::string& line) {
+    std::vector<std::string> fields;
+    std::stringstream s(line);
+    for (std::string field; std::getline(s, field, ',');) fields.push_back(field);
+    return fields;
+  };
   std::string line;
   std::getline(in, line);
-  std::vector<std::string> header;
-  {
-    std::stringstream s(line);
-    std::string field;
-    while (std::getline(s, field, ',')) header.push_back(field);
-  }
+  const std::vector<std::string> header = fieldsOf(line);
   auto column = [&](const std::string& name) {
     const auto it = std::find(header.begin(), header.end(), name);
     if (it == header.end())
@@ -62,10 +63,7 @@ std::vector<std::pair<double, Eigen::Vector3d>> estimates(const fs::path& file,
   int number = 1;
   while (std::getline(in, line)) {
     ++number;
-    std::vector<std::string> fields;
-    std::stringstream s(line);
-    std::string field;
-    while (std::getline(s, field, ',')) fields.push_back(field);
+    const std::vector<std::string> fields = fieldsOf(line);
     if (fields.size() <= std::max({t, agent, ex, ey, ez}) || fields[agent] != robot) continue;
     try {
       out.emplace_back(

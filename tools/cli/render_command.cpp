@@ -76,7 +76,7 @@ int runRender(const RenderOptions& options) {
 
   const std::unique_ptr<world::Renderer> renderer =
       openRenderer(scene, options.egl_device, "ugvmav render", options.quiet);
-  renderer->setRobots(renderRobots(scene, loaded.sensors, bodies));
+  renderer->setRobots(sensors::renderRobots(scene, loaded.sensors, bodies));
   CameraFrameWriter writer(out);
   world::Rng rng = world::Rng::stream(options.seed ? *options.seed : scene.seed, robot->name,
                                       "camera_" + sensors::toString(kind));

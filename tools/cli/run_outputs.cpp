@@ -430,7 +430,7 @@ void CameraRecorder::afterStep() {
   }
   const double rate = camera_.params().rate;
   if (now + 1e-9 < frames_ / rate) return;
-  renderer_.setRobots(renderRobots(loaded_.scene, loaded_.sensors, fleet.robotBodies()));
+  renderer_.setRobots(sensors::renderRobots(loaded_.scene, loaded_.sensors, fleet.robotBodies()));
   const Eigen::Isometry3d X_WC = sensors::cameraOpticalPose(kind_, X_WB, marker_);
   std::optional<Eigen::Isometry3d> start;
   if (!history_.empty())
