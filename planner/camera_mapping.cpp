@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "world/numeric.hpp"
+
 namespace ugvmav::planner {
 namespace {
 
@@ -10,7 +12,7 @@ Eigen::Matrix3d turnOnto(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return Eigen::Quaterniond::FromTwoVectors(a, b).toRotationMatrix();
 }
 
-// Vertical RMS of `points` above `from` m to the true surface under them.
+// Vertical RMS of `points` to the true surface under them, m (0 without a surface function).
 double verticalRms(const std::vector<Eigen::Vector3d>& points,
                    const std::function<double(const Eigen::Vector2d&)>& surface_height) {
   if (!surface_height || points.empty()) return 0.0;
@@ -81,7 +83,8 @@ SegmentResult finish(const MonocularMapper& mapper, const std::vector<CameraFram
     const Similarity best = alignSimilarity(visual, truth);
     out.true_scale = best.scale;
     out.rotation_error_deg =
-        Eigen::AngleAxisd(best.rotation.transpose() * placed.rotation).angle() * 180.0 / M_PI;
+        Eigen::AngleAxisd(best.rotation.transpose() * placed.rotation).angle() /
+        world::kRadiansPerDegree;
     double sum = 0.0;
     for (std::size_t i = 0; i < visual.size(); ++i)
       sum += (placed.apply(visual[i]) - truth[i]).norm();
@@ -106,7 +109,7 @@ SegmentResult finish(const MonocularMapper& mapper, const std::vector<CameraFram
   if (region.size() < 10 || area > params.region_max_area) return out;
   out.pca = alignPca(elevated, region);
   if (std::abs(out.pca.scale - 1.0) > params.pca_max_scale_change ||
-      std::abs(out.pca.rotation) > params.pca_max_turn_deg * M_PI / 180.0) {
+      std::abs(out.pca.rotation) > params.pca_max_turn_deg * world::kRadiansPerDegree) {
     out.pca_refused = true;
     return out;
   }

@@ -130,7 +130,7 @@ struct MonocularMapper::Impl {
     cv::triangulatePoints(a.projection(K), b.projection(K), pa, pb, homogeneous);
     homogeneous.convertTo(homogeneous, CV_64F);
     const cv::Vec3d ca = a.centre(), cb = b.centre();
-    const double min_cos = std::cos(params.min_parallax_deg * M_PI / 180.0);
+    const double min_cos = std::cos(params.min_parallax_deg * world::kRadiansPerDegree);
     for (int i = 0; i < homogeneous.cols; ++i) {
       const double w = homogeneous.at<double>(3, i);
       if (std::abs(w) < 1e-12) continue;
@@ -184,10 +184,10 @@ struct MonocularMapper::Impl {
     // Two models of the motion, as ORB-SLAM does: the essential matrix (any scene) and a
     // homography (a plane: a down camera over a floor sees little else, and a planar scene is
     // a degenerate case of the essential matrix, whose 5-point solutions then come in pairs).
-    cv::Mat mask_E, mask_H;
+    cv::Mat mask;
     const cv::Mat E =
-        cv::findEssentialMat(pa, pb, K, cv::RANSAC, 0.999, params.reprojection_error, mask_E);
-    const cv::Mat H = cv::findHomography(pa, pb, cv::RANSAC, params.reprojection_error, mask_H);
+        cv::findEssentialMat(pa, pb, K, cv::RANSAC, 0.999, params.reprojection_error, mask);
+    const cv::Mat H = cv::findHomography(pa, pb, cv::RANSAC, params.reprojection_error);
     std::vector<CameraPose> candidates;
     auto toPose = [](const cv::Mat& R, const cv::Mat& t) {
       CameraPose pose;
@@ -202,7 +202,7 @@ struct MonocularMapper::Impl {
       return pose;
     };
     if (E.rows == 3 && E.cols == 3) {
-      cv::Mat R, t, mask = mask_E.clone();
+      cv::Mat R, t;
       cv::recoverPose(E, pa, pb, K, R, t, mask);
       candidates.push_back(toPose(R, t));
     }
@@ -218,7 +218,6 @@ struct MonocularMapper::Impl {
     // direction in both frames (the MAV's IMU), of those within 10 % of the best count the one
     // whose rotation carries the first frame's gravity onto the second's.
     CameraPose first, second;
-    std::vector<int> index;
     std::vector<int> kept;
     std::vector<cv::Vec3d> triangulated;
     struct Tried {
@@ -249,15 +248,13 @@ struct MonocularMapper::Impl {
         triangulated = std::move(t.points);
       }
     }
-    for (std::size_t i = 0; i < pa.size(); ++i) index.push_back(static_cast<int>(i));
     if (static_cast<int>(triangulated.size()) < params.init_points) return false;
     // The map: the first keyframe at the origin, the second one baseline away.
     Features first_features = *reference;
     std::vector<int> first_point(first_features.keypoints.size(), -1);
     std::vector<int> second_point(current.keypoints.size(), -1);
     for (std::size_t k = 0; k < triangulated.size(); ++k) {
-      const cv::DMatch& m =
-          matches[static_cast<std::size_t>(index[static_cast<std::size_t>(kept[k])])];
+      const cv::DMatch& m = matches[static_cast<std::size_t>(kept[k])];
       first_point[static_cast<std::size_t>(m.queryIdx)] = static_cast<int>(points.size());
       second_point[static_cast<std::size_t>(m.trainIdx)] = static_cast<int>(points.size());
       addPoint(triangulated[k], current.descriptors.row(m.trainIdx));
@@ -276,21 +273,20 @@ struct MonocularMapper::Impl {
   }
 
   // Matches of the map's points to the current frame's keypoints, guided by the predicted pose:
-  // each point projected, the best keypoint within kSearchRadius of it (Hamming distance under
+  // each point projected, the best keypoint within `radius` px of it (Hamming distance under
   // kMaxDistance, better than the second best by the ratio test), each keypoint taken once.
   // trainIdx = the map point, queryIdx = the keypoint.
   std::vector<cv::DMatch> guidedMatches(const Features& current, const CameraPose& predicted,
                                         double radius) {
-    const double kSearchRadius = radius;
     constexpr int kMaxDistance = 64;
-    const double kCell = radius;
+    const double cell = radius;  // grid cells as wide as the radius: 3 x 3 of them cover it
     // The keypoints by grid cell.
-    const int columns = static_cast<int>(std::ceil((2.0 * K(0, 2) + 1.0) / kCell)) + 1;
-    const int rows = static_cast<int>(std::ceil((2.0 * K(1, 2) + 1.0) / kCell)) + 1;
+    const int columns = static_cast<int>(std::ceil((2.0 * K(0, 2) + 1.0) / cell)) + 1;
+    const int rows = static_cast<int>(std::ceil((2.0 * K(1, 2) + 1.0) / cell)) + 1;
     std::vector<std::vector<int>> grid(static_cast<std::size_t>(columns * rows));
     auto cellOf = [&](double x, double y, int& cx, int& cy) {
-      cx = static_cast<int>(std::floor(x / kCell));
-      cy = static_cast<int>(std::floor(y / kCell));
+      cx = static_cast<int>(std::floor(x / cell));
+      cy = static_cast<int>(std::floor(y / cell));
       return cx >= 0 && cy >= 0 && cx < columns && cy < rows;
     };
     for (std::size_t i = 0; i < current.keypoints.size(); ++i) {
@@ -311,7 +307,7 @@ struct MonocularMapper::Impl {
           if (gx < 0 || gy < 0 || gx >= columns || gy >= rows) continue;
           for (const int i : grid[static_cast<std::size_t>(gy * columns + gx)]) {
             if (cv::norm(current.keypoints[static_cast<std::size_t>(i)].pt - cv::Point2f(pixel)) >
-                kSearchRadius)
+                radius)
               continue;
             const double d = cv::norm(point_descriptors.row(static_cast<int>(p)),
                                       current.descriptors.row(i), cv::NORM_HAMMING);

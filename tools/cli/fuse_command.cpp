@@ -20,6 +20,7 @@
 #include "world/atomic_file.hpp"
 #include "world/image_io.hpp"
 #include "world/map_image.hpp"
+#include "world/numeric.hpp"
 #include "world/ray_caster.hpp"
 
 namespace ugvmav::tools {
@@ -205,7 +206,8 @@ int runFuse(const FuseOptions& options) {
         "{:.3f} | {} | {} | {} |\n",
         r.first_frame, r.last_frame, r.keyframes, r.points, r.elevated_points, r.scale.scale,
         r.true_scale, 100.0 * error, r.rotation_error_deg, r.translation_error, r.region_cells,
-        r.fused || r.pca_refused ? fmt::format("{:.1f}", r.pca.rotation * 180.0 / M_PI) : "—",
+        r.fused || r.pca_refused ? fmt::format("{:.1f}", r.pca.rotation / world::kRadiansPerDegree)
+                                 : "—",
         r.fused || r.pca_refused
             ? fmt::format("{:.3f}{}", r.pca.scale, r.pca_refused ? " (refused)" : "")
             : "—",
@@ -226,7 +228,7 @@ int runFuse(const FuseOptions& options) {
                    {"fused", r.fused},
                    {"pca_refused", r.pca_refused},
                    {"region_cells", r.region_cells},
-                   {"pca_rotation_deg", r.pca.rotation * 180.0 / M_PI},
+                   {"pca_rotation_deg", r.pca.rotation / world::kRadiansPerDegree},
                    {"pca_scale", r.pca.scale},
                    {"icp_converged", r.icp_converged},
                    {"rms_placed_m", r.rms_placed},

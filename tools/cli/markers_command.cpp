@@ -12,11 +12,12 @@
 #include "sensors/marker_comparison.hpp"
 #include "tools/cli/cli_common.hpp"
 #include "world/atomic_file.hpp"
+#include "world/numeric.hpp"
 
 namespace ugvmav::tools {
 namespace {
 
-constexpr double kDegree = M_PI / 180.0;
+constexpr double kDegree = world::kRadiansPerDegree;
 
 // The q-quantile (0..1) of `values` (nearest rank); 0 when empty.
 double quantile(std::vector<double> values, double q) {
@@ -31,7 +32,7 @@ double quantile(std::vector<double> values, double q) {
 struct Bin {
   std::string label;
   int placements = 0, visible = 0, found_visible = 0, found_other = 0;
-  std::vector<double> position, angle, depth_error;
+  std::vector<double> position, angle;
   double model_position = 0.0,
          model_angle = 0.0;  // the geometric model's sigma at the bin's middle
 };
