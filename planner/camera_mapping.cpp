@@ -129,8 +129,10 @@ SegmentResult finish(const MonocularMapper& mapper, const std::vector<CameraFram
 }  // namespace
 
 std::vector<SegmentResult> mapFromCamera(
-    const std::vector<CameraFrame>& frames, const world::CameraIntrinsics& intrinsics,
-    const GridCells* grid, const std::function<double(const Eigen::Vector2d&)>& surface_height,
+    const std::vector<CameraFrame>& frames,
+    const std::function<world::RenderedFrame(std::size_t)>& image_of,
+    const world::CameraIntrinsics& intrinsics, const GridCells* grid,
+    const std::function<double(const Eigen::Vector2d&)>& surface_height,
     const CameraMappingParams& params) {
   std::vector<SegmentResult> results;
   std::unique_ptr<MonocularMapper> mapper;
@@ -153,7 +155,7 @@ std::vector<SegmentResult> mapFromCamera(
       close("gap");
     if (!mapper) mapper = std::make_unique<MonocularMapper>(intrinsics, params.monocular);
     used.push_back(i);
-    mapper->addFrame(frame.image, frame.stamp, frame.gravity);
+    mapper->addFrame(image_of(i), frame.stamp, frame.gravity);
     if (mapper->lost()) {
       used.pop_back();  // the frame that lost it is not the segment's
       close("lost: " + mapper->lostReason());

@@ -17,11 +17,10 @@
 
 namespace ugvmav::planner {
 
-/// One recorded frame of a MAV's camera.
+/// One recorded frame of a MAV's camera, all but its image (mapFromCamera asks for that).
 struct CameraFrame {
   int index = 0;       ///< frame number in the recording
   double stamp = 0.0;  ///< s
-  world::RenderedFrame image;
   /// The camera's world position from the MAV's own estimate (marker fixes and drift), m.
   Eigen::Vector3d estimated_position = Eigen::Vector3d::Zero();
   /// Gravity in the optical frame (the MAV's IMU: roll and pitch).
@@ -71,12 +70,15 @@ struct SegmentResult {
   std::vector<Eigen::Vector3d> cloud;  ///< the placed cloud (after PCA and ICP when fused), m
 };
 
-/// Maps `frames` (in recording order) segment by segment. `grid` gives the regions to fuse onto
-/// (none: no fusion); `surface_height(x, y)` the true height of the top surface there (empty: no
-/// cloud errors).
+/// Maps `frames` (in recording order) segment by segment; `image_of(i)` gives frames[i]'s colour
+/// image when the mapper needs it (one at a time: a long recording is not held in memory, and a
+/// landed MAV's frames are not read). `grid` gives the regions to fuse onto (none: no fusion);
+/// `surface_height(x, y)` the true height of the top surface there (empty: no cloud errors).
 std::vector<SegmentResult> mapFromCamera(
-    const std::vector<CameraFrame>& frames, const world::CameraIntrinsics& intrinsics,
-    const GridCells* grid, const std::function<double(const Eigen::Vector2d&)>& surface_height,
+    const std::vector<CameraFrame>& frames,
+    const std::function<world::RenderedFrame(std::size_t)>& image_of,
+    const world::CameraIntrinsics& intrinsics, const GridCells* grid,
+    const std::function<double(const Eigen::Vector2d&)>& surface_height,
     const CameraMappingParams& params = {});
 
 }  // namespace ugvmav::planner

@@ -133,6 +133,7 @@ int runFuse(const FuseOptions& options) {
   }
 
   std::vector<planner::CameraFrame> frames;
+  std::vector<fs::path> images;  // frames[i]'s rgb_NNNN.png
   for (const fs::path& info_file : infos) {
     const nlohmann::json info = readJson(info_file);
     planner::CameraFrame frame;
@@ -144,39 +145,47 @@ int runFuse(const FuseOptions& options) {
     Eigen::Isometry3d X_WC(T);
     frame.truth = X_WC;
     frame.gravity = X_WC.rotation().transpose() * -Eigen::Vector3d::UnitZ();  // the IMU's
-    // The estimate at the frame's stamp (the nearest row), its down camera at the marker centre.
-    const auto nearest =
-        std::min_element(track.begin(), track.end(), [&](const auto& a, const auto& b) {
-          return std::abs(a.first - frame.stamp) < std::abs(b.first - frame.stamp);
-        });
-    const Eigen::Vector3d body = nearest->second;
+    // The estimate at the frame's stamp (the nearest row, the earlier of two as near; the rows
+    // are in time order), its down camera at the marker centre.
+    auto after = std::lower_bound(track.begin(), track.end(), frame.stamp,
+                                  [](const auto& row, double t) { return row.first < t; });
+    if (after == track.end() || (after != track.begin() && frame.stamp - std::prev(after)->first <=
+                                                               after->first - frame.stamp))
+      after = std::prev(after);
+    const Eigen::Vector3d body = after->second;
     frame.estimated_position =
         sensors::markerCenter(sensors::planarPose(body.x(), body.y(), body.z(), 0.0));
     std::string rgb_name = info_file.filename().string();
     rgb_name.replace(0, std::string("camera_info_").size(), "rgb_");
     rgb_name.replace(rgb_name.size() - 5, 5, ".png");
+    images.push_back(camera / rgb_name);
+    frames.push_back(std::move(frame));
+  }
+  // A frame's image, read when the mapper needs it.
+  auto image_of = [&](std::size_t i) {
+    const fs::path& file = images[i];
     std::vector<unsigned char> bytes;
-    if (!world::readImageFile(camera / rgb_name, bytes))
-      throw InputError((camera / rgb_name).string() + ": cannot be read");
+    if (!world::readImageFile(file, bytes)) throw InputError(file.string() + ": cannot be read");
     world::DecodedImage decoded;
     try {
       decoded = world::decodeImage(bytes);
     } catch (const world::ImageError& error) {
-      throw InputError((camera / rgb_name).string() + ": " + error.what());
+      throw InputError(file.string() + ": " + error.what());
     }
     if (decoded.width != intrinsics.width || decoded.height != intrinsics.height ||
         decoded.channels < 3)
-      throw InputError((camera / rgb_name).string() + ": not a colour image of the camera's size");
-    frame.image.width = decoded.width;
-    frame.image.height = decoded.height;
-    frame.image.rgb.resize(static_cast<std::size_t>(decoded.width) * decoded.height * 3);
+      throw InputError(file.string() + ": not a colour image of the camera's size");
+    world::RenderedFrame image;
+    image.width = decoded.width;
+    image.height = decoded.height;
+    image.rgb.resize(static_cast<std::size_t>(decoded.width) * decoded.height * 3);
     for (int row = 0; row < decoded.height; ++row)
       for (int column = 0; column < decoded.width; ++column)
         for (int channel = 0; channel < 3; ++channel)
-          frame.image.rgb[(static_cast<std::size_t>(row) * decoded.width + column) * 3 + channel] =
+          image.rgb[(static_cast<std::size_t>(row) * decoded.width + column) * 3 + channel] =
               static_cast<std::uint8_t>(decoded.at(column, row, channel) * 255 / decoded.max_value);
-    frames.push_back(std::move(frame));
-  }
+    return image;
+  };
   // The true top surface under a point: a ray straight down from above the scene.
   auto surface = [&](const Eigen::Vector2d& xy) {
     world::Ray ray;
@@ -190,7 +199,7 @@ int runFuse(const FuseOptions& options) {
                : 5.0 - static_cast<double>(hits[0].range);
   };
   const std::vector<planner::SegmentResult> results =
-      planner::mapFromCamera(frames, intrinsics, &grid, surface);
+      planner::mapFromCamera(frames, image_of, intrinsics, &grid, surface);
 
   std::cout << fmt::format(
       "{}: {} frames of {}'s down camera, {} segments\n\n| segment (frames) | keyframes | points "
