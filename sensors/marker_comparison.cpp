@@ -36,11 +36,7 @@ std::vector<MarkerComparison> compareMarkerTrackers(const world::Scene& scene,
   const VisionMarkerTracker vision(marker, kinect);
   const MarkerTracker& geometric = vision.geometric();
   const std::vector<world::Solid> solids = world::sceneSolids(scene);
-  const int markers = std::max<int>(
-      1,
-      static_cast<int>(std::count_if(scene.robots.begin(), scene.robots.end(), [](const auto& r) {
-        return r.type == world::RobotType::Mav;
-      })));
+  const int markers = world::markerCount(scene);
   world::Rng draw(placement.seed), pixels(placement.seed ^ 0x9e3779b97f4a7c15ull);
   const double ugv_radius = world::defaultFootprintRadius(world::RobotType::Ugv);
   const double mav_radius = world::defaultFootprintRadius(world::RobotType::Mav);

@@ -177,10 +177,7 @@ struct Renderer::Impl {
 
     // Textures: one array layer per material, with mipmaps.
     // Then one layer per MAV's marker (ids 0, 1, ... in the scene's order of MAVs).
-    marker_count =
-        std::max<int>(1, static_cast<int>(std::count_if(
-                             scene.robots.begin(), scene.robots.end(),
-                             [](const RobotSpec& r) { return r.type == RobotType::Mav; })));
+    marker_count = markerCount(scene);
     if (marker_count > kMarkerDictionarySize)
       throw std::invalid_argument(fmt::format("renderer: {} MAVs, but markers exist for {} only",
                                               marker_count, kMarkerDictionarySize));
@@ -289,6 +286,12 @@ Renderer::Renderer(const Scene& scene, const RendererOptions& options)
 }
 
 Renderer::~Renderer() { impl_->destroy(); }
+
+int markerCount(const Scene& scene) {
+  return std::max<int>(1, static_cast<int>(std::count_if(
+                              scene.robots.begin(), scene.robots.end(),
+                              [](const RobotSpec& r) { return r.type == RobotType::Mav; })));
+}
 
 const RenderDevice& Renderer::device() const { return impl_->device; }
 

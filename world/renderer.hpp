@@ -68,6 +68,10 @@ class RenderError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The marker ids a renderer of `scene` draws, 0 .. markerCount - 1: one per MAV, in the scene's
+/// order of MAVs (at least one).
+int markerCount(const Scene& scene);
+
 /// Renders one scene offscreen. Not thread-safe: use one renderer from one thread at a time (it
 /// makes its context current on the calling thread in each call).
 class Renderer {
