@@ -33,10 +33,16 @@ add_library(ugvmav_visual_mapping
 target_link_libraries(ugvmav_visual_mapping PUBLIC ugvmav_world PRIVATE ugvmav_opencv_vision ugvmav_pcl fmt::fmt)
 ugvmav_target_defaults(ugvmav_visual_mapping)
 
+# Scripted flights over a scene's desks through the camera-based mapping (`ugvmav fuse-desks`).
+add_library(ugvmav_desk_fusion desk_fusion.cpp)
+target_link_libraries(ugvmav_desk_fusion PUBLIC ugvmav_visual_mapping ugvmav_robots ugvmav_camera PRIVATE fmt::fmt)
+ugvmav_target_defaults(ugvmav_desk_fusion)
+
 if(BUILD_TESTING)
   ugvmav_add_unit_test(occupancy_grid_test ugvmav_planner)
   ugvmav_add_unit_test(monocular_mapping_test ugvmav_visual_mapping)
   ugvmav_add_unit_test(map_fusion_test ugvmav_visual_mapping)
+  ugvmav_add_unit_test(desk_fusion_test ugvmav_desk_fusion)
   target_link_libraries(monocular_mapping_test PRIVATE ugvmav_render ugvmav_sensors)
   ugvmav_add_unit_test(frontiers_test ugvmav_planner)
   ugvmav_add_unit_test(elevated_map_test ugvmav_planner)

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "world/numeric.hpp"
+#include "world/ray_caster.hpp"
 
 namespace ugvmav::planner {
 namespace {
@@ -78,18 +79,21 @@ SegmentResult finish(const MonocularMapper& mapper, const std::vector<CameraFram
   placed.scale = out.scale.scale;
   placed.rotation = yaw * level;
   placed.translation = mean_estimated - yaw * mean_levelled;
-  // Its errors against the truth.
-  if (truth.size() == visual.size() && truth.size() >= 3) {
-    const Similarity best = alignSimilarity(visual, truth);
-    out.true_scale = best.scale;
-    out.rotation_error_deg =
-        Eigen::AngleAxisd(best.rotation.transpose() * placed.rotation).angle() /
-        world::kRadiansPerDegree;
+  // Its errors against the truth: the rotation between a placement and the visual trajectory's
+  // true similarity, the mean distance of the keyframes it places from their true centres.
+  const bool with_truth = truth.size() == visual.size() && truth.size() >= 3;
+  const Similarity best = with_truth ? alignSimilarity(visual, truth) : Similarity{};
+  auto errors = [&](const Similarity& placement, double& rotation_deg, double& translation) {
+    if (!with_truth) return;
+    rotation_deg = Eigen::AngleAxisd(best.rotation.transpose() * placement.rotation).angle() /
+                   world::kRadiansPerDegree;
     double sum = 0.0;
     for (std::size_t i = 0; i < visual.size(); ++i)
-      sum += (placed.apply(visual[i]) - truth[i]).norm();
-    out.translation_error = sum / static_cast<double>(visual.size());
-  }
+      sum += (placement.apply(visual[i]) - truth[i]).norm();
+    translation = sum / static_cast<double>(visual.size());
+  };
+  if (with_truth) out.true_scale = best.scale;
+  errors(placed, out.rotation_error_deg, out.translation_error);
   std::vector<Eigen::Vector3d> elevated;
   for (const Eigen::Vector3d& p : kept) {
     const Eigen::Vector3d q = placed.apply(p);
@@ -103,10 +107,44 @@ SegmentResult finish(const MonocularMapper& mapper, const std::vector<CameraFram
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
   for (const auto& p : elevated) mean += p.head<2>();
   mean /= static_cast<double>(elevated.size());
-  const std::vector<Eigen::Vector2d> region = unknownRegionNear(*grid, mean, params.region_reach);
+  const std::vector<Eigen::Vector2d> region =
+      unknownRegionNear(*grid, mean, params.region_reach, params.region_outline);
   out.region_cells = static_cast<int>(region.size());
   const double area = static_cast<double>(region.size()) * grid->resolution * grid->resolution;
   if (region.size() < 10 || area > params.region_max_area) return out;
+  // The cloud's points over the region (within region_gate of one of its cells; the cloud is
+  // placed within a few cm by Eq. 13): a footprint that reaches past the desk's edges also sees
+  // its neighbours, and PCA of both together turns the cloud by tens of degrees.
+  std::vector<char> near(grid->state.size(), 0);
+  const int gate = static_cast<int>(std::ceil(params.region_gate / grid->resolution));
+  for (const Eigen::Vector2d& centre : region) {
+    const int column =
+        static_cast<int>(std::floor((centre.x() - grid->origin.x()) / grid->resolution));
+    const int row =
+        static_cast<int>(std::floor((centre.y() - grid->origin.y()) / grid->resolution));
+    for (int r = std::max(0, row - gate); r <= std::min(grid->height - 1, row + gate); ++r)
+      for (int c = std::max(0, column - gate); c <= std::min(grid->width - 1, column + gate); ++c)
+        near[static_cast<std::size_t>(r) * static_cast<std::size_t>(grid->width) +
+             static_cast<std::size_t>(c)] = 1;
+  }
+  std::vector<Eigen::Vector3d> over;
+  for (const Eigen::Vector3d& p : elevated) {
+    const Eigen::Vector2d local = (p.head<2>() - grid->origin) / grid->resolution;
+    const int column = static_cast<int>(std::floor(local.x())),
+              row = static_cast<int>(std::floor(local.y()));
+    if (column >= 0 && row >= 0 && column < grid->width && row < grid->height &&
+        near[static_cast<std::size_t>(row) * static_cast<std::size_t>(grid->width) +
+             static_cast<std::size_t>(column)])
+      over.push_back(p);
+  }
+  out.region_points = static_cast<int>(over.size());
+  if (over.size() < 10) return out;
+  elevated = std::move(over);
+  out.rms_placed = verticalRms(elevated, surface_height);
+  // ICP alone, from the placement (no PCA): what the region adds to Eq. 13.
+  const Similarity icp_alone = refineIcp(elevated, region, Similarity{}, out.icp_alone_converged);
+  errors(compose(icp_alone, placed), out.icp_alone_rotation_error_deg,
+         out.icp_alone_translation_error);
   out.pca = alignPca(elevated, region);
   if (std::abs(out.pca.scale - 1.0) > params.pca_max_scale_change ||
       std::abs(out.pca.rotation) > params.pca_max_turn_deg * world::kRadiansPerDegree) {
@@ -118,9 +156,11 @@ SegmentResult finish(const MonocularMapper& mapper, const std::vector<CameraFram
   std::vector<Eigen::Vector3d> after_pca, after_icp;
   for (const auto& p : elevated) after_pca.push_back(pca.apply(p));
   out.rms_pca = verticalRms(after_pca, surface_height);
+  errors(compose(pca, placed), out.pca_rotation_error_deg, out.pca_translation_error);
   const Similarity icp = refineIcp(elevated, region, pca, out.icp_converged);
   for (const auto& p : elevated) after_icp.push_back(icp.apply(p));
   out.rms_icp = verticalRms(after_icp, surface_height);
+  errors(compose(icp, placed), out.icp_rotation_error_deg, out.icp_translation_error);
   out.cloud.clear();
   for (const Eigen::Vector3d& p : kept) out.cloud.push_back(icp.apply(placed.apply(p)));
   return out;
@@ -163,6 +203,20 @@ std::vector<SegmentResult> mapFromCamera(
   }
   close("end");
   return results;
+}
+
+std::function<double(const Eigen::Vector2d&)> trueSurfaceHeight(const world::RayCaster& caster) {
+  return [&caster](const Eigen::Vector2d& xy) {
+    world::Ray ray;
+    ray.origin = Eigen::Vector3f(static_cast<float>(xy.x()), static_cast<float>(xy.y()), 5.0f);
+    ray.direction = Eigen::Vector3f(0.0f, 0.0f, -1.0f);
+    ray.range_max = 10.0f;
+    std::vector<world::RayHit> hits;
+    caster.cast({ray}, hits, -1);
+    return hits.empty() || hits[0].kind == world::HitKind::Miss
+               ? 0.0
+               : 5.0 - static_cast<double>(hits[0].range);
+  };
 }
 
 }  // namespace ugvmav::planner

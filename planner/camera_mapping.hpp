@@ -15,6 +15,10 @@
 #include "world/camera_intrinsics.hpp"
 #include "world/renderer.hpp"
 
+namespace ugvmav::world {
+class RayCaster;
+}
+
 namespace ugvmav::planner {
 
 /// One recorded frame of a MAV's camera, all but its image (mapFromCamera asks for that).
@@ -38,6 +42,12 @@ struct CameraMappingParams {
   double region_reach =
       1.0;  ///< m: the unknown region is looked for this far from the cloud's mean
   double region_max_area = 8.0;  ///< m²: a larger unknown region is not a desk's (left unfused)
+  /// The region includes its occupied outline (a solid desk's faces as the LRF mapped them):
+  /// the unknown inside alone is a cell short of the top on every side.
+  bool region_outline = true;
+  /// The cloud's points fused are those within this of a region cell, m (the rest are its
+  /// neighbours': a footprint that reaches past the desk's edges sees them).
+  double region_gate = 0.15;
   int min_keyframes = 4;         ///< a segment with fewer is not reported
   double scale_baseline = 0.1;   ///< m: Eq. 15's pairs are at least this far apart
   int min_observations = 4;      ///< the cloud keeps points seen in at least this many frames
@@ -62,11 +72,20 @@ struct SegmentResult {
   bool fused = false;               ///< a region was found and PCA's correction applied
   bool pca_refused = false;         ///< PCA ran but its correction was beyond the limits
   int region_cells = 0;
+  int region_points = 0;  ///< elevated points over the region (those fused)
   PlanarAlignment pca;
   bool icp_converged = false;
   /// Elevated points' vertical RMS to the true surface under them (m): as placed, after PCA,
-  /// after PCA and ICP (0 without a surface function).
+  /// after PCA and ICP (0 without a surface function); once a region is found, over the points
+  /// over it.
   double rms_placed = 0.0, rms_pca = 0.0, rms_icp = 0.0;
+  /// When fused: the placement after PCA, and after PCA and ICP, against the truth (as
+  /// rotation_error_deg and translation_error).
+  double pca_rotation_error_deg = 0.0, pca_translation_error = 0.0;
+  double icp_rotation_error_deg = 0.0, icp_translation_error = 0.0;
+  /// Once a region is found: ICP alone from the placement (no PCA), against the truth.
+  bool icp_alone_converged = false;
+  double icp_alone_rotation_error_deg = 0.0, icp_alone_translation_error = 0.0;
   std::vector<Eigen::Vector3d> cloud;  ///< the placed cloud (after PCA and ICP when fused), m
 };
 
@@ -80,5 +99,10 @@ std::vector<SegmentResult> mapFromCamera(
     const world::CameraIntrinsics& intrinsics, const GridCells* grid,
     const std::function<double(const Eigen::Vector2d&)>& surface_height,
     const CameraMappingParams& params = {});
+
+/// The true height (m) of the top surface at a floor point, by a ray straight down from 5 m
+/// through `caster` (0 where it meets nothing): the truth for the clouds' vertical errors. The
+/// caster must outlive the function.
+std::function<double(const Eigen::Vector2d&)> trueSurfaceHeight(const world::RayCaster& caster);
 
 }  // namespace ugvmav::planner

@@ -109,7 +109,7 @@ Similarity refineIcp(const std::vector<Eigen::Vector3d>& a, const std::vector<Ei
 }
 
 std::vector<Eigen::Vector2d> unknownRegionNear(const GridCells& grid, const Eigen::Vector2d& point,
-                                               double reach) {
+                                               double reach, bool with_outline) {
   std::vector<Eigen::Vector2d> region;
   if (grid.width <= 0 || grid.height <= 0 || grid.resolution <= 0.0) return region;
   // The seed: the unknown cell nearest the point within reach.
@@ -141,9 +141,15 @@ std::vector<Eigen::Vector2d> unknownRegionNear(const GridCells& grid, const Eige
       const int c = column + step[0], r = row + step[1];
       if (c < 0 || r < 0 || c >= grid.width || r >= grid.height) continue;
       const int index = r * grid.width + c;
-      if (seen[static_cast<std::size_t>(index)] || grid.at(c, r) != -1) continue;
-      seen[static_cast<std::size_t>(index)] = 1;
-      stack.push_back(index);
+      if (seen[static_cast<std::size_t>(index)]) continue;
+      const signed char state = grid.at(c, r);
+      if (state == -1) {
+        seen[static_cast<std::size_t>(index)] = 1;
+        stack.push_back(index);
+      } else if (with_outline && state == 1) {
+        seen[static_cast<std::size_t>(index)] = 1;
+        region.push_back(grid.centre(c, r));  // on the outline: not grown from
+      }
     }
   }
   return region;

@@ -63,8 +63,10 @@ struct GridCells {
 
 /// The paper's region for a cloud: the cell centres (m) of the 4-connected unknown region of
 /// the grid nearest `point` (its cell, else the nearest unknown cell within `reach` m); empty
-/// when there is none.
+/// when there is none. With `with_outline`, also the occupied cells 4-adjacent to the region: a
+/// solid desk's outline as the LRF mapped it round its unknown inside, so that the region spans
+/// the whole top the aerial cloud sees.
 std::vector<Eigen::Vector2d> unknownRegionNear(const GridCells& grid, const Eigen::Vector2d& point,
-                                               double reach);
+                                               double reach, bool with_outline = false);
 
 }  // namespace ugvmav::planner

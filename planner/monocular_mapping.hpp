@@ -98,6 +98,14 @@ struct Similarity {
     return scale * rotation * p + translation;
   }
 };
+/// `second` after `first`: the similarity p -> second.apply(first.apply(p)).
+inline Similarity compose(const Similarity& second, const Similarity& first) {
+  Similarity out;
+  out.scale = second.scale * first.scale;
+  out.rotation = second.rotation * first.rotation;
+  out.translation = second.scale * (second.rotation * first.translation) + second.translation;
+  return out;
+}
 Similarity alignSimilarity(const std::vector<Eigen::Vector3d>& from,
                            const std::vector<Eigen::Vector3d>& to);
 

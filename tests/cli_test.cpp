@@ -168,6 +168,14 @@ TEST_CASE("command-line mistakes exit 2 naming the option, help exits 0") {
   }
   result = ugvmav("topdown --help");
   CHECK_THAT(result.out, Catch::Contains("--out"));
+  // fuse-desks refuses an object that is not a desk and a height out of range, before flying.
+  result = ugvmav("fuse-desks assets/scenes/office_1.yaml --desk 5 --json /tmp/never.json");
+  CHECK(result.exit_code == 2);
+  CHECK_THAT(result.err, Catch::Contains("--desk: object 5"));
+  CHECK_FALSE(std::filesystem::exists("/tmp/never.json"));
+  result = ugvmav("fuse-desks assets/scenes/office_1.yaml --height 0.5");
+  CHECK(result.exit_code == 2);
+  CHECK_THAT(result.err, Catch::Contains("--height"));
 }
 
 TEST_CASE("sense prints one measurement of each sensor") {

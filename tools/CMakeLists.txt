@@ -9,6 +9,7 @@ add_library(ugvmav_cli STATIC
   cli/sense_command.cpp
   cli/markers_command.cpp
   cli/fuse_command.cpp
+  cli/fuse_desks_command.cpp
   cli/bench_command.cpp
   cli/drive_command.cpp
   cli/map_command.cpp
@@ -31,7 +32,7 @@ add_library(ugvmav_cli STATIC
   cli/video_writer.cpp
   cli/ros_command.cpp
 )
-target_link_libraries(ugvmav_cli PUBLIC ugvmav_study ugvmav_planner ugvmav_robots ugvmav_vision ugvmav_visual_mapping ugvmav_camera ugvmav_sensors ugvmav_world CLI11::CLI11 fmt::fmt
+target_link_libraries(ugvmav_cli PUBLIC ugvmav_study ugvmav_planner ugvmav_robots ugvmav_vision ugvmav_visual_mapping ugvmav_desk_fusion ugvmav_camera ugvmav_sensors ugvmav_world CLI11::CLI11 fmt::fmt
                                         nlohmann_json::nlohmann_json ugvmav_opencv Threads::Threads
                                         ${CMAKE_DL_LIBS})
 target_compile_definitions(ugvmav_cli PRIVATE

@@ -186,18 +186,7 @@ int runFuse(const FuseOptions& options) {
               static_cast<std::uint8_t>(decoded.at(column, row, channel) * 255 / decoded.max_value);
     return image;
   };
-  // The true top surface under a point: a ray straight down from above the scene.
-  auto surface = [&](const Eigen::Vector2d& xy) {
-    world::Ray ray;
-    ray.origin = Eigen::Vector3f(static_cast<float>(xy.x()), static_cast<float>(xy.y()), 5.0f);
-    ray.direction = Eigen::Vector3f(0.0f, 0.0f, -1.0f);
-    ray.range_max = 10.0f;
-    std::vector<world::RayHit> hits;
-    caster->cast({ray}, hits, -1);
-    return hits.empty() || hits[0].kind == world::HitKind::Miss
-               ? 0.0
-               : 5.0 - static_cast<double>(hits[0].range);
-  };
+  const auto surface = planner::trueSurfaceHeight(*caster);
   const std::vector<planner::SegmentResult> results =
       planner::mapFromCamera(frames, image_of, intrinsics, &grid, surface);
 

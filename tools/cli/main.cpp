@@ -12,6 +12,7 @@
 #include "tools/cli/command.hpp"
 #include "tools/cli/drive_command.hpp"
 #include "tools/cli/fuse_command.hpp"
+#include "tools/cli/fuse_desks_command.hpp"
 #include "tools/cli/keys_command.hpp"
 #include "tools/cli/map_command.hpp"
 #include "tools/cli/markers_command.hpp"
@@ -31,9 +32,9 @@ tools::Commands registerCommands(CLI::App& app) {
   tools::Commands commands;
   for (void (*add)(CLI::App&, tools::Commands&) :
        {tools::registerCheck, tools::registerTopDown, tools::registerRun, tools::registerStudy,
-        tools::registerSense, tools::registerMarkers, tools::registerFuse, tools::registerRender,
-        tools::registerBench, tools::registerDrive, tools::registerMap, tools::registerAllocate,
-        tools::registerKeys, tools::registerRos})
+        tools::registerSense, tools::registerMarkers, tools::registerFuse, tools::registerFuseDesks,
+        tools::registerRender, tools::registerBench, tools::registerDrive, tools::registerMap,
+        tools::registerAllocate, tools::registerKeys, tools::registerRos})
     add(app, commands);
   return commands;
 }

@@ -1,0 +1,90 @@
+#include "planner/desk_fusion.hpp"
+
+#include <algorithm>
+#include <catch2/catch.hpp>
+#include <filesystem>
+
+#include "world/scene.hpp"
+
+namespace planner = ugvmav::planner;
+namespace world = ugvmav::world;
+
+namespace {
+
+world::Scene office() {
+  return world::loadScene(std::filesystem::path(UGVMAV_SOURCE_DIR) / "assets/scenes/office_1.yaml");
+}
+
+// The state of the grid's cell under a floor point.
+signed char stateAt(const planner::GridCells& grid, double x, double y) {
+  const int column = static_cast<int>(std::floor((x - grid.origin.x()) / grid.resolution));
+  const int row = static_cast<int>(std::floor((y - grid.origin.y()) / grid.resolution));
+  return grid.at(column, row);
+}
+
+}  // namespace
+
+TEST_CASE("the LRF's grid of a scene: a solid desk's faces occupied, its inside unknown",
+          "[fusion]") {
+  const world::Scene scene = office();
+  const planner::GridCells grid = planner::lrfGrid(scene, 0.05, 0.30);
+  CHECK(grid.width == 400);  // office_1 is 20 m x 14 m
+  CHECK(grid.height == 280);
+  // The desk at (1.6, 1.4), 1.6 x 0.8: unknown inside, occupied along its edges, free beside it.
+  CHECK(stateAt(grid, 1.6, 1.4) == -1);
+  CHECK(stateAt(grid, 0.82, 1.4) == 1);
+  CHECK(stateAt(grid, 1.6, 1.78) == 1);
+  CHECK(stateAt(grid, 1.6, 2.0) == 0);
+  // The meeting room's table on legs (11.0, 3.0): free under its top, a leg occupied.
+  CHECK(stateAt(grid, 11.0, 3.0) == 0);
+  CHECK(stateAt(grid, 11.0 - 1.2 + 0.025, 3.0 - 0.6 + 0.025) != 0);
+  // Its unknown region with the outline spans the desk's top.
+  const auto inside = planner::unknownRegionNear(grid, {1.6, 1.4}, 0.5);
+  const auto whole = planner::unknownRegionNear(grid, {1.6, 1.4}, 0.5, true);
+  CHECK(inside.size() == 30u * 14u);
+  CHECK(whole.size() == 32u * 16u - 4u);  // the outline's four corner cells touch no inside cell
+  CHECK_THROWS_AS(planner::lrfGrid(scene, 0.0, 0.3), std::invalid_argument);
+}
+
+TEST_CASE("a MAV flown over a desk maps it from its camera: scale, placement and fusion",
+          "[fusion][render]") {
+  const world::Scene scene = office();
+  planner::DeskFlightParams flight;
+  const std::vector<planner::DeskFlight> flights = planner::flyOverDesks(
+      scene, ugvmav::sensors::MarkerParams{},
+      ugvmav::sensors::defaultCameraParams(ugvmav::sensors::CameraKind::Down),
+      ugvmav::robots::DriftParams{}, flight, planner::CameraMappingParams{}, {0});
+  REQUIRE(flights.size() == 1);
+  const planner::DeskFlight& f = flights[0];
+  INFO("skipped: " << f.skipped);
+  REQUIRE(f.skipped.empty());
+  CHECK(f.frames > 200);
+  CHECK(f.fixes > f.frames / 2);
+  REQUIRE_FALSE(f.segments.empty());
+  // The segment with the most keyframes (tracking may be lost and start again).
+  const planner::SegmentResult& s =
+      *std::max_element(f.segments.begin(), f.segments.end(),
+                        [](const auto& a, const auto& b) { return a.keyframes < b.keyframes; });
+  INFO("keyframes " << s.keyframes << ", scale " << s.scale.scale << " true " << s.true_scale
+                    << ", placed " << s.rotation_error_deg << "° " << s.translation_error
+                    << " m, region points " << s.region_points << ", ICP alone "
+                    << s.icp_alone_rotation_error_deg << "° " << s.icp_alone_translation_error
+                    << " m, PCA θ " << s.pca.rotation << " s " << s.pca.scale << ", ended "
+                    << s.ended);
+  CHECK(s.keyframes >= 30);
+  // Eq. 15 and the Eq. 13 placement from the drifting, marker-fixed estimate.
+  CHECK(std::abs(s.scale.scale / s.true_scale - 1.0) < 0.05);
+  CHECK(s.rotation_error_deg < 5.0);
+  CHECK(s.translation_error < 0.05);
+  // The cloud's elevated points over the desk's region (its unknown inside and outline), the
+  // UGV's top and the neighbouring desk's papers left out; ICP alone keeps the placement.
+  CHECK(s.region_cells == 32 * 16 - 4);
+  CHECK(s.region_points > 300);
+  CHECK(s.region_points < s.elevated_points);
+  CHECK(s.icp_alone_translation_error < 0.05);
+  // PCA ran (the cloud is the papers on the desk, not its whole top: docs/mapping.md says what
+  // it gives).
+  CHECK((s.fused || s.pca_refused));
+  CHECK_THROWS_AS(planner::flyOverDesks(scene, {}, {}, {}, flight, {}, {9999}),
+                  std::invalid_argument);
+}
