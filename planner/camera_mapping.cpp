@@ -1,5 +1,7 @@
 #include "planner/camera_mapping.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 
 #include "world/numeric.hpp"
@@ -145,13 +147,31 @@ SegmentResult finish(const MonocularMapper& mapper, const std::vector<CameraFram
   const Similarity icp_alone = refineIcp(elevated, region, Similarity{}, out.icp_alone_converged);
   errors(compose(icp_alone, placed), out.icp_alone_rotation_error_deg,
          out.icp_alone_translation_error);
-  out.pca = alignPca(elevated, region);
-  if (std::abs(out.pca.scale - 1.0) > params.pca_max_scale_change ||
-      std::abs(out.pca.rotation) > params.pca_max_turn_deg * world::kRadiansPerDegree) {
-    out.pca_refused = true;
-    return out;
+  // How much of the region the points sample: the share of its cells that hold one. PCA compares
+  // the two shapes, which needs a cloud spread over the whole top; a desk's bare wood gives the
+  // monocular mapper no features, and its cloud is then the papers on it (docs/mapping.md).
+  std::vector<char> covered(grid->state.size(), 0);
+  for (const Eigen::Vector3d& p : elevated) {
+    const Eigen::Vector2d local = (p.head<2>() - grid->origin) / grid->resolution;
+    const int column = static_cast<int>(std::floor(local.x())),
+              row = static_cast<int>(std::floor(local.y()));
+    if (column >= 0 && row >= 0 && column < grid->width && row < grid->height)
+      covered[static_cast<std::size_t>(row) * static_cast<std::size_t>(grid->width) +
+              static_cast<std::size_t>(column)] = 1;
   }
-  out.fused = true;
+  int covered_cells = 0;
+  for (const Eigen::Vector2d& centre : region) {
+    const int column =
+        static_cast<int>(std::floor((centre.x() - grid->origin.x()) / grid->resolution));
+    const int row =
+        static_cast<int>(std::floor((centre.y() - grid->origin.y()) / grid->resolution));
+    covered_cells += covered[static_cast<std::size_t>(row) * static_cast<std::size_t>(grid->width) +
+                             static_cast<std::size_t>(column)];
+  }
+  out.region_coverage = static_cast<double>(covered_cells) / static_cast<double>(region.size());
+  // PCA (and ICP after it) are measured in any case; their correction is kept only when the
+  // cloud covers the region and the correction is within the limits.
+  out.pca = alignPca(elevated, region);
   const Similarity pca = out.pca.similarity();
   std::vector<Eigen::Vector3d> after_pca, after_icp;
   for (const auto& p : elevated) after_pca.push_back(pca.apply(p));
@@ -161,6 +181,21 @@ SegmentResult finish(const MonocularMapper& mapper, const std::vector<CameraFram
   for (const auto& p : elevated) after_icp.push_back(icp.apply(p));
   out.rms_icp = verticalRms(after_icp, surface_height);
   errors(compose(icp, placed), out.icp_rotation_error_deg, out.icp_translation_error);
+  out.pca_measured = true;
+  if (out.region_coverage < params.pca_min_coverage) {
+    out.pca_refused = true;
+    out.refusal =
+        fmt::format("the cloud covers {:.0f} % of the region", 100.0 * out.region_coverage);
+    return out;
+  }
+  if (std::abs(out.pca.scale - 1.0) > params.pca_max_scale_change ||
+      std::abs(out.pca.rotation) > params.pca_max_turn_deg * world::kRadiansPerDegree) {
+    out.pca_refused = true;
+    out.refusal = fmt::format("θ {:.1f}°, s {:.2f}", out.pca.rotation / world::kRadiansPerDegree,
+                              out.pca.scale);
+    return out;
+  }
+  out.fused = true;
   out.cloud.clear();
   for (const Eigen::Vector3d& p : kept) out.cloud.push_back(icp.apply(placed.apply(p)));
   return out;

@@ -55,6 +55,9 @@ struct CameraMappingParams {
   /// 13-15; a larger change means the region is not the cloud's): |s - 1| and |θ|.
   double pca_max_scale_change = 0.25;
   double pca_max_turn_deg = 20.0;
+  /// PCA compares the cloud's shape with the region's: its correction is refused unless this
+  /// share of the region's cells holds a point of the cloud.
+  double pca_min_coverage = 0.7;
 };
 
 /// What one segment gave.
@@ -70,7 +73,10 @@ struct SegmentResult {
   double rotation_error_deg = 0.0;  ///< placement (Eq. 13) against the truth
   double translation_error = 0.0;   ///< m: mean over the keyframes of placed - true centre
   bool fused = false;               ///< a region was found and PCA's correction applied
-  bool pca_refused = false;         ///< PCA ran but its correction was beyond the limits
+  bool pca_measured = false;        ///< PCA and PCA + ICP ran (their errors are set)
+  bool pca_refused = false;         ///< PCA ran but its correction was not applied: `refusal`
+  std::string refusal;              ///< why PCA's correction was refused
+  double region_coverage = 0.0;     ///< share of the region's cells holding a point (0..1)
   int region_cells = 0;
   int region_points = 0;  ///< elevated points over the region (those fused)
   PlanarAlignment pca;
@@ -79,8 +85,8 @@ struct SegmentResult {
   /// after PCA and ICP (0 without a surface function); once a region is found, over the points
   /// over it.
   double rms_placed = 0.0, rms_pca = 0.0, rms_icp = 0.0;
-  /// When fused: the placement after PCA, and after PCA and ICP, against the truth (as
-  /// rotation_error_deg and translation_error).
+  /// When PCA ran (pca_measured): the placement after PCA, and after PCA and ICP, against the
+  /// truth (as rotation_error_deg and translation_error), whether or not it was applied.
   double pca_rotation_error_deg = 0.0, pca_translation_error = 0.0;
   double icp_rotation_error_deg = 0.0, icp_translation_error = 0.0;
   /// Once a region is found: ICP alone from the placement (no PCA), against the truth.

@@ -82,9 +82,14 @@ TEST_CASE("a MAV flown over a desk maps it from its camera: scale, placement and
   CHECK(s.region_points > 300);
   CHECK(s.region_points < s.elevated_points);
   CHECK(s.icp_alone_translation_error < 0.05);
-  // PCA ran (the cloud is the papers on the desk, not its whole top: docs/mapping.md says what
-  // it gives).
-  CHECK((s.fused || s.pca_refused));
+  // PCA ran; its correction is refused when the cloud does not sample the region (here the
+  // cloud is the papers on the desk, not its bare wood: docs/mapping.md).
+  CHECK(s.pca_measured);
+  CHECK(s.region_coverage > 0.0);
+  if (s.region_coverage < planner::CameraMappingParams{}.pca_min_coverage) {
+    CHECK(s.pca_refused);
+    CHECK_THAT(s.refusal, Catch::Contains("covers"));
+  }
   CHECK_THROWS_AS(planner::flyOverDesks(scene, {}, {}, {}, flight, {}, {9999}),
                   std::invalid_argument);
 }

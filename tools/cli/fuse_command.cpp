@@ -204,13 +204,12 @@ int runFuse(const FuseOptions& options) {
         "{:.3f} | {} | {} | {} |\n",
         r.first_frame, r.last_frame, r.keyframes, r.points, r.elevated_points, r.scale.scale,
         r.true_scale, 100.0 * error, r.rotation_error_deg, r.translation_error, r.region_cells,
-        r.fused || r.pca_refused ? fmt::format("{:.1f}", r.pca.rotation / world::kRadiansPerDegree)
-                                 : "—",
-        r.fused || r.pca_refused
-            ? fmt::format("{:.3f}{}", r.pca.scale, r.pca_refused ? " (refused)" : "")
-            : "—",
-        r.rms_placed, r.fused ? fmt::format("{:.3f}", r.rms_pca) : "—",
-        r.fused ? fmt::format("{:.3f}", r.rms_icp) : "—", r.ended);
+        r.pca_measured ? fmt::format("{:.1f}", r.pca.rotation / world::kRadiansPerDegree) : "—",
+        r.pca_measured ? fmt::format("{:.3f}{}", r.pca.scale,
+                                     r.pca_refused ? " (refused: " + r.refusal + ")" : "")
+                       : "—",
+        r.rms_placed, r.pca_measured ? fmt::format("{:.3f}", r.rms_pca) : "—",
+        r.pca_measured ? fmt::format("{:.3f}", r.rms_icp) : "—", r.ended);
     out.push_back({{"first_frame", r.first_frame},
                    {"last_frame", r.last_frame},
                    {"keyframes", r.keyframes},
@@ -225,6 +224,13 @@ int runFuse(const FuseOptions& options) {
                    {"translation_error_m", r.translation_error},
                    {"fused", r.fused},
                    {"pca_refused", r.pca_refused},
+                   {"refusal", r.refusal},
+                   {"region_coverage", r.region_coverage},
+                   {"region_points", r.region_points},
+                   {"pca_rotation_error_deg", r.pca_rotation_error_deg},
+                   {"pca_translation_error_m", r.pca_translation_error},
+                   {"icp_rotation_error_deg", r.icp_rotation_error_deg},
+                   {"icp_translation_error_m", r.icp_translation_error},
                    {"region_cells", r.region_cells},
                    {"pca_rotation_deg", r.pca.rotation / world::kRadiansPerDegree},
                    {"pca_scale", r.pca.scale},

@@ -61,13 +61,14 @@ int runFuseDesks(const FuseDesksOptions& options) {
   std::cout << fmt::format(
       "{}: {} desks, MAV at {:g} m, seed {}\n\n"
       "| desk | size, m | UGV at | frames (fixes) | estimate error, m | segments | keyframes | "
-      "points (elevated, over the region) | Eq. 15 scale error | placed | PCA θ, s | PCA | PCA + "
-      "ICP | ICP alone | vertical RMS placed / PCA / PCA + ICP, m | note |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+      "points (elevated, over the region) | Eq. 15 scale error | placed | region coverage | PCA "
+      "θ, s | PCA | PCA + ICP | ICP alone | vertical RMS placed / PCA / PCA + ICP, m | note |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
       options.scene_file, flights.size(), options.height, options.seed);
   nlohmann::json out = nlohmann::json::array();
   std::vector<double> scale_errors, placed_rotation, placed_translation, pca_rotation,
       pca_translation, icp_rotation, icp_translation, alone_rotation, alone_translation;
+  int accepted = 0;
   // "rotation° / translation m" of a placement.
   auto pose = [](double rotation_deg, double translation) {
     return fmt::format("{:.2f}° / {:.3f} m", rotation_deg, translation);
@@ -87,8 +88,8 @@ int runFuseDesks(const FuseDesksOptions& options) {
                           {"estimate_error_m", f.estimate_error},
                           {"segments", f.segments.size()}};
     if (!f.skipped.empty() || s == nullptr) {
-      std::cout << fmt::format("| {} | {} | — | {} | — | {} | | | | | | | | | | {} |\n", desk, size,
-                               f.frames, f.segments.size(),
+      std::cout << fmt::format("| {} | {} | — | {} | — | {} | | | | | | | | | | | {} |\n", desk,
+                               size, f.frames, f.segments.size(),
                                f.skipped.empty() ? "tracking never started" : f.skipped);
       out.push_back(row);
       continue;
@@ -104,7 +105,8 @@ int runFuseDesks(const FuseDesksOptions& options) {
       alone_rotation.push_back(s->icp_alone_rotation_error_deg);
       alone_translation.push_back(s->icp_alone_translation_error);
     }
-    if (s->fused) {
+    accepted += s->fused;
+    if (s->pca_measured) {
       pca_rotation.push_back(s->pca_rotation_error_deg);
       pca_translation.push_back(s->pca_translation_error);
       icp_rotation.push_back(s->icp_rotation_error_deg);
@@ -112,27 +114,31 @@ int runFuseDesks(const FuseDesksOptions& options) {
     }
     const std::string note =
         s->fused              ? (s->icp_converged ? "fused" : "fused (ICP did not converge)")
-        : s->pca_refused      ? "PCA refused (beyond ±25 % or 20°)"
+        : s->pca_refused      ? "PCA refused: " + s->refusal
         : s->region_cells > 0 ? "region too large or small, or too few points over it"
                               : "no unknown region (the LRF sees under a table on legs)";
+    auto measured = [&](double rotation_deg, double translation) {
+      return s->pca_measured ? pose(rotation_deg, translation) : std::string("—");
+    };
     std::cout << fmt::format(
         "| {} | {} | ({:.2f}, {:.2f}) | {} ({}) | {:.3f} | {} | {} | {} ({}, {}) | {:+.1f} % | {} "
-        "| {} | {} | {} | {} | {:.3f} / {} / {} | {} |\n",
+        "| {} | {} | {} | {} | {} | {:.3f} / {} / {} | {} |\n",
         desk, size, f.ugv.x(), f.ugv.y(), f.frames, f.fixes, f.estimate_error, f.segments.size(),
         s->keyframes, s->points, s->elevated_points, s->region_points, 100.0 * scale_error,
         pose(s->rotation_error_deg, s->translation_error),
-        s->fused || s->pca_refused
-            ? fmt::format("{:.1f}°, {:.3f}", s->pca.rotation / kDegree, s->pca.scale)
-            : "—",
-        s->fused ? pose(s->pca_rotation_error_deg, s->pca_translation_error) : "—",
-        s->fused ? pose(s->icp_rotation_error_deg, s->icp_translation_error) : "—",
+        region ? fmt::format("{:.0f} %", 100.0 * s->region_coverage) : "—",
+        s->pca_measured ? fmt::format("{:.1f}°, {:.3f}", s->pca.rotation / kDegree, s->pca.scale)
+                        : "—",
+        measured(s->pca_rotation_error_deg, s->pca_translation_error),
+        measured(s->icp_rotation_error_deg, s->icp_translation_error),
         region ? pose(s->icp_alone_rotation_error_deg, s->icp_alone_translation_error) : "—",
-        s->rms_placed, s->fused ? fmt::format("{:.3f}", s->rms_pca) : "—",
-        s->fused ? fmt::format("{:.3f}", s->rms_icp) : "—", note);
+        s->rms_placed, s->pca_measured ? fmt::format("{:.3f}", s->rms_pca) : "—",
+        s->pca_measured ? fmt::format("{:.3f}", s->rms_icp) : "—", note);
     row.update({{"keyframes", s->keyframes},
                 {"points", s->points},
                 {"elevated_points", s->elevated_points},
                 {"region_points", s->region_points},
+                {"region_coverage", s->region_coverage},
                 {"ended", s->ended},
                 {"scale", s->scale.scale},
                 {"true_scale", s->true_scale},
@@ -141,7 +147,9 @@ int runFuseDesks(const FuseDesksOptions& options) {
                 {"translation_error_m", s->translation_error},
                 {"region_cells", s->region_cells},
                 {"fused", s->fused},
+                {"pca_measured", s->pca_measured},
                 {"pca_refused", s->pca_refused},
+                {"refusal", s->refusal},
                 {"pca_rotation_deg", s->pca.rotation / kDegree},
                 {"pca_scale", s->pca.scale},
                 {"pca_rotation_error_deg", s->pca_rotation_error_deg},
@@ -159,12 +167,12 @@ int runFuseDesks(const FuseDesksOptions& options) {
   }
   std::cout << fmt::format(
       "\nmedians: |Eq. 15 scale error| {:.1f} % and placed {} over {} desks; over a region on {}: "
-      "ICP alone {}; fused (PCA accepted) on {}: PCA {}, PCA + ICP {}\n",
+      "ICP alone {}, PCA {}, PCA + ICP {}; PCA accepted on {}\n",
       100.0 * world::median(scale_errors),
       pose(world::median(placed_rotation), world::median(placed_translation)), scale_errors.size(),
       alone_rotation.size(), pose(world::median(alone_rotation), world::median(alone_translation)),
-      pca_rotation.size(), pose(world::median(pca_rotation), world::median(pca_translation)),
-      pose(world::median(icp_rotation), world::median(icp_translation)));
+      pose(world::median(pca_rotation), world::median(pca_translation)),
+      pose(world::median(icp_rotation), world::median(icp_translation)), accepted);
   if (!options.json.empty()) world::writeFileAtomically(options.json, out.dump(2) + "\n");
   return kExitOk;
 }
