@@ -19,9 +19,10 @@ add_library(ugvmav_planner
   run_recorder.cpp
   exploration.cpp
   exploration_params.cpp
+  camera_aerial_source.cpp
   teams.cpp
 )
-target_link_libraries(ugvmav_planner PUBLIC ugvmav_robots ugvmav_sensors ugvmav_world PRIVATE fmt::fmt yaml-cpp ugvmav_pcl ugvmav_opencv ugvmav_glpk ugvmav_metis)
+target_link_libraries(ugvmav_planner PUBLIC ugvmav_robots ugvmav_sensors ugvmav_world PRIVATE ugvmav_visual_mapping ugvmav_camera fmt::fmt yaml-cpp ugvmav_pcl ugvmav_opencv ugvmav_glpk ugvmav_metis)
 ugvmav_target_defaults(ugvmav_planner)
 
 # The paper's Section V: monocular aerial mapping on rendered camera frames (OpenCV).
@@ -29,6 +30,7 @@ add_library(ugvmav_visual_mapping
   monocular_mapping.cpp
   map_fusion.cpp
   camera_mapping.cpp
+  online_camera_mapping.cpp
 )
 target_link_libraries(ugvmav_visual_mapping PUBLIC ugvmav_world PRIVATE ugvmav_opencv_vision ugvmav_pcl fmt::fmt)
 ugvmav_target_defaults(ugvmav_visual_mapping)

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cstdint>
 #include <filesystem>
 #include <limits>
@@ -66,6 +67,12 @@ class AerialMap {
   void markTooClose(int column, int row) {
     seen_[index(column, row)] = 1;
     too_close_[index(column, row)] = 1;
+  }
+  /// Raises the cell's top to `height` (m) when it is higher than the top held: a surface
+  /// sampled there without a cloud point in the cell (the camera's views, TeamMap::addCameraMap).
+  void raiseTop(int column, int row, float height) {
+    float& top = top_[index(column, row)];
+    top = std::max(top, height);
   }
   /// True when a frame found the cell's top too close to measure (markTooClose).
   bool tooClose(int column, int row) const { return too_close_[index(column, row)] != 0; }

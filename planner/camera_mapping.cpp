@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <stdexcept>
 
 #include "world/numeric.hpp"
 #include "world/ray_caster.hpp"
@@ -54,33 +55,7 @@ SegmentResult finish(const MonocularMapper& mapper, const std::vector<CameraFram
   }
   out.scale = estimateScale(visual, estimated, params.scale_baseline);
   if (out.scale.scale <= 0.0) return out;
-  // Eq. 13: level by gravity, then the yaw and shift that put the scaled keyframes on the
-  // estimated positions (a planar Procrustes fit).
-  const Eigen::Matrix3d level =
-      segment.gravity ? turnOnto(segment.gravity->normalized(), -Eigen::Vector3d::UnitZ())
-                      : Eigen::Matrix3d::Identity();
-  std::vector<Eigen::Vector3d> levelled;
-  Eigen::Vector3d mean_levelled = Eigen::Vector3d::Zero(), mean_estimated = Eigen::Vector3d::Zero();
-  for (std::size_t i = 0; i < visual.size(); ++i) {
-    levelled.push_back(out.scale.scale * (level * visual[i]));
-    mean_levelled += levelled.back();
-    mean_estimated += estimated[i];
-  }
-  mean_levelled /= static_cast<double>(visual.size());
-  mean_estimated /= static_cast<double>(visual.size());
-  double cross = 0.0, dot = 0.0;
-  for (std::size_t i = 0; i < visual.size(); ++i) {
-    const Eigen::Vector2d a = (levelled[i] - mean_levelled).head<2>();
-    const Eigen::Vector2d b = (estimated[i] - mean_estimated).head<2>();
-    cross += a.x() * b.y() - a.y() * b.x();
-    dot += a.dot(b);
-  }
-  const Eigen::Matrix3d yaw =
-      Eigen::AngleAxisd(std::atan2(cross, dot), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  Similarity placed;
-  placed.scale = out.scale.scale;
-  placed.rotation = yaw * level;
-  placed.translation = mean_estimated - yaw * mean_levelled;
+  const Similarity placed = placeSegment(segment, visual, estimated, out.scale.scale);
   // Its errors against the truth: the rotation between a placement and the visual trajectory's
   // true similarity, the mean distance of the keyframes it places from their true centres.
   const bool with_truth = truth.size() == visual.size() && truth.size() >= 3;
@@ -202,6 +177,40 @@ SegmentResult finish(const MonocularMapper& mapper, const std::vector<CameraFram
 }
 
 }  // namespace
+
+Similarity placeSegment(const VisualSegment& segment, const std::vector<Eigen::Vector3d>& visual,
+                        const std::vector<Eigen::Vector3d>& estimated, double scale) {
+  if (visual.size() != estimated.size() || visual.empty())
+    throw std::invalid_argument("placeSegment: one estimated position per keyframe");
+  // Eq. 13: level by gravity, then the yaw and shift that put the scaled keyframes on the
+  // estimated positions (a planar Procrustes fit).
+  const Eigen::Matrix3d level =
+      segment.gravity ? turnOnto(segment.gravity->normalized(), -Eigen::Vector3d::UnitZ())
+                      : Eigen::Matrix3d::Identity();
+  std::vector<Eigen::Vector3d> levelled;
+  Eigen::Vector3d mean_levelled = Eigen::Vector3d::Zero(), mean_estimated = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < visual.size(); ++i) {
+    levelled.push_back(scale * (level * visual[i]));
+    mean_levelled += levelled.back();
+    mean_estimated += estimated[i];
+  }
+  mean_levelled /= static_cast<double>(visual.size());
+  mean_estimated /= static_cast<double>(visual.size());
+  double cross = 0.0, dot = 0.0;
+  for (std::size_t i = 0; i < visual.size(); ++i) {
+    const Eigen::Vector2d a = (levelled[i] - mean_levelled).head<2>();
+    const Eigen::Vector2d b = (estimated[i] - mean_estimated).head<2>();
+    cross += a.x() * b.y() - a.y() * b.x();
+    dot += a.dot(b);
+  }
+  const Eigen::Matrix3d yaw =
+      Eigen::AngleAxisd(std::atan2(cross, dot), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  Similarity placed;
+  placed.scale = scale;
+  placed.rotation = yaw * level;
+  placed.translation = mean_estimated - yaw * mean_levelled;
+  return placed;
+}
 
 std::vector<SegmentResult> mapFromCamera(
     const std::vector<CameraFrame>& frames,

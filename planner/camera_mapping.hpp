@@ -58,6 +58,22 @@ struct CameraMappingParams {
   /// PCA compares the cloud's shape with the region's: its correction is refused unless this
   /// share of the region's cells holds a point of the cloud.
   double pca_min_coverage = 0.7;
+  /// In a run (planner.aerial_source: camera): a cell of a keyframe's view takes the height of
+  /// the nearest cloud point within this, m; a cell with none is not seen.
+  double surface_fill_radius = 0.3;
+  /// In a run: a segment's points are placed once Eq. 15 has this many pairs left after its
+  /// outlier rejection; points below the floor by more than floor_tolerance (m) or less than
+  /// min_point_depth (m) below the camera are not given to the map.
+  int min_scale_pairs = 3;
+  /// In a run: nor while the placed keyframes lie further than this (RMS, m) from the estimate's
+  /// positions.
+  double max_placement_residual = 0.05;
+  /// In a run: a point is given once at least min_neighbours of the segment's points lie in the
+  /// cubes of side neighbour_radius (m) round it (a statistical outlier test of the cloud).
+  int min_neighbours = 3;
+  double neighbour_radius = 0.1;
+  double floor_tolerance = 0.1;
+  double min_point_depth = 0.3;
 };
 
 /// What one segment gave.
@@ -94,6 +110,14 @@ struct SegmentResult {
   double icp_alone_rotation_error_deg = 0.0, icp_alone_translation_error = 0.0;
   std::vector<Eigen::Vector3d> cloud;  ///< the placed cloud (after PCA and ICP when fused), m
 };
+
+/// Eq. 13's placement of a segment: its map frame levelled by gravity (segment.gravity), scaled
+/// by `scale` (Eq. 15), then turned about the vertical and shifted so that the keyframes' visual
+/// centres `visual` (map frame) lie on the estimated world positions `estimated` (m; one per
+/// keyframe) in the least-squares sense (a planar Procrustes fit). std::invalid_argument when
+/// the counts differ or are 0.
+Similarity placeSegment(const VisualSegment& segment, const std::vector<Eigen::Vector3d>& visual,
+                        const std::vector<Eigen::Vector3d>& estimated, double scale);
 
 /// Maps `frames` (in recording order) segment by segment; `image_of(i)` gives frames[i]'s colour
 /// image when the mapper needs it (one at a time: a long recording is not held in memory, and a

@@ -7,6 +7,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "planner/camera_aerial_source.hpp"
 #include "planner/dispatch.hpp"
 #include "sensors/mounts.hpp"
 #include "world/numeric.hpp"
@@ -98,6 +99,14 @@ Exploration::Exploration(world::Scene scene, const sensors::SensorConfig& sensor
   }
   recorder_ = std::make_unique<RunRecorder>(std::move(free_floor), std::move(elevated), agents);
   teams_ = std::make_unique<TeamManager>(std::move(map), partners);
+  if (config_.mapping.aerial_source == AerialSource::Camera) {
+    try {
+      camera_source_ = std::make_unique<CameraAerialSource>(scene_, sensors_, *fleet_,
+                                                            CameraMappingParams{}, scene_.seed);
+    } catch (const std::runtime_error& error) {
+      throw std::invalid_argument(error.what());
+    }
+  }
   fleet_->onMeasurement([this](const robots::Measurement& measurement) { observe(measurement); });
   // A reversing UGV's safety layer also keeps clear of what its team has mapped behind it; a
   // MAV's, of what its team mapped that it cannot fly over (occupied cells outside the elevated
@@ -224,9 +233,33 @@ void Exploration::observe(const robots::Measurement& measurement) {
     // odometry at the frame's stamp (body_pose).
     const Eigen::Isometry3d X_WC =
         sensors::depthOpticalPose(measurement.body_pose.value_or(agent.estimate().pose()));
+    // With the camera as the aerial source, an active simulated MAV's down camera is rendered
+    // now instead (a real MAV's frames are its depth frames: the simulation has no camera of
+    // it).
+    const bool camera = camera_source_ && !measurement.body_pose;
     if (agent.state().role == robots::MavRole::Passive) {
+      if (camera) camera_source_->pause(measurement.agent);
       if (!fresh_fix) return;
       integrate = [map, frame = *cloud, X_WC] { map->addPassiveDepth(frame, X_WC); };
+    } else if (camera) {
+      integrate = [map, observed,
+                   update = camera_source_->frame(*fleet_, measurement.agent, measurement.stamp),
+                   floor_margin = config_.mapping.aerial.floor_margin,
+                   fill_radius = camera_source_->params().surface_fill_radius] {
+        std::vector<std::array<Eigen::Vector2d, 4>> corners;
+        std::vector<std::vector<Eigen::Vector3d>> samples;
+        for (const CameraFootprint& footprint : update.footprints) {
+          corners.push_back(footprint.corners);
+          samples.push_back(footprint.samples);
+        }
+        map->addCameraMap(update.points, corners, samples, fill_radius);
+        const OccupancyGrid& grid = map->grid();
+        for (const Eigen::Vector3d& point : update.points) {
+          int column = 0, row = 0;
+          if (point.z() > floor_margin && grid.cellOf(point.head<2>(), column, row))
+            (*observed)[static_cast<std::size_t>(row) * grid.width() + column] = 1;
+        }
+      };
     } else {
       integrate = [map, observed, frame = *cloud, X_WC, fresh_fix,
                    floor_margin = config_.mapping.aerial.floor_margin] {
@@ -658,6 +691,7 @@ StopReason Exploration::run(const std::function<bool()>& should_stop,
                             const std::function<void()>& after_step) {
   const StopReason reason = runSteps(should_stop, progress, after_step);
   settle();
+  if (camera_source_) camera_source_->pauseAll();  // the open segments join the totals
   return reason;
 }
 

@@ -42,6 +42,9 @@ class SerialWorker;
 
 namespace ugvmav::planner {
 
+class CameraAerialSource;
+struct CameraMappingTotals;
+
 /// A target left at the end: dropped after failures, unreachable, or still open.
 struct LeftoverTarget {
   CandidateKind kind = CandidateKind::Ugv;
@@ -162,6 +165,9 @@ class Exploration {
 
   const world::Scene& scene() const { return scene_; }
   const robots::Fleet& fleet() const { return *fleet_; }
+  /// With planner.aerial_source: camera, the MAVs' camera mapping over the run so far (segments
+  /// still open are not in it until the run ends); nullptr otherwise.
+  const CameraAerialSource* cameraSource() const { return camera_source_.get(); }
   /// Measures the robots' sensors on `threads` threads (>= 1) and, with more than one, integrates
   /// the measurements into the maps on a thread of their own while the robots move on; the
   /// results are the same on any number.
@@ -254,6 +260,7 @@ class Exploration {
   robots::FleetParams fleet_params_;
   std::unique_ptr<world::World> world_;
   std::unique_ptr<robots::Fleet> fleet_;
+  std::unique_ptr<CameraAerialSource> camera_source_;  ///< planner.aerial_source: camera
   std::unique_ptr<TeamManager> teams_;
   std::unique_ptr<RunRecorder> recorder_;
   std::vector<Task> tasks_;  ///< per agent

@@ -39,6 +39,12 @@ const world::KeyTable<MappingParams>& mappingKeys() {
   using world::Range;
   static const world::KeyTable<MappingParams> keys = [] {
     world::KeyTable<MappingParams> table = {
+        K::choice(
+            "aerial_source", {"depth", "camera"},
+            "what the aerial map is made from: the active MAVs' depth sensors, or their down "
+            "cameras (monocular mapping, Eq. 15's scale from the marker fixes, Eq. 13's "
+            "placement; the paper's Section V; renders every active MAV's frames)",
+            [](auto& s) -> auto& { return s.aerial_source; }),
         K::flag(
             "passive_depth_detection",
             "passive MAVs' depth frames also mark elevated area (flat tops >= 0.2 m above the "
@@ -238,6 +244,51 @@ std::size_t TeamMap::addActiveDepth(const sensors::DepthCloud& cloud, const Eige
     }
   }
   return aerial_.addFrame(tops, X_WC);
+}
+
+std::size_t TeamMap::addCameraMap(const std::vector<Eigen::Vector3d>& points,
+                                  const std::vector<std::array<Eigen::Vector2d, 4>>& corners,
+                                  const std::vector<std::vector<Eigen::Vector3d>>& samples,
+                                  double fill_radius) {
+  if (corners.size() != samples.size())
+    throw std::invalid_argument("addCameraMap: one set of samples per view");
+  const float floor_margin = static_cast<float>(params_.aerial.floor_margin);
+  for (std::size_t v = 0; v < corners.size(); ++v) {
+    const auto& quad = corners[v];
+    Eigen::Vector2d lower = quad[0], upper = quad[0];
+    for (const Eigen::Vector2d& corner : quad) {
+      lower = lower.cwiseMin(corner);
+      upper = upper.cwiseMax(corner);
+    }
+    int c0 = 0, r0 = 0, c1 = 0, r1 = 0;
+    grid_.cellOf(lower, c0, r0);  // (outside the grid too: clamped below)
+    grid_.cellOf(upper, c1, r1);
+    for (int row = std::max(0, r0); row <= std::min(grid_.height() - 1, r1); ++row) {
+      for (int column = std::max(0, c0); column <= std::min(grid_.width() - 1, c1); ++column) {
+        const Eigen::Vector2d centre = grid_.centre(column, row);
+        bool inside = true;
+        for (std::size_t k = 0; k < 4 && inside; ++k) {
+          const Eigen::Vector2d edge = quad[(k + 1) % 4] - quad[k], to = centre - quad[k];
+          inside = edge.x() * to.y() - edge.y() * to.x() >= 0.0;
+        }
+        if (!inside) continue;
+        const Eigen::Vector3d* nearest = nullptr;
+        double best = fill_radius * fill_radius;
+        for (const Eigen::Vector3d& sample : samples[v]) {
+          const double d = (sample.head<2>() - centre).squaredNorm();
+          if (d <= best) best = d, nearest = &sample;
+        }
+        if (nearest == nullptr) continue;
+        aerial_.markSeen(column, row);
+        if (nearest->z() > floor_margin)
+          aerial_.raiseTop(column, row, static_cast<float>(nearest->z()));
+      }
+    }
+  }
+  if (points.empty()) return 0;
+  sensors::DepthCloud cloud;
+  cloud.points = points;
+  return aerial_.addFrame(cloud, Eigen::Isometry3d::Identity());
 }
 
 std::vector<char> TeamMap::elevatedArea(std::vector<char>* suspected) const {

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -33,8 +34,16 @@ struct PoseNoiseParams {
 /// The scene keys of the mapping pose noise (planner.pose_noise).
 const world::KeyTable<PoseNoiseParams>& poseNoiseKeys();
 
+/// How a run makes its aerial map.
+enum class AerialSource {
+  Depth,  ///< the active MAVs' downward depth sensors (the default)
+  Camera  ///< their down cameras: monocular mapping, Eq. 15 and Eq. 13 (the paper's Section V)
+};
+
 /// Every mapping setting. Lengths in m, areas in m².
 struct MappingParams {
+  /// What the aerial map is made from (planner.aerial_source).
+  AerialSource aerial_source = AerialSource::Depth;
   OccupancyParams occupancy;
   FrontierParams frontiers;
   ElevatedParams elevated;
@@ -151,6 +160,18 @@ class TeamMap {
   /// active_depth_detection on, its flat tops also become elevated marks as a passive MAV's do.
   std::size_t addActiveDepth(const sensors::DepthCloud& cloud, const Eigen::Isometry3d& X_WC,
                              bool fresh = true);
+  /// What an active MAV's camera mapping placed (planner.aerial_source: camera): cloud points
+  /// (world, m) join the aerial map as a depth frame's do (each point's cell seen, those above
+  /// the floor margin in the cloud). Each view (`corners`: a convex quadrilateral in the floor
+  /// plane, world m, counter-clockwise; `samples`: surface points under it, world m) shows the
+  /// cells whose centres lie in it and have a sample within `fill_radius` m: they are seen from
+  /// above, with the nearest sample's height as their top when that lies above the floor margin
+  /// (a sparse feature cloud read as the surface it samples, nearest neighbour). Returns the
+  /// points that joined the cloud.
+  std::size_t addCameraMap(const std::vector<Eigen::Vector3d>& points,
+                           const std::vector<std::array<Eigen::Vector2d, 4>>& corners,
+                           const std::vector<std::vector<Eigen::Vector3d>>& samples,
+                           double fill_radius);
 
   /// The team's estimate of the elevated area A (row by row): the elevated region
   /// (ElevatedMap::region, with `suspected` as there) minus its groups that the aerial map shows

@@ -698,3 +698,37 @@ robots: [{name: u, type: ugv, pose: [0.4, 0.4, 0]}]
     CHECK(map.dropped()[0].reason == "reached, but it stayed a frontier");
   }
 }
+
+TEST_CASE("a camera view shows the cells near its surface samples, with their heights") {
+  planner::TeamMap map(world::parseScene(kRoom, "room.yaml", "."), {}, world::Rng(3));
+  // A view over the desk's left edge (x = 2.2): floor samples left of it, desk-top samples right.
+  const std::array<Eigen::Vector2d, 4> view = {Eigen::Vector2d(1.6, 1.6), Eigen::Vector2d(2.8, 1.6),
+                                               Eigen::Vector2d(2.8, 2.4),
+                                               Eigen::Vector2d(1.6, 2.4)};  // counter-clockwise
+  std::vector<Eigen::Vector3d> samples, tops;
+  for (double y = 1.65; y < 2.4; y += 0.1) {
+    samples.emplace_back(1.95, y, 0.0);
+    samples.emplace_back(2.45, y, 0.75);
+    tops.push_back(samples.back());
+  }
+  const std::size_t joined = map.addCameraMap(tops, {view}, {samples}, 0.2);
+  CHECK(joined == tops.size());
+  const planner::OccupancyGrid& grid = map.grid();
+  auto cellAt = [&](double x, double y) {
+    int column = 0, row = 0;
+    REQUIRE(grid.cellOf({x, y}, column, row));
+    return std::make_pair(column, row);
+  };
+  const auto [floor_c, floor_r] = cellAt(1.9, 2.0);
+  CHECK(map.aerial().seen(floor_c, floor_r));
+  CHECK_FALSE(map.aerial().hasTop(floor_c, floor_r));  // the nearest sample is the floor's
+  const auto [top_c, top_r] = cellAt(2.55, 2.0);       // no cloud point in it: its height is filled
+  CHECK(map.aerial().seen(top_c, top_r));
+  REQUIRE(map.aerial().hasTop(top_c, top_r));
+  CHECK(map.aerial().top(top_c, top_r) == Approx(0.75));
+  const auto [far_c, far_r] = cellAt(2.75, 2.0);  // in the view, 0.3 m from every sample
+  CHECK_FALSE(map.aerial().seen(far_c, far_r));
+  const auto [out_c, out_r] = cellAt(3.2, 2.0);  // outside the view
+  CHECK_FALSE(map.aerial().seen(out_c, out_r));
+  CHECK_THROWS_AS(map.addCameraMap({}, {view}, {}, 0.2), std::invalid_argument);
+}

@@ -237,3 +237,37 @@ TEST_CASE("ugvmav fuse maps a recorded down camera: Eq. 15 recovers each segment
   CHECK(err.find("--record-camera") != std::string::npos);
   CHECK_FALSE(fs::exists(bad_json));
 }
+
+TEST_CASE("a run maps the elevated region from the MAVs' cameras, the same on any threads",
+          "[render][fusion]") {
+  TemporaryDirectory temporary;
+  std::string err;
+  const std::string camera = " --max-sim-time 90 --quiet --set planner.aerial_source=camera";
+  const fs::path one = temporary.path / "one", two = temporary.path / "two";
+  REQUIRE(ugvmav("run " + kOffice + camera + " --threads 1 --out " + one.string(), nullptr, &err) ==
+          0);
+  REQUIRE(ugvmav("run " + kOffice + camera + " --threads 2 --out " + two.string(), nullptr, &err) ==
+          0);
+  const nlohmann::json summary = jsonOf(one / "summary.json");
+  INFO(summary.dump());
+  REQUIRE(summary.contains("camera_mapping"));
+  const nlohmann::json& mapping = summary.at("camera_mapping");
+  CHECK(mapping.at("frames").get<int>() > 50);
+  CHECK(mapping.at("placed_segments").get<int>() >= 1);
+  CHECK(mapping.at("points").get<int>() > 100);
+  CHECK(summary.at("aerial_points").get<int>() > 0);
+  // The frames are rendered and mapped on the stepping thread: the cloud and the robots'
+  // trajectories do not depend on the threads.
+  CHECK(readFile(one / "aerial.pcd") == readFile(two / "aerial.pcd"));
+  CHECK(readFile(one / "trajectories.csv") == readFile(two / "trajectories.csv"));
+  // A depth run has no camera_mapping.
+  const fs::path depth = temporary.path / "depth";
+  REQUIRE(ugvmav("run " + kOffice + " --max-sim-time 5 --quiet --out " + depth.string()) == 0);
+  CHECK_FALSE(jsonOf(depth / "summary.json").contains("camera_mapping"));
+  // A bad source is refused naming the key.
+  CHECK(ugvmav("run " + kOffice + " --set planner.aerial_source=sonar --out " +
+                   (temporary.path / "bad").string(),
+               nullptr, &err) == 2);
+  CHECK(err.find("aerial_source") != std::string::npos);
+  CHECK_FALSE(fs::exists(temporary.path / "bad"));
+}

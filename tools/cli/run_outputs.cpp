@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "planner/camera_aerial_source.hpp"
 #include "tools/cli/map_command.hpp"
 #include "tools/cli/video_writer.hpp"
 #include "world/atomic_file.hpp"
@@ -287,64 +288,80 @@ nlohmann::json runSummary(const planner::Exploration& exploration,
   nlohmann::json teams = nlohmann::json::object();
   for (std::size_t i = 0; i < metrics.teams.size(); ++i)
     teams[agents[i]->name()] = metrics.teams[i];
-  return {{"scene", scene.name},
-          {"scene_file", run.scene_file},
-          {"allocator", run.allocator},
-          {"seed", run.seed},
-          {"completed", metrics.completed},
-          {"stop_reason", planner::toString(run.reason)},
-          {"replan", config.exploration.replan == planner::ReplanPolicy::AllArrived ? "all_arrived"
-                                                                                    : "on_arrival"},
-          {"constraints", config.planning.relaxed ? "relaxed" : "full"},
-          {"pose_drift", run.pose_drift},
-          {"max_sim_time_s", run.max_sim_time},
-          {"sim_time_s", metrics.sim_time},
-          {"iterations", metrics.iterations},
-          {"coverage_F", metrics.quality.coverage_F},
-          {"coverage_A", metrics.quality.coverage_A},
-          {"map_error_F", metrics.quality.map_error_F},
-          {"aerial_rms_m", metrics.quality.aerial_rms_m},
-          {"aerial_points", metrics.quality.cloud_points},
-          {"elevated_precision", metrics.quality.elevated_precision},
-          {"elevated_recall", metrics.quality.elevated_recall},
-          {"elevated_cells", metrics.quality.elevated_cells},
-          {"elevated_full_height_cells", metrics.quality.elevated_full_height_cells},
-          {"mav_pose_error_m",
-           {{"mean", metrics.mav_pose_error_mean}, {"max", metrics.mav_pose_error_max}}},
-          {"distance_m", distanceJson(metrics)},
-          {"mean_distance_per_agent_m", metrics.mean_distance_per_agent},
-          {"work_balance", metrics.work_balance},
-          {"idle_time_s", idleJson(metrics)},
-          {"collisions", metrics.collisions},
-          {"collisions_static", metrics.collisions - collisions_robot},
-          {"collisions_robot", collisions_robot},
-          {"collisions_by_agent", collisions_by_agent},
-          {"collision_events", collisionEventsJson(exploration, scene)},
-          {"target_failures", targetFailuresJson(exploration)},
-          {"safety_stops", safety_stops},
-          {"yields", yields},
-          {"reroutes", reroutes},
-          {"rejoins", rejoins},
-          {"fetches", fetches},
-          {"interventions_by_agent", interventions_by_agent},
-          {"role_transitions", metrics.role_transitions},
-          {"t90_s", optionalValue(metrics.t90)},
-          {"t99_s", optionalValue(metrics.t99)},
-          {"distance_per_agent_at_90_m", optionalValue(metrics.distance_per_agent_at_90)},
-          {"distance_per_agent_at_99_m", optionalValue(metrics.distance_per_agent_at_99)},
-          {"overlap_ratio", metrics.overlap_ratio},
-          {"ip_fallbacks", metrics.ip_fallbacks},
-          {"constraint_violations", config.exploration.check_allocations
-                                        ? nlohmann::json(metrics.violations)
-                                        : nlohmann::json(nullptr)},
-          {"unmapped_elevated_area_m2", metrics.unmapped_elevated_area},
-          {"distributed", config.teams.distributed},
-          {"partition_events", metrics.partition_events},
-          {"merge_events", metrics.merge_events},
-          {"teams", teams},
-          {"team_events", teamEventsJson(exploration, metrics)},
-          {"leftover", leftoverJson(metrics)},
-          {"timing", timingJson(exploration, metrics, run.wall_seconds)}};
+  nlohmann::json summary = {
+      {"scene", scene.name},
+      {"scene_file", run.scene_file},
+      {"allocator", run.allocator},
+      {"seed", run.seed},
+      {"completed", metrics.completed},
+      {"stop_reason", planner::toString(run.reason)},
+      {"replan", config.exploration.replan == planner::ReplanPolicy::AllArrived ? "all_arrived"
+                                                                                : "on_arrival"},
+      {"constraints", config.planning.relaxed ? "relaxed" : "full"},
+      {"pose_drift", run.pose_drift},
+      {"max_sim_time_s", run.max_sim_time},
+      {"sim_time_s", metrics.sim_time},
+      {"iterations", metrics.iterations},
+      {"coverage_F", metrics.quality.coverage_F},
+      {"coverage_A", metrics.quality.coverage_A},
+      {"map_error_F", metrics.quality.map_error_F},
+      {"aerial_rms_m", metrics.quality.aerial_rms_m},
+      {"aerial_points", metrics.quality.cloud_points},
+      {"elevated_precision", metrics.quality.elevated_precision},
+      {"elevated_recall", metrics.quality.elevated_recall},
+      {"elevated_cells", metrics.quality.elevated_cells},
+      {"elevated_full_height_cells", metrics.quality.elevated_full_height_cells},
+      {"mav_pose_error_m",
+       {{"mean", metrics.mav_pose_error_mean}, {"max", metrics.mav_pose_error_max}}},
+      {"distance_m", distanceJson(metrics)},
+      {"mean_distance_per_agent_m", metrics.mean_distance_per_agent},
+      {"work_balance", metrics.work_balance},
+      {"idle_time_s", idleJson(metrics)},
+      {"collisions", metrics.collisions},
+      {"collisions_static", metrics.collisions - collisions_robot},
+      {"collisions_robot", collisions_robot},
+      {"collisions_by_agent", collisions_by_agent},
+      {"collision_events", collisionEventsJson(exploration, scene)},
+      {"target_failures", targetFailuresJson(exploration)},
+      {"safety_stops", safety_stops},
+      {"yields", yields},
+      {"reroutes", reroutes},
+      {"rejoins", rejoins},
+      {"fetches", fetches},
+      {"interventions_by_agent", interventions_by_agent},
+      {"role_transitions", metrics.role_transitions},
+      {"t90_s", optionalValue(metrics.t90)},
+      {"t99_s", optionalValue(metrics.t99)},
+      {"distance_per_agent_at_90_m", optionalValue(metrics.distance_per_agent_at_90)},
+      {"distance_per_agent_at_99_m", optionalValue(metrics.distance_per_agent_at_99)},
+      {"overlap_ratio", metrics.overlap_ratio},
+      {"ip_fallbacks", metrics.ip_fallbacks},
+      {"constraint_violations", config.exploration.check_allocations
+                                    ? nlohmann::json(metrics.violations)
+                                    : nlohmann::json(nullptr)},
+      {"unmapped_elevated_area_m2", metrics.unmapped_elevated_area},
+      {"distributed", config.teams.distributed},
+      {"partition_events", metrics.partition_events},
+      {"merge_events", metrics.merge_events},
+      {"teams", teams},
+      {"team_events", teamEventsJson(exploration, metrics)},
+      {"leftover", leftoverJson(metrics)},
+      {"timing", timingJson(exploration, metrics, run.wall_seconds)}};
+  // planner.aerial_source: camera: what the MAVs' cameras mapped.
+  if (const planner::CameraAerialSource* source = exploration.cameraSource()) {
+    const planner::CameraMappingTotals totals = source->totals();
+    std::vector<double> scale_errors;
+    for (double error : totals.scale_errors) scale_errors.push_back(std::abs(error));
+    summary["camera_mapping"] = {
+        {"frames", totals.frames},
+        {"segments", totals.segments},
+        {"placed_segments", totals.scale_errors.size()},
+        {"keyframes", totals.keyframes},
+        {"points", totals.points},
+        {"scale_error_median", world::median(scale_errors)},
+        {"placement_error_median_m", world::median(totals.placement_errors)}};
+  }
+  return summary;
 }
 
 void warnWorseMetisSplits(const planner::ExplorationMetrics& metrics) {
