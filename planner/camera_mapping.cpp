@@ -64,10 +64,7 @@ SegmentResult finish(const MonocularMapper& mapper, const std::vector<CameraFram
     if (!with_truth) return;
     rotation_deg = Eigen::AngleAxisd(best.rotation.transpose() * placement.rotation).angle() /
                    world::kRadiansPerDegree;
-    double sum = 0.0;
-    for (std::size_t i = 0; i < visual.size(); ++i)
-      sum += (placement.apply(visual[i]) - truth[i]).norm();
-    translation = sum / static_cast<double>(visual.size());
+    translation = placementError(placement, visual, truth);
   };
   if (with_truth) out.true_scale = best.scale;
   errors(placed, out.rotation_error_deg, out.translation_error);
@@ -94,26 +91,16 @@ SegmentResult finish(const MonocularMapper& mapper, const std::vector<CameraFram
   // its neighbours, and PCA of both together turns the cloud by tens of degrees.
   std::vector<char> near(grid->state.size(), 0);
   const int gate = static_cast<int>(std::ceil(params.region_gate / grid->resolution));
+  int column = 0, row = 0;
   for (const Eigen::Vector2d& centre : region) {
-    const int column =
-        static_cast<int>(std::floor((centre.x() - grid->origin.x()) / grid->resolution));
-    const int row =
-        static_cast<int>(std::floor((centre.y() - grid->origin.y()) / grid->resolution));
+    grid->cellOf(centre, column, row);
     for (int r = std::max(0, row - gate); r <= std::min(grid->height - 1, row + gate); ++r)
       for (int c = std::max(0, column - gate); c <= std::min(grid->width - 1, column + gate); ++c)
-        near[static_cast<std::size_t>(r) * static_cast<std::size_t>(grid->width) +
-             static_cast<std::size_t>(c)] = 1;
+        near[grid->index(c, r)] = 1;
   }
   std::vector<Eigen::Vector3d> over;
-  for (const Eigen::Vector3d& p : elevated) {
-    const Eigen::Vector2d local = (p.head<2>() - grid->origin) / grid->resolution;
-    const int column = static_cast<int>(std::floor(local.x())),
-              row = static_cast<int>(std::floor(local.y()));
-    if (column >= 0 && row >= 0 && column < grid->width && row < grid->height &&
-        near[static_cast<std::size_t>(row) * static_cast<std::size_t>(grid->width) +
-             static_cast<std::size_t>(column)])
-      over.push_back(p);
-  }
+  for (const Eigen::Vector3d& p : elevated)
+    if (grid->cellOf(p.head<2>(), column, row) && near[grid->index(column, row)]) over.push_back(p);
   out.region_points = static_cast<int>(over.size());
   if (over.size() < 10) return out;
   elevated = std::move(over);
@@ -126,22 +113,12 @@ SegmentResult finish(const MonocularMapper& mapper, const std::vector<CameraFram
   // the two shapes, which needs a cloud spread over the whole top; a desk's bare wood gives the
   // monocular mapper no features, and its cloud is then the papers on it (docs/mapping.md).
   std::vector<char> covered(grid->state.size(), 0);
-  for (const Eigen::Vector3d& p : elevated) {
-    const Eigen::Vector2d local = (p.head<2>() - grid->origin) / grid->resolution;
-    const int column = static_cast<int>(std::floor(local.x())),
-              row = static_cast<int>(std::floor(local.y()));
-    if (column >= 0 && row >= 0 && column < grid->width && row < grid->height)
-      covered[static_cast<std::size_t>(row) * static_cast<std::size_t>(grid->width) +
-              static_cast<std::size_t>(column)] = 1;
-  }
+  for (const Eigen::Vector3d& p : elevated)
+    if (grid->cellOf(p.head<2>(), column, row)) covered[grid->index(column, row)] = 1;
   int covered_cells = 0;
   for (const Eigen::Vector2d& centre : region) {
-    const int column =
-        static_cast<int>(std::floor((centre.x() - grid->origin.x()) / grid->resolution));
-    const int row =
-        static_cast<int>(std::floor((centre.y() - grid->origin.y()) / grid->resolution));
-    covered_cells += covered[static_cast<std::size_t>(row) * static_cast<std::size_t>(grid->width) +
-                             static_cast<std::size_t>(column)];
+    grid->cellOf(centre, column, row);
+    covered_cells += covered[grid->index(column, row)];
   }
   out.region_coverage = static_cast<double>(covered_cells) / static_cast<double>(region.size());
   // PCA (and ICP after it) are measured in any case; their correction is kept only when the
@@ -210,6 +187,16 @@ Similarity placeSegment(const VisualSegment& segment, const std::vector<Eigen::V
   placed.rotation = yaw * level;
   placed.translation = mean_estimated - yaw * mean_levelled;
   return placed;
+}
+
+double placementError(const Similarity& placement, const std::vector<Eigen::Vector3d>& visual,
+                      const std::vector<Eigen::Vector3d>& truth) {
+  if (visual.size() != truth.size() || visual.empty())
+    throw std::invalid_argument("placementError: one true centre per keyframe");
+  double sum = 0.0;
+  for (std::size_t i = 0; i < visual.size(); ++i)
+    sum += (placement.apply(visual[i]) - truth[i]).norm();
+  return sum / static_cast<double>(visual.size());
 }
 
 std::vector<SegmentResult> mapFromCamera(

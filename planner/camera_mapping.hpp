@@ -119,6 +119,11 @@ struct SegmentResult {
 Similarity placeSegment(const VisualSegment& segment, const std::vector<Eigen::Vector3d>& visual,
                         const std::vector<Eigen::Vector3d>& estimated, double scale);
 
+/// The mean distance (m) of the keyframe centres `visual` (map frame) placed by `placement` from
+/// their true centres `truth` (world, m; one per keyframe, at least one).
+double placementError(const Similarity& placement, const std::vector<Eigen::Vector3d>& visual,
+                      const std::vector<Eigen::Vector3d>& truth);
+
 /// Maps `frames` (in recording order) segment by segment; `image_of(i)` gives frames[i]'s colour
 /// image when the mapper needs it (one at a time: a long recording is not held in memory, and a
 /// landed MAV's frames are not read). `grid` gives the regions to fuse onto (none: no fusion);

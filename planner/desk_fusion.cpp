@@ -98,16 +98,11 @@ GridCells lrfGrid(const world::Scene& scene, double resolution, double scan_heig
   for (const world::Solid& solid : crossing) {
     Eigen::Vector2d lower, upper;
     solid.footprintBounds(lower, upper);
-    const int c0 =
-        std::max(0, static_cast<int>(std::floor((lower.x() - grid.origin.x()) / resolution)));
-    const int r0 =
-        std::max(0, static_cast<int>(std::floor((lower.y() - grid.origin.y()) / resolution)));
-    const int c1 = std::min(
-        grid.width - 1, static_cast<int>(std::floor((upper.x() - grid.origin.x()) / resolution)));
-    const int r1 = std::min(
-        grid.height - 1, static_cast<int>(std::floor((upper.y() - grid.origin.y()) / resolution)));
-    for (int row = r0; row <= r1; ++row)
-      for (int column = c0; column <= c1; ++column)
+    int c0 = 0, r0 = 0, c1 = 0, r1 = 0;
+    grid.cellOf(lower, c0, r0);  // (off the grid too: clamped below)
+    grid.cellOf(upper, c1, r1);
+    for (int row = std::max(0, r0); row <= std::min(grid.height - 1, r1); ++row)
+      for (int column = std::max(0, c0); column <= std::min(grid.width - 1, c1); ++column)
         if (solid.footprintContains(grid.centre(column, row)))
           inside[static_cast<std::size_t>(row + 1) * w + static_cast<std::size_t>(column + 1)] = 1;
   }
@@ -121,7 +116,7 @@ GridCells lrfGrid(const world::Scene& scene, double resolution, double scan_heig
       if (!in(column, row)) continue;
       const bool enclosed =
           in(column - 1, row) && in(column + 1, row) && in(column, row - 1) && in(column, row + 1);
-      grid.state[static_cast<std::size_t>(row) * grid.width + column] = enclosed ? -1 : 1;
+      grid.state[grid.index(column, row)] = enclosed ? -1 : 1;
     }
   }
   return grid;

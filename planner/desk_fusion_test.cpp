@@ -17,8 +17,8 @@ world::Scene office() {
 
 // The state of the grid's cell under a floor point.
 signed char stateAt(const planner::GridCells& grid, double x, double y) {
-  const int column = static_cast<int>(std::floor((x - grid.origin.x()) / grid.resolution));
-  const int row = static_cast<int>(std::floor((y - grid.origin.y()) / grid.resolution));
+  int column = 0, row = 0;
+  REQUIRE(grid.cellOf({x, y}, column, row));
   return grid.at(column, row);
 }
 

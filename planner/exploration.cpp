@@ -242,19 +242,20 @@ void Exploration::observe(const robots::Measurement& measurement) {
       if (!fresh_fix) return;
       integrate = [map, frame = *cloud, X_WC] { map->addPassiveDepth(frame, X_WC); };
     } else if (camera) {
-      integrate = [map, observed,
-                   update = camera_source_->frame(*fleet_, measurement.agent, measurement.stamp),
-                   floor_margin = config_.mapping.aerial.floor_margin,
+      // The views split into their corners and samples (moved, not copied) for the map.
+      CameraMapUpdate update = camera_source_->frame(*fleet_, measurement.agent, measurement.stamp);
+      std::vector<std::array<Eigen::Vector2d, 4>> corners;
+      std::vector<std::vector<Eigen::Vector3d>> samples;
+      for (CameraFootprint& footprint : update.footprints) {
+        corners.push_back(footprint.corners);
+        samples.push_back(std::move(footprint.samples));
+      }
+      integrate = [map, observed, points = std::move(update.points), corners = std::move(corners),
+                   samples = std::move(samples), floor_margin = config_.mapping.aerial.floor_margin,
                    fill_radius = camera_source_->params().surface_fill_radius] {
-        std::vector<std::array<Eigen::Vector2d, 4>> corners;
-        std::vector<std::vector<Eigen::Vector3d>> samples;
-        for (const CameraFootprint& footprint : update.footprints) {
-          corners.push_back(footprint.corners);
-          samples.push_back(footprint.samples);
-        }
-        map->addCameraMap(update.points, corners, samples, fill_radius);
+        map->addCameraMap(points, corners, samples, fill_radius);
         const OccupancyGrid& grid = map->grid();
-        for (const Eigen::Vector3d& point : update.points) {
+        for (const Eigen::Vector3d& point : points) {
           int column = 0, row = 0;
           if (point.z() > floor_margin && grid.cellOf(point.head<2>(), column, row))
             (*observed)[static_cast<std::size_t>(row) * grid.width() + column] = 1;

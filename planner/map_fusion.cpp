@@ -113,9 +113,8 @@ std::vector<Eigen::Vector2d> unknownRegionNear(const GridCells& grid, const Eige
   std::vector<Eigen::Vector2d> region;
   if (grid.width <= 0 || grid.height <= 0 || grid.resolution <= 0.0) return region;
   // The seed: the unknown cell nearest the point within reach.
-  const Eigen::Vector2d local = (point - grid.origin) / grid.resolution;
-  const int cx = static_cast<int>(std::floor(local.x())),
-            cy = static_cast<int>(std::floor(local.y()));
+  int cx = 0, cy = 0;
+  grid.cellOf(point, cx, cy);
   const int cells = static_cast<int>(std::ceil(reach / grid.resolution));
   int seed = -1;
   double nearest = std::numeric_limits<double>::infinity();

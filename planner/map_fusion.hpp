@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <vector>
 
 #include "planner/monocular_mapping.hpp"
@@ -58,6 +59,19 @@ struct GridCells {
   }
   Eigen::Vector2d centre(int column, int row) const {
     return origin + resolution * Eigen::Vector2d(column + 0.5, row + 0.5);
+  }
+  /// The cell a floor point (world, m) falls in, set even when it lies off the grid; returns
+  /// whether it lies on it.
+  bool cellOf(const Eigen::Vector2d& point, int& column, int& row) const {
+    const Eigen::Vector2d local = (point - origin) / resolution;
+    column = static_cast<int>(std::floor(local.x()));
+    row = static_cast<int>(std::floor(local.y()));
+    return column >= 0 && row >= 0 && column < width && row < height;
+  }
+  /// Row-by-row index of a cell on the grid.
+  std::size_t index(int column, int row) const {
+    return static_cast<std::size_t>(row) * static_cast<std::size_t>(width) +
+           static_cast<std::size_t>(column);
   }
 };
 

@@ -266,12 +266,7 @@ std::size_t TeamMap::addCameraMap(const std::vector<Eigen::Vector3d>& points,
     for (int row = std::max(0, r0); row <= std::min(grid_.height() - 1, r1); ++row) {
       for (int column = std::max(0, c0); column <= std::min(grid_.width() - 1, c1); ++column) {
         const Eigen::Vector2d centre = grid_.centre(column, row);
-        bool inside = true;
-        for (std::size_t k = 0; k < 4 && inside; ++k) {
-          const Eigen::Vector2d edge = quad[(k + 1) % 4] - quad[k], to = centre - quad[k];
-          inside = edge.x() * to.y() - edge.y() * to.x() >= 0.0;
-        }
-        if (!inside) continue;
+        if (!world::convexQuadContains(quad, centre)) continue;
         const Eigen::Vector3d* nearest = nullptr;
         double best = fill_radius * fill_radius;
         for (const Eigen::Vector3d& sample : samples[v]) {

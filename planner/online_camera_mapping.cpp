@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <unordered_map>
 
+#include "world/geometry.hpp"
+
 namespace ugvmav::planner {
 
 OnlineCameraMapper::OnlineCameraMapper(const world::CameraIntrinsics& intrinsics,
@@ -31,10 +33,7 @@ void OnlineCameraMapper::endSegment() {
         const Similarity best = alignSimilarity(visual, truth);
         const Similarity placed = placeSegment(segment, visual, estimated, scale.scale);
         totals_.scale_errors.push_back(scale.scale / best.scale - 1.0);
-        double sum = 0.0;
-        for (std::size_t i = 0; i < visual.size(); ++i)
-          sum += (placed.apply(visual[i]) - truth[i]).norm();
-        totals_.placement_errors.push_back(sum / static_cast<double>(visual.size()));
+        totals_.placement_errors.push_back(placementError(placed, visual, truth));
       }
     }
   }
@@ -157,24 +156,14 @@ CameraMapUpdate OnlineCameraMapper::update() {
     };
     std::array<Eigen::Vector2d, 4> floor{};
     if (!onPlane(0.0, floor)) continue;
-    auto inside = [&](const Eigen::Vector2d& p) {
-      for (int k = 0; k < 4; ++k) {
-        const Eigen::Vector2d a = floor[static_cast<std::size_t>(k)],
-                              b = floor[static_cast<std::size_t>((k + 1) % 4)];
-        const Eigen::Vector2d edge = b - a, to = p - a;
-        if (edge.x() * to.y() - edge.y() * to.x() < 0.0) return false;
-      }
-      return true;
-    };
     // The corners' order round the quad (clockwise or not) follows the camera's handedness.
-    const Eigen::Vector2d e0 = floor[1] - floor[0], e1 = floor[2] - floor[1];
-    if (e0.x() * e1.y() - e0.y() * e1.x() < 0.0) std::reverse(floor.begin(), floor.end());
-    std::vector<double> heights;
+    world::makeCounterClockwise(floor);
     CameraFootprint footprint;
+    std::vector<double> heights;
     for (const Eigen::Vector3d& p : placed_tops_) {
-      if (!inside(p.head<2>())) continue;
-      heights.push_back(p.z());
+      if (!world::convexQuadContains(floor, p.head<2>())) continue;
       footprint.samples.push_back(p);
+      heights.push_back(p.z());
     }
     double height = 0.0;
     if (!heights.empty()) {
@@ -184,8 +173,7 @@ CameraMapUpdate OnlineCameraMapper::update() {
     if (centre.z() - height < 0.2) continue;
     std::array<Eigen::Vector2d, 4>& quad = footprint.corners;
     if (footprint.samples.empty() || !onPlane(height, quad)) continue;
-    const Eigen::Vector2d q0 = quad[1] - quad[0], q1 = quad[2] - quad[1];
-    if (q0.x() * q1.y() - q0.y() * q1.x() < 0.0) std::reverse(quad.begin(), quad.end());
+    world::makeCounterClockwise(quad);
     out.footprints.push_back(std::move(footprint));
   }
   return out;

@@ -201,4 +201,19 @@ const Solid* solidAtStart(const std::vector<Solid>& solids, const Eigen::Vector2
   return nullptr;
 }
 
+bool convexQuadContains(const std::array<Eigen::Vector2d, 4>& corners,
+                        const Eigen::Vector2d& point) {
+  for (std::size_t k = 0; k < 4; ++k) {
+    const Eigen::Vector2d edge = corners[(k + 1) % 4] - corners[k], to = point - corners[k];
+    if (edge.x() * to.y() - edge.y() * to.x() < 0.0) return false;
+  }
+  return true;
+}
+
+void makeCounterClockwise(std::array<Eigen::Vector2d, 4>& corners) {
+  const Eigen::Vector2d first = corners[1] - corners[0], second = corners[2] - corners[1];
+  if (first.x() * second.y() - first.y() * second.x() < 0.0)
+    std::reverse(corners.begin(), corners.end());
+}
+
 }  // namespace ugvmav::world

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <vector>
 
 #include "world/scene.hpp"
@@ -42,6 +43,15 @@ struct Solid {
 /// Distance (m) from a point (world frame) to the nearest surface of the world: the floor plane
 /// z = 0 or one of the solids.
 double distanceToSurfaces(const std::vector<Solid>& solids, const Eigen::Vector3d& point);
+
+/// Whether `point` lies in the convex quadrilateral `corners` (floor plane, m, counter-clockwise),
+/// its edges included.
+bool convexQuadContains(const std::array<Eigen::Vector2d, 4>& corners,
+                        const Eigen::Vector2d& point);
+
+/// Puts a convex quadrilateral's corners (floor plane) in counter-clockwise order: reverses them
+/// when they turn clockwise.
+void makeCounterClockwise(std::array<Eigen::Vector2d, 4>& corners);
 
 /// All static solids of a scene except the floor (the plane z = 0 under the whole world):
 /// outer walls just outside the bounds, inner walls (centred on their segment, extended by half

@@ -52,3 +52,17 @@ TEST_CASE("a start is blocked by a solid below the robot's body top within its g
   CHECK(world::solidAtStart(solids, {0.0, 5.0}, world::RobotType::Mav) == nullptr);
   CHECK(world::solidAtStart(solids, {1.0, 0.1}, world::RobotType::Mav) == &solids[0]);
 }
+
+TEST_CASE("a convex quadrilateral holds its inside and edges, in either corner order") {
+  std::array<Eigen::Vector2d, 4> quad = {Eigen::Vector2d(0, 0), Eigen::Vector2d(0, 1),
+                                         Eigen::Vector2d(2, 1),
+                                         Eigen::Vector2d(2, 0)};  // clockwise
+  world::makeCounterClockwise(quad);
+  CHECK(quad[0] == Eigen::Vector2d(2, 0));
+  CHECK(world::convexQuadContains(quad, {1.0, 0.5}));
+  CHECK(world::convexQuadContains(quad, {2.0, 0.5}));  // on an edge
+  CHECK_FALSE(world::convexQuadContains(quad, {2.1, 0.5}));
+  CHECK_FALSE(world::convexQuadContains(quad, {1.0, -0.01}));
+  world::makeCounterClockwise(quad);  // already counter-clockwise: unchanged
+  CHECK(quad[0] == Eigen::Vector2d(2, 0));
+}
