@@ -122,8 +122,36 @@ SegmentResult finish(const MonocularMapper& mapper, const std::vector<CameraFram
   }
   out.region_coverage = static_cast<double>(covered_cells) / static_cast<double>(region.size());
   // PCA (and ICP after it) are measured in any case; their correction is kept only when the
-  // cloud covers the region and the correction is within the limits.
-  out.pca = alignPca(elevated, region);
+  // cloud covers the region and the correction is within the limits. PCA compares the shapes'
+  // spreads, so it takes the cloud as the region's cells that hold a point, each at the mean of
+  // its points (B has one point per cell): features crowd on a desk's papers, and the raw
+  // points' mean and spread follow the papers rather than the top; and the few points scattered
+  // past the top's edges (within the gate) would widen the cloud by a tenth.
+  std::vector<Eigen::Vector3d> cell_means;
+  {
+    std::vector<int> slot(grid->state.size(), -1);
+    for (const Eigen::Vector2d& centre : region) {
+      grid->cellOf(centre, column, row);
+      slot[grid->index(column, row)] = -2;  // a region cell without a point yet
+    }
+    std::vector<int> counts;
+    for (const Eigen::Vector3d& p : elevated) {
+      if (!grid->cellOf(p.head<2>(), column, row)) continue;
+      int& k = slot[grid->index(column, row)];
+      if (k == -1) continue;  // outside the region
+      if (k == -2) {
+        k = static_cast<int>(cell_means.size());
+        cell_means.emplace_back(Eigen::Vector3d::Zero());
+        counts.push_back(0);
+      }
+      cell_means[static_cast<std::size_t>(k)] += p;
+      ++counts[static_cast<std::size_t>(k)];
+    }
+    for (std::size_t k = 0; k < cell_means.size(); ++k)
+      cell_means[k] /= static_cast<double>(counts[k]);
+  }
+  if (cell_means.size() < 3) return out;
+  out.pca = alignPca(cell_means, region);
   const Similarity pca = out.pca.similarity();
   std::vector<Eigen::Vector3d> after_pca, after_icp;
   for (const auto& p : elevated) after_pca.push_back(pca.apply(p));

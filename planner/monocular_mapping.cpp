@@ -30,6 +30,10 @@ void MonocularParams::validate() const {
   if (!(ratio_test > 0.0 && ratio_test <= 1.0)) fail("ratio_test", ratio_test);
   if (!(min_parallax_deg >= 0.0 && min_parallax_deg < 90.0))
     fail("min_parallax_deg", min_parallax_deg);
+  if (!(max_jump_share > 0.0)) fail("max_jump_share", max_jump_share);
+  if (max_skipped_frames < 0 || max_skipped_frames > 100)
+    fail("max_skipped_frames", max_skipped_frames);
+  if (local_map_frames < 0) fail("local_map_frames", local_map_frames);
 }
 
 namespace {
@@ -96,6 +100,9 @@ struct MonocularMapper::Impl {
   std::optional<cv::Vec3d> map_gravity;  // gravity in the map frame (the first keyframe's)
   bool have_previous = false;
   int frames_since_keyframe = 0;
+  int jumps_in_a_row = 0;                     // frames skipped in a row for a pose that jumped
+  std::vector<int> point_seen;                // per map point: the last frame that saw it
+  int seen_frame = 0;                         // the frame new points are made in
   static constexpr int kKeyframeSpacing = 3;  // frames at least between keyframes
 
   // Matches from `a` to `b` passing the ratio test (a's index = queryIdx).
@@ -154,6 +161,7 @@ struct MonocularMapper::Impl {
     point_descriptors.push_back(descriptor);
     segment.points.emplace_back(p[0], p[1], p[2]);
     segment.observations.push_back(2);  // the two views it was triangulated from
+    point_seen.push_back(seen_frame);
   }
 
   void makeKeyframe(const Features& features, const std::vector<int>& point_of,
@@ -250,6 +258,7 @@ struct MonocularMapper::Impl {
     }
     if (static_cast<int>(triangulated.size()) < params.init_points) return false;
     // The map: the first keyframe at the origin, the second one baseline away.
+    seen_frame = current.frame;
     Features first_features = *reference;
     std::vector<int> first_point(first_features.keypoints.size(), -1);
     std::vector<int> second_point(current.keypoints.size(), -1);
@@ -296,6 +305,8 @@ struct MonocularMapper::Impl {
     }
     std::vector<cv::DMatch> best_of_keypoint(current.keypoints.size(), cv::DMatch(-1, -1, 1e9f));
     for (std::size_t p = 0; p < points.size(); ++p) {
+      if (params.local_map_frames > 0 && current.frame - point_seen[p] > params.local_map_frames)
+        continue;
       cv::Point2d pixel;
       if (!project(predicted, points[p], pixel)) continue;
       int cx, cy;
@@ -405,24 +416,60 @@ struct MonocularMapper::Impl {
                             cv::SOLVEPNP_ITERATIVE) ||
         static_cast<int>(inliers.size()) < params.track_points)
       return lose(fmt::format("PnP keeps {} of {} matches", inliers.size(), matches.size()));
-    // Refined on the inliers alone, from the RANSAC pose.
+    // Refined on the inliers alone, from the RANSAC pose (Levenberg-Marquardt on the
+    // reprojection error; kept only where it lowers it).
+    std::vector<cv::Point3d> inlier_object;
+    std::vector<cv::Point2d> inlier_image;
+    for (const int i : inliers) {
+      inlier_object.push_back(object[static_cast<std::size_t>(i)]);
+      inlier_image.push_back(image[static_cast<std::size_t>(i)]);
+    }
+    auto reprojection = [&](const cv::Vec3d& r, const cv::Vec3d& t) {
+      std::vector<cv::Point2d> projected;
+      cv::projectPoints(inlier_object, r, t, K, cv::noArray(), projected);
+      double sum = 0.0;
+      for (std::size_t k = 0; k < projected.size(); ++k)
+        sum += cv::norm(projected[k] - inlier_image[k]);
+      return sum / static_cast<double>(projected.size());
+    };
     {
-      std::vector<cv::Point3d> inlier_object;
-      std::vector<cv::Point2d> inlier_image;
-      for (const int i : inliers) {
-        inlier_object.push_back(object[static_cast<std::size_t>(i)]);
-        inlier_image.push_back(image[static_cast<std::size_t>(i)]);
-      }
-      cv::solvePnP(inlier_object, inlier_image, K, cv::noArray(), rvec, tvec, true,
-                   cv::SOLVEPNP_ITERATIVE);
+      cv::Mat r(rvec), t(tvec);
+      r = r.clone(), t = t.clone();
+      cv::solvePnPRefineLM(inlier_object, inlier_image, K, cv::noArray(), r, t);
+      const cv::Vec3d refined_r(r), refined_t(t);
+      if (reprojection(refined_r, refined_t) < reprojection(rvec, tvec))
+        rvec = refined_r, tvec = refined_t;
     }
     CameraPose pose;
     cv::Rodrigues(rvec, pose.R);
     pose.t = tvec;
+    // A pose that jumps from the prediction by more than a share of the scene's depth in one
+    // frame is a wrong PnP solution (near-planar points allow them), not motion: the frame is
+    // skipped, and tracking is lost only after several in a row.
+    {
+      std::vector<double> depths;
+      for (const cv::Point3d& X : inlier_object)
+        depths.push_back((pose.R * cv::Vec3d(X) + pose.t)[2]);
+      std::nth_element(depths.begin(), depths.begin() + depths.size() / 2, depths.end());
+      const double depth = depths[depths.size() / 2];
+      const cv::Vec3d centre = -(pose.R.t() * pose.t), expected = -(predicted.R.t() * predicted.t);
+      if (!(cv::norm(centre - expected) <= params.max_jump_share * std::abs(depth))) {
+        if (++jumps_in_a_row > params.max_skipped_frames)
+          return lose(fmt::format("the pose jumps {:.2f} depths in {} frames in a row",
+                                  cv::norm(centre - expected) / std::abs(depth), jumps_in_a_row));
+        have_previous = false;  // predict from the last good pose next time
+        return false;
+      }
+      jumps_in_a_row = 0;
+    }
     if (map_gravity && current.gravity) levelPose(pose, *current.gravity, object, image, inliers);
-    for (const int i : inliers)
+    for (const int i : inliers) {
       ++segment
             .observations[static_cast<std::size_t>(matches[static_cast<std::size_t>(i)].trainIdx)];
+      point_seen[static_cast<std::size_t>(matches[static_cast<std::size_t>(i)].trainIdx)] =
+          current.frame;
+    }
+    seen_frame = current.frame;
     previous_pose = last_pose;
     have_previous = true;
     last_pose = pose;

@@ -34,6 +34,16 @@ struct MonocularParams {
   double reprojection_error = 2.0;  ///< px: RANSAC threshold, and what a map point may miss by
   double ratio_test = 0.8;          ///< Lowe's ratio for descriptor matches
   double min_parallax_deg = 1.0;    ///< a new point's rays must differ by at least this angle
+  /// A frame whose PnP pose lies farther than this share of the median depth of its points from
+  /// the predicted pose is skipped (a wrong solution, not motion); tracking is lost after
+  /// max_skipped_frames of them in a row.
+  double max_jump_share = 0.25;
+  int max_skipped_frames = 3;
+  /// A frame is matched against the map points seen in the last this many frames (0: all).
+  /// Without a bundle adjustment the map drifts; where the camera comes back over what it mapped
+  /// a line of the lawnmower earlier, those older points disagree with the newer ones and PnP
+  /// loses the frame.
+  int local_map_frames = 15;
   void validate() const;            ///< throws std::invalid_argument naming the field
 };
 

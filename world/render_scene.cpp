@@ -58,6 +58,7 @@ std::vector<Vertex> staticVertices(const Scene& scene) {
     const bool horizontal = std::abs(normal.z()) > 0.7;
     const int source = mesh.source[t];
     Material material = Material::Carpet;
+    int layer = -1;  // the texture layer, when not the material's own
     const Solid* solid = source >= 0 ? &solids[static_cast<std::size_t>(source)] : nullptr;
     double tile = 1.0;       // m of surface per texture
     bool whole_top = false;  // the texture once over the solid's top (desks, boxes)
@@ -77,6 +78,7 @@ std::vector<Vertex> staticVertices(const Scene& scene) {
             const bool top = horizontal && normal.z() > 0 && solid->z_max >= object.height - 1e-9;
             material = top ? Material::DeskTop : Material::DeskSide;
             whole_top = top && solid->shape == SolidShape::Box;
+            if (top) layer = deskTopLayer(solid->source_index);
           } else if (object.type == ObjectType::Box) {
             material = Material::Cardboard;
             whole_top = horizontal && solid->shape == SolidShape::Box;
@@ -109,7 +111,8 @@ std::vector<Vertex> staticVertices(const Scene& scene) {
         uv[k] = Eigen::Vector2d(u, painted ? 1.0 - p.z() / 2.5 : (top - p.z()) / tile);
       }
     }
-    appendTriangle(solid != nullptr ? out : floor, corners, uv, static_cast<int>(material));
+    appendTriangle(solid != nullptr ? out : floor, corners, uv,
+                   layer >= 0 ? layer : static_cast<int>(material));
   }
   // The floor last: most of it lies behind walls and desks, and fragments that fail the depth
   // test early cost nothing to shade.

@@ -175,8 +175,8 @@ struct Renderer::Impl {
     const Eigen::Vector3f light = Eigen::Vector3f(0.35f, 0.55f, 0.76f).normalized();
     glUniform3f(glGetUniformLocation(program, "light_direction"), light.x(), light.y(), light.z());
 
-    // Textures: one array layer per material, with mipmaps.
-    // Then one layer per MAV's marker (ids 0, 1, ... in the scene's order of MAVs).
+    // Textures: one array layer per material, with mipmaps; the desk tops' other variants; then
+    // one layer per MAV's marker (ids 0, 1, ... in the scene's order of MAVs).
     marker_count = markerCount(scene);
     if (marker_count > kMarkerDictionarySize)
       throw std::invalid_argument(fmt::format("renderer: {} MAVs, but markers exist for {} only",
@@ -189,8 +189,10 @@ struct Renderer::Impl {
                  GL_UNSIGNED_BYTE, nullptr);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
     for (int layer = 0; layer < layers; ++layer) {
-      const Texture texture = layer < markerLayer(0) ? makeTexture(static_cast<Material>(layer))
-                                                     : markerTexture(layer - markerLayer(0));
+      const int materials = static_cast<int>(Material::Count);
+      const Texture texture = layer < materials        ? makeTexture(static_cast<Material>(layer))
+                              : layer < markerLayer(0) ? deskTopTexture(layer - materials + 1)
+                                                       : markerTexture(layer - markerLayer(0));
       glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, layer, kTextureSize, kTextureSize, 1, GL_RGB,
                       GL_UNSIGNED_BYTE, texture.rgb.data());
     }

@@ -231,19 +231,86 @@ double grain(int x, int y, int salt) {
   return 0.8 + 0.2 * std::sin((y + warp) * 0.45 + 2.0 * valueNoise(x, y, 64, salt + 1));
 }
 
-Texture deskTop() {
+// Wood seen closely: the coarse grain, fine streaks along it and dark pores, so that a camera a
+// metre above a desk finds corners on the wood itself.
+double closeGrain(int x, int y, int salt) {
+  const double streaks = 0.86 + 0.14 * valueNoise(x / 6.0, y, 2, salt + 2);
+  const double pores = hash01(x, y, salt + 3) > 0.96 ? 0.62 : 1.0;
+  const double knot = hash01(x / 3, y / 2, salt + 4) > 0.985 ? 0.75 : 1.0;
+  return grain(x, y, salt) * streaks * pores * knot;
+}
+
+// A sticky note with two lines of handwriting.
+void stickyNote(Canvas& canvas, int x0, int y0, int salt) {
+  const Color notes[3] = {{250, 238, 100}, {250, 168, 188}, {140, 214, 250}};
+  canvas.rect(x0, y0, x0 + 18, y0 + 18, notes[salt % 3]);
+  for (int line = 0; line < 3; ++line) {
+    const int y = y0 + 4 + 5 * line;
+    const int length = 6 + static_cast<int>(hash01(line, salt, 7) * 9);
+    for (int x = x0 + 2; x < x0 + 2 + length; ++x)
+      canvas.set(x, y + static_cast<int>(hash01(x, line, salt) * 2.0), {40, 40, 90});
+  }
+}
+
+// A printed photograph or magazine: blocks of colour in a frame.
+void photo(Canvas& canvas, int x0, int y0, int x1, int y1, int salt) {
+  canvas.rect(x0 - 2, y0 - 2, x1 + 2, y1 + 2, {245, 245, 245});
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x) {
+      const double r = hash01(x / 5, y / 4, salt), g = hash01(x / 7, y / 3, salt + 1),
+                   b = hash01(x / 4, y / 6, salt + 2);
+      canvas.set(x, y, {40 + 200 * r, 40 + 180 * g, 40 + 200 * b});
+    }
+}
+
+// A working desk seen from above over its whole top (u along its length), one of
+// kDeskTopVariants: the grained wood with papers (some overlapping), a notebook, a photograph
+// or tablet, a book, sticky notes, pens and a mug ring, laid out by the variant's own hash. No
+// two variants look alike and no item repeats a pattern (a keyboard's grid of keys, tried, makes
+// a monocular tracker match the wrong key), so that neighbouring desks are not mistaken for each
+// other.
+Texture deskTop(int variant) {
+  const int salt = 500 + 37 * variant;
   Canvas canvas;
-  canvas.fill([](int x, int y) { return scale({176, 128, 84}, grain(x, y, 51)); });
-  // Papers (some overlapping), a notebook, a pen, a mug ring.
-  canvas.page(20, 24, 90, 118, 61);
-  canvas.page(60, 40, 128, 132, 62);
-  canvas.page(170, 150, 236, 240, 63);
-  canvas.rect(150, 30, 240, 100, {30, 60, 120});
-  canvas.rect(152, 32, 238, 98, {40, 80, 150});
-  canvas.rect(192, 32, 196, 98, {20, 40, 90});
-  canvas.rect(30, 180, 120, 186, {20, 20, 20});
-  canvas.rect(30, 180, 40, 186, {200, 30, 30});
-  canvas.ring(70, 220, 14, 3, {120, 80, 50});
+  canvas.fill([salt](int x, int y) { return scale({176, 128, 84}, closeGrain(x, y, salt)); });
+  auto at = [salt](int k, int axis, int low, int high) {
+    return low + static_cast<int>(hash01(k, axis, salt) * (high - low));
+  };
+  for (int k = 0; k < 4; ++k) {  // pages, 60 x 90 texels (0.37 x 0.28 m on a 1.6 x 0.8 m top)
+    const int x = at(k, 0, 0, 196), y = at(k, 1, 0, 166);
+    canvas.page(x, y, x + 60, y + 90, salt + 10 + k);
+  }
+  {  // a notebook with a printed cover
+    const int x = at(10, 0, 0, 170), y = at(10, 1, 0, 180);
+    const Color covers[4] = {{30, 60, 120}, {30, 110, 60}, {120, 40, 40}, {60, 60, 60}};
+    canvas.rect(x, y, x + 86, y + 76, covers[variant % 4]);
+    for (int k = 0; k < 7; ++k) {
+      const int cx = x + 8 + at(20 + k, 0, 0, 62), cy = y + 8 + at(20 + k, 1, 0, 54);
+      canvas.rect(cx, cy, cx + 4 + at(30 + k, 0, 0, 12), cy + 3 + at(30 + k, 1, 0, 8),
+                  {230, 200, 60});
+    }
+    canvas.rect(x + 40, y, x + 44, y + 76, {20, 30, 60});
+  }
+  {  // a photograph, a magazine or a tablet's screen
+    const int x = at(11, 0, 4, 200), y = at(11, 1, 4, 210);
+    canvas.rect(x - 4, y - 4, x + 48, y + 36, {30, 30, 34});
+    photo(canvas, x, y, x + 44, y + 32, salt + 20);
+  }
+  {  // a book with a printed title
+    const int x = at(12, 0, 0, 206), y = at(12, 1, 0, 220);
+    const Color spines[3] = {{150, 40, 40}, {40, 90, 150}, {200, 160, 40}};
+    canvas.rect(x, y, x + 46, y + 30, spines[variant % 3]);
+    for (int tx = x + 6; tx < x + 40; tx += 4)
+      if (hash01(tx, 3, salt) > 0.35) canvas.rect(tx, y + 10, tx + 3, y + 16, {240, 220, 180});
+  }
+  for (int k = 0; k < 6; ++k)
+    stickyNote(canvas, at(40 + k, 0, 4, 234), at(40 + k, 1, 4, 234), salt + k);
+  for (int k = 0; k < 2; ++k) {  // pens
+    const int x = at(50 + k, 0, 4, 200), y = at(50 + k, 1, 4, 246);
+    canvas.rect(x, y, x + 50, y + 5, {20, 20, 20});
+    canvas.rect(x, y, x + 10, y + 5, k == 0 ? Color{200, 30, 30} : Color{30, 30, 200});
+  }
+  canvas.ring(at(60, 0, 20, 236), at(60, 1, 20, 236), 14, 3, {120, 80, 50});
   return canvas.take();
 }
 
@@ -325,6 +392,13 @@ Texture markerTexture(int id) {
   return canvas.take();
 }
 
+Texture deskTopTexture(int variant) {
+  if (variant < 0 || variant >= kDeskTopVariants)
+    throw std::out_of_range(
+        fmt::format("deskTopTexture: variant {} (0..{})", variant, kDeskTopVariants - 1));
+  return deskTop(variant);
+}
+
 Texture makeTexture(Material material) {
   switch (material) {
     case Material::Carpet:
@@ -338,7 +412,7 @@ Texture makeTexture(Material material) {
     case Material::MapWall:
       return mapWall();
     case Material::DeskTop:
-      return deskTop();
+      return deskTop(0);
     case Material::DeskSide:
       return deskSide();
     case Material::Cardboard:

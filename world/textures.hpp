@@ -17,13 +17,13 @@ enum class Material : int {
   WallBoard,    ///< painted wall with a notice board
   WallPlain,    ///< painted wall with a skirting board and a light switch
   MapWall,      ///< concrete, walls from a map image
-  DeskTop,      ///< wood with papers, a notebook and a mug ring on it
+  DeskTop,      ///< grained wood with papers, a keyboard, notes, a book and a mug ring on it
   DeskSide,     ///< darker wood (desk sides, legs)
   Cardboard,    ///< boxes
   Bin,          ///< cylinders (ribbed metal)
   UgvBody,      ///< dark grey with a yellow stripe
   MavBody,      ///< red hull
-  Count         ///< (the marker layers follow: markerLayer)
+  Count         ///< (the desk tops' other variants follow, then the markers: markerLayer)
 };
 
 /// Side of every texture, pixels.
@@ -37,6 +37,21 @@ struct Texture {
 
 /// The texture of `material`, kTextureSize square. Deterministic.
 Texture makeTexture(Material material);
+
+/// Desk tops come in this many variants (layouts of the things on them), chosen by the desk's
+/// index in the scene's objects, so that neighbouring desks differ as real ones do.
+inline constexpr int kDeskTopVariants = 8;
+
+/// Desk top `variant` (0..kDeskTopVariants - 1; 0 is makeTexture(Material::DeskTop)).
+/// Deterministic; throws std::out_of_range for another variant.
+Texture deskTopTexture(int variant);
+
+/// The renderer's texture-array layer of desk top `variant` (any integer, taken modulo
+/// kDeskTopVariants): variant 0 is Material::DeskTop's layer, the others follow the materials.
+inline int deskTopLayer(int variant) {
+  const int v = ((variant % kDeskTopVariants) + kDeskTopVariants) % kDeskTopVariants;
+  return v == 0 ? static_cast<int>(Material::DeskTop) : static_cast<int>(Material::Count) + v - 1;
+}
 
 /// Markers: each MAV carries marker id = its index among the scene's MAVs (0, 1, ...), from
 /// ArUco's dictionary DICT_6X6_250 (6 x 6 bits, ids 0..249), which OpenCV's ArUco detector reads.
@@ -53,8 +68,10 @@ std::vector<int> markerBits(int id);
 /// The texture of marker `id` (its 8 x 8 cells, kTextureSize square). Deterministic.
 Texture markerTexture(int id);
 
-/// The renderer's texture-array layer of marker `id`: after the materials.
-inline int markerLayer(int id) { return static_cast<int>(Material::Count) + id; }
+/// The renderer's texture-array layer of marker `id`: after the materials and desk tops.
+inline int markerLayer(int id) {
+  return static_cast<int>(Material::Count) + kDeskTopVariants - 1 + id;
+}
 
 /// "carpet", "wall_posters", ... (for messages and docs).
 std::string toString(Material material);

@@ -66,7 +66,31 @@ TEST_CASE("each MAV's marker is an ArUco DICT_6X6_250 marker, readable in one or
         CHECK((texture.rgb[3 * pixel] > 127) == (bits[row * 8 + column] != 0));
       }
   }
-  CHECK(world::markerLayer(0) == static_cast<int>(world::Material::Count));
+  CHECK(world::markerLayer(0) ==
+        static_cast<int>(world::Material::Count) + world::kDeskTopVariants - 1);
   CHECK_THROWS_AS(world::markerBits(-1), std::out_of_range);
   CHECK_THROWS_AS(world::markerBits(world::kMarkerDictionarySize), std::out_of_range);
+}
+
+TEST_CASE("desk tops come in distinct deterministic variants, each in its own layer",
+          "[textures]") {
+  std::set<std::vector<std::uint8_t>> seen;
+  std::set<int> layers;
+  for (int v = 0; v < world::kDeskTopVariants; ++v) {
+    INFO("variant " << v);
+    const world::Texture texture = world::deskTopTexture(v);
+    REQUIRE(texture.rgb.size() == 3u * world::kTextureSize * world::kTextureSize);
+    CHECK(world::deskTopTexture(v).rgb == texture.rgb);
+    CHECK(seen.insert(texture.rgb).second);
+    const int layer = world::deskTopLayer(v);
+    CHECK(layers.insert(layer).second);
+    CHECK(layer < world::markerLayer(0));
+    CHECK((layer == static_cast<int>(world::Material::DeskTop) ||
+           layer >= static_cast<int>(world::Material::Count)));
+    CHECK(world::deskTopLayer(v + world::kDeskTopVariants) == layer);
+  }
+  CHECK(world::deskTopTexture(0).rgb == world::makeTexture(world::Material::DeskTop).rgb);
+  CHECK(world::deskTopLayer(-1) == world::deskTopLayer(world::kDeskTopVariants - 1));
+  CHECK_THROWS_AS(world::deskTopTexture(world::kDeskTopVariants), std::out_of_range);
+  CHECK_THROWS_AS(world::deskTopTexture(-1), std::out_of_range);
 }
