@@ -76,6 +76,11 @@ add_library(ugvmav_metis INTERFACE)
 target_include_directories(ugvmav_metis SYSTEM INTERFACE ${METIS_INCLUDE_DIR})
 target_link_libraries(ugvmav_metis INTERFACE ${METIS_LIBRARY})
 
+# Ceres Solver (the monocular mapper's local bundle adjustment).
+find_package(Ceres 2 REQUIRED)
+add_library(ugvmav_ceres INTERFACE)
+target_link_libraries(ugvmav_ceres INTERFACE Ceres::ceres)
+
 if(BUILD_TESTING OR NOT DEFINED BUILD_TESTING)
   find_package(Catch2 2 REQUIRED)
   include(Catch)

@@ -4,12 +4,18 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+
+// Ceres Solver's headers pull in glog's and Eigen's; only this file sees them.
+#include <ceres/ceres.h>
+#include <ceres/rotation.h>
+
 #include <stdexcept>
 
 #include "world/numeric.hpp"
@@ -34,6 +40,10 @@ void MonocularParams::validate() const {
   if (max_skipped_frames < 0 || max_skipped_frames > 100)
     fail("max_skipped_frames", max_skipped_frames);
   if (local_map_frames < 0) fail("local_map_frames", local_map_frames);
+  if (bundle_window < 0 || bundle_window > 100) fail("bundle_window", bundle_window);
+  if (bundle_iterations < 1 || bundle_iterations > 1000)
+    fail("bundle_iterations", bundle_iterations);
+  if (!(bundle_gravity_weight >= 0.0)) fail("bundle_gravity_weight", bundle_gravity_weight);
 }
 
 namespace {
@@ -75,6 +85,36 @@ struct Features {
   std::optional<cv::Vec3d> gravity;  // unit, optical frame
 };
 
+// One map point's reprojection into one keyframe, px: the pose as an angle-axis rotation and a
+// translation (x_c = R x_m + t, 6 parameters), the point (3).
+struct Reprojection {
+  double u, v, fx, fy, cx, cy;
+  template <typename T>
+  bool operator()(const T* const pose, const T* const point, T* residual) const {
+    T camera[3];
+    ceres::AngleAxisRotatePoint(pose, point, camera);
+    camera[0] += pose[3], camera[1] += pose[4], camera[2] += pose[5];
+    if (camera[2] <= T(1e-9)) camera[2] = T(1e-9);
+    residual[0] = T(fx) * camera[0] / camera[2] + T(cx) - T(u);
+    residual[1] = T(fy) * camera[1] / camera[2] + T(cy) - T(v);
+    return true;
+  }
+};
+
+// The IMU's gravity in a keyframe's optical frame against the map's gravity turned by the
+// keyframe's rotation, weighted: keeps the adjusted map level.
+struct GravityPrior {
+  double map[3], seen[3], weight;
+  template <typename T>
+  bool operator()(const T* const pose, T* residual) const {
+    const T m[3] = {T(map[0]), T(map[1]), T(map[2])};
+    T turned[3];
+    ceres::AngleAxisRotatePoint(pose, m, turned);
+    for (int k = 0; k < 3; ++k) residual[k] = T(weight) * (turned[k] - T(seen[k]));
+    return true;
+  }
+};
+
 }  // namespace
 
 struct MonocularMapper::Impl {
@@ -103,6 +143,15 @@ struct MonocularMapper::Impl {
   int jumps_in_a_row = 0;                     // frames skipped in a row for a pose that jumped
   std::vector<int> point_seen;                // per map point: the last frame that saw it
   int seen_frame = 0;                         // the frame new points are made in
+  // Every keyframe's pose and what it observed (map point, pixel), for the bundle adjustment;
+  // in the order of segment.keyframes.
+  struct KeyframeRecord {
+    CameraPose pose;
+    std::vector<std::pair<int, cv::Point2d>> observations;
+    std::optional<cv::Vec3d> gravity;
+  };
+  std::vector<KeyframeRecord> records;
+  std::vector<char> culled;                   // per map point: removed by the bundle adjustment
   static constexpr int kKeyframeSpacing = 3;  // frames at least between keyframes
 
   // Matches from `a` to `b` passing the ratio test (a's index = queryIdx).
@@ -162,6 +211,7 @@ struct MonocularMapper::Impl {
     segment.points.emplace_back(p[0], p[1], p[2]);
     segment.observations.push_back(2);  // the two views it was triangulated from
     point_seen.push_back(seen_frame);
+    culled.push_back(0);
   }
 
   void makeKeyframe(const Features& features, const std::vector<int>& point_of,
@@ -172,6 +222,125 @@ struct MonocularMapper::Impl {
     keyframe_pose = pose;
     keyframe_tracked = tracked;
     segment.keyframes.push_back(VisualKeyframe{features.stamp, cameraInMap(pose), features.frame});
+    KeyframeRecord record;
+    record.pose = pose;
+    record.gravity = features.gravity;
+    for (std::size_t i = 0; i < point_of.size(); ++i)
+      if (point_of[i] >= 0) record.observations.emplace_back(point_of[i], features.keypoints[i].pt);
+    records.push_back(std::move(record));
+  }
+
+  // The local bundle adjustment (PTAM's, after each keyframe): the last `bundle_window`
+  // keyframes' poses and the points they observe, by Ceres (Levenberg-Marquardt, Huber loss on
+  // the reprojection error, the gravity prior on each adjusted keyframe); the older keyframes
+  // that observe those points hold them in place, and the first two keyframes (whose baseline
+  // is the map's unit) never move. Returns false when it was not run.
+  bool bundleAdjust() {
+    const int count = static_cast<int>(records.size());
+    if (params.bundle_window <= 0 || count < 3) return false;
+    const int first_free = std::max(2, count - params.bundle_window);
+    std::vector<std::array<double, 6>> poses(static_cast<std::size_t>(count));
+    auto toParameters = [](const CameraPose& pose, std::array<double, 6>& out) {
+      cv::Vec3d r;
+      cv::Rodrigues(pose.R, r);
+      out = {r[0], r[1], r[2], pose.t[0], pose.t[1], pose.t[2]};
+    };
+    std::vector<char> in_window(points.size(), 0);
+    for (int k = first_free; k < count; ++k)
+      for (const auto& [point, pixel] : records[static_cast<std::size_t>(k)].observations)
+        if (!culled[static_cast<std::size_t>(point)])
+          in_window[static_cast<std::size_t>(point)] = 1;
+    // A point that only the two keyframes that triangulated it observe holds the poses but does
+    // not move: its depth along their rays is barely held, and adjusted it drifts along them.
+    std::vector<int> keyframes_seeing(points.size(), 0);
+    for (const KeyframeRecord& record : records)
+      for (const auto& [point, pixel] : record.observations)
+        ++keyframes_seeing[static_cast<std::size_t>(point)];
+    std::vector<std::array<double, 3>> coordinates(points.size());
+    ceres::Problem problem;
+    std::vector<char> pose_used(static_cast<std::size_t>(count), 0);
+    int residuals = 0;
+    for (int k = 0; k < count; ++k) {
+      const KeyframeRecord& record = records[static_cast<std::size_t>(k)];
+      for (const auto& [point, pixel] : record.observations) {
+        if (!in_window[static_cast<std::size_t>(point)]) continue;
+        const std::size_t p = static_cast<std::size_t>(point);
+        if (!pose_used[static_cast<std::size_t>(k)]) {
+          toParameters(record.pose, poses[static_cast<std::size_t>(k)]);
+          pose_used[static_cast<std::size_t>(k)] = 1;
+        }
+        if (in_window[p] == 1) {
+          coordinates[p] = {points[p][0], points[p][1], points[p][2]};
+          in_window[p] = 2;  // its coordinates are set
+        }
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<Reprojection, 2, 6, 3>(
+                new Reprojection{pixel.x, pixel.y, K(0, 0), K(1, 1), K(0, 2), K(1, 2)}),
+            new ceres::HuberLoss(params.reprojection_error),
+            poses[static_cast<std::size_t>(k)].data(), coordinates[p].data());
+        ++residuals;
+      }
+    }
+    if (residuals < 20) return false;
+    for (std::size_t p = 0; p < points.size(); ++p)
+      if (in_window[p] == 2 && keyframes_seeing[p] < 3) {
+        problem.SetParameterBlockConstant(coordinates[p].data());
+        in_window[p] = 3;  // held
+      }
+    for (int k = 0; k < count; ++k) {
+      if (!pose_used[static_cast<std::size_t>(k)]) continue;
+      double* pose = poses[static_cast<std::size_t>(k)].data();
+      const KeyframeRecord& record = records[static_cast<std::size_t>(k)];
+      if (k < first_free) {
+        problem.SetParameterBlockConstant(pose);
+      } else if (map_gravity && record.gravity) {
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<GravityPrior, 3, 6>(
+                new GravityPrior{{(*map_gravity)[0], (*map_gravity)[1], (*map_gravity)[2]},
+                                 {(*record.gravity)[0], (*record.gravity)[1], (*record.gravity)[2]},
+                                 params.bundle_gravity_weight}),
+            nullptr, pose);
+      }
+    }
+    ceres::Solver::Options options;
+    options.linear_solver_type = ceres::DENSE_SCHUR;
+    options.max_num_iterations = params.bundle_iterations;
+    options.num_threads = 1;
+    options.logging_type = ceres::SILENT;
+    ceres::Solver::Summary summary;
+    ceres::Solve(options, &problem, &summary);
+    if (!summary.IsSolutionUsable()) return false;
+    // The results back: the free keyframes' poses and the window's points.
+    for (int k = first_free; k < count; ++k) {
+      if (!pose_used[static_cast<std::size_t>(k)]) continue;
+      const std::array<double, 6>& q = poses[static_cast<std::size_t>(k)];
+      CameraPose& pose = records[static_cast<std::size_t>(k)].pose;
+      cv::Rodrigues(cv::Vec3d(q[0], q[1], q[2]), pose.R);
+      pose.t = cv::Vec3d(q[3], q[4], q[5]);
+      segment.keyframes[static_cast<std::size_t>(k)].X_MC = cameraInMap(pose);
+    }
+    for (std::size_t p = 0; p < points.size(); ++p) {
+      if (in_window[p] != 2) continue;
+      points[p] = cv::Vec3d(coordinates[p][0], coordinates[p][1], coordinates[p][2]);
+      segment.points[p] = Eigen::Vector3d(coordinates[p][0], coordinates[p][1], coordinates[p][2]);
+    }
+    // A point that still misses one of its keyframes by more than twice the reprojection
+    // threshold (or lies behind it) after the adjustment is culled: no longer matched, and out
+    // of the segment's cloud (its observation count set to 0).
+    for (int k = first_free; k < count; ++k) {
+      const KeyframeRecord& record = records[static_cast<std::size_t>(k)];
+      for (const auto& [point, pixel] : record.observations) {
+        const std::size_t p = static_cast<std::size_t>(point);
+        if (in_window[p] != 2 || culled[p]) continue;
+        cv::Point2d projected;
+        if (!project(record.pose, points[p], projected) ||
+            cv::norm(projected - pixel) > 2.0 * params.reprojection_error) {
+          culled[p] = 1;
+          segment.observations[p] = 0;
+        }
+      }
+    }
+    return true;
   }
 
   bool initialise(const Features& current) {
@@ -305,7 +474,8 @@ struct MonocularMapper::Impl {
     }
     std::vector<cv::DMatch> best_of_keypoint(current.keypoints.size(), cv::DMatch(-1, -1, 1e9f));
     for (std::size_t p = 0; p < points.size(); ++p) {
-      if (params.local_map_frames > 0 && current.frame - point_seen[p] > params.local_map_frames)
+      if (culled[p] ||
+          (params.local_map_frames > 0 && current.frame - point_seen[p] > params.local_map_frames))
         continue;
       cv::Point2d pixel;
       if (!project(predicted, points[p], pixel)) continue;
@@ -517,9 +687,24 @@ struct MonocularMapper::Impl {
       const cv::DMatch& m = fresh[static_cast<std::size_t>(kept[k])];
       const int keypoint = free_current[static_cast<std::size_t>(m.trainIdx)];
       point_of[static_cast<std::size_t>(keypoint)] = static_cast<int>(points.size());
+      if (!records.empty())
+        records.back().observations.emplace_back(static_cast<int>(points.size()),
+                                                 pa[static_cast<std::size_t>(kept[k])]);
       addPoint(triangulated[k], current.descriptors.row(keypoint));
     }
     makeKeyframe(current, point_of, pose, tracked + static_cast<int>(triangulated.size()));
+    if (bundleAdjust()) {
+      // The tracked frame is this keyframe: carry its adjusted pose on, and the previous
+      // frame's with it (the same motion between the two).
+      const CameraPose& adjusted = records.back().pose;
+      const cv::Matx33d dR = last_pose.R * previous_pose.R.t();
+      const cv::Vec3d dt = last_pose.t - dR * previous_pose.t;
+      previous_pose.R = dR.t() * adjusted.R;
+      previous_pose.t = dR.t() * (adjusted.t - dt);
+      last_pose = adjusted;
+      keyframe_pose = adjusted;
+      segment.poses.back().X_MC = cameraInMap(adjusted);
+    }
     return true;
   }
 };

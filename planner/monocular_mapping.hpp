@@ -44,6 +44,11 @@ struct MonocularParams {
   /// a line of the lawnmower earlier, those older points disagree with the newer ones and PnP
   /// loses the frame.
   int local_map_frames = 15;
+  /// The local bundle adjustment after each keyframe: the last this many keyframes and their
+  /// points (0: none).
+  int bundle_window = 5;
+  int bundle_iterations = 10;            ///< Levenberg-Marquardt iterations per adjustment
+  double bundle_gravity_weight = 200.0;  ///< px per unit of gravity-direction error (~rad)
   void validate() const;            ///< throws std::invalid_argument naming the field
 };
 
@@ -60,7 +65,8 @@ struct VisualSegment {
   std::vector<VisualKeyframe> keyframes;
   std::vector<Eigen::Vector3d> points;  ///< the sparse cloud, map frame, map units
   /// Per point: the frames that saw it (the two it was triangulated from, then each frame whose
-  /// PnP kept it as an inlier). A point seen once more is a match by chance more rarely.
+  /// PnP kept it as an inlier; 0: culled by the bundle adjustment). A point seen once more is a
+  /// match by chance more rarely.
   std::vector<int> observations;
   /// Every tracked frame's camera pose (frame index, stamp s, X_MC), keyframes included.
   struct Pose {

@@ -125,6 +125,7 @@ TEST_CASE(
   REQUIRE(segment.observations.size() == segment.points.size());
   std::vector<double> errors, seen_often;
   for (std::size_t i = 0; i < segment.points.size(); ++i) {
+    if (segment.observations[i] == 0) continue;  // culled by the bundle adjustment
     const Eigen::Vector3d& point = segment.points[i];
     const Eigen::Vector3d c = X_WC.inverse() * early_align.apply(point);
     if (c.z() <= 0) continue;
