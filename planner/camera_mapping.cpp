@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/SVD>
 #include <cmath>
 #include <stdexcept>
 
@@ -28,55 +29,46 @@ double verticalRms(const std::vector<Eigen::Vector3d>& points,
   return std::sqrt(squares / static_cast<double>(points.size()));
 }
 
-SegmentResult finish(const MonocularMapper& mapper, const std::vector<CameraFrame>& frames,
-                     const std::vector<std::size_t>& used, const std::string& ended,
-                     const GridCells* grid,
-                     const std::function<double(const Eigen::Vector2d&)>& surface_height,
-                     const CameraMappingParams& params) {
-  SegmentResult out;
-  const VisualSegment& segment = mapper.segment();
-  out.first_frame = frames[used.front()].index;
-  out.last_frame = frames[used.back()].index;
-  out.frames = static_cast<int>(used.size());
-  out.keyframes = static_cast<int>(segment.keyframes.size());
-  std::vector<Eigen::Vector3d> kept;
-  for (std::size_t i = 0; i < segment.points.size(); ++i)
-    if (segment.observations[i] >= params.min_observations) kept.push_back(segment.points[i]);
-  out.points = static_cast<int>(kept.size());
-  out.ended = ended;
-  if (out.keyframes < params.min_keyframes) return out;
-  // Keyframes: visual centres, the estimate's world positions, the true ones.
-  std::vector<Eigen::Vector3d> visual, estimated, truth;
-  for (const VisualKeyframe& keyframe : segment.keyframes) {
-    const CameraFrame& frame = frames[used[static_cast<std::size_t>(keyframe.frame)]];
-    visual.push_back(keyframe.X_MC.translation());
-    estimated.push_back(frame.estimated_position);
-    if (frame.truth) truth.push_back(frame.truth->translation());
-  }
-  out.scale = estimateScale(visual, estimated, params.scale_baseline);
-  if (out.scale.scale <= 0.0) return out;
-  const Similarity placed = placeSegment(segment, visual, estimated, out.scale.scale);
-  // Its errors against the truth: the rotation between a placement and the visual trajectory's
-  // true similarity, the mean distance of the keyframes it places from their true centres.
-  const bool with_truth = truth.size() == visual.size() && truth.size() >= 3;
-  const Similarity best = with_truth ? alignSimilarity(visual, truth) : Similarity{};
-  auto errors = [&](const Similarity& placement, double& rotation_deg, double& translation) {
+// The placement's errors, and the paper's fusion of a placed cloud (out.placed_cloud, with the
+// placed and true keyframes when the truth is known) onto the grid's unknown region nearest its
+// elevated points: fills out's cloud, counts, RMS, region, PCA and ICP fields.
+// A segment's placement and true rotations, and its weight (keyframes) in a pooled visit.
+struct Rotations {
+  Eigen::Matrix3d placed, truth;
+  double weight = 1.0;
+};
+
+void fuseOntoRegion(const GridCells* grid,
+                    const std::function<double(const Eigen::Vector2d&)>& surface_height,
+                    const CameraMappingParams& params, const std::vector<Rotations>& rotations,
+                    SegmentResult& out) {
+  // The errors against the truth of a correction applied after the placement: the rotation
+  // between the corrected placement and the visual trajectory's true similarity, the mean
+  // distance of the keyframes it places from their true centres.
+  const bool with_truth =
+      !out.true_keyframes.empty() && out.true_keyframes.size() == out.placed_keyframes.size();
+  auto errors = [&](const Similarity& correction, double& rotation_deg, double& translation) {
     if (!with_truth) return;
-    rotation_deg = Eigen::AngleAxisd(best.rotation.transpose() * placement.rotation).angle() /
-                   world::kRadiansPerDegree;
-    translation = placementError(placement, visual, truth);
+    double angles = 0.0, weights = 0.0;
+    for (const Rotations& r : rotations) {
+      angles += r.weight *
+                Eigen::AngleAxisd(r.truth.transpose() * correction.rotation * r.placed).angle();
+      weights += r.weight;
+    }
+    rotation_deg = angles / weights / world::kRadiansPerDegree;
+    double sum = 0.0;
+    for (std::size_t i = 0; i < out.placed_keyframes.size(); ++i)
+      sum += (correction.apply(out.placed_keyframes[i]) - out.true_keyframes[i]).norm();
+    translation = sum / static_cast<double>(out.placed_keyframes.size());
   };
-  if (with_truth) out.true_scale = best.scale;
-  errors(placed, out.rotation_error_deg, out.translation_error);
+  errors(Similarity{}, out.rotation_error_deg, out.translation_error);
+  out.cloud = out.placed_cloud;
   std::vector<Eigen::Vector3d> elevated;
-  for (const Eigen::Vector3d& p : kept) {
-    const Eigen::Vector3d q = placed.apply(p);
-    out.cloud.push_back(q);
+  for (const Eigen::Vector3d& q : out.placed_cloud)
     if (q.z() > params.elevated_above) elevated.push_back(q);
-  }
   out.elevated_points = static_cast<int>(elevated.size());
   out.rms_placed = verticalRms(elevated, surface_height);
-  if (grid == nullptr || elevated.size() < 10) return out;
+  if (grid == nullptr || elevated.size() < 10) return;
   // The paper's fusion of the elevated points onto the nearest unknown region.
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
   for (const auto& p : elevated) mean += p.head<2>();
@@ -85,7 +77,7 @@ SegmentResult finish(const MonocularMapper& mapper, const std::vector<CameraFram
       unknownRegionNear(*grid, mean, params.region_reach, params.region_outline);
   out.region_cells = static_cast<int>(region.size());
   const double area = static_cast<double>(region.size()) * grid->resolution * grid->resolution;
-  if (region.size() < 10 || area > params.region_max_area) return out;
+  if (region.size() < 10 || area > params.region_max_area) return;
   // The cloud's points over the region (within region_gate of one of its cells; the cloud is
   // placed within a few cm by Eq. 13): a footprint that reaches past the desk's edges also sees
   // its neighbours, and PCA of both together turns the cloud by tens of degrees.
@@ -102,13 +94,12 @@ SegmentResult finish(const MonocularMapper& mapper, const std::vector<CameraFram
   for (const Eigen::Vector3d& p : elevated)
     if (grid->cellOf(p.head<2>(), column, row) && near[grid->index(column, row)]) over.push_back(p);
   out.region_points = static_cast<int>(over.size());
-  if (over.size() < 10) return out;
+  if (over.size() < 10) return;
   elevated = std::move(over);
   out.rms_placed = verticalRms(elevated, surface_height);
   // ICP alone, from the placement (no PCA): what the region adds to Eq. 13.
   const Similarity icp_alone = refineIcp(elevated, region, Similarity{}, out.icp_alone_converged);
-  errors(compose(icp_alone, placed), out.icp_alone_rotation_error_deg,
-         out.icp_alone_translation_error);
+  errors(icp_alone, out.icp_alone_rotation_error_deg, out.icp_alone_translation_error);
   // How much of the region the points sample: the share of its cells that hold one. PCA compares
   // the two shapes, which needs a cloud spread over the whole top; a desk's bare wood gives the
   // monocular mapper no features, and its cloud is then the papers on it (docs/mapping.md).
@@ -150,38 +141,137 @@ SegmentResult finish(const MonocularMapper& mapper, const std::vector<CameraFram
     for (std::size_t k = 0; k < cell_means.size(); ++k)
       cell_means[k] /= static_cast<double>(counts[k]);
   }
-  if (cell_means.size() < 3) return out;
+  if (cell_means.size() < 3) return;
   out.pca = alignPca(cell_means, region);
   const Similarity pca = out.pca.similarity();
   std::vector<Eigen::Vector3d> after_pca, after_icp;
   for (const auto& p : elevated) after_pca.push_back(pca.apply(p));
   out.rms_pca = verticalRms(after_pca, surface_height);
-  errors(compose(pca, placed), out.pca_rotation_error_deg, out.pca_translation_error);
+  errors(pca, out.pca_rotation_error_deg, out.pca_translation_error);
   const Similarity icp = refineIcp(elevated, region, pca, out.icp_converged);
   for (const auto& p : elevated) after_icp.push_back(icp.apply(p));
   out.rms_icp = verticalRms(after_icp, surface_height);
-  errors(compose(icp, placed), out.icp_rotation_error_deg, out.icp_translation_error);
+  errors(icp, out.icp_rotation_error_deg, out.icp_translation_error);
   out.pca_measured = true;
   if (out.region_coverage < params.pca_min_coverage) {
     out.pca_refused = true;
     out.refusal =
         fmt::format("the cloud covers {:.0f} % of the region", 100.0 * out.region_coverage);
-    return out;
+    return;
   }
   if (std::abs(out.pca.scale - 1.0) > params.pca_max_scale_change ||
       std::abs(out.pca.rotation) > params.pca_max_turn_deg * world::kRadiansPerDegree) {
     out.pca_refused = true;
     out.refusal = fmt::format("θ {:.1f}°, s {:.2f}", out.pca.rotation / world::kRadiansPerDegree,
                               out.pca.scale);
-    return out;
+    return;
   }
   out.fused = true;
   out.cloud.clear();
-  for (const Eigen::Vector3d& p : kept) out.cloud.push_back(icp.apply(placed.apply(p)));
+  for (const Eigen::Vector3d& q : out.placed_cloud) out.cloud.push_back(icp.apply(q));
+}
+
+SegmentResult finish(const MonocularMapper& mapper, const std::vector<CameraFrame>& frames,
+                     const std::vector<std::size_t>& used, const std::string& ended,
+                     const GridCells* grid,
+                     const std::function<double(const Eigen::Vector2d&)>& surface_height,
+                     const CameraMappingParams& params) {
+  SegmentResult out;
+  const VisualSegment& segment = mapper.segment();
+  out.first_frame = frames[used.front()].index;
+  out.last_frame = frames[used.back()].index;
+  out.frames = static_cast<int>(used.size());
+  out.keyframes = static_cast<int>(segment.keyframes.size());
+  std::vector<Eigen::Vector3d> kept;
+  for (std::size_t i = 0; i < segment.points.size(); ++i)
+    if (segment.observations[i] >= params.min_observations) kept.push_back(segment.points[i]);
+  out.points = static_cast<int>(kept.size());
+  out.ended = ended;
+  if (out.keyframes < params.min_keyframes) return out;
+  // Keyframes: visual centres, the estimate's world positions, the true ones.
+  std::vector<Eigen::Vector3d> visual, estimated, truth;
+  Eigen::Matrix3d turns = Eigen::Matrix3d::Zero();
+  for (const VisualKeyframe& keyframe : segment.keyframes) {
+    const CameraFrame& frame = frames[used[static_cast<std::size_t>(keyframe.frame)]];
+    visual.push_back(keyframe.X_MC.translation());
+    estimated.push_back(frame.estimated_position);
+    if (frame.truth) {
+      truth.push_back(frame.truth->translation());
+      // The map-to-world rotation this keyframe's orientation implies.
+      turns += frame.truth->linear() * keyframe.X_MC.linear().transpose();
+    }
+  }
+  out.scale = estimateScale(visual, estimated, params.scale_baseline);
+  if (out.scale.scale <= 0.0) return out;
+  const Similarity placed = placeSegment(segment, visual, estimated, out.scale.scale);
+  const bool with_truth = truth.size() == visual.size() && truth.size() >= 3;
+  const Similarity best = with_truth ? alignSimilarity(visual, truth) : Similarity{};
+  if (with_truth) {
+    out.true_scale = best.scale;
+    // The true rotation from the keyframes' orientations (their chordal mean): the centres alone
+    // leave it open when they lie near a line (a segment along one lawnmower line), where
+    // alignSimilarity can turn the trajectory about that line by anything.
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(turns, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix3d sign = Eigen::Matrix3d::Identity();
+    if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) sign(2, 2) = -1;
+    out.true_rotation = svd.matrixU() * sign * svd.matrixV().transpose();
+    for (const Eigen::Vector3d& v : visual) out.placed_keyframes.push_back(placed.apply(v));
+    out.true_keyframes = truth;
+  }
+  out.placed = true;
+  out.placement_residual = placementResidual(placed, visual, estimated);
+  out.placed_rotation = placed.rotation;
+  for (const Eigen::Vector3d& p : kept) out.placed_cloud.push_back(placed.apply(p));
+  fuseOntoRegion(grid, surface_height, params, {{out.placed_rotation, out.true_rotation, 1.0}},
+                 out);
   return out;
 }
 
 }  // namespace
+
+SegmentResult fuseVisit(const std::vector<SegmentResult>& segments, const GridCells* grid,
+                        const std::function<double(const Eigen::Vector2d&)>& surface_height,
+                        const CameraMappingParams& params) {
+  SegmentResult out;
+  const SegmentResult* main = nullptr;
+  std::vector<Rotations> rotations;
+  bool with_truth = true;
+  auto pooled = [&params](const SegmentResult& segment) {
+    return segment.placed && segment.scale.pairs - segment.scale.rejected >= params.min_scale_pairs;
+  };
+  for (const SegmentResult& segment : segments) {
+    if (!pooled(segment)) continue;
+    if (main == nullptr || segment.keyframes > main->keyframes) main = &segment;
+    with_truth = with_truth && !segment.true_keyframes.empty();
+  }
+  if (main == nullptr) return out;
+  out.first_frame = main->first_frame;
+  out.last_frame = main->last_frame;
+  out.ended = main->ended;
+  out.scale = main->scale;
+  out.true_scale = main->true_scale;
+  out.placed = true;
+  out.placed_rotation = main->placed_rotation;
+  out.true_rotation = main->true_rotation;
+  for (const SegmentResult& segment : segments) {
+    if (!pooled(segment)) continue;
+    out.frames += segment.frames;
+    out.keyframes += segment.keyframes;
+    out.points += segment.points;
+    out.placed_cloud.insert(out.placed_cloud.end(), segment.placed_cloud.begin(),
+                            segment.placed_cloud.end());
+    if (with_truth) {
+      out.placed_keyframes.insert(out.placed_keyframes.end(), segment.placed_keyframes.begin(),
+                                  segment.placed_keyframes.end());
+      out.true_keyframes.insert(out.true_keyframes.end(), segment.true_keyframes.begin(),
+                                segment.true_keyframes.end());
+    }
+    rotations.push_back(
+        {segment.placed_rotation, segment.true_rotation, static_cast<double>(segment.keyframes)});
+  }
+  fuseOntoRegion(grid, surface_height, params, rotations, out);
+  return out;
+}
 
 Similarity placeSegment(const VisualSegment& segment, const std::vector<Eigen::Vector3d>& visual,
                         const std::vector<Eigen::Vector3d>& estimated, double scale) {
@@ -215,6 +305,16 @@ Similarity placeSegment(const VisualSegment& segment, const std::vector<Eigen::V
   placed.rotation = yaw * level;
   placed.translation = mean_estimated - yaw * mean_levelled;
   return placed;
+}
+
+double placementResidual(const Similarity& placement, const std::vector<Eigen::Vector3d>& visual,
+                         const std::vector<Eigen::Vector3d>& estimated) {
+  if (visual.size() != estimated.size() || visual.empty())
+    throw std::invalid_argument("placementResidual: one estimated position per keyframe");
+  double squares = 0.0;
+  for (std::size_t i = 0; i < visual.size(); ++i)
+    squares += (placement.apply(visual[i]) - estimated[i]).squaredNorm();
+  return std::sqrt(squares / static_cast<double>(visual.size()));
 }
 
 double placementError(const Similarity& placement, const std::vector<Eigen::Vector3d>& visual,

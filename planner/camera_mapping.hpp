@@ -61,12 +61,13 @@ struct CameraMappingParams {
   /// In a run (planner.aerial_source: camera): a cell of a keyframe's view takes the height of
   /// the nearest cloud point within this, m; a cell with none is not seen.
   double surface_fill_radius = 0.3;
-  /// In a run: a segment's points are placed once Eq. 15 has this many pairs left after its
-  /// outlier rejection; points below the floor by more than floor_tolerance (m) or less than
-  /// min_point_depth (m) below the camera are not given to the map.
+  /// In a run (and for a visit's pooled segments, fuseVisit): a segment's points are placed once
+  /// Eq. 15 has this many pairs left after its outlier rejection; points below the floor by more
+  /// than floor_tolerance (m) or less than min_point_depth (m) below the camera are not given to
+  /// the map.
   int min_scale_pairs = 3;
   /// In a run: nor while the placed keyframes lie further than this (RMS, m) from the estimate's
-  /// positions.
+  /// positions (fuseVisit does not use it: over a desk it left out segments placed within 4 cm).
   double max_placement_residual = 0.05;
   /// In a run: a point is given once at least min_neighbours of the segment's points lie in the
   /// cubes of side neighbour_radius (m) round it (a statistical outlier test of the cloud).
@@ -109,7 +110,27 @@ struct SegmentResult {
   bool icp_alone_converged = false;
   double icp_alone_rotation_error_deg = 0.0, icp_alone_translation_error = 0.0;
   std::vector<Eigen::Vector3d> cloud;  ///< the placed cloud (after PCA and ICP when fused), m
+  /// Placed by Eq. 13 (Eq. 15 found a scale): the kept points as placed (world, m), the
+  /// placement's rotation, and with the truth the keyframes' placed and true centres (m) and the
+  /// rotation of the visual trajectory's true similarity (the errors above are taken from them).
+  bool placed = false;
+  double placement_residual = 0.0;  ///< m: placementResidual of the placement
+  std::vector<Eigen::Vector3d> placed_cloud;
+  Eigen::Matrix3d placed_rotation = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d true_rotation = Eigen::Matrix3d::Identity();
+  std::vector<Eigen::Vector3d> placed_keyframes, true_keyframes;
 };
+
+/// One visit of a region fused as a whole: the placed segments of `segments` (a visit whose
+/// tracking was lost is several) with min_scale_pairs pairs left to Eq. 15 pooled, their clouds as
+/// placed by Eq. 13 taken together onto the grid's region as one segment's is (region, gate,
+/// coverage, PCA, ICP; the errors over all their keyframes). Frames, keyframes and points are the
+/// pooled segments' sums; the scale and its error, first/last frame and `ended` are those of the
+/// segment with the most keyframes; rotation errors are the keyframe-weighted mean over the
+/// segments. Without a placed segment, the result has `placed` false.
+SegmentResult fuseVisit(const std::vector<SegmentResult>& segments, const GridCells* grid,
+                        const std::function<double(const Eigen::Vector2d&)>& surface_height,
+                        const CameraMappingParams& params);
 
 /// Eq. 13's placement of a segment: its map frame levelled by gravity (segment.gravity), scaled
 /// by `scale` (Eq. 15), then turned about the vertical and shifted so that the keyframes' visual
@@ -123,6 +144,12 @@ Similarity placeSegment(const VisualSegment& segment, const std::vector<Eigen::V
 /// their true centres `truth` (world, m; one per keyframe, at least one).
 double placementError(const Similarity& placement, const std::vector<Eigen::Vector3d>& visual,
                       const std::vector<Eigen::Vector3d>& truth);
+
+/// The RMS distance (m) of the keyframe centres `visual` (map frame) placed by `placement` from
+/// the estimate's positions `estimated` (world, m; one per keyframe, at least one): how well
+/// Eq. 13 fitted the segment.
+double placementResidual(const Similarity& placement, const std::vector<Eigen::Vector3d>& visual,
+                         const std::vector<Eigen::Vector3d>& estimated);
 
 /// Maps `frames` (in recording order) segment by segment; `image_of(i)` gives frames[i]'s colour
 /// image when the mapper needs it (one at a time: a long recording is not held in memory, and a

@@ -270,6 +270,7 @@ std::vector<DeskFlight> flyOverDesks(const world::Scene& scene, const sensors::M
       return image;
     };
     result.segments = mapFromCamera(frames, image_of, camera.intrinsics(), &grid, surface, mapping);
+    result.visit = fuseVisit(result.segments, &grid, surface, mapping);
     results.push_back(std::move(result));
   }
   return results;

@@ -45,6 +45,7 @@ struct DeskFlight {
   int frames = 0, fixes = 0;                      ///< frames rendered, marker fixes of the estimate
   double estimate_error = 0.0;  ///< m: mean |estimated - true| camera position over the frames
   std::vector<SegmentResult> segments;  ///< mapFromCamera's (one, unless tracking was lost)
+  SegmentResult visit;                  ///< the placed segments fused together (fuseVisit)
 };
 
 /// The grid that a UGV's LRF at `scan_height` (m) makes of the scene's static geometry, at

@@ -90,6 +90,71 @@ TEST_CASE("a MAV flown over a desk maps it from its camera: scale, placement and
     CHECK(s.pca_refused);
     CHECK_THAT(s.refusal, Catch::Contains("covers"));
   }
+  // The visit: its placed segments fused together sample the whole top, and PCA is kept.
+  const planner::SegmentResult& visit = f.visit;
+  INFO("visit: keyframes " << visit.keyframes << ", coverage " << visit.region_coverage << ", PCA "
+                           << visit.pca_rotation_error_deg << "° " << visit.pca_translation_error
+                           << " m");
+  REQUIRE(visit.placed);
+  CHECK(visit.keyframes >= s.keyframes);
+  CHECK(visit.region_coverage >= s.region_coverage);
+  CHECK(visit.region_coverage > 0.85);
+  CHECK(visit.fused);
+  CHECK(visit.pca_rotation_error_deg < 5.0);
+  CHECK(visit.pca_translation_error < 0.1);
   CHECK_THROWS_AS(planner::flyOverDesks(scene, {}, {}, {}, flight, {}, {9999}),
                   std::invalid_argument);
+}
+
+TEST_CASE("a visit's segments fused together: two halves of a desk's top make the whole",
+          "[fusion]") {
+  const world::Scene scene = office();
+  const planner::GridCells grid = planner::lrfGrid(scene, 0.05, 0.30);
+  // Two placed segments over the desk at (1.6, 1.4), 1.6 x 0.8 x 0.75, each sampling one half
+  // of its top every 2 cm; their keyframes placed on their true centres.
+  auto half = [](double x0, double x1) {
+    planner::SegmentResult segment;
+    segment.placed = true;
+    segment.keyframes = 20;
+    segment.frames = 60;
+    segment.scale.scale = 1.0;
+    segment.scale.pairs = 10;
+    segment.true_scale = 1.0;
+    for (double x = x0; x < x1; x += 0.02)
+      for (double y = 1.01; y < 1.79; y += 0.02) segment.placed_cloud.emplace_back(x, y, 0.75);
+    segment.points = static_cast<int>(segment.placed_cloud.size());
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Vector3d centre(x0 + 0.2 * k, 1.4, 1.45);
+      segment.placed_keyframes.push_back(centre);
+      segment.true_keyframes.push_back(centre);
+    }
+    return segment;
+  };
+  const std::vector<planner::SegmentResult> halves = {half(0.81, 1.6), half(1.6, 2.39)};
+  const planner::CameraMappingParams params;
+  const planner::SegmentResult one = planner::fuseVisit({halves[0]}, &grid, {}, params);
+  const planner::SegmentResult both = planner::fuseVisit(halves, &grid, {}, params);
+  REQUIRE(one.placed);
+  REQUIRE(both.placed);
+  // One half covers half of the region: PCA is measured (and off: half a desk is not the
+  // desk), but refused.
+  CHECK(one.region_coverage < 0.6);
+  CHECK(one.pca_refused);
+  CHECK(one.pca_translation_error > 0.2);
+  // Both halves: the whole top, PCA kept and within a cell; the counts are the sums.
+  CHECK(both.keyframes == 40);
+  CHECK(both.frames == 120);
+  CHECK(both.points == halves[0].points + halves[1].points);
+  CHECK(both.region_coverage > 0.9);
+  CHECK(both.fused);
+  CHECK(both.rotation_error_deg == Approx(0.0).margin(1e-9));
+  CHECK(both.pca_rotation_error_deg < 1.0);
+  CHECK(both.pca_translation_error < 0.05);
+  CHECK(std::abs(both.pca.scale - 1.0) < 0.03);
+  // A segment that Eq. 15 gave too few pairs is left out; none placed: nothing.
+  planner::SegmentResult few = halves[1];
+  few.scale.pairs = 1;
+  CHECK(planner::fuseVisit({halves[0], few}, &grid, {}, params).keyframes == 20);
+  CHECK_FALSE(planner::fuseVisit({few}, &grid, {}, params).placed);
+  CHECK_FALSE(planner::fuseVisit({}, &grid, {}, params).placed);
 }

@@ -83,11 +83,7 @@ CameraMapUpdate OnlineCameraMapper::update() {
   const Similarity placed = placeSegment(segment, visual, estimated, scale.scale);
   // The placed keyframes must lie on the estimate's positions: a visual trajectory that bends
   // away from them (a bad initialisation, a chance match) places its points wrongly too.
-  double squares = 0.0;
-  for (std::size_t i = 0; i < visual.size(); ++i)
-    squares += (placed.apply(visual[i]) - estimated[i]).squaredNorm();
-  if (std::sqrt(squares / static_cast<double>(visual.size())) > params_.max_placement_residual)
-    return {};
+  if (placementResidual(placed, visual, estimated) > params_.max_placement_residual) return {};
   placed_once_ = true;
   // Where a point can be: above the floor, and below the camera by more than the closest a
   // camera focuses on (a chance match triangulates anywhere along the rays).

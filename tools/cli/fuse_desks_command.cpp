@@ -17,12 +17,10 @@
 namespace ugvmav::tools {
 namespace {
 
-// The segment a desk is judged by: the one with the most keyframes (nullptr: none).
-const planner::SegmentResult* mainSegment(const planner::DeskFlight& flight) {
-  const planner::SegmentResult* best = nullptr;
-  for (const planner::SegmentResult& segment : flight.segments)
-    if (best == nullptr || segment.keyframes > best->keyframes) best = &segment;
-  return best;
+// What a desk is judged by: its visit, the placed segments fused together (nullptr: none was
+// placed).
+const planner::SegmentResult* visitOf(const planner::DeskFlight& flight) {
+  return flight.visit.placed ? &flight.visit : nullptr;
 }
 
 }  // namespace
@@ -74,7 +72,7 @@ int runFuseDesks(const FuseDesksOptions& options) {
     return fmt::format("{:.2f}° / {:.3f} m", rotation_deg, translation);
   };
   for (const planner::DeskFlight& f : flights) {
-    const planner::SegmentResult* s = mainSegment(f);
+    const planner::SegmentResult* s = visitOf(f);
     const std::string desk = fmt::format("{}{}", f.object_index, f.desk.legs ? " (legs)" : "");
     const std::string size =
         fmt::format("{:.2f} × {:.2f} × {:.2f}", f.desk.size.x(), f.desk.size.y(), f.desk.height);
@@ -87,10 +85,26 @@ int runFuseDesks(const FuseDesksOptions& options) {
                           {"fixes", f.fixes},
                           {"estimate_error_m", f.estimate_error},
                           {"segments", f.segments.size()}};
+    nlohmann::json segments = nlohmann::json::array();
+    for (const planner::SegmentResult& segment : f.segments)
+      segments.push_back(
+          {{"first_frame", segment.first_frame},
+           {"last_frame", segment.last_frame},
+           {"keyframes", segment.keyframes},
+           {"ended", segment.ended},
+           {"placed", segment.placed},
+           {"scale_pairs", segment.scale.pairs - segment.scale.rejected},
+           {"scale_error",
+            segment.true_scale > 0.0 ? segment.scale.scale / segment.true_scale - 1.0 : 0.0},
+           {"placement_residual_m", segment.placement_residual},
+           {"rotation_error_deg", segment.rotation_error_deg},
+           {"translation_error_m", segment.translation_error}});
+    row["segment_results"] = segments;
     if (!f.skipped.empty() || s == nullptr) {
-      std::cout << fmt::format("| {} | {} | — | {} | — | {} | | | | | | | | | | | {} |\n", desk,
-                               size, f.frames, f.segments.size(),
-                               f.skipped.empty() ? "tracking never started" : f.skipped);
+      std::cout << fmt::format(
+          "| {} | {} | — | {} | — | {} | | | | | | | | | | | {} |\n", desk, size, f.frames,
+          f.segments.size(),
+          f.skipped.empty() ? "no segment was placed (tracking, or Eq. 15)" : f.skipped);
       out.push_back(row);
       continue;
     }
