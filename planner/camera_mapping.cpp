@@ -97,9 +97,6 @@ void fuseOntoRegion(const GridCells* grid,
   if (over.size() < 10) return;
   elevated = std::move(over);
   out.rms_placed = verticalRms(elevated, surface_height);
-  // ICP alone, from the placement (no PCA): what the region adds to Eq. 13.
-  const Similarity icp_alone = refineIcp(elevated, region, Similarity{}, out.icp_alone_converged);
-  errors(icp_alone, out.icp_alone_rotation_error_deg, out.icp_alone_translation_error);
   // How much of the region the points sample: the share of its cells that hold one. PCA compares
   // the two shapes, which needs a cloud spread over the whole top; a desk's bare wood gives the
   // monocular mapper no features, and its cloud is then the papers on it (docs/mapping.md).
@@ -142,13 +139,19 @@ void fuseOntoRegion(const GridCells* grid,
       cell_means[k] /= static_cast<double>(counts[k]);
   }
   if (cell_means.size() < 3) return;
+  // ICP alone, from the placement (no PCA): what the region adds to Eq. 13.
+  const Similarity icp_alone =
+      refineSymmetric(cell_means, region, Similarity{}, true, out.icp_alone_converged);
+  errors(icp_alone, out.icp_alone_rotation_error_deg, out.icp_alone_translation_error);
   out.pca = alignPca(cell_means, region);
   const Similarity pca = out.pca.similarity();
   std::vector<Eigen::Vector3d> after_pca, after_icp;
   for (const auto& p : elevated) after_pca.push_back(pca.apply(p));
   out.rms_pca = verticalRms(after_pca, surface_height);
   errors(pca, out.pca_rotation_error_deg, out.pca_translation_error);
-  const Similarity icp = refineIcp(elevated, region, pca, out.icp_converged);
+  // ICP after PCA, both ways and with a scale, on the same cell means: PCA's scale is a
+  // percent or two off, and the paper's similarity scales heights too.
+  const Similarity icp = refineSymmetric(cell_means, region, pca, true, out.icp_converged);
   for (const auto& p : elevated) after_icp.push_back(icp.apply(p));
   out.rms_icp = verticalRms(after_icp, surface_height);
   errors(icp, out.icp_rotation_error_deg, out.icp_translation_error);

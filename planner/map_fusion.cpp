@@ -3,19 +3,10 @@
 #include <fmt/format.h>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
-
-// PCL's ICP templates, instantiated here, trip GCC 12's -Warray-bounds inside Eigen's SSE loads
-// of a 3-float vector (PCL's own code, not this file's).
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Warray-bounds"
-#endif
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
-#include <pcl/registration/icp.h>
-#include <pcl/registration/transformation_estimation_2D.h>
 
 namespace ugvmav::planner {
 namespace {
@@ -73,39 +64,64 @@ PlanarAlignment alignPca(const std::vector<Eigen::Vector3d>& a,
   return out;
 }
 
-Similarity refineIcp(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector2d>& b,
-                     const Similarity& initial, bool& converged, int iterations,
-                     double max_distance) {
+Similarity refineSymmetric(const std::vector<Eigen::Vector3d>& a,
+                           const std::vector<Eigen::Vector2d>& b, const Similarity& initial,
+                           bool with_scale, bool& converged, int iterations, double max_distance) {
   converged = false;
   if (a.size() < 3 || b.size() < 3) return initial;
-  pcl::PointCloud<pcl::PointXYZ>::Ptr source(new pcl::PointCloud<pcl::PointXYZ>);
-  pcl::PointCloud<pcl::PointXYZ>::Ptr target(new pcl::PointCloud<pcl::PointXYZ>);
-  for (const auto& p : a) {
-    const Eigen::Vector3d q = initial.apply(p);
-    source->push_back(pcl::PointXYZ(static_cast<float>(q.x()), static_cast<float>(q.y()), 0.0f));
+  // The correction after `initial`, fitted on A's points as `initial` places them.
+  std::vector<Eigen::Vector2d> from;
+  for (const auto& p : a) from.push_back(initial.apply(p).head<2>());
+  Eigen::Matrix3d correction = Eigen::Matrix3d::Identity();  // 2D homogeneous
+  const double limit = max_distance * max_distance;
+  auto nearest = [](const Eigen::Vector2d& q, const std::vector<Eigen::Vector2d>& set,
+                    double& best) {
+    std::size_t at = 0;
+    best = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < set.size(); ++k) {
+      const double d = (set[k] - q).squaredNorm();
+      if (d < best) best = d, at = k;
+    }
+    return at;
+  };
+  for (int iteration = 0; iteration < iterations; ++iteration) {
+    std::vector<Eigen::Vector2d> moved(from.size());
+    for (std::size_t i = 0; i < from.size(); ++i)
+      moved[i] = (correction * from[i].homogeneous()).head<2>();
+    std::vector<std::pair<std::size_t, std::size_t>> pairs;  // (index in A, index in B)
+    double d = 0.0;
+    for (std::size_t i = 0; i < moved.size(); ++i) {
+      const std::size_t j = nearest(moved[i], b, d);
+      if (d <= limit) pairs.emplace_back(i, j);
+    }
+    for (std::size_t j = 0; j < b.size(); ++j) {
+      const std::size_t i = nearest(b[j], moved, d);
+      if (d <= limit) pairs.emplace_back(i, j);
+    }
+    if (pairs.size() < 3) return initial;
+    // (Dynamic-size matrices: with Matrix2Xd, GCC 12 warns about Eigen's own SSE stores.)
+    Eigen::MatrixXd source(2, static_cast<Eigen::Index>(pairs.size())),
+        target(2, static_cast<Eigen::Index>(pairs.size()));
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      source.col(static_cast<Eigen::Index>(k)) = from[pairs[k].first];
+      target.col(static_cast<Eigen::Index>(k)) = b[pairs[k].second];
+    }
+    const Eigen::Matrix3d next = Eigen::umeyama(source, target, with_scale);  // 3 x 3
+    const double change = (next - correction).norm();
+    correction = next;
+    if (change < 1e-7) {
+      converged = true;
+      break;
+    }
   }
-  for (const auto& p : b)
-    target->push_back(pcl::PointXYZ(static_cast<float>(p.x()), static_cast<float>(p.y()), 0.0f));
-  pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> icp;
-  icp.setTransformationEstimation(
-      pcl::registration::TransformationEstimation2D<pcl::PointXYZ, pcl::PointXYZ>::Ptr(
-          new pcl::registration::TransformationEstimation2D<pcl::PointXYZ, pcl::PointXYZ>));
-  icp.setInputSource(source);
-  icp.setInputTarget(target);
-  icp.setMaximumIterations(iterations);
-  icp.setMaxCorrespondenceDistance(max_distance);
-  pcl::PointCloud<pcl::PointXYZ> aligned;
-  icp.align(aligned);
-  if (!icp.hasConverged()) return initial;
-  converged = true;
-  const Eigen::Matrix4d T = icp.getFinalTransformation().cast<double>();
-  // The planar correction (rotation about z, shift in x, y) after the initial similarity.
-  Eigen::Matrix3d correction = Eigen::Matrix3d::Identity();
-  correction.topLeftCorner<2, 2>() = T.topLeftCorner<2, 2>();
-  Similarity out = initial;
-  out.rotation = correction * initial.rotation;
-  out.translation = correction * initial.translation + Eigen::Vector3d(T(0, 3), T(1, 3), 0.0);
-  return out;
+  // initial, then x -> s R x + t in the plane (heights scaled by s as the similarity does).
+  const double scale =
+      with_scale ? std::sqrt(std::abs(correction.topLeftCorner<2, 2>().determinant())) : 1.0;
+  Similarity step;
+  step.scale = scale;
+  step.rotation.topLeftCorner<2, 2>() = correction.topLeftCorner<2, 2>() / scale;
+  step.translation = Eigen::Vector3d(correction(0, 2), correction(1, 2), 0.0);
+  return compose(step, initial);
 }
 
 std::vector<Eigen::Vector2d> unknownRegionNear(const GridCells& grid, const Eigen::Vector2d& point,

@@ -37,14 +37,17 @@ PlanarAlignment alignPca(const std::vector<Eigen::Vector3d>& a,
                          const std::vector<Eigen::Vector2d>& b,
                          PcaScale scale = PcaScale::DeviationRatio);
 
-/// A rigid planar correction of `initial` by ICP (PCL's IterativeClosestPoint with its 2D
-/// transformation estimation: rotation about z and translation, the scale kept): A's points
-/// after `initial` onto B's, at most `iterations` iterations, correspondences within
-/// `max_distance` m. Returns the corrected alignment (initial when ICP does not converge;
-/// `converged` says which).
-Similarity refineIcp(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector2d>& b,
-                     const Similarity& initial, bool& converged, int iterations = 50,
-                     double max_distance = 0.3);
+/// A planar correction of `initial` by ICP both ways: each iteration pairs every point of A
+/// (after `initial` and the correction so far) with its nearest of B, and every point of B with
+/// its nearest of A, within `max_distance` m, and fits the correction to the pairs by Eigen's
+/// Umeyama (a similarity with `with_scale`, else a rigid motion; in the plane, the heights
+/// scaled with it). A cloud inside a filled region has each point on a cell already, so ICP one
+/// way cannot centre or size it; B's points pull it over the cells it leaves out. Returns the
+/// corrected similarity; `converged`: whether it settled within `iterations`.
+Similarity refineSymmetric(const std::vector<Eigen::Vector3d>& a,
+                           const std::vector<Eigen::Vector2d>& b, const Similarity& initial,
+                           bool with_scale, bool& converged, int iterations = 50,
+                           double max_distance = 0.3);
 
 /// An occupancy grid as its map image holds it (map.pgm with map.yaml): each cell's state,
 /// rows from the lowest y up.

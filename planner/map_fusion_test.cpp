@@ -66,9 +66,10 @@ TEST_CASE("PCA fusion puts a scaled, turned and shifted desk cloud back on its r
   const planner::PlanarAlignment paper =
       planner::alignPca(cloud, region, planner::PcaScale::EigenvalueRatio);
   CHECK(paper.scale == Approx(pca.scale * pca.scale).epsilon(1e-9));
-  // ICP keeps it there (a filled region constrains ICP little; it must not make it worse).
+  // ICP both ways with a scale keeps it there (it must not make it worse).
   bool converged = false;
-  const planner::Similarity refined = planner::refineIcp(cloud, region, fused, converged);
+  const planner::Similarity refined =
+      planner::refineSymmetric(cloud, region, fused, true, converged);
   CHECK(converged);
   double mean_before = 0.0, mean_after = 0.0;
   const Eigen::Vector2d centre(5.8, 1.4);
@@ -102,11 +103,56 @@ TEST_CASE("ICP corrects a small residual turn and shift of a desk's outline", "[
   }
   bool converged = false;
   const planner::Similarity refined =
-      planner::refineIcp(cloud, outline, planner::Similarity{}, converged, 100, 0.2);
+      planner::refineSymmetric(cloud, outline, planner::Similarity{}, false, converged, 100, 0.2);
   REQUIRE(converged);
+  CHECK(refined.scale == 1.0);
   double worst = 0.0;
   for (std::size_t i = 0, k = 0; i < outline.size(); i += 3, ++k)
     worst = std::max(worst, (refined.apply(cloud[k]).head<2>() - outline[i]).norm());
   INFO("worst after ICP " << worst);
   CHECK(worst < 0.01);
+}
+
+TEST_CASE("ICP both ways sizes and centres a cloud inside a filled region", "[fusion]") {
+  // B: a desk's region, one point per 5 cm cell; A: 1,500 points anywhere on the desk but a
+  // corner (a cloud that left some cells out), 3 % too large, turned 1 degree and 4 cm off.
+  world::Rng rng(7);
+  const Eigen::Vector2d centre(3.4, 1.4);
+  std::vector<Eigen::Vector2d> region;
+  for (double x = -0.775; x < 0.8; x += 0.05)
+    for (double y = -0.375; y < 0.4; y += 0.05) region.push_back(centre + Eigen::Vector2d(x, y));
+  std::vector<Eigen::Vector3d> cloud, truth;
+  const Eigen::Rotation2Dd turn(1.0 * M_PI / 180);
+  while (cloud.size() < 1500) {
+    const Eigen::Vector2d local(1.6 * rng.uniform() - 0.8, 0.8 * rng.uniform() - 0.4);
+    if (local.x() > 0.6 && local.y() > 0.2) continue;  // the corner no feature was found on
+    const Eigen::Vector2d moved = centre + Eigen::Vector2d(0.04, -0.02) + 1.03 * (turn * local);
+    cloud.emplace_back(moved.x(), moved.y(), 0.75);
+    truth.emplace_back(centre.x() + local.x(), centre.y() + local.y(), 0.75);
+  }
+  auto meanError = [&](const planner::Similarity& s) {
+    double sum = 0.0;
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+      sum += (s.apply(cloud[i]).head<2>() - truth[i].head<2>()).norm();
+    return sum / static_cast<double>(cloud.size());
+  };
+  bool converged = false;
+  const planner::Similarity sized =
+      planner::refineSymmetric(cloud, region, planner::Similarity{}, true, converged);
+  REQUIRE(converged);
+  INFO("before " << meanError(planner::Similarity{}) << " m, after " << meanError(sized)
+                 << " m, scale " << sized.scale);
+  CHECK(meanError(planner::Similarity{}) > 0.04);
+  // (The left-out corner's cells pull the cloud a little towards them: 1.9 cm here.)
+  CHECK(meanError(sized) < 0.5 * meanError(planner::Similarity{}));
+  CHECK(meanError(sized) < 0.025);
+  CHECK(sized.scale == Approx(1.0 / 1.03).epsilon(0.015));
+  // Without a scale it still brings the cloud closer, within what the scale leaves.
+  const planner::Similarity rigid =
+      planner::refineSymmetric(cloud, region, planner::Similarity{}, false, converged);
+  CHECK(rigid.scale == 1.0);
+  CHECK(meanError(rigid) < meanError(planner::Similarity{}));
+  // Too few points: the initial correction back, not converged.
+  CHECK(planner::refineSymmetric({}, region, sized, true, converged).scale == sized.scale);
+  CHECK_FALSE(converged);
 }
