@@ -32,7 +32,7 @@ add_library(ugvmav_visual_mapping
   camera_mapping.cpp
   online_camera_mapping.cpp
 )
-target_link_libraries(ugvmav_visual_mapping PUBLIC ugvmav_world PRIVATE ugvmav_opencv_vision ugvmav_pcl ugvmav_ceres fmt::fmt)
+target_link_libraries(ugvmav_visual_mapping PUBLIC ugvmav_world PRIVATE ugvmav_opencv_vision ugvmav_ceres fmt::fmt)
 ugvmav_target_defaults(ugvmav_visual_mapping)
 
 # Scripted flights over a scene's desks through the camera-based mapping (`ugvmav fuse-desks`).

@@ -29,15 +29,15 @@ double verticalRms(const std::vector<Eigen::Vector3d>& points,
   return std::sqrt(squares / static_cast<double>(points.size()));
 }
 
-// The placement's errors, and the paper's fusion of a placed cloud (out.placed_cloud, with the
-// placed and true keyframes when the truth is known) onto the grid's unknown region nearest its
-// elevated points: fills out's cloud, counts, RMS, region, PCA and ICP fields.
 // A segment's placement and true rotations, and its weight (keyframes) in a pooled visit.
 struct Rotations {
   Eigen::Matrix3d placed, truth;
   double weight = 1.0;
 };
 
+// The placement's errors, and the paper's fusion of a placed cloud (out.placed_cloud, with the
+// placed and true keyframes when the truth is known) onto the grid's unknown region nearest its
+// elevated points: fills out's cloud, counts, RMS, region, PCA and ICP fields.
 void fuseOntoRegion(const GridCells* grid,
                     const std::function<double(const Eigen::Vector2d&)>& surface_height,
                     const CameraMappingParams& params, const std::vector<Rotations>& rotations,
@@ -56,10 +56,7 @@ void fuseOntoRegion(const GridCells* grid,
       weights += r.weight;
     }
     rotation_deg = angles / weights / world::kRadiansPerDegree;
-    double sum = 0.0;
-    for (std::size_t i = 0; i < out.placed_keyframes.size(); ++i)
-      sum += (correction.apply(out.placed_keyframes[i]) - out.true_keyframes[i]).norm();
-    translation = sum / static_cast<double>(out.placed_keyframes.size());
+    translation = placementError(correction, out.placed_keyframes, out.true_keyframes);
   };
   errors(Similarity{}, out.rotation_error_deg, out.translation_error);
   out.cloud = out.placed_cloud;

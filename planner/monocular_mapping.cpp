@@ -11,12 +11,11 @@
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <stdexcept>
 
 // Ceres Solver's headers pull in glog's and Eigen's; only this file sees them.
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
-
-#include <stdexcept>
 
 #include "world/numeric.hpp"
 
@@ -142,7 +141,7 @@ struct MonocularMapper::Impl {
   int frames_since_keyframe = 0;
   int jumps_in_a_row = 0;                     // frames skipped in a row for a pose that jumped
   std::vector<int> point_seen;                // per map point: the last frame that saw it
-  int seen_frame = 0;                         // the frame new points are made in
+  std::vector<int> keyframes_seeing;          // per map point: the keyframes that observe it
   // Every keyframe's pose and what it observed (map point, pixel), for the bundle adjustment;
   // in the order of segment.keyframes.
   struct KeyframeRecord {
@@ -205,12 +204,14 @@ struct MonocularMapper::Impl {
     return out;
   }
 
-  void addPoint(const cv::Vec3d& p, const cv::Mat& descriptor) {
+  // A new map point, made in fed frame `frame`.
+  void addPoint(const cv::Vec3d& p, const cv::Mat& descriptor, int frame) {
     points.push_back(p);
     point_descriptors.push_back(descriptor);
     segment.points.emplace_back(p[0], p[1], p[2]);
     segment.observations.push_back(2);  // the two views it was triangulated from
-    point_seen.push_back(seen_frame);
+    point_seen.push_back(frame);
+    keyframes_seeing.push_back(0);
     culled.push_back(0);
   }
 
@@ -226,8 +227,14 @@ struct MonocularMapper::Impl {
     record.pose = pose;
     record.gravity = features.gravity;
     for (std::size_t i = 0; i < point_of.size(); ++i)
-      if (point_of[i] >= 0) record.observations.emplace_back(point_of[i], features.keypoints[i].pt);
+      if (point_of[i] >= 0) observe(record, point_of[i], features.keypoints[i].pt);
     records.push_back(std::move(record));
+  }
+
+  // That keyframe `record` observed map point `point` at `pixel`.
+  void observe(KeyframeRecord& record, int point, const cv::Point2d& pixel) {
+    record.observations.emplace_back(point, pixel);
+    ++keyframes_seeing[static_cast<std::size_t>(point)];
   }
 
   // The local bundle adjustment (PTAM's, after each keyframe): the last `bundle_window`
@@ -250,12 +257,6 @@ struct MonocularMapper::Impl {
       for (const auto& [point, pixel] : records[static_cast<std::size_t>(k)].observations)
         if (!culled[static_cast<std::size_t>(point)])
           in_window[static_cast<std::size_t>(point)] = 1;
-    // A point that only the two keyframes that triangulated it observe holds the poses but does
-    // not move: its depth along their rays is barely held, and adjusted it drifts along them.
-    std::vector<int> keyframes_seeing(points.size(), 0);
-    for (const KeyframeRecord& record : records)
-      for (const auto& [point, pixel] : record.observations)
-        ++keyframes_seeing[static_cast<std::size_t>(point)];
     std::vector<std::array<double, 3>> coordinates(points.size());
     ceres::Problem problem;
     std::vector<char> pose_used(static_cast<std::size_t>(count), 0);
@@ -282,6 +283,8 @@ struct MonocularMapper::Impl {
       }
     }
     if (residuals < 20) return false;
+    // A point that only the two keyframes that triangulated it observe holds the poses but does
+    // not move: its depth along their rays is barely held, and adjusted it drifts along them.
     for (std::size_t p = 0; p < points.size(); ++p)
       if (in_window[p] == 2 && keyframes_seeing[p] < 3) {
         problem.SetParameterBlockConstant(coordinates[p].data());
@@ -427,7 +430,6 @@ struct MonocularMapper::Impl {
     }
     if (static_cast<int>(triangulated.size()) < params.init_points) return false;
     // The map: the first keyframe at the origin, the second one baseline away.
-    seen_frame = current.frame;
     Features first_features = *reference;
     std::vector<int> first_point(first_features.keypoints.size(), -1);
     std::vector<int> second_point(current.keypoints.size(), -1);
@@ -435,7 +437,7 @@ struct MonocularMapper::Impl {
       const cv::DMatch& m = matches[static_cast<std::size_t>(kept[k])];
       first_point[static_cast<std::size_t>(m.queryIdx)] = static_cast<int>(points.size());
       second_point[static_cast<std::size_t>(m.trainIdx)] = static_cast<int>(points.size());
-      addPoint(triangulated[k], current.descriptors.row(m.trainIdx));
+      addPoint(triangulated[k], current.descriptors.row(m.trainIdx), current.frame);
     }
     makeKeyframe(first_features, first_point, first, static_cast<int>(triangulated.size()));
     segment.poses.push_back({first_features.frame, first_features.stamp, cameraInMap(first)});
@@ -639,7 +641,6 @@ struct MonocularMapper::Impl {
       point_seen[static_cast<std::size_t>(matches[static_cast<std::size_t>(i)].trainIdx)] =
           current.frame;
     }
-    seen_frame = current.frame;
     previous_pose = last_pose;
     have_previous = true;
     last_pose = pose;
@@ -686,11 +687,11 @@ struct MonocularMapper::Impl {
     for (std::size_t k = 0; k < triangulated.size(); ++k) {
       const cv::DMatch& m = fresh[static_cast<std::size_t>(kept[k])];
       const int keypoint = free_current[static_cast<std::size_t>(m.trainIdx)];
-      point_of[static_cast<std::size_t>(keypoint)] = static_cast<int>(points.size());
-      if (!records.empty())
-        records.back().observations.emplace_back(static_cast<int>(points.size()),
-                                                 pa[static_cast<std::size_t>(kept[k])]);
-      addPoint(triangulated[k], current.descriptors.row(keypoint));
+      const int point = static_cast<int>(points.size());
+      point_of[static_cast<std::size_t>(keypoint)] = point;
+      addPoint(triangulated[k], current.descriptors.row(keypoint), current.frame);
+      // The last keyframe saw it too (it was triangulated from there).
+      if (!records.empty()) observe(records.back(), point, pa[static_cast<std::size_t>(kept[k])]);
     }
     makeKeyframe(current, point_of, pose, tracked + static_cast<int>(triangulated.size()));
     if (bundleAdjust()) {
